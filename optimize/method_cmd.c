@@ -48,7 +48,10 @@ void kip_method_usage(FILE *fp) {
         "  --tol X           convergence tolerance\n"
         "  -o, --out FILE    output (default mintime.sto); the history goes\n"
         "                    to FILE with .history.sto, a failed run's best\n"
-        "                    iterate to .best.sto\n"
+        "                    iterate to .best.sto; sd2/sd3 also write the\n"
+        "                    starting guess (.initial.sto) and the first\n"
+        "                    iterate meeting the boundary conditions\n"
+        "                    (.feasible.sto)\n"
         "  -v, --verbose     progress on stderr\n",
         fp);
 }
@@ -58,6 +61,36 @@ static method_fn find_method(const char *name) {
     if (!strcmp(methods[k].name, name))
       return methods[k].fn;
   return NULL;
+}
+
+/* FILE.initial.sto and FILE.feasible.sto beside the solution, where the
+ * method kept them (steepest descent): the report's Figures 13 and 14. */
+static int write_side_solutions(const char *out, const ocp *p,
+                                const ocp_solution *initial,
+                                const ocp_solution *feasible,
+                                const char *method, const char *cmd) {
+  const struct {
+    const char *tag, *role;
+    const ocp_solution *s;
+  } side[] = {
+      {"initial", "the starting guess (iteration 0)", initial},
+      {"feasible",
+       "the first iterate meeting the boundary conditions within the "
+       "tolerance: a non-optimal control",
+       feasible},
+  };
+  for (int k = 0; k < 2; k++) {
+    if (!side[k].s->n)
+      continue;
+    char path[1024];
+    ocp_notes notes = {0};
+    ocp_note(&notes, "role", "%s", side[k].role);
+    ocp_sibling_path(out, side[k].tag, path, sizeof path);
+    int st = ocp_solution_write(path, p, side[k].s, method, 0, &notes, cmd);
+    if (st)
+      return st;
+  }
+  return KIP_OK;
 }
 
 int kip_method_cmd(int argc, char **argv) {
@@ -129,6 +162,9 @@ int kip_method_cmd(int argc, char **argv) {
   ocp_solution sol = {0};
   ocp_history hist = {0};
   ocp_notes notes = {0};
+  ocp_solution initial = {0}, feasible = {0};
+  mo.initial = &initial;
+  mo.feasible = &feasible;
   double t0 = ocp_wall_time();
   int mst = fn(&p, &mo, &sol, &hist, &notes);
   double wall = ocp_wall_time() - t0;
@@ -143,6 +179,10 @@ int kip_method_cmd(int argc, char **argv) {
     st = ocp_solution_write(mst ? best_path : out, &p, &sol, method, wall,
                             &notes, cmd);
   int have_best = sol.n > 0 && !st;
+  if (!st && !mst)
+    st = write_side_solutions(out, &p, &initial, &feasible, method, cmd);
+  ocp_solution_free(&initial);
+  ocp_solution_free(&feasible);
   ocp_solution_free(&sol);
   ocp_history_free(&hist);
   if (mst) {

@@ -334,6 +334,9 @@ static int pen_method(const ocp *p, const method_opts *o, int formulation,
   if (!st)
     st = ocp_history_add(hist, 0, r.nom.tf, r.err, r.cost, 0,
                          ocp_wall_time() - wall0);
+  if (!st && o->initial)
+    st = sd_export(&r.nom, NULL, 0, 0, o->initial);
+  int feasible_kept = 0;
   size_t N = ((size_t)r.sp.n + 1) * p->nu;
   while (!st && iter < max_iter) {
     double t0 = ocp_wall_time();
@@ -429,6 +432,11 @@ static int pen_method(const ocp *p, const method_opts *o, int formulation,
         r.W /= r.sp.shrink;
         r.b /= r.sp.shrink;
       }
+    }
+    if (o->feasible && !feasible_kept && r.err <= r.sp.err_tol) {
+      if ((st = sd_export(&r.nom, NULL, iter, 0, o->feasible)))
+        break;
+      feasible_kept = 1;
     }
     tf_hist[iter] = r.nom.tf;
     J_hist[iter] = r.cost;

@@ -15,6 +15,10 @@ typedef struct method_opts {
                         or a starting guess; 0: default */
   double tol;        /* convergence tolerance (0: default) */
   int verbose;
+  /* sd2/sd3 fill these when not NULL (the report's Figures 13 and 14):
+   * the starting guess, and the first iterate that meets the boundary
+   * conditions within the tolerance (a non-optimal control). */
+  ocp_solution *initial, *feasible;
 } method_opts;
 
 typedef int (*method_fn)(const ocp *p, const method_opts *o,
