@@ -1,6 +1,7 @@
 #include "direct_nlp.h"
 
 #include "direct_hs.h"
+#include "direct_ms.h"
 
 #include "kip_error.h"
 
@@ -101,6 +102,20 @@ static void fill_cache(nlp *c, const double *z) {
   c->cache_ok = 1;
 }
 
+/* Multiple-shooting defects (and Jacobian rows when v is not NULL, laid out
+ * as the structure); 0 when an interval's integration failed. */
+static int ms_defects(const nlp *c, const double *z, double *g, double *v) {
+  int nx = c->nx;
+  double tf = z[c->itf];
+  for (size_t k = 0; k + 1 < c->n; k++)
+    if (direct_ms_defect(c->o->ms, node_x(c, z, k), node_u(c, z, k),
+                         node_x(c, z, k + 1), node_u(c, z, k + 1), tf,
+                         interval_D(c, k), g + k * nx,
+                         v ? v + k * nx * c->nw : NULL))
+      return 0;
+  return 1;
+}
+
 static Bool eval_f(Index n, Number *z, Bool new_x, Number *obj, void *ud) {
   nlp *c = ud;
   *obj = z[c->itf];
@@ -120,7 +135,9 @@ static Bool eval_g(Index n, Number *z, Bool new_x, Index m, Number *g,
   fill_cache(c, z);
   int nx = c->nx, nu = c->nu;
   double tf = z[c->itf];
-  for (size_t k = 0; k + 1 < c->n; k++)
+  if (c->o->ms && !ms_defects(c, z, g, NULL))
+    return FALSE;
+  for (size_t k = 0; !c->o->ms && k + 1 < c->n; k++)
     direct_hs_defect(c->p, node_x(c, z, k), node_u(c, z, k), &c->ev[k],
                      node_x(c, z, k + 1), node_u(c, z, k + 1), &c->ev[k + 1],
                      tf, interval_D(c, k), g + k * nx, NULL, NULL);
@@ -160,12 +177,12 @@ static void jac_structure(const nlp *c, Index *ir, Index *jc) {
       }
 }
 
-static void jac_values(const nlp *c, const double *z, double *v) {
+static int jac_values(const nlp *c, const double *z, double *v) {
   int nx = c->nx, nu = c->nu;
   double tf = z[c->itf], d[OCP_MAXX];
   /* direct_hs_defect's Jacobian rows are laid out exactly as the structure:
    * x_k, u_k, x_{k+1}, u_{k+1}, tf. */
-  for (size_t k = 0; k + 1 < c->n; k++)
+  for (size_t k = 0; !c->o->ms && k + 1 < c->n; k++)
     direct_hs_defect(c->p, node_x(c, z, k), node_u(c, z, k), &c->ev[k],
                      node_x(c, z, k + 1), node_u(c, z, k + 1), &c->ev[k + 1],
                      tf, interval_D(c, k), d, v + k * nx * c->nw, NULL);
@@ -181,6 +198,7 @@ static void jac_values(const nlp *c, const double *z, double *v) {
         v[e++] = dhi[q];
       v[e++] = -1;
     }
+  return 1;
 }
 
 static Bool eval_jac_g(Index n, Number *z, Bool new_x, Index m, Index nele,
@@ -191,6 +209,13 @@ static Bool eval_jac_g(Index n, Number *z, Bool new_x, Index m, Index nele,
     return TRUE;
   }
   fill_cache(c, z);
+  if (c->o->ms) {
+    double *g = malloc(sizeof(double) * c->mdef);
+    int ok = g && ms_defects(c, z, g, v);
+    free(g);
+    if (!ok)
+      return FALSE;
+  }
   jac_values(c, z, v);
   return TRUE;
 }
@@ -541,7 +566,9 @@ static void scaling(const ocp *p, const nlp *c, double *zs, double *gs) {
 }
 
 static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
-  AddIpoptIntOption(ip, "print_level", 0);
+  AddIpoptIntOption(ip, "print_level",
+                    getenv("KIP_IPOPT_PRINT") ? atoi(getenv("KIP_IPOPT_PRINT"))
+                                              : 0);
   AddIpoptStrOption(ip, "sb", "yes");
   AddIpoptIntOption(ip, "max_iter", o->max_iter);
   AddIpoptNumOption(ip, "tol", o->tol);
@@ -629,6 +656,15 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
                        ist == Restoration_Failed;
     info->iteration_limit = ist == Maximum_Iterations_Exceeded;
     direct_residuals(p, d, &info->max_defect, &info->bound_violation);
+    if (o->ms) {
+      /* the shooting defects, not the collocation rule's */
+      info->max_defect = INFINITY;
+      if (ms_defects(&c, z, mg, NULL)) {
+        info->max_defect = 0;
+        for (int r = 0; r < c.mdef; r++)
+          info->max_defect = fmax(info->max_defect, fabs(mg[r]));
+      }
+    }
     int ok = (ist == Solve_Succeeded || ist == Solved_To_Acceptable_Level);
     if (!ok)
       st = kip_error(KIP_ENUMERIC,

@@ -61,6 +61,9 @@ typedef struct direct_solve_opts {
   ocp_history *hist;  /* one row per IPOPT iteration (may be NULL) */
   int *iter_total;    /* running iteration count across solves */
   double wall0;       /* ocp_wall_time() origin of the history's times */
+  /* Not NULL: multiple-shooting defects (direct_ms.h) instead of
+   * Hermite-Simpson; the Hessian is then IPOPT's limited-memory one. */
+  struct direct_ms *ms;
 } direct_solve_opts;
 
 typedef struct direct_solve_info {

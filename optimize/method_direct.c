@@ -18,6 +18,7 @@
 #include "direct_check.h"
 #include "direct_guess.h"
 #include "direct_mesh.h"
+#include "direct_ms.h"
 #include "direct_nlp.h"
 #include "direct_refine.h"
 #include "direct_smooth.h"
@@ -48,6 +49,12 @@ typedef struct direct_cfg {
   double h_max;       /* s: longest interval after the first mesh */
   int max_meshes;
   size_t max_nodes;
+  /* The kip-up: collocation on the first mesh (stops smoothed), then
+   * multiple shooting on the exact model (direct_ms.h) on that mesh and
+   * on one twice as fine. */
+  int shooting;
+  int shoot_meshes; /* collocation + shooting meshes */
+  double shoot_rtol, shoot_constr_tol;
 } direct_cfg;
 
 static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
@@ -71,6 +78,13 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.h_max = 2e-3;
   c.max_meshes = 12;
   c.max_nodes = 12000;
+  c.shooting = direct_smooth_applies(p);
+  c.shoot_meshes = 3;
+  /* Intervals integrated at rtol 1e-11 (the replay runs at 1e-10); the
+   * defects then carry ~1e-9 of integration noise, so 1e-8 is the
+   * tightest feasibility IPOPT can certify. */
+  c.shoot_rtol = 1e-11;
+  c.shoot_constr_tol = 1e-8;
   return c;
 }
 
@@ -202,15 +216,16 @@ static void note_arcs(const ocp *p, const direct_point *d, const int *cls,
   }
 }
 
-static void note_stops(const ocp *p, const direct_point *d, ocp_notes *notes) {
+static void note_stops(const ocp *p, const double *x, size_t n,
+                       ocp_notes *notes) {
   if (strcmp(p->name, "kipup") || !p->model.use_stops)
     return;
   const kip_stops *s = &p->model.stops;
   double th_min = INFINITY, ps_min = INFINITY, ps_max = -INFINITY;
-  for (size_t k = 0; k < d->n; k++) {
-    th_min = fmin(th_min, d->x[k * p->nx + KIP_THETA]);
-    ps_min = fmin(ps_min, d->x[k * p->nx + KIP_PSI]);
-    ps_max = fmax(ps_max, d->x[k * p->nx + KIP_PSI]);
+  for (size_t k = 0; k < n; k++) {
+    th_min = fmin(th_min, x[k * p->nx + KIP_THETA]);
+    ps_min = fmin(ps_min, x[k * p->nx + KIP_PSI]);
+    ps_max = fmax(ps_max, x[k * p->nx + KIP_PSI]);
   }
   int touched = th_min <= s->theta_lo || ps_min <= s->psi_lo ||
                 ps_max >= s->psi_hi;
@@ -267,7 +282,7 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
   ocp_note(notes, "interior_arcs", "%d (arcs longer than %.3g s with a control "
                                    "inside its limits)",
            n_interior, max_ramp);
-  note_stops(p, d, notes);
+  note_stops(p, d->x, d->n, notes);
   char buf[512];
   size_t len = 0;
   for (int m = 0; m < nmesh && len + 60 < sizeof buf; m++)
@@ -279,26 +294,6 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
   free(lam), free(sw), free(H), free(cls);
 }
 
-/* ---- the method ------------------------------------------------------------------ */
-
-static void first_mesh(const ocp *p, const method_opts *o,
-                       const direct_cfg *c, direct_point *d) {
-  direct_mesh_uniform(d);
-  direct_guess(p, o->tf > 0 ? o->tf : p->tf_guess, d);
-}
-
-static int solve_mesh(const ocp *p, direct_point *d, const direct_cfg *c,
-                      int warm, ocp_history *hist, int *iter_total,
-                      double wall0, direct_solve_info *info) {
-  /* A warm start near the last mesh's solution converges in tens of
-   * iterations or not at all (IPOPT then wanders): stop it early. */
-  int limit = warm && c->max_iter > 400 ? 400 : c->max_iter;
-  direct_solve_opts so = {limit, c->nlp_tol, c->constr_tol, 1, warm,
-                          hist, iter_total, wall0};
-  int st = direct_solve(p, d, &so, info);
-  return st;
-}
-
 /* The stop smoothing of the kip-up's NLP (direct_smooth.h): a decreasing
  * eps on the first mesh, each solve warm-started from the last; the last
  * eps stays for the refined meshes.  The exact stops were tried as a last
@@ -308,6 +303,108 @@ static int solve_mesh(const ocp *p, direct_point *d, const direct_cfg *c,
  * the answer (local errors, replay, costates) uses the exact model. */
 static const double smooth_eps[] = {0.05, 0.01, 0.002, 4e-4, 1e-4};
 enum { NSMOOTH = sizeof smooth_eps / sizeof smooth_eps[0] };
+
+/* ---- the kip-up by shooting ------------------------------------------------------- */
+
+/* The intervals chained from x0 with d's controls (single shooting by the
+ * NLP's own integrator): x_end = x(tf); *max_defect over d's nodes. */
+static int shooting_forward(const ocp *p, direct_ms *shoot,
+                            const direct_point *d, double *x_end,
+                            double *max_defect) {
+  int nx = p->nx, nu = p->nu;
+  double x[OCP_MAXX], zero[OCP_MAXX] = {0}, def[OCP_MAXX];
+  memcpy(x, p->x0, sizeof(double) * nx);
+  *max_defect = 0;
+  for (size_t k = 0; k + 1 < d->n; k++) {
+    double D = d->tau[k + 1] - d->tau[k];
+    const double *u0 = d->u + k * nu, *u1 = d->u + (k + 1) * nu;
+    int st = direct_ms_defect(shoot, d->x + k * nx, u0, d->x + (k + 1) * nx,
+                              u1, d->tf, D, def, NULL);
+    for (int i = 0; !st && i < nx; i++)
+      *max_defect = fmax(*max_defect, fabs(def[i]));
+    if (!st)
+      st = direct_ms_defect(shoot, x, u0, zero, u1, d->tf, D, def, NULL);
+    if (st)
+      return st;
+    for (int i = 0; i < nx; i++)
+      x[i] = -def[i];
+  }
+  memcpy(x_end, x, sizeof(double) * nx);
+  return KIP_OK;
+}
+
+static int shooting_notes(const ocp *p, direct_ms *shoot,
+                          const direct_point *d, const direct_cfg *c,
+                          const mesh_stats *ms, int nmesh, ocp_solution *sol,
+                          ocp_notes *notes) {
+  double xe[OCP_MAXX], dm, dmc, bv;
+  int st = shooting_forward(p, shoot, d, xe, &dm);
+  if (st)
+    return st;
+  sol->terminal_error = ocp_terminal_error(p, xe);
+  direct_residuals(p, d, &dmc, &bv);
+  ocp_note(notes, "transcription",
+           "multiple shooting (direct_ms.h): each mesh interval integrated "
+           "by CVODES BDF at rtol %.0e on the exact model and stops, controls "
+           "linear between nodes (as replayed), sensitivities by CVODES; t_f "
+           "free; NLP by IPOPT 3.11 (MUMPS), limited-memory Hessian.  Start: "
+           "Hermite-Simpson collocation on the first mesh with the stops "
+           "smoothed (to eps = %g rad)",
+           c->shoot_rtol, smooth_eps[NSMOOTH - 1]);
+  ocp_note(notes, "tolerances",
+           "IPOPT tol %.1g, defects %.1g; t_f change < %.1g between the two "
+           "shooting meshes",
+           c->nlp_tol, c->shoot_constr_tol, c->tf_rel_tol);
+  ocp_note(notes, "nodes", "%zu", d->n);
+  ocp_note(notes, "max_defect",
+           "%.3g (shooting, state units; the Simpson rule's on the same "
+           "nodes %.3g)",
+           dm, dmc);
+  ocp_note(notes, "bound_violation",
+           "%.3g N m (max of lo - u, u - hi at the nodes; <= 0 is inside)",
+           bv);
+  ocp_note(notes, "boundary_conditions",
+           "x(0) = x0 and x(tf) = xf exactly (fixed NLP variables); "
+           "terminal_error is the shooting intervals chained from x0 with "
+           "these controls");
+  ocp_note(notes, "own_replay_error", "%.3g", ms[nmesh - 1].replay);
+  certify(p, d, c, ms, nmesh, notes);
+  return KIP_OK;
+}
+
+/* ---- the method ------------------------------------------------------------------ */
+
+static void first_mesh(const ocp *p, const method_opts *o,
+                       const direct_cfg *c, direct_point *d) {
+  direct_mesh_uniform(d);
+  direct_guess(p, o->tf > 0 ? o->tf : p->tf_guess, d);
+}
+
+static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
+                         int warm, direct_ms *shoot, ocp_history *hist,
+                         int *iter_total, double wall0,
+                         direct_solve_info *info);
+
+static int solve_mesh(const ocp *p, direct_point *d, const direct_cfg *c,
+                      int warm, ocp_history *hist, int *iter_total,
+                      double wall0, direct_solve_info *info) {
+  return solve_mesh_ms(p, d, c, warm, NULL, hist, iter_total, wall0, info);
+}
+
+static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
+                         int warm, direct_ms *shoot, ocp_history *hist,
+                         int *iter_total, double wall0,
+                         direct_solve_info *info) {
+  /* A warm start near the last mesh's solution converges in tens of
+   * iterations or not at all (IPOPT then wanders): stop it early. */
+  int limit = warm && c->max_iter > 400 && !shoot ? 400 : c->max_iter;
+  direct_solve_opts so = {limit, c->nlp_tol,
+                          shoot ? c->shoot_constr_tol : c->constr_tol, !shoot,
+                          warm, hist, iter_total, wall0, shoot};
+  int st = direct_solve(p, d, &so, info);
+  return st;
+}
+
 
 static int solve_first(const ocp *p, direct_smooth *sm, direct_point *d,
                        const direct_cfg *c, ocp_history *hist,
@@ -346,11 +443,14 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
   int st = direct_point_alloc(&d, p, (size_t)c.intervals + 1);
   if (!st)
     first_mesh(p, o, &c, &d);
+  direct_ms *shoot = NULL;
   char why[512] = "";
   while (!st && !converged) {
     direct_solve_info info;
     int sst = nmesh == 0 ? solve_first(p, &sm, &d, &c, hist, &iter_total,
                                        wall0, &info)
+              : shoot    ? solve_mesh_ms(p, &d, &c, 1, shoot, hist,
+                                         &iter_total, wall0, &info)
                          : solve_mesh(nq, &d, &c, 1, hist, &iter_total, wall0,
                                       &info);
     if (sst) {
@@ -393,6 +493,39 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
       break;
     have_best = 1;
     direct_classify(p, &d, CLASS_FRAC, cls);
+    if (c.shooting) {
+      /* Collocation on the first mesh, then shooting on it and on one
+       * twice as fine: t_f's change between the two shooting meshes is
+       * the convergence test. */
+      double dtf = nmesh ? fabs(d.tf - ms[nmesh - 1].tf) / d.tf : INFINITY;
+      kip_progress("direct: mesh %d: %zu nodes, tf %.8g s (change %.2g), %d "
+                   "IPOPT iterations in %.2f s, max local error %.2g, replay "
+                   "error %.2g",
+                   nmesh, d.n, d.tf, dtf, info.iterations, info.seconds,
+                   m->max_local, m->replay);
+      if (++nmesh == c.shoot_meshes) {
+        converged = dtf < c.tf_rel_tol;
+        if (!converged)
+          snprintf(why, sizeof why,
+                   "t_f changed by %.2g between the two shooting meshes "
+                   "(tolerance %.1g)",
+                   dtf, c.tf_rel_tol);
+        break;
+      }
+      if (nmesh == 1) {
+        /* the same mesh again, by shooting on the exact model */
+        if ((st = direct_ms_create(&shoot, p, c.shoot_rtol)))
+          break;
+        continue;
+      }
+      if ((st = halve_all(&d, &pts, &npts)) ||
+          (st = direct_mesh_insert(p, &d, pts, npts, &next)))
+        break;
+      direct_point_free(&d);
+      d = next;
+      memset(&next, 0, sizeof next);
+      continue;
+    }
     /* The next mesh: first every interval down to h_max; then, while the
      * replay misses its tolerance, the intervals whose local error exceeds
      * local_tol per unit tau (tightened tenfold when none does) and the
@@ -458,7 +591,9 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
     /* The best iterate: the last mesh that solved, else IPOPT's last. */
     const direct_point *out = have_best ? &best : &d;
     st = to_solution(p, nq, out, sol, iter_total, converged);
-    if (!st && out->n > 1) {
+    if (!st && shoot && out->n > 1)
+      st = shooting_notes(p, shoot, out, &c, ms, nmesh, sol, notes);
+    else if (!st && out->n > 1) {
       double dm, bv, dme, bve;
       direct_residuals(nq, out, &dm, &bv);
       direct_residuals(p, out, &dme, &bve);
@@ -500,6 +635,7 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
       }
     }
   }
+  direct_ms_free(shoot);
   direct_point_free(&d);
   direct_point_free(&best);
   direct_point_free(&next);

@@ -19,6 +19,7 @@ typedef struct method_opts {
    * the starting guess, and the first iterate that meets the boundary
    * conditions within the tolerance (a non-optimal control). */
   ocp_solution *initial, *feasible;
+  const char *sd_params; /* steepest descent: "key=value,..." (--sd) */
 } method_opts;
 
 typedef int (*method_fn)(const ocp *p, const method_opts *o,

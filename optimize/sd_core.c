@@ -16,7 +16,8 @@
 /* ---- parameters ------------------------------------------------------------
  */
 
-int sd_params_init(sd_params *sp, const ocp *p, const char *method) {
+int sd_params_init(sd_params *sp, const ocp *p, const char *method,
+                   const char *overrides) {
   int kip = !strcmp(p->name, "kipup");
   memset(sp, 0, sizeof *sp);
   /* 1000 intervals put the kip-up nodes 2.2 ms apart (the writer adds a
@@ -41,7 +42,7 @@ int sd_params_init(sd_params *sp, const ocp *p, const char *method) {
   sp->rtol_b = 1e-6;
   sp->max_iter = 2000;
   snprintf(sp->guess, sizeof sp->guess, "data/kipup.program.ini");
-  const char *env = getenv("KIP_SD_PARAMS");
+  const char *env = overrides;
   if (!env || !*env)
     return KIP_OK;
   char buf[1024];
@@ -49,7 +50,7 @@ int sd_params_init(sd_params *sp, const ocp *p, const char *method) {
   for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
     char *eq = strchr(tok, '=');
     if (!eq)
-      return kip_error(KIP_EUSAGE, "KIP_SD_PARAMS: '%s' is not key=value", tok);
+      return kip_error(KIP_EUSAGE, "--sd: '%s' is not key=value", tok);
     *eq = '\0';
     const char *key = tok, *val = eq + 1;
     char *end;
@@ -88,7 +89,7 @@ int sd_params_init(sd_params *sp, const ocp *p, const char *method) {
       if (strcmp(key, tab[q].k))
         continue;
       if (!num)
-        return kip_error(KIP_EUSAGE, "KIP_SD_PARAMS: %s=%s is not a number",
+        return kip_error(KIP_EUSAGE, "--sd: %s=%s is not a number",
                          key, val);
       if (tab[q].d)
         *tab[q].d = d;
@@ -97,11 +98,11 @@ int sd_params_init(sd_params *sp, const ocp *p, const char *method) {
       found = 1;
     }
     if (!found)
-      return kip_error(KIP_EUSAGE, "KIP_SD_PARAMS: unknown key '%s'", key);
+      return kip_error(KIP_EUSAGE, "--sd: unknown key '%s'", key);
   }
   if (sp->n < 10 || sp->K0 < 0 || sp->K <= 0 || sp->grow < 1 ||
       sp->shrink <= 1 || sp->e1 <= 0 || sp->e1 > 1)
-    return kip_error(KIP_EUSAGE, "KIP_SD_PARAMS: a value is out of range "
+    return kip_error(KIP_EUSAGE, "--sd: a value is out of range "
                                  "(n >= 10, K > 0, grow >= 1, "
                                  "shrink > 1, 0 < e1 <= 1)");
   return KIP_OK;

@@ -41,9 +41,9 @@ enum {
 };
 
 /* Reconstructed or tuning inputs: every one has a default (sd_params_init)
- * and can be overridden by the environment variable KIP_SD_PARAMS
- * ("key=value,key=value"; kip-optimize's --intervals and --tol set n and
- * err_tol); the values used go into the output header (sd_params). */
+ * and can be overridden by kip-optimize --sd "key=value,key=value"
+ * (--intervals and --tol set n and err_tol); the values used go into the
+ * output header (sd_params). */
 typedef struct sd_params {
   int n;           /* intervals of the grid */
   double K0;       /* weight of a^2 (s^-2) in Formulations 2, 3 */
@@ -71,8 +71,10 @@ typedef struct sd_params {
   char guess[256]; /* kip-up initial guess: a torque program file */
 } sd_params;
 
-/* Defaults for the problem; then KIP_SD_PARAMS overrides. */
-int sd_params_init(sd_params *sp, const ocp *p, const char *method);
+/* Defaults for the problem; then the overrides "key=value,..." (may be
+ * NULL). */
+int sd_params_init(sd_params *sp, const ocp *p, const char *method,
+                   const char *overrides);
 /* One line "key=value ..." of all parameters, for the header. */
 void sd_params_describe(const sd_params *sp, char *out, size_t cap);
 

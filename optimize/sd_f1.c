@@ -82,7 +82,7 @@ static int f1_setup(f1_run *r, const ocp *p, const method_opts *o,
                     ocp_notes *notes) {
   memset(r, 0, sizeof *r);
   r->p = p;
-  int st = sd_params_init(&r->sp, p, "sd1");
+  int st = sd_params_init(&r->sp, p, "sd1", o->sd_params);
   if (st)
     return st;
   if (o->intervals > 0)

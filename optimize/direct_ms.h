@@ -1,0 +1,41 @@
+/* direct_ms: the multiple-shooting defect of one mesh interval, with the
+ * control linear across it, and its Jacobian from the variational
+ * equations.
+ *
+ * On [t_k, t_k + h], h = tf D, the state is integrated by CVODES from x0
+ * with u linear from u0 to u1, exactly the control ocp_replay integrates:
+ *
+ *   defect = x1 - X(t_k + h; x0, u0, u1, tf)
+ *
+ * (the sign of direct_hs's, so the multipliers mean the same).
+ *
+ * Why shooting for the kip-up: its terminal state is extremely sensitive to
+ * local errors (the joint stops are stiff springs the optimum leans on;
+ * the replay of a sound control at rtol 1e-10 and 1e-11 differs by 1e-5),
+ * so a collocation rule, however refined, leaves a replay error orders
+ * above 1e-3 unless the mesh has thousands of nodes.  Integrating each
+ * interval to rtol 1e-10 makes the NLP's defects the replay's own local
+ * errors.  The Jacobian columns x0, u0, u1, tf are the sensitivities,
+ * integrated with the state by CVODES's forward sensitivity module (11
+ * directions for the kip-up, staggered corrector sharing the state's
+ * Newton matrix, the steps set by the state's error test); the x1 columns
+ * are I. */
+#ifndef DIRECT_MS_H
+#define DIRECT_MS_H
+
+#include "ocp.h"
+
+typedef struct direct_ms direct_ms;
+
+int direct_ms_create(direct_ms **ms, const ocp *p, double rtol);
+void direct_ms_free(direct_ms *ms);
+
+/* rtol: CVODES BDF, relative and absolute, for the state (both passes). */
+/* The defect (nx) of the interval of normalized length D at final time tf;
+ * J, when not NULL, the nx x (2 (nx + nu) + 1) row-major Jacobian with
+ * columns x0, u0, x1, u1, tf (direct_hs_defect's layout). */
+int direct_ms_defect(direct_ms *ms, const double *x0, const double *u0,
+                     const double *x1, const double *u1, double tf, double D,
+                     double *defect, double *J);
+
+#endif
