@@ -3,10 +3,15 @@
  * The arm tapes are the strokes on a line through the bar nearest to it
  * (the lower and upper arm, one line because the elbows stay straight);
  * the torso tape is the stroke that starts nearest the shoulder end of the
- * arm and whose line passes near it; the legs' tape the stroke that starts
- * nearest the hip end of the torso.  Scales (how far the arm tapes reach,
- * where the shoulder and the hip lie) are learned from the take itself
- * before the assignment, so the same rules work on film we did not make.
+ * arm and whose line passes near it (or at its own distance beside it: a
+ * torso tape laid parallel to the shoulder-hip line but across the torso
+ * from it, where the arm folded along the torso does not cover it); the
+ * legs' tape the stroke that starts nearest the hip end of the torso.
+ * Scales (how far the arm tapes reach, where the shoulder and the hip lie,
+ * how far beside the shoulder-hip line the torso tape runs) are learned
+ * from the take itself before the assignment, so the same rules work on
+ * film we did not make.  The angles are the tapes' directions, so a tape
+ * beside its link line measures the same angle as one on it.
  * Tracking from frame to frame breaks ties and refuses jumps: a link whose
  * stroke is missing, merged, or points far from where the link was heading
  * gets NaN and a reason instead of a guess. */
@@ -21,7 +26,9 @@
 typedef struct chain_scales {
   double r_lower, r_arm; /* far ends of the lower and upper arm tapes */
   double r_shoulder;     /* shoulder's distance from the bar */
-  double t_far;          /* torso tape's far end from the shoulder */
+  double t_off;          /* torso tape's line from the shoulder, across the
+                            torso (side_dist; 0: on the shoulder-hip line) */
+  double t_near;         /* torso tape's near end from the shoulder */
   double r_hip;          /* hip's distance from the shoulder */
   double t_len;          /* torso tape length */
   double arm_resid;      /* widest fused arm line that is only the arm */
@@ -45,9 +52,15 @@ static void endpoint(const dig_seg *s, int e, double *x, double *y) {
   *y = s->cy + t * s->uy;
 }
 
+/* Signed distance of s's line from the point q, along the normal
+ * (-uy, ux) of s: (c - q) . n, c any point of the line. */
+static double side_dist(const dig_seg *s, double qx, double qy) {
+  return (qx - s->cx) * s->uy - (qy - s->cy) * s->ux;
+}
+
 /* Distance of point q from the line of s. */
 static double line_dist(const dig_seg *s, double qx, double qy) {
-  return fabs((qx - s->cx) * s->uy - (qy - s->cy) * s->ux);
+  return fabs(side_dist(s, qx, qy));
 }
 
 /* Distances of s's end points from q: nearer and farther. */
@@ -169,12 +182,14 @@ static void unmark_all(dig_frame *f) {
 
 /* ---- the next link along the chain --------------------------------------- */
 /* From joint (jx, jy): the unused stroke whose line passes near the joint
- * and whose nearer end is nearest it, with the strokes collinear with it
- * further out fused in (a tape cut by a limb crossing in front), within
- * max_len.  pred: predicted direction angle (image), NaN if none. */
+ * (at side distance off from it: a tape laid parallel to the link line
+ * but beside it) and whose nearer end is nearest it, with the strokes
+ * collinear with it further out fused in (a tape cut by a limb crossing in
+ * front), within max_len.  pred: predicted direction angle (image), NaN if
+ * none. */
 static int next_link(dig_frame *f, const dig_refs *R, double jx, double jy,
-                     double reach, double tol, double max_len, double pred,
-                     dig_seg *out) {
+                     double off, double reach, double tol, double max_len,
+                     double pred, dig_seg *out) {
   int best = -1, second = -1;
   double bscore = INFINITY, sscore = INFINITY;
   for (int i = 0; i < f->nseg; i++) {
@@ -183,12 +198,12 @@ static int next_link(dig_frame *f, const dig_refs *R, double jx, double jy,
       continue;
     double dn, df;
     end_dists(s, jx, jy, &dn, &df);
-    if (dn > reach || line_dist(s, jx, jy) > tol + 0.05 * df)
+    dig_seg o = *s;
+    orient_away(&o, jx, jy);
+    if (dn > reach || fabs(side_dist(&o, jx, jy) - off) > tol + 0.05 * df)
       continue;
     double score = dn;
     if (!isnan(pred)) {
-      dig_seg o = *s;
-      orient_away(&o, jx, jy);
       double d = remainder(atan2(o.uy, o.ux) - pred, 2 * M_PI);
       score += 20 * fabs(d); /* px per radian off the track */
     }
@@ -341,15 +356,59 @@ static int learn_arm(dig_frame *fr, int n, const dig_refs *R, chain_scales *C) {
   return KIP_OK;
 }
 
+/* The torso tape's line across the frames: side_dist(t, bar) = r x + off
+ * with x = t's normal . a (the sine of the angle between the links), r
+ * the shoulder's distance from the bar along the arm and off the tape's
+ * distance from the shoulder-hip line.  Least squares, then again without
+ * the frames farther off than three robust sds (at least a pixel), twice.
+ * When the angles do not vary enough to tell r from off, off = 0 (the
+ * tape on the link line) and r the median of the crossings. */
+static void fit_shoulder(const double *x, const double *y, int n, double *tmp,
+                         chain_scales *C) {
+  double sx = 0, sxx = 0;
+  for (int i = 0; i < n; i++)
+    sx += x[i], sxx += x[i] * x[i];
+  double var = sxx / n - (sx / n) * (sx / n);
+  if (var < 0.15 * 0.15) {
+    for (int i = 0; i < n; i++)
+      tmp[i] = y[i] / x[i];
+    C->r_shoulder = median_of(tmp, n);
+    C->t_off = 0;
+    return;
+  }
+  double r = 0, b = 0, cut = INFINITY;
+  for (int it = 0; it < 3; it++) {
+    double s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
+    for (int i = 0; i < n; i++) {
+      if (fabs(y[i] - r * x[i] - b) > cut)
+        continue;
+      s1 += 1, s2 += x[i], s3 += y[i], s4 += x[i] * x[i], s5 += x[i] * y[i];
+    }
+    double det = s1 * s4 - s2 * s2;
+    if (s1 < 3 || !(fabs(det) > 1e-9 * s1 * s1))
+      break;
+    r = (s1 * s5 - s2 * s3) / det;
+    b = (s3 - r * s2) / s1;
+    for (int i = 0; i < n; i++)
+      tmp[i] = fabs(y[i] - r * x[i] - b);
+    cut = fmax(1.0, 3 * 1.4826 * median_of(tmp, n));
+    C->r_shoulder = r;
+    C->t_off = b;
+  }
+}
+
 /* Shoulder and hip from frames where the links meet at a clear angle. */
 static void learn_joints(dig_frame *fr, int n, const dig_refs *R,
                          chain_scales *C) {
   double *vs = malloc(sizeof *vs * (size_t)n),
          *vt = malloc(sizeof *vt * (size_t)n);
   double *vh = malloc(sizeof *vh * (size_t)n);
+  double *vx = malloc(sizeof *vx * (size_t)n),
+         *vn = malloc(sizeof *vn * (size_t)n);
+  double *tmp = malloc(sizeof *tmp * (size_t)n);
   int ns = 0, nt = 0, nh = 0;
-  if (!vs || !vt || !vh) {
-    free(vs), free(vt), free(vh);
+  if (!vs || !vt || !vh || !vx || !vn || !tmp) {
+    free(vs), free(vt), free(vh), free(vx), free(vn), free(tmp);
     return;
   }
   for (int j = 0; j < n; j++) {
@@ -359,27 +418,32 @@ static void learn_joints(dig_frame *fr, int n, const dig_refs *R,
     const dig_seg *a = &f->link[DIG_ARM], *t = &f->link[DIG_TORSO];
     double cr = a->ux * t->uy - a->uy * t->ux;
     if (fabs(cr) > sin(25 * M_PI / 180)) {
-      /* shoulder = where the torso line crosses the arm line */
-      double s = ((t->cx - R->bx) * t->uy - (t->cy - R->by) * t->ux) / cr;
-      vs[ns++] = s;
+      /* the torso tape's line against the arm line */
+      vx[ns] = -cr;
+      vs[ns++] = side_dist(t, R->bx, R->by);
     }
+    /* the near end, along the torso from the shoulder */
+    double sx = R->bx + C->r_shoulder * a->ux,
+           sy = R->by + C->r_shoulder * a->uy;
+    vn[nt] = (t->cx - sx) * t->ux + (t->cy - sy) * t->uy + t->s0;
     vt[nt++] = t->s1 - t->s0;
     if (f->reason[DIG_LEGS])
       continue;
     const dig_seg *l = &f->link[DIG_LEGS];
     double c2 = t->ux * l->uy - t->uy * l->ux;
     if (fabs(c2) > sin(25 * M_PI / 180)) {
-      double sx = R->bx + C->r_shoulder * a->ux,
-             sy = R->by + C->r_shoulder * a->uy;
+      /* hip = where the legs' line crosses the shoulder-hip line */
       double s = ((l->cx - sx) * l->uy - (l->cy - sy) * l->ux) / c2;
       vh[nh++] = s;
     }
   }
   if (ns >= 3)
-    C->r_shoulder = median_of(vs, ns);
+    fit_shoulder(vx, vs, ns, tmp, C);
   if (nt >= 3) {
     qsort(vt, (size_t)nt, sizeof *vt, cmp_double);
     C->t_len = vt[(int)(0.9 * (nt - 1))];
+    qsort(vn, (size_t)nt, sizeof *vn, cmp_double);
+    C->t_near = vn[(int)(0.1 * (nt - 1))];
   }
   if (nh >= 3)
     C->r_hip = median_of(vh, nh);
@@ -389,22 +453,31 @@ static void learn_joints(dig_frame *fr, int n, const dig_refs *R,
       vs[na++] = fr[j].link[DIG_ARM].resid;
   if (na >= 3)
     C->arm_resid = 1.6 * median_of(vs, na);
-  free(vs), free(vt), free(vh);
+  free(vs), free(vt), free(vh), free(vx), free(vn), free(tmp);
 }
 
-/* A torso tape whose visible part starts alongside the arm, well short of
- * the shoulder, is being cut lengthwise by the arm in front of it: what is
- * left is a sliver whose line leans towards the arm, so it is not
- * measured (the arm folded back along the torso at the end of a kip). */
+/* A torso tape cut lengthwise by the arm in front of it (the arm folded
+ * along the torso at the end of a kip) leaves a sliver whose line leans
+ * toward the arm's edge, so it is not measured.  The sign of it: an end
+ * lying alongside the arm (between the bar and the shoulder, within a
+ * fifth of the arm tapes' reach of the arm line, more by the tape's own
+ * offset from the shoulder-hip line) where a whole tape does not end: the
+ * near end a quarter of the tape's length or more from the shoulder, or
+ * the far end a quarter short of a whole tape's.  t is oriented away from
+ * the shoulder. */
 static int cut_by_arm(const dig_seg *t, const dig_seg *a, const dig_refs *R,
                       const chain_scales *C) {
+  double sx = R->bx + C->r_shoulder * a->ux, sy = R->by + C->r_shoulder * a->uy;
   for (int e = 0; e < 2; e++) {
     double x, y;
     endpoint(t, e, &x, &y);
     double along = (x - R->bx) * a->ux + (y - R->by) * a->uy;
     double off = fabs((x - R->bx) * a->uy - (y - R->by) * a->ux);
-    if (along > 0 && along < C->r_shoulder - 0.25 * C->t_len &&
-        off < 0.2 * C->r_arm)
+    if (!(along > 0 && along < C->r_shoulder &&
+          off < 0.2 * C->r_arm + fabs(C->t_off)))
+      continue;
+    double u = (x - sx) * t->ux + (y - sy) * t->uy; /* from the shoulder */
+    if (e == 0 ? u > 0.25 * C->t_len : u < C->t_near + 0.75 * C->t_len)
       return 1;
   }
   return 0;
@@ -433,7 +506,7 @@ static void assign_frame(dig_frame *f, int j, const dig_refs *R,
            sy = R->by + C->r_shoulder * a->uy;
     double reach = 0.6 * C->r_hip, tol = 0.25 * C->r_arm;
     f->reason[DIG_TORSO] =
-        next_link(f, R, sx, sy, reach, tol, 1.2 * C->t_len,
+        next_link(f, R, sx, sy, C->t_off, reach, tol, 1.2 * C->t_len,
                   predict(&tr[DIG_TORSO], j), &f->link[DIG_TORSO]);
     if (f->reason[DIG_TORSO] == DIG_OK &&
         f->link[DIG_TORSO].s1 - f->link[DIG_TORSO].s0 < 0.25 * C->t_len)
@@ -448,7 +521,7 @@ static void assign_frame(dig_frame *f, int j, const dig_refs *R,
       const dig_seg *t = &f->link[DIG_TORSO];
       double hx = sx + C->r_hip * t->ux, hy = sy + C->r_hip * t->uy;
       f->reason[DIG_LEGS] =
-          next_link(f, R, hx, hy, 0.6 * C->r_hip, tol, INFINITY,
+          next_link(f, R, hx, hy, 0, 0.6 * C->r_hip, tol, INFINITY,
                     predict(&tr[DIG_LEGS], j), &f->link[DIG_LEGS]);
       if (f->reason[DIG_LEGS] == DIG_OK &&
           f->link[DIG_LEGS].s1 - f->link[DIG_LEGS].s0 < 0.25 * C->t_len)
@@ -498,6 +571,8 @@ int dig_assign(dig_frame *fr, int n, const dig_refs *R) {
   C.r_shoulder = 1.15 * C.r_arm;
   C.r_hip = 1.2 * C.r_arm;
   C.t_len = 1.0 * C.r_arm;
+  C.t_off = 0;
+  C.t_near = 0;
   C.arm_resid = R->max_resid;
   pass(fr, n, R, &C);
   learn_joints(fr, n, R, &C);

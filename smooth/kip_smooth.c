@@ -9,6 +9,7 @@
  * butterworth.c and savgol.c; this file is the command line. */
 #include "kip_cli.h"
 #include "kip_error.h"
+#include "kip_ini.h"
 #include "kip_sto.h"
 #include "smooth.h"
 
@@ -26,6 +27,9 @@ typedef struct {
   int select_set;      /* --select, --edf or --p given */
   const char *sigma_text;
   int sigma_in_deg;
+  const char *calibration;                 /* kip-digitize calibrate's INI */
+  double calib_sd;                         /* rad: its [digitize] angle_sd */
+  double calib_repeat_deg, calib_bias_deg; /* NaN when absent */
   int mc;
   unsigned long seed;
   const char *method_opt[3]; /* an option given that only one method takes */
@@ -88,7 +92,14 @@ static void usage(FILE *fp) {
       "  --sigma-deg S         measurement sd in degrees (files hold\n"
       "                        radians), e.g. from the rod calibration\n"
       "  --sigma S             measurement sd in data units\n"
-      "                        without either, each column's sigma is\n"
+      "  --calibration FILE    the angle sd measured by kip-digitize\n"
+      "                        calibrate on static rods (its -o INI:\n"
+      "                        [digitize] angle_sd, rad) as the sigma of\n"
+      "                        the angle columns (phi*, theta*, psi*);\n"
+      "                        other columns as without a sigma (header:\n"
+      "                        calibration=, calibration_angle_sd=,\n"
+      "                        sigma_from=calibration)\n"
+      "                        without any of these, each column's sigma is\n"
       "                        estimated from its residuals (header:\n"
       "                        sigma_from=residual)\n"
       "  --monte-carlo N       also smooth N noisy replicates of the fit (its\n"
@@ -219,8 +230,9 @@ static int parse_gamma(const char *v, kip_smooth_opts *o) {
 }
 
 static int parse_sigma(const char *opt, const char *v, smooth_args *a) {
-  if (a->sigma_text)
-    return kip_error(KIP_EUSAGE, "give --sigma or --sigma-deg, once");
+  if (a->sigma_text || a->calibration)
+    return kip_error(KIP_EUSAGE,
+                     "give --sigma, --sigma-deg or --calibration, once");
   a->sigma_text = v;
   a->sigma_in_deg = strcmp(opt, "--sigma-deg") == 0;
   return parse_positive(opt, v, &a->o.sigma);
@@ -281,6 +293,11 @@ static int parse_one(smooth_args *a, int argc, char **argv, int *i) {
     VALUE(parse_sigma("--sigma-deg", v, a));
   if (OPT("--sigma"))
     VALUE(parse_sigma("--sigma", v, a));
+  if (OPT("--calibration"))
+    VALUE(a->sigma_text || a->calibration
+              ? kip_error(KIP_EUSAGE,
+                          "give --sigma, --sigma-deg or --calibration, once")
+              : (a->calibration = v, KIP_OK));
   if (OPT("--sd"))
     VALUE(parse_sd(v, o));
   if (OPT("--monte-carlo"))
@@ -323,11 +340,12 @@ static int resolve_options(smooth_args *a) {
   /* spline and butterworth choose their parameter alike: by the known
    * sigma if one is given, by robust GCV otherwise */
   if (!a->select_set)
-    o->select = o->sigma > 0.0 ? KIP_SELECT_SIGMA : KIP_SELECT_GCV;
+    o->select =
+        o->sigma > 0.0 || a->calibration ? KIP_SELECT_SIGMA : KIP_SELECT_GCV;
   if (o->method != KIP_SMOOTH_SAVGOL && o->select == KIP_SELECT_SIGMA &&
-      !(o->sigma > 0.0))
-    return kip_error(KIP_EUSAGE, "--select sigma needs --sigma-deg or "
-                                 "--sigma");
+      !(o->sigma > 0.0) && !a->calibration)
+    return kip_error(KIP_EUSAGE, "--select sigma needs --sigma-deg, "
+                                 "--sigma or --calibration");
   if (o->method == KIP_SMOOTH_SPLINE && o->select == KIP_SELECT_RESIDUAL)
     return kip_error(KIP_EUSAGE, "--select residual (Winter's residual "
                                  "analysis) is for --method butterworth");
@@ -367,6 +385,64 @@ static int parse_args(smooth_args *a, int argc, char **argv) {
   if (!a->out)
     return kip_error(KIP_EUSAGE, "no output: -o OUT.sto is required");
   return resolve_options(a);
+}
+
+/* ---- the rod calibration ------------------------------------------------ */
+
+/* kip-digitize calibrate's INI: [digitize] angle_sd (rad, the RMS of
+ * measured minus known rod angles) is required, in (0, pi); angle_sd_deg,
+ * when there, must say the same in degrees; repeat_sd_deg and bias_deg are
+ * recorded in the header; any other key is an error, as in every kipup
+ * INI.  Errors name the file (and line). */
+static int read_calibration(smooth_args *a) {
+  const char *path = a->calibration;
+  kip_ini ini;
+  int st = kip_ini_read(path, &ini);
+  if (st)
+    return st;
+  double sd = NAN, deg = NAN;
+  a->calib_repeat_deg = a->calib_bias_deg = NAN;
+  const kip_ini_entry *e = kip_ini_find(&ini, "digitize.angle_sd");
+  if (!e)
+    st = kip_error(KIP_EINPUT,
+                   "%s: no angle sd: missing key 'angle_sd' in section "
+                   "[digitize] (the INI kip-digitize calibrate -o writes)",
+                   path);
+  if (!st)
+    st = kip_ini_double(&ini, "digitize.angle_sd", &sd);
+  if (!st && !(sd > 0.0 && sd < M_PI))
+    st = kip_error(KIP_EINPUT,
+                   "%s:%d: digitize.angle_sd = %g: want an angle sd in "
+                   "radians, > 0 and < pi",
+                   path, e->line, sd);
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.angle_sd_deg", &deg);
+  if (!st && !isnan(deg) &&
+      fabs(deg - sd * 180.0 / M_PI) > 1e-4 * fabs(sd * 180.0 / M_PI)) {
+    const kip_ini_entry *d = kip_ini_find(&ini, "digitize.angle_sd_deg");
+    st = kip_error(KIP_EINPUT,
+                   "%s:%d: digitize.angle_sd_deg = %g disagrees with "
+                   "angle_sd = %g rad (%g deg)",
+                   path, d->line, deg, sd, sd * 180.0 / M_PI);
+  }
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.repeat_sd_deg",
+                            &a->calib_repeat_deg);
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.bias_deg", &a->calib_bias_deg);
+  if (!st)
+    st = kip_ini_check_unused(&ini);
+  kip_ini_free(&ini);
+  if (!st)
+    a->calib_sd = sd;
+  return st;
+}
+
+/* The columns --calibration gives a sigma: angles, named as the .sto
+ * reader's degree conversion names them. */
+static int is_angle_column(const char *name) {
+  return strncmp(name, "phi", 3) == 0 || strncmp(name, "theta", 5) == 0 ||
+         strncmp(name, "psi", 3) == 0;
 }
 
 /* ---- columns -------------------------------------------------------------- */
@@ -418,6 +494,7 @@ typedef struct {
   kip_smooth_fit fit;
   double *mc_sd[3];
   double mc_ratio[3];
+  int from_calibration; /* its sigma is the calibration's angle sd */
 } column_result;
 
 /* A per-column fact: written once if every column agrees, else per
@@ -580,14 +657,28 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
                f->at_bound < 0   ? "upper cutoff (nearly interpolating)"
                : f->at_bound > 0 ? "lower cutoff (heaviest smoothing)"
                                  : "no");
-  if (searched)
-    PER_COLUMN(a->o.select == KIP_SELECT_GCV ? "gcv" : "mse", "%.6g",
+  /* the criterion's name: gcv or mse, per column when --calibration
+   * leaves some columns without a sigma */
+  int mixed = 0;
+  for (int k = 1; k < nc; k++)
+    mixed |= res[k].fit.chosen_by != res[0].fit.chosen_by;
+  if (searched && !mixed)
+    PER_COLUMN(res[0].fit.chosen_by == KIP_SELECT_GCV ? "gcv" : "mse", "%.6g",
                f->score);
+  for (int k = 0; searched && mixed && !st && k < nc; k++) {
+    char name[300];
+    snprintf(name, sizeof name, "%s.%s", in->colnames[cols[k]],
+             res[k].fit.chosen_by == KIP_SELECT_GCV ? "gcv" : "mse");
+    st = kip_sto_set_meta(s, name, "%.6g", res[k].fit.score);
+  }
   PER_COLUMN("samples_fitted", "%zu", f->nvalid);
   PER_COLUMN("edf", "%.4f", f->edf);
   PER_COLUMN("residual_rms", "%.6g", f->residual_rms);
   PER_COLUMN("sigma", "%.6g", f->sigma);
-  PER_COLUMN("sigma_from", "%s", f->sigma_given ? "given" : "residual");
+  PER_COLUMN("sigma_from", "%s",
+             !f->sigma_given           ? "residual"
+             : res[k].from_calibration ? "calibration"
+                                       : "given");
   if (kip_smooth_has_bayes(m))
     PER_COLUMN(res[0].fit.sd_kind == KIP_SD_BAYES ? "sd_operator_ratio"
                                                   : "sd_bayes_ratio",
@@ -598,7 +689,10 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
                res[k].mc_ratio[1], res[k].mc_ratio[2]);
 #undef PER_COLUMN
   free(v);
-  if (!st && !res[0].fit.sigma_given)
+  int any_estimated = 0;
+  for (int k = 0; k < nc; k++)
+    any_estimated |= !res[k].fit.sigma_given;
+  if (!st && any_estimated)
     st = kip_sto_set_meta(s, "sigma_estimate",
                           "RSS / (n - 2 tr S + tr S^T S) of each column");
   if (!st && a->mc) {
@@ -627,6 +721,22 @@ static int build_header(kip_sto *s, const kip_sto *in, const int *cols,
   if (!st && a->sigma_text)
     st = kip_sto_set_meta(s, a->sigma_in_deg ? "sigma_deg" : "sigma_given",
                           "%s", a->sigma_text);
+  if (!st && a->calibration)
+    st = kip_sto_set_meta(s, "calibration", "%s", a->calibration);
+  if (!st && a->calibration) {
+    char extra[160] = "";
+    if (!isnan(a->calib_repeat_deg))
+      snprintf(extra, sizeof extra, "; repeat_sd_deg %.6g",
+               a->calib_repeat_deg);
+    if (!isnan(a->calib_bias_deg))
+      snprintf(extra + strlen(extra), sizeof extra - strlen(extra),
+               "; bias_deg %.6g", a->calib_bias_deg);
+    st = kip_sto_set_meta(s, "calibration_angle_sd",
+                          "%.6g rad (%.6g deg), kip-digitize calibrate's "
+                          "angle_sd: the sigma of the angle columns "
+                          "(phi*, theta*, psi*)%s",
+                          a->calib_sd, a->calib_sd * 180.0 / M_PI, extra);
+  }
   if (!st)
     st = record_method(s, a);
   if (!st)
@@ -696,20 +806,51 @@ static int make_output(kip_sto *s, const char *path, const kip_sto *in,
 
 /* ---- main ----------------------------------------------------------------- */
 
+/* The options for one column: with --calibration, an angle column's sigma
+ * is the calibration's angle sd, and any other column is smoothed as
+ * without a sigma. */
+static int column_opts(const smooth_args *a, const char *name,
+                       kip_smooth_opts *o, int *from_calibration) {
+  *o = a->o;
+  *from_calibration = 0;
+  if (!a->calibration)
+    return KIP_OK;
+  if (is_angle_column(name)) {
+    o->sigma = a->calib_sd;
+    *from_calibration = 1;
+    return KIP_OK;
+  }
+  o->sigma = NAN;
+  if (o->select == KIP_SELECT_SIGMA && o->method != KIP_SMOOTH_SAVGOL) {
+    if (a->select_set)
+      return kip_error(KIP_EUSAGE,
+                       "column '%s' is not an angle (phi*, theta*, psi*): "
+                       "--calibration gives it no sigma, and --select sigma "
+                       "needs one (choose the columns with --columns)",
+                       name);
+    o->select = KIP_SELECT_GCV;
+  }
+  return KIP_OK;
+}
+
 static int smooth_one(const smooth_args *a, const kip_sto *in, int col,
                       double *t, double *y, column_result *r) {
   const size_t n = in->nrows;
   for (size_t i = 0; i < n; i++)
     y[i] = kip_sto_at(in, i, (size_t)col);
-  int st = kip_smooth_fit_alloc(&r->fit, n);
+  kip_smooth_opts o;
+  int st = column_opts(a, in->colnames[col], &o, &r->from_calibration);
+  if (st)
+    return st;
+  st = kip_smooth_fit_alloc(&r->fit, n);
   if (!st)
-    st = kip_smooth_column(&a->o, t, y, n, &r->fit);
+    st = kip_smooth_column(&o, t, y, n, &r->fit);
   if (!st && a->mc) {
     for (int d = 0; d < 3 && !st; d++)
       if (!(r->mc_sd[d] = calloc(n, sizeof(double))))
         st = kip_error(KIP_ESYSTEM, "out of memory");
     if (!st)
-      st = kip_smooth_monte_carlo(&a->o, t, y, n, &r->fit, a->mc, a->seed,
+      st = kip_smooth_monte_carlo(&o, t, y, n, &r->fit, a->mc, a->seed,
                                   r->mc_sd, r->mc_ratio);
   }
   if (st && st != KIP_ESYSTEM) {
@@ -780,6 +921,8 @@ int main(int argc, char **argv) {
   }
   smooth_args a;
   int st = parse_args(&a, argc, argv);
+  if (!st && a.calibration)
+    st = read_calibration(&a);
   if (!st)
     st = run(&a, argc, argv);
   if (st)

@@ -1,7 +1,9 @@
 /* The performer on film: filled shapes with the subject's own sizes
  * (Hanavan's frusta: radii are the measured circumferences / 2 pi, torso
  * half-depths from the chest, waist and buttock depths) and the four white
- * tapes on the link lines.  Seen along the bar, the near arm and leg hide
+ * tapes along the link lines (the torso's may be set off the shoulder-hip
+ * line across the torso, scene key body.torso_tape_offset; it stays
+ * parallel to it).  Seen along the bar, the near arm and leg hide
  * the far ones exactly, and the near arm is the outermost part of the body,
  * so it is drawn last: where it crosses the torso or the legs it hides
  * their tapes, as on the study's film. */
@@ -122,8 +124,13 @@ void synth_body_draw(cairo_t *cr, const synth_body *b, const synth_scene *sc,
   limb(cr, S, b->r_chest * 0.8, waist, b->r_waist);
   limb(cr, waist, b->r_waist, H, b->r_hip);
   if (!hidden[SYNTH_TAPE_TORSO]) {
+    /* Parallel to the link (the same angle), but it may sit across the
+     * torso from the shoulder-hip line, toward the back (offset > 0) or
+     * the front, where the arm folded along the torso does not cover it. */
+    vec back = {u2t.y, -u2t.x}; /* the front faces +x when hanging */
     grey(cr, t);
-    tape(cr, sc, S, u2t, b->l2, SYNTH_TAPE_TORSO);
+    tape(cr, sc, at(S, back, sc->torso_tape_offset), u2t, b->l2,
+         SYNTH_TAPE_TORSO);
   }
 
   /* Legs, in front of the trunk. */

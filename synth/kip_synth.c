@@ -282,6 +282,11 @@ static int setup(film *f, int argc, char **argv) {
                           "pixels_per_metre=%.6g %dx%d",
                           sc->roll * 180 / M_PI, sc->bar_x, sc->bar_y, sc->ppm,
                           sc->width, sc->height);
+  if (!st && f->have_motion && sc->torso_tape_offset != 0)
+    st = kip_sto_set_meta(t, "torso_tape_offset",
+                          "%.6g m across the torso from the shoulder-hip "
+                          "line (positive: toward the back), parallel to it",
+                          sc->torso_tape_offset);
   if (!st && f->a.hide_tape >= 0)
     st = kip_sto_set_meta(t, "hidden", "%s frames %d..%d",
                           synth_tape_names[f->a.hide_tape], f->a.hide_first,

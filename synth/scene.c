@@ -34,6 +34,7 @@ static const scene_key keys[] = {
     {"body.grey", OFF(body_grey), 0, 255, 1, 0},
     {"body.tape_grey", OFF(tape_grey), 0, 255, 1, 0},
     {"body.tape_width", OFF(tape_width), 0.001, 1, 1, 0},
+    {"body.torso_tape_offset", OFF(torso_tape_offset), -0.5, 0.5, 0, 0},
     {"strobe.x", OFF(lamp_x), -1e5, 1e5, 1, 0},
     {"strobe.y", OFF(lamp_y), -1e5, 1e5, 1, 0},
     {"strobe.radius", OFF(lamp_r), 0.5, 1e4, 1, 0},

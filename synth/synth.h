@@ -27,6 +27,9 @@ typedef struct synth_scene {
   double window_x;          /* edge: pixels right of the bar, along the
                                true horizontal */
   double body_grey, tape_grey, tape_width; /* tape_width in m */
+  double torso_tape_offset;                /* m: the torso tape's line from the
+                                              shoulder-hip line, across the torso,
+                                              positive toward the back (default 0) */
   double lamp_x, lamp_y, lamp_r;           /* pixels */
   double lamp_off, lamp_on;                /* grey levels */
   double strobe_hz, flash, phase;          /* Hz, s, s (first flash) */

@@ -74,9 +74,11 @@ if "$D" "$d/kipup.json" -o "$d/kipup.angles.sto" --overlay "$d/kipup.pdf" \
   else
     fail kipup_angles_rms_below_0.3_deg "rms phi $1 theta $2 psi $3 deg"
   fi
-  # The torso lies under the arm at the end of the kip (frames where it is
-  # within ~8 degrees of the arm line): those are hidden, the rest valid.
-  if [ "$4" -ge 124 ] && [ "$5" -eq 139 ]; then
+  # At the end of the kip the arm folds along the torso.  The torso tape
+  # runs beside the shoulder-hip line, toward the back (scene.ini's
+  # torso_tape_offset), so the arm hides it only in the few frames where
+  # the torso swings past the arm line to the back: at least 95 % valid.
+  if [ "$4" -ge 133 ] && [ "$5" -eq 139 ]; then
     pass kipup_valid_frames
   else
     fail kipup_valid_frames "$4 of $5 frames valid"
