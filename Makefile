@@ -163,13 +163,41 @@ $(OUT)/kipup.take.json: data/kipup.take.avi data/strobe.calib.avi \
 	@$(BIN)/kip-ingest data/kipup.take.avi --strobe-hz $(STROBE_HZ) \
 	    --calibration data/strobe.calib.avi -o $@
 
-$(OUT)/kipup.angles.sto: $(OUT)/kipup.take.json $(BIN)/kip-digitize
+# One run writes the angles, the overlay PDF and the report's PNG sample of
+# it (grouped targets: make runs the recipe once for all three).
+$(OUT)/kipup.angles.sto $(OUT)/kipup.overlay.pdf $(OUT)/kipup.overlay.png &: \
+    $(OUT)/kipup.take.json $(BIN)/kip-digitize
 	@echo "kip-digitize  tapes to angles (overlay: $(OUT)/kipup.overlay.pdf)"
-	@$(BIN)/kip-digitize $< --overlay $(OUT)/kipup.overlay.pdf -o $@
+	@$(BIN)/kip-digitize $< --overlay $(OUT)/kipup.overlay.pdf \
+	    --overlay-png $(OUT)/kipup.overlay.png -o $(OUT)/kipup.angles.sto
 
-$(OUT)/kipup.smoothed.sto: $(OUT)/kipup.angles.sto $(BIN)/kip-smooth
-	@echo "kip-smooth    quintic spline, GCV, with error bars"
-	@$(BIN)/kip-smooth $< --columns phi,theta,psi -o $@
+# The digitizing's angle sd, as the study measured it: static rods fixed to
+# the bar at known angles, filmed and digitized like the tapes.  The 2 s
+# clip is rendered here (about a second; at 0.5 MB it is not worth
+# shipping), timed by its own flashes (only the angles matter).
+RODS_DEG := 10,-35,60,-80
+$(OUT)/rods.calib.avi $(OUT)/rods.calib.truth.sto &: data/scene.ini \
+    data/subject.ini $(BIN)/kip-synth
+	@mkdir -p $(@D)
+	@echo "kip-synth     static rods at $(RODS_DEG) deg, 2 s"
+	@$(BIN)/kip-synth --rods $(RODS_DEG) --duration 2 --scene data/scene.ini \
+	    -o $(OUT)/rods.calib.avi
+
+$(OUT)/rods.calib.json: $(OUT)/rods.calib.avi $(BIN)/kip-ingest
+	@$(BIN)/kip-ingest $< --strobe-hz $(STROBE_HZ) -o $@
+
+$(OUT)/rods.calib.ini: $(OUT)/rods.calib.json $(BIN)/kip-digitize
+	@echo "kip-digitize  calibrate: the rods' angle sd"
+	@$(BIN)/kip-digitize calibrate $< --rods $(RODS_DEG) -o $@ \
+	    >$(OUT)/rods.calib.txt
+
+# The spline is weighted by the rods' angle sd (kip-smooth reads it from
+# the calibration file and records it in its header).
+$(OUT)/kipup.smoothed.sto: $(OUT)/kipup.angles.sto $(OUT)/rods.calib.ini \
+                           $(BIN)/kip-smooth
+	@echo "kip-smooth    quintic spline, sigma from the rods, with error bars"
+	@$(BIN)/kip-smooth $< --columns phi,theta,psi \
+	    --calibration $(OUT)/rods.calib.ini -o $@
 
 $(OUT)/kipup.film.validate.sto: $(OUT)/kipup.smoothed.sto $(MODEL_FILES) \
                                 $(BIN)/kip-validate
@@ -214,31 +242,125 @@ $(OUT)/quasi.example.%.sto: $(BIN)/kip-optimize
 	@$(BIN)/kip-optimize --method quasi --problem example --intervals 25 \
 	    --tf $* -o $@
 
+# Ch. 3.8, Figure 12: steepest descent (Formulation 2) on the example
+# (a fraction of a second), with its convergence history.
+$(OUT)/sd2.example.sto $(OUT)/sd2.example.history.sto &: $(BIN)/kip-optimize
+	@mkdir -p $(@D)
+	@echo "kip-optimize  steepest descent (sd2), example problem"
+	@$(BIN)/kip-optimize --method sd2 --problem example \
+	    -o $(OUT)/sd2.example.sto
+
 # Ch. 3.8: the minimum-time kip-up, Table 1, by steepest descent
-# (Formulations 2 and 3).  Each writes its convergence history beside it.
+# (Formulations 2 and 3).  Each run also writes, beside the solution, its
+# convergence history, its starting guess and its first iterate meeting the
+# boundary conditions (Figures 13, 14): a pattern rule with several targets
+# makes all four in one run.
 MINTIME_METHODS := sd2 sd3
 MINTIME := $(MINTIME_METHODS:%=$(OUT)/mintime.%.sto)
-$(OUT)/mintime.%.sto: data/table1.ini data/limits.ini data/subject.ini \
-                      $(BIN)/kip-optimize
+MINTIME_SIDES := $(foreach m,$(MINTIME_METHODS),\
+    $(foreach s,history initial feasible,$(OUT)/mintime.$(m).$(s).sto))
+$(OUT)/mintime.%.sto $(OUT)/mintime.%.history.sto \
+$(OUT)/mintime.%.initial.sto $(OUT)/mintime.%.feasible.sto: \
+    data/table1.ini data/limits.ini data/subject.ini $(BIN)/kip-optimize
 	@mkdir -p $(@D)
 	@echo "kip-optimize  minimum-time kip-up, --method $*"
-	@$(BIN)/kip-optimize --method $* -o $@
+	@$(BIN)/kip-optimize --method $* -o $(OUT)/mintime.$*.sto
 
 DEMO_INPUTS := $(OUT)/swing.validate.sto $(OUT)/kipup.validate.sto \
-               $(OUT)/kipup.restarts.validate.sto $(QUASI_EXAMPLE) $(MINTIME)
+               $(OUT)/kipup.restarts.validate.sto $(QUASI_EXAMPLE) \
+               $(OUT)/sd2.example.sto $(OUT)/sd2.example.history.sto \
+               $(MINTIME) $(MINTIME_SIDES)
+# The film's figures (5, the overlay sample, the table of errors); the
+# truth file is the synthetic take's, found beside its video.
+FILM_INPUTS := $(OUT)/kipup.take.json $(OUT)/kipup.angles.sto \
+               $(OUT)/kipup.overlay.png $(OUT)/kipup.smoothed.sto \
+               $(OUT)/kipup.film.validate.sto $(OUT)/rods.calib.ini \
+               data/kipup.take.truth.sto
 
 # Ch. 2.5 and 3: the report.
-$(OUT)/report.pdf: $(DEMO_INPUTS) data/kipup.sto data/limits.ini \
-                   data/subject.ini $(BIN)/kip-report
+$(OUT)/report.pdf: $(DEMO_INPUTS) $(FILM_INPUTS) data/kipup.sto \
+                   data/limits.ini data/subject.ini $(BIN)/kip-report
 	@echo "kip-report    $@ (PNGs in $(OUT)/figures)"
 	@$(BIN)/kip-report --dir $(OUT) --png-dir $(OUT)/figures -o $@
 
-demo: $(OUT)/report.pdf $(OUT)/kipup.film.validate.sto
+demo: $(OUT)/report.pdf
 	@sh scripts/headline.sh $(OUT)/swing.validate.sto \
 	    $(OUT)/kipup.validate.sto $(OUT)/kipup.restarts.validate.sto
 
+# The README's figures (docs/figures, committed): three of the report's
+# pages at 96 dpi, drawn again from the demo's outputs.
+DOC_FIGURES := fig05 fig15 sticks
+.PHONY: docs-figures
+docs-figures: $(OUT)/report.pdf
+	@mkdir -p docs/figures
+	@$(BIN)/kip-report --dir $(OUT) --png-dir $(OUT)/figures-96 --png-dpi 96 \
+	    -o $(OUT)/report-96.pdf
+	@cp $(DOC_FIGURES:%=$(OUT)/figures-96/%.png) docs/figures/
+	@echo "docs/figures: $(DOC_FIGURES:%=%.png)"
+
 bench: $(PROGRAMS)
 	@KIP_BIN=$(BIN) sh tests/bench.sh
+
+# ---- hardening (issue 7): fuzzing ------------------------------------------
+# `make fuzz [FUZZ_SECONDS=60]` runs every parser's fuzz target
+# (tests/fuzz/fuzz_*.c) under libFuzzer with ASan + UBSan for FUZZ_SECONDS
+# each and prints the executions per target; a crash, hang, leak or broken
+# promise fails it (tests/fuzz/run.sh).  libFuzzer needs clang's coverage
+# instrumentation, so lib/ (and the two parsers that live in stages) are
+# compiled again with clang into $(BUILD)/fuzz/, not taken from libkip.a.
+.PHONY: fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_CC      ?= clang
+FUZZ_FLAGS   := -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined \
+                -fno-sanitize-recover=undefined
+FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
+FUZZ_LIBOBJ  := $(LIB_SRC:%.c=$(BUILD)/fuzz/%.o)
+FUZZ_EXTRA_bc    := $(BUILD)/fuzz/optimize/ocp.o
+FUZZ_EXTRA_scene := $(BUILD)/fuzz/synth/scene.o
+
+$(BUILD)/fuzz/%.o: %.c | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(call say,FUZZCC,$<)
+	$(Q)$(FUZZ_CC) $(CPPFLAGS) -DKIP_FUZZ_LIBFUZZER $(PKG_CFLAGS) -std=c11 \
+	    $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
+
+define fuzz_program
+$(BUILD)/fuzz/fuzz_$(1): $(BUILD)/fuzz/tests/fuzz/fuzz_$(1).o \
+    $(FUZZ_EXTRA_$(1)) $(FUZZ_LIBOBJ)
+	$$(call say,LINK,$$@)
+	$$(Q)$$(FUZZ_CC) $$(FUZZ_FLAGS) -fsanitize=fuzzer $$^ $$(LDLIBS) -o $$@
+endef
+$(foreach t,$(FUZZ_TARGETS),$(eval $(call fuzz_program,$(t))))
+
+fuzz: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(BUILD)/fuzz \
+	    $(FUZZ_TARGETS)
+
+# ---- hardening (issue 7): valgrind ------------------------------------------
+# `make valgrind`: every demo stage once under memcheck (tests/valgrind.sh),
+# on the inputs of a demo run into $(BUILD)/valgrind/demo; a definite leak or
+# a memory error fails it; suppressions are third-party only
+# (tests/valgrind.supp).  The shim lets valgrind load libhwy (OpenCV's
+# libjxl) on CPUs that hide rdtscp (tests/valgrind_hwy.c).
+.PHONY: valgrind
+VALGRIND_SHIM := $(BUILD)/valgrind/hwy_shim.so
+$(VALGRIND_SHIM): tests/valgrind_hwy.c
+	@mkdir -p $(@D)
+	$(Q)$(CC) -shared -fPIC -O2 $< -o $@
+valgrind: $(PROGRAMS) $(VALGRIND_SHIM)
+	@[ "$(SANITIZE)" != 1 ] || { echo "valgrind: not with SANITIZE=1" >&2; exit 2; }
+	@$(MAKE) --no-print-directory demo OUT=$(BUILD)/valgrind/demo
+	@sh tests/valgrind.sh $(BIN) $(BUILD)/valgrind/demo $(BUILD)/valgrind/run \
+	    $(abspath $(VALGRIND_SHIM))
+
+# make check replays the kept fuzz inputs (tests/test_fuzz_regress.c) in the
+# normal build, with the two stage parsers it fuzzes.
+$(BUILD)/tests/test_fuzz_regress: $(BUILD)/tests/test_fuzz_regress.o \
+    $(BUILD)/optimize/ocp.o $(BUILD)/synth/scene.o $(LIBKIP)
+	@mkdir -p $(@D)
+	$(call say,LINK,$@)
+	$(Q)$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
+-include $(wildcard $(BUILD)/fuzz/*/*.d $(BUILD)/fuzz/*/*/*.d)
 
 format:
 	clang-format -i lib/*.[ch] $(VIDEO_SRC) lib/video/*.h \

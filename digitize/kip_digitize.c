@@ -27,7 +27,7 @@
 enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 };
 
 typedef struct dargs {
-  const char *take, *out, *overlay;
+  const char *take, *out, *overlay, *overlay_png;
   int every, calibrate, decode_only, have_bar;
   double bar[2];
   double rods[32];
@@ -53,10 +53,14 @@ static void usage(FILE *fp) {
       "                    with angle_sd (default: print only)\n"
       "--overlay FILE.pdf  draw the fitted lines, bar and vertical on every\n"
       "                    n-th frame\n"
+      "--overlay-png FILE.png  four of the overlay frames, spread over the\n"
+      "                    take, on one PNG sheet (for the report)\n"
       "--every N           overlay every N-th frame (default 10)\n"
       "--bar X,Y           the bar in pixels from the top-left (default: the\n"
       "                    common point of the arm lines over the take)\n"
-      "--tophat N          top-hat element, px, odd (default 9)\n"
+      "--tophat N          top-hat element, px, odd (default 5: a little\n"
+      "                    wider than a blurred tape, so that a tape near a\n"
+      "                    brighter background keeps its weight)\n"
       "--max-jump DEG      refuse a link turning this far from its track in\n"
       "                    one frame (default 35)\n"
       "--rods DEG,...      calibrate: the rods' known angles from the\n"
@@ -71,7 +75,7 @@ static void usage(FILE *fp) {
 static int parse_args(int argc, char **argv, dargs *a) {
   memset(a, 0, sizeof *a);
   a->every = 10;
-  a->tophat = 9;
+  a->tophat = 5;
   a->max_jump_deg = 35;
   int i = 1;
   if (i < argc && strcmp(argv[i], "calibrate") == 0) {
@@ -95,6 +99,11 @@ static int parse_args(int argc, char **argv, dargs *a) {
       a->out = v;
     } else if (IS("--overlay")) {
       a->overlay = v;
+    } else if (IS("--overlay-png")) {
+      size_t len = strlen(v);
+      if (len < 5 || strcmp(v + len - 4, ".png") != 0)
+        st = kip_error(KIP_EUSAGE, "--overlay-png: want a FILE.png");
+      a->overlay_png = v;
     } else if (IS("--every")) {
       st = kip_cli_double(o, v, &x);
       if (!st && (x < 1 || x != floor(x) || x > 1e6))
@@ -221,7 +230,7 @@ static int decode_pass(const dargs *a, take_data *d) {
       if (next_still <= j)
         next_still = j + 1;
     }
-    if (!st && a->overlay && j % a->every == 0) {
+    if (!st && (a->overlay || a->overlay_png) && j % a->every == 0) {
       d->pages[d->npages].frame = j;
       st = keep_copy(&f, &d->pages[d->npages].img);
       if (!st)
@@ -450,6 +459,9 @@ static int run(const dargs *a, int argc, char **argv) {
     if (!st && a->overlay)
       st = dig_overlay_write(a->overlay, d.pages, d.npages, d.fr, &R, edge_x,
                              d.t.height);
+    if (!st && a->overlay_png)
+      st = dig_overlay_write(a->overlay_png, d.pages, d.npages, d.fr, &R,
+                             edge_x, d.t.height);
     if (!st)
       st = write_angles(a, &d, &R, edge_resid, bar_lines, argc, argv);
   }

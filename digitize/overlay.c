@@ -1,6 +1,8 @@
 /* --overlay: every n-th frame with the fitted link lines, the bar and the
  * vertical reference drawn on it, one PDF page per frame, so a person can
- * check the tracking at a glance. */
+ * check the tracking at a glance.  --overlay-png: four of those frames,
+ * spread over the take, on one PNG sheet, because the report (cairo) can
+ * place a PNG but cannot read a PDF. */
 #include "digitize.h"
 
 #include "kip_error.h"
@@ -87,9 +89,61 @@ static void page(cairo_t *cr, const dig_overlay_page *p, const dig_frame *f,
   cairo_show_text(cr, buf);
 }
 
+static int ends_with(const char *s, const char *suffix) {
+  size_t n = strlen(s), k = strlen(suffix);
+  return n >= k && strcmp(s + n - k, suffix) == 0;
+}
+
+/* The PNG sheet: SHEET_COLS x SHEET_ROWS pages at SHEET_SCALE, the first
+ * and the last page and evenly spaced ones between. */
+enum { SHEET_COLS = 2, SHEET_ROWS = 2 };
+#define SHEET_SCALE 1.5
+
+static int write_sheet(const char *path, const dig_overlay_page *pages, int n,
+                       const dig_frame *fr, const dig_refs *R, double edge_x,
+                       int height) {
+  if (n == 0)
+    return kip_error(KIP_EINPUT, "%s: no frames to draw", path);
+  int cells = SHEET_COLS * SHEET_ROWS, show = n < cells ? n : cells;
+  int w = pages[0].img.w, h = pages[0].img.h;
+  int cw = (int)(SHEET_SCALE * w), ch = (int)(SHEET_SCALE * h);
+  cairo_surface_t *s = cairo_image_surface_create(
+      CAIRO_FORMAT_RGB24, SHEET_COLS * cw + SHEET_COLS - 1,
+      SHEET_ROWS * ch + SHEET_ROWS - 1);
+  cairo_t *cr = cairo_create(s);
+  cairo_set_source_rgb(cr, 1, 1, 1); /* the 1 px gutters */
+  cairo_paint(cr);
+  for (int k = 0; k < show; k++) {
+    int i = show > 1 ? (int)lround((double)k * (n - 1) / (show - 1)) : 0;
+    cairo_save(cr);
+    cairo_translate(cr, (k % SHEET_COLS) * (cw + 1),
+                    (k / SHEET_COLS) * (ch + 1));
+    cairo_scale(cr, SHEET_SCALE, SHEET_SCALE);
+    page(cr, &pages[i], &fr[pages[i].frame], R, edge_x, height);
+    cairo_restore(cr);
+  }
+  cairo_destroy(cr);
+  kip_outfile out;
+  int st = cairo_surface_status(s) != CAIRO_STATUS_SUCCESS
+               ? kip_error(KIP_ESYSTEM, "%s: cairo: %s", path,
+                           cairo_status_to_string(cairo_surface_status(s)))
+               : kip_outfile_open(&out, path);
+  if (!st && cairo_surface_write_to_png_stream(s, to_file, out.fp) !=
+                 CAIRO_STATUS_SUCCESS) {
+    kip_outfile_abort(&out);
+    st = kip_error(KIP_ESYSTEM, "%s: cannot write the PNG", path);
+  } else if (!st) {
+    st = kip_outfile_commit(&out);
+  }
+  cairo_surface_destroy(s);
+  return st;
+}
+
 int dig_overlay_write(const char *path, const dig_overlay_page *pages, int n,
                       const dig_frame *fr, const dig_refs *R, double edge_x,
                       int height) {
+  if (ends_with(path, ".png"))
+    return write_sheet(path, pages, n, fr, R, edge_x, height);
   kip_outfile out;
   int st = kip_outfile_open(&out, path);
   if (st)

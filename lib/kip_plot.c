@@ -345,6 +345,9 @@ static void legend_swatch(kip_axes *ax, int k, double x, double yy,
     apply_style(cr, s);
     cairo_set_dash(cr, NULL, 0, 0);
     cairo_set_line_width(cr, 0.7);
+    /* A fresh sub-path: the arc would otherwise be joined by a line to
+     * the point where the previous entry's text ended. */
+    cairo_new_sub_path(cr);
     marker(cr, s->marker ? s->marker : 1, x + swatch / 2, yy, 1.8);
     cairo_stroke(cr);
   } else {

@@ -51,8 +51,8 @@ static void draw_fig06(cairo_t *cr, const figure_data *d, double x, double y,
   kip_range yr = range_of(m, s->nrows);
   kip_range_add(&yr, c, s->nrows);
   kip_axes ax;
-  kip_axes_begin(&ax, cr, x, y, w, h, range_of(t, s->nrows), yr, 1,
-                 "time (s)", "phi (deg)", "Swing: measured and computed phi");
+  kip_axes_begin(&ax, cr, x, y, w, h, range_of(t, s->nrows), yr, 1, "time (s)",
+                 "phi (deg)", "Swing: measured and computed phi");
   kip_axes_line(&ax, t, m, s->nrows, kip_style_series(0), "1  measured");
   kip_axes_line(&ax, t, c, s->nrows, kip_style_series(1),
                 "2  computed, one integration");
@@ -60,7 +60,8 @@ static void draw_fig06(cairo_t *cr, const figure_data *d, double x, double y,
   free(t), free(m), free(c);
 }
 
-/* ---- Figure 7: the kip-up, restarted -------------------------------------- */
+/* ---- Figure 7: the kip-up, restarted --------------------------------------
+ */
 
 static int load_fig07(const report_inputs *in, figure_data *d) {
   int st = report_load_sto(d, in->kipup_restarts, "Figure 7");
@@ -129,8 +130,8 @@ static void draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
   for (size_t i = 0; i < one->nrows; i++)
     c1[i] -= m1[i];
   kip_range_add(&er, c1, one->nrows);
-  kip_axes_begin(&ax, cr, x, y + h1 + 45, w, h2, range_of(t, s->nrows), er,
-                 1, "time (s)", "computed - measured (deg)", "Difference");
+  kip_axes_begin(&ax, cr, x, y + h1 + 45, w, h2, range_of(t, s->nrows), er, 1,
+                 "time (s)", "computed - measured (deg)", "Difference");
   kip_axes_hline(&ax, 0, kip_style_band(3), NULL);
   kip_axes_line(&ax, t1, c1, one->nrows, grey, NULL);
   for (int k = 1; k <= nseg && k < 64; k++) {
@@ -141,7 +142,8 @@ static void draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
   free(t), free(m), free(t1), free(c1), free(m1);
 }
 
-/* ---- Figure 8: the control limits ------------------------------------------ */
+/* ---- Figure 8: the control limits ------------------------------------------
+ */
 
 static int load_fig08(const report_inputs *in, figure_data *d) {
   kip_limits lim;
@@ -198,7 +200,8 @@ static void draw_fig08(cairo_t *cr, const figure_data *d, double x, double y,
   free(a);
 }
 
-/* ---- Figure 10: quasilinearization on the example ---------------------------- */
+/* ---- Figure 10: quasilinearization on the example
+ * ---------------------------- */
 
 static int load_fig10(const report_inputs *in, figure_data *d) {
   char srcs[3][700];
@@ -235,9 +238,8 @@ static void draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
     kip_range_add_value(&yr, p == 0 ? -1.1 : 0);
     kip_range_add_value(&yr, p == 0 ? 1.1 : 1);
     kip_axes ax;
-    kip_axes_begin(&ax, cr, x, y + p * (ph + 50), w, ph, xr, yr, 1,
-                   "time (s)", yl[p],
-                   p == 0 ? "Control" : "Position x1");
+    kip_axes_begin(&ax, cr, x, y + p * (ph + 50), w, ph, xr, yr, 1, "time (s)",
+                   yl[p], p == 0 ? "Control" : "Position x1");
     /* the exact solution */
     double te[201], ve[201];
     for (int k = 0; k <= 200; k++) {
@@ -263,7 +265,8 @@ static void draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
   }
 }
 
-/* ---- Figure 18: measured minus model angle -------------------------------------- */
+/* ---- Figure 18: measured minus model angle
+ * -------------------------------------- */
 
 static int load_fig18(const report_inputs *in, figure_data *d) {
   int st = report_load_sto(d, in->kipup_motion, "Figure 18");
@@ -300,8 +303,8 @@ static void draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
   kip_range yr = range_of(th, s->nrows);
   kip_range_add(&yr, ps, s->nrows);
   kip_axes ax;
-  kip_axes_begin(&ax, cr, x, y, w, h, range_of(t, s->nrows), yr, 1,
-                 "time (s)", "measured - model (deg)",
+  kip_axes_begin(&ax, cr, x, y, w, h, range_of(t, s->nrows), yr, 1, "time (s)",
+                 "measured - model (deg)",
                  "Torso deformation seen in the joint angles");
   kip_axes_line(&ax, t, th, s->nrows, kip_style_series(0), "theta");
   kip_axes_line(&ax, t, ps, s->nrows, kip_style_series(1), "psi");
@@ -309,12 +312,24 @@ static void draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
   free(t), free(th), free(tl), free(ps), free(pl);
 }
 
+/* The report's pages after the title page, in the order of the study;
+ * the table of errors closes it. */
 const figure report_figures[] = {
+    {"overlay", "The digitizing: a sample of kip-digitize's overlay",
+     load_fig_overlay, draw_fig_overlay},
+    {"fig05", "Figure 5: measured and smoothed angles of the kip-up",
+     load_fig05, draw_fig05},
     {"fig06", "Figure 6: swinging motion", load_fig06, draw_fig06},
     {"fig07", "Figure 7: kip-up with restarts", load_fig07, draw_fig07},
     {"fig08", "Figure 8: control limit functions", load_fig08, draw_fig08},
-    {"fig10", "Figure 10: quasilinearization, example", load_fig10,
-     draw_fig10},
+    {"fig10", "Figure 10: quasilinearization, example", load_fig10, draw_fig10},
+    {"fig12", "Figure 12: steepest descent, example", load_fig12, draw_fig12},
+    {"fig13", "Figure 13: the starting guess of the minimum-time kip-up",
+     load_fig13, draw_fig_guess},
+    {"fig14",
+     "Figure 14: a non-optimal control meeting the boundary "
+     "conditions",
+     load_fig14, draw_fig_guess},
     {"fig15", "Figures 15-16: minimum-time controls and their limits",
      load_fig_controls, draw_fig_controls},
     {"fig17", "Figure 17: angle histories of the minimum-time kip-up",
@@ -324,5 +339,7 @@ const figure report_figures[] = {
      load_fig_sticks, draw_fig_sticks},
     {"convergence", "Convergence of the minimum-time methods",
      load_fig_convergence, draw_fig_convergence},
+    {"errors", "Table of errors per stage", load_errors_table,
+     draw_errors_table},
 };
 const int report_nfigures = sizeof report_figures / sizeof report_figures[0];

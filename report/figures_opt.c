@@ -13,9 +13,12 @@
 #define DEG (180.0 / M_PI)
 #define FTLB 1.3558179483
 
-/* The direct method will join as the primary once it is certified. */
+/* The direct method will join as the primary once it is certified: put
+ * "direct" first here (report_inputs holds up to 4 methods). */
 const char *const report_mintime_methods[] = {"sd2", "sd3"};
-const int report_nmintime = 2;
+const int report_nmintime =
+    sizeof report_mintime_methods / sizeof report_mintime_methods[0];
+const char *const report_guess_method = "sd2";
 
 static double *col_scaled(const kip_sto *s, const char *name, double k) {
   double *v = report_column(s, name);
@@ -44,7 +47,8 @@ static double last_time(const kip_sto *s) {
   return s->nrows ? kip_sto_at(s, s->nrows - 1, 0) : NAN;
 }
 
-/* ---- controls with limits --------------------------------------------------- */
+/* ---- controls with limits ---------------------------------------------------
+ */
 
 /* "sd2 (t_f = 1.919 s), sd3 (...)" for captions. */
 static void method_list(char *buf, size_t cap, const figure_data *d) {
@@ -80,8 +84,9 @@ int load_fig_controls(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-void draw_fig_controls(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h) {
+void report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
+                          const char *const *label, double x, double y,
+                          double w, double h, int time_label) {
   const char *u[2] = {"u1", "u2"}, *lo[2] = {"u1_lo", "u2_lo"},
              *hi[2] = {"u1_hi", "u2_hi"};
   const char *title[2] = {"Shoulder torque u1", "Hip torque u2"};
@@ -90,41 +95,49 @@ void draw_fig_controls(cairo_t *cr, const figure_data *d, double x, double y,
     kip_range xr, yr;
     kip_range_init(&xr);
     kip_range_init(&yr);
-    for (int k = 0; k < report_nmintime; k++) {
-      const kip_sto *s = &d->sto[k];
-      double *t = report_column(s, "time");
-      double *v = col_scaled(s, u[p], 1 / FTLB), *l = col_scaled(s, lo[p], 1 / FTLB);
-      double *hh = col_scaled(s, hi[p], 1 / FTLB);
-      kip_range_add(&xr, t, s->nrows);
-      kip_range_add(&yr, v, s->nrows);
-      kip_range_add(&yr, l, s->nrows);
-      kip_range_add(&yr, hh, s->nrows);
+    for (int k = 0; k < n; k++) {
+      double *t = report_column(&s[k], "time");
+      double *v = col_scaled(&s[k], u[p], 1 / FTLB);
+      double *l = col_scaled(&s[k], lo[p], 1 / FTLB);
+      double *hh = col_scaled(&s[k], hi[p], 1 / FTLB);
+      kip_range_add(&xr, t, s[k].nrows);
+      kip_range_add(&yr, v, s[k].nrows);
+      kip_range_add(&yr, l, s[k].nrows);
+      kip_range_add(&yr, hh, s[k].nrows);
       free(t), free(v), free(l), free(hh);
     }
     kip_axes ax;
     kip_axes_begin(&ax, cr, x, y + p * (ph + 45), w, ph, xr, yr, 1,
-                   p ? "time (s)" : NULL, "torque (ft-lb)", title[p]);
-    for (int k = report_nmintime - 1; k >= 0; k--) {
-      int q = k;
-      const kip_sto *s = &d->sto[k];
-      double *t = report_column(s, "time");
-      double *v = col_scaled(s, u[p], 1 / FTLB), *l = col_scaled(s, lo[p], 1 / FTLB);
-      double *hh = col_scaled(s, hi[p], 1 / FTLB);
-      kip_style lim = kip_style_band(q);
+                   p && time_label ? "time (s)" : NULL, "torque (ft-lb)",
+                   title[p]);
+    /* The primary (k = 0) is drawn last, on top. */
+    for (int k = n - 1; k >= 0; k--) {
+      double *t = report_column(&s[k], "time");
+      double *v = col_scaled(&s[k], u[p], 1 / FTLB);
+      double *l = col_scaled(&s[k], lo[p], 1 / FTLB);
+      double *hh = col_scaled(&s[k], hi[p], 1 / FTLB);
+      kip_style lim = kip_style_band(k);
       lim.width = 0.8;
-      kip_axes_line(&ax, t, l, s->nrows, lim, NULL);
-      kip_axes_line(&ax, t, hh, s->nrows, lim, NULL);
-      char label[64];
-      snprintf(label, sizeof label, "%s, t_f = %.3f s",
-               report_mintime_methods[k], atof(meta(s, "tf")));
-      kip_axes_line(&ax, t, v, s->nrows, kip_style_series(q), label);
+      kip_axes_line(&ax, t, l, s[k].nrows, lim, NULL);
+      kip_axes_line(&ax, t, hh, s[k].nrows, lim, NULL);
+      char text[96];
+      snprintf(text, sizeof text, "%s, t_f = %.3f s", label[k],
+               atof(meta(&s[k], "tf")));
+      kip_axes_line(&ax, t, v, s[k].nrows, kip_style_series(k), text);
       free(t), free(v), free(l), free(hh);
     }
     kip_axes_end(&ax);
   }
 }
 
-/* ---- angle histories ---------------------------------------------------------- */
+void draw_fig_controls(cairo_t *cr, const figure_data *d, double x, double y,
+                       double w, double h) {
+  report_draw_controls(cr, d->sto, report_nmintime, report_mintime_methods, x,
+                       y, w, h, 1);
+}
+
+/* ---- angle histories
+ * ---------------------------------------------------------- */
 
 int load_fig_angles(const report_inputs *in, figure_data *d) {
   char srcs[4][700], methods[400], sources[2900];
@@ -181,7 +194,8 @@ void draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
   }
 }
 
-/* ---- the chronophotograph ---------------------------------------------------------- */
+/* ---- the chronophotograph
+ * ---------------------------------------------------------- */
 
 int load_fig_sticks(const report_inputs *in, figure_data *d) {
   int st = report_load_sto(d, in->kipup_motion, "the stick-figure sequence");
@@ -274,13 +288,14 @@ void draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
     double yy = y + m * (2 * rh + 30);
     kip_text_block(cr, x - 40, yy - 12, w, 9, 1, label[m]);
     for (int r = 0; r < 2; r++)
-      if (stick_row(cr, &d->sto[m], d, x - 40, yy + r * rh, w + 40, rh,
-                    1.4 * r, 7, st[m]))
+      if (stick_row(cr, &d->sto[m], d, x - 40, yy + r * rh, w + 40, rh, 1.4 * r,
+                    7, st[m]))
         break;
   }
 }
 
-/* ---- convergence ---------------------------------------------------------------------- */
+/* ---- convergence
+ * ---------------------------------------------------------------------- */
 
 int load_fig_convergence(const report_inputs *in, figure_data *d) {
   char sources[2900] = "";
@@ -300,8 +315,8 @@ int load_fig_convergence(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-void draw_fig_convergence(cairo_t *cr, const figure_data *d, double x,
-                          double y, double w, double h) {
+void draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
+                          double w, double h) {
   double ph = (h - 45) / 2;
   for (int p = 0; p < 2; p++) {
     kip_range xr, yr;

@@ -5,8 +5,8 @@
  * writes nothing. */
 #include "kip_cli.h"
 #include "kip_error.h"
-#include "kip_outfile.h"
 #include "kip_links_io.h"
+#include "kip_outfile.h"
 #include "report.h"
 
 #include <cairo-pdf.h>
@@ -16,11 +16,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 static const char *prog = "kip-report";
 
 #define MARGIN 54.0
-#define PNG_SCALE 2.0 /* 144 dpi */
 
 int report_load_sto(figure_data *d, const char *path, const char *figure_id) {
   if (d->nsto == (int)(sizeof d->sto / sizeof d->sto[0]))
@@ -44,8 +44,7 @@ double *report_column(const kip_sto *s, const char *name) {
   return v;
 }
 
-void report_source(char *buf, size_t cap, const kip_sto *s,
-                   const char *path) {
+void report_source(char *buf, size_t cap, const kip_sto *s, const char *path) {
   const char *cmd = kip_sto_meta(s, "command");
   if (cmd)
     snprintf(buf, cap, "%s (made by: %s)", path, cmd);
@@ -53,34 +52,97 @@ void report_source(char *buf, size_t cap, const kip_sto *s,
     snprintf(buf, cap, "%s", path);
 }
 
+const figure_data *report_data_of(const figure_data *all, const char *id) {
+  for (int k = 0; k < report_nfigures; k++)
+    if (!strcmp(report_figures[k].id, id))
+      return &all[k];
+  return NULL;
+}
+
+const char *report_meta(const kip_sto *s, const char *key) {
+  const char *v = kip_sto_meta(s, key);
+  return v ? v : "?";
+}
+
+double report_at_time(const kip_sto *s, int j, double t) {
+  if (j < 0 || s->nrows == 0 || !(t >= kip_sto_at(s, 0, 0)) ||
+      t > kip_sto_at(s, s->nrows - 1, 0))
+    return NAN;
+  size_t lo = 0, hi = s->nrows - 1;
+  while (hi - lo > 1) {
+    size_t mid = (lo + hi) / 2;
+    if (kip_sto_at(s, mid, 0) <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  double t0 = kip_sto_at(s, lo, 0), t1 = kip_sto_at(s, hi, 0);
+  double v0 = kip_sto_at(s, lo, (size_t)j), v1 = kip_sto_at(s, hi, (size_t)j);
+  if (t1 <= t0)
+    return v0;
+  double a = (t - t0) / (t1 - t0);
+  return a == 0 ? v0 : a == 1 ? v1 : v0 + a * (v1 - v0);
+}
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+double report_median_col(const kip_sto *s, int j) {
+  double *v = malloc(sizeof *v * (s->nrows ? s->nrows : 1));
+  size_t n = 0;
+  for (size_t i = 0; v && j >= 0 && i < s->nrows; i++)
+    if (isfinite(kip_sto_at(s, i, (size_t)j)))
+      v[n++] = kip_sto_at(s, i, (size_t)j);
+  double m = NAN;
+  if (n) {
+    qsort(v, n, sizeof *v, cmp_double);
+    m = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
+  free(v);
+  return m;
+}
+
 typedef struct options {
   const char *out, *png_dir;
+  double png_scale; /* PNG pixels per pt: dpi / 72 */
   report_inputs in;
   int argc;
   char **argv;
 } options;
 
 static void usage(FILE *fp) {
-  fputs("usage: kip-report [-o report.pdf] [--png-dir DIR] [--dir OUT]\n"
-        "\n"
-        "Draw the report of the reduction: a title page with the headline\n"
-        "figures, then one page per figure, each with a caption naming the\n"
-        "file it was drawn from.  Inputs are the pipeline's outputs in the\n"
-        "directory OUT (default out/), as `make demo` writes them:\n"
-        "  swing.validate.sto  kipup.validate.sto  kipup.restarts.validate.sto\n"
-        "  quasi.example.2.25.sto  quasi.example.2.05.sto\n"
-        "  quasi.example.2.005.sto\n"
-        "and the data files data/kipup.sto, data/limits.ini, data/subject.ini.\n"
-        "\n"
-        "  --dir OUT        where the pipeline's outputs are (default out)\n"
-        "  --motion FILE    the kip-up motion (default data/kipup.sto)\n"
-        "  --limits FILE    limits file (default data/limits.ini)\n"
-        "  --subject FILE   subject or model file (default data/subject.ini)\n"
-        "  -o, --out FILE   the PDF (default OUT/report.pdf)\n"
-        "  --png-dir DIR    also write one PNG per figure into DIR\n"
-        "  -v, --verbose    progress on stderr\n"
-        "  -h, --help       this text;  --version  the version\n",
-        fp);
+  fputs(
+      "usage: kip-report [-o report.pdf] [--png-dir DIR] [--dir OUT]\n"
+      "\n"
+      "Draw the report of the reduction: a title page with the headline\n"
+      "figures, then one page per figure, each with a caption naming the\n"
+      "file it was drawn from.  Inputs are the pipeline's outputs in the\n"
+      "directory OUT (default out/), as `make demo` writes them:\n"
+      "  the film: kipup.take.json  kipup.angles.sto  kipup.overlay.png\n"
+      "    kipup.smoothed.sto  kipup.film.validate.sto  rods.calib.ini\n"
+      "  swing.validate.sto  kipup.validate.sto  kipup.restarts.validate.sto\n"
+      "  quasi.example.2.25.sto  quasi.example.2.05.sto\n"
+      "  quasi.example.2.005.sto  sd2.example.sto (+ .history.sto)\n"
+      "  mintime.M.sto (+ .history.sto) for M = sd2, sd3\n"
+      "  mintime.sd2.initial.sto  mintime.sd2.feasible.sto\n"
+      "and the data files data/kipup.sto, data/limits.ini, data/subject.ini.\n"
+      "A missing or malformed input is named with the figure that needed\n"
+      "it, and no report is written.\n"
+      "\n"
+      "  --dir OUT        where the pipeline's outputs are (default out)\n"
+      "  --truth FILE     the take's true angles (default: beside the take's\n"
+      "                   video, VIDEO.truth.sto, when there is one)\n"
+      "  --motion FILE    the kip-up motion (default data/kipup.sto)\n"
+      "  --limits FILE    limits file (default data/limits.ini)\n"
+      "  --subject FILE   subject or model file (default data/subject.ini)\n"
+      "  -o, --out FILE   the PDF (default OUT/report.pdf)\n"
+      "  --png-dir DIR    also write one PNG per figure into DIR\n"
+      "  --png-dpi N      their resolution (default 144)\n"
+      "  -v, --verbose    progress on stderr\n"
+      "  -h, --help       this text;  --version  the version\n",
+      fp);
 }
 
 static void set_inputs(report_inputs *in, const char *dir) {
@@ -94,9 +156,22 @@ static void set_inputs(report_inputs *in, const char *dir) {
   for (int k = 0; k < report_nmintime; k++) {
     snprintf(in->mintime[k], sizeof in->mintime[k], "%s/mintime.%s.sto", dir,
              report_mintime_methods[k]);
-    snprintf(in->history[k], sizeof in->history[k],
-             "%s/mintime.%s.history.sto", dir, report_mintime_methods[k]);
+    snprintf(in->history[k], sizeof in->history[k], "%s/mintime.%s.history.sto",
+             dir, report_mintime_methods[k]);
   }
+#define PATH(field, ...) snprintf(in->field, sizeof in->field, __VA_ARGS__)
+  PATH(sd_example, "%s/sd2.example.sto", dir);
+  PATH(sd_example_history, "%s/sd2.example.history.sto", dir);
+  PATH(guess_solution, "%s/mintime.%s.sto", dir, report_guess_method);
+  PATH(guess_initial, "%s/mintime.%s.initial.sto", dir, report_guess_method);
+  PATH(guess_feasible, "%s/mintime.%s.feasible.sto", dir, report_guess_method);
+  PATH(take, "%s/kipup.take.json", dir);
+  PATH(angles, "%s/kipup.angles.sto", dir);
+  PATH(overlay_png, "%s/kipup.overlay.png", dir);
+  PATH(smoothed, "%s/kipup.smoothed.sto", dir);
+  PATH(film_validate, "%s/kipup.film.validate.sto", dir);
+  PATH(rods_calib, "%s/rods.calib.ini", dir);
+#undef PATH
   static const char *tf[3] = {"2.25", "2.05", "2.005"};
   for (int k = 0; k < 3; k++)
     snprintf(in->quasi_example[k], sizeof in->quasi_example[k],
@@ -104,22 +179,25 @@ static void set_inputs(report_inputs *in, const char *dir) {
 }
 
 static int parse_args(int argc, char **argv, options *o) {
-  static const struct option lopts[] = {
-      {"dir", required_argument, 0, 'd'},
-      {"motion", required_argument, 0, 'M'},
-      {"limits", required_argument, 0, 'l'},
-      {"subject", required_argument, 0, 's'},
-      {"out", required_argument, 0, 'o'},
-      {"png-dir", required_argument, 0, 'p'},
-      {"verbose", no_argument, 0, 'v'},
-      {"help", no_argument, 0, 'h'},
-      {"version", no_argument, 0, 'V'},
-      {0, 0, 0, 0}};
+  static const struct option lopts[] = {{"dir", required_argument, 0, 'd'},
+                                        {"motion", required_argument, 0, 'M'},
+                                        {"limits", required_argument, 0, 'l'},
+                                        {"subject", required_argument, 0, 's'},
+                                        {"truth", required_argument, 0, 't'},
+                                        {"out", required_argument, 0, 'o'},
+                                        {"png-dir", required_argument, 0, 'p'},
+                                        {"png-dpi", required_argument, 0, 'r'},
+                                        {"verbose", no_argument, 0, 'v'},
+                                        {"help", no_argument, 0, 'h'},
+                                        {"version", no_argument, 0, 'V'},
+                                        {0, 0, 0, 0}};
   memset(o, 0, sizeof *o);
+  o->png_scale = 2; /* 144 dpi */
   o->argc = argc;
   o->argv = argv;
   const char *dir = "out", *motion = "data/kipup.sto",
-             *limits = "data/limits.ini", *subject = "data/subject.ini";
+             *limits = "data/limits.ini", *subject = "data/subject.ini",
+             *truth = "";
   int c;
   while ((c = getopt_long(argc, argv, "o:vh", lopts, NULL)) != -1) {
     switch (c) {
@@ -127,8 +205,19 @@ static int parse_args(int argc, char **argv, options *o) {
     case 'M': motion = optarg; break;
     case 'l': limits = optarg; break;
     case 's': subject = optarg; break;
+    case 't': truth = optarg; break;
     case 'o': o->out = optarg; break;
     case 'p': o->png_dir = optarg; break;
+    case 'r': {
+      double dpi;
+      int st = kip_cli_double("--png-dpi", optarg, &dpi);
+      if (st)
+        return st;
+      if (!(dpi >= 36 && dpi <= 600))
+        return kip_error(KIP_EUSAGE, "--png-dpi: want 36..600");
+      o->png_scale = dpi / 72;
+      break;
+    }
     case 'v': kip_cli_set_verbose(1); break;
     case 'h': usage(stdout); exit(0);
     case 'V': printf("kip-report (kipup) %s\n", KIP_VERSION); exit(0);
@@ -142,6 +231,7 @@ static int parse_args(int argc, char **argv, options *o) {
   snprintf(o->in.kipup_motion, sizeof o->in.kipup_motion, "%s", motion);
   snprintf(o->in.limits, sizeof o->in.limits, "%s", limits);
   snprintf(o->in.subject, sizeof o->in.subject, "%s", subject);
+  snprintf(o->in.truth, sizeof o->in.truth, "%s", truth);
   static char def_out[600];
   if (!o->out) {
     snprintf(def_out, sizeof def_out, "%s/report.pdf", dir);
@@ -150,14 +240,14 @@ static int parse_args(int argc, char **argv, options *o) {
   return KIP_OK;
 }
 
-/* ---- pages ---------------------------------------------------------------- */
+/* ---- pages ----------------------------------------------------------------
+ */
 
-static void draw_figure_page(cairo_t *cr, const figure *f,
-                             const figure_data *d, int page) {
+static void draw_figure_page(cairo_t *cr, const figure *f, const figure_data *d,
+                             int page) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
-  kip_text_block(cr, MARGIN, MARGIN - 14, PAGE_W - 2 * MARGIN, 13, 1,
-                 f->title);
+  kip_text_block(cr, MARGIN, MARGIN - 14, PAGE_W - 2 * MARGIN, 13, 1, f->title);
   double px = MARGIN + 44, py = MARGIN + 30, pw = PAGE_W - 2 * MARGIN - 50;
   double ph = 380;
   f->draw(cr, d, px, py, pw, ph);
@@ -171,6 +261,72 @@ static void draw_figure_page(cairo_t *cr, const figure *f,
 static double meta_deg(const kip_sto *s, const char *key) {
   const char *v = kip_sto_meta(s, key);
   return v ? atof(v) * 180 / M_PI : NAN;
+}
+
+/* "a, b, c" of n values in degrees. */
+static void deg_list(char *buf, size_t cap, const double *v, int n) {
+  size_t k = 0;
+  buf[0] = '\0';
+  for (int i = 0; i < n && k < cap; i++)
+    k += snprintf(buf + k, cap - k, "%s%.2f", i ? ", " : "", v[i]);
+}
+
+/* The take and the headline figures, from the figures' loaded data (the
+ * table of errors holds the film's); returns the height used. */
+static double headline(cairo_t *cr, double y0, const options *o,
+                       const figure_data *all) {
+  const report_headline *hd = &report_data_of(all, "errors")->table->head;
+  const kip_sto *swing = &report_data_of(all, "fig06")->sto[0];
+  const figure_data *f7 = report_data_of(all, "fig07");
+  const figure_data *f10 = report_data_of(all, "fig10");
+  const kip_sto *sd = &report_data_of(all, "fig12")->sto[0];
+  const figure_data *f15 = report_data_of(all, "fig15");
+  char segs[200], truth[200] = "";
+  double y = y0, w = PAGE_W - 2 * MARGIN - 10;
+  if (!isnan(hd->truth_rms_deg[0]))
+    snprintf(truth, sizeof truth,
+             "; the digitized angles are %.2f, %.2f, %.2f deg RMS from the "
+             "synthetic take's truth (phi, theta, psi)",
+             hd->truth_rms_deg[0], hd->truth_rms_deg[1], hd->truth_rms_deg[2]);
+  deg_list(segs, sizeof segs, hd->film_seg_rms_deg, hd->film_nseg);
+  const kip_sto *m0 = &f15->sto[0];
+  double tf0 = atof(report_meta(m0, "tf"));
+  char others[400] = "";
+  for (int k = 1, n = 0; k < report_nmintime; k++)
+    n += snprintf(others + n, sizeof others - n, "; %.3f s by %s",
+                  atof(report_meta(&f15->sto[k], "tf")),
+                  report_mintime_methods[k]);
+  char it[5][700];
+  snprintf(it[0], sizeof it[0], "Frame rate: %.4f +- %.4f frames/s (strobe).",
+           hd->fps, hd->fps_sd);
+  snprintf(it[1], sizeof it[1],
+           "Digitizing sigma: %.3f deg (static rods at known angles, %s)%s; "
+           "%d of %d frames have all three angles.",
+           hd->rods_sd_deg, o->in.rods_calib, truth, hd->valid, hd->frames);
+  snprintf(it[2], sizeof it[2],
+           "Validation RMS: the film's kip-up, smoothed, %.2f deg over %d "
+           "restarted segments (%s deg each); the sample motions: swing %.2f "
+           "deg in one integration, kip-up %.2f deg in one, %.2f deg "
+           "restarted.",
+           hd->film_rms_deg, hd->film_nseg, segs, meta_deg(swing, "rms_all"),
+           meta_deg(&f7->sto[1], "rms_all"), meta_deg(&f7->sto[0], "rms_all"));
+  snprintf(it[3], sizeof it[3],
+           "Minimum time (Table 1): %.3f s by %s (terminal error %s, replayed "
+           "%s)%s, against 2.16 s measured, the subject's fastest kip-up "
+           "(%+.1f %%).",
+           tf0, report_mintime_methods[0], report_meta(m0, "terminal_error"),
+           report_meta(m0, "replay_terminal_error"), others,
+           100 * (tf0 / 2.16 - 1));
+  snprintf(it[4], sizeof it[4],
+           "Example problem (exact t_f = 2 s): quasilinearization solved at "
+           "t_f = %s, %s, %s; steepest descent (sd2) reached t_f = %s s.",
+           report_meta(&f10->sto[0], "tf"), report_meta(&f10->sto[1], "tf"),
+           report_meta(&f10->sto[2], "tf"), report_meta(sd, "tf"));
+  for (int k = 0; k < 5; k++) {
+    kip_text_block(cr, MARGIN, y, 10, 10, 0, "-");
+    y += kip_text_block(cr, MARGIN + 10, y, w, 10, 0, it[k]) + 2;
+  }
+  return y - y0;
 }
 
 static void draw_title_page(cairo_t *cr, const options *o,
@@ -198,44 +354,39 @@ static void draw_title_page(cairo_t *cr, const options *o,
              "F %.3f  J %.3f kg m^2;  M %.2f  N %.2f  V %.2f  W %.2f  R %.2f "
              "N m.",
              o->in.subject, L.m1, L.m2, L.m3, L.l1, L.l2, L.r1, L.r2, L.r3,
-             L.I1, L.I2, L.I3, c.A, c.B, c.C, c.D, c.E, c.F, c.J, c.M, c.N,
-             c.V, c.W, c.R);
+             L.I1, L.I2, L.I3, c.A, c.B, c.C, c.D, c.E, c.F, c.J, c.M, c.N, c.V,
+             c.W, c.R);
     y += kip_text_block(cr, MARGIN, y, PAGE_W - 2 * MARGIN, 10, 0, buf);
   }
+  const report_headline *hd = &report_data_of(all, "errors")->table->head;
+  snprintf(buf, sizeof buf,
+           "Take: %s, %d frames, timed by the strobe lamp in %s: %.4f +- "
+           "%.4f frames/s (%s).",
+           hd->video, hd->frames, hd->timing_video, hd->fps, hd->fps_sd,
+           o->in.take);
+  y += 4 + kip_text_block(cr, MARGIN, y + 4, PAGE_W - 2 * MARGIN, 10, 0, buf);
   y += 10;
   y += kip_text_block(cr, MARGIN, y, PAGE_W - 2 * MARGIN, 12, 1,
                       "Headline figures");
-  /* Indices follow report_figures[]: 0 Figure 6, 1 Figure 7, 3 Figure 10,
-   * 4 the controls (the minimum-time solutions in method order). */
-  const kip_sto *swing = &all[0].sto[0], *restarts = &all[1].sto[0];
-  const kip_sto *single = &all[1].sto[1];
-  snprintf(buf, sizeof buf,
-           "Validation (verification model against the motion): swing RMS "
-           "%.2f deg in one integration; kip-up RMS %.2f deg in one "
-           "integration, %.2f deg restarted in %s segments.\n"
-           "Quasilinearization, example problem: t_f = %s, %s, %s solved "
-           "(exact minimum 2).\n"
-           "Minimum-time kip-up (Table 1): t_f = %s s by %s (terminal error "
-           "%s, replayed %s), %s s by %s; the subject's fastest kip-up took "
-           "2.16 s.",
-           meta_deg(swing, "rms_all"), meta_deg(single, "rms_all"),
-           meta_deg(restarts, "rms_all"), kip_sto_meta(restarts, "segments"),
-           kip_sto_meta(&all[3].sto[0], "tf"),
-           kip_sto_meta(&all[3].sto[1], "tf"),
-           kip_sto_meta(&all[3].sto[2], "tf"), kip_sto_meta(&all[4].sto[0], "tf"),
-           report_mintime_methods[0],
-           kip_sto_meta(&all[4].sto[0], "terminal_error"),
-           kip_sto_meta(&all[4].sto[0], "replay_terminal_error"),
-           kip_sto_meta(&all[4].sto[1], "tf"), report_mintime_methods[1]);
-  y += kip_text_block(cr, MARGIN, y, PAGE_W - 2 * MARGIN, 10, 0, buf);
+  y += headline(cr, y, o, all);
   y += 10;
   y += kip_text_block(cr, MARGIN, y, PAGE_W - 2 * MARGIN, 12, 1, "Figures");
-  for (int k = 0; k < report_nfigures; k++)
-    y += kip_text_block(cr, MARGIN + 10, y, PAGE_W - 2 * MARGIN, 10, 0,
-                        report_figures[k].title);
+  /* Two columns, so that the list stays on the page as figures join. */
+  int half = (report_nfigures + 1) / 2;
+  double colw = (PAGE_W - 2 * MARGIN) / 2, y0 = y + 4, yc[2] = {y0, y0};
+  for (int k = 0; k < report_nfigures; k++) {
+    int c = k >= half;
+    char page[16];
+    snprintf(page, sizeof page, "p. %d", k + 2);
+    kip_text_block(cr, MARGIN + c * colw, yc[c], 30, 8.5, 0, page);
+    yc[c] += kip_text_block(cr, MARGIN + c * colw + 30, yc[c], colw - 38, 8.5,
+                            0, report_figures[k].title) +
+             1;
+  }
 }
 
-/* ---- output ------------------------------------------------------------------- */
+/* ---- output
+ * ------------------------------------------------------------------- */
 
 static cairo_status_t write_to_file(void *closure, const unsigned char *data,
                                     unsigned int length) {
@@ -243,16 +394,31 @@ static cairo_status_t write_to_file(void *closure, const unsigned char *data,
                                                     : CAIRO_STATUS_WRITE_ERROR;
 }
 
+/* The PDF's creation date: SOURCE_DATE_EPOCH when set (the reproducible-
+ * builds convention), else a fixed date; never the clock, so the same
+ * inputs give the same bytes (tests/cli/determinism.sh). */
+static void pdf_create_date(char *buf, size_t cap) {
+  const char *e = getenv("SOURCE_DATE_EPOCH");
+  char *end = NULL;
+  long long t = e && *e ? strtoll(e, &end, 10) : -1;
+  time_t tt = (time_t)t;
+  struct tm tm;
+  if (t >= 0 && end && !*end && gmtime_r(&tt, &tm))
+    strftime(buf, cap, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  else
+    snprintf(buf, cap, "2026-01-01T00:00:00Z");
+}
+
 static int write_pdf(const options *o, figure_data *data) {
   kip_outfile out;
   int st = kip_outfile_open(&out, o->out);
   if (st)
     return st;
-  cairo_surface_t *s =
-      cairo_pdf_surface_create_for_stream(write_to_file, out.fp, PAGE_W, PAGE_H);
-  /* A fixed date: the same inputs give the same bytes. */
-  cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE,
-                                 "2026-01-01T00:00:00Z");
+  cairo_surface_t *s = cairo_pdf_surface_create_for_stream(
+      write_to_file, out.fp, PAGE_W, PAGE_H);
+  char date[32];
+  pdf_create_date(date, sizeof date);
+  cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE, date);
   cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_TITLE,
                                  "kipup report: the kip-up");
   cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATOR,
@@ -281,9 +447,10 @@ static int write_pngs(const options *o, figure_data *data) {
     char path[1024];
     snprintf(path, sizeof path, "%s/%s.png", o->png_dir, report_figures[k].id);
     cairo_surface_t *s = cairo_image_surface_create(
-        CAIRO_FORMAT_RGB24, (int)(PAGE_W * PNG_SCALE), (int)(PAGE_H * PNG_SCALE));
+        CAIRO_FORMAT_RGB24, (int)(PAGE_W * o->png_scale),
+        (int)(PAGE_H * o->png_scale));
     cairo_t *cr = cairo_create(s);
-    cairo_scale(cr, PNG_SCALE, PNG_SCALE);
+    cairo_scale(cr, o->png_scale, o->png_scale);
     draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
     cairo_destroy(cr);
     kip_outfile out;
@@ -314,9 +481,13 @@ int main(int argc, char **argv) {
     st = write_pdf(&o, data);
   if (!st && o.png_dir)
     st = write_pngs(&o, data);
-  for (int k = 0; k < report_nfigures; k++)
+  for (int k = 0; k < report_nfigures; k++) {
     for (int j = 0; j < data[k].nsto; j++)
       kip_sto_free(&data[k].sto[j]);
+    if (data[k].image)
+      cairo_surface_destroy(data[k].image);
+    free(data[k].table);
+  }
   free(data);
   /* cairo's caches (fonts, patterns) would otherwise outlive us in
    * valgrind's and LeakSanitizer's eyes. */

@@ -14,40 +14,78 @@
 
 /* Where a figure's inputs are: all paths, resolved from the options. */
 typedef struct report_inputs {
-  const char *dir;              /* the demo's output directory */
+  const char *dir; /* the demo's output directory */
   char swing_validate[512];
   char kipup_validate[512];
   char kipup_restarts[512];
   char kipup_motion[512];
   char limits[512];
-  char quasi_example[3][512];   /* t_f = 2.25, 2.05, 2.005 */
+  char quasi_example[3][512]; /* t_f = 2.25, 2.05, 2.005 */
   char subject[512];
-  char mintime[4][512];         /* per report_mintime_methods */
+  char mintime[4][512]; /* per report_mintime_methods */
   char history[4][512];
+  char sd_example[512]; /* Figure 12: sd2 on the example */
+  char sd_example_history[512];
+  char guess_solution[512]; /* Figures 13, 14: report_guess_method's */
+  char guess_initial[512];
+  char guess_feasible[512];
+  /* The film (Figure 5, the overlay sample, the table of errors). */
+  char take[512];          /* kip-ingest's manifest */
+  char angles[512];        /* kip-digitize */
+  char overlay_png[512];   /* kip-digitize --overlay-png */
+  char smoothed[512];      /* kip-smooth */
+  char film_validate[512]; /* kip-validate on the smoothed film */
+  char rods_calib[512];    /* kip-digitize calibrate */
+  char truth[512];         /* "": beside the take's video, if any */
 } report_inputs;
 
 /* The minimum-time solutions the report shows, the first one the primary
  * (drawn solid, used for the stick figures). */
 extern const char *const report_mintime_methods[];
 extern const int report_nmintime;
+/* The method whose starting guess and first feasible iterate Figures 13
+ * and 14 show (steepest descent keeps them; the direct method has none). */
+extern const char *const report_guess_method;
+
+/* Numbers of the table of errors that the title page repeats. */
+typedef struct report_headline {
+  char video[256], timing_video[256]; /* the take, the clip that timed it */
+  double fps, fps_sd;                 /* frames/s, from the take */
+  double rods_sd_deg;                 /* the rods' angle sd */
+  double truth_rms_deg[3]; /* digitized - truth, phi theta psi (NaN: none) */
+  int valid, frames;       /* frames with all three angles, of all */
+  double film_rms_deg;     /* the film's validation, all segments */
+  double film_seg_rms_deg[8];
+  int film_nseg;
+} report_headline;
+
+/* The table of errors per stage: rows of text, drawn as a table. */
+enum { REPORT_TABLE_ROWS = 40 };
+typedef struct report_table {
+  int nrows;
+  char cell[REPORT_TABLE_ROWS][4][160]; /* stage, measure, value, source */
+  report_headline head;
+} report_table;
 
 /* The data a figure needs, loaded before anything is drawn so that a
  * missing or malformed input stops the report before it is written. */
 typedef struct figure_data {
-  kip_sto sto[6];
+  kip_sto sto[16];
   int nsto;
   char caption[4096];
-  double l1, l2, l3; /* link lengths for stick figures (m) */
+  double l1, l2, l3;      /* link lengths for stick figures (m) */
+  cairo_surface_t *image; /* a picture to place (the overlay sample) */
+  report_table *table;    /* the table of errors */
 } figure_data;
 
 typedef struct figure {
-  const char *id;    /* e.g. "fig07", also the PNG name */
+  const char *id; /* e.g. "fig07", also the PNG name */
   const char *title;
   /* Load inputs into d (error naming the file); KIP_OK or a status. */
   int (*load)(const report_inputs *in, figure_data *d);
   /* Draw into the plot area (x, y, w, h) of the page. */
-  void (*draw)(cairo_t *cr, const figure_data *d, double x, double y,
-               double w, double h);
+  void (*draw)(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h);
 } figure;
 
 /* The optimizer's figures (figures_opt.c). */
@@ -61,8 +99,37 @@ int load_fig_sticks(const report_inputs *in, figure_data *d);
 void draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
                      double w, double h);
 int load_fig_convergence(const report_inputs *in, figure_data *d);
-void draw_fig_convergence(cairo_t *cr, const figure_data *d, double x,
-                          double y, double w, double h);
+void draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
+                          double w, double h);
+/* The two control panels (u1, u2 in ft-lb, each with its limits along the
+ * trajectory) of n solutions s[k] labelled label[k]; the time axis is
+ * labelled under the second panel when time_label. */
+void report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
+                          const char *const *label, double x, double y,
+                          double w, double h, int time_label);
+
+/* Steepest descent's figures (figures_sd.c): 12 the example problem, 13
+ * the starting guess, 14 a non-optimal control meeting the conditions. */
+int load_fig12(const report_inputs *in, figure_data *d);
+void draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
+                double h);
+int load_fig13(const report_inputs *in, figure_data *d);
+int load_fig14(const report_inputs *in, figure_data *d);
+void draw_fig_guess(cairo_t *cr, const figure_data *d, double x, double y,
+                    double w, double h);
+
+/* The film's figures (figures_film.c): Figure 5 and the overlay sample. */
+int load_fig05(const report_inputs *in, figure_data *d);
+void draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
+                double h);
+int load_fig_overlay(const report_inputs *in, figure_data *d);
+void draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h);
+
+/* The table of errors per stage (errors_table.c). */
+int load_errors_table(const report_inputs *in, figure_data *d);
+void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
+                       double w, double h);
 
 extern const figure report_figures[];
 extern const int report_nfigures;
@@ -73,7 +140,15 @@ int report_load_sto(figure_data *d, const char *path, const char *figure_id);
  * column is missing. */
 double *report_column(const kip_sto *s, const char *name);
 /* "file (command)" for captions. */
-void report_source(char *buf, size_t cap, const kip_sto *s,
-                   const char *path);
+void report_source(char *buf, size_t cap, const kip_sto *s, const char *path);
+/* The loaded data of figure id, or NULL. */
+const figure_data *report_data_of(const figure_data *all, const char *id);
+/* A header value or "?" (for captions). */
+const char *report_meta(const kip_sto *s, const char *key);
+/* Series s's value of column j at time t: linear between rows, NaN
+ * outside them or where a neighbour is NaN. */
+double report_at_time(const kip_sto *s, int j, double t);
+/* The median of column j's finite values (NaN if none). */
+double report_median_col(const kip_sto *s, int j);
 
 #endif

@@ -1,6 +1,8 @@
 #!/bin/sh
 # The headline figures of the demo, read from the outputs' headers.
 # Usage: headline.sh SWING.validate.sto KIPUP.validate.sto KIPUP.restarts.sto
+# (the film's files, the rods' calibration and the minimum-time solutions
+# are read from the same directory when they are there).
 meta() { sed -n "s/^$2=//p" "$1" | head -1; }
 deg() { awk -v r="$1" 'BEGIN { printf "%.2f deg", r * 180 / 3.14159265358979 }'; }
 echo
@@ -9,6 +11,9 @@ d=$(dirname "$1")
 if [ -f "$d/kipup.take.json" ]; then
   awk -F'[:,]' '/"frame_rate"/ {r=$2} /"frame_rate_sd"/ {s=$2}
     END { printf "  frame rate (strobe clip): %.4f +- %.4f frames/s\n", r, s }' "$d/kipup.take.json"
+fi
+if [ -f "$d/rods.calib.ini" ]; then
+  echo "  digitizing sigma (static rods): $(sed -n 's/^angle_sd_deg *= *\([^ ]*\).*/\1/p' "$d/rods.calib.ini") deg (kip-smooth weighs the angles by it)"
 fi
 if [ -f "$d/kipup.film.validate.sto" ]; then
   segs=$(sed -n 's/^seg[0-9]*=.* rms=\([^ ]*\) .*/\1/p' "$d/kipup.film.validate.sto" |
@@ -21,6 +26,6 @@ echo "  validation RMS, kip-up (one integration):      $(deg "$(meta "$2" rms_al
 echo "  validation RMS, kip-up ($(meta "$3" segments) segments, restarts): $(deg "$(meta "$3" rms_all)")"
 for m in sd2 sd3; do
   f=$(dirname "$1")/mintime.$m.sto
-  [ -f "$f" ] && echo "  minimum time, $m: $(meta "$f" tf) s, terminal error $(meta "$f" terminal_error) (replayed: $(meta "$f" replay_terminal_error))"
+  [ -f "$f" ] && echo "  minimum time, $m: $(meta "$f" tf) s vs 2.16 s measured, terminal error $(meta "$f" terminal_error) (replayed: $(meta "$f" replay_terminal_error))"
 done
 echo "  sample kip-up duration: $(awk '/^endheader/ {h=1; next} h && NF {t=$1} END {print t}' data/kipup.sto) s (the subject's fastest: 2.16 s)"

@@ -16,12 +16,14 @@ static int make_inputs(void) {
   snprintf(dir, sizeof dir, "%s", kip_test_path("report"));
   snprintf(pdf, sizeof pdf, "%s/report.pdf", dir);
   snprintf(pngs, sizeof pngs, "%s/png", dir);
-  char cmd[4096];
+  char cmd[8192];
   snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", dir, dir);
   if (system(cmd))
     return -1;
-  int rc = kip_test_run("kip-validate data/swing.sto -o %s/swing.validate.sto", dir);
-  rc |= kip_test_run("kip-validate data/kipup.sto -o %s/kipup.validate.sto", dir);
+  int rc =
+      kip_test_run("kip-validate data/swing.sto -o %s/swing.validate.sto", dir);
+  rc |=
+      kip_test_run("kip-validate data/kipup.sto -o %s/kipup.validate.sto", dir);
   rc |= kip_test_run("kip-validate data/kipup.sto --restart 0.6,1.2,1.8 -o "
                      "%s/kipup.restarts.validate.sto",
                      dir);
@@ -30,19 +32,59 @@ static int make_inputs(void) {
     rc |= kip_test_run("kip-optimize --method quasi --problem example "
                        "--intervals 25 --tf %s -o %s/quasi.example.%s.sto",
                        tf[k], dir, tf[k]);
-  /* Stand-ins for the minimum-time solutions: any file of mintime.sto's
-   * format exercises the figures (quasi's kip-up iterate is quick). */
+  rc |= kip_test_run("kip-optimize --method sd2 --problem example -o "
+                     "%s/sd2.example.sto",
+                     dir);
+  /* Stand-ins for the minimum-time solutions, their starting guess and
+   * first feasible iterate: any file of mintime.sto's format exercises the
+   * figures (quasi's kip-up iterate is quick). */
   kip_test_run("kip-optimize --method quasi -o %s/q.sto 2>/dev/null", dir);
   const char *methods[2] = {"sd2", "sd3"};
   for (int k = 0; k < 2; k++) {
     snprintf(cmd, sizeof cmd,
              "cp %s/q.best.sto %s/mintime.%s.sto && cp %s/q.history.sto "
-             "%s/mintime.%s.history.sto",
-             dir, dir, methods[k], dir, dir, methods[k]);
+             "%s/mintime.%s.history.sto && cp %s/q.best.sto "
+             "%s/mintime.%s.initial.sto && cp %s/q.best.sto "
+             "%s/mintime.%s.feasible.sto",
+             dir, dir, methods[k], dir, dir, methods[k], dir, dir, methods[k],
+             dir, dir, methods[k]);
     rc |= system(cmd);
   }
+  /* The film, as the demo reduces it: the sample take timed by the strobe
+   * clip, digitized (with the overlay sample), the rods' calibration (a
+   * 1 s clip), smoothed with the rods' sigma, validated. */
+  rc |= kip_test_run("kip-ingest data/kipup.take.avi --strobe-hz 13.44 "
+                     "--calibration data/strobe.calib.avi -o "
+                     "%s/kipup.take.json",
+                     dir);
+  rc |= kip_test_run("kip-digitize %s/kipup.take.json --overlay-png "
+                     "%s/kipup.overlay.png -o %s/kipup.angles.sto",
+                     dir, dir, dir);
+  rc |= kip_test_run("kip-synth --rods 10,-35,60,-80 --duration 1 --scene "
+                     "data/scene.ini -o %s/rods.avi 2>/dev/null",
+                     dir);
+  rc |= kip_test_run("kip-ingest %s/rods.avi --strobe-hz 13.44 -o "
+                     "%s/rods.json",
+                     dir, dir);
+  rc |= kip_test_run("kip-digitize calibrate %s/rods.json --rods "
+                     "10,-35,60,-80 -o %s/rods.calib.ini >/dev/null",
+                     dir, dir);
+  rc |= kip_test_run("kip-smooth %s/kipup.angles.sto --columns phi,theta,psi "
+                     "--calibration %s/rods.calib.ini -o %s/kipup.smoothed.sto",
+                     dir, dir, dir);
+  rc |= kip_test_run("kip-validate %s/kipup.smoothed.sto --restart "
+                     "0.6,1.2,1.8 -o %s/kipup.film.validate.sto",
+                     dir, dir);
   return rc;
 }
+
+/* The report's pages after the title page, in order; the overlay page is
+ * a photograph, checked for an image rather than for sparse ink. */
+static const char *const page_ids[] = {
+    "overlay", "fig05", "fig06",  "fig07",       "fig08",
+    "fig10",   "fig12", "fig13",  "fig14",       "fig15",
+    "fig17",   "fig18", "sticks", "convergence", "errors"};
+enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {
   FILE *fp = fopen(path, "rb");
@@ -82,7 +124,7 @@ static void test_pages_have_content(void) {
         "report");
   int pages = count_pages();
   printf("  %d pages\n", pages);
-  CHECK(pages == 10, "title page + 9 figures, got %d", pages);
+  CHECK(pages == NPAGES, "title page + %d figures, got %d", NPAGES - 1, pages);
   char cmd[1400];
   snprintf(cmd, sizeof cmd, "pdftoppm -r 40 -gray %s %s/page", pdf, dir);
   CHECK(system(cmd) == 0, "pdftoppm");
@@ -100,13 +142,27 @@ static void test_pages_have_content(void) {
     /* Inside the plot frame (12 %..56 % of the page height, 18 %..88 % of
      * its width): an empty panel has no ink there at all. */
     long dark = 0, total = 0;
+    double sum = 0, sum2 = 0;
     for (int y = h * 12 / 100; y < h * 56 / 100; y++)
-      for (int x = w * 18 / 100; x < w * 88 / 100; x++, total++)
+      for (int x = w * 18 / 100; x < w * 88 / 100; x++, total++) {
         dark += px[y * w + x] < 160;
+        sum += px[y * w + x];
+        sum2 += (double)px[y * w + x] * px[y * w + x];
+      }
     free(px);
-    double frac = (double)dark / total;
-    printf("  page %d: %.1f %% of the plot area inked\n", p, 100 * frac);
-    CHECK(frac > 0.005 && frac < 0.6, "page %d ink %.3f", p, frac);
+    double frac = (double)dark / total, mean = sum / total;
+    double sd = sqrt(fmax(0, sum2 / total - mean * mean));
+    const char *id = p - 2 < NPAGES - 1 ? page_ids[p - 2] : "?";
+    printf("  page %d (%s): %.1f %% of the plot area inked, grey sd %.0f\n", p,
+           id, 100 * frac, sd);
+    if (!strcmp(id, "overlay"))
+      /* The frames: mid-grey with dark bodies and white tapes. */
+      CHECK(frac > 0.3 && sd > 10,
+            "page %d (%s): no picture (ink %.3f, sd "
+            "%.1f)",
+            p, id, frac, sd);
+    else
+      CHECK(frac > 0.005 && frac < 0.6, "page %d (%s) ink %.3f", p, id, frac);
   }
 }
 
@@ -122,13 +178,48 @@ static void test_captions_name_inputs(void) {
   text[n] = '\0';
   if (fp)
     fclose(fp);
-  const char *names[] = {"swing.validate.sto", "kipup.restarts.validate.sto",
-                         "kipup.validate.sto", "limits.ini",
-                         "quasi.example.2.005.sto", "data/kipup.sto",
-                         "mintime.sd2.sto", "mintime.sd3.sto",
-                         "mintime.sd3.history.sto"};
+  const char *names[] = {
+      "swing.validate.sto", "kipup.restarts.validate.sto", "kipup.validate.sto",
+      "limits.ini", "quasi.example.2.005.sto", "data/kipup.sto",
+      "mintime.sd2.sto", "mintime.sd3.sto", "mintime.sd3.history.sto",
+      "kipup.angles.sto", "kipup.smoothed.sto", "kipup.overlay.png",
+      "sd2.example.sto", "sd2.example.history.sto", "mintime.sd2.initial.sto",
+      "mintime.sd2.feasible.sto", "kipup.take.json", "rods.calib.ini",
+      "data/kipup.take.truth.sto", "kipup.film.validate.sto",
+      /* the options that made them (command= lines) */
+      "--calibration", "--problem example", "--overlay-png"};
   for (size_t k = 0; k < sizeof names / sizeof names[0]; k++)
     CHECK(strstr(text, names[k]) != NULL, "no caption names %s", names[k]);
+  /* The title page's headline figures. */
+  const char *head[] = {"Frame rate:",
+                        "frames/s",
+                        "Digitizing sigma:",
+                        "Validation RMS:",
+                        "against 2.16 s measured",
+                        "Table of errors per stage"};
+  for (size_t k = 0; k < sizeof head / sizeof head[0]; k++)
+    CHECK(strstr(text, head[k]) != NULL, "the report has no '%s'", head[k]);
+}
+
+/* kip-digitize --overlay-png: a 2 x 2 sheet of frames (each 1.5 times the
+ * take's 320 x 240, 1 px gutters), for the report; a name not ending in
+ * .png is a usage error. */
+static void test_overlay_png(void) {
+  char path[700];
+  snprintf(path, sizeof path, "%s/kipup.overlay.png", dir);
+  FILE *fp = fopen(path, "rb");
+  unsigned char hdr[24] = {0};
+  size_t got = fp ? fread(hdr, 1, sizeof hdr, fp) : 0;
+  if (fp)
+    fclose(fp);
+  CHECK(got == 24 && !memcmp(hdr + 1, "PNG", 3), "%s is not a PNG", path);
+  unsigned w = (unsigned)hdr[16] << 24 | hdr[17] << 16 | hdr[18] << 8 | hdr[19];
+  unsigned h = (unsigned)hdr[20] << 24 | hdr[21] << 16 | hdr[22] << 8 | hdr[23];
+  CHECK(w == 2 * 480 + 1 && h == 2 * 360 + 1, "sheet %ux%u", w, h);
+  int rc = kip_test_run("kip-digitize %s/kipup.take.json --overlay-png "
+                        "%s/x.pdf -o %s/x.sto 2>/dev/null",
+                        dir, dir, dir);
+  CHECK(rc == 2, "--overlay-png x.pdf: exit %d", rc);
 }
 
 static int same_file(const char *a, const char *b) {
@@ -165,6 +256,96 @@ static void test_figures_follow_inputs(void) {
         "rerun");
   CHECK(!same_file(a6, b6), "Figure 6 did not change with its input");
   CHECK(same_file(a8, b8), "Figure 8 changed although its input did not");
+
+  /* One theta value of the smoothed film (the test's own copy), 20 deg
+   * off: Figure 5 changes, Figure 6 does not. */
+  char a5[720], b5[720];
+  snprintf(a5, sizeof a5, "%s/fig05.png", pngs);
+  snprintf(b5, sizeof b5, "%s/fig05.png", again);
+  CHECK(same_file(a5, b5), "Figure 5 changed although its input did not");
+  snprintf(path, sizeof path, "%s/kipup.smoothed.sto", dir);
+  CHECK(kip_sto_read(path, &s) == 0, "%s", kip_error_message());
+  j = kip_sto_col(&s, "theta");
+  CHECK(j > 0 && s.nrows > 40, "theta column");
+  s.data[40 * s.ncols + j] += 20 * M_PI / 180;
+  CHECK(kip_sto_write(path, &s) == 0, "write");
+  kip_sto_free(&s);
+  char a6b[720], cp[3000];
+  snprintf(a6b, sizeof a6b, "%s/fig06.b.png", dir);
+  snprintf(cp, sizeof cp, "cp %s %s", b6, a6b);
+  CHECK(system(cp) == 0, "cp");
+  CHECK(kip_test_run("kip-report --dir %s -o %s/again.pdf --png-dir %s", dir,
+                     dir, again) == 0,
+        "rerun");
+  CHECK(!same_file(a5, b5), "Figure 5 did not change with its input");
+  CHECK(same_file(a6b, b6), "Figure 6 changed although its input did not");
+
+  /* Figures 13 and 14 share the drawing code but not their data: scale the
+   * starting guess's shoulder torque, and only Figure 13 changes. */
+  char a13[720], b13[720], a14[720], b14[720];
+  snprintf(a13, sizeof a13, "%s/fig13.png", dir);
+  snprintf(b13, sizeof b13, "%s/fig13.png", again);
+  snprintf(a14, sizeof a14, "%s/fig14.png", dir);
+  snprintf(b14, sizeof b14, "%s/fig14.png", again);
+  snprintf(cp, sizeof cp, "cp %s %s && cp %s %s", b13, a13, b14, a14);
+  CHECK(system(cp) == 0, "cp");
+  snprintf(path, sizeof path, "%s/mintime.sd2.initial.sto", dir);
+  CHECK(kip_sto_read(path, &s) == 0, "%s", kip_error_message());
+  j = kip_sto_col(&s, "u1");
+  for (size_t i = 0; j > 0 && i < s.nrows; i++)
+    s.data[i * s.ncols + j] *= 0.5;
+  CHECK(kip_sto_write(path, &s) == 0, "write");
+  kip_sto_free(&s);
+  CHECK(kip_test_run("kip-report --dir %s -o %s/again.pdf --png-dir %s", dir,
+                     dir, again) == 0,
+        "rerun");
+  CHECK(!same_file(a13, b13), "Figure 13 did not change with its input");
+  CHECK(same_file(a14, b14), "Figure 14 changed although its input did not");
+}
+
+/* Run the report with one input moved away (or replaced by text): exit 1,
+ * one line naming the figure and the file; then put it back. */
+static void expect_missing(const char *file, const char *replacement,
+                           const char *figure) {
+  char path[700], keep[720], err[700], out[700], line[1024] = "";
+  snprintf(path, sizeof path, "%s/%s", dir, file);
+  snprintf(keep, sizeof keep, "%s.keep", path);
+  snprintf(err, sizeof err, "%s/err", dir);
+  snprintf(out, sizeof out, "%s/missing.pdf", dir);
+  unlink(out);
+  CHECK(rename(path, keep) == 0, "rename %s", path);
+  if (replacement)
+    kip_test_write_file(path, replacement);
+  int rc = kip_test_run("kip-report --dir %s -o %s 2>%s", dir, out, err);
+  FILE *fp = fopen(err, "r");
+  if (fp) {
+    if (!fgets(line, sizeof line, fp))
+      line[0] = '\0';
+    fclose(fp);
+  }
+  printf("  %s", line);
+  CHECK(rc == 1, "%s: exit %d", file, rc);
+  CHECK(strstr(line, figure) && strstr(line, path), "%s: message '%s'", file,
+        line);
+  CHECK(access(out, F_OK) != 0, "%s: a report was written", file);
+  CHECK(rename(keep, path) == 0, "restore %s", path);
+}
+
+/* Every new figure's inputs: missing or malformed, the message names the
+ * figure that needed the file. */
+static void test_missing_inputs(void) {
+  expect_missing("kipup.overlay.png", NULL, "the digitizing overlay page");
+  expect_missing("kipup.overlay.png", "not a png\n",
+                 "the digitizing overlay page");
+  expect_missing("kipup.smoothed.sto", NULL, "Figure 5");
+  expect_missing("sd2.example.history.sto", NULL, "Figure 12");
+  expect_missing("mintime.sd2.initial.sto", NULL, "Figure 13");
+  expect_missing("mintime.sd2.feasible.sto", NULL, "Figure 14");
+  expect_missing("kipup.take.json", "{\"format\": 1,}\n",
+                 "the table of errors");
+  expect_missing("rods.calib.ini", "[digitize]\nangle_sd = 1\n",
+                 "the table of errors");
+  expect_missing("kipup.film.validate.sto", NULL, "the table of errors");
 }
 
 /* A missing or malformed input: one line naming the file and the figure,
@@ -190,7 +371,8 @@ static void test_bad_input(void) {
   }
   printf("  %s", line);
   CHECK(rc == 1, "exit %d", rc);
-  CHECK(strstr(line, "Figure 7") && strstr(line, "kipup.restarts.validate.sto:7"),
+  CHECK(strstr(line, "Figure 7") &&
+            strstr(line, "kipup.restarts.validate.sto:7"),
         "message '%s'", line);
   fp = fopen(out, "r");
   char prev[16] = "";
@@ -208,7 +390,9 @@ static void test_bad_input(void) {
 int main(void) {
   KIP_RUN(test_pages_have_content);
   KIP_RUN(test_captions_name_inputs);
+  KIP_RUN(test_overlay_png);
   KIP_RUN(test_figures_follow_inputs);
+  KIP_RUN(test_missing_inputs);
   KIP_RUN(test_bad_input);
   KIP_TEST_EXIT();
 }
