@@ -266,6 +266,17 @@ $(OUT)/mintime.%.initial.sto $(OUT)/mintime.%.feasible.sto: \
 	@echo "kip-optimize  minimum-time kip-up, --method $*"
 	@$(BIN)/kip-optimize --method $* -o $(OUT)/mintime.$*.sto
 
+# Beyond the thesis: the certified solution, by the direct method
+# (collocation for a start, then multiple shooting on the exact model;
+# about a minute).
+$(OUT)/mintime.direct.sto $(OUT)/mintime.direct.history.sto: \
+    data/table1.ini data/limits.ini data/subject.ini $(BIN)/kip-optimize
+	@mkdir -p $(@D)
+	@echo "kip-optimize  minimum-time kip-up, --method direct (certified)"
+	@$(BIN)/kip-optimize --method direct -o $(OUT)/mintime.direct.sto
+MINTIME += $(OUT)/mintime.direct.sto
+MINTIME_SIDES += $(OUT)/mintime.direct.history.sto
+
 DEMO_INPUTS := $(OUT)/swing.validate.sto $(OUT)/kipup.validate.sto \
                $(OUT)/kipup.restarts.validate.sto $(QUASI_EXAMPLE) \
                $(OUT)/sd2.example.sto $(OUT)/sd2.example.history.sto \

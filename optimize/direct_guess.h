@@ -13,4 +13,10 @@
  * to the limits.  Multipliers zero (a cold start). */
 int direct_guess(const ocp *p, double tf, direct_point *d);
 
+/* From a solution file (mintime.sto of any method: time, the states by
+ * their names, u1, u2) on d's mesh (tau set): t_f its last time, states
+ * and controls interpolated linearly, the controls clipped to the limits
+ * at the interpolated states.  Multipliers zero.  Errors name the file. */
+int direct_guess_file(const ocp *p, const char *path, direct_point *d);
+
 #endif

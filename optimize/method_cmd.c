@@ -46,6 +46,10 @@ void kip_method_usage(FILE *fp) {
         "  --tf T            quasi: solve the fixed-t_f problem at T only;\n"
         "                    others: starting guess of t_f\n"
         "  --tol X           convergence tolerance\n"
+        "  --guess FILE      direct: start from a solution (a mintime.sto of\n"
+        "                    any method) instead of collocation's guess\n"
+        "  --sd K=V,...      steepest descent's parameters (the header's\n"
+        "                    sd_params line lists them with their values)\n"
         "  -o, --out FILE    output (default mintime.sto); the history goes\n"
         "                    to FILE with .history.sto, a failed run's best\n"
         "                    iterate to .best.sto; sd2/sd3 also write the\n"
@@ -104,6 +108,8 @@ int kip_method_cmd(int argc, char **argv) {
       {"intervals", required_argument, 0, 'n'},
       {"tf", required_argument, 0, 't'},
       {"tol", required_argument, 0, 'T'},
+      {"sd", required_argument, 0, 'S'},
+      {"guess", required_argument, 0, 'G'},
       {"out", required_argument, 0, 'o'},
       {"verbose", no_argument, 0, 'v'},
       {"help", no_argument, 0, 'h'},
@@ -131,6 +137,8 @@ int kip_method_cmd(int argc, char **argv) {
       break;
     case 't': st = kip_cli_double("--tf", optarg, &mo.tf); break;
     case 'T': st = kip_cli_double("--tol", optarg, &mo.tol); break;
+    case 'S': mo.sd_params = optarg; break;
+    case 'G': mo.guess = optarg; break;
     case 'o': out = optarg; break;
     case 'v': kip_cli_set_verbose(1); break;
     case 'h': kip_method_usage(stdout); return 0;

@@ -53,7 +53,6 @@ typedef struct direct_cfg {
    * multiple shooting on the exact model (direct_ms.h) on that mesh and
    * on one twice as fine. */
   int shooting;
-  int shoot_meshes; /* collocation + shooting meshes */
   double shoot_rtol, shoot_constr_tol;
 } direct_cfg;
 
@@ -79,7 +78,6 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.max_meshes = 12;
   c.max_nodes = 12000;
   c.shooting = direct_smooth_applies(p);
-  c.shoot_meshes = 3;
   /* Intervals integrated at rtol 1e-11 (the replay runs at 1e-10); the
    * defects then carry ~1e-9 of integration noise, so 1e-8 is the
    * tightest feasibility IPOPT can certify. */
@@ -341,7 +339,12 @@ static int shooting_notes(const ocp *p, direct_ms *shoot,
   int st = shooting_forward(p, shoot, d, xe, &dm);
   if (st)
     return st;
-  sol->terminal_error = ocp_terminal_error(p, xe);
+  /* The method's own error: the boundary conditions hold exactly in the
+   * NLP (fixed variables), so what separates its trajectory from a true
+   * one is the largest defect.  Chaining the intervals from x0 instead
+   * amplifies those 1e-9 defects a few hundredfold by t_f (a replay, noted
+   * below, like the independent one). */
+  sol->terminal_error = dm;
   direct_residuals(p, d, &dmc, &bv);
   ocp_note(notes, "transcription",
            "multiple shooting (direct_ms.h): each mesh interval integrated "
@@ -365,8 +368,9 @@ static int shooting_notes(const ocp *p, direct_ms *shoot,
            bv);
   ocp_note(notes, "boundary_conditions",
            "x(0) = x0 and x(tf) = xf exactly (fixed NLP variables); "
-           "terminal_error is the shooting intervals chained from x0 with "
-           "these controls");
+           "terminal_error is the largest shooting defect; the intervals "
+           "chained from x0 with these controls end %.3g from x_f",
+           ocp_terminal_error(p, xe));
   ocp_note(notes, "own_replay_error", "%.3g", ms[nmesh - 1].replay);
   certify(p, d, c, ms, nmesh, notes);
   return KIP_OK;
@@ -444,13 +448,20 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
   if (!st)
     first_mesh(p, o, &c, &d);
   direct_ms *shoot = NULL;
+  int from_guess = o->guess && c.shooting;
+  if (!st && o->guess && !c.shooting)
+    st = kip_error(KIP_EUSAGE, "--guess is for the kip-up");
+  if (!st && from_guess &&
+      !(st = direct_guess_file(p, o->guess, &d)))
+    st = direct_ms_create(&shoot, p, c.shoot_rtol);
   char why[512] = "";
   while (!st && !converged) {
     direct_solve_info info;
-    int sst = nmesh == 0 ? solve_first(p, &sm, &d, &c, hist, &iter_total,
-                                       wall0, &info)
-              : shoot    ? solve_mesh_ms(p, &d, &c, 1, shoot, hist,
-                                         &iter_total, wall0, &info)
+    int sst = nmesh == 0 && !from_guess
+                  ? solve_first(p, &sm, &d, &c, hist, &iter_total, wall0,
+                                &info)
+              : shoot ? solve_mesh_ms(p, &d, &c, nmesh > 0, shoot, hist,
+                                      &iter_total, wall0, &info)
                          : solve_mesh(nq, &d, &c, 1, hist, &iter_total, wall0,
                                       &info);
     if (sst) {
@@ -494,16 +505,17 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
     have_best = 1;
     direct_classify(p, &d, CLASS_FRAC, cls);
     if (c.shooting) {
-      /* Collocation on the first mesh, then shooting on it and on one
-       * twice as fine: t_f's change between the two shooting meshes is
-       * the convergence test. */
+      /* Collocation on the first mesh, then shooting on it and on a finer
+       * one: t_f's change between the two shooting meshes is the
+       * convergence test. */
       double dtf = nmesh ? fabs(d.tf - ms[nmesh - 1].tf) / d.tf : INFINITY;
       kip_progress("direct: mesh %d: %zu nodes, tf %.8g s (change %.2g), %d "
                    "IPOPT iterations in %.2f s, max local error %.2g, replay "
                    "error %.2g",
                    nmesh, d.n, d.tf, dtf, info.iterations, info.seconds,
                    m->max_local, m->replay);
-      if (++nmesh == c.shoot_meshes) {
+      ++nmesh;
+      if (nmesh - !from_guess == 2) {
         converged = dtf < c.tf_rel_tol;
         if (!converged)
           snprintf(why, sizeof why,
@@ -512,13 +524,17 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
                    dtf, c.tf_rel_tol);
         break;
       }
-      if (nmesh == 1) {
+      if (!shoot) {
         /* the same mesh again, by shooting on the exact model */
         if ((st = direct_ms_create(&shoot, p, c.shoot_rtol)))
           break;
         continue;
       }
-      if ((st = halve_all(&d, &pts, &npts)) ||
+      /* The second shooting mesh: every interval split to at most h_max
+       * (2 ms), so that every row of the output is a node, where the NLP
+       * holds the limits (between nodes a linear control can leave limits
+       * that curve with the state). */
+      if ((st = split_long(&d, c.h_max, &pts, &npts)) ||
           (st = direct_mesh_insert(p, &d, pts, npts, &next)))
         break;
       direct_point_free(&d);

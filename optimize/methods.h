@@ -20,6 +20,7 @@ typedef struct method_opts {
    * conditions within the tolerance (a non-optimal control). */
   ocp_solution *initial, *feasible;
   const char *sd_params; /* steepest descent: "key=value,..." (--sd) */
+  const char *guess;     /* direct: start from this solution file */
 } method_opts;
 
 typedef int (*method_fn)(const ocp *p, const method_opts *o,

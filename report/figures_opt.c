@@ -15,7 +15,7 @@
 
 /* The direct method will join as the primary once it is certified: put
  * "direct" first here (report_inputs holds up to 4 methods). */
-const char *const report_mintime_methods[] = {"sd2", "sd3"};
+const char *const report_mintime_methods[] = {"sd2", "sd3", "direct"};
 const int report_nmintime =
     sizeof report_mintime_methods / sizeof report_mintime_methods[0];
 const char *const report_guess_method = "sd2";
@@ -78,7 +78,8 @@ int load_fig_controls(const report_inputs *in, figure_data *d) {
            "state-dependent limits (thin lines of the same colour, upper and "
            "lower) along each solution: shoulder torque u1 (top) and hip "
            "torque u2 (bottom), by %s (sd2 = steepest descent Formulation 2, "
-           "sd3 = Formulation 3). The subject's fastest kip-up took 2.16 s.\n"
+           "sd3 = Formulation 3, direct = the certified solution by multiple "
+           "shooting). The subject's fastest kip-up took 2.16 s.\n"
            "Inputs: %s.",
            methods, sources);
   return KIP_OK;

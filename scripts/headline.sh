@@ -24,7 +24,7 @@ fi
 echo "  validation RMS, swing (one integration):       $(deg "$(meta "$1" rms_all)")"
 echo "  validation RMS, kip-up (one integration):      $(deg "$(meta "$2" rms_all)")"
 echo "  validation RMS, kip-up ($(meta "$3" segments) segments, restarts): $(deg "$(meta "$3" rms_all)")"
-for m in sd2 sd3; do
+for m in sd2 sd3 direct; do
   f=$(dirname "$1")/mintime.$m.sto
   [ -f "$f" ] && echo "  minimum time, $m: $(meta "$f" tf) s vs 2.16 s measured, terminal error $(meta "$f" terminal_error) (replayed: $(meta "$f" replay_terminal_error))"
 done

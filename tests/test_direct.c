@@ -195,13 +195,8 @@ int main(void) {
   KIP_RUN(test_example);
   KIP_RUN(test_unreachable_final_state);
   KIP_RUN(test_iteration_limit);
-  /* The kip-up by the direct method does not yet converge reliably and
-   * takes minutes (issue 5 is open): run with KIP_LONG=1 (make bench). */
-  if (getenv("KIP_LONG")) {
-    KIP_RUN(test_kipup_conditions);
-    KIP_RUN(test_kipup_independent_replay);
-  } else {
-    puts("  kip-up cases skipped (set KIP_LONG=1)");
-  }
+  /* The kip-up: about a minute (one run, shared by both cases). */
+  KIP_RUN(test_kipup_conditions);
+  KIP_RUN(test_kipup_independent_replay);
   KIP_TEST_EXIT();
 }
