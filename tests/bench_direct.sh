@@ -1,17 +1,26 @@
 #!/bin/sh
-# make bench: the direct method (issue 5, in progress).  The example is
-# quick; the kip-up may take minutes and does not yet converge reliably.
+# make bench: the direct method's wall time (issue 5's target: under 10 s
+# on one core).  The example, then the kip-up from collocation's guess;
+# with KIP_LONG=1 also from steepest descent's solution (a second local
+# minimum, for the spread).
 : "${KIP_BIN:?}"
 T=${KIP_TMP:-$(mktemp -d)}
+meta() { sed -n "s/^$2=//p" "$1" | head -1; }
+secs() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.1f", b - a}'; }
 t0=$(date +%s.%N)
 "$KIP_BIN/kip-optimize" --method direct --problem example -o "$T/dex.sto" 2>/dev/null
 t1=$(date +%s.%N)
-echo "kip-optimize --method direct, example: $(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.2f", b - a}') s, tf $(sed -n 's/^tf=//p' "$T/dex.sto")"
+echo "kip-optimize --method direct, example: $(secs "$t0" "$t1") s, tf $(meta "$T/dex.sto" tf)"
+t0=$(date +%s.%N)
+"$KIP_BIN/kip-optimize" --method direct -o "$T/dkip.sto" 2>/dev/null
+t1=$(date +%s.%N)
+echo "kip-optimize --method direct, kip-up: $(secs "$t0" "$t1") s (target 10 s), tf $(meta "$T/dkip.sto" tf), replay $(meta "$T/dkip.sto" replay_terminal_error)"
 if [ -n "${KIP_LONG:-}" ]; then
+  "$KIP_BIN/kip-optimize" --method sd2 -o "$T/sd2.sto" 2>/dev/null
   t0=$(date +%s.%N)
-  timeout 900 "$KIP_BIN/kip-optimize" --method direct -o "$T/dkip.sto" 2>&1 | tail -1
+  "$KIP_BIN/kip-optimize" --method direct --guess "$T/sd2.sto" -o "$T/dg.sto" 2>&1 | tail -1
   t1=$(date +%s.%N)
-  echo "kip-optimize --method direct, kip-up: $(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.1f", b - a}') s"
-else
-  echo "  (the kip-up run: KIP_LONG=1 make bench)"
+  f=$T/dg.sto
+  [ -f "$f" ] || f=$T/dg.best.sto
+  echo "kip-optimize --method direct --guess sd2's solution: $(secs "$t0" "$t1") s, tf $(meta "$f" tf) ($(meta "$f" converged) converged)"
 fi

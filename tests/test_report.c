@@ -39,8 +39,8 @@ static int make_inputs(void) {
    * first feasible iterate: any file of mintime.sto's format exercises the
    * figures (quasi's kip-up iterate is quick). */
   kip_test_run("kip-optimize --method quasi -o %s/q.sto 2>/dev/null", dir);
-  const char *methods[2] = {"sd2", "sd3"};
-  for (int k = 0; k < 2; k++) {
+  const char *methods[3] = {"sd2", "sd3", "direct"};
+  for (int k = 0; k < 3; k++) {
     snprintf(cmd, sizeof cmd,
              "cp %s/q.best.sto %s/mintime.%s.sto && cp %s/q.history.sto "
              "%s/mintime.%s.history.sto && cp %s/q.best.sto "
@@ -182,6 +182,7 @@ static void test_captions_name_inputs(void) {
       "swing.validate.sto", "kipup.restarts.validate.sto", "kipup.validate.sto",
       "limits.ini", "quasi.example.2.005.sto", "data/kipup.sto",
       "mintime.sd2.sto", "mintime.sd3.sto", "mintime.sd3.history.sto",
+      "mintime.direct.sto", "mintime.direct.history.sto",
       "kipup.angles.sto", "kipup.smoothed.sto", "kipup.overlay.png",
       "sd2.example.sto", "sd2.example.history.sto", "mintime.sd2.initial.sto",
       "mintime.sd2.feasible.sto", "kipup.take.json", "rods.calib.ini",
