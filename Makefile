@@ -266,10 +266,20 @@ $(OUT)/mintime.%.initial.sto $(OUT)/mintime.%.feasible.sto: \
 	@echo "kip-optimize  minimum-time kip-up, --method $*"
 	@$(BIN)/kip-optimize --method $* -o $(OUT)/mintime.$*.sto
 
+# Formulation 3 goes on from Formulation 2's solution, as the thesis
+# verified the one by the other (sd3 alone would first redo sd2's run).
+$(OUT)/mintime.sd3.sto $(OUT)/mintime.sd3.history.sto \
+$(OUT)/mintime.sd3.initial.sto $(OUT)/mintime.sd3.feasible.sto &: \
+    $(OUT)/mintime.sd2.sto data/table1.ini data/limits.ini data/subject.ini \
+    $(BIN)/kip-optimize
+	@echo "kip-optimize  minimum-time kip-up, --method sd3 (from sd2's solution)"
+	@$(BIN)/kip-optimize --method sd3 --sd guess=$(OUT)/mintime.sd2.sto \
+	    -o $(OUT)/mintime.sd3.sto
+
 # Beyond the thesis: the certified solution, by the direct method
 # (collocation for a start, then multiple shooting on the exact model;
 # about a minute).
-$(OUT)/mintime.direct.sto $(OUT)/mintime.direct.history.sto: \
+$(OUT)/mintime.direct.sto $(OUT)/mintime.direct.history.sto &: \
     data/table1.ini data/limits.ini data/subject.ini $(BIN)/kip-optimize
 	@mkdir -p $(@D)
 	@echo "kip-optimize  minimum-time kip-up, --method direct (certified)"
@@ -375,7 +385,7 @@ $(BUILD)/tests/test_fuzz_regress: $(BUILD)/tests/test_fuzz_regress.o \
 
 format:
 	clang-format -i lib/*.[ch] $(VIDEO_SRC) lib/video/*.h \
-	    $(foreach s,$(STAGES),$(s)/*.[ch]) tests/*.[ch]
+	    $(foreach s,$(STAGES),$(s)/*.[ch]) tests/*.[ch] tests/fuzz/*.[ch]
 
 clean:
 	rm -rf build out

@@ -133,7 +133,7 @@ static int pen_setup(pen_run *r, const ocp *p, const method_opts *o,
     return kip_error(KIP_ESYSTEM, "out of memory");
   double tf = o->tf > 0 ? o->tf : p->tf_guess;
   char what[512];
-  if ((st = sd_initial_guess(p, &r->sp, n, tf, r->rule, r->v, what,
+  if ((st = sd_initial_guess(p, &r->sp, n, &tf, r->rule, r->v, what,
                              sizeof what)))
     return st;
   ocp_note(notes, "initial_guess", "%s", what);

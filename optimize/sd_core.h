@@ -68,7 +68,8 @@ typedef struct sd_params {
   int sx;          /* sd2: 1 adds the limits' shift f_u dS/dx on the arcs
                       that follow a limit to the adjoint (as sd3 does) */
   int max_iter;    /* default iteration limit */
-  char guess[256]; /* kip-up initial guess: a torque program file */
+  char guess[256]; /* kip-up initial guess: a torque program file, or a
+                      solution (.sto) */
 } sd_params;
 
 /* Defaults for the problem; then the overrides "key=value,..." (may be
@@ -148,8 +149,12 @@ void sd_note_arcs(const ocp *p, const sd_traj *T, ocp_notes *notes);
  * intervals, and the final time.  Example: u = 0 (a poor guess, as in the
  * thesis's Figure 12).  Kip-up: the torque program sp->guess (fractions
  * of the range between the limits, piecewise constant in time), stretched
- * to tf; if the file cannot be read, level 0.5 everywhere (noted). */
-int sd_initial_guess(const ocp *p, const sd_params *sp, int n, double tf,
+ * to tf; if the file cannot be read, level 0.5 everywhere (noted).  A
+ * guess ending in .sto is a solution (mintime.sto of any method): its
+ * controls, interpolated linearly at the nodes, clipped to the limits as
+ * the forward pass goes, and its t_f replaces *tf (an unreadable one is an
+ * error: it was asked for by name). */
+int sd_initial_guess(const ocp *p, const sd_params *sp, int n, double *tf,
                      signed char *rule, double *v, char *what, size_t cap);
 
 #endif

@@ -105,12 +105,12 @@ static int f1_setup(f1_run *r, const ocp *p, const method_opts *o,
   if (!r->rule || !r->v || !r->du || !r->mask || !r->base)
     return kip_error(KIP_ESYSTEM, "out of memory");
   double tf = o->tf > 0 ? o->tf : p->tf_guess;
-  r->H = tf / n;
   r->e = r->sp.e1;
   char what[512];
-  if ((st = sd_initial_guess(p, &r->sp, n, tf, r->rule, r->v, what,
+  if ((st = sd_initial_guess(p, &r->sp, n, &tf, r->rule, r->v, what,
                              sizeof what)))
     return st;
+  r->H = tf / n;
   ocp_note(notes, "initial_guess", "%s", what);
   return sd_forward(&r->nom, tf, r->rule, r->v);
 }
