@@ -119,8 +119,7 @@ int kip_ingest_subject(int argc, char **argv) {
   int st;
   if ((st = parse_args(argc, argv, &a)))
     return st;
-  if ((st = kip_subject_read(a.in, &s)) || (st = kip_hanavan_compute(&s, &h)) ||
-      (st = kip_links_from_hanavan(&s, &h, &L)) ||
+  if ((st = kip_subject_load(a.in, &s, &h, &L)) ||
       (st = kip_links_check(&L, a.in)))
     return st;
   /* The model file first: if it cannot be written, no table suggests

@@ -89,16 +89,10 @@ static int parse_line(kip_ini *ini, char *raw, int line, char *section,
   return add_entry(ini, section, key, value, line);
 }
 
-int kip_ini_read(const char *path, kip_ini *ini) {
+int kip_ini_read_stream(FILE *fp, const char *name, kip_ini *ini) {
   memset(ini, 0, sizeof *ini);
-  FILE *fp = fopen(path, "r");
-  if (!fp)
-    return kip_error(KIP_EINPUT, "%s: cannot open: %s", path,
-                     strerror(errno));
-  if (!(ini->path = strdup(path))) {
-    fclose(fp);
+  if (!(ini->path = strdup(name)))
     return kip_error(KIP_ESYSTEM, "out of memory");
-  }
   char section[128] = "";
   char *buf = NULL;
   size_t cap = 0;
@@ -109,9 +103,21 @@ int kip_ini_read(const char *path, kip_ini *ini) {
       break;
   }
   free(buf);
-  fclose(fp);
+  /* A directory opens but does not read: say so instead of "missing key". */
+  if (!st && ferror(fp))
+    st = kip_error(KIP_EINPUT, "%s: read error: %s", name, strerror(errno));
   if (st)
     kip_ini_free(ini);
+  return st;
+}
+
+int kip_ini_read(const char *path, kip_ini *ini) {
+  memset(ini, 0, sizeof *ini);
+  FILE *fp = fopen(path, "r");
+  if (!fp)
+    return kip_error(KIP_EINPUT, "%s: cannot open: %s", path, strerror(errno));
+  int st = kip_ini_read_stream(fp, path, ini);
+  fclose(fp);
   return st;
 }
 

@@ -12,6 +12,7 @@
 #define KIP_INI_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 typedef struct kip_ini_entry {
   char *key;   /* "section.key" (or "key" before any section) */
@@ -27,6 +28,8 @@ typedef struct kip_ini {
 } kip_ini;
 
 int kip_ini_read(const char *path, kip_ini *ini);
+/* The same from an open stream (name is used in messages). */
+int kip_ini_read_stream(FILE *fp, const char *name, kip_ini *ini);
 void kip_ini_free(kip_ini *ini);
 
 /* The entry for key (marked used), or NULL. */

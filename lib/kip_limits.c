@@ -128,19 +128,36 @@ static int read_stops(kip_ini *ini, double to_si, kip_stops *s) {
   return KIP_OK;
 }
 
-/* Somewhere in the joint's range the lower bound must not exceed the upper:
- * with sign clipping that can only happen if a file is badly wrong, but a
- * file that is badly wrong should say so here, not in the optimizer. */
+/* After clipping, lower <= 0 <= upper holds by construction and proves
+ * nothing; what a file can get wrong is the order of its polynomials: a
+ * lower bound written above the upper one (swapped, or a sign lost) where
+ * either is in force.  Where both are clipped (the lower positive, the
+ * upper negative) the joint just has no torque at that angle, which the
+ * reconstruction allows far outside the range of motion (the hip near
+ * -pi).  A polynomial that overflows is refused too: the optimizers need
+ * numbers. */
+static double raw_bound(const kip_bound *b, double x) {
+  double v = 0;
+  for (int k = b->ncoef - 1; k >= 0; k--)
+    v = v * x + b->coef[k];
+  return v;
+}
+
 static int check_order(const kip_ini *ini, const kip_limits *lim) {
   static const char *joint[] = {"shoulder", "hip"};
   for (int i = 0; i < KIP_NU; i++)
-    for (double x = -M_PI; x <= M_PI; x += M_PI / 180) {
-      double lo = kip_bound_eval(&lim->lo[i], 0, x, NULL);
-      double hi = kip_bound_eval(&lim->hi[i], 1, x, NULL);
-      if (lo > hi)
+    for (int deg = -180; deg <= 180; deg++) {
+      double x = deg * M_PI / 180;
+      double lo = raw_bound(&lim->lo[i], x), hi = raw_bound(&lim->hi[i], x);
+      if (!isfinite(lo) || !isfinite(hi))
         return kip_error(KIP_EINPUT,
-                         "%s: %s lower limit above upper limit at %.3f rad",
+                         "%s: %s limits are not finite numbers at %.3f rad",
                          ini->path, joint[i], x);
+      if (lo > hi && !(lo > 0 && hi < 0))
+        return kip_error(KIP_EINPUT,
+                         "%s: %s lower limit above upper limit at %.3f rad "
+                         "(%.4g > %.4g N m)",
+                         ini->path, joint[i], x, lo, hi);
     }
   return KIP_OK;
 }

@@ -72,8 +72,7 @@ int kip_links_load(const char *path, kip_links *L) {
     kip_ini_free(&ini);
     kip_subject s;
     kip_hanavan h;
-    if ((st = kip_subject_read(path, &s)) || (st = kip_hanavan_compute(&s, &h)) ||
-        (st = kip_links_from_hanavan(&s, &h, L)))
+    if ((st = kip_subject_load(path, &s, &h, L)))
       return st;
   } else {
     st = load_model_file(&ini, L);

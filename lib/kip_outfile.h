@@ -26,4 +26,11 @@ int kip_outfile_commit(kip_outfile *out);
 /* Discard the temporary; the target is left as it was. */
 void kip_outfile_abort(kip_outfile *out);
 
+/* Temporaries that another library fills (OpenCV's video writer): removed
+ * on SIGINT, SIGTERM and SIGHUP like kip_outfile's own until forgotten.
+ * is_dir: a directory of files (one level deep, a PNG sequence), removed
+ * with its files.  Returns KIP_ESYSTEM when no slot or memory is left. */
+int kip_outfile_track(const char *path, int is_dir);
+void kip_outfile_forget(const char *path);
+
 #endif

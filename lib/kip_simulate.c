@@ -210,6 +210,15 @@ int kip_simulate(const kip_model *m, const kip_limits *lim,
   int st = kip_sto_init(out, "motion", sizeof cols / sizeof cols[0], cols);
   if (st)
     return st;
+  /* The rows are counted in an int (and each costs 112 bytes). */
+  if (!(opts->t_end > 0 && opts->dt_out > 0 &&
+        opts->t_end / opts->dt_out < KIP_SIM_MAX_ROWS)) {
+    kip_sto_free(out);
+    return kip_error(KIP_EINPUT,
+                     "simulation: %g s at %g s per row: too many "
+                     "rows",
+                     opts->t_end, opts->dt_out);
+  }
   int n = (int)floor(opts->t_end / opts->dt_out + 1e-9) + 1;
   double *times = malloc(sizeof(double) * n);
   if (!times)
@@ -318,6 +327,11 @@ int kip_program_read(const char *path, kip_program *p, double X0[KIP_NX],
     st = kip_error(KIP_EINPUT, "%s: simulation.t_end and rate must be "
                                "positive",
                    path);
+  if (!st && !(opts->t_end * rate < KIP_SIM_MAX_ROWS))
+    st = kip_error(KIP_EINPUT,
+                   "%s: simulation.t_end * rate = %g output rows, more than "
+                   "%g",
+                   path, opts->t_end * rate, (double)KIP_SIM_MAX_ROWS);
   if (!st) {
     opts->dt_out = 1 / rate;
     opts->atol = opts->rtol;

@@ -13,6 +13,8 @@
 #include "kip_sto.h"
 
 enum { KIP_PROGRAM_MAX = 32 };
+/* Output rows a simulation may write (10 million: hours at 500 Hz). */
+#define KIP_SIM_MAX_ROWS 1e7
 
 typedef struct kip_program {
   int npieces[KIP_NU];

@@ -238,25 +238,35 @@ static int read_column_names(line_reader *r, kip_sto *s, const sto_header *h) {
   if (!next_line(r))
     return kip_error(KIP_EINPUT, "%s:%ld: missing column-name line",
                      r->path, r->lineno + 1);
+  /* Count the names before allocating: nColumns is only a claim of the
+   * file, and nColumns=9999999999 must not allocate gigabytes. */
+  size_t count = 0;
+  for (const char *c = r->line; *c;) {
+    while (*c == '\t')
+      c++;
+    if (*c)
+      count++;
+    while (*c && *c != '\t')
+      c++;
+  }
+  if (count > h->ncols)
+    return kip_error(KIP_EINPUT,
+                     "%s:%ld: wrong column count: more than nColumns=%zu "
+                     "names",
+                     r->path, r->lineno, h->ncols);
+  if (count != h->ncols)
+    return kip_error(KIP_EINPUT,
+                     "%s:%ld: wrong column count: %zu names, nColumns=%zu",
+                     r->path, r->lineno, count, h->ncols);
   s->ncols = h->ncols;
   if (!(s->colnames = calloc(h->ncols, sizeof *s->colnames)))
     return kip_error(KIP_ESYSTEM, "out of memory");
   size_t j = 0;
   char *save = NULL;
   for (char *tok = strtok_r(r->line, "\t", &save); tok;
-       tok = strtok_r(NULL, "\t", &save)) {
-    if (j == h->ncols)
-      return kip_error(KIP_EINPUT,
-                       "%s:%ld: wrong column count: more than nColumns=%zu "
-                       "names",
-                       r->path, r->lineno, h->ncols);
+       tok = strtok_r(NULL, "\t", &save))
     if (!(s->colnames[j++] = strdup(tok)))
       return kip_error(KIP_ESYSTEM, "out of memory");
-  }
-  if (j != h->ncols)
-    return kip_error(KIP_EINPUT,
-                     "%s:%ld: wrong column count: %zu names, nColumns=%zu",
-                     r->path, r->lineno, j, h->ncols);
   if (strcmp(s->colnames[0], "time") != 0)
     return kip_error(KIP_EINPUT, "%s:%ld: first column must be 'time'",
                      r->path, r->lineno);
@@ -338,24 +348,31 @@ done:
   return st;
 }
 
-int kip_sto_read(const char *path, kip_sto *s) {
+int kip_sto_read_stream(FILE *fp, const char *name, kip_sto *s) {
   memset(s, 0, sizeof *s);
-  line_reader r = {.path = path};
-  if (!(r.fp = fopen(path, "r")))
-    return kip_error(KIP_EINPUT, "%s: cannot open: %s", path,
-                     strerror(errno));
+  line_reader r = {.fp = fp, .path = name};
   sto_header h = {0};
   int st = read_header(&r, s, &h);
   if (!st)
     st = read_column_names(&r, s, &h);
   if (!st)
     st = read_rows(&r, s, &h);
-  if (!st && ferror(r.fp))
-    st = kip_error(KIP_EINPUT, "%s: read error", path);
+  /* A directory opens but does not read: say so, not "empty file". */
+  if (ferror(r.fp))
+    st = kip_error(KIP_EINPUT, "%s: read error: %s", name, strerror(errno));
   free(r.line);
-  fclose(r.fp);
   if (st)
     kip_sto_free(s);
+  return st;
+}
+
+int kip_sto_read(const char *path, kip_sto *s) {
+  memset(s, 0, sizeof *s);
+  FILE *fp = fopen(path, "r");
+  if (!fp)
+    return kip_error(KIP_EINPUT, "%s: cannot open: %s", path, strerror(errno));
+  int st = kip_sto_read_stream(fp, path, s);
+  fclose(fp);
   return st;
 }
 

@@ -7,6 +7,7 @@
 #define KIP_STO_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 typedef struct kip_sto {
   char *name;        /* first line of the file */
@@ -44,6 +45,9 @@ static inline double kip_sto_at(const kip_sto *s, size_t row, size_t col) {
  * columns whose names start with phi, theta or psi (values, rates,
  * accelerations and their sd).  Errors: "path:line: what" (KIP_EINPUT). */
 int kip_sto_read(const char *path, kip_sto *s);
+/* The same from an open stream (name is used in messages); the fuzz target
+ * reads from memory through it. */
+int kip_sto_read_stream(FILE *fp, const char *name, kip_sto *s);
 
 /* Write atomically (temporary file + rename), inDegrees=no. */
 int kip_sto_write(const char *path, const kip_sto *s);

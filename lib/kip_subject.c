@@ -569,6 +569,23 @@ int kip_links_from_hanavan(const kip_subject *s, const kip_hanavan *h,
   return KIP_OK;
 }
 
+int kip_subject_load(const char *path, kip_subject *s, kip_hanavan *h,
+                     kip_links *L) {
+  int st = kip_subject_read(path, s);
+  if (st)
+    return st;
+  if ((st = kip_hanavan_compute(s, h)) ||
+      (st = kip_links_from_hanavan(s, h, L))) {
+    /* Those two know the numbers, not the file: name it in their place. */
+    char why[1024];
+    const char *m = kip_error_message();
+    snprintf(why, sizeof why, "%s",
+             strncmp(m, "subject: ", 9) == 0 ? m + 9 : m);
+    return kip_error(st, "%s: %s", path, why);
+  }
+  return KIP_OK;
+}
+
 /* ---- standing --------------------------------------------------------------
  */
 

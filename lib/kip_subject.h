@@ -102,6 +102,11 @@ int kip_hanavan_compute(const kip_subject *s, kip_hanavan *h);
 int kip_links_from_hanavan(const kip_subject *s, const kip_hanavan *h,
                            kip_links *L);
 
+/* The three above in a row, every error naming path (a subject whose
+ * numbers read fine can still fail in Hanavan's solids). */
+int kip_subject_load(const char *path, kip_subject *s, kip_hanavan *h,
+                     kip_links *L);
+
 /* Height above the floor of the whole-body CG, standing upright with the
  * arms hanging at the sides (m).  Also each segment's CG height when
  * z_seg is not NULL. */

@@ -218,6 +218,35 @@ static int read_members(reader *r, kip_take *t) {
                      "%s:%d: \"frame_times\" has %zu entries, not "
                      "frames = %d",
                      r->path, v->line, v->n, t->frames);
+  /* kip-ingest writes frame j at j / frame_rate, and the readers time the
+   * frames by frame_rate alone: times that say otherwise mean an edited or
+   * damaged manifest, which must not be half believed. */
+  for (size_t j = 0; j < v->n; j++) {
+    const kip_json *e = &v->items[j];
+    double want = (double)j / t->frame_rate;
+    if (e->type != KIP_JSON_NUMBER ||
+        !(fabs(e->num - want) <= 1e-7 * fmax(1, want)))
+      return kip_error(KIP_EINPUT,
+                       "%s:%d: \"frame_times\": entry %zu is not %zu / "
+                       "frame_rate = %.9g s",
+                       r->path, e->line, j, j, want);
+  }
+  /* The lamp in the take itself: the take timed itself, and the lamp's
+   * region (masked by kip-digitize) lies inside its frames. */
+  if (t->roi_in_take) {
+    const int *q = t->strobe_roi;
+    if (t->timing_frames != t->frames)
+      return kip_error(KIP_EINPUT,
+                       "%s: \"timing_frames\" = %d, but the take (%d frames) "
+                       "timed itself (\"roi_in_take\")",
+                       r->path, t->timing_frames, t->frames);
+    if (q[2] < 1 || q[3] < 1 || q[0] + q[2] > t->width ||
+        q[1] + q[3] > t->height)
+      return kip_error(KIP_EINPUT,
+                       "%s: \"strobe_roi\" %d,%d,%d,%d is not inside the "
+                       "%dx%d frame",
+                       r->path, q[0], q[1], q[2], q[3], t->width, t->height);
+  }
   return KIP_OK;
 }
 

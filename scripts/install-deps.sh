@@ -3,8 +3,11 @@
 # anything is missing (exit 1 if so).  Called by make and .ci/run; as root it
 # installs, otherwise it names what to install.
 set -eu
+# clang and its runtimes (libFuzzer, ASan, UBSan): make fuzz.  Debian 12's
+# clang is 14, whose compiler-rt is libclang-rt-14-dev.
 PACKAGES="build-essential pkg-config libsundials-dev libgsl-dev libcairo2-dev
-libopencv-dev coinor-libipopt-dev poppler-utils valgrind clang-format"
+libopencv-dev coinor-libipopt-dev poppler-utils valgrind clang-format
+clang libclang-rt-14-dev"
 
 missing=""
 for p in $PACKAGES; do

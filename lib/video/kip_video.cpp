@@ -7,6 +7,7 @@
 #define _Noreturn [[noreturn]]
 extern "C" {
 #include "kip_error.h"
+#include "kip_outfile.h"
 }
 #undef _Noreturn
 
@@ -18,6 +19,7 @@ extern "C" {
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -40,6 +42,23 @@ void quiet_opencv() {
   setenv("OPENCV_VIDEOIO_DEBUG", "0", 0);
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
 }
+
+// The signals kip_outfile cleans up after, held off while a temporary
+// changes hands (created but not yet registered, renamed into place).
+struct signal_block {
+  sigset_t old;
+  signal_block() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGHUP);
+    sigprocmask(SIG_BLOCK, &set, &old);
+  }
+  ~signal_block() {
+    sigprocmask(SIG_SETMASK, &old, nullptr);
+  }
+};
 
 bool is_dir(const std::string &p) {
   struct stat st;
@@ -273,6 +292,7 @@ int kip_vwriter_open(const char *path, int w, int h, double fps, int quality,
     std::string templ = parent + "." + leaf + ".XXXXXX";
     std::vector<char> buf(templ.begin(), templ.end());
     buf.push_back('\0');
+    signal_block hold;
     if (!mkdtemp(buf.data())) {
       int e = errno;
       delete wr;
@@ -280,23 +300,37 @@ int kip_vwriter_open(const char *path, int w, int h, double fps, int quality,
                        target.c_str(), strerror(e));
     }
     wr->tmp = buf.data();
+    // A signal mid-take removes the frames written so far.
+    if (kip_outfile_track(wr->tmp.c_str(), 1)) {
+      rmdir(wr->tmp.c_str());
+      delete wr;
+      return KIP_ESYSTEM;
+    }
     wr->path = target;
     wr->pattern = wr->tmp + "/" + base;
   } else {
     std::string templ = dir + "." + base + ".XXXXXX";
     std::vector<char> buf(templ.begin(), templ.end());
     buf.push_back('\0');
-    int fd = mkstemp(buf.data());
-    if (fd < 0) {
-      int e = errno;
-      delete wr;
-      return kip_error(KIP_ESYSTEM, "%s: cannot create output: %s", path,
-                       strerror(e));
+    {
+      signal_block hold;
+      int fd = mkstemp(buf.data());
+      if (fd < 0) {
+        int e = errno;
+        delete wr;
+        return kip_error(KIP_ESYSTEM, "%s: cannot create output: %s", path,
+                         strerror(e));
+      }
+      close(fd);
+      // The writer picks the container from the name: keep ".avi" last.
+      wr->tmp = std::string(buf.data()) + ".avi";
+      int bad = kip_outfile_track(wr->tmp.c_str(), 0);
+      unlink(buf.data());
+      if (bad) {
+        delete wr;
+        return KIP_ESYSTEM;
+      }
     }
-    close(fd);
-    // The writer picks the container from the name: keep ".avi" last.
-    wr->tmp = std::string(buf.data()) + ".avi";
-    unlink(buf.data());
     try {
       // FFmpeg's MJPEG encoder: OpenCV's built-in one (CAP_OPENCV_MJPEG)
       // writes frames that libjpeg and FFmpeg report as corrupt.
@@ -307,6 +341,7 @@ int kip_vwriter_open(const char *path, int w, int h, double fps, int quality,
     }
     if (!wr->vw.isOpened()) {
       unlink(wr->tmp.c_str());
+      kip_outfile_forget(wr->tmp.c_str());
       delete wr;
       return kip_error(KIP_ESYSTEM, "%s: OpenCV cannot write MJPG AVI here",
                        path);
@@ -342,6 +377,8 @@ int kip_vwriter_write(kip_vwriter *wr, const kip_frame *f) {
 }
 
 static void remove_tmp(kip_vwriter *wr) {
+  signal_block hold;
+  kip_outfile_forget(wr->tmp.c_str());
   if (wr->png) {
     std::vector<cv::String> all;
     try {
@@ -356,11 +393,39 @@ static void remove_tmp(kip_vwriter *wr) {
   }
 }
 
+// FFmpeg's writer reports no error (a full disk truncates the file
+// silently, and the header, rewritten at the start, still counts every
+// frame), so the take is read again: every frame written must come back
+// before it may replace anything.  grab() only demuxes: a few ms a take.
+static int verify_avi(const kip_vwriter *wr) {
+  int n = -1;
+  try {
+    cv::VideoCapture cap(wr->tmp, cv::CAP_FFMPEG);
+    if (cap.isOpened())
+      for (n = 0; n <= wr->count && cap.grab(); n++) {
+      }
+  } catch (const cv::Exception &) {
+    n = -1;
+  }
+  if (n != wr->count)
+    return kip_error(KIP_ESYSTEM,
+                     "%s: write failed: the video reads back with %d of %d "
+                     "frames (disk full?)",
+                     wr->path.c_str(), n, wr->count);
+  return KIP_OK;
+}
+
 int kip_vwriter_commit(kip_vwriter *wr) {
   int st = KIP_OK;
-  if (!wr->png)
+  if (!wr->png) {
     wr->vw.release();
-  if (wr->png && is_dir(wr->path)) {
+    if (wr->count > 0)
+      st = verify_avi(wr);
+  }
+  signal_block hold;
+  if (st) {
+    // nothing to rename: the temporary goes below
+  } else if (wr->png && is_dir(wr->path)) {
     // rename() cannot replace a non-empty directory: move the old take
     // aside first, so a reader sees either the old take or the new one.
     std::string old = wr->tmp + ".old";
@@ -384,7 +449,9 @@ int kip_vwriter_commit(kip_vwriter *wr) {
   }
   if (st)
     remove_tmp(wr);
-  else if (!wr->png)
+  else
+    kip_outfile_forget(wr->tmp.c_str());
+  if (!st && !wr->png)
     chmod(wr->path.c_str(), 0644);
   delete wr;
   return st;
