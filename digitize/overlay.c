@@ -7,6 +7,7 @@
 
 #include "kip_error.h"
 #include "kip_outfile.h"
+#include "kip_plot.h"
 
 #include <cairo-pdf.h>
 #include <cairo.h>
@@ -23,13 +24,6 @@
 const char *__lsan_default_suppressions(void);
 const char *__lsan_default_suppressions(void) {
   return "leak:libfontconfig.so\n";
-}
-
-static cairo_status_t to_file(void *closure, const unsigned char *data,
-                              unsigned int len) {
-  return fwrite(data, 1, len, (FILE *)closure) == len
-             ? CAIRO_STATUS_SUCCESS
-             : CAIRO_STATUS_WRITE_ERROR;
 }
 
 static void draw_image(cairo_t *cr, const kip_frame *img) {
@@ -123,18 +117,10 @@ static int write_sheet(const char *path, const dig_overlay_page *pages, int n,
     cairo_restore(cr);
   }
   cairo_destroy(cr);
-  kip_outfile out;
   int st = cairo_surface_status(s) != CAIRO_STATUS_SUCCESS
                ? kip_error(KIP_ESYSTEM, "%s: cairo: %s", path,
                            cairo_status_to_string(cairo_surface_status(s)))
-               : kip_outfile_open(&out, path);
-  if (!st && cairo_surface_write_to_png_stream(s, to_file, out.fp) !=
-                 CAIRO_STATUS_SUCCESS) {
-    kip_outfile_abort(&out);
-    st = kip_error(KIP_ESYSTEM, "%s: cannot write the PNG", path);
-  } else if (!st) {
-    st = kip_outfile_commit(&out);
-  }
+               : kip_plot_write_png(s, path);
   cairo_surface_destroy(s);
   return st;
 }
@@ -149,8 +135,8 @@ int dig_overlay_write(const char *path, const dig_overlay_page *pages, int n,
   if (st)
     return st;
   int w = n ? pages[0].img.w : 16, h = n ? pages[0].img.h : 16;
-  cairo_surface_t *s =
-      cairo_pdf_surface_create_for_stream(to_file, out.fp, 2.0 * w, 2.0 * h);
+  cairo_surface_t *s = cairo_pdf_surface_create_for_stream(
+      kip_plot_to_file, out.fp, 2.0 * w, 2.0 * h);
   cairo_t *cr = cairo_create(s);
   cairo_scale(cr, 2, 2);
   for (int i = 0; i < n; i++) {

@@ -1,5 +1,8 @@
 #include "kip_plot.h"
 
+#include "kip_error.h"
+#include "kip_outfile.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -22,7 +25,9 @@ static const kip_style palette[] = {
 };
 enum { NPALETTE = sizeof palette / sizeof palette[0] };
 
-kip_style kip_style_series(int k) { return palette[k % NPALETTE]; }
+kip_style kip_style_series(int k) {
+  return palette[k % NPALETTE];
+}
 
 kip_style kip_style_band(int k) {
   kip_style s = palette[k % NPALETTE];
@@ -147,8 +152,7 @@ static void draw_ticks(kip_axes *ax) {
 
 void kip_axes_begin(kip_axes *ax, cairo_t *cr, double x, double y, double w,
                     double h, kip_range xr, kip_range yr, int nice,
-                    const char *xlabel, const char *ylabel,
-                    const char *title) {
+                    const char *xlabel, const char *ylabel, const char *title) {
   memset(ax, 0, sizeof *ax);
   fix_range(&xr, nice, 6);
   fix_range(&yr, nice, 5);
@@ -196,8 +200,7 @@ static void clip_to_area(kip_axes *ax) {
   cairo_clip(ax->cr);
 }
 
-static void remember(kip_axes *ax, double px, double py, size_t i,
-                     size_t n) {
+static void remember(kip_axes *ax, double px, double py, size_t i, size_t n) {
   ax->drawn_points++;
   /* Keep an even sample of at most a few hundred points per series. */
   size_t every = n / 400 + 1;
@@ -207,8 +210,7 @@ static void remember(kip_axes *ax, double px, double py, size_t i,
   }
 }
 
-static void add_legend(kip_axes *ax, const char *label, kip_style s,
-                       int band) {
+static void add_legend(kip_axes *ax, const char *label, kip_style s, int band) {
   if (!label || ax->nlegend == KIP_LEGEND_MAX)
     return;
   snprintf(ax->legend_text[ax->nlegend], sizeof ax->legend_text[0], "%s",
@@ -255,8 +257,8 @@ static void marker(cairo_t *cr, int kind, double px, double py, double r) {
   }
 }
 
-void kip_axes_points(kip_axes *ax, const double *x, const double *y,
-                     size_t n, kip_style s, const char *label) {
+void kip_axes_points(kip_axes *ax, const double *x, const double *y, size_t n,
+                     kip_style s, const char *label) {
   cairo_t *cr = ax->cr;
   cairo_save(cr);
   clip_to_area(ax);
@@ -279,8 +281,7 @@ void kip_axes_points(kip_axes *ax, const double *x, const double *y,
 }
 
 void kip_axes_band(kip_axes *ax, const double *x, const double *lo,
-                   const double *hi, size_t n, kip_style s,
-                   const char *label) {
+                   const double *hi, size_t n, kip_style s, const char *label) {
   cairo_t *cr = ax->cr;
   cairo_save(cr);
   clip_to_area(ax);
@@ -474,4 +475,24 @@ double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
   }
   cairo_restore(cr);
   return yy - y;
+}
+
+cairo_status_t kip_plot_to_file(void *closure, const unsigned char *data,
+                                unsigned int len) {
+  return fwrite(data, 1, len, (FILE *)closure) == len
+             ? CAIRO_STATUS_SUCCESS
+             : CAIRO_STATUS_WRITE_ERROR;
+}
+
+int kip_plot_write_png(cairo_surface_t *s, const char *path) {
+  kip_outfile out;
+  int st = kip_outfile_open(&out, path);
+  if (!st && cairo_surface_write_to_png_stream(s, kip_plot_to_file, out.fp) !=
+                 CAIRO_STATUS_SUCCESS) {
+    kip_outfile_abort(&out);
+    st = kip_error(KIP_ESYSTEM, "%s: cannot write the PNG", path);
+  } else if (!st) {
+    st = kip_outfile_commit(&out);
+  }
+  return st;
 }

@@ -14,10 +14,10 @@
 
 typedef struct kip_style {
   double r, g, b;
-  double width;     /* pt */
-  double dash[4];   /* pt, on/off; ndash = 0: solid */
+  double width;   /* pt */
+  double dash[4]; /* pt, on/off; ndash = 0: solid */
   int ndash;
-  int marker;       /* 0 none, 1 circle, 2 square, 3 triangle */
+  int marker; /* 0 none, 1 circle, 2 square, 3 triangle */
 } kip_style;
 
 /* The k-th series style of the palette (cycles). */
@@ -39,8 +39,8 @@ typedef struct kip_axes {
    * legend where it hides the least. */
   int nsamples;
   float sx[KIP_AXES_SAMPLES], sy[KIP_AXES_SAMPLES];
-  size_t drawn_points;           /* finite points drawn (for tests) */
-  double title_w;                /* pt taken by the title above the panel */
+  size_t drawn_points; /* finite points drawn (for tests) */
+  double title_w;      /* pt taken by the title above the panel */
 } kip_axes;
 
 /* Data ranges: start with kip_range_init, grow with kip_range_add, then
@@ -48,6 +48,13 @@ typedef struct kip_axes {
 typedef struct kip_range {
   double lo, hi;
 } kip_range;
+/* cairo's stream writer into the FILE * given as the closure. */
+cairo_status_t kip_plot_to_file(void *closure, const unsigned char *data,
+                                unsigned int len);
+/* The surface as a PNG at path, through a temporary and a rename
+ * (kip_outfile); errors name the path. */
+int kip_plot_write_png(cairo_surface_t *s, const char *path);
+
 void kip_range_init(kip_range *r);
 void kip_range_add(kip_range *r, const double *v, size_t n);
 void kip_range_add_value(kip_range *r, double v);
@@ -56,18 +63,16 @@ void kip_range_add_value(kip_range *r, double v);
  * nice: extend the ranges to tick marks. */
 void kip_axes_begin(kip_axes *ax, cairo_t *cr, double x, double y, double w,
                     double h, kip_range xr, kip_range yr, int nice,
-                    const char *xlabel, const char *ylabel,
-                    const char *title);
+                    const char *xlabel, const char *ylabel, const char *title);
 /* A line through (x[i], y[i]); NaN breaks it.  label may be NULL. */
 void kip_axes_line(kip_axes *ax, const double *x, const double *y, size_t n,
                    kip_style s, const char *label);
 /* Markers only. */
-void kip_axes_points(kip_axes *ax, const double *x, const double *y,
-                     size_t n, kip_style s, const char *label);
+void kip_axes_points(kip_axes *ax, const double *x, const double *y, size_t n,
+                     kip_style s, const char *label);
 /* A filled band between lo and hi. */
 void kip_axes_band(kip_axes *ax, const double *x, const double *lo,
-                   const double *hi, size_t n, kip_style s,
-                   const char *label);
+                   const double *hi, size_t n, kip_style s, const char *label);
 /* A horizontal or vertical reference line across the panel. */
 void kip_axes_hline(kip_axes *ax, double y, kip_style s, const char *label);
 void kip_axes_vline(kip_axes *ax, double x, kip_style s, const char *label);

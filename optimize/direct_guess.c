@@ -50,8 +50,7 @@ static void cubic(double T, double y0, double r0, double y1, double r1,
 /* Least squares f_u u = r (nx equations, nu unknowns) by GSL's QR. */
 static int fit_controls(int nx, int nu, const double *fu, const double *r,
                         double *u) {
-  double A[OCP_MAXX * OCP_MAXU], b[OCP_MAXX], tau_d[OCP_MAXU],
-      res[OCP_MAXX];
+  double A[OCP_MAXX * OCP_MAXU], b[OCP_MAXX], tau_d[OCP_MAXU], res[OCP_MAXX];
   memcpy(A, fu, sizeof(double) * nx * nu);
   memcpy(b, r, sizeof(double) * nx);
   gsl_matrix_view Am = gsl_matrix_view_array(A, nx, nu);
@@ -133,8 +132,9 @@ int direct_guess_file(const ocp *p, const char *path, direct_point *d) {
     const char *name = i < p->nx ? p->x_names[i] : p->u_names[i - p->nx];
     col[i] = kip_sto_col(&s, name);
     if (col[i] < 0)
-      st = kip_error(KIP_EINPUT, "%s: no column '%s' (a guess needs the "
-                                 "states and controls of a mintime.sto)",
+      st = kip_error(KIP_EINPUT,
+                     "%s: no column '%s' (a guess needs the "
+                     "states and controls of a mintime.sto)",
                      path, name);
   }
   if (!st && s.nrows < 2)
@@ -149,8 +149,7 @@ int direct_guess_file(const ocp *p, const char *path, direct_point *d) {
         x[i] = column_at(&s, col[i], t, &row);
       p->bounds(p, x, lo, hi, NULL, NULL);
       for (int j = 0; j < p->nu; j++)
-        u[j] = fmin(hi[j], fmax(lo[j], column_at(&s, col[p->nx + j], t,
-                                                 &row)));
+        u[j] = fmin(hi[j], fmax(lo[j], column_at(&s, col[p->nx + j], t, &row)));
     }
     memcpy(d->x, p->x0, sizeof(double) * p->nx);
     memcpy(d->x + (d->n - 1) * p->nx, p->xf, sizeof(double) * p->nx);

@@ -67,8 +67,8 @@ static int cv_rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
   return rhs_plain(s, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), ud);
 }
 
-static int cv_jac(sunrealtype s, N_Vector y, N_Vector fy, SUNMatrix J,
-                  void *ud, N_Vector t1, N_Vector t2, N_Vector t3) {
+static int cv_jac(sunrealtype s, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
+                  N_Vector t1, N_Vector t2, N_Vector t3) {
   direct_ms *m = ud;
   int nx = m->nx;
   double Jr[OCP_MAXX * OCP_MAXX];
@@ -81,9 +81,8 @@ static int cv_jac(sunrealtype s, N_Vector y, N_Vector fy, SUNMatrix J,
 
 /* S_q' = h (f_x S_q + f_u du/dp_q) + D f [p_q = tf], with the directions
  * x0 (nx), u0 (nu: du/dp = 1 - s), u1 (nu: s), tf. */
-static int cv_sens(int ns, sunrealtype s, N_Vector y, N_Vector yd,
-                   N_Vector *yS, N_Vector *ySd, void *ud, N_Vector t1,
-                   N_Vector t2) {
+static int cv_sens(int ns, sunrealtype s, N_Vector y, N_Vector yd, N_Vector *yS,
+                   N_Vector *ySd, void *ud, N_Vector t1, N_Vector t2) {
   direct_ms *m = ud;
   int nx = m->nx, nu = m->nu;
   double u[OCP_MAXU], f[OCP_MAXX], fx[OCP_MAXX * OCP_MAXX],
@@ -128,8 +127,7 @@ static int cvodes_create(ms_cvodes *c, direct_ms *m, double rtol) {
   if (SUNContext_Create(NULL, &c->ctx))
     return kip_error(KIP_ENUMERIC, "SUNContext_Create failed");
   c->y = N_VNew_Serial(m->nx, c->ctx);
-  c->yS = c->y ? N_VCloneVectorArray(OCP_MAXX + 2 * OCP_MAXU + 1, c->y)
-               : NULL;
+  c->yS = c->y ? N_VCloneVectorArray(OCP_MAXX + 2 * OCP_MAXU + 1, c->y) : NULL;
   c->A = SUNDenseMatrix(m->nx, m->nx, c->ctx);
   c->LS = c->y && c->A ? SUNLinSol_Dense(c->y, c->A, c->ctx) : NULL;
   c->cv = CVodeCreate(CV_BDF, c->ctx);

@@ -55,7 +55,8 @@ int direct_point_copy(direct_point *dst, const ocp *p,
   return KIP_OK;
 }
 
-/* ---- the NLP ----------------------------------------------------------------- */
+/* ---- the NLP
+ * ----------------------------------------------------------------- */
 
 typedef struct nlp {
   const ocp *p;
@@ -96,8 +97,8 @@ static void fill_cache(nlp *c, const double *z) {
   for (size_t k = 0; k < c->n; k++) {
     const double *x = node_x(c, z, k), *u = node_u(c, z, k);
     direct_eval_at(c->p, x, u, &c->ev[k]);
-    c->p->bounds(c->p, x, c->lo + k * nu, c->hi + k * nu,
-                 c->dlo + k * nu * nx, c->dhi + k * nu * nx);
+    c->p->bounds(c->p, x, c->lo + k * nu, c->hi + k * nu, c->dlo + k * nu * nx,
+                 c->dhi + k * nu * nx);
   }
   c->cache_ok = 1;
 }
@@ -220,14 +221,15 @@ static Bool eval_jac_g(Index n, Number *z, Bool new_x, Index m, Index nele,
   return TRUE;
 }
 
-/* ---- Hessian of the Lagrangian ------------------------------------------------ */
+/* ---- Hessian of the Lagrangian
+ * ------------------------------------------------ */
 
 /* Interval k's defect couples z_k, z_{k+1} and tf; the limits at node k
  * involve x_k only.  The lower triangle is stored without duplicates:
  * node blocks (z_k, z_k), off-diagonal blocks (z_{k+1}, z_k), the tf row
  * (tf, z_k), and (tf, tf). */
 typedef struct hess_layout {
-  int tri;            /* entries of a node block's lower triangle */
+  int tri;                   /* entries of a node block's lower triangle */
   int node, od, tfrow, tftf; /* offsets of the four groups */
 } hess_layout;
 
@@ -242,7 +244,9 @@ static hess_layout layout(const nlp *c) {
   return L;
 }
 
-static int hess_nnz(const nlp *c) { return layout(c).tftf + 1; }
+static int hess_nnz(const nlp *c) {
+  return layout(c).tftf + 1;
+}
 
 static void hess_structure(const nlp *c, Index *ir, Index *jc) {
   hess_layout L = layout(c);
@@ -273,8 +277,8 @@ static void window_gradient(const nlp *c, const double *w, double D,
                             const direct_eval *e1, double *G) {
   int nx = c->nx, nzn = c->nzn, nw = c->nw;
   double d[OCP_MAXX], J[OCP_MAXX * (2 * (OCP_MAXX + OCP_MAXU) + 1)];
-  direct_hs_defect(c->p, w, w + nx, e0, w + nzn, w + nzn + nx, e1, w[nw - 1],
-                   D, d, J, NULL);
+  direct_hs_defect(c->p, w, w + nx, e0, w + nzn, w + nzn + nx, e1, w[nw - 1], D,
+                   d, J, NULL);
   for (int q = 0; q < nw; q++) {
     double s = 0;
     for (int i = 0; i < nx; i++)
@@ -351,7 +355,9 @@ static void limit_hessian(const nlp *c, const double *x, const double *mlo,
 }
 
 /* Index of (r, q), r >= q, in a node block's lower triangle. */
-static int tri_index(int r, int q) { return r * (r + 1) / 2 + q; }
+static int tri_index(int r, int q) {
+  return r * (r + 1) / 2 + q;
+}
 
 static void add_node_block(double *v, const hess_layout *L, size_t k, int r0,
                            int q0, const double *H, int ldh, int m) {
@@ -363,9 +369,9 @@ static void add_node_block(double *v, const hess_layout *L, size_t k, int r0,
           H[(r0 + r) * ldh + q0 + q];
 }
 
-static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor,
-                   Index m, Number *lambda, Bool new_lambda, Index nele,
-                   Index *ir, Index *jc, Number *v, void *ud) {
+static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor, Index m,
+                   Number *lambda, Bool new_lambda, Index nele, Index *ir,
+                   Index *jc, Number *v, void *ud) {
   enum { NW = 2 * (OCP_MAXX + OCP_MAXU) + 1 };
   nlp *c = ud;
   if (!v) {
@@ -405,12 +411,13 @@ static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor,
   return TRUE;
 }
 
-/* ---- iteration history ---------------------------------------------------------- */
+/* ---- iteration history
+ * ---------------------------------------------------------- */
 
 static Bool intermediate(Index alg_mod, Index iter, Number obj, Number inf_pr,
-                         Number inf_du, Number mu, Number d_norm,
-                         Number reg, Number alpha_du, Number alpha_pr,
-                         Index ls_trials, void *ud) {
+                         Number inf_du, Number mu, Number d_norm, Number reg,
+                         Number alpha_du, Number alpha_pr, Index ls_trials,
+                         void *ud) {
   nlp *c = ud;
   c->iterations = iter;
   const direct_solve_opts *o = c->o;
@@ -425,10 +432,11 @@ static Bool intermediate(Index alg_mod, Index iter, Number obj, Number inf_pr,
   return TRUE;
 }
 
-/* ---- solve ------------------------------------------------------------------------ */
+/* ---- solve
+ * ------------------------------------------------------------------------ */
 
-void direct_residuals(const ocp *p, const direct_point *d,
-                      double *max_defect, double *bound_violation) {
+void direct_residuals(const ocp *p, const direct_point *d, double *max_defect,
+                      double *bound_violation) {
   int nx = p->nx, nu = p->nu;
   double dm = 0, bv = 0, def[OCP_MAXX], lo[OCP_MAXU], hi[OCP_MAXU];
   direct_eval e0, e1;
@@ -611,7 +619,8 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
     AddIpoptNumOption(ip, "warm_start_slack_bound_push", 1e-9);
     AddIpoptNumOption(ip, "warm_start_mult_bound_push", 1e-9);
     AddIpoptNumOption(ip, "mu_init", 1e-6);
-  }}
+  }
+}
 
 int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
                  direct_solve_info *info) {
@@ -627,8 +636,8 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
          *gs = malloc(m * sizeof *gs), *mg = calloc(m, sizeof *mg);
   double *ml = calloc(nz, sizeof *ml), *mu = calloc(nz, sizeof *mu);
   IpoptProblem ip = NULL;
-  if (!st && (!z || !zl || !zu || !zs || !gl || !gu || !gs || !mg || !ml ||
-              !mu))
+  if (!st &&
+      (!z || !zl || !zu || !zs || !gl || !gu || !gs || !mg || !ml || !mu))
     st = kip_error(KIP_ESYSTEM, "out of memory (NLP of %zu nodes)", d->n);
   if (!st) {
     pack(p, d, &c, z, zl, zu);
@@ -661,8 +670,8 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
     info->status = ist;
     info->status_text = status_text(ist);
     info->iterations = c.iterations;
-    info->infeasible = ist == Infeasible_Problem_Detected ||
-                       ist == Restoration_Failed;
+    info->infeasible =
+        ist == Infeasible_Problem_Detected || ist == Restoration_Failed;
     info->iteration_limit = ist == Maximum_Iterations_Exceeded;
     direct_residuals(p, d, &info->max_defect, &info->bound_violation);
     if (o->ms) {

@@ -48,33 +48,32 @@ typedef struct direct_point {
 
 int direct_point_alloc(direct_point *d, const ocp *p, size_t n);
 void direct_point_free(direct_point *d);
-int direct_point_copy(direct_point *dst, const ocp *p,
-                      const direct_point *src);
+int direct_point_copy(direct_point *dst, const ocp *p, const direct_point *src);
 
 typedef struct direct_solve_opts {
-  int max_iter;       /* IPOPT iteration limit for this solve */
-  double tol;         /* IPOPT (scaled) KKT tolerance */
-  double constr_tol;  /* unscaled defect and limit violation tolerance */
-  int exact_hessian;  /* 1: Hessian by differences of the analytic
-                         Jacobians; 0: IPOPT's limited-memory BFGS */
-  int warm;           /* start from d's multipliers too */
-  ocp_history *hist;  /* one row per IPOPT iteration (may be NULL) */
-  int *iter_total;    /* running iteration count across solves */
-  double wall0;       /* ocp_wall_time() origin of the history's times */
+  int max_iter;      /* IPOPT iteration limit for this solve */
+  double tol;        /* IPOPT (scaled) KKT tolerance */
+  double constr_tol; /* unscaled defect and limit violation tolerance */
+  int exact_hessian; /* 1: Hessian by differences of the analytic
+                        Jacobians; 0: IPOPT's limited-memory BFGS */
+  int warm;          /* start from d's multipliers too */
+  ocp_history *hist; /* one row per IPOPT iteration (may be NULL) */
+  int *iter_total;   /* running iteration count across solves */
+  double wall0;      /* ocp_wall_time() origin of the history's times */
   /* Not NULL: multiple-shooting defects (direct_ms.h) instead of
    * Hermite-Simpson; the Hessian is then IPOPT's limited-memory one. */
   struct direct_ms *ms;
 } direct_solve_opts;
 
 typedef struct direct_solve_info {
-  int status;            /* IPOPT's ApplicationReturnStatus */
+  int status; /* IPOPT's ApplicationReturnStatus */
   const char *status_text;
   int iterations;
-  int infeasible;        /* IPOPT found the constraints locally infeasible
-                            (or its restoration phase failed) */
-  int iteration_limit;   /* IPOPT stopped at max_iter */
-  double max_defect;     /* max |defect|, state units */
-  double bound_violation;/* max(lo - u, u - hi, 0) at the nodes, N m */
+  int infeasible;         /* IPOPT found the constraints locally infeasible
+                             (or its restoration phase failed) */
+  int iteration_limit;    /* IPOPT stopped at max_iter */
+  double max_defect;      /* max |defect|, state units */
+  double bound_violation; /* max(lo - u, u - hi, 0) at the nodes, N m */
   double seconds;
 } direct_solve_info;
 
@@ -87,7 +86,7 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
                  direct_solve_info *info);
 
 /* max |defect| and limit violation of d (see direct_solve_info). */
-void direct_residuals(const ocp *p, const direct_point *d,
-                      double *max_defect, double *bound_violation);
+void direct_residuals(const ocp *p, const direct_point *d, double *max_defect,
+                      double *bound_violation);
 
 #endif

@@ -98,22 +98,21 @@ static int write_side_solutions(const char *out, const ocp *p,
 }
 
 int kip_method_cmd(int argc, char **argv) {
-  static const struct option opts[] = {
-      {"method", required_argument, 0, 'M'},
-      {"problem", required_argument, 0, 'P'},
-      {"model", required_argument, 0, 'm'},
-      {"limits", required_argument, 0, 'l'},
-      {"bc", required_argument, 0, 'b'},
-      {"max-iter", required_argument, 0, 'i'},
-      {"intervals", required_argument, 0, 'n'},
-      {"tf", required_argument, 0, 't'},
-      {"tol", required_argument, 0, 'T'},
-      {"sd", required_argument, 0, 'S'},
-      {"guess", required_argument, 0, 'G'},
-      {"out", required_argument, 0, 'o'},
-      {"verbose", no_argument, 0, 'v'},
-      {"help", no_argument, 0, 'h'},
-      {0, 0, 0, 0}};
+  static const struct option opts[] = {{"method", required_argument, 0, 'M'},
+                                       {"problem", required_argument, 0, 'P'},
+                                       {"model", required_argument, 0, 'm'},
+                                       {"limits", required_argument, 0, 'l'},
+                                       {"bc", required_argument, 0, 'b'},
+                                       {"max-iter", required_argument, 0, 'i'},
+                                       {"intervals", required_argument, 0, 'n'},
+                                       {"tf", required_argument, 0, 't'},
+                                       {"tol", required_argument, 0, 'T'},
+                                       {"sd", required_argument, 0, 'S'},
+                                       {"guess", required_argument, 0, 'G'},
+                                       {"out", required_argument, 0, 'o'},
+                                       {"verbose", no_argument, 0, 'v'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
   const char *method = NULL, *problem = "kipup", *model = "data/subject.ini",
              *limits = "data/limits.ini", *bc = "data/table1.ini",
              *out = "mintime.sto";
@@ -150,8 +149,9 @@ int kip_method_cmd(int argc, char **argv) {
   mo.verbose = kip_cli_verbose();
   method_fn fn = method ? find_method(method) : NULL;
   if (!fn || optind != argc) {
-    fprintf(stderr, "%s: --method must be one of sd1 sd2 sd3 quasi direct "
-                    "(see --help)\n",
+    fprintf(stderr,
+            "%s: --method must be one of sd1 sd2 sd3 quasi direct "
+            "(see --help)\n",
             prog);
     return 2;
   }

@@ -37,16 +37,16 @@
 #define CLASS_FRAC 1e-3
 
 typedef struct direct_cfg {
-  int intervals;      /* first mesh */
-  int max_iter;       /* IPOPT iterations per mesh */
-  double nlp_tol;     /* IPOPT's scaled KKT tolerance */
-  double constr_tol;  /* defects and limits, unscaled */
-  double tf_rel_tol;  /* issue 5: t_f changes < 0.1 % between meshes */
-  double replay_tol;  /* independent replay's terminal error */
-  double switch_h;    /* s: ramps of a switching control at most this long */
-  double switch_dt;   /* s: switch intervals split down to 2 switch_dt */
-  double local_tol;   /* local error per unit tau (state units), at first */
-  double h_max;       /* s: longest interval after the first mesh */
+  int intervals;     /* first mesh */
+  int max_iter;      /* IPOPT iterations per mesh */
+  double nlp_tol;    /* IPOPT's scaled KKT tolerance */
+  double constr_tol; /* defects and limits, unscaled */
+  double tf_rel_tol; /* issue 5: t_f changes < 0.1 % between meshes */
+  double replay_tol; /* independent replay's terminal error */
+  double switch_h;   /* s: ramps of a switching control at most this long */
+  double switch_dt;  /* s: switch intervals split down to 2 switch_dt */
+  double local_tol;  /* local error per unit tau (state units), at first */
+  double h_max;      /* s: longest interval after the first mesh */
   int max_meshes;
   size_t max_nodes;
   /* The kip-up: collocation on the first mesh (stops smoothed), then
@@ -58,8 +58,9 @@ typedef struct direct_cfg {
 
 static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   direct_cfg c;
-  c.intervals = o->intervals > 0 ? o->intervals
-                                 : strcmp(p->name, "example") ? 200 : 25;
+  c.intervals = o->intervals > 0             ? o->intervals
+                : strcmp(p->name, "example") ? 200
+                                             : 25;
   c.max_iter = o->max_iter > 0 ? o->max_iter : 3000;
   c.nlp_tol = o->tol > 0 ? o->tol : 1e-9;
   c.constr_tol = 1e-11;
@@ -86,7 +87,8 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   return c;
 }
 
-/* ---- the solution the driver writes ----------------------------------------- */
+/* ---- the solution the driver writes -----------------------------------------
+ */
 
 /* disc: the problem the NLP discretized (the kip-up with smoothed stops),
  * whose collocation rule gives the method's own terminal error. */
@@ -126,7 +128,8 @@ static int replay_error(const ocp *p, const direct_point *d, double *err) {
   return st;
 }
 
-/* ---- refinement --------------------------------------------------------------- */
+/* ---- refinement
+ * --------------------------------------------------------------- */
 
 typedef struct mesh_stats {
   size_t nodes;
@@ -186,7 +189,8 @@ static int halve_all(const direct_point *d, double **pts, size_t *npts) {
   return KIP_OK;
 }
 
-/* ---- certification notes ------------------------------------------------------- */
+/* ---- certification notes
+ * ------------------------------------------------------- */
 
 static void note_arcs(const ocp *p, const direct_point *d, const int *cls,
                       const double *sw, double max_ramp, ocp_notes *notes,
@@ -201,9 +205,9 @@ static void note_arcs(const ocp *p, const direct_point *d, const int *cls,
     for (int a = 0; a < na && len + 40 < sizeof buf; a++) {
       len += snprintf(buf + len, sizeof buf - len, "%s%s%s %.4f-%.4f",
                       a ? ", " : "", name[arcs[a].cls + 1],
-                      arcs[a].cls == 0 ? (arcs[a].singular ? "(singular)"
-                                                           : "(interior)")
-                                       : "",
+                      arcs[a].cls == 0
+                          ? (arcs[a].singular ? "(singular)" : "(interior)")
+                          : "",
                       arcs[a].t0, arcs[a].t1);
       *n_singular += arcs[a].cls == 0;
     }
@@ -225,8 +229,8 @@ static void note_stops(const ocp *p, const double *x, size_t n,
     ps_min = fmin(ps_min, x[k * p->nx + KIP_PSI]);
     ps_max = fmax(ps_max, x[k * p->nx + KIP_PSI]);
   }
-  int touched = th_min <= s->theta_lo || ps_min <= s->psi_lo ||
-                ps_max >= s->psi_hi;
+  int touched =
+      th_min <= s->theta_lo || ps_min <= s->psi_lo || ps_max >= s->psi_hi;
   ocp_note(notes, "joint_stops",
            "%s: theta min %.4f (stop %.4g), psi %.4f..%.4f (stops %.4g, "
            "%.4g) rad",
@@ -252,8 +256,9 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
     Hmax = fmax(Hmax, fabs(H[k]));
   for (size_t k = 0; k < n * nu; k++)
     swmax = fmax(swmax, fabs(sw[k]));
-  ocp_note(notes, "H_tf", "%.3g (H = 1 + lambda^T f at t_f; max |H| over "
-                          "the nodes %.3g)",
+  ocp_note(notes, "H_tf",
+           "%.3g (H = 1 + lambda^T f at t_f; max |H| over "
+           "the nodes %.3g)",
            H[n - 1], Hmax);
   int agree, total;
   direct_sign_agreement(p, d, cls, sw, 1e-6 * swmax, &agree, &total);
@@ -277,17 +282,18 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
   /* Shorter interior runs between two limits are the switch's ramp. */
   double max_ramp = fmax(4 * c->switch_h, 0.01 * d->tf);
   note_arcs(p, d, cls, sw, max_ramp, notes, &n_interior);
-  ocp_note(notes, "interior_arcs", "%d (arcs longer than %.3g s with a control "
-                                   "inside its limits)",
+  ocp_note(notes, "interior_arcs",
+           "%d (arcs longer than %.3g s with a control "
+           "inside its limits)",
            n_interior, max_ramp);
   note_stops(p, d->x, d->n, notes);
   char buf[512];
   size_t len = 0;
   for (int m = 0; m < nmesh && len + 60 < sizeof buf; m++)
     len += snprintf(buf + len, sizeof buf - len,
-                    "%s%zu:%.7g(%d it, local %.1e, replay %.1e)",
-                    m ? "; " : "", ms[m].nodes, ms[m].tf, ms[m].iterations,
-                    ms[m].max_local, ms[m].replay);
+                    "%s%zu:%.7g(%d it, local %.1e, replay %.1e)", m ? "; " : "",
+                    ms[m].nodes, ms[m].tf, ms[m].iterations, ms[m].max_local,
+                    ms[m].replay);
   ocp_note(notes, "mesh_history", "%s", buf);
   free(lam), free(sw), free(H), free(cls);
 }
@@ -302,7 +308,8 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
 static const double smooth_eps[] = {0.05, 0.01, 0.002, 4e-4, 1e-4};
 enum { NSMOOTH = sizeof smooth_eps / sizeof smooth_eps[0] };
 
-/* ---- the kip-up by shooting ------------------------------------------------------- */
+/* ---- the kip-up by shooting
+ * ------------------------------------------------------- */
 
 /* The intervals chained from x0 with d's controls (single shooting by the
  * NLP's own integrator): x_end = x(tf); *max_defect over d's nodes. */
@@ -316,8 +323,8 @@ static int shooting_forward(const ocp *p, direct_ms *shoot,
   for (size_t k = 0; k + 1 < d->n; k++) {
     double D = d->tau[k + 1] - d->tau[k];
     const double *u0 = d->u + k * nu, *u1 = d->u + (k + 1) * nu;
-    int st = direct_ms_defect(shoot, d->x + k * nx, u0, d->x + (k + 1) * nx,
-                              u1, d->tf, D, def, NULL);
+    int st = direct_ms_defect(shoot, d->x + k * nx, u0, d->x + (k + 1) * nx, u1,
+                              d->tf, D, def, NULL);
     for (int i = 0; !st && i < nx; i++)
       *max_defect = fmax(*max_defect, fabs(def[i]));
     if (!st)
@@ -331,10 +338,9 @@ static int shooting_forward(const ocp *p, direct_ms *shoot,
   return KIP_OK;
 }
 
-static int shooting_notes(const ocp *p, direct_ms *shoot,
-                          const direct_point *d, const direct_cfg *c,
-                          const mesh_stats *ms, int nmesh, ocp_solution *sol,
-                          ocp_notes *notes) {
+static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
+                          const direct_cfg *c, const mesh_stats *ms, int nmesh,
+                          ocp_solution *sol, ocp_notes *notes) {
   double xe[OCP_MAXX], dm, dmc, bv;
   int st = shooting_forward(p, shoot, d, xe, &dm);
   if (st)
@@ -364,8 +370,7 @@ static int shooting_notes(const ocp *p, direct_ms *shoot,
            "nodes %.3g)",
            dm, dmc);
   ocp_note(notes, "bound_violation",
-           "%.3g N m (max of lo - u, u - hi at the nodes; <= 0 is inside)",
-           bv);
+           "%.3g N m (max of lo - u, u - hi at the nodes; <= 0 is inside)", bv);
   ocp_note(notes, "boundary_conditions",
            "x(0) = x0 and x(tf) = xf exactly (fixed NLP variables); "
            "terminal_error is the largest shooting defect; the intervals "
@@ -376,10 +381,11 @@ static int shooting_notes(const ocp *p, direct_ms *shoot,
   return KIP_OK;
 }
 
-/* ---- the method ------------------------------------------------------------------ */
+/* ---- the method
+ * ------------------------------------------------------------------ */
 
-static void first_mesh(const ocp *p, const method_opts *o,
-                       const direct_cfg *c, direct_point *d) {
+static void first_mesh(const ocp *p, const method_opts *o, const direct_cfg *c,
+                       direct_point *d) {
   direct_mesh_uniform(d);
   direct_guess(p, o->tf > 0 ? o->tf : p->tf_guess, d);
 }
@@ -402,18 +408,17 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
   /* A warm start near the last mesh's solution converges in tens of
    * iterations or not at all (IPOPT then wanders): stop it early. */
   int limit = warm && c->max_iter > 400 && !shoot ? 400 : c->max_iter;
-  direct_solve_opts so = {limit, c->nlp_tol,
-                          shoot ? c->shoot_constr_tol : c->constr_tol, !shoot,
-                          warm, hist, iter_total, wall0, shoot};
+  direct_solve_opts so = {
+      limit,      c->nlp_tol, shoot ? c->shoot_constr_tol : c->constr_tol,
+      !shoot,     warm,       hist,
+      iter_total, wall0,      shoot};
   int st = direct_solve(p, d, &so, info);
   return st;
 }
 
-
 static int solve_first(const ocp *p, direct_smooth *sm, direct_point *d,
-                       const direct_cfg *c, ocp_history *hist,
-                       int *iter_total, double wall0,
-                       direct_solve_info *info) {
+                       const direct_cfg *c, ocp_history *hist, int *iter_total,
+                       double wall0, direct_solve_info *info) {
   if (!direct_smooth_applies(p))
     return solve_mesh(p, d, c, 0, hist, iter_total, wall0, info);
   int total = 0;
@@ -451,19 +456,17 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
   int from_guess = o->guess && c.shooting;
   if (!st && o->guess && !c.shooting)
     st = kip_error(KIP_EUSAGE, "--guess is for the kip-up");
-  if (!st && from_guess &&
-      !(st = direct_guess_file(p, o->guess, &d)))
+  if (!st && from_guess && !(st = direct_guess_file(p, o->guess, &d)))
     st = direct_ms_create(&shoot, p, c.shoot_rtol);
   char why[512] = "";
   while (!st && !converged) {
     direct_solve_info info;
     int sst = nmesh == 0 && !from_guess
-                  ? solve_first(p, &sm, &d, &c, hist, &iter_total, wall0,
-                                &info)
-              : shoot ? solve_mesh_ms(p, &d, &c, nmesh > 0, shoot, hist,
-                                      &iter_total, wall0, &info)
-                         : solve_mesh(nq, &d, &c, 1, hist, &iter_total, wall0,
-                                      &info);
+                  ? solve_first(p, &sm, &d, &c, hist, &iter_total, wall0, &info)
+              : shoot
+                  ? solve_mesh_ms(p, &d, &c, nmesh > 0, shoot, hist,
+                                  &iter_total, wall0, &info)
+                  : solve_mesh(nq, &d, &c, 1, hist, &iter_total, wall0, &info);
     if (sst) {
       /* Still infeasible on the first mesh: most likely no torque program
        * within the limits reaches the final state (or not from this
@@ -622,8 +625,7 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
                "IPOPT tol %.1g, constraint violation %.1g; t_f change < "
                "%.1g between meshes; replay error <= %.1g; switches "
                "bracketed within %.2g s",
-               c.nlp_tol, c.constr_tol, c.tf_rel_tol, c.replay_tol,
-               c.switch_h);
+               c.nlp_tol, c.constr_tol, c.tf_rel_tol, c.replay_tol, c.switch_h);
       if (direct_smooth_applies(p))
         ocp_note(notes, "nlp_stops",
                  "smoothed in the NLP: K eps ln(1 + exp(s/eps)) for a "
@@ -635,8 +637,9 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
       ocp_note(notes, "nodes", "%zu", out->n);
       ocp_note(notes, "max_defect", "%.3g (with the exact stops %.3g)", dm,
                dme);
-      ocp_note(notes, "bound_violation", "%.3g N m (max of lo - u, u - hi "
-                                         "at the nodes; <= 0 is inside)",
+      ocp_note(notes, "bound_violation",
+               "%.3g N m (max of lo - u, u - hi "
+               "at the nodes; <= 0 is inside)",
                bv);
       ocp_note(notes, "boundary_conditions",
                "x(0) = x0 and x(tf) = xf exactly (fixed NLP variables); "

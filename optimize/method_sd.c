@@ -110,8 +110,8 @@ static int pen_setup(pen_run *r, const ocp *p, const method_opts *o,
   memset(r, 0, sizeof *r);
   r->p = p;
   r->formulation = formulation;
-  int st = sd_params_init(&r->sp, p, formulation == 2 ? "sd2" : "sd3",
-                          o->sd_params);
+  int st =
+      sd_params_init(&r->sp, p, formulation == 2 ? "sd2" : "sd3", o->sd_params);
   if (st)
     return st;
   if (o->intervals > 0)

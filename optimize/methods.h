@@ -9,11 +9,11 @@
 #include "ocp.h"
 
 typedef struct method_opts {
-  int max_iter;      /* iteration limit (0: the method's default) */
-  int intervals;     /* time intervals / nodes (0: default) */
-  double tf;         /* fixed final time for one fixed-t_f solve (quasi),
-                        or a starting guess; 0: default */
-  double tol;        /* convergence tolerance (0: default) */
+  int max_iter;  /* iteration limit (0: the method's default) */
+  int intervals; /* time intervals / nodes (0: default) */
+  double tf;     /* fixed final time for one fixed-t_f solve (quasi),
+                    or a starting guess; 0: default */
+  double tol;    /* convergence tolerance (0: default) */
   int verbose;
   /* sd2/sd3 fill these when not NULL (the report's Figures 13 and 14):
    * the starting guess, and the first iterate that meets the boundary
@@ -23,9 +23,8 @@ typedef struct method_opts {
   const char *guess;     /* direct: start from this solution file */
 } method_opts;
 
-typedef int (*method_fn)(const ocp *p, const method_opts *o,
-                         ocp_solution *sol, ocp_history *hist,
-                         ocp_notes *notes);
+typedef int (*method_fn)(const ocp *p, const method_opts *o, ocp_solution *sol,
+                         ocp_history *hist, ocp_notes *notes);
 
 int method_sd1(const ocp *p, const method_opts *o, ocp_solution *sol,
                ocp_history *hist, ocp_notes *notes);

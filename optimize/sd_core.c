@@ -1,8 +1,8 @@
 #include "sd_core.h"
 
 #include "kip_error.h"
-#include "kip_sto.h"
 #include "kip_simulate.h"
+#include "kip_sto.h"
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
@@ -90,8 +90,7 @@ int sd_params_init(sd_params *sp, const ocp *p, const char *method,
       if (strcmp(key, tab[q].k))
         continue;
       if (!num)
-        return kip_error(KIP_EUSAGE, "--sd: %s=%s is not a number",
-                         key, val);
+        return kip_error(KIP_EUSAGE, "--sd: %s=%s is not a number", key, val);
       if (tab[q].d)
         *tab[q].d = d;
       else
@@ -683,8 +682,9 @@ static int guess_from_solution(const ocp *p, const char *path, int n,
   int nu = p->nu, col[OCP_MAXU];
   for (int i = 0; i < nu && !st; i++)
     if ((col[i] = kip_sto_col(&s, p->u_names[i])) < 0)
-      st = kip_error(KIP_EINPUT, "%s: no column '%s' (a guess needs a "
-                                 "mintime.sto)",
+      st = kip_error(KIP_EINPUT,
+                     "%s: no column '%s' (a guess needs a "
+                     "mintime.sto)",
                      path, p->u_names[i]);
   if (!st && s.nrows < 2)
     st = kip_error(KIP_EINPUT, "%s: a guess needs at least two rows", path);
@@ -703,8 +703,9 @@ static int guess_from_solution(const ocp *p, const char *path, int n,
                         a * kip_sto_at(&s, r + 1, col[i]);
       }
     }
-    snprintf(what, cap, "the controls of %s (t_f %.6g s), clipped to the "
-                        "limits",
+    snprintf(what, cap,
+             "the controls of %s (t_f %.6g s), clipped to the "
+             "limits",
              path, *tf);
   }
   kip_sto_free(&s);

@@ -388,12 +388,6 @@ static void draw_title_page(cairo_t *cr, const options *o,
 /* ---- output
  * ------------------------------------------------------------------- */
 
-static cairo_status_t write_to_file(void *closure, const unsigned char *data,
-                                    unsigned int length) {
-  return fwrite(data, 1, length, closure) == length ? CAIRO_STATUS_SUCCESS
-                                                    : CAIRO_STATUS_WRITE_ERROR;
-}
-
 /* The PDF's creation date: SOURCE_DATE_EPOCH when set (the reproducible-
  * builds convention), else a fixed date; never the clock, so the same
  * inputs give the same bytes (tests/cli/determinism.sh). */
@@ -415,7 +409,7 @@ static int write_pdf(const options *o, figure_data *data) {
   if (st)
     return st;
   cairo_surface_t *s = cairo_pdf_surface_create_for_stream(
-      write_to_file, out.fp, PAGE_W, PAGE_H);
+      kip_plot_to_file, out.fp, PAGE_W, PAGE_H);
   char date[32];
   pdf_create_date(date, sizeof date);
   cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE, date);
@@ -453,15 +447,7 @@ static int write_pngs(const options *o, figure_data *data) {
     cairo_scale(cr, o->png_scale, o->png_scale);
     draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
     cairo_destroy(cr);
-    kip_outfile out;
-    int st = kip_outfile_open(&out, path);
-    if (!st && cairo_surface_write_to_png_stream(s, write_to_file, out.fp) !=
-                   CAIRO_STATUS_SUCCESS) {
-      kip_outfile_abort(&out);
-      st = kip_error(KIP_ESYSTEM, "%s: cannot write the PNG", path);
-    } else if (!st) {
-      st = kip_outfile_commit(&out);
-    }
+    int st = kip_plot_write_png(s, path);
     cairo_surface_destroy(s);
     if (st)
       return st;

@@ -22,8 +22,8 @@ static double meta_double(const kip_sto *s, const char *key) {
 static void test_example(void) {
   char out[512];
   snprintf(out, sizeof out, "%s", kip_test_path("direct_example.sto"));
-  int rc = kip_test_run("kip-optimize --method direct --problem example -o %s",
-                        out);
+  int rc =
+      kip_test_run("kip-optimize --method direct --problem example -o %s", out);
   CHECK(rc == 0, "exit %d", rc);
   kip_sto s;
   if (kip_sto_read(out, &s)) {
@@ -49,13 +49,14 @@ static void test_example(void) {
     if (fabs(t - 1) > 2e-3) {
       CHECK(fabs(fabs(u) - 1) < 1e-4, "bang-bang: u(%g) = %g", t, u);
       /* lambda^T B = lambda_2 = t - 1 for this problem (H = 0). */
-      CHECK(fabs(kip_sto_at(&s, i, jsw) - (t - 1)) < 1e-4,
-            "switching(%g) = %g", t, kip_sto_at(&s, i, jsw));
+      CHECK(fabs(kip_sto_at(&s, i, jsw) - (t - 1)) < 1e-4, "switching(%g) = %g",
+            t, kip_sto_at(&s, i, jsw));
     }
   }
   kip_sto_free(&s);
   char hist[512];
-  snprintf(hist, sizeof hist, "%s", kip_test_path("direct_example.history.sto"));
+  snprintf(hist, sizeof hist, "%s",
+           kip_test_path("direct_example.history.sto"));
   kip_sto h;
   CHECK(kip_sto_read(hist, &h) == 0, "history %s", hist);
   if (h.nrows)
@@ -63,7 +64,8 @@ static void test_example(void) {
   kip_sto_free(&h);
 }
 
-/* ---- the kip-up, Table 1 -------------------------------------------------- */
+/* ---- the kip-up, Table 1 --------------------------------------------------
+ */
 
 static char kip_out[512];
 static int kip_rc = -1;
@@ -97,11 +99,10 @@ static void test_kipup_conditions(void) {
                                               : "",
                 "yes"),
         "converged");
-  static const char *const cols[] = {"time", "phi",   "phi_dot", "theta",
-                                     "theta_dot", "psi", "psi_dot", "u1",
-                                     "u2",   "u1_lo", "u1_hi", "u2_lo",
-                                     "u2_hi", "u1_switching",
-                                     "u2_switching"};
+  static const char *const cols[] = {
+      "time",  "phi",     "phi_dot", "theta",        "theta_dot",
+      "psi",   "psi_dot", "u1",      "u2",           "u1_lo",
+      "u1_hi", "u2_lo",   "u2_hi",   "u1_switching", "u2_switching"};
   for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
     CHECK(kip_sto_col(&s, cols[c]) >= 0, "column %s", cols[c]);
   static const char *const consts[] = {"A", "B", "C", "D", "E", "F",
@@ -140,7 +141,8 @@ static void test_kipup_independent_replay(void) {
   CHECK(e < 1e-3, "replay error %g", e);
 }
 
-/* ---- refusals -------------------------------------------------------------------- */
+/* ---- refusals
+ * -------------------------------------------------------------------- */
 
 /* One line on stderr, non-zero exit, the best iterate kept. */
 static void expect_failure(const char *name, const char *args) {
@@ -149,8 +151,8 @@ static void expect_failure(const char *name, const char *args) {
   snprintf(best, sizeof best, "%s", kip_test_path("direct_fail.best.sto"));
   snprintf(err, sizeof err, "%s", kip_test_path("direct_fail.err"));
   remove(best);
-  int rc = kip_test_run("kip-optimize --method direct %s -o %s 2>%s", args,
-                        out, err);
+  int rc = kip_test_run("kip-optimize --method direct %s -o %s 2>%s", args, out,
+                        err);
   CHECK(rc != 0, "%s: exit %d", name, rc);
   FILE *fp = fopen(err, "r");
   int lines = 0, c;

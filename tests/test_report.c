@@ -182,9 +182,9 @@ static void test_captions_name_inputs(void) {
       "swing.validate.sto", "kipup.restarts.validate.sto", "kipup.validate.sto",
       "limits.ini", "quasi.example.2.005.sto", "data/kipup.sto",
       "mintime.sd2.sto", "mintime.sd3.sto", "mintime.sd3.history.sto",
-      "mintime.direct.sto", "mintime.direct.history.sto",
-      "kipup.angles.sto", "kipup.smoothed.sto", "kipup.overlay.png",
-      "sd2.example.sto", "sd2.example.history.sto", "mintime.sd2.initial.sto",
+      "mintime.direct.sto", "mintime.direct.history.sto", "kipup.angles.sto",
+      "kipup.smoothed.sto", "kipup.overlay.png", "sd2.example.sto",
+      "sd2.example.history.sto", "mintime.sd2.initial.sto",
       "mintime.sd2.feasible.sto", "kipup.take.json", "rods.calib.ini",
       "data/kipup.take.truth.sto", "kipup.film.validate.sto",
       /* the options that made them (command= lines) */
