@@ -151,6 +151,11 @@ search: $(BIN)/kip-optimize
 # Each output is a target with its inputs as prerequisites, so a second
 # `make demo` does nothing and touching an input reruns only what needs it.
 OUT := out
+# The demo's outputs carry no clock readings (kip-optimize leaves out wall
+# times, PDFs get a fixed creation date), so two runs give the same bytes
+# (tests/cli/determinism.sh).
+DEMO_EPOCH := 1767225600
+$(OUT)/%: export SOURCE_DATE_EPOCH = $(DEMO_EPOCH)
 MODEL_FILES := data/subject.ini
 
 # Ch. 2.4: the film of the kip-up, timed by the strobe calibration clip,

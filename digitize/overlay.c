@@ -137,6 +137,7 @@ int dig_overlay_write(const char *path, const dig_overlay_page *pages, int n,
   int w = n ? pages[0].img.w : 16, h = n ? pages[0].img.h : 16;
   cairo_surface_t *s = cairo_pdf_surface_create_for_stream(
       kip_plot_to_file, out.fp, 2.0 * w, 2.0 * h);
+  kip_plot_pdf_date(s);
   cairo_t *cr = cairo_create(s);
   cairo_scale(cr, 2, 2);
   for (int i = 0; i < n; i++) {

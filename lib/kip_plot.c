@@ -3,9 +3,12 @@
 #include "kip_error.h"
 #include "kip_outfile.h"
 
+#include <cairo-pdf.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define FONT "DejaVu Sans"
 #define TICK_FONT_SIZE 8.5
@@ -495,4 +498,17 @@ int kip_plot_write_png(cairo_surface_t *s, const char *path) {
     st = kip_outfile_commit(&out);
   }
   return st;
+}
+
+void kip_plot_pdf_date(cairo_surface_t *pdf) {
+  const char *e = getenv("SOURCE_DATE_EPOCH");
+  char *end = NULL, buf[32];
+  long long t = e && *e ? strtoll(e, &end, 10) : -1;
+  time_t tt = (time_t)t;
+  struct tm tm;
+  if (t >= 0 && end && !*end && gmtime_r(&tt, &tm))
+    strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  else
+    snprintf(buf, sizeof buf, "2026-01-01T00:00:00Z");
+  cairo_pdf_surface_set_metadata(pdf, CAIRO_PDF_METADATA_CREATE_DATE, buf);
 }

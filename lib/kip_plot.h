@@ -54,6 +54,10 @@ cairo_status_t kip_plot_to_file(void *closure, const unsigned char *data,
 /* The surface as a PNG at path, through a temporary and a rename
  * (kip_outfile); errors name the path. */
 int kip_plot_write_png(cairo_surface_t *s, const char *path);
+/* A PDF surface's creation date: SOURCE_DATE_EPOCH when set (the
+ * reproducible-builds convention), else a fixed date; never the clock, so
+ * the same inputs give the same bytes (tests/cli/determinism.sh). */
+void kip_plot_pdf_date(cairo_surface_t *pdf);
 
 void kip_range_init(kip_range *r);
 void kip_range_add(kip_range *r, const double *v, size_t n);

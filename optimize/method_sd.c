@@ -590,11 +590,13 @@ static int pen_method(const ocp *p, const method_opts *o, int formulation,
              "the pass vs CVODES BDF rtol 1e-10 on the same control: max "
              "state difference at t_f %.3g; replayed terminal error %.3g",
              diff, rerr);
-    ocp_note(notes, "timing",
-             "%.4f s per iteration (%d backward passes "
-             "%.2f ms each, %d forward passes %.2f ms each)",
-             iter ? wall / iter : 0, n_bwd, n_bwd ? 1e3 * time_bwd / n_bwd : 0,
-             n_fwd, n_fwd ? 1e3 * time_fwd / n_fwd : 0);
+    if (ocp_records_clock())
+      ocp_note(notes, "timing",
+               "%.4f s per iteration (%d backward passes "
+               "%.2f ms each, %d forward passes %.2f ms each)",
+               iter ? wall / iter : 0, n_bwd,
+               n_bwd ? 1e3 * time_bwd / n_bwd : 0, n_fwd,
+               n_fwd ? 1e3 * time_fwd / n_fwd : 0);
     sd_params_describe(&r.sp, buf, sizeof buf);
     ocp_note(notes, "sd_params", "%s", buf);
     ocp_note(notes, "stationarity",

@@ -29,11 +29,10 @@ static void kipup_dynamics(const ocp *p, const double *x, const double *u,
   }
 }
 
-static void kipup_bounds(const ocp *p, const double *x, double *lo,
-                         double *hi, double *dlo, double *dhi) {
+static void kipup_bounds(const ocp *p, const double *x, double *lo, double *hi,
+                         double *dlo, double *dhi) {
   double DLO[KIP_NU][KIP_NX], DHI[KIP_NU][KIP_NX];
-  kip_limits_eval(&p->limits, x, lo, hi, dlo ? DLO : NULL,
-                  dhi ? DHI : NULL);
+  kip_limits_eval(&p->limits, x, lo, hi, dlo ? DLO : NULL, dhi ? DHI : NULL);
   if (dlo)
     memcpy(dlo, DLO, sizeof DLO);
   if (dhi)
@@ -41,8 +40,8 @@ static void kipup_bounds(const ocp *p, const double *x, double *lo,
 }
 
 static int read_bc(const char *path, double *x0, double *xf) {
-  static const char *const names[KIP_NX] = {"phi",   "phi_dot", "theta",
-                                            "theta_dot", "psi", "psi_dot"};
+  static const char *const names[KIP_NX] = {"phi",       "phi_dot", "theta",
+                                            "theta_dot", "psi",     "psi_dot"};
   kip_ini ini;
   int st = kip_ini_read(path, &ini);
   char key[64];
@@ -61,8 +60,8 @@ static int read_bc(const char *path, double *x0, double *xf) {
 
 int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
               const char *bc_file) {
-  static const char *const xn[KIP_NX] = {"phi",   "phi_dot", "theta",
-                                         "theta_dot", "psi", "psi_dot"};
+  static const char *const xn[KIP_NX] = {"phi",       "phi_dot", "theta",
+                                         "theta_dot", "psi",     "psi_dot"};
   memset(p, 0, sizeof *p);
   p->name = "kipup";
   p->nx = KIP_NX;
@@ -85,7 +84,8 @@ int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
   return st;
 }
 
-/* ---- the example problem (3.7.3) ------------------------------------------ */
+/* ---- the example problem (3.7.3) ------------------------------------------
+ */
 
 static void example_dynamics(const ocp *p, const double *x, const double *u,
                              double *xdot, double *fx, double *fu) {
@@ -123,7 +123,8 @@ void ocp_example(ocp *p) {
   p->tf_guess = 2.5;
 }
 
-/* ---- solutions -------------------------------------------------------------- */
+/* ---- solutions --------------------------------------------------------------
+ */
 
 int ocp_solution_alloc(ocp_solution *s, const ocp *p, size_t n,
                        int with_switching) {
@@ -167,6 +168,11 @@ void ocp_note(ocp_notes *notes, const char *key, const char *fmt, ...) {
   notes->n++;
 }
 
+int ocp_records_clock(void) {
+  const char *e = getenv("SOURCE_DATE_EPOCH");
+  return !(e && *e);
+}
+
 double ocp_wall_time(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -182,7 +188,8 @@ void ocp_sibling_path(const char *path, const char *tag, char *out,
     snprintf(out, cap, "%s.%s.sto", path, tag);
 }
 
-/* ---- writing ---------------------------------------------------------------- */
+/* ---- writing ----------------------------------------------------------------
+ */
 
 #define MAX_ROW_DT 0.002 /* s: PIPELINE.md asks for rows at most 2 ms apart */
 
@@ -289,18 +296,25 @@ int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
                      "BDF rtol=1e-10");
     kip_sto_set_meta(&out, "iterations", "%d", s->iterations);
     kip_sto_set_meta(&out, "converged", "%s", s->converged ? "yes" : "no");
-    kip_sto_set_meta(&out, "wall_seconds", "%.3f", wall_seconds);
+    if (ocp_records_clock())
+      kip_sto_set_meta(&out, "wall_seconds", "%.3f", wall_seconds);
+    else
+      kip_sto_set_meta(&out, "wall_seconds",
+                       "not recorded (SOURCE_DATE_EPOCH is set: "
+                       "reproducible output)");
     if (!strcmp(p->name, "kipup")) {
       kip_sto_set_meta(&out, "model_file", "%s", p->model_file);
       kip_sto_set_meta(&out, "limits_file", "%s", p->limits_file);
       kip_sto_set_meta(&out, "bc_file", "%s", p->bc_file);
-      kip_sto_set_meta(&out, "measured_tf", "2.16 s (the subject's fastest "
-                                            "kip-up, thesis 2.4); tf/measured "
-                                            "= %.4f",
+      kip_sto_set_meta(&out, "measured_tf",
+                       "2.16 s (the subject's fastest "
+                       "kip-up, thesis 2.4); tf/measured "
+                       "= %.4f",
                        s->tf / 2.16);
       kip_cli_record_consts(&out, &p->model.c);
-      kip_sto_set_meta(&out, "units", "time s; angles rad; rates rad/s; "
-                                      "torques N m");
+      kip_sto_set_meta(&out, "units",
+                       "time s; angles rad; rates rad/s; "
+                       "torques N m");
     } else {
       kip_sto_set_meta(&out, "exact_tf", "2 (u = +1 on [0,1), -1 on (1,2])");
     }
@@ -312,7 +326,8 @@ int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
   return st;
 }
 
-/* ---- history ------------------------------------------------------------------ */
+/* ---- history
+ * ------------------------------------------------------------------ */
 
 int ocp_history_add(ocp_history *h, int iteration, double tf, double err,
                     double cost, double step, double wall) {
@@ -332,13 +347,15 @@ int ocp_history_add(ocp_history *h, int iteration, double tf, double err,
 
 int ocp_history_write(const char *path, const ocp_history *h,
                       const char *method, const char *command) {
-  static const char *const names[] = {"time",  "tf",   "error_norm",
-                                      "cost",  "step", "wall_seconds"};
+  static const char *const names[] = {"time", "tf",   "error_norm",
+                                      "cost", "step", "wall_seconds"};
   kip_sto s;
   int st = kip_sto_init(&s, "history", 6, names);
   for (size_t i = 0; !st && i < h->n; i++) {
     double row[6];
     memcpy(row, h->rows + 6 * i, sizeof row);
+    if (!ocp_records_clock())
+      row[5] = NAN; /* not recorded: see ocp_records_clock */
     /* The .sto format needs a strictly increasing first column: the
      * iteration number serves as "time". */
     st = kip_sto_append_row(&s, row);
@@ -346,10 +363,12 @@ int ocp_history_write(const char *path, const ocp_history *h,
   if (!st) {
     kip_sto_set_meta(&s, "method", "%s", method);
     kip_sto_set_meta(&s, "command", "%s", command);
-    kip_sto_set_meta(&s, "columns", "time = iteration number; tf s; "
-                                    "error_norm = max terminal error; cost; "
-                                    "step = the method's step size; wall "
-                                    "time s");
+    kip_sto_set_meta(&s, "columns",
+                     "time = iteration number; tf s; "
+                     "error_norm = max terminal error; cost; "
+                     "step = the method's step size; wall "
+                     "time s (nan: not recorded, "
+                     "SOURCE_DATE_EPOCH set)");
     st = kip_sto_write(path, &s);
   }
   kip_sto_free(&s);
@@ -361,7 +380,8 @@ void ocp_history_free(ocp_history *h) {
   memset(h, 0, sizeof *h);
 }
 
-/* ---- replay ---------------------------------------------------------------------- */
+/* ---- replay
+ * ---------------------------------------------------------------------- */
 
 typedef struct {
   const ocp *p;

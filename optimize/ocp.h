@@ -24,8 +24,8 @@ struct ocp {
   double x0[OCP_MAXX], xf[OCP_MAXX];
   const char *x_names[OCP_MAXX], *u_names[OCP_MAXU];
   /* x' = f(x,u); fx (nx*nx, row-major) and fu (nx*nu) when not NULL. */
-  void (*dynamics)(const ocp *p, const double *x, const double *u,
-                   double *xdot, double *fx, double *fu);
+  void (*dynamics)(const ocp *p, const double *x, const double *u, double *xdot,
+                   double *fx, double *fu);
   /* Bounds at x and their state derivatives dlo, dhi (nu*nx) when not
    * NULL. */
   void (*bounds)(const ocp *p, const double *x, double *lo, double *hi,
@@ -48,11 +48,11 @@ void ocp_example(ocp *p);
 /* A control history and the trajectory it produces, on a method's own time
  * grid (nodes need not be uniform). */
 typedef struct ocp_solution {
-  size_t n;             /* nodes */
-  double *t;            /* n, t[0] = 0, t[n-1] = tf */
-  double *x;            /* n * nx */
-  double *u;            /* n * nu, piecewise linear between nodes */
-  double *switching;    /* n * nu: lambda^T B_i, or NULL */
+  size_t n;          /* nodes */
+  double *t;         /* n, t[0] = 0, t[n-1] = tf */
+  double *x;         /* n * nx */
+  double *u;         /* n * nu, piecewise linear between nodes */
+  double *switching; /* n * nu: lambda^T B_i, or NULL */
   double tf;
   double terminal_error; /* max_i |x_i(tf) - xf_i| by the method's own
                             integration */
@@ -96,15 +96,17 @@ int ocp_history_write(const char *path, const ocp_history *h,
 void ocp_history_free(ocp_history *h);
 
 /* "mintime.sto" -> "mintime.history.sto" / "mintime.best.sto". */
-void ocp_sibling_path(const char *path, const char *tag, char *out,
-                      size_t cap);
+void ocp_sibling_path(const char *path, const char *tag, char *out, size_t cap);
 
 /* Integrate x' = f(x, u(t)) with u piecewise linear through the solution's
  * controls (CVODES BDF at rtol), from x0 to tf: the independent replay. */
-int ocp_replay(const ocp *p, const ocp_solution *s, double rtol,
-               double *x_end);
+int ocp_replay(const ocp *p, const ocp_solution *s, double rtol, double *x_end);
 
 /* Wall-clock seconds since an arbitrary origin. */
 double ocp_wall_time(void);
+/* Whether outputs record clock readings (wall times): not when
+ * SOURCE_DATE_EPOCH is set, the reproducible-builds convention (make demo
+ * sets it), so that the same inputs give the same bytes. */
+int ocp_records_clock(void);
 
 #endif

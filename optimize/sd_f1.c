@@ -379,7 +379,8 @@ int sd1_method(const ocp *p, const method_opts *o, ocp_solution *sol,
              "the pass vs CVODES BDF rtol 1e-10 on the same control: max "
              "state difference at t_f %.3g; replayed terminal error %.3g",
              diff, rerr);
-    ocp_note(notes, "timing", "%.4f s per iteration", iter ? wall / iter : 0);
+    if (ocp_records_clock())
+      ocp_note(notes, "timing", "%.4f s per iteration", iter ? wall / iter : 0);
     sd_params_describe(&r.sp, buf, sizeof buf);
     ocp_note(notes, "sd_params", "%s", buf);
     ocp_note(notes, "switching",

@@ -388,21 +388,6 @@ static void draw_title_page(cairo_t *cr, const options *o,
 /* ---- output
  * ------------------------------------------------------------------- */
 
-/* The PDF's creation date: SOURCE_DATE_EPOCH when set (the reproducible-
- * builds convention), else a fixed date; never the clock, so the same
- * inputs give the same bytes (tests/cli/determinism.sh). */
-static void pdf_create_date(char *buf, size_t cap) {
-  const char *e = getenv("SOURCE_DATE_EPOCH");
-  char *end = NULL;
-  long long t = e && *e ? strtoll(e, &end, 10) : -1;
-  time_t tt = (time_t)t;
-  struct tm tm;
-  if (t >= 0 && end && !*end && gmtime_r(&tt, &tm))
-    strftime(buf, cap, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  else
-    snprintf(buf, cap, "2026-01-01T00:00:00Z");
-}
-
 static int write_pdf(const options *o, figure_data *data) {
   kip_outfile out;
   int st = kip_outfile_open(&out, o->out);
@@ -410,9 +395,7 @@ static int write_pdf(const options *o, figure_data *data) {
     return st;
   cairo_surface_t *s = cairo_pdf_surface_create_for_stream(
       kip_plot_to_file, out.fp, PAGE_W, PAGE_H);
-  char date[32];
-  pdf_create_date(date, sizeof date);
-  cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE, date);
+  kip_plot_pdf_date(s);
   cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_TITLE,
                                  "kipup report: the kip-up");
   cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATOR,

@@ -1,10 +1,8 @@
 # Determinism (issue 7): the demo run twice from clean, into the same
-# directory (outputs record their paths), gives byte-identical files.  The
-# exceptions, normalized before comparing and named in the PASS line:
-#   - a PDF's /CreationDate and /ModDate (cairo stamps the time unless told);
-#   - kip-optimize's clock readings: the wall_seconds header key and
-#     history column (optimize/ocp.c) and sd's timing= key (how long the
-#     passes took).
+# directory (outputs record their paths), gives byte-identical files, with
+# no exception: the demo sets SOURCE_DATE_EPOCH, so kip-optimize leaves out
+# its clock readings (wall_seconds, timing) and every PDF carries a fixed
+# creation date (lib/kip_plot.c).
 # By default the stages that take seconds: the film (ingest, digitize with
 # its overlay PDF and PNG, the rods' calibration, smooth, validate), the
 # validations and the example problem (quasi, sd2).  KIP_LONG=1 runs the
@@ -95,39 +93,14 @@ if ! run_make "$d/make2.log" $targets; then
   exit 0
 fi
 
-# Normalized copies of the two exceptions; every other file as it is.
-normalize() { # file -> stdout
-  case $1 in
-  *.pdf)
-    LC_ALL=C sed -e 's|/CreationDate ([^)]*)|/CreationDate ()|' \
-      -e 's|/ModDate ([^)]*)|/ModDate ()|' "$1"
-    ;;
-  *.sto)
-    awk -F'\t' 'BEGIN { OFS = "\t" }
-      !body && /^(wall_seconds|timing)=/ { sub(/=.*/, "=X"); print; next }
-      !body && /^endheader$/ { body = 1; print; getline
-        for (j = 1; j <= NF; j++) if ($j == "wall_seconds") w = j
-        print; next }
-      body && w { $w = "X" }
-      { print }' "$1"
-    ;;
-  *) cat "$1" ;;
-  esac
-}
-
-diffs="" n=0 normalized=""
+diffs="" n=0
 for f in $(cd "$d/first" && find . -type f | sort); do
   n=$((n + 1))
   a=$d/first/$f b=$out/$f
   if [ ! -f "$b" ]; then
     diffs="$diffs $f(missing)"
   elif ! cmp -s "$a" "$b"; then
-    if normalize "$a" >"$d/na" && normalize "$b" >"$d/nb" &&
-      cmp -s "$d/na" "$d/nb"; then
-      normalized="$normalized $f"
-    else
-      diffs="$diffs $f"
-    fi
+    diffs="$diffs $f"
   fi
 done
 extra=$(cd "$out" && find . -type f | sort | while read -r f; do
@@ -138,5 +111,5 @@ if [ $n -eq 0 ]; then
 elif [ -n "$diffs$extra" ]; then
   fail determinism "$what: differ:$diffs$extra"
 else
-  pass "determinism: $what, $n files identical (the second run interrupted, then completed; normalized:${normalized:- none})"
+  pass "determinism: $what, $n files byte-identical (the second run interrupted, then completed)"
 fi
