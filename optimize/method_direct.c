@@ -340,7 +340,8 @@ static int shooting_forward(const ocp *p, direct_ms *shoot,
 
 static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
                           const direct_cfg *c, const mesh_stats *ms, int nmesh,
-                          ocp_solution *sol, ocp_notes *notes) {
+                          const char *o_guess, ocp_solution *sol,
+                          ocp_notes *notes) {
   double xe[OCP_MAXX], dm, dmc, bv;
   int st = shooting_forward(p, shoot, d, xe, &dm);
   if (st)
@@ -377,6 +378,11 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
            "chained from x0 with these controls end %.3g from x_f",
            ocp_terminal_error(p, xe));
   ocp_note(notes, "own_replay_error", "%.3g", ms[nmesh - 1].replay);
+  ocp_note(notes, "local_minimum",
+           "a local minimum, from one start (%s); the problem has others (a "
+           "start from steepest descent's solution, --guess, ends "
+           "elsewhere), so compare starts with --guess",
+           o_guess ? o_guess : "collocation's guess");
   certify(p, d, c, ms, nmesh, notes);
   return KIP_OK;
 }
@@ -611,7 +617,7 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
     const direct_point *out = have_best ? &best : &d;
     st = to_solution(p, nq, out, sol, iter_total, converged);
     if (!st && shoot && out->n > 1)
-      st = shooting_notes(p, shoot, out, &c, ms, nmesh, sol, notes);
+      st = shooting_notes(p, shoot, out, &c, ms, nmesh, o->guess, sol, notes);
     else if (!st && out->n > 1) {
       double dm, bv, dme, bve;
       direct_residuals(nq, out, &dm, &bv);
