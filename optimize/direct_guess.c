@@ -1,7 +1,6 @@
 #include "direct_guess.h"
 
 #include "kip_error.h"
-#include "kip_sto.h"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
@@ -110,51 +109,23 @@ int direct_guess(const ocp *p, double tf, direct_point *d) {
   return KIP_OK;
 }
 
-/* Linear interpolation of column j of s at time t (rows increasing). */
-static double column_at(const kip_sto *s, int j, double t, size_t *row) {
-  size_t i = *row;
-  while (i + 2 < s->nrows && kip_sto_at(s, i + 1, 0) <= t)
-    i++;
-  *row = i;
-  double t0 = kip_sto_at(s, i, 0), t1 = kip_sto_at(s, i + 1, 0);
-  double a = t1 > t0 ? (t - t0) / (t1 - t0) : 0;
-  a = fmin(1, fmax(0, a));
-  return (1 - a) * kip_sto_at(s, i, j) + a * kip_sto_at(s, i + 1, j);
-}
-
 int direct_guess_file(const ocp *p, const char *path, direct_point *d) {
-  kip_sto s;
-  int st = kip_sto_read(path, &s);
+  ocp_guess g;
+  int st = ocp_guess_open(p, path, &g);
   if (st)
     return st;
-  int col[OCP_MAXX + OCP_MAXU];
-  for (int i = 0; i < p->nx + p->nu && !st; i++) {
-    const char *name = i < p->nx ? p->x_names[i] : p->u_names[i - p->nx];
-    col[i] = kip_sto_col(&s, name);
-    if (col[i] < 0)
-      st = kip_error(KIP_EINPUT,
-                     "%s: no column '%s' (a guess needs the "
-                     "states and controls of a mintime.sto)",
-                     path, name);
+  d->tf = g.tf;
+  for (size_t k = 0; k < d->n; k++) {
+    double *x = d->x + k * p->nx, *u = d->u + k * p->nu, lo[OCP_MAXU],
+           hi[OCP_MAXU];
+    ocp_guess_at(&g, p, d->tf * d->tau[k], x, u);
+    p->bounds(p, x, lo, hi, NULL, NULL);
+    for (int j = 0; j < p->nu; j++)
+      u[j] = fmin(hi[j], fmax(lo[j], u[j]));
   }
-  if (!st && s.nrows < 2)
-    st = kip_error(KIP_EINPUT, "%s: a guess needs at least two rows", path);
-  if (!st) {
-    d->tf = kip_sto_at(&s, s.nrows - 1, 0);
-    size_t row = 0;
-    for (size_t k = 0; k < d->n; k++) {
-      double t = d->tf * d->tau[k], *x = d->x + k * p->nx,
-             *u = d->u + k * p->nu, lo[OCP_MAXU], hi[OCP_MAXU];
-      for (int i = 0; i < p->nx; i++)
-        x[i] = column_at(&s, col[i], t, &row);
-      p->bounds(p, x, lo, hi, NULL, NULL);
-      for (int j = 0; j < p->nu; j++)
-        u[j] = fmin(hi[j], fmax(lo[j], column_at(&s, col[p->nx + j], t, &row)));
-    }
-    memcpy(d->x, p->x0, sizeof(double) * p->nx);
-    memcpy(d->x + (d->n - 1) * p->nx, p->xf, sizeof(double) * p->nx);
-    d->has_mult = 0;
-  }
-  kip_sto_free(&s);
-  return st;
+  memcpy(d->x, p->x0, sizeof(double) * p->nx);
+  memcpy(d->x + (d->n - 1) * p->nx, p->xf, sizeof(double) * p->nx);
+  d->has_mult = 0;
+  ocp_guess_close(&g);
+  return KIP_OK;
 }

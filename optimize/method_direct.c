@@ -615,7 +615,9 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
   if (!st) {
     /* The best iterate: the last mesh that solved, else IPOPT's last. */
     const direct_point *out = have_best ? &best : &d;
-    st = to_solution(p, nq, out, sol, iter_total, converged);
+    /* (From a --guess file the smoothed problem nq was never set up; the
+     * shooting path measures its own errors on p.) */
+    st = to_solution(p, shoot ? p : nq, out, sol, iter_total, converged);
     if (!st && shoot && out->n > 1)
       st = shooting_notes(p, shoot, out, &c, ms, nmesh, o->guess, sol, notes);
     else if (!st && out->n > 1) {

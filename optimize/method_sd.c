@@ -320,6 +320,8 @@ static int pen_method(const ocp *p, const method_opts *o, int formulation,
   double wall0 = ocp_wall_time();
   pen_run r;
   int st = pen_setup(&r, p, o, formulation, notes);
+  /* Only a nominal that was set up and integrated is an iterate to keep. */
+  int have_nominal = !st;
   int max_iter = o->max_iter > 0 ? o->max_iter : r.sp.max_iter;
   int iter = 0, converged = 0, rejected = 0, raised = 0, last_raise = 0;
   int shifts = 0, forced = 0, last_conv = 0, sd2_iters = 0;
@@ -529,7 +531,9 @@ static int pen_method(const ocp *p, const method_opts *o, int formulation,
   int fst = st;
   char msg[1024];
   snprintf(msg, sizeof msg, "%s", kip_error_message());
-  double *lam = r.nom.n > 0 ? malloc(sizeof(double) * N / p->nu * p->nx) : NULL;
+  double *lam = have_nominal && r.nom.n > 0
+                    ? malloc(sizeof(double) * N / p->nu * p->nx)
+                    : NULL;
   if (lam) {
     /* The solution is the nominal (the best accepted iterate), with the
      * switching functions from a fresh backward pass. */

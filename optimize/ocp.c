@@ -428,3 +428,49 @@ int ocp_replay(const ocp *p, const ocp_solution *s, double rtol,
     memcpy(x_end, x, sizeof(double) * p->nx);
   return st;
 }
+
+/* ---- a solution file as a guess
+ * ---------------------------------------------- */
+
+int ocp_guess_open(const ocp *p, const char *path, ocp_guess *g) {
+  memset(g, 0, sizeof *g);
+  int st = kip_sto_read(path, &g->s);
+  if (st)
+    return st;
+  for (int i = 0; i < p->nx + p->nu && !st; i++) {
+    const char *name = i < p->nx ? p->x_names[i] : p->u_names[i - p->nx];
+    if ((g->col[i] = kip_sto_col(&g->s, name)) < 0)
+      st = kip_error(KIP_EINPUT,
+                     "%s: no column '%s' (a guess needs the states and "
+                     "controls of a mintime.sto)",
+                     path, name);
+  }
+  if (!st && g->s.nrows < 2)
+    st = kip_error(KIP_EINPUT, "%s: a guess needs at least two rows", path);
+  if (st) {
+    ocp_guess_close(g);
+    return st;
+  }
+  g->tf = kip_sto_at(&g->s, g->s.nrows - 1, 0);
+  return KIP_OK;
+}
+
+void ocp_guess_at(ocp_guess *g, const ocp *p, double t, double *x, double *u) {
+  const kip_sto *s = &g->s;
+  size_t i = g->row;
+  while (i + 2 < s->nrows && kip_sto_at(s, i + 1, 0) <= t)
+    i++;
+  g->row = i;
+  double t0 = kip_sto_at(s, i, 0), t1 = kip_sto_at(s, i + 1, 0);
+  double a = t1 > t0 ? fmin(1, fmax(0, (t - t0) / (t1 - t0))) : 0;
+  for (int q = 0; q < p->nx + p->nu; q++) {
+    double *out = q < p->nx ? (x ? x + q : NULL) : (u ? u + q - p->nx : NULL);
+    if (out)
+      *out = (1 - a) * kip_sto_at(s, i, g->col[q]) +
+             a * kip_sto_at(s, i + 1, g->col[q]);
+  }
+}
+
+void ocp_guess_close(ocp_guess *g) {
+  kip_sto_free(&g->s);
+}

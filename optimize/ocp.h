@@ -12,6 +12,7 @@
 
 #include "kip_limits.h"
 #include "kip_model.h"
+#include "kip_sto.h"
 
 #include <stddef.h>
 
@@ -101,6 +102,22 @@ void ocp_sibling_path(const char *path, const char *tag, char *out, size_t cap);
 /* Integrate x' = f(x, u(t)) with u piecewise linear through the solution's
  * controls (CVODES BDF at rtol), from x0 to tf: the independent replay. */
 int ocp_replay(const ocp *p, const ocp_solution *s, double rtol, double *x_end);
+
+/* A solution file (mintime.sto of any method) as a starting guess: its
+ * t_f, and its states and controls interpolated linearly at any time
+ * (queried in increasing order). */
+typedef struct ocp_guess {
+  kip_sto s;
+  int col[OCP_MAXX + OCP_MAXU]; /* the states', then the controls' columns */
+  double tf;
+  size_t row; /* the last row interval used */
+} ocp_guess;
+/* Errors name the file (unreadable, a state or control column missing,
+ * fewer than two rows). */
+int ocp_guess_open(const ocp *p, const char *path, ocp_guess *g);
+/* x (nx) and u (nu) at t; either may be NULL. */
+void ocp_guess_at(ocp_guess *g, const ocp *p, double t, double *x, double *u);
+void ocp_guess_close(ocp_guess *g);
 
 /* Wall-clock seconds since an arbitrary origin. */
 double ocp_wall_time(void);

@@ -2,7 +2,6 @@
 
 #include "kip_error.h"
 #include "kip_simulate.h"
-#include "kip_sto.h"
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
@@ -672,44 +671,24 @@ int sd_arc_changes(const sd_traj *T, int i) {
  * ------------------------------------------------------------------ */
 
 /* A solution file's controls at the nodes (see sd_initial_guess). */
+/* A solution file's controls at the nodes (see sd_initial_guess). */
 static int guess_from_solution(const ocp *p, const char *path, int n,
                                double *tf, signed char *rule, double *v,
                                char *what, size_t cap) {
-  kip_sto s;
-  int st = kip_sto_read(path, &s);
+  ocp_guess g;
+  int st = ocp_guess_open(p, path, &g);
   if (st)
     return st;
-  int nu = p->nu, col[OCP_MAXU];
-  for (int i = 0; i < nu && !st; i++)
-    if ((col[i] = kip_sto_col(&s, p->u_names[i])) < 0)
-      st = kip_error(KIP_EINPUT,
-                     "%s: no column '%s' (a guess needs a "
-                     "mintime.sto)",
-                     path, p->u_names[i]);
-  if (!st && s.nrows < 2)
-    st = kip_error(KIP_EINPUT, "%s: a guess needs at least two rows", path);
-  if (!st) {
-    *tf = kip_sto_at(&s, s.nrows - 1, 0);
-    size_t r = 0;
-    for (int k = 0; k <= n; k++) {
-      double t = *tf * k / n;
-      while (r + 2 < s.nrows && kip_sto_at(&s, r + 1, 0) <= t)
-        r++;
-      double t0 = kip_sto_at(&s, r, 0), t1 = kip_sto_at(&s, r + 1, 0);
-      double a = t1 > t0 ? fmin(1, fmax(0, (t - t0) / (t1 - t0))) : 0;
-      for (int i = 0; i < nu; i++) {
-        rule[k * nu + i] = SD_RULE_CLIP;
-        v[k * nu + i] = (1 - a) * kip_sto_at(&s, r, col[i]) +
-                        a * kip_sto_at(&s, r + 1, col[i]);
-      }
-    }
-    snprintf(what, cap,
-             "the controls of %s (t_f %.6g s), clipped to the "
-             "limits",
-             path, *tf);
+  *tf = g.tf;
+  for (int k = 0; k <= n; k++) {
+    ocp_guess_at(&g, p, *tf * k / n, NULL, v + k * p->nu);
+    for (int i = 0; i < p->nu; i++)
+      rule[k * p->nu + i] = SD_RULE_CLIP;
   }
-  kip_sto_free(&s);
-  return st;
+  snprintf(what, cap, "the controls of %s (t_f %.6g s), clipped to the limits",
+           path, *tf);
+  ocp_guess_close(&g);
+  return KIP_OK;
 }
 
 int sd_initial_guess(const ocp *p, const sd_params *sp, int n, double *tfp,

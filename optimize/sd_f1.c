@@ -228,6 +228,8 @@ int sd1_method(const ocp *p, const method_opts *o, ocp_solution *sol,
   double wall0 = ocp_wall_time();
   f1_run r;
   int st = f1_setup(&r, p, o, notes);
+  /* Only a nominal that was set up and integrated is an iterate to keep. */
+  int have_nominal = !st;
   int max_iter = o->max_iter > 0 ? o->max_iter : r.sp.max_iter;
   int iter = 0, converged = 0, rejected = 0, still = 0, nmask = 0;
   int frozen = 0;
@@ -333,7 +335,7 @@ int sd1_method(const ocp *p, const method_opts *o, ocp_solution *sol,
   int fst = st;
   char msg[1024];
   snprintf(msg, sizeof msg, "%s", kip_error_message());
-  if (r.nom.n > 0 && r.nom.x) {
+  if (have_nominal && r.nom.n > 0 && r.nom.x) {
     /* Switching functions lam = R nu (nu of the last accepted step): nu is
      * the costate at t_f of the minimum-time problem (H = 1 + nu^T f(t_f)
      * -> 0 at convergence).  R is recomputed for the final nominal. */
