@@ -1,13 +1,11 @@
 #include "direct_ms.h"
 
 #include "kip_error.h"
-#include "kip_ode.h"
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <stdlib.h>
 #include <string.h>
@@ -15,26 +13,40 @@
 /* Sensitivity directions: x0 (nx), u0 (nu), u1 (nu), tf. */
 enum { MS_MAXS = OCP_MAXX + 2 * OCP_MAXU + 1 };
 
-/* CVODES forward sensitivities (staggered corrector): the sensitivity
- * systems share the state's 6 x 6 Newton matrix, where integrating
- * (x, S) as one 72-equation system factored a 72 x 72 matrix (twenty
- * times the cost of an interval). */
+/* One CVODES instance integrates every interval, with its sensitivities
+ * (staggered corrector) when the NLP asks for a Jacobian and without
+ * them (CVodeSensToggleOff) for the line search's defects.  The steps are
+ * set by the state's error test alone, so both passes take the same steps
+ * and the defects IPOPT sees are the ones its Jacobian differentiates.
+ *
+ * Why Adams with fixed-point iteration, not BDF with Newton: the model is
+ * not stiff (the stops' spring, K = 1000 ft-lb/rad on inertias of ~5
+ * slug ft^2, rings with a period of ~0.4 s, far longer than the steps), so
+ * the variable-order Adams method reaches high order in few steps and the
+ * corrector needs no Newton matrix; with fused vector operations, which
+ * cut the per-vector overhead on the 11 sensitivity vectors of length 6,
+ * an interval costs 0.13 ms where BDF/Newton took 1.1 ms (66 steps per
+ * interval at rtol 1e-11 against 19 at 1e-10).  A stiffer stop (K in
+ * limits.ini) makes CVODES shorten its steps: slower, still correct. */
 typedef struct ms_cvodes {
   SUNContext ctx;
   void *cv;
   N_Vector y, *yS;
-  SUNMatrix A;
-  SUNLinearSolver LS;
+  SUNNonlinearSolver nls, nls_sens;
 } ms_cvodes;
 
 struct direct_ms {
   const ocp *p;
   int nx, nu, ns;
-  kip_ode *plain; /* the state alone (defects only) */
-  ms_cvodes cvs;  /* the state and its sensitivities */
+  ms_cvodes cvs;
   /* the current interval */
   const double *u0, *u1;
   double tf, D;
+  /* f, f_x, f_u at (s, x): the staggered corrector calls cv_sens once per
+   * fixed-point iteration at the same converged state */
+  int lin_ok;
+  double lin_s, lin_x[OCP_MAXX], lin_f[OCP_MAXX], lin_fx[OCP_MAXX * OCP_MAXX],
+      lin_fu[OCP_MAXX * OCP_MAXU];
 };
 
 static void control_at(const direct_ms *m, double s, double *u) {
@@ -43,39 +55,13 @@ static void control_at(const direct_ms *m, double s, double *u) {
 }
 
 /* In the interval's normalized time s in [0, 1]: x' = h f(x, u(s)). */
-static int rhs_plain(double s, const double *x, double *xd, void *ud) {
+static int cv_rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
   direct_ms *m = ud;
-  double u[OCP_MAXU], h = m->tf * m->D;
+  double u[OCP_MAXU], h = m->tf * m->D, *xd = N_VGetArrayPointer(yd);
   control_at(m, s, u);
-  m->p->dynamics(m->p, x, u, xd, NULL, NULL);
+  m->p->dynamics(m->p, N_VGetArrayPointer(y), u, xd, NULL, NULL);
   for (int i = 0; i < m->nx; i++)
     xd[i] *= h;
-  return 0;
-}
-
-static int jac_plain(double s, const double *x, double *J, void *ud) {
-  direct_ms *m = ud;
-  double u[OCP_MAXU], f[OCP_MAXX], h = m->tf * m->D;
-  control_at(m, s, u);
-  m->p->dynamics(m->p, x, u, f, J, NULL);
-  for (int i = 0; i < m->nx * m->nx; i++)
-    J[i] *= h;
-  return 0;
-}
-
-static int cv_rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
-  return rhs_plain(s, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), ud);
-}
-
-static int cv_jac(sunrealtype s, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
-                  N_Vector t1, N_Vector t2, N_Vector t3) {
-  direct_ms *m = ud;
-  int nx = m->nx;
-  double Jr[OCP_MAXX * OCP_MAXX];
-  jac_plain(s, N_VGetArrayPointer(y), Jr, ud);
-  for (int i = 0; i < nx; i++)
-    for (int k = 0; k < nx; k++)
-      SM_ELEMENT_D(J, i, k) = Jr[i * nx + k];
   return 0;
 }
 
@@ -85,10 +71,16 @@ static int cv_sens(int ns, sunrealtype s, N_Vector y, N_Vector yd, N_Vector *yS,
                    N_Vector *ySd, void *ud, N_Vector t1, N_Vector t2) {
   direct_ms *m = ud;
   int nx = m->nx, nu = m->nu;
-  double u[OCP_MAXU], f[OCP_MAXX], fx[OCP_MAXX * OCP_MAXX],
-      fu[OCP_MAXX * OCP_MAXU], h = m->tf * m->D;
-  control_at(m, s, u);
-  m->p->dynamics(m->p, N_VGetArrayPointer(y), u, f, fx, fu);
+  double u[OCP_MAXU], h = m->tf * m->D;
+  const double *x = N_VGetArrayPointer(y);
+  if (!m->lin_ok || s != m->lin_s || memcmp(x, m->lin_x, nx * sizeof *x)) {
+    control_at(m, s, u);
+    m->p->dynamics(m->p, x, u, m->lin_f, m->lin_fx, m->lin_fu);
+    memcpy(m->lin_x, x, nx * sizeof *x);
+    m->lin_s = s;
+    m->lin_ok = 1;
+  }
+  const double *f = m->lin_f, *fx = m->lin_fx, *fu = m->lin_fu;
   for (int q = 0; q < ns; q++) {
     const double *S = N_VGetArrayPointer(yS[q]);
     double *Sd = N_VGetArrayPointer(ySd[q]);
@@ -109,12 +101,12 @@ static int cv_sens(int ns, sunrealtype s, N_Vector y, N_Vector yd, N_Vector *yS,
 static void cvodes_free(ms_cvodes *c) {
   if (c->cv)
     CVodeFree(&c->cv);
+  if (c->nls)
+    SUNNonlinSolFree(c->nls);
+  if (c->nls_sens)
+    SUNNonlinSolFree(c->nls_sens);
   if (c->yS)
-    N_VDestroyVectorArray(c->yS, OCP_MAXX + 2 * OCP_MAXU + 1);
-  if (c->LS)
-    SUNLinSolFree(c->LS);
-  if (c->A)
-    SUNMatDestroy(c->A);
+    N_VDestroyVectorArray(c->yS, MS_MAXS);
   if (c->y)
     N_VDestroy(c->y);
   if (c->ctx)
@@ -127,16 +119,20 @@ static int cvodes_create(ms_cvodes *c, direct_ms *m, double rtol) {
   if (SUNContext_Create(NULL, &c->ctx))
     return kip_error(KIP_ENUMERIC, "SUNContext_Create failed");
   c->y = N_VNew_Serial(m->nx, c->ctx);
-  c->yS = c->y ? N_VCloneVectorArray(OCP_MAXX + 2 * OCP_MAXU + 1, c->y) : NULL;
-  c->A = SUNDenseMatrix(m->nx, m->nx, c->ctx);
-  c->LS = c->y && c->A ? SUNLinSol_Dense(c->y, c->A, c->ctx) : NULL;
-  c->cv = CVodeCreate(CV_BDF, c->ctx);
-  if (!c->y || !c->yS || !c->A || !c->LS || !c->cv)
+  /* before cloning, so that the sensitivity vectors inherit it */
+  if (c->y && N_VEnableFusedOps_Serial(c->y, SUNTRUE))
+    return kip_error(KIP_ENUMERIC, "N_VEnableFusedOps_Serial failed");
+  c->yS = c->y ? N_VCloneVectorArray(MS_MAXS, c->y) : NULL;
+  c->nls = c->y ? SUNNonlinSol_FixedPoint(c->y, 0, c->ctx) : NULL;
+  c->nls_sens =
+      c->y ? SUNNonlinSol_FixedPointSens(m->ns, c->y, 0, c->ctx) : NULL;
+  c->cv = CVodeCreate(CV_ADAMS, c->ctx);
+  if (!c->y || !c->yS || !c->nls || !c->nls_sens || !c->cv)
     return kip_error(KIP_ESYSTEM, "out of memory (CVODES)");
   N_VConst(0, c->y);
   for (int q = 0; q < m->ns; q++)
     N_VConst(0, c->yS[q]);
-  double abstolS[OCP_MAXX + 2 * OCP_MAXU + 1];
+  double abstolS[MS_MAXS];
   for (int q = 0; q < m->ns; q++)
     abstolS[q] = rtol;
   int flag;
@@ -144,19 +140,19 @@ static int cvodes_create(ms_cvodes *c, direct_ms *m, double rtol) {
       (flag = CVodeSStolerances(c->cv, rtol, rtol)) ||
       (flag = CVodeSetUserData(c->cv, m)) ||
       (flag = CVodeSetMaxNumSteps(c->cv, 100000)) ||
-      (flag = CVodeSetLinearSolver(c->cv, c->LS, c->A)) ||
-      (flag = CVodeSetJacFn(c->cv, cv_jac)) ||
+      (flag = CVodeSetNonlinearSolver(c->cv, c->nls)) ||
       (flag = CVodeSensInit(c->cv, m->ns, CV_STAGGERED, cv_sens, c->yS)) ||
       (flag = CVodeSensSStolerances(c->cv, rtol, abstolS)) ||
+      (flag = CVodeSetNonlinearSolverSensStg(c->cv, c->nls_sens)) ||
       /* the steps are the state's: its error test alone sets them */
       (flag = CVodeSetSensErrCon(c->cv, SUNFALSE)))
     return kip_error(KIP_ENUMERIC, "CVODES setup failed (flag %d)", flag);
   return KIP_OK;
 }
 
-/* x(1) and S(1) from x0 (S(0) = [I 0]). */
-static int cvodes_interval(direct_ms *m, const double *x0, double *x,
-                           double *S) {
+/* x(s_end) from x0 and, when S is not NULL, S(s_end) (S(0) = [I 0]). */
+static int cvodes_interval(direct_ms *m, const double *x0, double s_end,
+                           double *x, double *S) {
   ms_cvodes *c = &m->cvs;
   int nx = m->nx, ns = m->ns;
   memcpy(N_VGetArrayPointer(c->y), x0, sizeof(double) * nx);
@@ -168,13 +164,16 @@ static int cvodes_interval(direct_ms *m, const double *x0, double *x,
   sunrealtype t;
   int flag;
   if ((flag = CVodeReInit(c->cv, 0, c->y)) ||
-      (flag = CVodeSensReInit(c->cv, CV_STAGGERED, c->yS)) ||
-      (flag = CVodeSetStopTime(c->cv, 1)) ||
-      (flag = CVode(c->cv, 1, c->y, &t, CV_NORMAL)) < 0 ||
-      (flag = CVodeGetSens(c->cv, &t, c->yS)))
+      (flag = S ? CVodeSensReInit(c->cv, CV_STAGGERED, c->yS)
+                : CVodeSensToggleOff(c->cv)) ||
+      (flag = CVodeSetStopTime(c->cv, s_end)) ||
+      (flag = CVode(c->cv, s_end, c->y, &t, CV_NORMAL)) < 0 ||
+      (S && (flag = CVodeGetSens(c->cv, &t, c->yS))))
     return kip_error(KIP_ENUMERIC,
                      "CVODES failed on a shooting interval (flag %d)", flag);
   memcpy(x, N_VGetArrayPointer(c->y), sizeof(double) * nx);
+  if (!S)
+    return KIP_OK;
   for (int q = 0; q < ns; q++) {
     const double *v = N_VGetArrayPointer(c->yS[q]);
     for (int i = 0; i < nx; i++)
@@ -191,10 +190,7 @@ int direct_ms_create(direct_ms **out, const ocp *p, double rtol) {
   m->nx = p->nx;
   m->nu = p->nu;
   m->ns = p->nx + 2 * p->nu + 1;
-  kip_ode_opts o = {KIP_ODE_BDF, rtol, rtol, 0, 100000};
-  int st = kip_ode_create(&m->plain, m->nx, rhs_plain, jac_plain, m, &o);
-  if (!st)
-    st = cvodes_create(&m->cvs, m, rtol);
+  int st = cvodes_create(&m->cvs, m, rtol);
   if (st) {
     direct_ms_free(m);
     return st;
@@ -206,26 +202,24 @@ int direct_ms_create(direct_ms **out, const ocp *p, double rtol) {
 void direct_ms_free(direct_ms *m) {
   if (!m)
     return;
-  kip_ode_free(m->plain);
   cvodes_free(&m->cvs);
   free(m);
+}
+
+int direct_ms_state_at(direct_ms *m, const double *x0, const double *u0,
+                       const double *u1, double tf, double D, double a,
+                       double *x) {
+  m->u0 = u0, m->u1 = u1, m->tf = tf, m->D = D, m->lin_ok = 0;
+  return cvodes_interval(m, x0, a, x, NULL);
 }
 
 int direct_ms_defect(direct_ms *m, const double *x0, const double *u0,
                      const double *x1, const double *u1, double tf, double D,
                      double *defect, double *J) {
   int nx = m->nx, nu = m->nu, ns = m->ns;
-  m->u0 = u0, m->u1 = u1, m->tf = tf, m->D = D;
+  m->u0 = u0, m->u1 = u1, m->tf = tf, m->D = D, m->lin_ok = 0;
   double x[OCP_MAXX], S[OCP_MAXX * MS_MAXS];
-  int st;
-  if (J) {
-    st = cvodes_interval(m, x0, x, S);
-  } else {
-    memcpy(x, x0, sizeof(double) * nx);
-    if (!(st = kip_ode_start(m->plain, 0, x)) &&
-        !(st = kip_ode_set_stop(m->plain, 1)))
-      st = kip_ode_advance(m->plain, 1, x);
-  }
+  int st = cvodes_interval(m, x0, 1, x, J ? S : NULL);
   if (st)
     return st;
   for (int i = 0; i < nx; i++)

@@ -30,12 +30,19 @@ typedef struct direct_ms direct_ms;
 int direct_ms_create(direct_ms **ms, const ocp *p, double rtol);
 void direct_ms_free(direct_ms *ms);
 
-/* rtol: CVODES BDF, relative and absolute, for the state (both passes). */
+/* rtol: CVODES's relative and absolute tolerance for the state. */
 /* The defect (nx) of the interval of normalized length D at final time tf;
  * J, when not NULL, the nx x (2 (nx + nu) + 1) row-major Jacobian with
  * columns x0, u0, x1, u1, tf (direct_hs_defect's layout). */
 int direct_ms_defect(direct_ms *ms, const double *x0, const double *u0,
                      const double *x1, const double *u1, double tf, double D,
                      double *defect, double *J);
+
+/* The state at normalized time a in [0, 1] of that interval, from x0 with
+ * u linear from u0 to u1: what a refined mesh's new node inherits, so that
+ * the refined start has the old solution's defects. */
+int direct_ms_state_at(direct_ms *ms, const double *x0, const double *u0,
+                       const double *u1, double tf, double D, double a,
+                       double *x);
 
 #endif

@@ -74,6 +74,13 @@ typedef struct nlp {
   int cache_ok;
   const direct_solve_opts *o;
   int iterations;
+  double dual_inf; /* IPOPT's (scaled) dual infeasibility, last iterate */
+  /* Shooting: the defect rows' Jacobian integrated with the defects at
+   * msz.  IPOPT asks for the Jacobian at the trial point it has just
+   * accepted, and the sensitivities cost less than a second integration
+   * of the state alone (2.6 x one state-only pass, against 3.6 for both). */
+  double *msJ, *msz;
+  int msJ_ok;
 } nlp;
 
 static const double *node_x(const nlp *c, const double *z, size_t k) {
@@ -136,8 +143,14 @@ static Bool eval_g(Index n, Number *z, Bool new_x, Index m, Number *g,
   fill_cache(c, z);
   int nx = c->nx, nu = c->nu;
   double tf = z[c->itf];
-  if (c->o->ms && !ms_defects(c, z, g, NULL))
-    return FALSE;
+  if (c->o->ms) {
+    size_t nz = (size_t)c->itf + 1;
+    c->msJ_ok = 0;
+    if (!ms_defects(c, z, g, c->msJ))
+      return FALSE;
+    memcpy(c->msz, z, nz * sizeof *z);
+    c->msJ_ok = 1;
+  }
   for (size_t k = 0; !c->o->ms && k + 1 < c->n; k++)
     direct_hs_defect(c->p, node_x(c, z, k), node_u(c, z, k), &c->ev[k],
                      node_x(c, z, k + 1), node_u(c, z, k + 1), &c->ev[k + 1],
@@ -210,7 +223,10 @@ static Bool eval_jac_g(Index n, Number *z, Bool new_x, Index m, Index nele,
     return TRUE;
   }
   fill_cache(c, z);
-  if (c->o->ms) {
+  if (c->o->ms && c->msJ_ok &&
+      !memcmp(c->msz, z, ((size_t)c->itf + 1) * sizeof *z)) {
+    memcpy(v, c->msJ, sizeof(double) * c->mdef * c->nw);
+  } else if (c->o->ms) {
     double *g = malloc(sizeof(double) * c->mdef);
     int ok = g && ms_defects(c, z, g, v);
     free(g);
@@ -420,6 +436,7 @@ static Bool intermediate(Index alg_mod, Index iter, Number obj, Number inf_pr,
                          void *ud) {
   nlp *c = ud;
   c->iterations = iter;
+  c->dual_inf = inf_du;
   const direct_solve_opts *o = c->o;
   if (iter == 0 || !o->hist || !o->iter_total)
     return TRUE;
@@ -512,6 +529,8 @@ static void nlp_free(nlp *c) {
   free(c->dlo);
   free(c->dhi);
   free(c->zc);
+  free(c->msJ);
+  free(c->msz);
 }
 
 /* z from d, with the variable bounds: the end states fixed, tf positive. */
@@ -629,6 +648,12 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
   nlp c;
   int st = nlp_alloc(&c, p, d);
   c.o = o;
+  if (!st && o->ms) {
+    c.msJ = malloc(sizeof(double) * c.mdef * c.nw);
+    c.msz = malloc(((size_t)c.itf + 1) * sizeof *c.msz);
+    if (!c.msJ || !c.msz)
+      st = kip_error(KIP_ESYSTEM, "out of memory (NLP of %zu nodes)", d->n);
+  }
   int nz = c.itf + 1, m = c.mdef + 2 * (int)d->n * p->nu;
   double *z = malloc(nz * sizeof *z), *zl = malloc(nz * sizeof *zl),
          *zu = malloc(nz * sizeof *zu), *zs = malloc(nz * sizeof *zs);
@@ -670,6 +695,7 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
     info->status = ist;
     info->status_text = status_text(ist);
     info->iterations = c.iterations;
+    info->dual_inf = c.dual_inf;
     info->infeasible =
         ist == Infeasible_Problem_Detected || ist == Restoration_Failed;
     info->iteration_limit = ist == Maximum_Iterations_Exceeded;

@@ -74,6 +74,7 @@ typedef struct direct_solve_info {
   int iteration_limit;    /* IPOPT stopped at max_iter */
   double max_defect;      /* max |defect|, state units */
   double bound_violation; /* max(lo - u, u - hi, 0) at the nodes, N m */
+  double dual_inf;        /* IPOPT's scaled dual infeasibility at the end */
   double seconds;
 } direct_solve_info;
 

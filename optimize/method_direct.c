@@ -79,10 +79,13 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.max_meshes = 12;
   c.max_nodes = 12000;
   c.shooting = direct_smooth_applies(p);
-  /* Intervals integrated at rtol 1e-11 (the replay runs at 1e-10); the
-   * defects then carry ~1e-9 of integration noise, so 1e-8 is the
-   * tightest feasibility IPOPT can certify. */
-  c.shoot_rtol = 1e-11;
+  /* Intervals integrated at the replay's rtol, 1e-10; the defects then
+   * carry ~1e-9 of integration noise, so 1e-8 is the tightest feasibility
+   * IPOPT can certify, and its overall (scaled) tolerance cannot be below
+   * that either: at tol 1e-9 it spent a third of its iterations, t_f fixed
+   * to ten digits, waiting for the noise to fall under 1e-9.  (rtol 1e-11
+   * bought nothing: the same t_f to ten digits, the same replay error.) */
+  c.shoot_rtol = 1e-10;
   c.shoot_constr_tol = 1e-8;
   return c;
 }
@@ -133,7 +136,7 @@ static int replay_error(const ocp *p, const direct_point *d, double *err) {
 
 typedef struct mesh_stats {
   size_t nodes;
-  double tf, max_local, replay, seconds;
+  double tf, max_local, replay, seconds, dual_inf;
   int iterations, flagged;
   direct_refine_count why;
 } mesh_stats;
@@ -338,6 +341,32 @@ static int shooting_forward(const ocp *p, direct_ms *shoot,
   return KIP_OK;
 }
 
+/* The new nodes of fine (a refinement of coarse) get the states coarse's
+ * intervals reach there with their own linear controls, which the new
+ * nodes' interpolated controls continue exactly: the fine start then has
+ * coarse's defects (~1e-9) instead of the cubic Hermite interpolant's
+ * (up to 2 where an interval crosses a stop), and IPOPT begins at a
+ * feasible point next to the old optimum. */
+static int fill_by_shooting(const ocp *p, direct_ms *shoot,
+                            const direct_point *coarse, direct_point *fine) {
+  int nx = p->nx, nu = p->nu;
+  size_t k = 0;
+  for (size_t e = 1; e + 1 < fine->n; e++) {
+    while (k + 2 < coarse->n && coarse->tau[k + 1] <= fine->tau[e])
+      k++;
+    double D = coarse->tau[k + 1] - coarse->tau[k];
+    double a = (fine->tau[e] - coarse->tau[k]) / D;
+    if (a <= 0 || fine->tau[e] == coarse->tau[k + 1])
+      continue; /* an old node */
+    int st = direct_ms_state_at(shoot, coarse->x + k * nx, coarse->u + k * nu,
+                                coarse->u + (k + 1) * nu, coarse->tf, D, a,
+                                fine->x + e * nx);
+    if (st)
+      return st;
+  }
+  return KIP_OK;
+}
+
 static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
                           const direct_cfg *c, const mesh_stats *ms, int nmesh,
                           const char *o_guess, ocp_solution *sol,
@@ -353,18 +382,25 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
    * below, like the independent one). */
   sol->terminal_error = dm;
   direct_residuals(p, d, &dmc, &bv);
-  ocp_note(notes, "transcription",
-           "multiple shooting (direct_ms.h): each mesh interval integrated "
-           "by CVODES BDF at rtol %.0e on the exact model and stops, controls "
-           "linear between nodes (as replayed), sensitivities by CVODES; t_f "
-           "free; NLP by IPOPT 3.11 (MUMPS), limited-memory Hessian.  Start: "
-           "Hermite-Simpson collocation on the first mesh with the stops "
-           "smoothed (to eps = %g rad)",
-           c->shoot_rtol, smooth_eps[NSMOOTH - 1]);
+  ocp_note(
+      notes, "transcription",
+      "multiple shooting (direct_ms.h): each mesh interval integrated "
+      "by CVODES (Adams) at rtol %.0e on the exact model and stops, controls "
+      "linear between nodes (as replayed), sensitivities by CVODES; t_f "
+      "free; NLP by IPOPT 3.11 (MUMPS), limited-memory Hessian.  Start: "
+      "Hermite-Simpson collocation on the first mesh with the stops "
+      "smoothed (to eps = %g rad)",
+      c->shoot_rtol, smooth_eps[NSMOOTH - 1]);
   ocp_note(notes, "tolerances",
-           "IPOPT tol %.1g, defects %.1g; t_f change < %.1g between the two "
-           "shooting meshes",
-           c->nlp_tol, c->shoot_constr_tol, c->tf_rel_tol);
+           "IPOPT tol %.1g (scaled KKT error), defects %.1g; t_f change < "
+           "%.1g between the two shooting meshes",
+           fmax(c->nlp_tol, c->shoot_constr_tol), c->shoot_constr_tol,
+           c->tf_rel_tol);
+  ocp_note(notes, "optimality",
+           "IPOPT's dual infeasibility at the end %.2g (the Lagrangian's "
+           "gradient, scaled; IPOPT divides it by the multipliers' mean "
+           "size before comparing it with tol)",
+           ms[nmesh - 1].dual_inf);
   ocp_note(notes, "nodes", "%zu", d->n);
   ocp_note(notes, "max_defect",
            "%.3g (shooting, state units; the Simpson rule's on the same "
@@ -414,10 +450,11 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
   /* A warm start near the last mesh's solution converges in tens of
    * iterations or not at all (IPOPT then wanders): stop it early. */
   int limit = warm && c->max_iter > 400 && !shoot ? 400 : c->max_iter;
+  double tol = shoot ? fmax(c->nlp_tol, c->shoot_constr_tol) : c->nlp_tol;
   direct_solve_opts so = {
-      limit,      c->nlp_tol, shoot ? c->shoot_constr_tol : c->constr_tol,
-      !shoot,     warm,       hist,
-      iter_total, wall0,      shoot};
+      limit,      tol,   shoot ? c->shoot_constr_tol : c->constr_tol,
+      !shoot,     warm,  hist,
+      iter_total, wall0, shoot};
   int st = direct_solve(p, d, &so, info);
   return st;
 }
@@ -503,6 +540,7 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
     m->tf = d.tf;
     m->iterations = info.iterations;
     m->seconds = info.seconds;
+    m->dual_inf = info.dual_inf;
     if ((st = direct_local_errors(p, &d, err)) ||
         (st = replay_error(p, &d, &m->replay)))
       break;
@@ -544,7 +582,8 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
        * holds the limits (between nodes a linear control can leave limits
        * that curve with the state). */
       if ((st = split_long(&d, c.h_max, &pts, &npts)) ||
-          (st = direct_mesh_insert(p, &d, pts, npts, &next)))
+          (st = direct_mesh_insert(p, &d, pts, npts, &next)) ||
+          (st = fill_by_shooting(p, shoot, &d, &next)))
         break;
       direct_point_free(&d);
       d = next;
