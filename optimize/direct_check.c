@@ -10,12 +10,13 @@
 #include <math.h>
 #include <string.h>
 
-/* ---- local errors against CVODES ------------------------------------------- */
+/* ---- local errors against CVODES -------------------------------------------
+ */
 
 typedef struct {
   const ocp *p;
-  double t0, h;                    /* the current interval */
-  const double *u0, *u1;           /* its end controls */
+  double t0, h;          /* the current interval */
+  const double *u0, *u1; /* its end controls */
 } interval_ctx;
 
 static void interval_control(const interval_ctx *c, double t, double *u) {
@@ -133,7 +134,8 @@ int direct_collocation_forward(const ocp *p, const direct_point *d,
   return st;
 }
 
-/* ---- costates, switching functions, Hamiltonian ------------------------------ */
+/* ---- costates, switching functions, Hamiltonian
+ * ------------------------------ */
 
 void direct_costates(const ocp *p, const direct_point *d, double *lam,
                      double *sw, double *H) {
@@ -184,7 +186,8 @@ void direct_costates(const ocp *p, const direct_point *d, double *lam,
   }
 }
 
-/* ---- arcs -------------------------------------------------------------------- */
+/* ---- arcs
+ * -------------------------------------------------------------------- */
 
 void direct_classify(const ocp *p, const direct_point *d, double frac,
                      int *cls) {
@@ -237,10 +240,10 @@ int direct_arcs(const ocp *p, const direct_point *d, const int *cls,
       } else if (na < cap) {
         direct_arc a = {c, 0, d->tf, k0, k1, 0};
         if (na > 0) {
-          double ts = (c != 0 && arcs[na - 1].cls != 0)
-                          ? switch_time(d, sw, nu, j, arcs[na - 1].k1, k0)
-                          : 0.5 * d->tf * (d->tau[arcs[na - 1].k1] +
-                                           d->tau[k0]);
+          double ts =
+              (c != 0 && arcs[na - 1].cls != 0)
+                  ? switch_time(d, sw, nu, j, arcs[na - 1].k1, k0)
+                  : 0.5 * d->tf * (d->tau[arcs[na - 1].k1] + d->tau[k0]);
           arcs[na - 1].t1 = a.t0 = ts;
         }
         arcs[na++] = a;
@@ -258,9 +261,9 @@ int direct_arcs(const ocp *p, const direct_point *d, const int *cls,
   return na;
 }
 
-void direct_sign_agreement(const ocp *p, const direct_point *d,
-                           const int *cls, const double *sw, double sw_floor,
-                           int *agree, int *total) {
+void direct_sign_agreement(const ocp *p, const direct_point *d, const int *cls,
+                           const double *sw, double sw_floor, int *agree,
+                           int *total) {
   int nu = p->nu, a = 0, t = 0;
   for (size_t k = 0; k < d->n; k++)
     for (int j = 0; j < nu; j++) {

@@ -30,8 +30,9 @@ int direct_collocation_forward(const ocp *p, const direct_point *d,
 
 /* Costates at the nodes (n * nx), from the defect multipliers mu_k, which
  * approximate -lambda at the interval midpoints: interpolated linearly to
- * the interior nodes, extrapolated linearly to the end nodes.  sw (n * nu): lambda^T f_u column i; H (n):
- * 1 + lambda^T f.  Any output may be NULL except lam. */
+ * the interior nodes, extrapolated linearly to the end nodes.  sw (n * nu):
+ * lambda^T f_u column i; H (n): 1 + lambda^T f.  Any output may be NULL except
+ * lam. */
 void direct_costates(const ocp *p, const direct_point *d, double *lam,
                      double *sw, double *H);
 
@@ -44,10 +45,10 @@ void direct_classify(const ocp *p, const direct_point *d, double frac,
  * ramp of interior nodes between a lower and an upper arc no longer than
  * max_ramp s). */
 typedef struct direct_arc {
-  int cls;          /* -1 lower limit, +1 upper, 0 interior */
-  double t0, t1;    /* s */
-  size_t k0, k1;    /* first and last node */
-  int singular;     /* interior arc with |switching| small throughout */
+  int cls;       /* -1 lower limit, +1 upper, 0 interior */
+  double t0, t1; /* s */
+  size_t k0, k1; /* first and last node */
+  int singular;  /* interior arc with |switching| small throughout */
 } direct_arc;
 
 /* The arcs of control j (at most cap); returns their number.  Interior
@@ -62,8 +63,8 @@ int direct_arcs(const ocp *p, const direct_point *d, const int *cls,
 /* Switching sign agreement over the nodes on a limit whose |sw| exceeds
  * sw_floor: agree counts u on its lower limit with sw > 0 and on its upper
  * with sw < 0 (the bang-bang law, MODEL.md 3.5). */
-void direct_sign_agreement(const ocp *p, const direct_point *d,
-                           const int *cls, const double *sw, double sw_floor,
-                           int *agree, int *total);
+void direct_sign_agreement(const ocp *p, const direct_point *d, const int *cls,
+                           const double *sw, double sw_floor, int *agree,
+                           int *total);
 
 #endif

@@ -8,9 +8,9 @@ void direct_eval_at(const ocp *p, const double *x, const double *u,
 }
 
 void direct_hs_defect(const ocp *p, const double *x0, const double *u0,
-                      const direct_eval *e0, const double *x1,
-                      const double *u1, const direct_eval *e1, double tf,
-                      double D, double *defect, double *J, double *xm_out) {
+                      const direct_eval *e0, const double *x1, const double *u1,
+                      const direct_eval *e1, double tf, double D,
+                      double *defect, double *J, double *xm_out) {
   int nx = p->nx, nu = p->nu, nc = 2 * (nx + nu) + 1;
   double h = tf * D, xm[OCP_MAXX], um[OCP_MAXU];
   for (int i = 0; i < nx; i++)

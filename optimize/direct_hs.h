@@ -31,8 +31,8 @@ void direct_eval_at(const ocp *p, const double *x, const double *u,
  * J, when not NULL, receives the nx x (2 (nx + nu) + 1) row-major Jacobian
  * with columns x0, u0, x1, u1, tf.  xm, when not NULL, the midpoint state. */
 void direct_hs_defect(const ocp *p, const double *x0, const double *u0,
-                      const direct_eval *e0, const double *x1,
-                      const double *u1, const direct_eval *e1, double tf,
-                      double D, double *defect, double *J, double *xm);
+                      const direct_eval *e0, const double *x1, const double *u1,
+                      const direct_eval *e1, double tf, double D,
+                      double *defect, double *J, double *xm);
 
 #endif

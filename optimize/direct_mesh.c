@@ -53,14 +53,15 @@ static size_t clean_points(const direct_point *old, const double *pts,
     while (k + 1 < old->n && old->tau[k + 1] <= q[i])
       k++;
     double lo = fmax(old->tau[k], w ? q[w - 1] : 0);
-    if (q[i] - lo > 1e-12 && (k + 1 >= old->n || old->tau[k + 1] - q[i] > 1e-12))
+    if (q[i] - lo > 1e-12 &&
+        (k + 1 >= old->n || old->tau[k + 1] - q[i] > 1e-12))
       q[w++] = q[i];
   }
   return w;
 }
 
-int direct_mesh_insert(const ocp *p, const direct_point *old,
-                       const double *pts, size_t npts, direct_point *out) {
+int direct_mesh_insert(const ocp *p, const direct_point *old, const double *pts,
+                       size_t npts, direct_point *out) {
   double *q = malloc((npts ? npts : 1) * sizeof *q);
   if (!q)
     return kip_error(KIP_ESYSTEM, "out of memory");
@@ -97,8 +98,8 @@ int direct_mesh_insert(const ocp *p, const direct_point *old,
       out->tau[e] = q[iq];
       hermite_state(p, old, k, a, out->x + e * nx);
       for (int j = 0; j < nu; j++) {
-        out->u[e * nu + j] = (1 - a) * old->u[k * nu + j] +
-                             a * old->u[(k + 1) * nu + j];
+        out->u[e * nu + j] =
+            (1 - a) * old->u[k * nu + j] + a * old->u[(k + 1) * nu + j];
         out->mlo[e * nu + j] = (1 - a) * old->mlo[k * nu + j] / sk +
                                a * old->mlo[(k + 1) * nu + j] / sk1;
         out->mhi[e * nu + j] = (1 - a) * old->mhi[k * nu + j] / sk +

@@ -17,7 +17,7 @@ void direct_mesh_uniform(direct_point *d);
  * does not depend on the mesh), and limit multipliers as densities per unit
  * tau (they scale with the node's share of the mesh), so a warm start
  * begins near the old solution's KKT point. */
-int direct_mesh_insert(const ocp *p, const direct_point *old,
-                       const double *pts, size_t npts, direct_point *out);
+int direct_mesh_insert(const ocp *p, const direct_point *old, const double *pts,
+                       size_t npts, direct_point *out);
 
 #endif

@@ -64,8 +64,8 @@ static double crossing(const ocp *p, const direct_point *d, size_t k, int a,
   return d->tf * (d->tau[k] + 0.5 * (lo + hi) * (d->tau[k + 1] - d->tau[k]));
 }
 
-static int stop_events(const ocp *p, const direct_point *d, size_t k,
-                       double dt, plist *l) {
+static int stop_events(const ocp *p, const direct_point *d, size_t k, double dt,
+                       plist *l) {
   if (strcmp(p->name, "kipup") || !p->model.use_stops ||
       !(p->model.stops.K > 0))
     return 0;
@@ -95,10 +95,10 @@ static int switch_events(const ocp *p, const direct_point *d, size_t k,
   return 0;
 }
 
-int direct_refine_points(const ocp *p, const direct_point *d,
-                         const double *err, const int *cls, const double *sw,
-                         const direct_refine_cfg *c, double **pts,
-                         size_t *npts, direct_refine_count *count) {
+int direct_refine_points(const ocp *p, const direct_point *d, const double *err,
+                         const int *cls, const double *sw,
+                         const direct_refine_cfg *c, double **pts, size_t *npts,
+                         direct_refine_count *count) {
   plist l = {0};
   memset(count, 0, sizeof *count);
   for (size_t k = 0; k + 1 < d->n; k++) {

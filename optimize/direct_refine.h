@@ -32,9 +32,9 @@ typedef struct direct_refine_count {
 /* The normalized times to add (*pts, malloc'ed, *npts of them) for d with
  * its local errors err (n-1), control classes cls and switching functions
  * sw (n * nu; unused for now: the switch's place comes from the classes). */
-int direct_refine_points(const ocp *p, const direct_point *d,
-                         const double *err, const int *cls, const double *sw,
-                         const direct_refine_cfg *c, double **pts,
-                         size_t *npts, direct_refine_count *count);
+int direct_refine_points(const ocp *p, const direct_point *d, const double *err,
+                         const int *cls, const double *sw,
+                         const direct_refine_cfg *c, double **pts, size_t *npts,
+                         direct_refine_count *count);
 
 #endif

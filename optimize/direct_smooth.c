@@ -17,8 +17,8 @@ static double softplus(double y, double *dy) {
 
 /* Smoothed stop torque at angle a between stops lo < hi, and d tau / d a.
  * An infinite stop contributes nothing. */
-static double stop_torque(double K, double eps, double a, double lo,
-                          double hi, double *dtau) {
+static double stop_torque(double K, double eps, double a, double lo, double hi,
+                          double *dtau) {
   double tau = 0, d;
   *dtau = 0;
   if (isfinite(lo)) {
@@ -41,8 +41,8 @@ static void smooth_dynamics(const ocp *p, const double *x, const double *u,
   double dt[KIP_NU], v[KIP_NU];
   v[0] = u[0] + stop_torque(st->K, s->eps, x[KIP_THETA], st->theta_lo,
                             st->theta_hi, &dt[0]);
-  v[1] = u[1] + stop_torque(st->K, s->eps, x[KIP_PSI], st->psi_lo,
-                            st->psi_hi, &dt[1]);
+  v[1] = u[1] +
+         stop_torque(st->K, s->eps, x[KIP_PSI], st->psi_lo, st->psi_hi, &dt[1]);
   double FU[KIP_NX * KIP_NU];
   s->base.dynamics(&s->base, x, v, xdot, fx, (fx || fu) ? FU : NULL);
   if (fx)

@@ -57,9 +57,9 @@ typedef struct quasi {
 /* ---- the TPBVP right side ---------------------------------------------- */
 
 static void saturation_control(const quasi *q, const double *x,
-                               const double *lam, const double *fu,
-                               double *u, int *side, double *lo, double *hi,
-                               double *dlo, double *dhi) {
+                               const double *lam, const double *fu, double *u,
+                               int *side, double *lo, double *hi, double *dlo,
+                               double *dhi) {
   const ocp *p = q->p;
   p->bounds(p, x, lo, hi, dlo, dhi);
   for (int i = 0; i < p->nu; i++) {
@@ -258,7 +258,8 @@ static int solve_linear_tpbvp(quasi *q) {
   return st;
 }
 
-/* ---- one fixed-t_f problem: steps 2-13 of 3.7.1 --------------------------- */
+/* ---- one fixed-t_f problem: steps 2-13 of 3.7.1 ---------------------------
+ */
 
 typedef struct quasi_result {
   int iterations, converged;
@@ -297,7 +298,8 @@ static double try_step(quasi *q, const double *z0, double eta, double *trial,
 static int quasi_fixed_tf(quasi *q, const method_opts *o, ocp_history *hist,
                           double t_start, quasi_result *res) {
   size_t len = (size_t)(q->m + 1) * q->n;
-  double *z0 = malloc(sizeof(double) * len), *trial = malloc(sizeof(double) * len);
+  double *z0 = malloc(sizeof(double) * len),
+         *trial = malloc(sizeof(double) * len);
   double *best = malloc(sizeof(double) * len);
   int max_iter = o->max_iter > 0 ? o->max_iter : 30, st = KIP_OK;
   double tol = o->tol > 0 ? o->tol : 1e-9, eta = 0.5;
@@ -367,7 +369,8 @@ static int quasi_fixed_tf(quasi *q, const method_opts *o, ocp_history *hist,
   return st;
 }
 
-/* ---- initial guesses -------------------------------------------------------- */
+/* ---- initial guesses --------------------------------------------------------
+ */
 
 /* The example (3.7.3): a deliberately poor guess, as the thesis's Figure
  * 10e: x1 a straight line, x2 zero, constant adjoints. */
@@ -443,8 +446,8 @@ static int kipup_guess(quasi *q, const char *motion_path) {
   int st = kip_sto_read(motion_path, &s);
   if (st)
     return st;
-  static const char *const xc[KIP_NX] = {"phi",   "phi_dot", "theta",
-                                         "theta_dot", "psi", "psi_dot"};
+  static const char *const xc[KIP_NX] = {"phi",       "phi_dot", "theta",
+                                         "theta_dot", "psi",     "psi_dot"};
   int jx[KIP_NX], ju[2] = {kip_sto_col(&s, "u1"), kip_sto_col(&s, "u2")};
   for (int k = 0; k < KIP_NX; k++)
     if ((jx[k] = kip_sto_col(&s, xc[k])) < 0)
@@ -465,16 +468,19 @@ static int kipup_guess(quasi *q, const char *motion_path) {
     double a = dt > 0 ? (ts - kip_sto_at(&s, r, 0)) / dt : 0;
     double sfrac = (double)i / q->m;
     for (int k = 0; k < KIP_NX; k++) {
-      double v = (1 - a) * kip_sto_at(&s, r, jx[k]) + a * kip_sto_at(&s, r1, jx[k]);
-      double v0 = kip_sto_at(&s, 0, jx[k]), v1 = kip_sto_at(&s, s.nrows - 1, jx[k]);
+      double v =
+          (1 - a) * kip_sto_at(&s, r, jx[k]) + a * kip_sto_at(&s, r1, jx[k]);
+      double v0 = kip_sto_at(&s, 0, jx[k]),
+             v1 = kip_sto_at(&s, s.nrows - 1, jx[k]);
       /* rates scale with the time stretch */
       double scale = (k % 2) ? T / q->tf : 1;
       v *= scale, v0 *= scale, v1 *= scale;
-      q->z[i * q->n + k] = v + (1 - sfrac) * (q->p->x0[k] - v0) +
-                           sfrac * (q->p->xf[k] - v1);
+      q->z[i * q->n + k] =
+          v + (1 - sfrac) * (q->p->x0[k] - v0) + sfrac * (q->p->xf[k] - v1);
     }
     for (int j = 0; j < 2; j++)
-      u[i * 2 + j] = (1 - a) * kip_sto_at(&s, r, ju[j]) + a * kip_sto_at(&s, r1, ju[j]);
+      u[i * 2 + j] =
+          (1 - a) * kip_sto_at(&s, r, ju[j]) + a * kip_sto_at(&s, r1, ju[j]);
   }
   if (!st)
     st = miele_adjoint_guess(q, u);
@@ -483,7 +489,8 @@ static int kipup_guess(quasi *q, const char *motion_path) {
   return st;
 }
 
-/* ---- the solution ------------------------------------------------------------- */
+/* ---- the solution
+ * ------------------------------------------------------------- */
 
 static int export_solution(const quasi *q, const quasi_result *res,
                            ocp_solution *sol) {
@@ -516,14 +523,14 @@ static int export_solution(const quasi *q, const quasi_result *res,
   /* The difference equations meet the boundary conditions exactly; the
    * honest terminal error is that of the control integrated accurately. */
   double xe[OCP_MAXX];
-  sol->terminal_error = ocp_replay(p, sol, 1e-9, xe) ? INFINITY
-                                                     : ocp_terminal_error(p, xe);
+  sol->terminal_error =
+      ocp_replay(p, sol, 1e-9, xe) ? INFINITY : ocp_terminal_error(p, xe);
   return KIP_OK;
 }
 
 /* Where each control switches between its bounds, for the notes. */
-static void describe_switches(const ocp_solution *sol, const ocp *p,
-                              char *out, size_t cap) {
+static void describe_switches(const ocp_solution *sol, const ocp *p, char *out,
+                              size_t cap) {
   size_t n = 0;
   out[0] = '\0';
   for (int j = 0; j < p->nu; j++) {
@@ -531,7 +538,8 @@ static void describe_switches(const ocp_solution *sol, const ocp *p,
                   p->u_names[j]);
     int count = 0;
     for (size_t i = 0; i + 1 < sol->n && n + 16 < cap; i++) {
-      double a = sol->switching[i * p->nu + j], b = sol->switching[(i + 1) * p->nu + j];
+      double a = sol->switching[i * p->nu + j],
+             b = sol->switching[(i + 1) * p->nu + j];
       if ((a > 0) != (b > 0)) {
         double t = sol->t[i] + (sol->t[i + 1] - sol->t[i]) * a / (a - b);
         n += snprintf(out + n, cap - n, " %.4f", t);
@@ -543,7 +551,8 @@ static void describe_switches(const ocp_solution *sol, const ocp *p,
   }
 }
 
-/* ---- the method ------------------------------------------------------------------ */
+/* ---- the method
+ * ------------------------------------------------------------------ */
 
 static int quasi_init(quasi *q, const ocp *p, int m, double tf) {
   memset(q, 0, sizeof *q);
@@ -594,9 +603,10 @@ int method_quasi(const ocp *p, const method_opts *o, ocp_solution *sol,
     else
       st = kipup_guess(&q, "data/kipup.sto");
   }
-  ocp_note(notes, "formulation", "modified quasilinearization (3.7): "
-                                 "saturation law AA=%g, %d central-difference "
-                                 "intervals, eta halved/extrapolated",
+  ocp_note(notes, "formulation",
+           "modified quasilinearization (3.7): "
+           "saturation law AA=%g, %d central-difference "
+           "intervals, eta halved/extrapolated",
            q.AA, m);
   ocp_note(notes, "initial_guess", "%s",
            is_example ? "deliberately poor: x1 linear, x2 = 0, lambda = 0.1"

@@ -24,9 +24,9 @@
 static const char *prog = "kip-optimize search";
 
 enum { NPAR = 5 };
-#define T_FIRST 1.2    /* s: earliest end time considered */
-#define T_LAST 3.0     /* s: latest */
-#define T_STEP 0.002   /* s: end-time resolution (the 500 Hz sample rate) */
+#define T_FIRST 1.2     /* s: earliest end time considered */
+#define T_LAST 3.0      /* s: latest */
+#define T_STEP 0.002    /* s: end-time resolution (the 500 Hz sample rate) */
 #define RATE_WEIGHT 0.1 /* 1 rad/s of rate error counts as 0.1 rad */
 
 typedef struct {
@@ -74,8 +74,7 @@ static double state_distance(const double *X, const double *Xf) {
 }
 
 /* Distance at the best end time; *t_best receives that time. */
-static double program_distance(search_ctx *c, const double *q,
-                               double *t_best) {
+static double program_distance(search_ctx *c, const double *q, double *t_best) {
   c->evaluations++;
   if (!params_valid(q) || (q[2] > 0 && q[2] <= c->ramp) ||
       q[4] - q[2] <= c->ramp)
@@ -95,8 +94,8 @@ static double program_distance(search_ctx *c, const double *q,
     const double *X = c->states[k];
     deepest = fmax(deepest, fmax(sp->theta_lo - X[KIP_THETA],
                                  X[KIP_THETA] - sp->theta_hi));
-    deepest = fmax(deepest, fmax(sp->psi_lo - X[KIP_PSI],
-                                 X[KIP_PSI] - sp->psi_hi));
+    deepest =
+        fmax(deepest, fmax(sp->psi_lo - X[KIP_PSI], X[KIP_PSI] - sp->psi_hi));
     if (c->times[k] < T_FIRST)
       continue;
     double d = state_distance(X, c->Xf) + c->stop_penalty * deepest;
@@ -180,9 +179,8 @@ static int grid_search(search_ctx *c, candidate *best, int nbest) {
 
 static int read_final_state(const char *path, double X0[KIP_NX],
                             double Xf[KIP_NX]) {
-  static const char *const names[KIP_NX] = {"phi",       "phi_dot",
-                                            "theta",     "theta_dot",
-                                            "psi",       "psi_dot"};
+  static const char *const names[KIP_NX] = {"phi",       "phi_dot", "theta",
+                                            "theta_dot", "psi",     "psi_dot"};
   kip_ini ini;
   int st = kip_ini_read(path, &ini);
   char key[64];
@@ -206,10 +204,9 @@ static void write_list(FILE *fp, const char *key, const double *v, int n) {
   fputc('\n', fp);
 }
 
-static int write_program(const char *path, const search_ctx *c,
-                         const double *q, double d, double t_end,
-                         const double *I_scale, const double *flex,
-                         const char *cmdline) {
+static int write_program(const char *path, const search_ctx *c, const double *q,
+                         double d, double t_end, const double *I_scale,
+                         const double *flex, const char *cmdline) {
   /* The searched levels must outlast the activation ramp. */
   kip_program p;
   make_program(q, &p);
@@ -225,8 +222,8 @@ static int write_program(const char *path, const search_ctx *c,
           "# at t_end plus the stop penalty: %.4f (angles in rad, rates\n"
           "# weighted by %.1f).\n",
           cmdline, d, RATE_WEIGHT);
-  static const char *const names[KIP_NX] = {"phi",   "phi_dot", "theta",
-                                            "theta_dot", "psi", "psi_dot"};
+  static const char *const names[KIP_NX] = {"phi",       "phi_dot", "theta",
+                                            "theta_dot", "psi",     "psi_dot"};
   fputs("\n[initial]   # Table 1\n", fp);
   for (int i = 0; i < KIP_NX; i++)
     fprintf(fp, "%-9s = %.4f\n", names[i], c->X0[i]);
@@ -291,8 +288,7 @@ int kip_search_cmd(int argc, char **argv) {
     case 'm': model = optarg; break;
     case 'l': limits = optarg; break;
     case 'I':
-      if ((st = kip_cli_doubles("--I-scale", optarg, I_scale, 3, &n)) ||
-          n != 3)
+      if ((st = kip_cli_doubles("--I-scale", optarg, I_scale, 3, &n)) || n != 3)
         kip_die(prog, st ? st : kip_error(KIP_EUSAGE, "--I-scale: 3 values"));
       break;
     case 'f':
@@ -320,8 +316,8 @@ int kip_search_cmd(int argc, char **argv) {
   kip_model m;
   kip_limits lim;
   kip_links L;
-  search_ctx sc = {.m = &m, .lim = &lim, .stop_penalty = stop_penalty,
-                   .ramp = activation};
+  search_ctx sc = {
+      .m = &m, .lim = &lim, .stop_penalty = stop_penalty, .ramp = activation};
   if ((st = kip_cli_load_model(model, limits, I_scale, 1, &m, &lim, &L)) ||
       (st = read_final_state(bc, sc.X0, sc.Xf)))
     kip_die(prog, st);

@@ -33,14 +33,13 @@ static void usage(FILE *fp) {
         fp);
 }
 
-static int write_motion(const char *out_path, kip_sto *s, int argc,
-                        char **argv, const char *program, const char *model,
+static int write_motion(const char *out_path, kip_sto *s, int argc, char **argv,
+                        const char *program, const char *model,
                         const char *limits, const kip_performer *pf,
                         const kip_sim_opts *so, const kip_model *m) {
   int st = kip_sto_set_meta(s, "source", "%s", program);
   if (!st)
-    st = kip_sto_set_meta(s, "command", "%s",
-                          kip_cli_command_line(argc, argv));
+    st = kip_sto_set_meta(s, "command", "%s", kip_cli_command_line(argc, argv));
   if (!st)
     st = kip_sto_set_meta(s, "model_file", "%s", model);
   if (!st)
@@ -77,17 +76,16 @@ static int write_motion(const char *out_path, kip_sto *s, int argc,
 }
 
 int kip_simulate_cmd(int argc, char **argv) {
-  static const struct option opts[] = {
-      {"program", required_argument, 0, 'p'},
-      {"model", required_argument, 0, 'm'},
-      {"limits", required_argument, 0, 'l'},
-      {"exact-model", no_argument, 0, 'x'},
-      {"no-stops", no_argument, 0, 's'},
-      {"out", required_argument, 0, 'o'},
-      {"verbose", no_argument, 0, 'v'},
-      {"help", no_argument, 0, 'h'},
-      {"version", no_argument, 0, 'V'},
-      {0, 0, 0, 0}};
+  static const struct option opts[] = {{"program", required_argument, 0, 'p'},
+                                       {"model", required_argument, 0, 'm'},
+                                       {"limits", required_argument, 0, 'l'},
+                                       {"exact-model", no_argument, 0, 'x'},
+                                       {"no-stops", no_argument, 0, 's'},
+                                       {"out", required_argument, 0, 'o'},
+                                       {"verbose", no_argument, 0, 'v'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {"version", no_argument, 0, 'V'},
+                                       {0, 0, 0, 0}};
   const char *program = NULL, *model = "data/subject.ini",
              *limits = "data/limits.ini", *out = NULL;
   int exact = 0, stops = 1, c;
@@ -106,8 +104,7 @@ int kip_simulate_cmd(int argc, char **argv) {
     }
   }
   if (!program || !out || optind != argc) {
-    fprintf(stderr, "%s: --program and -o are required (see --help)\n",
-            prog);
+    fprintf(stderr, "%s: --program and -o are required (see --help)\n", prog);
     return 2;
   }
   kip_program p;
@@ -124,15 +121,14 @@ int kip_simulate_cmd(int argc, char **argv) {
   kip_model m;
   kip_limits lim;
   kip_links L;
-  if ((st = kip_cli_load_model(model, limits, pf.I_scale, stops, &m, &lim,
-                               &L)))
+  if ((st = kip_cli_load_model(model, limits, pf.I_scale, stops, &m, &lim, &L)))
     kip_die(prog, st);
   clock_t t0 = clock();
   kip_sto s;
   st = kip_simulate(&m, &lim, &p, X0, &so, &pf, &s);
   if (!st)
-    st = write_motion(out, &s, argc, argv, program, model, limits, &pf, &so,
-                      &m);
+    st =
+        write_motion(out, &s, argc, argv, program, model, limits, &pf, &so, &m);
   kip_progress("%s: %zu rows to %s in %.2f s", prog, s.nrows, out,
                (double)(clock() - t0) / CLOCKS_PER_SEC);
   kip_sto_free(&s);
