@@ -282,13 +282,18 @@ $(OUT)/mintime.sd3.initial.sto $(OUT)/mintime.sd3.feasible.sto &: \
 	    -o $(OUT)/mintime.sd3.sto
 
 # Beyond the thesis: the certified solution, by the direct method
-# (collocation for a start, then multiple shooting on the exact model;
-# about a minute).
+# (multiple shooting on the exact model), from three starts: collocation's
+# guess, the sample kip-up motion (the foundation's bang-bang program) and
+# sd2's solution.  They end in different local minima; the output is the
+# best and its header lists all three (about 80 s).
+DIRECT_STARTS := collocation data/kipup.sto $(OUT)/mintime.sd2.sto
 $(OUT)/mintime.direct.sto $(OUT)/mintime.direct.history.sto &: \
+    $(filter-out collocation,$(DIRECT_STARTS)) \
     data/table1.ini data/limits.ini data/subject.ini $(BIN)/kip-optimize
 	@mkdir -p $(@D)
-	@echo "kip-optimize  minimum-time kip-up, --method direct (certified)"
-	@$(BIN)/kip-optimize --method direct -o $(OUT)/mintime.direct.sto
+	@echo "kip-optimize  minimum-time kip-up, --method direct (certified; starts: $(DIRECT_STARTS))"
+	@$(BIN)/kip-optimize --method direct $(DIRECT_STARTS:%=--guess %) \
+	    -o $(OUT)/mintime.direct.sto
 MINTIME += $(OUT)/mintime.direct.sto
 MINTIME_SIDES += $(OUT)/mintime.direct.history.sto
 

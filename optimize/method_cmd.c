@@ -1,5 +1,6 @@
 /* kip-optimize --method M: solve the minimum-time problem and write
  * mintime.sto with its convergence history. */
+#include "direct_starts.h"
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "methods.h"
@@ -47,7 +48,10 @@ void kip_method_usage(FILE *fp) {
         "                    others: starting guess of t_f\n"
         "  --tol X           convergence tolerance\n"
         "  --guess FILE      direct: start from a solution (a mintime.sto of\n"
-        "                    any method) instead of collocation's guess\n"
+        "                    any method) instead of collocation's guess;\n"
+        "                    FILE 'collocation' is that guess.  Up to 8\n"
+        "                    --guess: each start is solved and certified,\n"
+        "                    the best kept, and the header lists them all\n"
         "  --sd K=V,...      steepest descent's parameters (the header's\n"
         "                    sd_params line lists them with their values)\n"
         "  -o, --out FILE    output (default mintime.sto); the history goes\n"
@@ -117,6 +121,7 @@ int kip_method_cmd(int argc, char **argv) {
              *limits = "data/limits.ini", *bc = "data/table1.ini",
              *out = "mintime.sto";
   method_opts mo = {0};
+  const char *starts[DIRECT_MAX_STARTS];
   int c, st = KIP_OK;
   double v;
   while (!st && (c = getopt_long(argc, argv, "o:vh", opts, NULL)) != -1) {
@@ -137,7 +142,14 @@ int kip_method_cmd(int argc, char **argv) {
     case 't': st = kip_cli_double("--tf", optarg, &mo.tf); break;
     case 'T': st = kip_cli_double("--tol", optarg, &mo.tol); break;
     case 'S': mo.sd_params = optarg; break;
-    case 'G': mo.guess = optarg; break;
+    case 'G':
+      if (mo.nstarts == DIRECT_MAX_STARTS) {
+        fprintf(stderr, "%s: at most %d --guess starts\n", prog,
+                DIRECT_MAX_STARTS);
+        return 2;
+      }
+      starts[mo.nstarts++] = optarg;
+      break;
     case 'o': out = optarg; break;
     case 'v': kip_cli_set_verbose(1); break;
     case 'h': kip_method_usage(stdout); return 0;
@@ -147,6 +159,7 @@ int kip_method_cmd(int argc, char **argv) {
   if (st)
     kip_die(prog, st);
   mo.verbose = kip_cli_verbose();
+  mo.starts = starts;
   method_fn fn = method ? find_method(method) : NULL;
   if (!fn || optind != argc) {
     fprintf(stderr,

@@ -22,6 +22,7 @@
 #include "direct_nlp.h"
 #include "direct_refine.h"
 #include "direct_smooth.h"
+#include "direct_starts.h"
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "methods.h"
@@ -479,8 +480,8 @@ static int solve_first(const ocp *p, direct_smooth *sm, direct_point *d,
   return KIP_OK;
 }
 
-int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
-                  ocp_history *hist, ocp_notes *notes) {
+int direct_from_start(const ocp *p, const method_opts *o, ocp_solution *sol,
+                      ocp_history *hist, ocp_notes *notes) {
   direct_cfg c = default_cfg(p, o);
   double wall0 = ocp_wall_time();
   direct_point d = {0}, best = {0}, next = {0};

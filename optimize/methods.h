@@ -21,6 +21,11 @@ typedef struct method_opts {
   ocp_solution *initial, *feasible;
   const char *sd_params; /* steepest descent: "key=value,..." (--sd) */
   const char *guess;     /* direct: start from this solution file */
+  /* direct: the --guess starts in order, each a solution file or
+   * "collocation"; several are solved one after another and the best kept
+   * (direct_starts.c) */
+  const char *const *starts;
+  int nstarts;
 } method_opts;
 
 typedef int (*method_fn)(const ocp *p, const method_opts *o, ocp_solution *sol,

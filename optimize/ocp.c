@@ -158,14 +158,19 @@ double ocp_terminal_error(const ocp *p, const double *x) {
 }
 
 void ocp_note(ocp_notes *notes, const char *key, const char *fmt, ...) {
-  if (notes->n == 32)
+  /* a header key means one thing: a second note of it replaces the first */
+  int k = 0;
+  while (k < notes->n && strcmp(notes->key[k], key))
+    k++;
+  if (k == 32)
     return;
-  snprintf(notes->key[notes->n], sizeof notes->key[0], "%s", key);
+  snprintf(notes->key[k], sizeof notes->key[0], "%s", key);
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(notes->value[notes->n], sizeof notes->value[0], fmt, ap);
+  vsnprintf(notes->value[k], sizeof notes->value[0], fmt, ap);
   va_end(ap);
-  notes->n++;
+  if (k == notes->n)
+    notes->n++;
 }
 
 int ocp_records_clock(void) {

@@ -67,7 +67,8 @@ void ocp_solution_free(ocp_solution *s);
 /* max_i |x_i - xf_i| */
 double ocp_terminal_error(const ocp *p, const double *x);
 
-/* Extra header lines a method adds to its output (key, value pairs). */
+/* Extra header lines a method adds to its output (key, value pairs; a
+ * key noted again gets the new value; beyond 32 keys notes are dropped). */
 typedef struct ocp_notes {
   int n;
   char key[32][32];

@@ -353,6 +353,17 @@ static int load_optimizers(const report_inputs *in, figure_data *d) {
     row(t, "optimize", measure, base(in->mintime[k]), "%s s; %s; %s",
         report_meta(s, "tf"), report_meta(s, "terminal_error"),
         report_meta(s, "replay_terminal_error"));
+    /* several starts: how far apart their local minima were */
+    if (kip_sto_meta(s, "starts_spread")) {
+      snprintf(measure, sizeof measure, "kip-up, %s: t_f by start",
+               report_mintime_methods[k]);
+      row(t, "optimize", measure, base(in->mintime[k]), "%s",
+          report_meta(s, "starts"));
+      snprintf(measure, sizeof measure, "kip-up, %s: spread of the starts",
+               report_mintime_methods[k]);
+      row(t, "optimize", measure, base(in->mintime[k]), "%s",
+          report_meta(s, "starts_spread"));
+    }
   }
   return KIP_OK;
 }
@@ -405,6 +416,50 @@ int load_errors_table(const report_inputs *in, figure_data *d) {
 /* ---- drawing --------------------------------------------------------------
  */
 
+static const double table_colw[4] = {0.10, 0.37, 0.30, 0.23};
+static const char *const table_head[4] = {"stage", "error measure", "value",
+                                          "from"};
+
+static void row_cells(const report_table *t, int r, const char *cells[4]) {
+  for (int c = 0; c < 4; c++)
+    cells[c] = r < 0 ? table_head[c] : t->cell[r][c];
+}
+
+/* A row is as tall as its tallest wrapped cell, measured on a scratch
+ * surface before anything is drawn, with the target's font options (a
+ * recording surface hints metrics, a PDF does not, and at some sizes the
+ * two wrap a cell differently).  kip_text_block's height counts the first
+ * line's ascent (size) on top of the line pitch of every line; a row needs
+ * the lines only. */
+static double row_height(cairo_t *cr, const char *const cells[4], int bold,
+                         double w, double size, double pad) {
+  cairo_surface_t *probe =
+      cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, NULL);
+  cairo_t *pc = cairo_create(probe);
+  cairo_font_options_t *fo = cairo_font_options_create();
+  cairo_surface_get_font_options(cairo_get_target(cr), fo);
+  cairo_set_font_options(pc, fo);
+  cairo_font_options_destroy(fo);
+  double hmax = 0;
+  for (int c = 0; c < 4; c++)
+    hmax = fmax(hmax, kip_text_block(pc, 0, 0, table_colw[c] * w - 2 * pad,
+                                     size, bold, cells[c]));
+  cairo_destroy(pc);
+  cairo_surface_destroy(probe);
+  return hmax - size + 3;
+}
+
+static double table_height(cairo_t *cr, const report_table *t, double w,
+                           double size, double pad) {
+  double sum = 0;
+  for (int r = -1; r < t->nrows; r++) {
+    const char *cells[4];
+    row_cells(t, r, cells);
+    sum += row_height(cr, cells, r < 0, w, size, pad);
+  }
+  return sum;
+}
+
 void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
                        double w, double h) {
   const report_table *t = d->table;
@@ -412,28 +467,16 @@ void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
    * for a y label on its left). */
   x -= 44;
   w += 44;
-  const double colw[4] = {0.10, 0.37, 0.30, 0.23}, size = 7.6, pad = 3;
-  static const char *const head[4] = {"stage", "error measure", "value",
-                                      "from"};
+  const double pad = 3;
+  /* 7.6 pt, smaller when the rows would run into the caption below */
+  double size = 7.6;
+  while (size > 5.5 && table_height(cr, t, w, size, pad) > h)
+    size -= 0.3;
   double yy = y;
   for (int r = -1; r < t->nrows; r++) {
     const char *cells[4];
-    for (int c = 0; c < 4; c++)
-      cells[c] = r < 0 ? head[c] : t->cell[r][c];
-    /* The row is as tall as its tallest wrapped cell (measured on a
-     * scratch surface before anything is drawn). */
-    double cx = x, hmax = 0;
-    cairo_surface_t *probe =
-        cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, NULL);
-    cairo_t *pc = cairo_create(probe);
-    for (int c = 0; c < 4; c++)
-      hmax = fmax(hmax, kip_text_block(pc, 0, 0, colw[c] * w - 2 * pad, size,
-                                       r < 0, cells[c]));
-    cairo_destroy(pc);
-    cairo_surface_destroy(probe);
-    /* kip_text_block's height counts the first line's ascent (size) on
-     * top of the line pitch of every line; a row needs the lines only. */
-    double rh = hmax - size + 3;
+    row_cells(t, r, cells);
+    double cx = x, rh = row_height(cr, cells, r < 0, w, size, pad);
     /* Shade every other row: the eye follows a row across without rules. */
     if (r >= 0 && r % 2 == 0) {
       cairo_set_source_rgb(cr, 0.92, 0.92, 0.92);
@@ -441,9 +484,9 @@ void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
       cairo_fill(cr);
     }
     for (int c = 0; c < 4; c++) {
-      kip_text_block(cr, cx + pad, yy + 1, colw[c] * w - 2 * pad, size, r < 0,
-                     cells[c]);
-      cx += colw[c] * w;
+      kip_text_block(cr, cx + pad, yy + 1, table_colw[c] * w - 2 * pad, size,
+                     r < 0, cells[c]);
+      cx += table_colw[c] * w;
     }
     yy += rh;
     if (r < 0 || r == t->nrows - 1) {
@@ -454,5 +497,4 @@ void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
       cairo_stroke(cr);
     }
   }
-  (void)h;
 }

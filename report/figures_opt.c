@@ -79,7 +79,8 @@ int load_fig_controls(const report_inputs *in, figure_data *d) {
            "lower) along each solution: shoulder torque u1 (top) and hip "
            "torque u2 (bottom), by %s (sd2 = steepest descent Formulation 2, "
            "sd3 = Formulation 3, direct = the certified solution by multiple "
-           "shooting). The subject's fastest kip-up took 2.16 s.\n"
+           "shooting, the best of the starts its header lists). The "
+           "subject's fastest kip-up took 2.16 s.\n"
            "Inputs: %s.",
            methods, sources);
   return KIP_OK;

@@ -27,5 +27,6 @@ echo "  validation RMS, kip-up ($(meta "$3" segments) segments, restarts): $(deg
 for m in sd2 sd3 direct; do
   f=$(dirname "$1")/mintime.$m.sto
   [ -f "$f" ] && echo "  minimum time, $m: $(meta "$f" tf) s vs 2.16 s measured, terminal error $(meta "$f" terminal_error) (replayed: $(meta "$f" replay_terminal_error))"
+  [ -f "$f" ] && [ -n "$(meta "$f" starts_spread)" ] && echo "    starts: $(meta "$f" starts); $(meta "$f" starts_spread)"
 done
 echo "  sample kip-up duration: $(awk '/^endheader/ {h=1; next} h && NF {t=$1} END {print t}' data/kipup.sto) s (the subject's fastest: 2.16 s)"

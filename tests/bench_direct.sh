@@ -1,8 +1,9 @@
 #!/bin/sh
 # make bench: the direct method's wall time (issue 5's target: under 10 s
-# on one core).  The example, then the kip-up from collocation's guess;
-# with KIP_LONG=1 also from steepest descent's solution (a second local
-# minimum, for the spread).
+# on one core).  The example, then the kip-up from collocation's guess
+# (the default start); with KIP_LONG=1 also the demo's three starts
+# (collocation, the sample kip-up motion, sd2's solution) in one run, for
+# the spread of their local minima.
 : "${KIP_BIN:?}"
 T=${KIP_TMP:-$(mktemp -d)}
 meta() { sed -n "s/^$2=//p" "$1" | head -1; }
@@ -11,16 +12,17 @@ t0=$(date +%s.%N)
 "$KIP_BIN/kip-optimize" --method direct --problem example -o "$T/dex.sto" 2>/dev/null
 t1=$(date +%s.%N)
 echo "kip-optimize --method direct, example: $(secs "$t0" "$t1") s, tf $(meta "$T/dex.sto" tf)"
-t0=$(date +%s.%N)
-"$KIP_BIN/kip-optimize" --method direct -o "$T/dkip.sto" 2>/dev/null
-t1=$(date +%s.%N)
-echo "kip-optimize --method direct, kip-up: $(secs "$t0" "$t1") s (target 10 s), tf $(meta "$T/dkip.sto" tf), replay $(meta "$T/dkip.sto" replay_terminal_error)"
+for run in 1 2 3; do
+  t0=$(date +%s.%N)
+  "$KIP_BIN/kip-optimize" --method direct -o "$T/dkip.sto" 2>/dev/null
+  t1=$(date +%s.%N)
+  echo "kip-optimize --method direct, kip-up (run $run): $(secs "$t0" "$t1") s (target 10 s), tf $(meta "$T/dkip.sto" tf), replay $(meta "$T/dkip.sto" replay_terminal_error)"
+done
 if [ -n "${KIP_LONG:-}" ]; then
   "$KIP_BIN/kip-optimize" --method sd2 -o "$T/sd2.sto" 2>/dev/null
   t0=$(date +%s.%N)
-  "$KIP_BIN/kip-optimize" --method direct --guess "$T/sd2.sto" -o "$T/dg.sto" 2>&1 | tail -1
+  "$KIP_BIN/kip-optimize" --method direct --guess collocation \
+    --guess data/kipup.sto --guess "$T/sd2.sto" -o "$T/dg.sto" 2>&1 | tail -1
   t1=$(date +%s.%N)
-  f=$T/dg.sto
-  [ -f "$f" ] || f=$T/dg.best.sto
-  echo "kip-optimize --method direct --guess sd2's solution: $(secs "$t0" "$t1") s, tf $(meta "$f" tf) ($(meta "$f" converged) converged)"
+  echo "kip-optimize --method direct, three starts: $(secs "$t0" "$t1") s; $(meta "$T/dg.sto" starts); $(meta "$T/dg.sto" starts_spread)"
 fi

@@ -1,7 +1,9 @@
 /* kip-optimize --method direct (issue 5): the example problem's exact
  * answer, the kip-up's boundary conditions and limits, an independent
  * replay of its controls (tests/kip_testreplay.h: lib/'s model only), and
- * the refusals.  The kip-up runs once, for all its cases. */
+ * the refusals.  The kip-up runs once, for all its cases, from two starts
+ * (collocation's guess and the sample kip-up motion), which end in
+ * different local minima: the output must be the better one and say so. */
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_sto.h"
@@ -73,7 +75,9 @@ static int kip_rc = -1;
 static int kipup_run(void) {
   if (kip_rc < 0) {
     snprintf(kip_out, sizeof kip_out, "%s", kip_test_path("direct_kipup.sto"));
-    kip_rc = kip_test_run("kip-optimize --method direct -o %s", kip_out);
+    kip_rc = kip_test_run("kip-optimize --method direct --guess collocation "
+                          "--guess data/kipup.sto -o %s",
+                          kip_out);
   }
   return kip_rc;
 }
@@ -128,6 +132,57 @@ static void test_kipup_conditions(void) {
         s.nrows);
   CHECK(gap <= 2e-3 + 1e-9, "rows %g s apart", gap);
   kip_sto_free(&s);
+}
+
+/* Each start's t_f from the header's starts line ("name: 1.949403 s; ..."),
+ * the output's the smallest; the history runs on across the starts. */
+static void test_kipup_starts(void) {
+  if (kipup_run() != 0) {
+    CHECK(0, "kip-up run failed");
+    return;
+  }
+  kip_sto s;
+  if (kip_sto_read(kip_out, &s)) {
+    CHECK(0, "cannot read %s", kip_out);
+    return;
+  }
+  const char *line = kip_sto_meta(&s, "starts");
+  CHECK(line != NULL, "no starts line");
+  double tfs[2] = {NAN, NAN};
+  int n = 0;
+  for (const char *c = line; c && n < 2; c = strstr(c, "; ")) {
+    const char *colon = strstr(c, ": ");
+    if (!colon || sscanf(colon + 2, "%lf s", &tfs[n]) != 1)
+      break;
+    n++;
+    c = colon;
+  }
+  double tf = meta_double(&s, "tf");
+  printf("  starts: %s\n  spread: %s\n", line ? line : "?",
+         kip_sto_meta(&s, "starts_spread") ? kip_sto_meta(&s, "starts_spread")
+                                           : "?");
+  CHECK(n == 2, "two starts with a t_f in '%s'", line ? line : "");
+  CHECK(fabs(tf - fmin(tfs[0], tfs[1])) < 1e-6,
+        "tf %.7f is not the best of %.7f, %.7f", tf, tfs[0], tfs[1]);
+  CHECK(fabs(tfs[0] - tfs[1]) > 1e-4,
+        "the two starts were expected in different local minima (%.7f, %.7f)",
+        tfs[0], tfs[1]);
+  const char *lm = kip_sto_meta(&s, "local_minimum");
+  CHECK(lm && strstr(lm, "best of 2 starts"), "local_minimum: %s",
+        lm ? lm : "(none)");
+  kip_sto_free(&s);
+  char hist[512];
+  snprintf(hist, sizeof hist, "%s", kip_test_path("direct_kipup.history.sto"));
+  kip_sto h;
+  if (kip_sto_read(hist, &h)) {
+    CHECK(0, "cannot read %s", hist);
+    return;
+  }
+  int rising = 1;
+  for (size_t i = 0; i + 1 < h.nrows; i++)
+    rising &= kip_sto_at(&h, i + 1, 0) > kip_sto_at(&h, i, 0);
+  CHECK(rising, "history iterations do not run on across the starts");
+  kip_sto_free(&h);
 }
 
 /* The independent replay (tests/kip_testreplay.h): lib/ only. */
@@ -197,8 +252,10 @@ int main(void) {
   KIP_RUN(test_example);
   KIP_RUN(test_unreachable_final_state);
   KIP_RUN(test_iteration_limit);
-  /* The kip-up: about a minute (one run, shared by both cases). */
+  /* The kip-up: about 40 s (one run from two starts, shared by the
+   * cases). */
   KIP_RUN(test_kipup_conditions);
   KIP_RUN(test_kipup_independent_replay);
+  KIP_RUN(test_kipup_starts);
   KIP_TEST_EXIT();
 }

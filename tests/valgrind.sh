@@ -77,6 +77,9 @@ stage sd3_kipup_3iter 1 "$bin/kip-optimize" --method sd3 --max-iter 3 \
   -o "$o/mintime.sd3.sto"
 stage direct_example 0 "$bin/kip-optimize" --method direct --problem example \
   -o "$o/direct.example.sto"
+stage direct_example_starts 0 "$bin/kip-optimize" --method direct \
+  --problem example --guess collocation --guess collocation \
+  -o "$o/direct.example.starts.sto"
 stage direct_kipup_3iter 1 "$bin/kip-optimize" --method direct --max-iter 3 \
   -o "$o/mintime.direct.sto"
 stage simulate 0 "$bin/kip-optimize" simulate --program data/kipup.program.ini \

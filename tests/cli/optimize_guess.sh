@@ -30,3 +30,27 @@ expect_refusal sd_guess_no_controls 1 "v.sto: no column 'phi_dot'" \
 expect_refusal direct_guess_example 2 "--guess is for the kip-up" \
   "$O/d.sto" -- "$B" --method direct --problem example --guess "$O/v.sto" \
   -o "$O/d.sto"
+
+# Several starts: every file is read before any start runs, so a bad one
+# (here the last) is refused at once, naming it, and nothing is written.
+rm -f "$O/m.sto" "$O/m.best.sto"
+expect_refusal direct_starts_bad_file 1 "nonexistent.sto: cannot open" \
+  "$O/m.sto" -- "$B" --method direct --guess collocation \
+  --guess data/kipup.sto --guess "$O/nonexistent.sto" -o "$O/m.sto"
+no_best direct_starts_bad_file_no_best "$O/m.best.sto"
+expect_refusal direct_starts_too_many 2 "at most 8 --guess starts" "$O/m.sto" \
+  -- "$B" --method direct --guess collocation --guess collocation \
+  --guess collocation --guess collocation --guess collocation \
+  --guess collocation --guess collocation --guess collocation \
+  --guess collocation -o "$O/m.sto"
+# The example problem from two starts: the mechanics (the starts line, the
+# spread, the best kept) on a problem with one minimum, t_f = 2.
+"$B" --method direct --problem example --guess collocation \
+  --guess collocation -o "$O/ex2.sto" 2>"$O/ex2.err"
+if grep -q '^starts=collocation: 2.0000[0-9]* s (best); collocation: 2.0000' \
+  "$O/ex2.sto" && grep -q '^starts_spread=2 of 2 starts converged' "$O/ex2.sto"
+then
+  pass direct_starts_example
+else
+  fail direct_starts_example "$(grep '^starts' "$O/ex2.sto" 2>&1; cat "$O/ex2.err")"
+fi
