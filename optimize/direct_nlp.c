@@ -597,6 +597,9 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
                     getenv("KIP_IPOPT_PRINT") ? atoi(getenv("KIP_IPOPT_PRINT"))
                                               : 0);
   AddIpoptStrOption(ip, "sb", "yes");
+  /* IPOPT reads ./ipopt.opt by default: a stray one in the user's directory
+   * would change the answer without a word.  Every option is set here. */
+  AddIpoptStrOption(ip, "option_file_name", "");
   AddIpoptIntOption(ip, "max_iter", o->max_iter);
   AddIpoptNumOption(ip, "tol", o->tol);
   AddIpoptNumOption(ip, "constr_viol_tol", o->constr_tol);
