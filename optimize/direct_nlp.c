@@ -81,6 +81,9 @@ typedef struct nlp {
    * of the state alone (2.6 x one state-only pass, against 3.6 for both). */
   double *msJ, *msz;
   int msJ_ok;
+  /* the stall rule (direct_solve_opts.stall_iters) */
+  double last_obj;
+  int still, stalled;
 } nlp;
 
 static const double *node_x(const nlp *c, const double *z, size_t k) {
@@ -438,15 +441,22 @@ static Bool intermediate(Index alg_mod, Index iter, Number obj, Number inf_pr,
   c->iterations = iter;
   c->dual_inf = inf_du;
   const direct_solve_opts *o = c->o;
+  if (o->stall_iters > 0 && iter > 0) {
+    c->still =
+        fabs(obj - c->last_obj) <= o->stall_rel * fabs(obj) ? c->still + 1 : 0;
+    if (c->still >= o->stall_iters && inf_pr <= o->constr_tol)
+      c->stalled = 1;
+  }
+  c->last_obj = obj;
   if (iter == 0 || !o->hist || !o->iter_total)
-    return TRUE;
+    return !c->stalled;
   int it = ++*o->iter_total;
   /* The history's "error norm" is the primal infeasibility (defects and
    * limits: the boundary conditions themselves hold exactly), the step the
    * primal step length alpha. */
   ocp_history_add(o->hist, it, obj, inf_pr, obj, alpha_pr,
                   ocp_wall_time() - o->wall0);
-  return TRUE;
+  return !c->stalled;
 }
 
 /* ---- solve
@@ -712,7 +722,9 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
           info->max_defect = fmax(info->max_defect, fabs(mg[r]));
       }
     }
-    int ok = (ist == Solve_Succeeded || ist == Solved_To_Acceptable_Level);
+    info->stalled = c.stalled && ist == User_Requested_Stop;
+    int ok = ist == Solve_Succeeded || ist == Solved_To_Acceptable_Level ||
+             info->stalled;
     if (!ok)
       st = kip_error(KIP_ENUMERIC,
                      "IPOPT: %s after %d iterations (mesh of %zu nodes; max "

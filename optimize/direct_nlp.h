@@ -63,6 +63,14 @@ typedef struct direct_solve_opts {
   /* Not NULL: multiple-shooting defects (direct_ms.h) instead of
    * Hermite-Simpson; the Hessian is then IPOPT's limited-memory one. */
   struct direct_ms *ms;
+  /* > 0: also stop (and count it a success) at a feasible iterate (within
+   * constr_tol) once t_f has changed by at most stall_rel relative for
+   * stall_iters iterations in a row.  For shooting, whose defects carry
+   * integration noise: there IPOPT's limited-memory steps can keep
+   * trading feasibility against the last digits of the dual residual for
+   * hundreds of iterations with t_f fixed to ten digits. */
+  int stall_iters;
+  double stall_rel;
 } direct_solve_opts;
 
 typedef struct direct_solve_info {
@@ -75,6 +83,7 @@ typedef struct direct_solve_info {
   double max_defect;      /* max |defect|, state units */
   double bound_violation; /* max(lo - u, u - hi, 0) at the nodes, N m */
   double dual_inf;        /* IPOPT's scaled dual infeasibility at the end */
+  int stalled;            /* stopped by the stall rule, not IPOPT's tol */
   double seconds;
 } direct_solve_info;
 

@@ -55,6 +55,8 @@ typedef struct direct_cfg {
    * on one twice as fine. */
   int shooting;
   double shoot_rtol, shoot_constr_tol;
+  int stall_iters; /* direct_solve_opts.stall_iters on the shooting meshes */
+  double stall_rel;
 } direct_cfg;
 
 static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
@@ -88,6 +90,12 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
    * bought nothing: the same t_f to ten digits, the same replay error.) */
   c.shoot_rtol = 1e-10;
   c.shoot_constr_tol = 1e-8;
+  /* ... and IPOPT's tol may stay out of reach at that noise: a feasible
+   * iterate whose t_f has not moved by 1e-9 relative in 5 iterations is
+   * taken as converged (the mesh test asks for 1e-3; the header gives
+   * the dual infeasibility it stopped at). */
+  c.stall_iters = 5;
+  c.stall_rel = 1e-9;
   return c;
 }
 
@@ -138,7 +146,7 @@ static int replay_error(const ocp *p, const direct_point *d, double *err) {
 typedef struct mesh_stats {
   size_t nodes;
   double tf, max_local, replay, seconds, dual_inf;
-  int iterations, flagged;
+  int iterations, flagged, stalled;
   direct_refine_count why;
 } mesh_stats;
 
@@ -295,8 +303,9 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
   size_t len = 0;
   for (int m = 0; m < nmesh && len + 60 < sizeof buf; m++)
     len += snprintf(buf + len, sizeof buf - len,
-                    "%s%zu:%.7g(%d it, local %.1e, replay %.1e)", m ? "; " : "",
-                    ms[m].nodes, ms[m].tf, ms[m].iterations, ms[m].max_local,
+                    "%s%zu:%.7g(%d it%s, local %.1e, replay %.1e)",
+                    m ? "; " : "", ms[m].nodes, ms[m].tf, ms[m].iterations,
+                    ms[m].stalled ? " to t_f stationary" : "", ms[m].max_local,
                     ms[m].replay);
   ocp_note(notes, "mesh_history", "%s", buf);
   free(lam), free(sw), free(H), free(cls);
@@ -393,15 +402,18 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
       "smoothed (to eps = %g rad)",
       c->shoot_rtol, smooth_eps[NSMOOTH - 1]);
   ocp_note(notes, "tolerances",
-           "IPOPT tol %.1g (scaled KKT error), defects %.1g; t_f change < "
-           "%.1g between the two shooting meshes",
+           "IPOPT tol %.1g (scaled KKT error), defects %.1g, or a feasible "
+           "iterate with t_f unchanged to %.0e for %d iterations; t_f change "
+           "< %.1g between the two shooting meshes",
            fmax(c->nlp_tol, c->shoot_constr_tol), c->shoot_constr_tol,
-           c->tf_rel_tol);
+           c->stall_rel, c->stall_iters, c->tf_rel_tol);
   ocp_note(notes, "optimality",
            "IPOPT's dual infeasibility at the end %.2g (the Lagrangian's "
            "gradient, scaled; IPOPT divides it by the multipliers' mean "
-           "size before comparing it with tol)",
-           ms[nmesh - 1].dual_inf);
+           "size before comparing it with tol); the last mesh stopped %s",
+           ms[nmesh - 1].dual_inf,
+           ms[nmesh - 1].stalled ? "by the t_f-stationary rule"
+                                 : "at IPOPT's tolerance");
   ocp_note(notes, "nodes", "%zu", d->n);
   ocp_note(notes, "max_defect",
            "%.3g (shooting, state units; the Simpson rule's on the same "
@@ -452,10 +464,17 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
    * iterations or not at all (IPOPT then wanders): stop it early. */
   int limit = warm && c->max_iter > 400 && !shoot ? 400 : c->max_iter;
   double tol = shoot ? fmax(c->nlp_tol, c->shoot_constr_tol) : c->nlp_tol;
-  direct_solve_opts so = {
-      limit,      tol,   shoot ? c->shoot_constr_tol : c->constr_tol,
-      !shoot,     warm,  hist,
-      iter_total, wall0, shoot};
+  direct_solve_opts so = {limit,
+                          tol,
+                          shoot ? c->shoot_constr_tol : c->constr_tol,
+                          !shoot,
+                          warm,
+                          hist,
+                          iter_total,
+                          wall0,
+                          shoot,
+                          shoot ? c->stall_iters : 0,
+                          c->stall_rel};
   int st = direct_solve(p, d, &so, info);
   return st;
 }
@@ -542,6 +561,7 @@ int direct_from_start(const ocp *p, const method_opts *o, ocp_solution *sol,
     m->iterations = info.iterations;
     m->seconds = info.seconds;
     m->dual_inf = info.dual_inf;
+    m->stalled = info.stalled;
     if ((st = direct_local_errors(p, &d, err)) ||
         (st = replay_error(p, &d, &m->replay)))
       break;
