@@ -144,7 +144,18 @@ void direct_costates(const ocp *p, const direct_point *d, double *lam,
   const double *tau = d->tau, *mu = d->mu;
   for (size_t k = 0; k < n; k++) {
     double *l = lam + k * nx;
-    if (k > 0 && k < ni) {
+    if (d->mu_at_end) {
+      /* Shooting: mu_{k-1} is -lambda(t_k) itself, the costate arriving
+       * at t_k, exactly so at t_f.  (The limits' multipliers at node k
+       * make it jump there; the midpoint of the jump changed H only in
+       * the third digit.)  At t_0 the first interval's, first order.
+       * Interpolating between intervals as for collocation shifted lambda
+       * by half an interval: |H| up to 0.29 on the kip-up instead of
+       * 0.026. */
+      const double *m = mu + (k > 0 ? k - 1 : 0) * nx;
+      for (int i = 0; i < nx; i++)
+        l[i] = -m[i];
+    } else if (k > 0 && k < ni) {
       /* Linear interpolation between the two interval midpoints: second
        * order also where the mesh is graded.  (The u-stationarity condition
        * weighs the two the other way round, a first-order average on a

@@ -28,9 +28,11 @@ int direct_local_errors(const ocp *p, const direct_point *d, double *err);
 int direct_collocation_forward(const ocp *p, const direct_point *d,
                                double *x_end);
 
-/* Costates at the nodes (n * nx), from the defect multipliers mu_k, which
- * approximate -lambda at the interval midpoints: interpolated linearly to
- * the interior nodes, extrapolated linearly to the end nodes.  sw (n * nu):
+/* Costates at the nodes (n * nx), from the defect multipliers mu_k.  Of
+ * collocation they approximate -lambda at the interval midpoints:
+ * interpolated linearly to the interior nodes, extrapolated linearly to
+ * the end nodes.  Of shooting (d->mu_at_end), -lambda at the interval's
+ * end node: taken as they are.  sw (n * nu):
  * lambda^T f_u column i; H (n): 1 + lambda^T f.  Any output may be NULL except
  * lam. */
 void direct_costates(const ocp *p, const direct_point *d, double *lam,

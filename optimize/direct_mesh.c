@@ -75,6 +75,7 @@ int direct_mesh_insert(const ocp *p, const direct_point *old, const double *pts,
   int nx = p->nx, nu = p->nu;
   out->tf = old->tf;
   out->has_mult = old->has_mult;
+  out->mu_at_end = old->mu_at_end;
   /* First pass: nodes, states, controls, limit-multiplier densities. */
   size_t e = 0, iq = 0;
   for (size_t k = 0; k < old->n; k++) {

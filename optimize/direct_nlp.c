@@ -52,6 +52,7 @@ int direct_point_copy(direct_point *dst, const ocp *p,
   memcpy(dst->mhi, src->mhi, n * p->nu * sizeof *dst->mhi);
   dst->tf = src->tf;
   dst->has_mult = src->has_mult;
+  dst->mu_at_end = src->mu_at_end;
   return KIP_OK;
 }
 
@@ -579,6 +580,7 @@ static void unpack(const ocp *p, const nlp *c, const double *z,
       d->mhi[k * p->nu + j] = mg[c->mdef + 2 * (k * p->nu + j) + 1];
     }
   d->has_mult = 1;
+  d->mu_at_end = c->o->ms != NULL;
 }
 
 /* The control scale (the limits' magnitude at x0) so that IPOPT sees

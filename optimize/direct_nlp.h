@@ -44,6 +44,10 @@ typedef struct direct_point {
   double *mlo;  /* n * nu: multipliers of u - lo(x) >= 0 (<= 0 when active) */
   double *mhi;  /* n * nu: multipliers of hi(x) - u >= 0 */
   int has_mult; /* the multipliers are meaningful (a warm start may use them) */
+  /* mu_k approximates -lambda at the end of interval k (shooting: the
+   * multiplier of x_{k+1} - X(t_{k+1}; x_k, ...)), not at its midpoint
+   * (collocation) */
+  int mu_at_end;
 } direct_point;
 
 int direct_point_alloc(direct_point *d, const ocp *p, size_t n);

@@ -263,15 +263,17 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
   }
   direct_costates(p, d, lam, sw, H);
   direct_classify(p, d, CLASS_FRAC, cls);
-  double Hmax = 0, swmax = 0;
+  double Hmax = 0, Hmean = 0, swmax = 0;
   for (size_t k = 0; k < n; k++)
     Hmax = fmax(Hmax, fabs(H[k]));
+  for (size_t k = 0; k + 1 < n; k++)
+    Hmean += 0.5 * (H[k] + H[k + 1]) * (d->tau[k + 1] - d->tau[k]);
   for (size_t k = 0; k < n * nu; k++)
     swmax = fmax(swmax, fabs(sw[k]));
   ocp_note(notes, "H_tf",
-           "%.3g (H = 1 + lambda^T f at t_f; max |H| over "
-           "the nodes %.3g)",
-           H[n - 1], Hmax);
+           "%.3g (H = 1 + lambda^T f at t_f; its mean over the motion "
+           "%.3g, max |H| over the nodes %.3g)",
+           H[n - 1], Hmean, Hmax);
   int agree, total;
   direct_sign_agreement(p, d, cls, sw, 1e-6 * swmax, &agree, &total);
   int on_limit = 0, inside = 0;

@@ -131,6 +131,17 @@ static void test_kipup_conditions(void) {
   CHECK(violations == 0, "%d limit violations over %zu rows", violations,
         s.nrows);
   CHECK(gap <= 2e-3 + 1e-9, "rows %g s apart", gap);
+  /* The necessary conditions, with the costates from the multipliers:
+   * H(t_f) = 0 within 0.05 (H = 1 + lambda^T f, the cost's own 1 the
+   * scale), and the bang controls on the side their switching function
+   * says in 99 % of the nodes. */
+  const char *h = kip_sto_meta(&s, "H_tf");
+  const char *sg = kip_sto_meta(&s, "switching_sign_agreement");
+  int agree = 0, total = 0;
+  CHECK(h && fabs(atof(h)) < 0.05, "H(t_f): %s", h ? h : "(none)");
+  CHECK(sg && sscanf(sg, "%d of %d", &agree, &total) == 2 && total > 1000 &&
+            agree >= 0.99 * total,
+        "switching sign agreement: %s", sg ? sg : "(none)");
   kip_sto_free(&s);
 }
 
