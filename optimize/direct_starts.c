@@ -23,7 +23,7 @@ typedef struct start_outcome {
   const char *name;
   int status; /* KIP_OK: converged and certified */
   double tf, terminal_error, seconds;
-  char why[160];
+  char why[480];
 } start_outcome;
 
 static const char *start_file(const char *name) {
@@ -52,8 +52,9 @@ static void note_starts(ocp_notes *notes, const start_outcome *s, int n,
           snprintf(buf + len, sizeof buf - len, "%s%s: %.6f s%s", k ? "; " : "",
                    s[k].name, s[k].tf, k == best ? " (best)" : "");
     } else
-      len += snprintf(buf + len, sizeof buf - len, "%s%s: not converged (%s)",
-                      k ? "; " : "", s[k].name, s[k].why);
+      len +=
+          snprintf(buf + len, sizeof buf - len, "%s%s: not converged (%.120s)",
+                   k ? "; " : "", s[k].name, s[k].why);
   }
   ocp_note(notes, "starts", "%s", buf);
   if (nconv > 1)
@@ -99,7 +100,7 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
   ocp_notes run_notes, *best_notes = notes;
   int best = -1, fallback = -1, iters = 0;
   double wall0 = ocp_wall_time();
-  char last_error[512] = "";
+  char last_error[600] = "";
   for (int k = 0; k < o->nstarts; k++) {
     method_opts one = *o;
     one.guess = start_file(o->starts[k]);

@@ -54,3 +54,15 @@ then
 else
   fail direct_starts_example "$(grep '^starts' "$O/ex2.sto" 2>&1; cat "$O/ex2.err")"
 fi
+# No start converges: one line saying so (with the last start's reason),
+# exit 1, the previous output untouched, and the best iterate kept.
+rm -f "$O/nc.best.sto"
+expect_refusal direct_starts_none_converged 1 \
+  "no start converged \(last: collocation: .*iteration limit" "$O/nc.sto" \
+  -- "$B" --method direct --problem example --max-iter 3 \
+  --guess collocation --guess collocation -o "$O/nc.sto"
+if [ -s "$O/nc.best.sto" ] && grep -q '^starts_spread=0 of 2 starts converged' "$O/nc.best.sto"; then
+  pass direct_starts_none_converged_best
+else
+  fail direct_starts_none_converged_best "no best iterate with the starts' record"
+fi
