@@ -17,14 +17,24 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef struct start_outcome {
   const char *name;
   int status; /* KIP_OK: converged and certified */
   double tf, terminal_error, seconds;
+  double H_tf; /* its H(t_f) check (NAN where the method has none) */
   char why[480];
 } start_outcome;
+
+/* The number a note begins with (NAN when there is no such note). */
+static double note_number(const ocp_notes *notes, const char *key) {
+  for (int k = 0; k < notes->n; k++)
+    if (!strcmp(notes->key[k], key))
+      return atof(notes->value[k]);
+  return NAN;
+}
 
 static const char *start_file(const char *name) {
   return strcmp(name, DIRECT_START_COLLOCATION) ? name : NULL;
@@ -48,9 +58,9 @@ static void note_starts(ocp_notes *notes, const start_outcome *s, int n,
   for (int k = 0; k < n && len < sizeof buf; k++) {
     if (s[k].status == KIP_OK) {
       lo = fmin(lo, s[k].tf), hi = fmax(hi, s[k].tf), nconv++;
-      len +=
-          snprintf(buf + len, sizeof buf - len, "%s%s: %.6f s%s", k ? "; " : "",
-                   s[k].name, s[k].tf, k == best ? " (best)" : "");
+      len += snprintf(buf + len, sizeof buf - len,
+                      "%s%s: %.6f s (H(t_f) %.2g%s)", k ? "; " : "", s[k].name,
+                      s[k].tf, s[k].H_tf, k == best ? ", best" : "");
     } else
       len +=
           snprintf(buf + len, sizeof buf - len, "%s%s: not converged (%.120s)",
@@ -116,6 +126,7 @@ int method_direct(const ocp *p, const method_opts *o, ocp_solution *sol,
     s->status = st;
     s->seconds = ocp_wall_time() - t0;
     s->tf = run.n ? run.tf : NAN;
+    s->H_tf = note_number(&run_notes, "H_tf");
     s->terminal_error = run.n ? run.terminal_error : INFINITY;
     s->why[0] = 0;
     shift_history(hist, h0, iters, t0 - wall0);

@@ -47,7 +47,7 @@ expect_refusal direct_starts_too_many 2 "at most 8 --guess starts" "$O/m.sto" \
 # spread, the best kept) on a problem with one minimum, t_f = 2.
 "$B" --method direct --problem example --guess collocation \
   --guess collocation -o "$O/ex2.sto" 2>"$O/ex2.err"
-if grep -q '^starts=collocation: 2.0000[0-9]* s (best); collocation: 2.0000' \
+if grep -q '^starts=collocation: 2\.0000[0-9]* s (H(t_f) [^,]*, best); collocation: 2\.0000' \
   "$O/ex2.sto" && grep -q '^starts_spread=2 of 2 starts converged' "$O/ex2.sto"
 then
   pass direct_starts_example
