@@ -13,8 +13,8 @@
 #define DEG (180.0 / M_PI)
 #define FTLB 1.3558179483
 
-/* The direct method will join as the primary once it is certified: put
- * "direct" first here (report_inputs holds up to 4 methods). */
+/* The thesis's methods first, then the certified direct solution, drawn
+ * last so that it lies on top (report_inputs holds up to 4 methods). */
 const char *const report_mintime_methods[] = {"sd2", "sd3", "direct"};
 const int report_nmintime =
     sizeof report_mintime_methods / sizeof report_mintime_methods[0];
