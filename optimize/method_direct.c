@@ -409,13 +409,15 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
            "< %.1g between the two shooting meshes",
            fmax(c->nlp_tol, c->shoot_constr_tol), c->shoot_constr_tol,
            c->stall_rel, c->stall_iters, c->tf_rel_tol);
-  ocp_note(notes, "optimality",
-           "IPOPT's dual infeasibility at the end %.2g (the Lagrangian's "
-           "gradient, scaled; IPOPT divides it by the multipliers' mean "
-           "size before comparing it with tol); the last mesh stopped %s",
-           ms[nmesh - 1].dual_inf,
-           ms[nmesh - 1].stalled ? "by the t_f-stationary rule"
-                                 : "at IPOPT's tolerance");
+  /* (nmesh is 0 when the first shooting mesh failed: a best iterate) */
+  if (nmesh > 0)
+    ocp_note(notes, "optimality",
+             "IPOPT's dual infeasibility at the end %.2g (the Lagrangian's "
+             "gradient, scaled; IPOPT divides it by the multipliers' mean "
+             "size before comparing it with tol); the last mesh stopped %s",
+             ms[nmesh - 1].dual_inf,
+             ms[nmesh - 1].stalled ? "by the t_f-stationary rule"
+                                   : "at IPOPT's tolerance");
   ocp_note(notes, "nodes", "%zu", d->n);
   ocp_note(notes, "max_defect",
            "%.3g (shooting, state units; the Simpson rule's on the same "
@@ -428,7 +430,8 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
            "terminal_error is the largest shooting defect; the intervals "
            "chained from x0 with these controls end %.3g from x_f",
            ocp_terminal_error(p, xe));
-  ocp_note(notes, "own_replay_error", "%.3g", ms[nmesh - 1].replay);
+  if (nmesh > 0)
+    ocp_note(notes, "own_replay_error", "%.3g", ms[nmesh - 1].replay);
   ocp_note(notes, "local_minimum",
            "a local minimum, from one start (%s); the problem has others (a "
            "start from steepest descent's solution, --guess, ends "
