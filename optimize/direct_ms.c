@@ -25,8 +25,8 @@ enum { MS_MAXS = OCP_MAXX + 2 * OCP_MAXU + 1 };
  * the variable-order Adams method reaches high order in few steps and the
  * corrector needs no Newton matrix; with fused vector operations, which
  * cut the per-vector overhead on the 11 sensitivity vectors of length 6,
- * an interval costs 0.13 ms where BDF/Newton took 1.1 ms (66 steps per
- * interval at rtol 1e-11 against 19 at 1e-10).  A stiffer stop (K in
+ * an interval costs 0.17 ms where BDF/Newton took 1.1 ms (66 steps per
+ * interval at rtol 1e-11 against 18 at 1e-10).  A stiffer stop (K in
  * limits.ini) makes CVODES shorten its steps: slower, still correct. */
 typedef struct ms_cvodes {
   SUNContext ctx;

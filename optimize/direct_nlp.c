@@ -84,7 +84,7 @@ typedef struct nlp {
   int msJ_ok;
   /* the stall rule (direct_solve_opts.stall_iters) */
   double last_obj;
-  int still, stalled;
+  int still, stall_pending, stalled;
 } nlp;
 
 static const double *node_x(const nlp *c, const double *z, size_t k) {
@@ -445,8 +445,12 @@ static Bool intermediate(Index alg_mod, Index iter, Number obj, Number inf_pr,
   if (o->stall_iters > 0 && iter > 0) {
     c->still =
         fabs(obj - c->last_obj) <= o->stall_rel * fabs(obj) ? c->still + 1 : 0;
-    if (c->still >= o->stall_iters && inf_pr <= o->constr_tol)
-      c->stalled = 1;
+    /* IPOPT calls this before its own convergence test of the iterate, so
+     * the rule waits one iteration: where IPOPT's tolerance holds it stops
+     * first and says so, and "stalled" means only the rule stopped it. */
+    int met = c->still >= o->stall_iters && inf_pr <= o->constr_tol;
+    c->stalled = met && c->stall_pending;
+    c->stall_pending = met;
   }
   c->last_obj = obj;
   if (iter == 0 || !o->hist || !o->iter_total)
