@@ -31,8 +31,8 @@ SUNDIALS_LIBS := -lsundials_cvodes -lsundials_nvecserial \
 PKGS          := gsl cairo
 CPPFLAGS += -Ilib -MMD -MP -D_DEFAULT_SOURCE
 CFLAGS   ?= -O2 -g
-CFLAGS   += -std=c11 -Wall -Wextra -Wshadow -Wno-unused-parameter $(SANFLAGS)
-LDFLAGS  += $(SANFLAGS)
+CFLAGS   += -std=c11 -Wall -Wextra -Wshadow -Wno-unused-parameter -pthread $(SANFLAGS)
+LDFLAGS  += -pthread $(SANFLAGS)
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 LDLIBS   += $(PKG_LIBS) $(SUNDIALS_LIBS) -lm

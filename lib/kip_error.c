@@ -1,13 +1,17 @@
 #include "kip_error.h"
 
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* One message is enough: the programs are single-threaded and report the
- * first failure, which is the one that names the bad input. */
+/* One message is enough: the programs report the first failure, which is
+ * the one that names the bad input.  kip-optimize's shooting integrates on
+ * worker threads, which may fail at once: the buffer is written under a
+ * lock (the message read is the last one written). */
 static char kip_error_buf[1024];
+static pthread_mutex_t kip_error_lock = PTHREAD_MUTEX_INITIALIZER;
 
 int kip_error(int code, const char *fmt, ...) {
   /* Formatted aside first: callers wrap the previous message, passing
@@ -18,17 +22,21 @@ int kip_error(int code, const char *fmt, ...) {
   va_start(ap, fmt);
   vsnprintf(buf, sizeof buf, fmt, ap);
   va_end(ap);
-  memcpy(kip_error_buf, buf, sizeof buf);
   /* Messages quote bits of the input, which may hold line breaks and other
    * control characters (a JSON "\n" escape, a stray CR); the message must
    * stay the one line PIPELINE.md promises. */
-  for (char *c = kip_error_buf; *c; c++)
+  for (char *c = buf; *c; c++)
     if (((unsigned char)*c < 0x20 && *c != '\t') || *c == 0x7f)
       *c = '?';
+  pthread_mutex_lock(&kip_error_lock);
+  memcpy(kip_error_buf, buf, sizeof buf);
+  pthread_mutex_unlock(&kip_error_lock);
   return code;
 }
 
-const char *kip_error_message(void) { return kip_error_buf; }
+const char *kip_error_message(void) {
+  return kip_error_buf;
+}
 
 int kip_exit_code(int status) {
   if (status == KIP_OK)

@@ -1,4 +1,5 @@
 #include "direct_ms.h"
+#include "direct_par.h"
 
 #include "kip_error.h"
 
@@ -47,6 +48,8 @@ struct direct_ms {
   int lin_ok;
   double lin_s, lin_x[OCP_MAXX], lin_f[OCP_MAXX], lin_fx[OCP_MAXX * OCP_MAXX],
       lin_fu[OCP_MAXX * OCP_MAXU];
+  double rtol;
+  direct_ms *worker[DIRECT_PAR_MAX_THREADS]; /* direct_ms_instance's */
 };
 
 static void control_at(const direct_ms *m, double s, double *u) {
@@ -190,6 +193,7 @@ int direct_ms_create(direct_ms **out, const ocp *p, double rtol) {
   m->nx = p->nx;
   m->nu = p->nu;
   m->ns = p->nx + 2 * p->nu + 1;
+  m->rtol = rtol;
   int st = cvodes_create(&m->cvs, m, rtol);
   if (st) {
     direct_ms_free(m);
@@ -202,8 +206,21 @@ int direct_ms_create(direct_ms **out, const ocp *p, double rtol) {
 void direct_ms_free(direct_ms *m) {
   if (!m)
     return;
+  for (int i = 1; i < DIRECT_PAR_MAX_THREADS; i++)
+    direct_ms_free(m->worker[i]);
   cvodes_free(&m->cvs);
   free(m);
+}
+
+int direct_ms_instance(direct_ms *m, int i, direct_ms **out) {
+  if (i <= 0 || i >= DIRECT_PAR_MAX_THREADS) {
+    *out = m;
+    return KIP_OK;
+  }
+  int st =
+      m->worker[i] ? KIP_OK : direct_ms_create(&m->worker[i], m->p, m->rtol);
+  *out = m->worker[i];
+  return st;
 }
 
 int direct_ms_state_at(direct_ms *m, const double *x0, const double *u0,

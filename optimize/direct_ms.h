@@ -30,6 +30,13 @@ typedef struct direct_ms direct_ms;
 int direct_ms_create(direct_ms **ms, const ocp *p, double rtol);
 void direct_ms_free(direct_ms *ms);
 
+/* Instance i of ms for a worker thread (i = 0 is ms itself; the others are
+ * created on first use, with ms's problem and tolerance, and freed with
+ * ms).  Each interval is integrated from a fresh CVODES start, so every
+ * instance returns the same defect and Jacobian, bit for bit; an instance
+ * serves one thread at a time. */
+int direct_ms_instance(direct_ms *ms, int i, direct_ms **out);
+
 /* rtol: CVODES's relative and absolute tolerance for the state. */
 /* The defect (nx) of the interval of normalized length D at final time tf;
  * J, when not NULL, the nx x (2 (nx + nu) + 1) row-major Jacobian with

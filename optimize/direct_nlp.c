@@ -2,6 +2,7 @@
 
 #include "direct_hs.h"
 #include "direct_ms.h"
+#include "direct_par.h"
 
 #include "kip_error.h"
 
@@ -82,6 +83,7 @@ typedef struct nlp {
    * of the state alone (2.6 x one state-only pass, against 3.6 for both). */
   double *msJ, *msz;
   int msJ_ok;
+  double *hwin; /* collocation: every interval's Hessian, nw x nw each */
   /* the stall rule (direct_solve_opts.stall_iters) */
   double last_obj;
   int still, stall_pending, stalled;
@@ -115,17 +117,36 @@ static void fill_cache(nlp *c, const double *z) {
 }
 
 /* Multiple-shooting defects (and Jacobian rows when v is not NULL, laid out
- * as the structure); 0 when an interval's integration failed. */
-static int ms_defects(const nlp *c, const double *z, double *g, double *v) {
+ * as the structure); 0 when an interval's integration failed.  Each share
+ * of the intervals (direct_par.h) has its own CVODES instance. */
+typedef struct ms_job {
+  const nlp *c;
+  direct_ms *ms[DIRECT_PAR_MAX_THREADS];
+  const double *z;
+  double *g, *v;
+} ms_job;
+
+static int ms_share(void *arg, int part, size_t k0, size_t k1) {
+  const ms_job *a = arg;
+  const nlp *c = a->c;
+  const double *z = a->z;
   int nx = c->nx;
-  double tf = z[c->itf];
-  for (size_t k = 0; k + 1 < c->n; k++)
-    if (direct_ms_defect(c->o->ms, node_x(c, z, k), node_u(c, z, k),
-                         node_x(c, z, k + 1), node_u(c, z, k + 1), tf,
-                         interval_D(c, k), g + k * nx,
-                         v ? v + k * nx * c->nw : NULL))
+  for (size_t k = k0; k < k1; k++)
+    if (direct_ms_defect(a->ms[part], node_x(c, z, k), node_u(c, z, k),
+                         node_x(c, z, k + 1), node_u(c, z, k + 1), z[c->itf],
+                         interval_D(c, k), a->g + k * nx,
+                         a->v ? a->v + k * nx * c->nw : NULL))
       return 0;
   return 1;
+}
+
+static int ms_defects(const nlp *c, const double *z, double *g, double *v) {
+  ms_job a = {c, {NULL}, z, g, v};
+  int T = direct_par_threads(c->o->threads, c->n - 1);
+  for (int i = 0; i < T; i++)
+    if (direct_ms_instance(c->o->ms, i, &a.ms[i]))
+      return 0;
+  return direct_par_run(c->o->threads, c->n - 1, ms_share, &a);
 }
 
 static Bool eval_f(Index n, Number *z, Bool new_x, Number *obj, void *ud) {
@@ -389,10 +410,39 @@ static void add_node_block(double *v, const hess_layout *L, size_t k, int r0,
           H[(r0 + r) * ldh + q0 + q];
 }
 
+/* Every interval's window_hessian into c->hwin, the intervals shared
+ * among the threads (direct_par.h): a third of a collocation iteration. */
+typedef struct hess_job {
+  const nlp *c;
+  const double *z, *lambda;
+} hess_job;
+
+static int hess_share(void *arg, int part, size_t k0, size_t k1) {
+  enum { NW = 2 * (OCP_MAXX + OCP_MAXU) + 1 };
+  const hess_job *a = arg;
+  const nlp *c = a->c;
+  int nw = c->nw, mm = c->nzn;
+  double w[NW];
+  for (size_t k = k0; k < k1; k++) {
+    memcpy(w, a->z + k * mm, sizeof(double) * 2 * mm);
+    w[nw - 1] = a->z[c->itf];
+    window_hessian(c, w, interval_D(c, k), a->lambda + k * c->nx, &c->ev[k],
+                   &c->ev[k + 1], c->hwin + k * nw * nw);
+  }
+  return 1;
+}
+
+static int window_hessians(nlp *c, const double *z, const double *lambda) {
+  size_t nint = c->n - 1;
+  if (!c->hwin && !(c->hwin = malloc(sizeof(double) * nint * c->nw * c->nw)))
+    return 0;
+  hess_job a = {c, z, lambda};
+  return direct_par_run(c->o->threads, nint, hess_share, &a);
+}
+
 static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor, Index m,
                    Number *lambda, Bool new_lambda, Index nele, Index *ir,
                    Index *jc, Number *v, void *ud) {
-  enum { NW = 2 * (OCP_MAXX + OCP_MAXU) + 1 };
   nlp *c = ud;
   if (!v) {
     hess_structure(c, ir, jc);
@@ -401,13 +451,11 @@ static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor, Index m,
   fill_cache(c, z);
   hess_layout L = layout(c);
   int nx = c->nx, nu = c->nu, mm = c->nzn, nw = c->nw;
-  double w[NW], H[NW * NW];
+  if (!window_hessians(c, z, lambda))
+    return FALSE;
   memset(v, 0, sizeof(double) * nele);
   for (size_t k = 0; k + 1 < c->n; k++) {
-    memcpy(w, z + k * mm, sizeof(double) * 2 * mm);
-    w[nw - 1] = z[c->itf];
-    window_hessian(c, w, interval_D(c, k), lambda + k * nx, &c->ev[k],
-                   &c->ev[k + 1], H);
+    const double *H = c->hwin + k * nw * nw;
     add_node_block(v, &L, k, 0, 0, H, nw, mm);
     add_node_block(v, &L, k + 1, mm, mm, H, nw, mm);
     for (int r = 0; r < mm; r++)
@@ -546,6 +594,7 @@ static void nlp_free(nlp *c) {
   free(c->zc);
   free(c->msJ);
   free(c->msz);
+  free(c->hwin);
 }
 
 /* z from d, with the variable bounds: the end states fixed, tf positive. */
@@ -638,6 +687,8 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
   AddIpoptStrOption(ip, "mu_strategy", "adaptive");
   AddIpoptStrOption(ip, "hessian_approximation",
                     o->exact_hessian ? "exact" : "limited-memory");
+  if (!o->exact_hessian && o->lbfgs_memory > 0)
+    AddIpoptIntOption(ip, "limited_memory_max_history", o->lbfgs_memory);
   if (o->ms && !o->warm) {
     /* Shooting from a solution file: the start is dynamically consistent
      * (defects ~1e-6) but has no multipliers; keep it where it is. */

@@ -75,6 +75,10 @@ typedef struct direct_solve_opts {
    * hundreds of iterations with t_f fixed to ten digits. */
   int stall_iters;
   double stall_rel;
+  /* Shooting: the intervals are integrated on this many threads (<= 1:
+   * the caller's only); the defects and Jacobian do not depend on it. */
+  int threads;
+  int lbfgs_memory; /* IPOPT's limited_memory_max_history (0: its 6) */
 } direct_solve_opts;
 
 typedef struct direct_solve_info {

@@ -52,6 +52,9 @@ void kip_method_usage(FILE *fp) {
         "                    FILE 'collocation' is that guess.  Up to 8\n"
         "                    --guess: each start is solved and certified,\n"
         "                    the best kept, and the header lists them all\n"
+        "  --threads N       direct: integrate the shooting intervals on N\n"
+        "                    threads (default: one per CPU, at most 8); the\n"
+        "                    result does not depend on N\n"
         "  --sd K=V,...      steepest descent's parameters (the header's\n"
         "                    sd_params line lists them with their values)\n"
         "  -o, --out FILE    output (default mintime.sto); the history goes\n"
@@ -113,6 +116,7 @@ int kip_method_cmd(int argc, char **argv) {
                                        {"tol", required_argument, 0, 'T'},
                                        {"sd", required_argument, 0, 'S'},
                                        {"guess", required_argument, 0, 'G'},
+                                       {"threads", required_argument, 0, 'j'},
                                        {"out", required_argument, 0, 'o'},
                                        {"verbose", no_argument, 0, 'v'},
                                        {"help", no_argument, 0, 'h'},
@@ -142,6 +146,14 @@ int kip_method_cmd(int argc, char **argv) {
     case 't': st = kip_cli_double("--tf", optarg, &mo.tf); break;
     case 'T': st = kip_cli_double("--tol", optarg, &mo.tol); break;
     case 'S': mo.sd_params = optarg; break;
+    case 'j':
+      if (!(st = kip_cli_double("--threads", optarg, &v)) &&
+          (v < 1 || v > 64 || v != (int)v))
+        st = kip_error(KIP_EUSAGE, "--threads %s: give a whole number 1-64",
+                       optarg);
+      else if (!st)
+        mo.threads = (int)v;
+      break;
     case 'G':
       if (mo.nstarts == DIRECT_MAX_STARTS) {
         fprintf(stderr, "%s: at most %d --guess starts\n", prog,

@@ -26,6 +26,8 @@ typedef struct method_opts {
    * (direct_starts.c) */
   const char *const *starts;
   int nstarts;
+  int threads; /* direct: threads for the shooting intervals (0: one per
+                  online CPU, at most DIRECT_PAR_MAX_THREADS) */
 } method_opts;
 
 typedef int (*method_fn)(const ocp *p, const method_opts *o, ocp_solution *sol,

@@ -79,3 +79,27 @@ if [ -s "$O/gl.best.sto" ] && grep -q '^local_minimum=' "$O/gl.best.sto"; then
 else
   fail direct_guess_iteration_limit_best "no best iterate with its header"
 fi
+# --threads shares the intervals' work (shooting integrations, collocation
+# Hessians) among threads; every interval is computed alone, so the output
+# must be the same to the last digit whatever the split.  Three iterations
+# of each kind of mesh: collocation from its guess, shooting from a file.
+same_but_command() { # name file1 file2
+  grep -v '^command=\|^wall_seconds=' "$2" >"$2.cmp" 2>/dev/null
+  grep -v '^command=\|^wall_seconds=' "$3" >"$3.cmp" 2>/dev/null
+  if [ -s "$2" ] && [ -s "$3" ] && cmp -s "$2.cmp" "$3.cmp"; then
+    pass "$1"
+  else
+    fail "$1" "$2 and $3 differ: $(diff "$2.cmp" "$3.cmp" 2>&1 | head -3)"
+  fi
+}
+for start in collocation data/kipup.sto; do
+  tag=$(basename "$start" .sto)
+  for t in 1 3; do
+    "$B" --method direct --guess "$start" --max-iter 3 --threads $t \
+      -o "$O/th$t.$tag.sto" 2>/dev/null
+  done
+  same_but_command "direct_threads_same_$tag" "$O/th1.$tag.best.sto" \
+    "$O/th3.$tag.best.sto"
+done
+expect_refusal direct_threads_bad 2 "--threads 0: give a whole number 1-64" \
+  "$O/tb.sto" -- "$B" --method direct --threads 0 -o "$O/tb.sto"

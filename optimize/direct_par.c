@@ -1,0 +1,48 @@
+#include "direct_par.h"
+
+#include <pthread.h>
+
+typedef struct par_share {
+  direct_par_fn fn;
+  void *arg;
+  int part;
+  size_t k0, k1;
+  int ok;
+} par_share;
+
+static void *share_run(void *a) {
+  par_share *s = a;
+  s->ok = s->fn(s->arg, s->part, s->k0, s->k1);
+  return NULL;
+}
+
+int direct_par_threads(int threads, size_t n) {
+  size_t T = threads < 1 ? 1 : (size_t)threads;
+  if (T > DIRECT_PAR_MAX_THREADS)
+    T = DIRECT_PAR_MAX_THREADS;
+  /* a thread's start costs ~50 us, an interval ~0.2 ms */
+  if (T > n / 8)
+    T = n / 8 ? n / 8 : 1;
+  return (int)T;
+}
+
+int direct_par_run(int threads, size_t n, direct_par_fn fn, void *arg) {
+  int T = direct_par_threads(threads, n);
+  par_share share[DIRECT_PAR_MAX_THREADS];
+  pthread_t tid[DIRECT_PAR_MAX_THREADS];
+  int started[DIRECT_PAR_MAX_THREADS] = {0};
+  for (int i = 0; i < T; i++)
+    share[i] = (par_share){fn, arg, i, n * i / T, n * (i + 1) / T, 0};
+  for (int i = 1; i < T; i++)
+    started[i] = !pthread_create(&tid[i], NULL, share_run, &share[i]);
+  share_run(&share[0]);
+  int ok = share[0].ok;
+  for (int i = 1; i < T; i++) {
+    if (started[i])
+      pthread_join(tid[i], NULL);
+    else
+      share_run(&share[i]);
+    ok = ok && share[i].ok;
+  }
+  return ok;
+}
