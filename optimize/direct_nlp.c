@@ -687,8 +687,21 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
   AddIpoptStrOption(ip, "mu_strategy", "adaptive");
   AddIpoptStrOption(ip, "hessian_approximation",
                     o->exact_hessian ? "exact" : "limited-memory");
-  if (!o->exact_hessian && o->lbfgs_memory > 0)
-    AddIpoptIntOption(ip, "limited_memory_max_history", o->lbfgs_memory);
+  if (o->refined) {
+    /* The refined shooting mesh starts next to the coarse mesh's optimum,
+     * and its KKT system (18 000 rows on the kip-up's 1000 intervals) is
+     * factorized and solved serially while the integrations share the
+     * cores.  Each pair the limited-memory BFGS keeps costs two more
+     * back-solves per iteration, and MUMPS's own scaling is recomputed at
+     * every factorization (the NLP is scaled already).  With 2 pairs
+     * instead of 6 and no MUMPS scaling, the demo's three starts took 21,
+     * 34 and 23 iterations on that mesh instead of 30, 53 and 60, at
+     * 150-190 ms instead of 220 ms each.  On the first shooting mesh, which
+     * starts further away, either change cost iterations: 3 pairs took 115
+     * instead of 23, no scaling 231 more. */
+    AddIpoptIntOption(ip, "limited_memory_max_history", 2);
+    AddIpoptIntOption(ip, "mumps_scaling", 0);
+  }
   if (o->ms && !o->warm) {
     /* Shooting from a solution file: the start is dynamically consistent
      * (defects ~1e-6) but has no multipliers; keep it where it is. */

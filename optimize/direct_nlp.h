@@ -78,7 +78,9 @@ typedef struct direct_solve_opts {
   /* Shooting: the intervals are integrated on this many threads (<= 1:
    * the caller's only); the defects and Jacobian do not depend on it. */
   int threads;
-  int lbfgs_memory; /* IPOPT's limited_memory_max_history (0: its 6) */
+  /* Shooting on a refinement of a solved mesh, started from its optimum
+   * (set_options tunes IPOPT's linear algebra for that). */
+  int refined;
 } direct_solve_opts;
 
 typedef struct direct_solve_info {

@@ -60,7 +60,6 @@ typedef struct direct_cfg {
   int stall_iters; /* direct_solve_opts.stall_iters on the shooting meshes */
   double stall_rel;
   int threads; /* the shooting intervals' (direct_solve_opts.threads) */
-  int lbfgs_memory_refined; /* on the refined shooting mesh */
 } direct_cfg;
 
 /* One thread per online CPU unless --threads says otherwise. */
@@ -109,14 +108,6 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.stall_iters = 5;
   c.stall_rel = 1e-9;
   c.threads = default_threads(o);
-  /* The refined shooting mesh starts next to the coarse one's optimum, and
-   * each pair IPOPT's limited-memory BFGS keeps costs two back-solves of
-   * its 18 000-row KKT system per iteration.  With 2 pairs instead of
-   * IPOPT's 6 the three demo starts took 24, 50 and 37 iterations there
-   * instead of 30, 53 and 60, at 150 ms instead of 220 ms each.  (On the
-   * first shooting mesh, which starts further away, 3 pairs took 115
-   * iterations instead of 23.) */
-  c.lbfgs_memory_refined = 2;
   return c;
 }
 
@@ -490,22 +481,20 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
    * iterations or not at all (IPOPT then wanders): stop it early. */
   int limit = warm && c->max_iter > 400 && !shoot ? 400 : c->max_iter;
   double tol = shoot ? fmax(c->nlp_tol, c->shoot_constr_tol) : c->nlp_tol;
-  direct_solve_opts so = {
-      .max_iter = limit,
-      .tol = tol,
-      .constr_tol = shoot ? c->shoot_constr_tol : c->constr_tol,
-      .exact_hessian = !shoot,
-      .warm = warm,
-      .hist = hist,
-      .iter_total = iter_total,
-      .wall0 = wall0,
-      .ms = shoot,
-      .stall_iters = shoot ? c->stall_iters : 0,
-      .stall_rel = c->stall_rel,
-      .threads = c->threads,
-      .lbfgs_memory = shoot && d->n > (size_t)c->intervals + 1
-                          ? c->lbfgs_memory_refined
-                          : 0};
+  direct_solve_opts so = {.max_iter = limit,
+                          .tol = tol,
+                          .constr_tol =
+                              shoot ? c->shoot_constr_tol : c->constr_tol,
+                          .exact_hessian = !shoot,
+                          .warm = warm,
+                          .hist = hist,
+                          .iter_total = iter_total,
+                          .wall0 = wall0,
+                          .ms = shoot,
+                          .stall_iters = shoot ? c->stall_iters : 0,
+                          .stall_rel = c->stall_rel,
+                          .threads = c->threads,
+                          .refined = shoot && d->n > (size_t)c->intervals + 1};
   int st = direct_solve(p, d, &so, info);
   return st;
 }
