@@ -8,6 +8,9 @@
 
 #include <coin/IpStdCInterface.h>
 #include <math.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <stdlib.h>
 #include <string.h>
 
@@ -724,9 +727,22 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
   }
 }
 
+/* MUMPS allocates its work arrays (megabytes on the refined mesh) afresh
+ * at every factorization and frees them after.  Above glibc's mmap
+ * threshold each is a new mapping whose pages fault in zeroed, then go
+ * back to the kernel: a tenth of the direct method's run time went to the
+ * kernel.  Freed memory is kept in the heap instead (up to 256 MB). */
+static void keep_freed_memory(void) {
+#ifdef __GLIBC__
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
+}
+
 int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
                  direct_solve_info *info) {
   memset(info, 0, sizeof *info);
+  keep_freed_memory();
   double t0 = ocp_wall_time();
   nlp c;
   int st = nlp_alloc(&c, p, d);
