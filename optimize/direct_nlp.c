@@ -86,7 +86,8 @@ typedef struct nlp {
    * of the state alone (2.6 x one state-only pass, against 3.6 for both). */
   double *msJ, *msz;
   int msJ_ok;
-  double *hwin; /* collocation: every interval's Hessian, nw x nw each */
+  double *hwin;     /* collocation: every interval's Hessian, nw x nw each */
+  direct_eval *evp; /* every node with each variable stepped (node_steps) */
   /* the stall rule (direct_solve_opts.stall_iters) */
   double last_obj;
   int still, stall_pending, stalled;
@@ -335,25 +336,29 @@ static void window_gradient(const nlp *c, const double *w, double D,
  * symmetrized.  Step 1e-7 max(1, |w|): truncation ~1e-7 relative, rounding
  * ~1e-9 relative -- ample for Newton steps (the Hessian only shapes the
  * step; the solution is fixed by the exact first derivatives). */
+static double fd_step(double w) {
+  return 1e-7 * fmax(1.0, fabs(w));
+}
+
+/* e0p, e1p: the nodes' evaluations with each of their nzn variables
+ * stepped by fd_step (node_steps). */
 static void window_hessian(const nlp *c, const double *w, double D,
                            const double *mu, const direct_eval *e0,
-                           const direct_eval *e1, double *H) {
+                           const direct_eval *e1, const direct_eval *e0p,
+                           const direct_eval *e1p, double *H) {
   enum { NW = 2 * (OCP_MAXX + OCP_MAXU) + 1 };
-  int nx = c->nx, nzn = c->nzn, nw = c->nw;
+  int nzn = c->nzn, nw = c->nw;
   double G0[NW], G1[NW], wp[NW], Jfd[NW * NW];
-  direct_eval ep;
   window_gradient(c, w, D, mu, e0, e1, G0);
   memcpy(wp, w, sizeof(double) * nw);
   for (int q = 0; q < nw; q++) {
-    double eps = 1e-7 * fmax(1.0, fabs(w[q]));
+    double eps = fd_step(w[q]);
     wp[q] = w[q] + eps;
     /* Only the node the perturbed variable belongs to is re-evaluated. */
     if (q < nzn) {
-      direct_eval_at(c->p, wp, wp + nx, &ep);
-      window_gradient(c, wp, D, mu, &ep, e1, G1);
+      window_gradient(c, wp, D, mu, &e0p[q], e1, G1);
     } else if (q < 2 * nzn) {
-      direct_eval_at(c->p, wp + nzn, wp + nzn + nx, &ep);
-      window_gradient(c, wp, D, mu, e0, &ep, G1);
+      window_gradient(c, wp, D, mu, e0, &e1p[q - nzn], G1);
     } else {
       window_gradient(c, wp, D, mu, e0, e1, G1);
     }
@@ -420,6 +425,27 @@ typedef struct hess_job {
   const double *z, *lambda;
 } hess_job;
 
+/* Every node evaluated with each of its variables stepped, once: the two
+ * windows sharing the node use the same evaluations, bit for bit (a window
+ * made 16 of its 34 model evaluations for its stepped nodes; now 8 per
+ * node are made in all). */
+static int node_steps(void *arg, int part, size_t k0, size_t k1) {
+  enum { NZ = OCP_MAXX + OCP_MAXU };
+  const hess_job *a = arg;
+  const nlp *c = a->c;
+  int mm = c->nzn;
+  double zp[NZ];
+  for (size_t k = k0; k < k1; k++) {
+    memcpy(zp, a->z + k * mm, sizeof(double) * mm);
+    for (int q = 0; q < mm; q++) {
+      zp[q] += fd_step(zp[q]);
+      direct_eval_at(c->p, zp, zp + c->nx, &c->evp[k * mm + q]);
+      zp[q] = a->z[k * mm + q];
+    }
+  }
+  return 1;
+}
+
 static int hess_share(void *arg, int part, size_t k0, size_t k1) {
   enum { NW = 2 * (OCP_MAXX + OCP_MAXU) + 1 };
   const hess_job *a = arg;
@@ -430,7 +456,8 @@ static int hess_share(void *arg, int part, size_t k0, size_t k1) {
     memcpy(w, a->z + k * mm, sizeof(double) * 2 * mm);
     w[nw - 1] = a->z[c->itf];
     window_hessian(c, w, interval_D(c, k), a->lambda + k * c->nx, &c->ev[k],
-                   &c->ev[k + 1], c->hwin + k * nw * nw);
+                   &c->ev[k + 1], c->evp + k * mm, c->evp + (k + 1) * mm,
+                   c->hwin + k * nw * nw);
   }
   return 1;
 }
@@ -439,8 +466,11 @@ static int window_hessians(nlp *c, const double *z, const double *lambda) {
   size_t nint = c->n - 1;
   if (!c->hwin && !(c->hwin = malloc(sizeof(double) * nint * c->nw * c->nw)))
     return 0;
+  if (!c->evp && !(c->evp = malloc(sizeof *c->evp * c->n * c->nzn)))
+    return 0;
   hess_job a = {c, z, lambda};
-  return direct_par_run(c->o->threads, nint, hess_share, &a);
+  return direct_par_run(c->o->threads, c->n, node_steps, &a) &&
+         direct_par_run(c->o->threads, nint, hess_share, &a);
 }
 
 static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor, Index m,
@@ -598,6 +628,7 @@ static void nlp_free(nlp *c) {
   free(c->msJ);
   free(c->msz);
   free(c->hwin);
+  free(c->evp);
 }
 
 /* z from d, with the variable bounds: the end states fixed, tf positive. */
