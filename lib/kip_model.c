@@ -45,22 +45,39 @@ static void mass_table(const kip_consts *c, mass_entry t[3][3]) {
   t[2][2] = m33;
 }
 
-/* Derivative orders: dth, dps in {0,1,2}; d^k cos(x)/dx^k by phase shift. */
-static double dcos(double x, int k) {
+/* cos and sin of the angles the mass matrix depends on, computed once for
+ * all its derivatives (the Jacobians take seven of them per evaluation). */
+typedef struct {
+  double c, s;
+} cos_sin;
+typedef struct {
+  cos_sin th, ps, thps;
+} mass_angles;
+
+static mass_angles angles_of(double th, double ps) {
+  mass_angles a = {{cos(th), sin(th)}, {cos(ps), sin(ps)}, {0, 0}};
+  a.thps.c = cos(th + ps);
+  a.thps.s = sin(th + ps);
+  return a;
+}
+
+/* d^k cos(x)/dx^k by phase shift. */
+static double dcos(cos_sin x, int k) {
   switch (k & 3) {
-  case 0: return cos(x);
-  case 1: return -sin(x);
-  case 2: return -cos(x);
-  default: return sin(x);
+  case 0: return x.c;
+  case 1: return -x.s;
+  case 2: return -x.c;
+  default: return x.s;
   }
 }
 
-static void mass_deriv(const mass_entry t[3][3], double th, double ps,
-                       int dth, int dps, double out[3][3]) {
+/* Derivative orders: dth, dps in {0,1,2}. */
+static void mass_deriv(const mass_entry t[3][3], const mass_angles *a, int dth,
+                       int dps, double out[3][3]) {
   /* cos th depends on th only, cos ps on ps only, cos(th+ps) on both. */
-  double cth = dps ? 0 : dcos(th, dth);
-  double cps = dth ? 0 : dcos(ps, dps);
-  double cthps = dcos(th + ps, dth + dps);
+  double cth = dps ? 0 : dcos(a->th, dth);
+  double cps = dth ? 0 : dcos(a->ps, dps);
+  double cthps = dcos(a->thps, dth + dps);
   int const_term = (dth == 0 && dps == 0);
   for (int i = 0; i < 3; i++)
     for (int j = 0; j < 3; j++)
@@ -72,7 +89,8 @@ void kip_mass_matrix(const kip_consts *c, double theta, double psi,
                      double Mq[3][3]) {
   mass_entry t[3][3];
   mass_table(c, t);
-  mass_deriv(t, theta, psi, 0, 0, Mq);
+  mass_angles a = angles_of(theta, psi);
+  mass_deriv(t, &a, 0, 0, Mq);
 }
 
 void kip_rhs_free(const kip_consts *c, const double X[KIP_NX], double d[3]) {
@@ -110,8 +128,8 @@ static double stop_torque(double K, double x, double lo, double hi,
   return 0;
 }
 
-void kip_stop_torques(const kip_model *m, const double X[KIP_NX],
-                      double tau[2], double dtau[2]) {
+void kip_stop_torques(const kip_model *m, const double X[KIP_NX], double tau[2],
+                      double dtau[2]) {
   if (!m->use_stops) {
     tau[0] = tau[1] = dtau[0] = dtau[1] = 0;
     return;
@@ -133,8 +151,7 @@ static void chol3(const double M[3][3], double Lc[3][3]) {
   Lc[2][2] = sqrt(M[2][2] - Lc[2][0] * Lc[2][0] - Lc[2][1] * Lc[2][1]);
 }
 
-static void chol3_solve(const double Lc[3][3], const double b[3],
-                        double x[3]) {
+static void chol3_solve(const double Lc[3][3], const double b[3], double x[3]) {
   double y0 = b[0] / Lc[0][0];
   double y1 = (b[1] - Lc[1][0] * y0) / Lc[1][1];
   double y2 = (b[2] - Lc[2][0] * y0 - Lc[2][1] * y1) / Lc[2][2];
@@ -143,8 +160,8 @@ static void chol3_solve(const double Lc[3][3], const double b[3],
   x[0] = (y0 - Lc[1][0] * x[1] - Lc[2][0] * x[2]) / Lc[0][0];
 }
 
-void kip_f_split(const kip_model *m, const double X[KIP_NX],
-                 double Ax[KIP_NX], double Bcols[KIP_NU][KIP_NX]) {
+void kip_f_split(const kip_model *m, const double X[KIP_NX], double Ax[KIP_NX],
+                 double Bcols[KIP_NU][KIP_NX]) {
   double Mq[3][3], Lc[3][3], d[3], qdd[3], tau[2], dtau[2];
   kip_mass_matrix(&m->c, X[KIP_THETA], X[KIP_PSI], Mq);
   chol3(Mq, Lc);
@@ -193,13 +210,14 @@ static void mass_all(const kip_consts *c, double th, double ps,
   mass_entry t[3][3];
   mass_table(c, t);
   memset(md, 0, sizeof *md);
-  mass_deriv(t, th, ps, 0, 0, md->M);
-  mass_deriv(t, th, ps, 1, 0, md->Mq[1]);
-  mass_deriv(t, th, ps, 0, 1, md->Mq[2]);
-  mass_deriv(t, th, ps, 2, 0, md->Mqq[1][1]);
-  mass_deriv(t, th, ps, 1, 1, md->Mqq[1][2]);
-  mass_deriv(t, th, ps, 1, 1, md->Mqq[2][1]);
-  mass_deriv(t, th, ps, 0, 2, md->Mqq[2][2]);
+  mass_angles a = angles_of(th, ps);
+  mass_deriv(t, &a, 0, 0, md->M);
+  mass_deriv(t, &a, 1, 0, md->Mq[1]);
+  mass_deriv(t, &a, 0, 1, md->Mq[2]);
+  mass_deriv(t, &a, 2, 0, md->Mqq[1][1]);
+  mass_deriv(t, &a, 1, 1, md->Mqq[1][2]);
+  memcpy(md->Mqq[2][1], md->Mqq[1][2], sizeof md->Mqq[2][1]); /* mixed */
+  mass_deriv(t, &a, 0, 2, md->Mqq[2][2]);
 }
 
 static double quad(const double Mx[3][3], const double a[3],
@@ -243,9 +261,8 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
    * - R cos(phi+th+ps). */
   double g1 = (c->M + c->N) * cos(q[0]), g2 = (c->V + c->W) * cos(q[0] + q[1]);
   double g3 = c->R * cos(q[0] + q[1] + q[2]);
-  double Uqq[3][3] = {{g1 + g2 + g3, g2 + g3, g3},
-                      {g2 + g3, g2 + g3, g3},
-                      {g3, g3, g3}};
+  double Uqq[3][3] = {
+      {g1 + g2 + g3, g2 + g3, g3}, {g2 + g3, g2 + g3, g3}, {g3, g3, g3}};
 
   memset(fX, 0, sizeof(double) * KIP_NX * KIP_NX);
   for (int k = 0; k < 3; k++)
@@ -316,8 +333,7 @@ double kip_phi_momentum(const kip_consts *c, const double X[KIP_NX]) {
 
 void kip_gravity_stiffness_at_rest(const kip_consts *c, double Kq[3][3]) {
   double g1 = c->M + c->N, g2 = c->V + c->W, g3 = c->R;
-  double K[3][3] = {{g1 + g2 + g3, g2 + g3, g3},
-                    {g2 + g3, g2 + g3, g3},
-                    {g3, g3, g3}};
+  double K[3][3] = {
+      {g1 + g2 + g3, g2 + g3, g3}, {g2 + g3, g2 + g3, g3}, {g3, g3, g3}};
   memcpy(Kq, K, sizeof K);
 }
