@@ -730,9 +730,9 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
      * every factorization (the NLP is scaled already).  With 2 pairs
      * instead of 6 and no MUMPS scaling, the demo's three starts took 21,
      * 34 and 23 iterations on that mesh instead of 30, 53 and 60, at
-     * 150-190 ms instead of 220 ms each.  On the first shooting mesh, which
-     * starts further away, either change cost iterations: 3 pairs took 115
-     * instead of 23, no scaling 231 more. */
+     * 145-200 ms instead of 220-250 ms each.  On the first shooting mesh,
+     * which starts further away, either change cost iterations: 3 pairs
+     * took 115 instead of 23, no scaling 70. */
     AddIpoptIntOption(ip, "limited_memory_max_history", 2);
     AddIpoptIntOption(ip, "mumps_scaling", 0);
   }
@@ -761,8 +761,8 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
 /* MUMPS allocates its work arrays (megabytes on the refined mesh) afresh
  * at every factorization and frees them after.  Above glibc's mmap
  * threshold each is a new mapping whose pages fault in zeroed, then go
- * back to the kernel: a tenth of the direct method's run time went to the
- * kernel.  Freed memory is kept in the heap instead (up to 256 MB). */
+ * back to the kernel: the kip-up's direct run spent 0.65 s in the kernel,
+ * 0.2 s with freed memory kept in the heap instead (up to 256 MB). */
 static void keep_freed_memory(void) {
 #ifdef __GLIBC__
   mallopt(M_MMAP_THRESHOLD, 256 << 20);

@@ -75,8 +75,9 @@ typedef struct direct_solve_opts {
    * hundreds of iterations with t_f fixed to ten digits. */
   int stall_iters;
   double stall_rel;
-  /* Shooting: the intervals are integrated on this many threads (<= 1:
-   * the caller's only); the defects and Jacobian do not depend on it. */
+  /* The intervals' work (shooting integrations, collocation Hessians) is
+   * shared among this many threads (<= 1: the caller's only); nothing
+   * computed depends on it. */
   int threads;
   /* Shooting on a refinement of a solved mesh, started from its optimum
    * (set_options tunes IPOPT's linear algebra for that). */

@@ -59,7 +59,7 @@ typedef struct direct_cfg {
   double shoot_rtol, shoot_constr_tol;
   int stall_iters; /* direct_solve_opts.stall_iters on the shooting meshes */
   double stall_rel;
-  int threads; /* the shooting intervals' (direct_solve_opts.threads) */
+  int threads; /* direct_solve_opts.threads, on every mesh */
 } direct_cfg;
 
 /* One thread per online CPU unless --threads says otherwise. */
