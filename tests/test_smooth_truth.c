@@ -410,18 +410,12 @@ typedef struct {
   double t[512], raw[512], noisy[512], acc[512];
 } pezzack_data;
 
+/* The benchmark ships with the repository (data/benchmarks/README.md);
+ * the tests run from its top directory. */
+#define PEZZACK_TSV "data/benchmarks/pezzack.tsv"
+
 static int pezzack_load(pezzack_data *p) {
-  const char *paths[2] = {"../shared/benchmarks/pezzack.tsv", NULL};
-  char alt[1024];
-  const char *env = getenv("KIP_SHARED");
-  if (env) {
-    snprintf(alt, sizeof alt, "%s/benchmarks/pezzack.tsv", env);
-    paths[1] = alt;
-  }
-  FILE *fp = NULL;
-  for (int k = 0; k < 2 && !fp; k++)
-    if (paths[k])
-      fp = fopen(paths[k], "r");
+  FILE *fp = fopen(PEZZACK_TSV, "r");
   if (!fp)
     return -1;
   char line[512];
@@ -458,9 +452,7 @@ static double pezzack_rms(const kip_smooth_opts *o, const pezzack_data *p,
  * hindsight tuning.  RMS over all samples, ends included. */
 static void test_pezzack(void) {
   static pezzack_data p;
-  CHECK(pezzack_load(&p) == 0,
-        "../shared/benchmarks/pezzack.tsv (or $KIP_SHARED/benchmarks/) not "
-        "found");
+  CHECK(pezzack_load(&p) == 0, PEZZACK_TSV " not found or short");
   if (p.n == 0)
     return;
   struct {

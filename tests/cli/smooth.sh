@@ -18,8 +18,8 @@ check() { # name condition-command...
   if "$@"; then ok "$name"; else ko "$name"; fi
 }
 
-pezzack=../shared/benchmarks/pezzack.tsv
-[ -f "$pezzack" ] || pezzack="${KIP_SHARED:-/nonexistent}/benchmarks/pezzack.tsv"
+# Public data shipped with the repository (data/benchmarks/README.md).
+pezzack=data/benchmarks/pezzack.tsv
 
 # A .sto from the benchmark's TSV (comment lines dropped).
 tsv_to_sto() { # in.tsv out.sto
@@ -130,7 +130,7 @@ if [ -f "$pezzack" ]; then
     ko smooth_savgol
   fi
 else
-  ko smooth_pezzack "benchmark not found (../shared/benchmarks or \$KIP_SHARED)"
+  ko smooth_pezzack "benchmark $pezzack not found"
 fi
 
 # ---- choosing p ------------------------------------------------------------
