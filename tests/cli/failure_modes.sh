@@ -88,7 +88,7 @@ head -c 150000 "$d/sw.full.avi" >"$d/sw.avi"
 expect_refusal truncated_video_digitize 1 \
   "sw.avi: frame [0-9]+: cannot decode \(truncated" "$sto" -- \
   "$B/kip-digitize" "$d/sw.json" -o "$sto"
-head -c 65536 /dev/urandom >"$d/sw.avi"
+garbage_bytes 65536 7 >"$d/sw.avi"
 expect_refusal undecodable_video_digitize 1 "sw.avi: not a video OpenCV can open" \
   "$sto" -- "$B/kip-digitize" "$d/sw.json" -o "$sto"
 

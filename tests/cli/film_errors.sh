@@ -13,7 +13,7 @@ head -c 300000 data/kipup.take.avi >"$d/truncated.avi"
 expect_refusal truncated_video 1 "truncated.avi: frame [0-9]+: cannot decode \(truncated" \
   "$out" -- "$I" "$d/truncated.avi" --strobe-hz $HZ -o "$out"
 
-head -c 65536 /dev/urandom >"$d/corrupt.avi"
+garbage_bytes 65536 3 >"$d/corrupt.avi"
 expect_refusal corrupt_video 1 "corrupt.avi: not a video OpenCV can open" "$out" -- \
   "$I" "$d/corrupt.avi" --strobe-hz $HZ -o "$out"
 

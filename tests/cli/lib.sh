@@ -30,3 +30,14 @@ expect_refusal() {
     pass "$name"
   fi
 }
+
+# garbage_bytes N SEED: N bytes that are no file format, the same on every
+# run and machine (an LCG exact in awk's doubles), for corrupt-input tests.
+garbage_bytes() {
+  LC_ALL=C awk -v n="$1" -v x="$2" 'BEGIN {
+    for (i = 0; i < n; i++) {
+      x = (x * 69069 + 1) % 4294967296
+      printf "%c", int(x / 16777216)
+    }
+  }'
+}
