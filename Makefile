@@ -42,6 +42,8 @@ ALL_STAGES := synth ingest digitize smooth validate optimize report
 # A stage is built once its folder holds code.
 STAGES   := $(foreach s,$(ALL_STAGES),$(if $(wildcard $(s)/*.c),$(s)))
 PROGRAMS := $(STAGES:%=$(BIN)/kip-%)
+# One man page per program (make man, make install).
+MANPAGES := $(STAGES:%=$(BUILD)/man/kip-%.1)
 
 # OpenCV has no C API any more: lib/video/ is the one thin extern "C" shim
 # (C++), linked only into the stages that read or write video.
@@ -72,7 +74,8 @@ else
   say = @printf '  %-6s %s\n' $(1) $(2)
 endif
 
-.PHONY: all check demo bench clean samples search takes format deps
+.PHONY: all check demo bench clean samples search takes format deps man \
+        install uninstall
 all: $(PROGRAMS)
 
 # Missing Debian packages are installed (as root) before anything compiles.
@@ -130,8 +133,10 @@ $(BUILD)/tests/test_video_%: $(BUILD)/tests/test_video_%.o $(LIBKIPVIDEO) \
 	$(call say,LINK,$@)
 	$(Q)$(CXX) $(LDFLAGS) $^ $(LDLIBS) $(OPENCV_LIBS) -o $@
 
-check: $(PROGRAMS) $(TEST_BINS)
-	@KIP_BIN=$(BIN) KIP_TESTBIN=$(BUILD)/tests sh tests/run.sh
+# The man pages too: tests/cli/install.sh runs make install on this build.
+check: $(PROGRAMS) $(TEST_BINS) $(MANPAGES)
+	@KIP_BIN=$(BIN) KIP_TESTBIN=$(BUILD)/tests KIP_BUILD=$(BUILD) \
+	    KIP_SANITIZE=$(SANITIZE) sh tests/run.sh
 
 # ---- sample motions (issue 2, part 4) -------------------------------------
 # The torque programs are data; the motions are regenerated from them here
@@ -392,6 +397,63 @@ $(BUILD)/tests/test_fuzz_regress: $(BUILD)/tests/test_fuzz_regress.o \
 	$(call say,LINK,$@)
 	$(Q)$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 -include $(wildcard $(BUILD)/fuzz/*/*.d $(BUILD)/fuzz/*/*/*.d)
+
+# ---- installing: make install [PREFIX=/usr/local] [DESTDIR=] ---------------
+# The GNU conventions: PREFIX where the programs will live, DESTDIR a staging
+# root prepended at install time only (for packaging).  Each program gets a
+# man page made from its own --help by help2man, so the two never disagree;
+# the default inputs (the sample subject, the limits, Table 1, ...) go to
+# PREFIX/share/kipup, where the installed programs look when ./data/ has no
+# such file (lib/kip_cli.c, kip_cli_data), and the docs to
+# PREFIX/share/doc/kipup.
+PREFIX  ?= /usr/local
+BINDIR  ?= $(PREFIX)/bin
+DATADIR ?= $(PREFIX)/share/kipup
+DOCDIR  ?= $(PREFIX)/share/doc/kipup
+MAN1DIR ?= $(PREFIX)/share/man/man1
+INSTALL_DATA_FILES := $(wildcard data/*.ini) data/kipup.sto data/swing.sto
+INSTALL_DOCS := README.md $(wildcard docs/*.md)
+
+MAN_NAME_synth    := render a synthetic take of a kip-up, with its truth file
+MAN_NAME_ingest   := time a take by its strobe flashes; a subject's link model
+MAN_NAME_digitize := measure phi, theta and psi from the tapes of a take
+MAN_NAME_smooth   := smooth and differentiate series, with error bars
+MAN_NAME_validate := test the three-link model against a measured motion
+MAN_NAME_optimize := the minimum-time kip-up, and the model's simulation
+MAN_NAME_report   := draw the kipup report (PDF) and its figures
+
+# kip-optimize's subcommands have their own --help: the page carries them.
+$(BUILD)/man/kip-optimize.h2m: $(BIN)/kip-optimize
+	@mkdir -p $(@D)
+	@{ for c in simulate search; do \
+	     printf '[COMMAND %s]\n.nf\n' "$$(echo $$c | tr a-z A-Z)"; \
+	     $< $$c --help | sed 's/^[.\x27]/\\\&&/; s/\\/\\e/g'; \
+	     printf '.fi\n'; \
+	   done; } >$@.tmp && mv $@.tmp $@
+$(BUILD)/man/kip-optimize.1: $(BUILD)/man/kip-optimize.h2m
+
+$(BUILD)/man/kip-%.1: $(BIN)/kip-% scripts/see-also.h2m
+	@mkdir -p $(@D)
+	$(call say,MAN,$@)
+	$(Q)help2man --no-info --section=1 --name="$(MAN_NAME_$*)" \
+	    $(addprefix --include=,$(filter %.h2m,$^)) --output=$@.tmp $< \
+	    && mv $@.tmp $@
+man: $(MANPAGES)
+
+install: $(PROGRAMS) $(MANPAGES)
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MAN1DIR) $(DESTDIR)$(DATADIR) \
+	    $(DESTDIR)$(DOCDIR)
+	install -m 755 $(PROGRAMS) $(DESTDIR)$(BINDIR)/
+	install -m 644 $(MANPAGES) $(DESTDIR)$(MAN1DIR)/
+	install -m 644 $(INSTALL_DATA_FILES) $(DESTDIR)$(DATADIR)/
+	install -m 644 $(INSTALL_DOCS) $(DESTDIR)$(DOCDIR)/
+
+uninstall:
+	rm -f $(PROGRAMS:$(BIN)/%=$(DESTDIR)$(BINDIR)/%) \
+	    $(MANPAGES:$(BUILD)/man/%=$(DESTDIR)$(MAN1DIR)/%) \
+	    $(INSTALL_DATA_FILES:data/%=$(DESTDIR)$(DATADIR)/%) \
+	    $(addprefix $(DESTDIR)$(DOCDIR)/,$(notdir $(INSTALL_DOCS)))
+	-rmdir $(DESTDIR)$(DATADIR) $(DESTDIR)$(DOCDIR) 2>/dev/null
 
 format:
 	clang-format -i lib/*.[ch] $(VIDEO_SRC) lib/video/*.h \

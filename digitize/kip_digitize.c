@@ -38,7 +38,7 @@ typedef struct dargs {
 
 static void usage(FILE *fp) {
   fputs(
-      "usage: " PROG " TAKE.json [-o angles.sto] [options]\n"
+      "Usage: " PROG " TAKE.json [-o angles.sto] [options]\n"
       "       " PROG " calibrate TAKE.json --rods DEG,... [-o calib.ini]\n"
       "       " PROG " --decode-only TAKE.json\n"
       "\n"
@@ -72,75 +72,91 @@ static void usage(FILE *fp) {
       fp);
 }
 
-static int parse_args(int argc, char **argv, dargs *a) {
+enum {
+  OPT_OUT,
+  OPT_OVERLAY,
+  OPT_OVERLAY_PNG,
+  OPT_EVERY,
+  OPT_BAR,
+  OPT_TOPHAT,
+  OPT_MAX_JUMP,
+  OPT_RODS,
+  OPT_DECODE_ONLY
+};
+static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
+                                      {"--overlay", 0, 1, OPT_OVERLAY},
+                                      {"--overlay-png", 0, 1, OPT_OVERLAY_PNG},
+                                      {"--every", 0, 1, OPT_EVERY},
+                                      {"--bar", 0, 1, OPT_BAR},
+                                      {"--tophat", 0, 1, OPT_TOPHAT},
+                                      {"--max-jump", 0, 1, OPT_MAX_JUMP},
+                                      {"--rods", 0, 1, OPT_RODS},
+                                      {"--decode-only", 0, 0, OPT_DECODE_ONLY},
+                                      {NULL, 0, 0, 0}};
+
+static int parse_overlay_png(const char *v, dargs *a) {
+  size_t len = strlen(v);
+  if (len < 5 || strcmp(v + len - 4, ".png") != 0)
+    return kip_error(KIP_EUSAGE, "--overlay-png '%s': want a FILE.png", v);
+  a->overlay_png = v;
+  return KIP_OK;
+}
+
+static int parse_tophat(const char *o, const char *v, dargs *a) {
+  int st = kip_cli_int(o, v, 3, 99, &a->tophat);
+  if (!st && a->tophat % 2 == 0)
+    st = kip_error(KIP_EUSAGE, "%s '%s': want an odd size 3-99", o, v);
+  return st;
+}
+
+static int parse_bar(const char *o, const char *v, dargs *a) {
+  int n;
+  int st = kip_cli_doubles(o, v, a->bar, 2, &n);
+  if (!st && n != 2)
+    st = kip_error(KIP_EUSAGE, "%s '%s': want X,Y", o, v);
+  a->have_bar = 1;
+  return st;
+}
+
+static int parse_one(const kip_cli *c, int id, dargs *a) {
+  const char *o = c->opt, *v = c->value;
+  switch (id) {
+  case OPT_OUT: a->out = v; return KIP_OK;
+  case OPT_OVERLAY: a->overlay = v; return KIP_OK;
+  case OPT_OVERLAY_PNG: return parse_overlay_png(v, a);
+  case OPT_EVERY: return kip_cli_int(o, v, 1, 1000000, &a->every);
+  case OPT_BAR: return parse_bar(o, v, a);
+  case OPT_TOPHAT: return parse_tophat(o, v, a);
+  case OPT_MAX_JUMP: return kip_cli_positive(o, v, &a->max_jump_deg);
+  case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
+  case OPT_DECODE_ONLY: a->decode_only = 1; return KIP_OK;
+  case KIP_CLI_OPERAND:
+    if (a->take)
+      return kip_error(KIP_EUSAGE, "more than one TAKE ('%s', '%s')", a->take,
+                       v);
+    a->take = v;
+    return KIP_OK;
+  default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
+  }
+}
+
+/* kip-digitize [calibrate] ...: c->prog names the subcommand, for messages. */
+static int parse_args(int argc, char **argv, dargs *a, kip_cli *c) {
   memset(a, 0, sizeof *a);
   a->every = 10;
   a->tophat = 5;
   a->max_jump_deg = 35;
-  int i = 1;
-  if (i < argc && strcmp(argv[i], "calibrate") == 0) {
-    a->calibrate = 1;
-    i++;
-  }
-  for (; i < argc; i++) {
-    const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-    int st = KIP_OK, takes = 1, n;
-    double x;
-#define IS(s) (strcmp(o, s) == 0)
-    if (IS("-v") || IS("--verbose")) {
-      kip_cli_set_verbose(1);
-      takes = 0;
-    } else if (IS("--decode-only")) {
-      a->decode_only = 1;
-      takes = 0;
-    } else if (o[0] == '-' && o[1] && !v) {
-      return kip_error(KIP_EUSAGE, "%s needs a value (see --help)", o);
-    } else if (IS("-o") || IS("--out")) {
-      a->out = v;
-    } else if (IS("--overlay")) {
-      a->overlay = v;
-    } else if (IS("--overlay-png")) {
-      size_t len = strlen(v);
-      if (len < 5 || strcmp(v + len - 4, ".png") != 0)
-        st = kip_error(KIP_EUSAGE, "--overlay-png: want a FILE.png");
-      a->overlay_png = v;
-    } else if (IS("--every")) {
-      st = kip_cli_double(o, v, &x);
-      if (!st && (x < 1 || x != floor(x) || x > 1e6))
-        st = kip_error(KIP_EUSAGE, "--every: want a positive integer");
-      a->every = (int)x;
-    } else if (IS("--tophat")) {
-      st = kip_cli_double(o, v, &x);
-      if (!st && (x < 3 || x > 99 || x != floor(x) || (int)x % 2 == 0))
-        st = kip_error(KIP_EUSAGE, "--tophat: want an odd size 3..99");
-      a->tophat = (int)x;
-    } else if (IS("--max-jump")) {
-      st = kip_cli_double(o, v, &a->max_jump_deg);
-      if (!st && !(a->max_jump_deg > 0))
-        st = kip_error(KIP_EUSAGE, "--max-jump must be positive");
-    } else if (IS("--bar")) {
-      st = kip_cli_doubles(o, v, a->bar, 2, &n);
-      if (!st && n != 2)
-        st = kip_error(KIP_EUSAGE, "--bar: want X,Y");
-      a->have_bar = 1;
-    } else if (IS("--rods")) {
-      st = kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
-    } else if (o[0] == '-' && o[1]) {
-      return kip_error(KIP_EUSAGE, "unknown option '%s' (see --help)", o);
-    } else if (a->take) {
-      return kip_error(KIP_EUSAGE, "more than one TAKE ('%s', '%s')", a->take,
-                       o);
-    } else {
-      a->take = o;
-      takes = 0;
-    }
-#undef IS
+  a->calibrate = argc > 1 && strcmp(argv[1], "calibrate") == 0;
+  kip_cli_init(c, a->calibrate ? PROG " calibrate" : PROG, options, usage, argc,
+               argv, 1 + a->calibrate);
+  for (int id; (id = kip_cli_next(c)) != KIP_CLI_END;) {
+    int st = parse_one(c, id, a);
     if (st)
       return st;
-    i += takes;
   }
   if (!a->take)
-    return kip_error(KIP_EUSAGE, "missing TAKE.json (see --help)");
+    return kip_error(KIP_EUSAGE, "missing TAKE.json (try '%s --help')",
+                     c->prog);
   if (a->calibrate && a->nrods == 0)
     return kip_error(KIP_EUSAGE, "calibrate needs --rods DEG,...");
   if (!a->calibrate && a->nrods)
@@ -475,13 +491,12 @@ static int run(const dargs *a, int argc, char **argv) {
 }
 
 int main(int argc, char **argv) {
-  if (kip_cli_help_or_version(argc, argv, PROG, usage))
-    return 0;
   dargs a;
-  int st = parse_args(argc, argv, &a);
+  kip_cli c;
+  int st = parse_args(argc, argv, &a, &c);
   if (!st)
     st = run(&a, argc, argv);
   if (st)
-    kip_die(PROG, st);
+    kip_die(c.prog, st);
   return 0;
 }

@@ -3,7 +3,12 @@
 #ifndef KIP_INGEST_H
 #define KIP_INGEST_H
 
+#include "kip_cli.h"
 #include "video/kip_video.h"
+
+/* ---- the two modes, each parsing the rest of the command line from c ---- */
+int kip_ingest_subject(kip_cli *c); /* subject_cmd.c */
+int kip_ingest_take(kip_cli *c);    /* take_cmd.c */
 
 /* ---- clip_scan.c: one pass over a clip --------------------------------- */
 typedef struct ingest_clip {

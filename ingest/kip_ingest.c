@@ -4,7 +4,7 @@
  *   kip-ingest VIDEO --strobe-hz F [-o take.json]   a take, timed
  *
  * main() only dispatches; each mode lives in its own file. */
-#include "kip_cli.h"
+#include "ingest.h"
 #include "kip_error.h"
 
 #include <stdio.h>
@@ -12,15 +12,9 @@
 
 #define PROG "kip-ingest"
 
-/* ingest/subject_cmd.c: the subject mode, given the arguments after the
- * word "subject"; returns a status (KIP_OK, or the kip_error code). */
-int kip_ingest_subject(int argc, char **argv);
-/* ingest/take_cmd.c: the video mode, given every argument. */
-int kip_ingest_take(int argc, char **argv);
-
 static void usage(FILE *fp) {
   fputs(
-      "usage: " PROG " subject FILE [-o MODEL]\n"
+      "Usage: " PROG " subject FILE [-o MODEL]\n"
       "       " PROG " VIDEO --strobe-hz F [-o TAKE.json] [options]\n"
       "       " PROG " --help | --version\n"
       "\n"
@@ -57,21 +51,16 @@ int main(int argc, char **argv) {
     usage(stderr);
     return 2;
   }
-  const char *mode = argv[1];
-  if (strcmp(mode, "--help") == 0 || strcmp(mode, "-h") == 0) {
-    usage(stdout);
-    return 0;
-  }
-  if (strcmp(mode, "--version") == 0) {
-    puts(PROG " (kipup) " KIP_VERSION);
-    return 0;
-  }
+  kip_cli c;
   int st;
-  if (strcmp(mode, "subject") == 0)
-    st = kip_ingest_subject(argc - 2, argv + 2);
-  else
-    st = kip_ingest_take(argc - 1, argv + 1);
+  if (strcmp(argv[1], "subject") == 0) {
+    kip_cli_init(&c, PROG " subject", NULL, usage, argc, argv, 2);
+    st = kip_ingest_subject(&c);
+  } else {
+    kip_cli_init(&c, PROG, NULL, usage, argc, argv, 1);
+    st = kip_ingest_take(&c);
+  }
   if (st)
-    kip_die(PROG, st);
+    kip_die(c.prog, st);
   return 0;
 }

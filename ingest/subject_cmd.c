@@ -3,6 +3,8 @@
  * Prints everything a reader needs to check the model by hand, in SI and
  * in the units of the thesis (which tabulates in ft, slug, ft-lb), and
  * optionally writes the model file the later stages read. */
+#include "ingest.h"
+#include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_links_io.h"
 #include "kip_model.h"
@@ -12,41 +14,35 @@
 #include <stdio.h>
 #include <string.h>
 
-int kip_ingest_subject(int argc, char **argv);
-
 typedef struct subject_args {
   const char *in;
   const char *out; /* NULL: print only */
 } subject_args;
 
-static int parse_args(int argc, char **argv, subject_args *a) {
+enum { OPT_OUT };
+static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
+                                      {NULL, 0, 0, 0}};
+
+/* -v is taken (every program takes it) but reading a subject is instant. */
+static int parse_args(kip_cli *c, subject_args *a) {
   memset(a, 0, sizeof *a);
-  for (int i = 0; i < argc; i++) {
-    const char *arg = argv[i];
-    if (strcmp(arg, "-o") == 0 || strcmp(arg, "--out") == 0) {
-      if (i + 1 >= argc)
-        return kip_error(KIP_EUSAGE, "%s needs a file name", arg);
-      a->out = argv[++i];
-    } else if (strncmp(arg, "--out=", 6) == 0) {
-      a->out = arg + 6;
-    } else if (strcmp(arg, "-v") == 0 || strcmp(arg, "--verbose") == 0) {
-      continue; /* PIPELINE.md's -v; reading a subject is instant */
-    } else if (arg[0] == '-' && arg[1] != '\0') {
-      return kip_error(KIP_EUSAGE,
-                       "subject: unknown option '%s' (see kip-ingest --help)",
-                       arg);
-    } else if (a->in) {
-      return kip_error(KIP_EUSAGE, "subject: more than one FILE ('%s', '%s')",
-                       a->in, arg);
-    } else {
-      a->in = arg;
-    }
+  c->opts = options;
+  for (int id; (id = kip_cli_next(c)) != KIP_CLI_END;) {
+    if (id == KIP_CLI_ERROR)
+      return KIP_EUSAGE;
+    if (id == OPT_OUT)
+      a->out = c->value;
+    else if (a->in)
+      return kip_error(KIP_EUSAGE, "more than one FILE ('%s', '%s')", a->in,
+                       c->value);
+    else
+      a->in = c->value;
   }
   if (!a->in)
-    return kip_error(KIP_EUSAGE, "subject: missing FILE (usage: kip-ingest "
+    return kip_error(KIP_EUSAGE, "missing FILE (usage: kip-ingest "
                                  "subject FILE [-o MODEL])");
   if (a->out && !*a->out)
-    return kip_error(KIP_EUSAGE, "subject: empty output file name");
+    return kip_error(KIP_EUSAGE, "empty output file name");
   return KIP_OK;
 }
 
@@ -111,13 +107,13 @@ static void print_consts(const kip_links *L) {
            gravity[i].v / KIP_FTLB);
 }
 
-int kip_ingest_subject(int argc, char **argv) {
+int kip_ingest_subject(kip_cli *c) {
   subject_args a;
   kip_subject s;
   kip_hanavan h;
   kip_links L;
   int st;
-  if ((st = parse_args(argc, argv, &a)))
+  if ((st = parse_args(c, &a)))
     return st;
   if ((st = kip_subject_load(a.in, &s, &h, &L)) ||
       (st = kip_links_check(&L, a.in)))

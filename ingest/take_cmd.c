@@ -15,8 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-int kip_ingest_take(int argc, char **argv);
-
 typedef struct take_args {
   const char *video, *calib, *out;
   double strobe_hz, tolerance;
@@ -41,59 +39,66 @@ static int parse_roi(const char *s, int roi[4]) {
   return KIP_OK;
 }
 
-static int parse_args(int argc, char **argv, take_args *a) {
+enum {
+  OPT_OUT,
+  OPT_STROBE_HZ,
+  OPT_CALIBRATION,
+  OPT_STROBE_ROI,
+  OPT_NOMINAL_TOLERANCE,
+  OPT_ALLOW_DUPLICATES
+};
+static const kip_cli_opt options[] = {
+    {"--out", 'o', 1, OPT_OUT},
+    {"--strobe-hz", 0, 1, OPT_STROBE_HZ},
+    {"--calibration", 0, 1, OPT_CALIBRATION},
+    {"--strobe-roi", 0, 1, OPT_STROBE_ROI},
+    {"--nominal-tolerance", 0, 1, OPT_NOMINAL_TOLERANCE},
+    {"--allow-duplicates", 0, 0, OPT_ALLOW_DUPLICATES},
+    {NULL, 0, 0, 0}};
+
+static int parse_one(const kip_cli *c, int id, take_args *a) {
+  const char *o = c->opt, *v = c->value;
+  switch (id) {
+  case OPT_OUT: a->out = v; return KIP_OK;
+  case OPT_STROBE_HZ: return kip_cli_positive(o, v, &a->strobe_hz);
+  case OPT_CALIBRATION: a->calib = v; return KIP_OK;
+  case OPT_STROBE_ROI: a->have_roi = 1; return parse_roi(v, a->roi);
+  case OPT_NOMINAL_TOLERANCE: return kip_cli_positive(o, v, &a->tolerance);
+  case OPT_ALLOW_DUPLICATES: a->allow_dups = 1; return KIP_OK;
+  case KIP_CLI_OPERAND:
+    if (a->video)
+      return kip_error(KIP_EUSAGE, "more than one VIDEO ('%s', '%s')", a->video,
+                       v);
+    a->video = v;
+    return KIP_OK;
+  default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
+  }
+}
+
+/* The options as given, for the manifest's provenance. */
+static void record_option(const kip_cli *c, take_args *a, size_t *used) {
+  if (*used < sizeof a->options)
+    *used += (size_t)snprintf(a->options + *used, sizeof a->options - *used,
+                              "%s%s%s%s", *used ? " " : "", c->opt,
+                              c->value ? " " : "", c->value ? c->value : "");
+}
+
+static int parse_args(kip_cli *c, take_args *a) {
   memset(a, 0, sizeof *a);
+  c->opts = options;
   a->out = "take.json";
   a->strobe_hz = NAN;
   a->tolerance = 5;
   size_t used = 0;
-  for (int i = 0; i < argc; i++) {
-    const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-    int st = KIP_OK, takes = 1;
-#define IS(s) (strcmp(o, s) == 0)
-    if (IS("-v") || IS("--verbose")) {
-      kip_cli_set_verbose(1);
-      takes = 0;
-    } else if (IS("--allow-duplicates")) {
-      a->allow_dups = 1;
-      takes = 0;
-    } else if (o[0] == '-' && o[1] && !v) {
-      return kip_error(KIP_EUSAGE, "%s needs a value (see --help)", o);
-    } else if (IS("-o") || IS("--out")) {
-      a->out = v;
-    } else if (IS("--strobe-hz")) {
-      st = kip_cli_double(o, v, &a->strobe_hz);
-      if (!st && !(a->strobe_hz > 0))
-        st = kip_error(KIP_EUSAGE, "--strobe-hz must be positive");
-    } else if (IS("--calibration")) {
-      a->calib = v;
-    } else if (IS("--strobe-roi")) {
-      st = parse_roi(v, a->roi);
-      a->have_roi = 1;
-    } else if (IS("--nominal-tolerance")) {
-      st = kip_cli_double(o, v, &a->tolerance);
-      if (!st && !(a->tolerance > 0))
-        st = kip_error(KIP_EUSAGE, "--nominal-tolerance must be positive");
-    } else if (o[0] == '-' && o[1]) {
-      return kip_error(KIP_EUSAGE, "unknown option '%s' (see --help)", o);
-    } else if (a->video) {
-      return kip_error(KIP_EUSAGE, "more than one VIDEO ('%s', '%s')", a->video,
-                       o);
-    } else {
-      a->video = o;
-      takes = 0;
-    }
-#undef IS
+  for (int id; (id = kip_cli_next(c)) != KIP_CLI_END;) {
+    int st = parse_one(c, id, a);
     if (st)
       return st;
-    if (o[0] == '-' && used < sizeof a->options)
-      used += (size_t)snprintf(a->options + used, sizeof a->options - used,
-                               "%s%s%s%s", used ? " " : "", o, takes ? " " : "",
-                               takes ? v : "");
-    i += takes;
+    if (id >= 0)
+      record_option(c, a, &used);
   }
   if (!a->video)
-    return kip_error(KIP_EUSAGE, "missing VIDEO (see --help)");
+    return kip_error(KIP_EUSAGE, "missing VIDEO (try '%s --help')", c->prog);
   if (isnan(a->strobe_hz))
     return kip_error(KIP_EUSAGE, "--strobe-hz F is required: the strobe's "
                                  "frequency times the take");
@@ -218,10 +223,11 @@ static int ingest(const take_args *a, int argc, char **argv) {
   return st;
 }
 
-int kip_ingest_take(int argc, char **argv) {
+int kip_ingest_take(kip_cli *c) {
   take_args a;
-  int st = parse_args(argc, argv, &a);
+  int st = parse_args(c, &a);
   if (st)
     return st;
-  return ingest(&a, argc, argv);
+  /* The manifest's command is the arguments after the program's name. */
+  return ingest(&a, c->argc - 1, c->argv + 1);
 }

@@ -16,7 +16,7 @@
  * before the process dies.  A stage holds at most a few outputs at once.
  * The handler reads these arrays, so a slot's flag is set before its path
  * is published, and signals are blocked while a slot changes hands. */
-#define KIP_MAX_PENDING 16
+#define KIP_MAX_PENDING 64 /* a report: its PDF and a PNG per figure */
 static char *volatile pending[KIP_MAX_PENDING];
 static volatile sig_atomic_t pending_dir[KIP_MAX_PENDING]; /* 1: directory */
 static volatile sig_atomic_t pending_own[KIP_MAX_PENDING]; /* 1: strdup'ed */
@@ -147,7 +147,7 @@ int kip_outfile_open(kip_outfile *out, const char *path) {
   return KIP_OK;
 }
 
-int kip_outfile_commit(kip_outfile *out) {
+int kip_outfile_finish(kip_outfile *out, kip_outfile_ready *r) {
   int bad = ferror(out->fp) || fflush(out->fp) != 0;
   int e = errno;
   if (fclose(out->fp) != 0 && !bad) {
@@ -164,22 +164,105 @@ int kip_outfile_commit(kip_outfile *out) {
   mode_t mask = umask(0);
   umask(mask);
   chmod(out->tmp_path, 0666 & ~mask);
+  *r = (kip_outfile_ready){out->tmp_path, out->path, 0};
+  return KIP_OK;
+}
+
+void kip_outfile_release(kip_outfile *out) {
   sigset_t blocked;
   block_signals(&blocked);
-  if (rename(out->tmp_path, out->path) != 0) {
-    e = errno;
-    restore_signals(&blocked);
-    kip_error(KIP_ESYSTEM, "%s: cannot write output: %s", out->path,
-              strerror(e));
-    kip_outfile_abort(out);
-    return KIP_ESYSTEM;
-  }
   pending_set(out->tmp_path, NULL, 0, 0);
   restore_signals(&blocked);
   free(out->tmp_path);
   free(out->path);
   memset(out, 0, sizeof *out);
-  return KIP_OK;
+}
+
+int kip_outfile_commit(kip_outfile *out) {
+  kip_outfile_ready r;
+  int st = kip_outfile_finish(out, &r);
+  if (!st)
+    st = kip_outfile_publish(&r, 1);
+  if (st)
+    kip_outfile_abort(out);
+  else
+    kip_outfile_release(out);
+  return st;
+}
+
+/* ---- publishing ----------------------------------------------------------
+ * Each target's previous version is kept aside under its temporary's name
+ * with ".prev" until every rename has succeeded.  A file is kept by a hard
+ * link, so the target never disappears: rename() replaces it atomically.  A
+ * directory cannot be replaced by rename() unless empty, so it is moved
+ * aside first (a reader may briefly find no take there). */
+typedef struct published {
+  char prev[4200];
+  int had_prev; /* the target existed and is kept at prev */
+  int moved;    /* the temporary is now the target */
+} published;
+
+static void remove_tree(const char *path, int is_dir) {
+  if (is_dir)
+    remove_dir_in_handler(path);
+  else
+    unlink(path);
+}
+
+static int keep_previous(const kip_outfile_ready *r, published *p) {
+  struct stat st;
+  snprintf(p->prev, sizeof p->prev, "%s.prev", r->tmp);
+  if (lstat(r->path, &st) != 0)
+    return errno == ENOENT ? 0 : -1;
+  /* A file never replaces a directory, nor a take's directory a file. */
+  if (!S_ISDIR(st.st_mode) != !r->is_dir) {
+    errno = r->is_dir ? ENOTDIR : EISDIR;
+    return -1;
+  }
+  /* No hard links on this file system: then a moment without a target. */
+  int ok = r->is_dir
+               ? rename(r->path, p->prev) == 0
+               : link(r->path, p->prev) == 0 || rename(r->path, p->prev) == 0;
+  p->had_prev = ok;
+  return ok ? 0 : -1;
+}
+
+/* Undo outputs 0..k-1 (and k's kept previous version). */
+static void roll_back(const kip_outfile_ready *r, published *p, int k) {
+  for (int i = k; i >= 0; i--) {
+    if (p[i].moved)
+      rename(r[i].path, r[i].tmp); /* the new version becomes a temporary */
+    if (p[i].had_prev)
+      rename(p[i].prev, r[i].path);
+  }
+}
+
+int kip_outfile_publish(const kip_outfile_ready *r, int n) {
+  published *p = calloc((size_t)(n ? n : 1), sizeof *p);
+  if (!p)
+    return kip_error(KIP_ESYSTEM, "%s: out of memory", n ? r[0].path : "?");
+  sigset_t blocked;
+  block_signals(&blocked);
+  int st = KIP_OK;
+  for (int i = 0; i < n && !st; i++) {
+    if (keep_previous(&r[i], &p[i]) != 0) {
+      st = kip_error(KIP_ESYSTEM, "%s: cannot replace: %s", r[i].path,
+                     strerror(errno));
+    } else if (rename(r[i].tmp, r[i].path) != 0) {
+      st = kip_error(KIP_ESYSTEM, "%s: cannot write output: %s", r[i].path,
+                     strerror(errno));
+    } else {
+      p[i].moved = 1;
+      continue;
+    }
+    roll_back(r, p, i);
+  }
+  for (int i = 0; i < n && !st; i++)
+    if (p[i].had_prev)
+      remove_tree(p[i].prev, r[i].is_dir);
+  restore_signals(&blocked);
+  free(p);
+  return st;
 }
 
 void kip_outfile_abort(kip_outfile *out) {

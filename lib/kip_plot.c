@@ -487,16 +487,29 @@ cairo_status_t kip_plot_to_file(void *closure, const unsigned char *data,
              : CAIRO_STATUS_WRITE_ERROR;
 }
 
+int kip_plot_finish_png(cairo_surface_t *s, const char *path, kip_outfile *out,
+                        kip_outfile_ready *r) {
+  int st = kip_outfile_open(out, path);
+  if (st)
+    return st;
+  if (cairo_surface_write_to_png_stream(s, kip_plot_to_file, out->fp) !=
+      CAIRO_STATUS_SUCCESS) {
+    kip_outfile_abort(out);
+    return kip_error(KIP_ESYSTEM, "%s: cannot write the PNG", path);
+  }
+  return kip_outfile_finish(out, r);
+}
+
 int kip_plot_write_png(cairo_surface_t *s, const char *path) {
   kip_outfile out;
-  int st = kip_outfile_open(&out, path);
-  if (!st && cairo_surface_write_to_png_stream(s, kip_plot_to_file, out.fp) !=
-                 CAIRO_STATUS_SUCCESS) {
+  kip_outfile_ready r;
+  int st = kip_plot_finish_png(s, path, &out, &r);
+  if (st)
+    return st;
+  if ((st = kip_outfile_publish(&r, 1)))
     kip_outfile_abort(&out);
-    st = kip_error(KIP_ESYSTEM, "%s: cannot write the PNG", path);
-  } else if (!st) {
-    st = kip_outfile_commit(&out);
-  }
+  else
+    kip_outfile_release(&out);
   return st;
 }
 

@@ -9,6 +9,8 @@
 #ifndef KIP_PLOT_H
 #define KIP_PLOT_H
 
+#include "kip_outfile.h"
+
 #include <cairo.h>
 #include <stddef.h>
 
@@ -54,6 +56,10 @@ cairo_status_t kip_plot_to_file(void *closure, const unsigned char *data,
 /* The surface as a PNG at path, through a temporary and a rename
  * (kip_outfile); errors name the path. */
 int kip_plot_write_png(cairo_surface_t *s, const char *path);
+/* The same, finished in out's temporary but not put in place, for PNGs
+ * that commit together with other outputs (kip_outfile_publish). */
+int kip_plot_finish_png(cairo_surface_t *s, const char *path, kip_outfile *out,
+                        kip_outfile_ready *r);
 /* A PDF surface's creation date: SOURCE_DATE_EPOCH when set (the
  * reproducible-builds convention), else a fixed date; never the clock, so
  * the same inputs give the same bytes (tests/cli/determinism.sh). */

@@ -13,7 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 int kip_sto_init(kip_sto *s, const char *name, size_t ncols,
                  const char *const *names) {
   memset(s, 0, sizeof *s);
@@ -209,9 +208,8 @@ static int read_header(line_reader *r, kip_sto *s, sto_header *h) {
       h->have_rows = 1;
     } else if (strcmp(key, "nColumns") == 0) {
       if (parse_count(val, &h->ncols) || h->ncols < 1)
-        return kip_error(KIP_EINPUT,
-                         "%s:%ld: malformed header: nColumns='%s'", r->path,
-                         r->lineno, val);
+        return kip_error(KIP_EINPUT, "%s:%ld: malformed header: nColumns='%s'",
+                         r->path, r->lineno, val);
       h->have_cols = 1;
     } else if (strcmp(key, "inDegrees") == 0) {
       if (strcmp(val, "yes") && strcmp(val, "no"))
@@ -236,8 +234,8 @@ static int read_header(line_reader *r, kip_sto *s, sto_header *h) {
 
 static int read_column_names(line_reader *r, kip_sto *s, const sto_header *h) {
   if (!next_line(r))
-    return kip_error(KIP_EINPUT, "%s:%ld: missing column-name line",
-                     r->path, r->lineno + 1);
+    return kip_error(KIP_EINPUT, "%s:%ld: missing column-name line", r->path,
+                     r->lineno + 1);
   /* Count the names before allocating: nColumns is only a claim of the
    * file, and nColumns=9999999999 must not allocate gigabytes. */
   size_t count = 0;
@@ -268,13 +266,13 @@ static int read_column_names(line_reader *r, kip_sto *s, const sto_header *h) {
     if (!(s->colnames[j++] = strdup(tok)))
       return kip_error(KIP_ESYSTEM, "out of memory");
   if (strcmp(s->colnames[0], "time") != 0)
-    return kip_error(KIP_EINPUT, "%s:%ld: first column must be 'time'",
-                     r->path, r->lineno);
+    return kip_error(KIP_EINPUT, "%s:%ld: first column must be 'time'", r->path,
+                     r->lineno);
   for (size_t a = 0; a < j; a++)
     for (size_t b = a + 1; b < j; b++)
       if (strcmp(s->colnames[a], s->colnames[b]) == 0)
-        return kip_error(KIP_EINPUT, "%s:%ld: duplicate column '%s'",
-                         r->path, r->lineno, s->colnames[a]);
+        return kip_error(KIP_EINPUT, "%s:%ld: duplicate column '%s'", r->path,
+                         r->lineno, s->colnames[a]);
   return KIP_OK;
 }
 
@@ -291,8 +289,8 @@ static int parse_row(line_reader *r, const kip_sto *s, double *row) {
                        r->path, r->lineno, s->ncols);
     int bad = parse_cell(p, &row[j]);
     if (bad)
-      return kip_error(KIP_EINPUT, "%s:%ld: column '%s': %s '%.30s'",
-                       r->path, r->lineno, s->colnames[j],
+      return kip_error(KIP_EINPUT, "%s:%ld: column '%s': %s '%.30s'", r->path,
+                       r->lineno, s->colnames[j],
                        bad == -2 ? "infinite value" : "not a number", p);
     j++;
     if (!tab)
@@ -327,9 +325,8 @@ static int read_rows(line_reader *r, kip_sto *s, const sto_header *h) {
     if ((st = parse_row(r, s, row)))
       goto done;
     if (isnan(row[0]) || row[0] <= prev_time) {
-      st = kip_error(KIP_EINPUT,
-                     "%s:%ld: non-increasing time %.9g after %.9g", r->path,
-                     r->lineno, row[0], prev_time);
+      st = kip_error(KIP_EINPUT, "%s:%ld: non-increasing time %.9g after %.9g",
+                     r->path, r->lineno, row[0], prev_time);
       goto done;
     }
     prev_time = row[0];
@@ -341,8 +338,8 @@ static int read_rows(line_reader *r, kip_sto *s, const sto_header *h) {
       goto done;
   }
   if (s->nrows != h->nrows)
-    st = kip_error(KIP_EINPUT, "%s:%ld: nRows=%zu but %zu data rows",
-                   r->path, r->lineno, h->nrows, s->nrows);
+    st = kip_error(KIP_EINPUT, "%s:%ld: nRows=%zu but %zu data rows", r->path,
+                   r->lineno, h->nrows, s->nrows);
 done:
   free(row);
   return st;
@@ -385,14 +382,11 @@ static void write_cell(FILE *fp, double x) {
     fprintf(fp, "%.10g", x); /* 10 digits: far below any measurement error */
 }
 
-int kip_sto_write(const char *path, const kip_sto *s) {
-  kip_outfile out;
-  int st = kip_outfile_open(&out, path);
-  if (st)
-    return st;
-  FILE *fp = out.fp;
-  fprintf(fp, "%s\nversion=1\nnRows=%zu\nnColumns=%zu\ninDegrees=no\n",
-          s->name, s->nrows, s->ncols);
+int kip_sto_write_unpublished(const kip_sto *s, kip_outfile *out,
+                              kip_outfile_ready *r) {
+  FILE *fp = out->fp;
+  fprintf(fp, "%s\nversion=1\nnRows=%zu\nnColumns=%zu\ninDegrees=no\n", s->name,
+          s->nrows, s->ncols);
   for (size_t k = 0; k < s->nmeta; k++)
     fprintf(fp, "%s=%s\n", s->meta_keys[k], s->meta_vals[k]);
   fputs("endheader\n", fp);
@@ -403,5 +397,20 @@ int kip_sto_write(const char *path, const kip_sto *s) {
       write_cell(fp, kip_sto_at(s, i, j));
       fputc(j + 1 < s->ncols ? '\t' : '\n', fp);
     }
-  return kip_outfile_commit(&out);
+  return kip_outfile_finish(out, r);
+}
+
+int kip_sto_write(const char *path, const kip_sto *s) {
+  kip_outfile out;
+  kip_outfile_ready r;
+  int st = kip_outfile_open(&out, path);
+  if (!st)
+    st = kip_sto_write_unpublished(s, &out, &r);
+  if (!st)
+    st = kip_outfile_publish(&r, 1);
+  if (st)
+    kip_outfile_abort(&out);
+  else
+    kip_outfile_release(&out);
+  return st;
 }

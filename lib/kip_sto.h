@@ -6,19 +6,21 @@
 #ifndef KIP_STO_H
 #define KIP_STO_H
 
+#include "kip_outfile.h"
+
 #include <stddef.h>
 #include <stdio.h>
 
 typedef struct kip_sto {
-  char *name;        /* first line of the file */
-  size_t nrows;      /* data rows */
-  size_t ncols;      /* columns including time */
-  char **colnames;   /* ncols names; colnames[0] is "time" */
-  double *data;      /* row-major, nrows * ncols; angles in radians */
-  size_t nmeta;      /* header key=value pairs other than the format keys */
+  char *name;      /* first line of the file */
+  size_t nrows;    /* data rows */
+  size_t ncols;    /* columns including time */
+  char **colnames; /* ncols names; colnames[0] is "time" */
+  double *data;    /* row-major, nrows * ncols; angles in radians */
+  size_t nmeta;    /* header key=value pairs other than the format keys */
   char **meta_keys;
   char **meta_vals;
-  size_t cap_rows;   /* allocated rows */
+  size_t cap_rows; /* allocated rows */
 } kip_sto;
 
 /* A new, empty series with the given columns (names[0] must be "time"). */
@@ -51,5 +53,10 @@ int kip_sto_read_stream(FILE *fp, const char *name, kip_sto *s);
 
 /* Write atomically (temporary file + rename), inDegrees=no. */
 int kip_sto_write(const char *path, const kip_sto *s);
+/* The same into out (opened by kip_outfile_open), finished but not put in
+ * place: for a series that commits together with other outputs
+ * (kip_outfile_publish). */
+int kip_sto_write_unpublished(const kip_sto *s, kip_outfile *out,
+                              kip_outfile_ready *r);
 
 #endif

@@ -12,33 +12,12 @@
 #include <stdio.h>
 #include <string.h>
 
-static void usage(FILE *fp) {
-  kip_method_usage(fp);
-  fputs("\n"
-        "other commands:\n"
-        "  simulate   integrate the full model under a torque program\n"
-        "             (fractions of the range between the torque limits)\n"
-        "  search     coarse search over bang-bang programs for one that\n"
-        "             ends near Table 1's final state\n"
-        "\n"
-        "Run 'kip-optimize COMMAND --help' for a command's options.\n",
-        fp);
-}
-
 int main(int argc, char **argv) {
   if (argc < 2) {
-    usage(stderr);
+    kip_method_usage(stderr);
     return 2;
   }
   const char *cmd = argv[1];
-  if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h")) {
-    usage(stdout);
-    return 0;
-  }
-  if (!strcmp(cmd, "--version")) {
-    printf("kip-optimize (kipup) %s\n", KIP_VERSION);
-    return 0;
-  }
   /* Sub-commands see their own name as argv[0], for provenance lines. */
   if (!strcmp(cmd, "simulate")) {
     argv[1] = (char *)"kip-optimize simulate";
@@ -50,7 +29,7 @@ int main(int argc, char **argv) {
   }
   if (cmd[0] == '-')
     return kip_method_cmd(argc, argv);
-  fprintf(stderr, "kip-optimize: unknown command '%s'\n", cmd);
-  usage(stderr);
-  return 2;
+  kip_die("kip-optimize",
+          kip_error(KIP_EUSAGE,
+                    "unknown command '%s' (try 'kip-optimize --help')", cmd));
 }

@@ -6,7 +6,6 @@
 #include "methods.h"
 #include "optimize_cmds.h"
 
-#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,7 +26,7 @@ static const struct {
 enum { NMETHODS = sizeof methods / sizeof methods[0] };
 
 void kip_method_usage(FILE *fp) {
-  fputs("usage: kip-optimize --method M [-o mintime.sto] [options]\n"
+  fputs("Usage: kip-optimize --method M [-o mintime.sto] [options]\n"
         "\n"
         "Minimum-time kip-up (thesis Chapter 3): from Table 1's initial to\n"
         "its final state with the torques within their limits.\n"
@@ -63,7 +62,15 @@ void kip_method_usage(FILE *fp) {
         "                    starting guess (.initial.sto) and the first\n"
         "                    iterate meeting the boundary conditions\n"
         "                    (.feasible.sto)\n"
-        "  -v, --verbose     progress on stderr\n",
+        "  -v, --verbose     progress on stderr\n"
+        "\n"
+        "other commands:\n"
+        "  simulate   integrate the full model under a torque program\n"
+        "             (fractions of the range between the torque limits)\n"
+        "  search     coarse search over bang-bang programs for one that\n"
+        "             ends near Table 1's final state\n"
+        "\n"
+        "Run 'kip-optimize COMMAND --help' for a command's options.\n",
         fp);
 }
 
@@ -104,92 +111,110 @@ static int write_side_solutions(const char *out, const ocp *p,
   return KIP_OK;
 }
 
-int kip_method_cmd(int argc, char **argv) {
-  static const struct option opts[] = {{"method", required_argument, 0, 'M'},
-                                       {"problem", required_argument, 0, 'P'},
-                                       {"model", required_argument, 0, 'm'},
-                                       {"limits", required_argument, 0, 'l'},
-                                       {"bc", required_argument, 0, 'b'},
-                                       {"max-iter", required_argument, 0, 'i'},
-                                       {"intervals", required_argument, 0, 'n'},
-                                       {"tf", required_argument, 0, 't'},
-                                       {"tol", required_argument, 0, 'T'},
-                                       {"sd", required_argument, 0, 'S'},
-                                       {"guess", required_argument, 0, 'G'},
-                                       {"threads", required_argument, 0, 'j'},
-                                       {"out", required_argument, 0, 'o'},
-                                       {"verbose", no_argument, 0, 'v'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
-  const char *method = NULL, *problem = "kipup", *model = "data/subject.ini",
-             *limits = "data/limits.ini", *bc = "data/table1.ini",
-             *out = "mintime.sto";
-  method_opts mo = {0};
+enum {
+  OPT_METHOD,
+  OPT_PROBLEM,
+  OPT_MODEL,
+  OPT_LIMITS,
+  OPT_BC,
+  OPT_MAX_ITER,
+  OPT_INTERVALS,
+  OPT_TF,
+  OPT_TOL,
+  OPT_SD,
+  OPT_GUESS,
+  OPT_THREADS,
+  OPT_OUT
+};
+static const kip_cli_opt options[] = {{"--method", 0, 1, OPT_METHOD},
+                                      {"--problem", 0, 1, OPT_PROBLEM},
+                                      {"--model", 0, 1, OPT_MODEL},
+                                      {"--limits", 0, 1, OPT_LIMITS},
+                                      {"--bc", 0, 1, OPT_BC},
+                                      {"--max-iter", 0, 1, OPT_MAX_ITER},
+                                      {"--intervals", 0, 1, OPT_INTERVALS},
+                                      {"--tf", 0, 1, OPT_TF},
+                                      {"--tol", 0, 1, OPT_TOL},
+                                      {"--sd", 0, 1, OPT_SD},
+                                      {"--guess", 0, 1, OPT_GUESS},
+                                      {"--threads", 0, 1, OPT_THREADS},
+                                      {"--out", 'o', 1, OPT_OUT},
+                                      {NULL, 0, 0, 0}};
+
+typedef struct method_args {
+  const char *method, *problem, *model, *limits, *bc, *out;
   const char *starts[DIRECT_MAX_STARTS];
-  int c, st = KIP_OK;
-  double v;
-  while (!st && (c = getopt_long(argc, argv, "o:vh", opts, NULL)) != -1) {
-    switch (c) {
-    case 'M': method = optarg; break;
-    case 'P': problem = optarg; break;
-    case 'm': model = optarg; break;
-    case 'l': limits = optarg; break;
-    case 'b': bc = optarg; break;
-    case 'i':
-      if (!(st = kip_cli_double("--max-iter", optarg, &v)))
-        mo.max_iter = (int)v;
-      break;
-    case 'n':
-      if (!(st = kip_cli_double("--intervals", optarg, &v)))
-        mo.intervals = (int)v;
-      break;
-    case 't': st = kip_cli_double("--tf", optarg, &mo.tf); break;
-    case 'T': st = kip_cli_double("--tol", optarg, &mo.tol); break;
-    case 'S': mo.sd_params = optarg; break;
-    case 'j':
-      if (!(st = kip_cli_double("--threads", optarg, &v)) &&
-          (v < 1 || v > 64 || v != (int)v))
-        st = kip_error(KIP_EUSAGE, "--threads %s: give a whole number 1-64",
-                       optarg);
-      else if (!st)
-        mo.threads = (int)v;
-      break;
-    case 'G':
-      if (mo.nstarts == DIRECT_MAX_STARTS) {
-        fprintf(stderr, "%s: at most %d --guess starts\n", prog,
-                DIRECT_MAX_STARTS);
-        return 2;
-      }
-      starts[mo.nstarts++] = optarg;
-      break;
-    case 'o': out = optarg; break;
-    case 'v': kip_cli_set_verbose(1); break;
-    case 'h': kip_method_usage(stdout); return 0;
-    default: return 2;
-    }
+  method_opts mo;
+} method_args;
+
+static int add_start(const char *path, method_args *a) {
+  if (a->mo.nstarts == DIRECT_MAX_STARTS)
+    return kip_error(KIP_EUSAGE, "at most %d --guess starts",
+                     DIRECT_MAX_STARTS);
+  a->starts[a->mo.nstarts++] = path;
+  return KIP_OK;
+}
+
+static int parse_one(const kip_cli *c, int id, method_args *a) {
+  const char *o = c->opt, *v = c->value;
+  method_opts *mo = &a->mo;
+  switch (id) {
+  case OPT_METHOD: a->method = v; return KIP_OK;
+  case OPT_PROBLEM: a->problem = v; return KIP_OK;
+  case OPT_MODEL: a->model = v; return KIP_OK;
+  case OPT_LIMITS: a->limits = v; return KIP_OK;
+  case OPT_BC: a->bc = v; return KIP_OK;
+  case OPT_MAX_ITER: return kip_cli_int(o, v, 1, 100000000, &mo->max_iter);
+  case OPT_INTERVALS: return kip_cli_int(o, v, 2, 1000000, &mo->intervals);
+  case OPT_TF: return kip_cli_positive(o, v, &mo->tf);
+  case OPT_TOL: return kip_cli_positive(o, v, &mo->tol);
+  case OPT_SD: mo->sd_params = v; return KIP_OK;
+  case OPT_GUESS: return add_start(v, a);
+  case OPT_THREADS: return kip_cli_int(o, v, 1, 64, &mo->threads);
+  case OPT_OUT: a->out = v; return KIP_OK;
+  case KIP_CLI_OPERAND: return kip_cli_extra_operand(c, v);
+  default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
+}
+
+static int parse_args(int argc, char **argv, method_args *a) {
+  *a = (method_args){.problem = "kipup",
+                     .model = kip_cli_data("subject.ini"),
+                     .limits = kip_cli_data("limits.ini"),
+                     .bc = kip_cli_data("table1.ini"),
+                     .out = "mintime.sto"};
+  kip_cli c;
+  kip_cli_init(&c, prog, options, kip_method_usage, argc, argv, 1);
+  int st = KIP_OK;
+  for (int id; !st && (id = kip_cli_next(&c)) != KIP_CLI_END;)
+    st = parse_one(&c, id, a);
+  if (st)
+    return st;
+  static const char *const problems[] = {"kipup", "example", NULL};
+  int k;
+  if (!a->method || !find_method(a->method))
+    return kip_error(KIP_EUSAGE,
+                     "--method must be one of sd1 sd2 sd3 quasi "
+                     "direct (try '%s --help')",
+                     prog);
+  return kip_cli_choice("--problem", a->problem, problems, &k);
+}
+
+int kip_method_cmd(int argc, char **argv) {
+  method_args a;
+  int st = parse_args(argc, argv, &a);
   if (st)
     kip_die(prog, st);
+  const char *method = a.method, *problem = a.problem, *out = a.out;
+  method_opts mo = a.mo;
   mo.verbose = kip_cli_verbose();
-  mo.starts = starts;
-  method_fn fn = method ? find_method(method) : NULL;
-  if (!fn || optind != argc) {
-    fprintf(stderr,
-            "%s: --method must be one of sd1 sd2 sd3 quasi direct "
-            "(see --help)\n",
-            prog);
-    return 2;
-  }
+  mo.starts = a.starts;
+  method_fn fn = find_method(method);
   ocp p;
   if (!strcmp(problem, "example"))
     ocp_example(&p);
-  else if (!strcmp(problem, "kipup")) {
-    if ((st = ocp_kipup(&p, model, limits, bc)))
-      kip_die(prog, st);
-  } else {
-    fprintf(stderr, "%s: --problem must be kipup or example\n", prog);
-    return 2;
-  }
+  else if ((st = ocp_kipup(&p, a.model, a.limits, a.bc)))
+    kip_die(prog, st);
   char cmd[2048];
   snprintf(cmd, sizeof cmd, "%s", kip_cli_command_line(argc, argv));
   ocp_solution sol = {0};

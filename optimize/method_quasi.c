@@ -601,7 +601,7 @@ int method_quasi(const ocp *p, const method_opts *o, ocp_solution *sol,
     if (is_example)
       example_guess(&q);
     else
-      st = kipup_guess(&q, "data/kipup.sto");
+      st = kipup_guess(&q, kip_cli_data("kipup.sto"));
   }
   ocp_note(notes, "formulation",
            "modified quasilinearization (3.7): "

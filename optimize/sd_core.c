@@ -1,4 +1,5 @@
 #include "sd_core.h"
+#include "kip_cli.h"
 
 #include "kip_error.h"
 #include "kip_simulate.h"
@@ -41,7 +42,8 @@ int sd_params_init(sd_params *sp, const ocp *p, const char *method,
   sp->e1 = 0.5;
   sp->rtol_b = 1e-6;
   sp->max_iter = 2000;
-  snprintf(sp->guess, sizeof sp->guess, "data/kipup.program.ini");
+  snprintf(sp->guess, sizeof sp->guess, "%s",
+           kip_cli_data("kipup.program.ini"));
   const char *env = overrides;
   if (!env || !*env)
     return KIP_OK;

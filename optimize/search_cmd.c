@@ -13,7 +13,6 @@
 #include "kip_simulate.h"
 #include "optimize_cmds.h"
 
-#include <getopt.h>
 #include <gsl/gsl_multimin.h>
 #include <math.h>
 #include <stdio.h>
@@ -245,7 +244,7 @@ static int write_program(const char *path, const search_ctx *c, const double *q,
 }
 
 static void usage(FILE *fp) {
-  fputs("usage: kip-optimize search -o PROGRAM.ini [options]\n"
+  fputs("Usage: kip-optimize search -o PROGRAM.ini [options]\n"
         "\n"
         "Coarse search over bang-bang programs (shoulder one switch, hip two)\n"
         "minimizing the distance to the final state of the boundary\n"
@@ -264,55 +263,65 @@ static void usage(FILE *fp) {
         fp);
 }
 
+static int three_values(const char *opt, const char *text, double v[3]) {
+  int n;
+  int st = kip_cli_doubles(opt, text, v, 3, &n);
+  if (!st && n != 3)
+    st = kip_error(KIP_EUSAGE, "%s '%s': want 3 values", opt, text);
+  return st;
+}
+
 int kip_search_cmd(int argc, char **argv) {
-  static const struct option opts[] = {
-      {"bc", required_argument, 0, 'b'},
-      {"model", required_argument, 0, 'm'},
-      {"limits", required_argument, 0, 'l'},
-      {"I-scale", required_argument, 0, 'I'},
-      {"flex", required_argument, 0, 'f'},
-      {"stop-penalty", required_argument, 0, 'P'},
-      {"activation", required_argument, 0, 'A'},
-      {"out", required_argument, 0, 'o'},
-      {"verbose", no_argument, 0, 'v'},
-      {"help", no_argument, 0, 'h'},
-      {0, 0, 0, 0}};
-  const char *bc = "data/table1.ini", *model = "data/subject.ini",
-             *limits = "data/limits.ini", *out = NULL;
+  enum {
+    OPT_BC,
+    OPT_MODEL,
+    OPT_LIMITS,
+    OPT_I_SCALE,
+    OPT_FLEX,
+    OPT_STOP_PENALTY,
+    OPT_ACTIVATION,
+    OPT_OUT
+  };
+  static const kip_cli_opt options[] = {
+      {"--bc", 0, 1, OPT_BC},
+      {"--model", 0, 1, OPT_MODEL},
+      {"--limits", 0, 1, OPT_LIMITS},
+      {"--I-scale", 0, 1, OPT_I_SCALE},
+      {"--flex", 0, 1, OPT_FLEX},
+      {"--stop-penalty", 0, 1, OPT_STOP_PENALTY},
+      {"--activation", 0, 1, OPT_ACTIVATION},
+      {"--out", 'o', 1, OPT_OUT},
+      {NULL, 0, 0, 0}};
+  const char *bc = kip_cli_data("table1.ini"),
+             *model = kip_cli_data("subject.ini"),
+             *limits = kip_cli_data("limits.ini"), *out = NULL;
   double I_scale[3] = {1, 1, 1}, flex[3] = {0, 0, 0}, stop_penalty = 0,
          activation = 0;
-  int c, n, st = KIP_OK;
-  while ((c = getopt_long(argc, argv, "o:vh", opts, NULL)) != -1) {
-    switch (c) {
-    case 'b': bc = optarg; break;
-    case 'm': model = optarg; break;
-    case 'l': limits = optarg; break;
-    case 'I':
-      if ((st = kip_cli_doubles("--I-scale", optarg, I_scale, 3, &n)) || n != 3)
-        kip_die(prog, st ? st : kip_error(KIP_EUSAGE, "--I-scale: 3 values"));
+  int id, st = KIP_OK;
+  kip_cli c;
+  kip_cli_init(&c, prog, options, usage, argc, argv, 1);
+  while (!st && (id = kip_cli_next(&c)) != KIP_CLI_END) {
+    switch (id) {
+    case OPT_BC: bc = c.value; break;
+    case OPT_MODEL: model = c.value; break;
+    case OPT_LIMITS: limits = c.value; break;
+    case OPT_I_SCALE: st = three_values(c.opt, c.value, I_scale); break;
+    case OPT_FLEX: st = three_values(c.opt, c.value, flex); break;
+    case OPT_ACTIVATION:
+      st = kip_cli_double(c.opt, c.value, &activation);
       break;
-    case 'f':
-      if ((st = kip_cli_doubles("--flex", optarg, flex, 3, &n)) || n != 3)
-        kip_die(prog, st ? st : kip_error(KIP_EUSAGE, "--flex: 3 values"));
+    case OPT_STOP_PENALTY:
+      st = kip_cli_double(c.opt, c.value, &stop_penalty);
       break;
-    case 'A':
-      if ((st = kip_cli_double("--activation", optarg, &activation)))
-        kip_die(prog, st);
-      break;
-    case 'P':
-      if ((st = kip_cli_double("--stop-penalty", optarg, &stop_penalty)))
-        kip_die(prog, st);
-      break;
-    case 'o': out = optarg; break;
-    case 'v': kip_cli_set_verbose(1); break;
-    case 'h': usage(stdout); return 0;
-    default: return 2; /* getopt has said what was wrong */
+    case OPT_OUT: out = c.value; break;
+    case KIP_CLI_OPERAND: st = kip_cli_extra_operand(&c, c.value); break;
+    default: st = KIP_EUSAGE; /* the message is recorded */
     }
   }
-  if (!out || optind != argc) {
-    fprintf(stderr, "%s: -o is required (see --help)\n", prog);
-    return 2;
-  }
+  if (!st && !out)
+    st = kip_error(KIP_EUSAGE, "-o is required (try '%s --help')", prog);
+  if (st)
+    kip_die(prog, st);
   kip_model m;
   kip_limits lim;
   kip_links L;

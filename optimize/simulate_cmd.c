@@ -5,7 +5,6 @@
 #include "kip_simulate.h"
 #include "optimize_cmds.h"
 
-#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -13,7 +12,7 @@
 static const char *prog = "kip-optimize simulate";
 
 static void usage(FILE *fp) {
-  fputs("usage: kip-optimize simulate --program FILE -o MOTION.sto [options]\n"
+  fputs("Usage: kip-optimize simulate --program FILE -o MOTION.sto [options]\n"
         "\n"
         "Integrate the three-link model (MODEL.md section 2) with CVODES BDF\n"
         "under a torque program: each control is a fraction of the range\n"
@@ -76,37 +75,36 @@ static int write_motion(const char *out_path, kip_sto *s, int argc, char **argv,
 }
 
 int kip_simulate_cmd(int argc, char **argv) {
-  static const struct option opts[] = {{"program", required_argument, 0, 'p'},
-                                       {"model", required_argument, 0, 'm'},
-                                       {"limits", required_argument, 0, 'l'},
-                                       {"exact-model", no_argument, 0, 'x'},
-                                       {"no-stops", no_argument, 0, 's'},
-                                       {"out", required_argument, 0, 'o'},
-                                       {"verbose", no_argument, 0, 'v'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {"version", no_argument, 0, 'V'},
-                                       {0, 0, 0, 0}};
-  const char *program = NULL, *model = "data/subject.ini",
-             *limits = "data/limits.ini", *out = NULL;
-  int exact = 0, stops = 1, c;
-  while ((c = getopt_long(argc, argv, "o:vh", opts, NULL)) != -1) {
-    switch (c) {
-    case 'p': program = optarg; break;
-    case 'm': model = optarg; break;
-    case 'l': limits = optarg; break;
-    case 'x': exact = 1; break;
-    case 's': stops = 0; break;
-    case 'o': out = optarg; break;
-    case 'v': kip_cli_set_verbose(1); break;
-    case 'h': usage(stdout); return 0;
-    case 'V': printf("kip-optimize (kipup) %s\n", KIP_VERSION); return 0;
-    default: return 2; /* getopt has said what was wrong */
+  enum { OPT_PROGRAM, OPT_MODEL, OPT_LIMITS, OPT_EXACT, OPT_NO_STOPS, OPT_OUT };
+  static const kip_cli_opt options[] = {{"--program", 0, 1, OPT_PROGRAM},
+                                        {"--model", 0, 1, OPT_MODEL},
+                                        {"--limits", 0, 1, OPT_LIMITS},
+                                        {"--exact-model", 0, 0, OPT_EXACT},
+                                        {"--no-stops", 0, 0, OPT_NO_STOPS},
+                                        {"--out", 'o', 1, OPT_OUT},
+                                        {NULL, 0, 0, 0}};
+  const char *program = NULL, *model = kip_cli_data("subject.ini"),
+             *limits = kip_cli_data("limits.ini"), *out = NULL;
+  int exact = 0, stops = 1, id;
+  kip_cli c;
+  kip_cli_init(&c, prog, options, usage, argc, argv, 1);
+  while ((id = kip_cli_next(&c)) != KIP_CLI_END) {
+    switch (id) {
+    case OPT_PROGRAM: program = c.value; break;
+    case OPT_MODEL: model = c.value; break;
+    case OPT_LIMITS: limits = c.value; break;
+    case OPT_EXACT: exact = 1; break;
+    case OPT_NO_STOPS: stops = 0; break;
+    case OPT_OUT: out = c.value; break;
+    case KIP_CLI_OPERAND: kip_die(prog, kip_cli_extra_operand(&c, c.value));
+    default: kip_die(prog, KIP_EUSAGE); /* the message is recorded */
     }
   }
-  if (!program || !out || optind != argc) {
-    fprintf(stderr, "%s: --program and -o are required (see --help)\n", prog);
-    return 2;
-  }
+  if (!program || !out)
+    kip_die(prog, kip_error(KIP_EUSAGE,
+                            "--program and -o are required "
+                            "(try '%s --help')",
+                            prog));
   kip_program p;
   kip_performer pf;
   kip_sim_opts so;

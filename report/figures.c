@@ -343,3 +343,6 @@ const figure report_figures[] = {
      draw_errors_table},
 };
 const int report_nfigures = sizeof report_figures / sizeof report_figures[0];
+_Static_assert(sizeof report_figures / sizeof report_figures[0] <=
+                   REPORT_MAX_FIGURES,
+               "raise REPORT_MAX_FIGURES");

@@ -10,7 +10,6 @@
 #include "report.h"
 
 #include <cairo-pdf.h>
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -114,7 +113,7 @@ typedef struct options {
 
 static void usage(FILE *fp) {
   fputs(
-      "usage: kip-report [-o report.pdf] [--png-dir DIR] [--dir OUT]\n"
+      "Usage: kip-report [-o report.pdf] [--png-dir DIR] [--dir OUT]\n"
       "\n"
       "Draw the report of the reduction: a title page with the headline\n"
       "figures, then one page per figure, each with a caption naming the\n"
@@ -178,55 +177,72 @@ static void set_inputs(report_inputs *in, const char *dir) {
              "%s/quasi.example.%s.sto", dir, tf[k]);
 }
 
+enum {
+  OPT_DIR,
+  OPT_MOTION,
+  OPT_LIMITS,
+  OPT_SUBJECT,
+  OPT_TRUTH,
+  OPT_OUT,
+  OPT_PNG_DIR,
+  OPT_PNG_DPI
+};
+static const kip_cli_opt cli_options[] = {{"--dir", 0, 1, OPT_DIR},
+                                          {"--motion", 0, 1, OPT_MOTION},
+                                          {"--limits", 0, 1, OPT_LIMITS},
+                                          {"--subject", 0, 1, OPT_SUBJECT},
+                                          {"--truth", 0, 1, OPT_TRUTH},
+                                          {"--out", 'o', 1, OPT_OUT},
+                                          {"--png-dir", 0, 1, OPT_PNG_DIR},
+                                          {"--png-dpi", 0, 1, OPT_PNG_DPI},
+                                          {NULL, 0, 0, 0}};
+
+typedef struct input_paths {
+  const char *dir, *motion, *limits, *subject, *truth;
+} input_paths;
+
+static int parse_dpi(const char *opt, const char *v, options *o) {
+  double dpi;
+  int st = kip_cli_double(opt, v, &dpi);
+  if (!st && !(dpi >= 36 && dpi <= 600))
+    st = kip_error(KIP_EUSAGE, "%s '%s': want 36-600", opt, v);
+  if (!st)
+    o->png_scale = dpi / 72;
+  return st;
+}
+
+static int parse_one(const kip_cli *c, int id, options *o, input_paths *p) {
+  const char *v = c->value;
+  switch (id) {
+  case OPT_DIR: p->dir = v; return KIP_OK;
+  case OPT_MOTION: p->motion = v; return KIP_OK;
+  case OPT_LIMITS: p->limits = v; return KIP_OK;
+  case OPT_SUBJECT: p->subject = v; return KIP_OK;
+  case OPT_TRUTH: p->truth = v; return KIP_OK;
+  case OPT_OUT: o->out = v; return KIP_OK;
+  case OPT_PNG_DIR: o->png_dir = v; return KIP_OK;
+  case OPT_PNG_DPI: return parse_dpi(c->opt, v, o);
+  case KIP_CLI_OPERAND: return kip_cli_extra_operand(c, v);
+  default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
+  }
+}
+
 static int parse_args(int argc, char **argv, options *o) {
-  static const struct option lopts[] = {{"dir", required_argument, 0, 'd'},
-                                        {"motion", required_argument, 0, 'M'},
-                                        {"limits", required_argument, 0, 'l'},
-                                        {"subject", required_argument, 0, 's'},
-                                        {"truth", required_argument, 0, 't'},
-                                        {"out", required_argument, 0, 'o'},
-                                        {"png-dir", required_argument, 0, 'p'},
-                                        {"png-dpi", required_argument, 0, 'r'},
-                                        {"verbose", no_argument, 0, 'v'},
-                                        {"help", no_argument, 0, 'h'},
-                                        {"version", no_argument, 0, 'V'},
-                                        {0, 0, 0, 0}};
   memset(o, 0, sizeof *o);
   o->png_scale = 2; /* 144 dpi */
   o->argc = argc;
   o->argv = argv;
-  const char *dir = "out", *motion = "data/kipup.sto",
-             *limits = "data/limits.ini", *subject = "data/subject.ini",
-             *truth = "";
-  int c;
-  while ((c = getopt_long(argc, argv, "o:vh", lopts, NULL)) != -1) {
-    switch (c) {
-    case 'd': dir = optarg; break;
-    case 'M': motion = optarg; break;
-    case 'l': limits = optarg; break;
-    case 's': subject = optarg; break;
-    case 't': truth = optarg; break;
-    case 'o': o->out = optarg; break;
-    case 'p': o->png_dir = optarg; break;
-    case 'r': {
-      double dpi;
-      int st = kip_cli_double("--png-dpi", optarg, &dpi);
-      if (st)
-        return st;
-      if (!(dpi >= 36 && dpi <= 600))
-        return kip_error(KIP_EUSAGE, "--png-dpi: want 36..600");
-      o->png_scale = dpi / 72;
-      break;
-    }
-    case 'v': kip_cli_set_verbose(1); break;
-    case 'h': usage(stdout); exit(0);
-    case 'V': printf("kip-report (kipup) %s\n", KIP_VERSION); exit(0);
-    default: exit(2);
-    }
-  }
-  if (optind != argc)
-    return kip_error(KIP_EUSAGE, "unexpected argument '%s' (see --help)",
-                     argv[optind]);
+  input_paths p = {"out", kip_cli_data("kipup.sto"), kip_cli_data("limits.ini"),
+                   kip_cli_data("subject.ini"), ""};
+  kip_cli c;
+  kip_cli_init(&c, "kip-report", cli_options, usage, argc, argv, 1);
+  int st = KIP_OK;
+  for (int id; !st && (id = kip_cli_next(&c)) != KIP_CLI_END;)
+    st = parse_one(&c, id, o, &p);
+  if (st)
+    return st;
+  const char *dir = p.dir, *motion = p.motion, *limits = p.limits,
+             *subject = p.subject, *truth = p.truth;
   set_inputs(&o->in, dir);
   snprintf(o->in.kipup_motion, sizeof o->in.kipup_motion, "%s", motion);
   snprintf(o->in.limits, sizeof o->in.limits, "%s", limits);
@@ -388,13 +404,22 @@ static void draw_title_page(cairo_t *cr, const options *o,
 /* ---- output
  * ------------------------------------------------------------------- */
 
-static int write_pdf(const options *o, figure_data *data) {
-  kip_outfile out;
-  int st = kip_outfile_open(&out, o->out);
+/* The outputs of one run: the PDF and a PNG per figure, put in place
+ * together (kip_outfile_publish), so a failure while writing the PNGs
+ * leaves the previous report whole instead of a new PDF beside old PNGs. */
+typedef struct report_outputs {
+  kip_outfile file[1 + REPORT_MAX_FIGURES];
+  kip_outfile_ready ready[1 + REPORT_MAX_FIGURES];
+  int n;
+} report_outputs;
+
+static int write_pdf(const options *o, figure_data *data, report_outputs *r) {
+  kip_outfile *out = &r->file[r->n];
+  int st = kip_outfile_open(out, o->out);
   if (st)
     return st;
   cairo_surface_t *s = cairo_pdf_surface_create_for_stream(
-      kip_plot_to_file, out.fp, PAGE_W, PAGE_H);
+      kip_plot_to_file, out->fp, PAGE_W, PAGE_H);
   kip_plot_pdf_date(s);
   cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_TITLE,
                                  "kipup report: the kip-up");
@@ -412,13 +437,16 @@ static int write_pdf(const options *o, figure_data *data) {
   int bad = cairo_surface_status(s) != CAIRO_STATUS_SUCCESS;
   cairo_surface_destroy(s);
   if (bad) {
-    kip_outfile_abort(&out);
+    kip_outfile_abort(out);
     return kip_error(KIP_ESYSTEM, "%s: cairo could not write the PDF", o->out);
   }
-  return kip_outfile_commit(&out);
+  if ((st = kip_outfile_finish(out, &r->ready[r->n])))
+    return st;
+  r->n++;
+  return KIP_OK;
 }
 
-static int write_pngs(const options *o, figure_data *data) {
+static int write_pngs(const options *o, figure_data *data, report_outputs *r) {
   mkdir(o->png_dir, 0777);
   for (int k = 0; k < report_nfigures; k++) {
     char path[1024];
@@ -430,12 +458,30 @@ static int write_pngs(const options *o, figure_data *data) {
     cairo_scale(cr, o->png_scale, o->png_scale);
     draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
     cairo_destroy(cr);
-    int st = kip_plot_write_png(s, path);
+    int st = kip_plot_finish_png(s, path, &r->file[r->n], &r->ready[r->n]);
     cairo_surface_destroy(s);
     if (st)
       return st;
+    r->n++;
   }
   return KIP_OK;
+}
+
+static int write_outputs(const options *o, figure_data *data) {
+  static report_outputs r; /* a few kB of paths: not on the stack */
+  r.n = 0;
+  int st = write_pdf(o, data, &r);
+  if (!st && o->png_dir)
+    st = write_pngs(o, data, &r);
+  if (!st)
+    st = kip_outfile_publish(r.ready, r.n);
+  for (int k = 0; k < r.n; k++) {
+    if (st)
+      kip_outfile_abort(&r.file[k]);
+    else
+      kip_outfile_release(&r.file[k]);
+  }
+  return st;
 }
 
 int main(int argc, char **argv) {
@@ -447,9 +493,7 @@ int main(int argc, char **argv) {
   for (int k = 0; !st && k < report_nfigures; k++)
     st = report_figures[k].load(&o.in, &data[k]);
   if (!st)
-    st = write_pdf(&o, data);
-  if (!st && o.png_dir)
-    st = write_pngs(&o, data);
+    st = write_outputs(&o, data);
   for (int k = 0; k < report_nfigures; k++) {
     for (int j = 0; j < data[k].nsto; j++)
       kip_sto_free(&data[k].sto[j]);

@@ -131,6 +131,8 @@ int load_errors_table(const report_inputs *in, figure_data *d);
 void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
                        double w, double h);
 
+/* At most this many (kip-report holds a PNG temporary for each at once). */
+enum { REPORT_MAX_FIGURES = 48 };
 extern const figure report_figures[];
 extern const int report_nfigures;
 

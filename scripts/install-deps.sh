@@ -4,10 +4,12 @@
 # installs, otherwise it names what to install.
 set -eu
 # clang and its runtimes (libFuzzer, ASan, UBSan): make fuzz.  Debian 12's
-# clang is 14, whose compiler-rt is libclang-rt-14-dev.
+# clang is 14, whose compiler-rt is libclang-rt-14-dev.  help2man makes the
+# man pages from --help (make install); man-db's man renders them in the
+# install test.
 PACKAGES="build-essential pkg-config libsundials-dev libgsl-dev libcairo2-dev
 libopencv-dev coinor-libipopt-dev poppler-utils valgrind clang-format
-clang libclang-rt-14-dev"
+clang libclang-rt-14-dev help2man man-db"
 
 missing=""
 for p in $PACKAGES; do

@@ -24,7 +24,7 @@
 typedef struct {
   const char *in, *out, *columns;
   kip_smooth_opts o;
-  int select_set;      /* --select, --edf or --p given */
+  int select_set; /* --select, --edf or --p given */
   const char *sigma_text;
   int sigma_in_deg;
   const char *calibration;                 /* kip-digitize calibrate's INI */
@@ -38,7 +38,7 @@ typedef struct {
 
 static void usage(FILE *fp) {
   fputs(
-      "usage: " PROG " IN.sto -o OUT.sto [options]\n"
+      "Usage: " PROG " IN.sto -o OUT.sto [options]\n"
       "\n"
       "Smooths every data column X of IN.sto (or those of --columns) and\n"
       "writes time and, per column, X X_sd X_dot X_dot_sd X_ddot X_ddot_sd:\n"
@@ -134,83 +134,41 @@ static void usage(FILE *fp) {
       fp);
 }
 
-/* ---- command line --------------------------------------------------------- */
+/* ---- command line ---------------------------------------------------------
+ */
 
-/* Matches "--name VALUE" and "--name=VALUE": 1 with *val set, 0 when argv[*i]
- * is another option, -1 (usage error recorded) when the value is missing. */
-static int opt_match(int argc, char **argv, int *i, const char *name,
-                     const char **val) {
-  size_t len = strlen(name);
-  const char *a = argv[*i];
-  if (strncmp(a, name, len) != 0)
-    return 0;
-  if (a[len] == '=') {
-    *val = a + len + 1;
-    return 1;
-  }
-  if (a[len] != '\0')
-    return 0;
-  if (*i + 1 >= argc) {
-    kip_error(KIP_EUSAGE, "%s needs a value", name);
-    return -1;
-  }
-  *val = argv[++*i];
-  return 1;
-}
-
-static int parse_int(const char *opt, const char *text, int lo, int hi,
-                     int *out) {
-  char *end;
-  long v = strtol(text, &end, 10);
-  if (end == text || *end || v < lo || v > hi)
-    return kip_error(KIP_EUSAGE, "%s: expected an integer %d..%d, got '%s'",
-                     opt, lo, hi, text);
-  *out = (int)v;
-  return KIP_OK;
-}
-
-static int parse_positive(const char *opt, const char *text, double *out) {
-  int st = kip_cli_double(opt, text, out);
-  if (!st && !(*out > 0.0))
-    st = kip_error(KIP_EUSAGE, "%s: must be > 0, got '%s'", opt, text);
+static int parse_method(const char *v, kip_smooth_opts *o) {
+  static const char *const names[] = {"spline", "butterworth", "savgol", NULL};
+  static const kip_smooth_method methods[] = {
+      KIP_SMOOTH_SPLINE, KIP_SMOOTH_BUTTERWORTH, KIP_SMOOTH_SAVGOL};
+  int k;
+  int st = kip_cli_choice("--method", v, names, &k);
+  if (!st)
+    o->method = methods[k];
   return st;
 }
 
-static int parse_method(const char *v, kip_smooth_opts *o) {
-  if (strcmp(v, "spline") == 0)
-    o->method = KIP_SMOOTH_SPLINE;
-  else if (strcmp(v, "butterworth") == 0)
-    o->method = KIP_SMOOTH_BUTTERWORTH;
-  else if (strcmp(v, "savgol") == 0)
-    o->method = KIP_SMOOTH_SAVGOL;
-  else
-    return kip_error(KIP_EUSAGE,
-                     "--method: '%s' (spline, butterworth or savgol)", v);
-  return KIP_OK;
-}
-
+/* The spline's m: quintic splines penalize the third derivative. */
 static int parse_order(const char *v, kip_smooth_opts *o) {
-  if (strcmp(v, "quintic") == 0)
-    o->m = 3;
-  else if (strcmp(v, "cubic") == 0)
-    o->m = 2;
-  else
-    return kip_error(KIP_EUSAGE, "--order: '%s' (quintic or cubic)", v);
-  return KIP_OK;
+  static const char *const names[] = {"quintic", "cubic", NULL};
+  int k;
+  int st = kip_cli_choice("--order", v, names, &k);
+  if (!st)
+    o->m = k == 0 ? 3 : 2;
+  return st;
 }
 
 static int parse_select(const char *v, smooth_args *a) {
-  if (strcmp(v, "gcv") == 0)
-    a->o.select = KIP_SELECT_GCV;
-  else if (strcmp(v, "sigma") == 0)
-    a->o.select = KIP_SELECT_SIGMA;
-  else if (strcmp(v, "residual") == 0)
-    a->o.select = KIP_SELECT_RESIDUAL;
-  else
-    return kip_error(KIP_EUSAGE, "--select: '%s' (gcv, sigma or, for "
-                                 "butterworth, residual)", v);
-  a->select_set = 1;
-  return KIP_OK;
+  static const char *const names[] = {"gcv", "sigma", "residual", NULL};
+  static const kip_smooth_select rules[] = {KIP_SELECT_GCV, KIP_SELECT_SIGMA,
+                                            KIP_SELECT_RESIDUAL};
+  int k;
+  int st = kip_cli_choice("--select", v, names, &k);
+  if (!st) {
+    a->o.select = rules[k];
+    a->select_set = 1;
+  }
+  return st;
 }
 
 static int parse_p(const char *v, smooth_args *a) {
@@ -218,14 +176,14 @@ static int parse_p(const char *v, smooth_args *a) {
   a->select_set = 1;
   int st = kip_cli_double("--p", v, &a->o.p);
   if (!st && a->o.p < 0.0)
-    st = kip_error(KIP_EUSAGE, "--p: must be >= 0, got '%s'", v);
+    st = kip_error(KIP_EUSAGE, "--p '%s': must be >= 0", v);
   return st;
 }
 
 static int parse_gamma(const char *v, kip_smooth_opts *o) {
   int st = kip_cli_double("--gcv-gamma", v, &o->gcv_gamma);
   if (!st && !(o->gcv_gamma > 0.0 && o->gcv_gamma <= 1.0))
-    st = kip_error(KIP_EUSAGE, "--gcv-gamma: must be in (0, 1], got '%s'", v);
+    st = kip_error(KIP_EUSAGE, "--gcv-gamma '%s': must be in (0, 1]", v);
   return st;
 }
 
@@ -235,90 +193,126 @@ static int parse_sigma(const char *opt, const char *v, smooth_args *a) {
                      "give --sigma, --sigma-deg or --calibration, once");
   a->sigma_text = v;
   a->sigma_in_deg = strcmp(opt, "--sigma-deg") == 0;
-  return parse_positive(opt, v, &a->o.sigma);
+  return kip_cli_positive(opt, v, &a->o.sigma);
 }
 
 static int parse_sd(const char *v, kip_smooth_opts *o) {
-  if (strcmp(v, "operator") == 0)
-    o->sd = KIP_SD_OPERATOR;
-  else if (strcmp(v, "bayes") == 0)
-    o->sd = KIP_SD_BAYES;
-  else
-    return kip_error(KIP_EUSAGE, "--sd: '%s' (operator or bayes)", v);
-  return KIP_OK;
+  static const char *const names[] = {"operator", "bayes", NULL};
+  int k;
+  int st = kip_cli_choice("--sd", v, names, &k);
+  if (!st)
+    o->sd = k == 0 ? KIP_SD_OPERATOR : KIP_SD_BAYES;
+  return st;
 }
 
 static int parse_seed(const char *v, smooth_args *a) {
-  int s = 0;
-  int st = parse_int("--seed", v, 0, 2147483647, &s);
+  long s = 0;
+  int st = kip_cli_long("--seed", v, 0, 2147483647L, &s);
   a->seed = (unsigned long)s;
   return st;
 }
 
-/* One option (with its value) or the input path at argv[*i]. */
-static int parse_one(smooth_args *a, int argc, char **argv, int *i) {
-  kip_smooth_opts *o = &a->o;
-  const char *arg = argv[*i], *v = NULL;
-  int r;
-#define OPT(name) ((r = opt_match(argc, argv, i, name, &v)) != 0)
-#define FOR(method) (a->method_opt[method] = arg)
-#define FOR_FIT (a->fit_opt = arg)
-#define VALUE(expr) return r < 0 ? KIP_EUSAGE : (expr)
-  if (OPT("-o") || OPT("--out"))
-    VALUE((a->out = v, KIP_OK));
-  if (OPT("--columns"))
-    VALUE((a->columns = v, KIP_OK));
-  if (OPT("--method"))
-    VALUE(parse_method(v, o));
-  if (OPT("--order") && FOR(KIP_SMOOTH_SPLINE))
-    VALUE(parse_order(v, o));
-  if (OPT("--select") && FOR_FIT)
-    VALUE(parse_select(v, a));
-  if (OPT("--edf") && FOR(KIP_SMOOTH_SPLINE))
-    VALUE((o->select = KIP_SELECT_EDF, a->select_set = 1,
-           parse_positive("--edf", v, &o->edf)));
-  if (OPT("--p") && FOR(KIP_SMOOTH_SPLINE))
-    VALUE(parse_p(v, a));
-  if (OPT("--gcv-gamma") && FOR_FIT)
-    VALUE(parse_gamma(v, o));
-  if (OPT("--cutoff") && FOR(KIP_SMOOTH_BUTTERWORTH))
-    VALUE(parse_positive("--cutoff", v, &o->cutoff_hz));
-  if (OPT("--filter-order") && FOR(KIP_SMOOTH_BUTTERWORTH))
-    VALUE(parse_int("--filter-order", v, 2, 8, &o->filter_order));
-  if (OPT("--window") && FOR(KIP_SMOOTH_SAVGOL))
-    VALUE(parse_int("--window", v, 3, 100001, &o->window));
-  if (OPT("--degree") && FOR(KIP_SMOOTH_SAVGOL))
-    VALUE(parse_int("--degree", v, 2, 6, &o->degree));
-  if (OPT("--sigma-deg"))
-    VALUE(parse_sigma("--sigma-deg", v, a));
-  if (OPT("--sigma"))
-    VALUE(parse_sigma("--sigma", v, a));
-  if (OPT("--calibration"))
-    VALUE(a->sigma_text || a->calibration
-              ? kip_error(KIP_EUSAGE,
-                          "give --sigma, --sigma-deg or --calibration, once")
-              : (a->calibration = v, KIP_OK));
-  if (OPT("--sd"))
-    VALUE(parse_sd(v, o));
-  if (OPT("--monte-carlo"))
-    VALUE(parse_int("--monte-carlo", v, 2, 100000, &a->mc));
-  if (OPT("--seed"))
-    VALUE(parse_seed(v, a));
-#undef OPT
-#undef FOR
-#undef FOR_FIT
-#undef VALUE
-  if (strcmp(arg, "-v") == 0 || strcmp(arg, "--verbose") == 0) {
-    kip_cli_set_verbose(1);
-    return KIP_OK;
-  }
-  if (arg[0] == '-' && arg[1] != '\0')
-    return kip_error(KIP_EUSAGE, "unknown option '%s' (try --help)", arg);
-  if (a->in)
-    return kip_error(KIP_EUSAGE, "more than one input: '%s' and '%s'", a->in,
-                     arg);
-  a->in = arg;
+static int parse_calibration(const char *v, smooth_args *a) {
+  if (a->sigma_text || a->calibration)
+    return kip_error(KIP_EUSAGE,
+                     "give --sigma, --sigma-deg or --calibration, once");
+  a->calibration = v;
   return KIP_OK;
+}
+
+enum {
+  OPT_OUT,
+  OPT_COLUMNS,
+  OPT_METHOD,
+  OPT_ORDER,
+  OPT_SELECT,
+  OPT_EDF,
+  OPT_P,
+  OPT_GCV_GAMMA,
+  OPT_CUTOFF,
+  OPT_FILTER_ORDER,
+  OPT_WINDOW,
+  OPT_DEGREE,
+  OPT_SIGMA_DEG,
+  OPT_SIGMA,
+  OPT_CALIBRATION,
+  OPT_SD,
+  OPT_MONTE_CARLO,
+  OPT_SEED
+};
+static const kip_cli_opt options[] = {
+    {"--out", 'o', 1, OPT_OUT},
+    {"--columns", 0, 1, OPT_COLUMNS},
+    {"--method", 0, 1, OPT_METHOD},
+    {"--order", 0, 1, OPT_ORDER},
+    {"--select", 0, 1, OPT_SELECT},
+    {"--edf", 0, 1, OPT_EDF},
+    {"--p", 0, 1, OPT_P},
+    {"--gcv-gamma", 0, 1, OPT_GCV_GAMMA},
+    {"--cutoff", 0, 1, OPT_CUTOFF},
+    {"--filter-order", 0, 1, OPT_FILTER_ORDER},
+    {"--window", 0, 1, OPT_WINDOW},
+    {"--degree", 0, 1, OPT_DEGREE},
+    {"--sigma-deg", 0, 1, OPT_SIGMA_DEG},
+    {"--sigma", 0, 1, OPT_SIGMA},
+    {"--calibration", 0, 1, OPT_CALIBRATION},
+    {"--sd", 0, 1, OPT_SD},
+    {"--monte-carlo", 0, 1, OPT_MONTE_CARLO},
+    {"--seed", 0, 1, OPT_SEED},
+    {NULL, 0, 0, 0}};
+
+/* Options that only one method takes, remembered so that resolve_options
+ * can refuse them for another (a window given to the spline would
+ * otherwise be silently ignored). */
+static void note_method_option(smooth_args *a, int id, const char *opt) {
+  switch (id) {
+  case OPT_ORDER:
+  case OPT_EDF:
+  case OPT_P: a->method_opt[KIP_SMOOTH_SPLINE] = opt; break;
+  case OPT_CUTOFF:
+  case OPT_FILTER_ORDER: a->method_opt[KIP_SMOOTH_BUTTERWORTH] = opt; break;
+  case OPT_WINDOW:
+  case OPT_DEGREE: a->method_opt[KIP_SMOOTH_SAVGOL] = opt; break;
+  case OPT_SELECT:
+  case OPT_GCV_GAMMA: a->fit_opt = opt; break;
+  default: break;
+  }
+}
+
+/* One option (with its value) or the input path. */
+static int parse_one(smooth_args *a, int id, const char *o, const char *v) {
+  kip_smooth_opts *so = &a->o;
+  note_method_option(a, id, o);
+  switch (id) {
+  case OPT_OUT: a->out = v; return KIP_OK;
+  case OPT_COLUMNS: a->columns = v; return KIP_OK;
+  case OPT_METHOD: return parse_method(v, so);
+  case OPT_ORDER: return parse_order(v, so);
+  case OPT_SELECT: return parse_select(v, a);
+  case OPT_EDF:
+    so->select = KIP_SELECT_EDF;
+    a->select_set = 1;
+    return kip_cli_positive(o, v, &so->edf);
+  case OPT_P: return parse_p(v, a);
+  case OPT_GCV_GAMMA: return parse_gamma(v, so);
+  case OPT_CUTOFF: return kip_cli_positive(o, v, &so->cutoff_hz);
+  case OPT_FILTER_ORDER: return kip_cli_int(o, v, 2, 8, &so->filter_order);
+  case OPT_WINDOW: return kip_cli_int(o, v, 3, 100001, &so->window);
+  case OPT_DEGREE: return kip_cli_int(o, v, 2, 6, &so->degree);
+  case OPT_SIGMA_DEG:
+  case OPT_SIGMA: return parse_sigma(o, v, a);
+  case OPT_CALIBRATION: return parse_calibration(v, a);
+  case OPT_SD: return parse_sd(v, so);
+  case OPT_MONTE_CARLO: return kip_cli_int(o, v, 2, 100000, &a->mc);
+  case OPT_SEED: return parse_seed(v, a);
+  case KIP_CLI_OPERAND:
+    if (a->in)
+      return kip_error(KIP_EUSAGE, "more than one input: '%s' and '%s'", a->in,
+                       v);
+    a->in = v;
+    return KIP_OK;
+  default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
+  }
 }
 
 /* Consistency of the options with each other, and the selection rule each
@@ -332,8 +326,9 @@ static int resolve_options(smooth_args *a) {
                        kip_smooth_method_name((kip_smooth_method)m),
                        kip_smooth_method_name(o->method));
   if (a->fit_opt && o->method == KIP_SMOOTH_SAVGOL)
-    return kip_error(KIP_EUSAGE, "%s is an option of --method spline and "
-                                 "butterworth, not savgol",
+    return kip_error(KIP_EUSAGE,
+                     "%s is an option of --method spline and "
+                     "butterworth, not savgol",
                      a->fit_opt);
   if (a->sigma_in_deg)
     o->sigma *= M_PI / 180.0;
@@ -375,13 +370,15 @@ static int parse_args(smooth_args *a, int argc, char **argv) {
   memset(a, 0, sizeof *a);
   kip_smooth_opts_default(&a->o);
   a->seed = 1;
-  for (int i = 1; i < argc; i++) {
-    int st = parse_one(a, argc, argv, &i);
+  kip_cli c;
+  kip_cli_init(&c, PROG, options, usage, argc, argv, 1);
+  for (int id; (id = kip_cli_next(&c)) != KIP_CLI_END;) {
+    int st = parse_one(a, id, c.opt, c.value);
     if (st)
       return st;
   }
   if (!a->in)
-    return kip_error(KIP_EUSAGE, "no input series (try --help)");
+    return kip_error(KIP_EUSAGE, "no input series (try '" PROG " --help')");
   if (!a->out)
     return kip_error(KIP_EUSAGE, "no output: -o OUT.sto is required");
   return resolve_options(a);
@@ -445,7 +442,8 @@ static int is_angle_column(const char *name) {
          strncmp(name, "psi", 3) == 0;
 }
 
-/* ---- columns -------------------------------------------------------------- */
+/* ---- columns --------------------------------------------------------------
+ */
 
 /* Indices of the columns to smooth, validated against the series. */
 static int pick_columns(const smooth_args *a, const kip_sto *in, int *cols,
@@ -483,12 +481,12 @@ static int pick_columns(const smooth_args *a, const kip_sto *in, int *cols,
   return KIP_OK;
 }
 
-static const char *const col_suffix[6] = {"",     "_sd",      "_dot",
+static const char *const col_suffix[6] = {"",        "_sd",   "_dot",
                                           "_dot_sd", "_ddot", "_ddot_sd"};
-static const char *const mc_suffix[3] = {"_mc_sd", "_dot_mc_sd",
-                                         "_ddot_mc_sd"};
+static const char *const mc_suffix[3] = {"_mc_sd", "_dot_mc_sd", "_ddot_mc_sd"};
 
-/* ---- header --------------------------------------------------------------- */
+/* ---- header ---------------------------------------------------------------
+ */
 
 typedef struct {
   kip_smooth_fit fit;
@@ -564,7 +562,8 @@ static int record_sd(kip_sto *s, const kip_smooth_opts *o) {
 
 static int record_method(kip_sto *s, const smooth_args *a) {
   const kip_smooth_opts *o = &a->o;
-  int st = kip_sto_set_meta(s, "method", "%s", kip_smooth_method_name(o->method));
+  int st =
+      kip_sto_set_meta(s, "method", "%s", kip_smooth_method_name(o->method));
   if (st)
     return st;
   switch (o->method) {
@@ -629,15 +628,15 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
   if (!v)
     return kip_error(KIP_ESYSTEM, "out of memory");
   int st = KIP_OK;
-#define PER_COLUMN(key, ...)                                                 \
-  do {                                                                       \
-    for (int k = 0; k < nc; k++) {                                           \
-      const kip_smooth_fit *f = &res[k].fit;                                 \
-      (void)f;                                                               \
-      snprintf(v[k], 64, __VA_ARGS__);                                       \
-    }                                                                        \
-    if (!st)                                                                 \
-      st = set_per_column(s, in, cols, nc, key, v);                          \
+#define PER_COLUMN(key, ...)                                                   \
+  do {                                                                         \
+    for (int k = 0; k < nc; k++) {                                             \
+      const kip_smooth_fit *f = &res[k].fit;                                   \
+      (void)f;                                                                 \
+      snprintf(v[k], 64, __VA_ARGS__);                                         \
+    }                                                                          \
+    if (!st)                                                                   \
+      st = set_per_column(s, in, cols, nc, key, v);                            \
   } while (0)
   kip_smooth_method m = a->o.method;
   if (m == KIP_SMOOTH_SPLINE)
@@ -646,7 +645,7 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
     PER_COLUMN("cutoff_hz", "%.4g", f->cutoff_hz);
   PER_COLUMN("chosen_by", "%s", kip_smooth_select_name(f->chosen_by));
   int searched = m != KIP_SMOOTH_SAVGOL && (a->o.select == KIP_SELECT_GCV ||
-                                             a->o.select == KIP_SELECT_SIGMA);
+                                            a->o.select == KIP_SELECT_SIGMA);
   if (m == KIP_SMOOTH_SPLINE)
     PER_COLUMN("at_bound", "%s",
                f->at_bound < 0   ? "lower (interpolating)"
@@ -708,8 +707,8 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
   return st;
 }
 
-static int build_header(kip_sto *s, const kip_sto *in, const int *cols,
-                        int nc, const column_result *res, const smooth_args *a,
+static int build_header(kip_sto *s, const kip_sto *in, const int *cols, int nc,
+                        const column_result *res, const smooth_args *a,
                         int argc, char **argv) {
   int st = kip_sto_set_meta(s, "source", "%s", a->in);
   if (!st)
@@ -749,7 +748,8 @@ static int build_header(kip_sto *s, const kip_sto *in, const int *cols,
   return st;
 }
 
-/* ---- output --------------------------------------------------------------- */
+/* ---- output ---------------------------------------------------------------
+ */
 
 static int make_output(kip_sto *s, const char *path, const kip_sto *in,
                        const int *cols, int nc, const column_result *res,
@@ -804,7 +804,8 @@ static int make_output(kip_sto *s, const char *path, const kip_sto *in,
   return st;
 }
 
-/* ---- main ----------------------------------------------------------------- */
+/* ---- main -----------------------------------------------------------------
+ */
 
 /* The options for one column: with --calibration, an angle column's sigma
  * is the calibration's angle sd, and any other column is smoothed as
@@ -909,16 +910,6 @@ static int run(const smooth_args *a, int argc, char **argv) {
 }
 
 int main(int argc, char **argv) {
-  for (int i = 1; i < argc; i++) {
-    if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-      usage(stdout);
-      return 0;
-    }
-    if (strcmp(argv[i], "--version") == 0) {
-      puts(PROG " (kipup) " KIP_VERSION);
-      return 0;
-    }
-  }
   smooth_args a;
   int st = parse_args(&a, argc, argv);
   if (!st && a.calibration)

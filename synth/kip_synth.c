@@ -10,6 +10,7 @@
  * --seed gives the same take, byte for byte. */
 #include "kip_cli.h"
 #include "kip_error.h"
+#include "kip_outfile.h"
 #include "synth.h"
 
 #include <math.h>
@@ -31,7 +32,7 @@ typedef struct args {
 
 static void usage(FILE *fp) {
   fputs(
-      "usage: " PROG " MOTION.sto --scene SCENE -o VIDEO [options]\n"
+      "Usage: " PROG " MOTION.sto --scene SCENE -o VIDEO [options]\n"
       "       " PROG " --lamp-only --duration S --scene SCENE -o VIDEO\n"
       "       " PROG " --rods DEG,DEG,... --duration S --scene SCENE -o VIDEO\n"
       "\n"
@@ -61,19 +62,6 @@ static void usage(FILE *fp) {
       fp);
 }
 
-static int parse_long(const char *opt, const char *s, long lo, long hi,
-                      long *out) {
-  double x;
-  int st = kip_cli_double(opt, s, &x);
-  if (st)
-    return st;
-  if (x != floor(x) || x < lo || x > hi)
-    return kip_error(KIP_EUSAGE, "%s: want an integer in [%ld, %ld], not '%s'",
-                     opt, lo, hi, s);
-  *out = (long)x;
-  return KIP_OK;
-}
-
 static int parse_hide(const char *s, args *a) {
   char name[32];
   int first, count, used = 0;
@@ -93,67 +81,73 @@ static int parse_hide(const char *s, args *a) {
                    name);
 }
 
+enum {
+  OPT_OUT,
+  OPT_SCENE,
+  OPT_TRUTH,
+  OPT_SUBJECT,
+  OPT_FRAME_RATE,
+  OPT_SEED,
+  OPT_START,
+  OPT_DURATION,
+  OPT_HIDE,
+  OPT_NO_STROBE,
+  OPT_LAMP_ONLY,
+  OPT_RODS
+};
+static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
+                                      {"--scene", 0, 1, OPT_SCENE},
+                                      {"--truth", 0, 1, OPT_TRUTH},
+                                      {"--subject", 0, 1, OPT_SUBJECT},
+                                      {"--frame-rate", 0, 1, OPT_FRAME_RATE},
+                                      {"--seed", 0, 1, OPT_SEED},
+                                      {"--start", 0, 1, OPT_START},
+                                      {"--duration", 0, 1, OPT_DURATION},
+                                      {"--hide", 0, 1, OPT_HIDE},
+                                      {"--no-strobe", 0, 0, OPT_NO_STROBE},
+                                      {"--lamp-only", 0, 0, OPT_LAMP_ONLY},
+                                      {"--rods", 0, 1, OPT_RODS},
+                                      {NULL, 0, 0, 0}};
+
+static int parse_one(kip_cli *c, int id, args *a) {
+  const char *o = c->opt, *v = c->value;
+  switch (id) {
+  case OPT_OUT: a->out = v; return KIP_OK;
+  case OPT_SCENE: a->scene = v; return KIP_OK;
+  case OPT_TRUTH: a->truth = v; return KIP_OK;
+  case OPT_SUBJECT: a->subject = v; return KIP_OK;
+  case OPT_FRAME_RATE: return kip_cli_positive(o, v, &a->frame_rate);
+  case OPT_SEED: return kip_cli_long(o, v, 0, 2147483647L, &a->seed);
+  case OPT_START: return kip_cli_double(o, v, &a->start);
+  case OPT_DURATION: return kip_cli_positive(o, v, &a->duration);
+  case OPT_HIDE: return parse_hide(v, a);
+  case OPT_NO_STROBE: a->no_strobe = 1; return KIP_OK;
+  case OPT_LAMP_ONLY: a->lamp_only = 1; return KIP_OK;
+  case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
+  case KIP_CLI_OPERAND:
+    if (a->motion)
+      return kip_error(KIP_EUSAGE, "more than one MOTION ('%s', '%s')",
+                       a->motion, v);
+    a->motion = v;
+    return KIP_OK;
+  default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
+  }
+}
+
 static int parse_args(int argc, char **argv, args *a) {
   memset(a, 0, sizeof *a);
-  a->subject = "data/subject.ini";
+  a->subject = kip_cli_data("subject.ini");
   a->frame_rate = NAN;
   a->start = NAN;
   a->duration = NAN;
   a->seed = -1;
   a->hide_tape = -1;
-  for (int i = 1; i < argc; i++) {
-    const char *o = argv[i];
-    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-    int st = KIP_OK, takes = 1;
-#define IS(s) (strcmp(o, s) == 0)
-    if (IS("-v") || IS("--verbose")) {
-      kip_cli_set_verbose(1);
-      takes = 0;
-    } else if (IS("--lamp-only")) {
-      a->lamp_only = 1;
-      takes = 0;
-    } else if (IS("--no-strobe")) {
-      a->no_strobe = 1;
-      takes = 0;
-    } else if (o[0] == '-' && o[1] && !v) {
-      return kip_error(KIP_EUSAGE, "%s needs a value (see --help)", o);
-    } else if (IS("-o") || IS("--out")) {
-      a->out = v;
-    } else if (IS("--scene")) {
-      a->scene = v;
-    } else if (IS("--truth")) {
-      a->truth = v;
-    } else if (IS("--subject")) {
-      a->subject = v;
-    } else if (IS("--frame-rate")) {
-      st = kip_cli_double(o, v, &a->frame_rate);
-      if (!st && !(a->frame_rate > 0))
-        st = kip_error(KIP_EUSAGE, "--frame-rate must be positive");
-    } else if (IS("--start")) {
-      st = kip_cli_double(o, v, &a->start);
-    } else if (IS("--duration")) {
-      st = kip_cli_double(o, v, &a->duration);
-      if (!st && !(a->duration > 0))
-        st = kip_error(KIP_EUSAGE, "--duration must be positive");
-    } else if (IS("--seed")) {
-      st = parse_long(o, v, 0, 2147483647L, &a->seed);
-    } else if (IS("--rods")) {
-      st = kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
-    } else if (IS("--hide")) {
-      st = parse_hide(v, a);
-    } else if (o[0] == '-' && o[1]) {
-      return kip_error(KIP_EUSAGE, "unknown option '%s' (see --help)", o);
-    } else if (a->motion) {
-      return kip_error(KIP_EUSAGE, "more than one MOTION ('%s', '%s')",
-                       a->motion, o);
-    } else {
-      a->motion = o;
-      takes = 0;
-    }
-#undef IS
+  kip_cli c;
+  kip_cli_init(&c, PROG, options, usage, argc, argv, 1);
+  for (int id; (id = kip_cli_next(&c)) != KIP_CLI_END;) {
+    int st = parse_one(&c, id, a);
     if (st)
       return st;
-    i += takes;
   }
   int modes = !!a->motion + a->lamp_only + (a->nrods > 0);
   if (modes != 1)
@@ -357,9 +351,33 @@ static int film_frames(film *f, kip_vwriter *wr) {
   return st;
 }
 
+/* The video and its truth replace the previous take together, so a failure
+ * (a full disk while the video is written) leaves the old pair whole,
+ * never a new truth beside an old video.  Frees wr. */
+static int commit_take(film *f, kip_vwriter *wr) {
+  kip_outfile truth;
+  kip_outfile_ready ready[2];
+  int st = kip_outfile_open(&truth, f->truth_file);
+  if (st) {
+    kip_vwriter_abort(wr);
+    return st;
+  }
+  st = kip_sto_write_unpublished(&f->truth, &truth, &ready[0]);
+  if (!st)
+    st = kip_vwriter_finish(wr, &ready[1]);
+  if (!st)
+    st = kip_outfile_publish(ready, 2);
+  if (st) {
+    kip_outfile_abort(&truth);
+    kip_vwriter_abort(wr);
+  } else {
+    kip_outfile_release(&truth);
+    kip_vwriter_release(wr);
+  }
+  return st;
+}
+
 int main(int argc, char **argv) {
-  if (kip_cli_help_or_version(argc, argv, PROG, usage))
-    return 0;
   film f;
   memset(&f, 0, sizeof f);
   int st = parse_args(argc, argv, &f.a);
@@ -371,14 +389,9 @@ int main(int argc, char **argv) {
                           f.sc.quality, &wr);
   if (!st)
     st = film_frames(&f, wr);
-  /* The truth goes first: a take without its truth is worse than none. */
   if (!st)
-    st = kip_sto_write(f.truth_file, &f.truth);
-  if (!st) {
-    st = kip_vwriter_commit(wr);
-    wr = NULL;
-  }
-  if (wr)
+    st = commit_take(&f, wr);
+  else if (wr)
     kip_vwriter_abort(wr);
   if (!st)
     kip_progress(PROG ": %d frames at %.6g frames/s -> %s, %s", f.nframes,

@@ -5,7 +5,9 @@
 #include "kip_test.h"
 #include "kip_testutil.h"
 
+#include <dirent.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static char dir[512], pdf[600], pngs[600];
@@ -388,8 +390,68 @@ static void test_bad_input(void) {
   CHECK(rc == 1, "missing input: exit %d", rc);
 }
 
+/* Entries of d whose name starts with '.', other than . and .. */
+static int hidden_entries(const char *d) {
+  DIR *dp = opendir(d);
+  int n = 0;
+  for (struct dirent *e; dp && (e = readdir(dp));)
+    if (e->d_name[0] == '.' && strcmp(e->d_name, ".") &&
+        strcmp(e->d_name, ".."))
+      n++;
+  if (dp)
+    closedir(dp);
+  return n;
+}
+
+/* The PDF and the PNGs commit together: when one PNG cannot be put in place
+ * (a directory where it goes), the PDF and the PNGs already renamed get
+ * their previous versions back. */
+static void test_outputs_commit_together(void) {
+  char out[700], png[700], fig05[760], blocker[760], inside[800], err[700];
+  snprintf(out, sizeof out, "%s/pair.pdf", dir);
+  snprintf(png, sizeof png, "%s/pair-png", dir);
+  snprintf(fig05, sizeof fig05, "%s/fig05.png", png);
+  snprintf(blocker, sizeof blocker, "%s/fig12.png", png);
+  snprintf(inside, sizeof inside, "%s/x", blocker);
+  snprintf(err, sizeof err, "%s/pair.err", dir);
+  mkdir(png, 0777);
+  mkdir(blocker, 0777);
+  kip_test_write_file(inside, "x");
+  kip_test_write_file(out, "previous");
+  kip_test_write_file(fig05, "previous");
+  int rc = kip_test_run("kip-report --dir %s -o %s --png-dir %s 2>%s", dir, out,
+                        png, err);
+  char line[1024] = "", prev[16] = "", prev_png[16] = "";
+  FILE *fp = fopen(err, "r");
+  if (fp) {
+    if (!fgets(line, sizeof line, fp))
+      line[0] = '\0';
+    fclose(fp);
+  }
+  CHECK(rc == 1, "exit %d", rc);
+  CHECK(strstr(line, "fig12.png: cannot replace: Is a directory"), "'%s'",
+        line);
+  if ((fp = fopen(out, "r"))) {
+    if (!fgets(prev, sizeof prev, fp))
+      prev[0] = '\0';
+    fclose(fp);
+  }
+  if ((fp = fopen(fig05, "r"))) {
+    if (!fgets(prev_png, sizeof prev_png, fp))
+      prev_png[0] = '\0';
+    fclose(fp);
+  }
+  CHECK(!strcmp(prev, "previous"), "the PDF was replaced without its PNGs");
+  CHECK(!strcmp(prev_png, "previous"), "fig05.png was replaced alone");
+  CHECK(hidden_entries(dir) == 0 && hidden_entries(png) == 0,
+        "temporaries or kept versions left beside the report");
+  unlink(inside);
+  rmdir(blocker);
+}
+
 int main(void) {
   KIP_RUN(test_pages_have_content);
+  KIP_RUN(test_outputs_commit_together);
   KIP_RUN(test_captions_name_inputs);
   KIP_RUN(test_overlay_png);
   KIP_RUN(test_figures_follow_inputs);

@@ -8,7 +8,6 @@
 #include "kip_units.h"
 #include "verification.h"
 
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,13 +20,13 @@ enum { MAX_SEGMENTS = 256 };
 
 typedef struct options {
   const char *in, *out, *model;
-  double coulomb;          /* N m, 0: frictionless */
+  double coulomb; /* N m, 0: frictionless */
   double restarts[MAX_SEGMENTS];
   int nrestarts;
-  double restart_every;    /* s, 0: not used */
+  double restart_every; /* s, 0: not used */
   int run_to_end;
   kip_ode_opts ode;
-  double max_lag;          /* s */
+  double max_lag; /* s */
   int argc;
   char **argv;
 } options;
@@ -40,7 +39,7 @@ typedef struct series {
 
 static void usage(FILE *fp) {
   fputs(
-      "usage: kip-validate SMOOTHED.sto -o VALIDATE.sto [options]\n"
+      "Usage: kip-validate SMOOTHED.sto -o VALIDATE.sto [options]\n"
       "\n"
       "Integrate the verification model (Hamilton's equations for phi and its\n"
       "momentum p, with theta, psi and their rates prescribed from the\n"
@@ -57,12 +56,14 @@ static void usage(FILE *fp) {
       "                      times (s); the first sample always starts one\n"
       "  --restart-every T   restart every T seconds\n"
       "  --run-to-end        each computed curve runs to the end of the data\n"
-      "                      (as the thesis's Figure 7) instead of to the next\n"
+      "                      (as the thesis's Figure 7) instead of to the "
+      "next\n"
       "                      restart\n"
       "  --rtol R --atol A   CVODES Adams tolerances (default 1e-8, 1e-8 rad)\n"
       "  --max-step H        largest step, s (default none; the thesis used\n"
       "                      2/F at F frames/s)\n"
-      "  --max-lag L         search the phase shift within +-L s (default 0.2)\n"
+      "  --max-lag L         search the phase shift within +-L s (default "
+      "0.2)\n"
       "  -o, --out FILE      output: time, phi (measured), phi_c1..phi_cK\n"
       "                      (one per segment), phi_err; statistics per\n"
       "                      segment in the header\n"
@@ -71,69 +72,79 @@ static void usage(FILE *fp) {
       fp);
 }
 
+enum {
+  OPT_MODEL,
+  OPT_FRICTION,
+  OPT_COULOMB,
+  OPT_RESTART,
+  OPT_RESTART_EVERY,
+  OPT_RUN_TO_END,
+  OPT_RTOL,
+  OPT_ATOL,
+  OPT_MAX_STEP,
+  OPT_MAX_LAG,
+  OPT_OUT
+};
+static const kip_cli_opt cli_options[] = {
+    {"--model", 0, 1, OPT_MODEL},
+    {"--friction", 0, 1, OPT_FRICTION},
+    {"--coulomb", 0, 1, OPT_COULOMB},
+    {"--restart", 0, 1, OPT_RESTART},
+    {"--restart-every", 0, 1, OPT_RESTART_EVERY},
+    {"--run-to-end", 0, 0, OPT_RUN_TO_END},
+    {"--rtol", 0, 1, OPT_RTOL},
+    {"--atol", 0, 1, OPT_ATOL},
+    {"--max-step", 0, 1, OPT_MAX_STEP},
+    {"--max-lag", 0, 1, OPT_MAX_LAG},
+    {"--out", 'o', 1, OPT_OUT},
+    {NULL, 0, 0, 0}};
+
+/* friction: 0 none, 1 the thesis's 1 ft-lb, 2 --coulomb's value. */
+static int parse_one(const kip_cli *c, int id, options *o, int *friction) {
+  const char *opt = c->opt, *v = c->value;
+  static const char *const kinds[] = {"none", "coulomb", NULL};
+  switch (id) {
+  case OPT_MODEL: o->model = v; return KIP_OK;
+  case OPT_FRICTION: return kip_cli_choice(opt, v, kinds, friction);
+  case OPT_COULOMB: *friction = 2; return kip_cli_double(opt, v, &o->coulomb);
+  case OPT_RESTART:
+    return kip_cli_doubles(opt, v, o->restarts, MAX_SEGMENTS, &o->nrestarts);
+  case OPT_RESTART_EVERY: return kip_cli_double(opt, v, &o->restart_every);
+  case OPT_RUN_TO_END: o->run_to_end = 1; return KIP_OK;
+  case OPT_RTOL: return kip_cli_double(opt, v, &o->ode.rtol);
+  case OPT_ATOL: return kip_cli_double(opt, v, &o->ode.atol);
+  case OPT_MAX_STEP: return kip_cli_double(opt, v, &o->ode.max_step);
+  case OPT_MAX_LAG: return kip_cli_double(opt, v, &o->max_lag);
+  case OPT_OUT: o->out = v; return KIP_OK;
+  case KIP_CLI_OPERAND:
+    if (o->in)
+      return kip_cli_extra_operand(c, v);
+    o->in = v;
+    return KIP_OK;
+  default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
+  }
+}
+
 static int parse_args(int argc, char **argv, options *o) {
-  static const struct option lopts[] = {
-      {"model", required_argument, 0, 'm'},
-      {"friction", required_argument, 0, 'f'},
-      {"coulomb", required_argument, 0, 'c'},
-      {"restart", required_argument, 0, 'r'},
-      {"restart-every", required_argument, 0, 'e'},
-      {"run-to-end", no_argument, 0, 'E'},
-      {"rtol", required_argument, 0, 'R'},
-      {"atol", required_argument, 0, 'A'},
-      {"max-step", required_argument, 0, 'H'},
-      {"max-lag", required_argument, 0, 'L'},
-      {"out", required_argument, 0, 'o'},
-      {"verbose", no_argument, 0, 'v'},
-      {"help", no_argument, 0, 'h'},
-      {"version", no_argument, 0, 'V'},
-      {0, 0, 0, 0}};
-  *o = (options){.model = "data/subject.ini",
+  *o = (options){.model = kip_cli_data("subject.ini"),
                  .ode = {KIP_ODE_ADAMS, 1e-8, 1e-8, 0, 500000},
                  .max_lag = 0.2,
                  .argc = argc,
                  .argv = argv};
-  int c, st = KIP_OK, friction = 0;
-  while (!st && (c = getopt_long(argc, argv, "o:vh", lopts, NULL)) != -1) {
-    switch (c) {
-    case 'm': o->model = optarg; break;
-    case 'f':
-      if (!strcmp(optarg, "none"))
-        friction = 0;
-      else if (!strcmp(optarg, "coulomb"))
-        friction = 1;
-      else
-        st = kip_error(KIP_EUSAGE, "--friction: 'none' or 'coulomb'");
-      break;
-    case 'c':
-      st = kip_cli_double("--coulomb", optarg, &o->coulomb);
-      friction = 2;
-      break;
-    case 'r':
-      st = kip_cli_doubles("--restart", optarg, o->restarts, MAX_SEGMENTS,
-                           &o->nrestarts);
-      break;
-    case 'e': st = kip_cli_double("--restart-every", optarg, &o->restart_every); break;
-    case 'E': o->run_to_end = 1; break;
-    case 'R': st = kip_cli_double("--rtol", optarg, &o->ode.rtol); break;
-    case 'A': st = kip_cli_double("--atol", optarg, &o->ode.atol); break;
-    case 'H': st = kip_cli_double("--max-step", optarg, &o->ode.max_step); break;
-    case 'L': st = kip_cli_double("--max-lag", optarg, &o->max_lag); break;
-    case 'o': o->out = optarg; break;
-    case 'v': kip_cli_set_verbose(1); break;
-    case 'h': usage(stdout); exit(0);
-    case 'V': printf("kip-validate (kipup) %s\n", KIP_VERSION); exit(0);
-    default: exit(2); /* getopt has said what was wrong */
-    }
-  }
+  int st = KIP_OK, friction = 0;
+  kip_cli c;
+  kip_cli_init(&c, prog, cli_options, usage, argc, argv, 1);
+  for (int id; !st && (id = kip_cli_next(&c)) != KIP_CLI_END;)
+    st = parse_one(&c, id, o, &friction);
   if (st)
     return st;
   if (friction == 1)
     o->coulomb = 1.0 * KIP_FTLB;
-  if (optind + 1 != argc || !o->out)
-    return kip_error(KIP_EUSAGE, "one input series and -o are required "
-                                 "(see --help)");
-  o->in = argv[optind];
+  if (!o->in || !o->out)
+    return kip_error(KIP_EUSAGE,
+                     "one input series and -o are required "
+                     "(try '%s --help')",
+                     prog);
   if (o->ode.rtol <= 0 || o->ode.atol <= 0 || o->ode.max_step < 0 ||
       o->restart_every < 0 || o->coulomb < 0 || o->max_lag < 0)
     return kip_error(KIP_EUSAGE, "tolerances, steps, lags and friction "
@@ -231,8 +242,9 @@ static int segment_starts(const options *o, const series *d, size_t *start) {
     while (i < d->n && d->t[i] < times[k] - 1e-9)
       i++;
     if (i >= d->n - 1)
-      return kip_error(KIP_EUSAGE, "--restart %g: at or after the last "
-                                   "sample (t = %g)",
+      return kip_error(KIP_EUSAGE,
+                       "--restart %g: at or after the last "
+                       "sample (t = %g)",
                        times[k], d->t[d->n - 1]);
     if (k && times[k] <= times[k - 1])
       return kip_error(KIP_EUSAGE, "--restart: times must increase");
@@ -273,8 +285,8 @@ static int run_segments(const options *o, series *d, const kip_consts *c,
     int st = verification_segment(&v, &o->ode, d->t, i0, i1, d->phi[i0], p0,
                                   r->computed[k], &steps);
     if (st)
-      return kip_error(st, "%s: segment %d (from t = %.4f s): %s", o->in,
-                       k + 1, d->t[i0], kip_error_message());
+      return kip_error(st, "%s: segment %d (from t = %.4f s): %s", o->in, k + 1,
+                       d->t[i0], kip_error_message());
     r->steps += steps;
     agreement_measure(d->t, d->phi, d->phi_dot, d->n, r->computed[k], i0, i1,
                       o->max_lag, &r->agree[k]);
@@ -296,15 +308,37 @@ static double current_computed(const result *r, size_t i) {
 static int write_header(kip_sto *s, const options *o, const series *d,
                         const result *r, const kip_consts *c) {
   int st = kip_sto_set_meta(s, "source", "%s", o->in);
-  if (!st) st = kip_sto_set_meta(s, "command", "%s", kip_cli_command_line(o->argc, o->argv));
-  if (!st) st = kip_sto_set_meta(s, "model_file", "%s", o->model);
-  if (!st) st = kip_sto_set_meta(s, "model", "verification model (Hamilton's equations for phi, p), theta and psi prescribed");
-  if (!st) st = kip_sto_set_meta(s, "interpolation", "cubic Hermite of theta, psi from their values and rates");
-  if (!st) st = kip_sto_set_meta(s, "p_initial", "%s", d->have_phi_dot ? "from the phi_dot column" : "from a central difference of phi");
-  if (!st) st = kip_sto_set_meta(s, "friction", o->coulomb > 0 ? "coulomb C=%g N m (sign smoothed over 0.01 rad/s)" : "none", o->coulomb);
-  if (!st) st = kip_sto_set_meta(s, "integrator", "CVODES Adams rtol=%g atol=%g max_step=%g, %ld steps", o->ode.rtol, o->ode.atol, o->ode.max_step, r->steps);
-  if (!st) st = kip_sto_set_meta(s, "segments", "%d", r->nseg);
-  if (!st) st = kip_sto_set_meta(s, "run_to_end", "%s", o->run_to_end ? "yes" : "no");
+  if (!st)
+    st = kip_sto_set_meta(s, "command", "%s",
+                          kip_cli_command_line(o->argc, o->argv));
+  if (!st)
+    st = kip_sto_set_meta(s, "model_file", "%s", o->model);
+  if (!st)
+    st = kip_sto_set_meta(s, "model",
+                          "verification model (Hamilton's equations for phi, "
+                          "p), theta and psi prescribed");
+  if (!st)
+    st = kip_sto_set_meta(
+        s, "interpolation",
+        "cubic Hermite of theta, psi from their values and rates");
+  if (!st)
+    st = kip_sto_set_meta(s, "p_initial", "%s",
+                          d->have_phi_dot ? "from the phi_dot column"
+                                          : "from a central difference of phi");
+  if (!st)
+    st = kip_sto_set_meta(
+        s, "friction",
+        o->coulomb > 0 ? "coulomb C=%g N m (sign smoothed over 0.01 rad/s)"
+                       : "none",
+        o->coulomb);
+  if (!st)
+    st = kip_sto_set_meta(s, "integrator",
+                          "CVODES Adams rtol=%g atol=%g max_step=%g, %ld steps",
+                          o->ode.rtol, o->ode.atol, o->ode.max_step, r->steps);
+  if (!st)
+    st = kip_sto_set_meta(s, "segments", "%d", r->nseg);
+  if (!st)
+    st = kip_sto_set_meta(s, "run_to_end", "%s", o->run_to_end ? "yes" : "no");
   for (int k = 0; k < r->nseg && !st; k++) {
     char key[32];
     const agreement *a = &r->agree[k];
@@ -315,10 +349,14 @@ static int write_header(kip_sto *s, const options *o, const series *d,
                           d->t[r->start[k]], d->t[r->end[k]], a->rms,
                           a->max_abs, a->lag, a->rms_at_lag);
   }
-  if (!st) st = kip_sto_set_meta(s, "rms_all", "%.6g", r->rms_all);
-  if (!st) st = kip_sto_set_meta(s, "max_all", "%.6g", r->max_all);
-  if (!st) st = kip_sto_set_meta(s, "units", "time s; angles rad");
-  if (!st) st = kip_cli_record_consts(s, c);
+  if (!st)
+    st = kip_sto_set_meta(s, "rms_all", "%.6g", r->rms_all);
+  if (!st)
+    st = kip_sto_set_meta(s, "max_all", "%.6g", r->max_all);
+  if (!st)
+    st = kip_sto_set_meta(s, "units", "time s; angles rad");
+  if (!st)
+    st = kip_cli_record_consts(s, c);
   return st;
 }
 
@@ -331,10 +369,14 @@ static int write_output(const options *o, const series *d, result *r,
   int st = (!names || !row) ? kip_error(KIP_ESYSTEM, "out of memory") : 0;
   for (size_t j = 0; !st && j < ncols; j++) {
     char buf[32];
-    if (j == 0) strcpy(buf, "time");
-    else if (j == 1) strcpy(buf, "phi");
-    else if (j + 1 == ncols) strcpy(buf, "phi_err");
-    else snprintf(buf, sizeof buf, "phi_c%zu", j - 1);
+    if (j == 0)
+      strcpy(buf, "time");
+    else if (j == 1)
+      strcpy(buf, "phi");
+    else if (j + 1 == ncols)
+      strcpy(buf, "phi_err");
+    else
+      snprintf(buf, sizeof buf, "phi_c%zu", j - 1);
     if (!(names[j] = strdup(buf)))
       st = kip_error(KIP_ESYSTEM, "out of memory");
   }

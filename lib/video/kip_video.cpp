@@ -129,6 +129,7 @@ struct kip_vwriter {
   std::string pattern;   // PNG sequence: tmp directory + file pattern
   cv::VideoWriter vw;
   bool png = false;
+  bool finished_bad = false; // kip_vwriter_finish failed: tmp already gone
   int w = 0, h = 0, quality = 95, count = 0;
 };
 
@@ -415,54 +416,49 @@ static int verify_avi(const kip_vwriter *wr) {
   return KIP_OK;
 }
 
-int kip_vwriter_commit(kip_vwriter *wr) {
+int kip_vwriter_finish(kip_vwriter *wr, kip_outfile_ready *r) {
   int st = KIP_OK;
   if (!wr->png) {
     wr->vw.release();
     if (wr->count > 0)
       st = verify_avi(wr);
+    if (!st)
+      chmod(wr->tmp.c_str(), 0644);
   }
-  signal_block hold;
   if (st) {
-    // nothing to rename: the temporary goes below
-  } else if (wr->png && is_dir(wr->path)) {
-    // rename() cannot replace a non-empty directory: move the old take
-    // aside first, so a reader sees either the old take or the new one.
-    std::string old = wr->tmp + ".old";
-    if (rename(wr->path.c_str(), old.c_str()) != 0) {
-      st = kip_error(KIP_ESYSTEM, "%s: cannot replace: %s", wr->path.c_str(),
-                     strerror(errno));
-    } else if (rename(wr->tmp.c_str(), wr->path.c_str()) != 0) {
-      st = kip_error(KIP_ESYSTEM, "%s: cannot write output: %s",
-                     wr->path.c_str(), strerror(errno));
-      rename(old.c_str(), wr->path.c_str());
-    } else {
-      std::vector<cv::String> all;
-      cv::glob(old + "/*", all, false);
-      for (auto &s : all)
-        unlink(s.c_str());
-      rmdir(old.c_str());
-    }
-  } else if (rename(wr->tmp.c_str(), wr->path.c_str()) != 0) {
-    st = kip_error(KIP_ESYSTEM, "%s: cannot write output: %s", wr->path.c_str(),
-                   strerror(errno));
-  }
-  if (st)
     remove_tmp(wr);
-  else
-    kip_outfile_forget(wr->tmp.c_str());
-  if (!st && !wr->png)
-    chmod(wr->path.c_str(), 0644);
+    wr->finished_bad = true;
+    return st;
+  }
+  *r = kip_outfile_ready{wr->tmp.c_str(), wr->path.c_str(), wr->png ? 1 : 0};
+  return KIP_OK;
+}
+
+void kip_vwriter_release(kip_vwriter *wr) {
+  kip_outfile_forget(wr->tmp.c_str());
   delete wr;
+}
+
+int kip_vwriter_commit(kip_vwriter *wr) {
+  kip_outfile_ready r;
+  int st = kip_vwriter_finish(wr, &r);
+  if (!st)
+    st = kip_outfile_publish(&r, 1);
+  if (st)
+    kip_vwriter_abort(wr);
+  else
+    kip_vwriter_release(wr);
   return st;
 }
 
 void kip_vwriter_abort(kip_vwriter *wr) {
   if (!wr)
     return;
-  if (!wr->png)
-    wr->vw.release();
-  remove_tmp(wr);
+  if (!wr->finished_bad) {
+    if (!wr->png)
+      wr->vw.release();
+    remove_tmp(wr);
+  }
   delete wr;
 }
 

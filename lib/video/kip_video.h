@@ -10,6 +10,8 @@
 #ifndef KIP_VIDEO_H
 #define KIP_VIDEO_H
 
+#include "kip_outfile.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -59,6 +61,13 @@ int kip_vwriter_write(kip_vwriter *wr, const kip_frame *f);
 int kip_vwriter_commit(kip_vwriter *wr);
 /* Close and remove the temporary; path is left as it was. */
 void kip_vwriter_abort(kip_vwriter *wr);
+/* For a take whose video commits together with other outputs
+ * (kip_outfile_publish): close and check the video, leaving it complete in
+ * its temporary, described by *r.  On failure the temporary is removed;
+ * kip_vwriter_abort then only frees wr. */
+int kip_vwriter_finish(kip_vwriter *wr, kip_outfile_ready *r);
+/* After a successful kip_outfile_publish: free wr. */
+void kip_vwriter_release(kip_vwriter *wr);
 
 /* ---- image operations ------------------------------------------------ */
 /* Gaussian sensor noise of sd sigma (grey levels) added to a float image

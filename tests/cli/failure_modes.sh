@@ -311,6 +311,15 @@ expect_refusal full_disk_smooth 1 "out.sto: write failed: File too large" "$sto"
 expect_refusal full_disk_ingest 1 "out.json: write failed: File too large" "$json" -- \
   full 2 "$B/kip-ingest" "$d/sw.full.avi" --strobe-hz $HZ -o "$json"
 # OpenCV's video writer reports nothing: kip_vwriter reads the take back.
+# The video and its truth commit together: the truth file, small enough
+# to be written, must not replace the previous one beside the old video.
+printf 'previous truth\n' >"$d/full.truth.sto"
 expect_refusal full_disk_synth 1 "out.avi: write failed: the video reads back with [0-9]+ of 62 frames" \
   "$avi" -- full 64 "$B/kip-synth" data/swing.sto --scene data/scene.ini \
   --duration 1 --truth "$d/full.truth.sto" -o "$avi"
+if [ "$(cat "$d/full.truth.sto")" = "previous truth" ] &&
+  ! ls -a "$d" | grep -q '^\.full\.truth'; then
+  pass full_disk_synth_pair
+else
+  fail full_disk_synth_pair "the truth file was replaced without its video"
+fi

@@ -101,5 +101,5 @@ for start in collocation data/kipup.sto; do
   same_but_command "direct_threads_same_$tag" "$O/th1.$tag.best.sto" \
     "$O/th3.$tag.best.sto"
 done
-expect_refusal direct_threads_bad 2 "--threads 0: give a whole number 1-64" \
+expect_refusal direct_threads_bad 2 "^kip-optimize: --threads '0': want a whole number 1-64$" \
   "$O/tb.sto" -- "$B" --method direct --threads 0 -o "$O/tb.sto"

@@ -45,7 +45,7 @@ expect_refusal bad_model 1 "limits.ini: missing key 'links.l1'" "$out" -- \
 
 expect_refusal usage_no_output 2 "-o are required" "$out" -- \
   "$V" data/kipup.sto
-expect_refusal usage_bad_restart 2 "restart: not a number" "$out" -- \
+expect_refusal usage_bad_restart 2 "^kip-validate: --restart 'x': not a number$" "$out" -- \
   "$V" data/kipup.sto --restart 0.5,x -o "$out"
 
 # A good run replaces the previous output whole.
