@@ -30,7 +30,7 @@ static int parse_args(int argc, char **argv, subject_args *a) {
     } else if (strncmp(arg, "--out=", 6) == 0) {
       a->out = arg + 6;
     } else if (strcmp(arg, "-v") == 0 || strcmp(arg, "--verbose") == 0) {
-      continue; /* PIPELINE.md's -v; reading a subject is instant */
+      continue; /* docs/formats.md §1's -v; reading a subject is instant */
     } else if (arg[0] == '-' && arg[1] != '\0') {
       return kip_error(KIP_EUSAGE,
                        "subject: unknown option '%s' (see kip-ingest --help)",
@@ -76,7 +76,7 @@ static void print_standing(const kip_subject *s, const kip_hanavan *h) {
 
 static void print_links(const kip_links *L) {
   static const double ft2 = KIP_SLUGFT2;
-  printf("# three links (MODEL.md section 2)\n");
+  printf("# three links (docs/model.md section 3)\n");
   printf("    %12s         %12s\n", "SI", "thesis");
   printf("l1  %12.5f m       %12.5f ft\n", L->l1, L->l1 / KIP_FT);
   printf("l2  %12.5f m       %12.5f ft\n", L->l2, L->l2 / KIP_FT);

@@ -1,5 +1,5 @@
 /* kip-ingest VIDEO --strobe-hz F: open a take, check it, time it by the
- * strobe and write the take manifest (take.json, PIPELINE.md).
+ * strobe and write the take manifest (take.json, docs/formats.md §5).
  *
  * The strobe is either in the take itself or in a separate calibration
  * clip filmed at the same speed setting (--calibration, as the study did);

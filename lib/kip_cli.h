@@ -1,4 +1,4 @@
-/* kip_cli: what every kipup program does the same way (PIPELINE.md):
+/* kip_cli: what every kipup program does the same way (docs/formats.md §1):
  * --help, --version, -v, progress on stderr when it is a terminal. */
 #ifndef KIP_CLI_H
 #define KIP_CLI_H

@@ -24,7 +24,7 @@ int kip_error(int code, const char *fmt, ...) {
   va_end(ap);
   /* Messages quote bits of the input, which may hold line breaks and other
    * control characters (a JSON "\n" escape, a stray CR); the message must
-   * stay the one line PIPELINE.md promises. */
+   * stay the one line docs/formats.md §1 promises. */
   for (char *c = buf; *c; c++)
     if (((unsigned char)*c < 0x20 && *c != '\t') || *c == 0x7f)
       *c = '?';

@@ -9,7 +9,7 @@
 
 enum {
   KIP_OK = 0,
-  KIP_EINPUT = 1,   /* bad input file or value: exit 1 (PIPELINE.md) */
+  KIP_EINPUT = 1,   /* bad input file or value: exit 1 (docs/formats.md §1) */
   KIP_EUSAGE = 2,   /* bad command line: exit 2 */
   KIP_ENUMERIC = 3, /* an integrator or solver failed: exit 1 */
   KIP_ESYSTEM = 4,  /* I/O or memory failure: exit 1 */
@@ -23,7 +23,7 @@ int kip_error(int code, const char *fmt, ...)
 /* The message of the most recent kip_error() call ("" if none). */
 const char *kip_error_message(void);
 
-/* The exit code PIPELINE.md prescribes for a status. */
+/* The exit code docs/formats.md §1 gives a status. */
 int kip_exit_code(int status);
 
 /* For programs: print "prog: message" to stderr and exit with the code for

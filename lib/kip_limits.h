@@ -1,11 +1,12 @@
-/* kip_limits: the torque limits S_i^lo(X) <= u_i <= S_i^hi(X) (MODEL.md
- * section 4, Figure 8 after Samras) and the joint stops (section 3.3), read
- * from a limits file.
+/* kip_limits: the torque limits S_i^lo(X) <= u_i <= S_i^hi(X)
+ * (docs/model.md §5.3, the thesis's Figure 8 after Samras) and the joint
+ * stops (§5.4), read from a limits file (docs/formats.md §6.4).
  *
  * Each bound is a polynomial in one joint angle (shoulder: theta, hip: psi),
  * then sign-clipped (an upper bound is never negative, a lower bound never
  * positive) and optionally capped.  The coefficients in the thesis's Figure
- * 8 are lost; data/limits.ini holds the reconstruction of MODEL.md. */
+ * 8 are lost; data/limits.ini holds the reconstruction of docs/model.md
+ * §5.3. */
 #ifndef KIP_LIMITS_H
 #define KIP_LIMITS_H
 

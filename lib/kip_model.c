@@ -94,7 +94,7 @@ void kip_mass_matrix(const kip_consts *c, double theta, double psi,
 }
 
 void kip_rhs_free(const kip_consts *c, const double X[KIP_NX], double d[3]) {
-  /* MODEL.md eqs. 2.2.6-2.2.9, term by term as in the thesis. */
+  /* docs/model.md §3.4, eqs. 2.2.6-2.2.9, term by term as in the thesis. */
   double ph = X[KIP_PHI], pd = X[KIP_PHI_DOT];
   double th = X[KIP_THETA], td = X[KIP_THETA_DOT];
   double ps = X[KIP_PSI], sd = X[KIP_PSI_DOT];

@@ -1,4 +1,4 @@
-/* kip_model: the three-link kip-up model of MODEL.md section 2.
+/* kip_model: the three-link kip-up model of docs/model.md §3.
  *
  * Links: 1 = both arms (bar O to shoulder A), 2 = head-neck-torso (A to hip
  * B), 3 = both legs.  Generalized coordinates q = (phi, theta, psi): phi is
@@ -13,7 +13,8 @@ enum { KIP_NX = 6, KIP_NU = 2 };
 enum { KIP_PHI = 0, KIP_PHI_DOT, KIP_THETA, KIP_THETA_DOT, KIP_PSI,
        KIP_PSI_DOT };
 
-/* Physical link parameters (MODEL.md Figure 3 nomenclature). */
+/* Physical link parameters (the thesis's Figure 3 nomenclature,
+ * docs/model.md §3.2). */
 typedef struct kip_links {
   double l1, l2;     /* O to A, A to B (m) */
   double r1, r2, r3; /* CG distance from the proximal hinge (m) */
@@ -28,8 +29,8 @@ typedef struct kip_consts {
   double A, B, C, D, E, F, J, M, N, V, W, R;
 } kip_consts;
 
-/* Joint stops (MODEL.md 3.3): stiff torsional springs beyond a range.  An
- * infinite bound means no stop on that side. */
+/* Joint stops (docs/model.md §5.4): stiff torsional springs beyond a
+ * range.  An infinite bound means no stop on that side. */
 typedef struct kip_stops {
   double K;                 /* N m/rad */
   double theta_lo, theta_hi;/* rad */

@@ -1,4 +1,5 @@
-/* kip_simulate: the forward simulator of the full model (MODEL.md 2-3).
+/* kip_simulate: the forward simulator of the full model (docs/model.md §3,
+ * with the limits and joint stops of §5.3-5.4).
  *
  * A torque program gives each control as a fraction of the range available
  * at the current state,  u_i = S_i^lo(X) + level_i(t) (S_i^hi(X) - S_i^lo(X)),

@@ -1,4 +1,5 @@
-/* kip_sto: series files in OpenSim Storage (.sto) format (PIPELINE.md).
+/* kip_sto: series files in OpenSim Storage (.sto) format (docs/formats.md
+ * §3).
  *
  * The reader is strict on purpose: a series that is silently misread turns
  * into plausible nonsense three stages later, so every departure from the

@@ -2,7 +2,7 @@
  *
  * Sources: Hanavan, AMRL-TR-64-102 (1964), for the solids and the 25
  * dimensions; Barter's regressions (as used by Hanavan) for the segment
- * weights; MODEL.md sections 2 and 6 for how the solids form the kip-up
+ * weights; docs/model.md §3 and §9 for how the solids form the kip-up
  * links.  Everything inside is SI; the subject file may be in inches and
  * pounds because that is how the dimensions are measured and published. */
 #include "kip_subject.h"
@@ -49,7 +49,7 @@ const char *const kip_dim_names[KIP_NDIM] = {
     "ankle_circumference",
 };
 
-/* The bar of the experiment (MODEL.md section 1): solid steel, 1-3/16 in
+/* The bar of the experiment (docs/model.md §2.1): solid steel, 1-3/16 in
  * diameter, 58 in long. */
 #define BAR_DIAMETER_IN 1.1875
 #define BAR_LENGTH_IN 58.0
@@ -272,7 +272,7 @@ typedef struct shape {
   double length;
 } shape;
 
-/* Barter's groups (MODEL.md section 6): weight in lb = slope W + offset,
+/* Barter's groups (docs/model.md §9.2): weight in lb = slope W + offset,
  * both sides together. */
 enum {
   G_HNT,

@@ -1,12 +1,12 @@
 /* kip_subject: a subject's anthropometry, Hanavan's 15-segment model, and
- * the three links of the kip-up model built from it (MODEL.md section 6,
+ * the three links of the kip-up model built from it (docs/model.md §9,
  * Hanavan AMRL-TR-64-102, Barter's segment weights). */
 #ifndef KIP_SUBJECT_H
 #define KIP_SUBJECT_H
 
 #include "kip_model.h"
 
-/* The 25 Hanavan dimensions, in the order of MODEL.md section 6. */
+/* The 25 Hanavan dimensions, in the order of docs/model.md §9.1. */
 enum {
   KIP_DIM_STATURE,
   KIP_DIM_WEIGHT,

@@ -1,4 +1,4 @@
-/* kip_take: the take manifest (take.json, PIPELINE.md) that kip-ingest
+/* kip_take: the take manifest (take.json, docs/formats.md §5) that kip-ingest
  * writes and kip-digitize reads.
  *
  * It says which video holds the take, its size, and how it was timed: the

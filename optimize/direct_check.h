@@ -64,7 +64,7 @@ int direct_arcs(const ocp *p, const direct_point *d, const int *cls,
 
 /* Switching sign agreement over the nodes on a limit whose |sw| exceeds
  * sw_floor: agree counts u on its lower limit with sw > 0 and on its upper
- * with sw < 0 (the bang-bang law, MODEL.md 3.5). */
+ * with sw < 0 (the bang-bang law, docs/model.md §5.5). */
 void direct_sign_agreement(const ocp *p, const direct_point *d, const int *cls,
                            const double *sw, double sw_floor, int *agree,
                            int *total);

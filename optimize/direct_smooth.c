@@ -33,7 +33,7 @@ static double stop_torque(double K, double eps, double a, double lo, double hi,
 }
 
 /* The stop torques enter the equations of motion exactly as the controls
- * do (added to d2, d3: MODEL.md 2.2), so f = f_free(x, u + tau(x)). */
+ * do (added to d2, d3: docs/model.md §3.4), so f = f_free(x, u + tau(x)). */
 static void smooth_dynamics(const ocp *p, const double *x, const double *u,
                             double *xdot, double *fx, double *fu) {
   const direct_smooth *s = (const direct_smooth *)p;

@@ -1,7 +1,7 @@
 /* direct_smooth: the kip-up with its joint stops smoothed, for the first
  * NLP solves.
  *
- * The stops (MODEL.md 3.3) are springs that switch on past an angle: the
+ * The stops (docs/model.md §5.4) are springs that switch on past an angle: the
  * torque is continuous but its derivative jumps by K there, and an
  * interior-point method fed that kink by the dynamics wanders instead of
  * converging (seen on the kip-up: thousands of iterations from a cubic

@@ -14,7 +14,8 @@
  * The local errors against CVODES are measured on every mesh and reported.
  * Each refined mesh is warm-started from the last solution with its
  * multipliers.  The answer is then checked against the necessary conditions
- * of MODEL.md 3.5 (direct_check.h), and the facts go into the header. */
+ * of docs/model.md §5.5 (direct_check.h), and the facts go into the
+ * header. */
 #include "direct_check.h"
 #include "direct_guess.h"
 #include "direct_mesh.h"

@@ -74,7 +74,7 @@ static void saturation_control(const quasi *q, const double *x,
 
 /* g(y): (F, G).  The control's dependence on x through the limits enters
  * the state equation through u; the adjoint gets -lambda^T B_i dS_i/dx on
- * the arcs where u_i rides a bound (MODEL.md section 4). */
+ * the arcs where u_i rides a bound (docs/model.md §5.5). */
 static void g_eval(const quasi *q, const double *y, double *g) {
   const ocp *p = q->p;
   int nx = q->nx, nu = p->nu;

@@ -196,7 +196,8 @@ void ocp_sibling_path(const char *path, const char *tag, char *out,
 /* ---- writing ----------------------------------------------------------------
  */
 
-#define MAX_ROW_DT 0.002 /* s: PIPELINE.md asks for rows at most 2 ms apart */
+/* s: rows at most 2 ms apart (docs/formats.md §4.6) */
+#define MAX_ROW_DT 0.002
 
 static int solution_columns(const ocp *p, const ocp_solution *s,
                             const char **names, char buf[][24]) {
@@ -210,7 +211,7 @@ static int solution_columns(const ocp *p, const ocp_solution *s,
     snprintf(buf[2 * j], 24, "%s_lo", p->u_names[j]);
     snprintf(buf[2 * j + 1], 24, "%s_hi", p->u_names[j]);
   }
-  /* PIPELINE.md order: u1_lo u1_hi u2_lo u2_hi */
+  /* docs/formats.md §4.6 order: u1_lo u1_hi u2_lo u2_hi */
   for (int j = 0; j < 2 * p->nu; j++)
     names[k++] = buf[j];
   if (s->switching)

@@ -3,7 +3,7 @@
  *   minimize t_f  subject to  x' = f(x, u),  x(0) = x0,  x(t_f) = xf,
  *                             lo(x) <= u <= hi(x).
  *
- * Two instances: the kip-up (MODEL.md section 4; six states, two torques,
+ * Two instances: the kip-up (docs/model.md §5; six states, two torques,
  * state-dependent limits, joint stops) and the example problem of 3.7.3
  * (double integrator, |u| <= 1, exact t_f = 2).  Every method works on this
  * interface only, so each can be checked on the example first. */
@@ -77,7 +77,7 @@ typedef struct ocp_notes {
 void ocp_note(ocp_notes *notes, const char *key, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
-/* Write mintime.sto (PIPELINE.md): the states, the controls and their
+/* Write mintime.sto (docs/formats.md §4.6): the states, the controls and their
  * limits, the switching functions where the method has them, with rows at
  * most max_dt apart (states interpolated by cubic Hermite with f as the
  * rate, controls linearly, as a replay interpolates them), and the header:

@@ -1,11 +1,12 @@
 /* kip-optimize search: find a bang-bang torque program whose motion ends
  * near Table 1's final state, for the sample kip-up (issue 2, part 4).
  *
- * The family (MODEL.md orientation): shoulder at level a until ts, then at
- * its upper limit; hip at its upper limit until th1, at level b until th2,
- * then at its lower limit.  A coarse grid over (a, ts, th1, b, th2) is
- * followed by a Nelder-Mead polish (GSL) of the best few grid points.  The
- * distance to the final state is minimized over the end time as well. */
+ * The family (signs as in docs/model.md §3.1): shoulder at level a until
+ * ts, then at its upper limit; hip at its upper limit until th1, at level b
+ * until th2, then at its lower limit.  A coarse grid over (a, ts, th1, b,
+ * th2) is followed by a Nelder-Mead polish (GSL) of the best few grid
+ * points.  The distance to the final state is minimized over the end time
+ * as well. */
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_ini.h"

@@ -15,9 +15,9 @@ static const char *prog = "kip-optimize simulate";
 static void usage(FILE *fp) {
   fputs("usage: kip-optimize simulate --program FILE -o MOTION.sto [options]\n"
         "\n"
-        "Integrate the three-link model (MODEL.md section 2) with CVODES BDF\n"
-        "under a torque program: each control is a fraction of the range\n"
-        "between its limits, piecewise constant in time.\n"
+        "Integrate the three-link model (docs/model.md section 3) with CVODES\n"
+        "BDF under a torque program: each control is a fraction of the\n"
+        "range between its limits, piecewise constant in time.\n"
         "\n"
         "  --program FILE   torque program, initial state, output rate and\n"
         "                   optionally the performer's deviations from the\n"

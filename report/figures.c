@@ -169,7 +169,8 @@ static int load_fig08(const report_inputs *in, figure_data *d) {
            "in ft-lb as the thesis drew them. Upper limits are clipped at "
            "zero from below and lower limits from above; flat pieces are the "
            "caps. The thesis's own figure is lost: these are the "
-           "reconstructed polynomials of MODEL.md.\nInput: %s.",
+           "reconstructed polynomials of docs/model.md section 5.3.\n"
+           "Input: %s.",
            in->limits);
   return KIP_OK;
 }

@@ -229,7 +229,7 @@ static void stick(cairo_t *cr, double cx, double cy, double scale,
                   const figure_data *d, double phi, double th, double ps,
                   kip_style s) {
   /* Image y up: the bar at (cx, cy), links hang along -y at phi = 0 and the
-   * performer faces +x (PIPELINE.md conventions). */
+   * performer faces +x (docs/formats.md §7). */
   double a1 = phi, a2 = phi + th, a3 = phi + th + ps;
   double x1 = cx + scale * d->l1 * sin(a1), y1 = cy + scale * d->l1 * cos(a1);
   double x2 = x1 + scale * d->l2 * sin(a2), y2 = y1 + scale * d->l2 * cos(a2);

@@ -1,5 +1,5 @@
 /* kip-smooth: smoothing and differentiation of angle series with
- * propagated measurement error (Ghosh 1974, Ch. 2.6; PIPELINE.md).
+ * propagated measurement error (Ghosh 1974, Ch. 2.6; docs/formats.md §4.4).
  *
  *   kip-smooth IN.sto -o OUT.sto [options]
  *
@@ -498,7 +498,7 @@ typedef struct {
 } column_result;
 
 /* A per-column fact: written once if every column agrees, else per
- * column (PIPELINE.md: look up X.key, then key). */
+ * column (docs/formats.md §4.4: look up X.key, then key). */
 static int set_per_column(kip_sto *s, const kip_sto *in, const int *cols,
                           int nc, const char *key, char vals[][64]) {
   int same = 1;

@@ -1,7 +1,7 @@
-/* The scene file: camera, background, bar, lamp (PIPELINE.md "The scene on
- * film").  Every key is required except the ones with a default below, and
- * an unknown key is an error (kip_ini), so a misspelt noise level cannot
- * silently film a clean take. */
+/* The scene file: camera, background, bar, lamp (docs/formats.md §6.7;
+ * the takes it makes: docs/model.md §2.3).  Every key is required except
+ * the ones with a default below, and an unknown key is an error (kip_ini),
+ * so a misspelt noise level cannot silently film a clean take. */
 #include "synth.h"
 
 #include "kip_error.h"

@@ -1,5 +1,5 @@
 /* Link parameters for tests that must not depend on the anthropometry code:
- * the hand cross-check of MODEL.md section 6, converted to SI. */
+ * the hand cross-check of docs/model.md §9.5, converted to SI. */
 #ifndef KIP_TESTMODEL_H
 #define KIP_TESTMODEL_H
 

@@ -2,9 +2,9 @@
  *
  * The solids are checked against closed forms worked out here by hand (and
  * a general frustum against numerical integration), the sample subject
- * against physical plausibility and the MODEL.md cross-check, and the
- * subject reader against the errors a user makes.  Runs from the repo
- * root; temporary files go to $KIP_TMP (or /tmp). */
+ * against physical plausibility and the hand cross-check of docs/model.md
+ * §9.5, and the subject reader against the errors a user makes.  Runs from
+ * the repo root; temporary files go to $KIP_TMP (or /tmp). */
 #define _POSIX_C_SOURCE 200809L
 #include "kip_test.h"
 
@@ -246,7 +246,7 @@ static void test_links_cross_check(void) {
     CHECK(0, "sample subject did not load");
     return;
   }
-  /* MODEL.md section 6, thesis units converted here. */
+  /* docs/model.md §9.5, thesis units converted here. */
   const double ft = 0.3048, slug = 14.5939, sft2 = slug * ft * ft;
   check_near("m1", L.m1, 0.53 * slug, 0.35);
   check_near("m2", L.m2, 2.59 * slug, 0.35);

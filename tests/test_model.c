@@ -1,4 +1,4 @@
-/* The equations of motion of MODEL.md section 2 against independent truths:
+/* The equations of motion of docs/model.md §3 against independent truths:
  * energy conservation, finite differences, and the linearized swing. */
 #include "kip_error.h"
 #include "kip_limits.h"
@@ -176,8 +176,8 @@ static void test_limit_derivatives(void) {
   CHECK(worst < 1e-6, "worst %g", worst);
 }
 
-/* The reconstructed Figure 8 values of MODEL.md at a few angles, with the
- * clipping and the caps (ft-lb). */
+/* The reconstructed Figure 8 values of docs/model.md §5.3 at a few angles,
+ * with the clipping and the caps (ft-lb). */
 static void test_limit_values(void) {
   kip_limits lim;
   CHECK(kip_limits_read("data/limits.ini", &lim) == 0, "%s",

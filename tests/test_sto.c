@@ -1,5 +1,5 @@
-/* The .sto reader and writer (PIPELINE.md): what is written is read back,
- * and every malformation is refused with file:line. */
+/* The .sto reader and writer (docs/formats.md §3): what is written is read
+ * back, and every malformation is refused with file:line. */
 #include "kip_error.h"
 #include "kip_sto.h"
 #include "kip_test.h"

@@ -1,6 +1,6 @@
-/* take.json (PIPELINE.md): the manifest kip-ingest writes is read back the
- * same, and the strict JSON reader refuses what is not quite JSON or not
- * quite a manifest, naming the file and line. */
+/* take.json (docs/formats.md §5): the manifest kip-ingest writes is read
+ * back the same, and the strict JSON reader refuses what is not quite JSON
+ * or not quite a manifest, naming the file and line. */
 #include "kip_error.h"
 #include "kip_json.h"
 #include "kip_take.h"

@@ -1,4 +1,4 @@
-/* The verification model of the thesis (Section 2.3, MODEL.md section 3):
+/* The verification model of the thesis (Section 2.3, docs/model.md §4):
  * theta(t), psi(t) and their rates are prescribed from the measured series
  * and only phi is computed, from Hamilton's canonical equations
  *

@@ -1,9 +1,9 @@
 # The failure modes of README.md "Failure modes" (issue 7): one case per
 # row that no other script covers yet (the table names the cases in
 # film_errors.sh, validate_errors.sh, simulate_errors.sh and smooth.sh that
-# cover the rest).  Each refusal: the exit code of PIPELINE.md, one line on
-# stderr naming the input, the previous output untouched and no temporary
-# beside it (expect_refusal, tests/cli/lib.sh).
+# cover the rest).  Each refusal: the exit code of docs/formats.md §1, one
+# line on stderr naming the input, the previous output untouched and no
+# temporary beside it (expect_refusal, tests/cli/lib.sh).
 . tests/cli/lib.sh
 d=$KIP_TMP/failure_modes
 rm -rf "$d"

@@ -1,7 +1,8 @@
 #!/bin/sh
 # kip-smooth from the command line: options, output format and header,
-# bad input and usage errors (PIPELINE.md).  Run from the repository root
-# with KIP_BIN (the programs) and KIP_TMP (scratch); prints PASS/FAIL lines.
+# bad input and usage errors (docs/formats.md §1, §4.4).  Run from the
+# repository root with KIP_BIN (the programs) and KIP_TMP (scratch); prints
+# PASS/FAIL lines.
 : "${KIP_BIN:?}" "${KIP_TMP:?}"
 prog="$KIP_BIN/kip-smooth"
 tmp="$KIP_TMP/smooth_cli"
