@@ -133,7 +133,7 @@ $(BUILD)/tests/test_video_%: $(BUILD)/tests/test_video_%.o $(LIBKIPVIDEO) \
 check: $(PROGRAMS) $(TEST_BINS)
 	@KIP_BIN=$(BIN) KIP_TESTBIN=$(BUILD)/tests sh tests/run.sh
 
-# ---- sample motions (issue 2, part 4) -------------------------------------
+# ---- sample motions: a perturbed performer's (docs/model.md §2.3) -----------
 # The torque programs are data; the motions are regenerated from them here
 # and committed in data/ so that tests and the demo need no search.
 # `make search` reruns the coarse bang-bang search (about 2 minutes).
@@ -332,7 +332,7 @@ docs-figures: $(OUT)/report.pdf
 bench: $(PROGRAMS)
 	@KIP_BIN=$(BIN) sh tests/bench.sh
 
-# ---- hardening (issue 7): fuzzing ------------------------------------------
+# ---- hardening: fuzzing every parser ----------------------------------------
 # `make fuzz [FUZZ_SECONDS=60]` runs every parser's fuzz target
 # (tests/fuzz/fuzz_*.c) under libFuzzer with ASan + UBSan for FUZZ_SECONDS
 # each and prints the executions per target; a crash, hang, leak or broken
@@ -367,7 +367,7 @@ fuzz: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(BUILD)/fuzz \
 	    $(FUZZ_TARGETS)
 
-# ---- hardening (issue 7): valgrind ------------------------------------------
+# ---- hardening: the demo's stages under valgrind ----------------------------
 # `make valgrind`: every demo stage once under memcheck (tests/valgrind.sh),
 # on the inputs of a demo run into $(BUILD)/valgrind/demo; a definite leak or
 # a memory error fails it; suppressions are third-party only

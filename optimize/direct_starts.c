@@ -1,5 +1,5 @@
-/* kip-optimize --method direct from several starts (issue 5: the kip-up's
- * NLP has many local minima within a few per cent of each other, so the
+/* kip-optimize --method direct from several starts (the kip-up's NLP has
+ * many local minima within a few per cent of each other, so the
  * answer is the best of several, and the output says how far apart they
  * were).
  *

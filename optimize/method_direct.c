@@ -45,7 +45,7 @@ typedef struct direct_cfg {
   int max_iter;      /* IPOPT iterations per mesh */
   double nlp_tol;    /* IPOPT's scaled KKT tolerance */
   double constr_tol; /* defects and limits, unscaled */
-  double tf_rel_tol; /* issue 5: t_f changes < 0.1 % between meshes */
+  double tf_rel_tol; /* t_f changes < 0.1 % between meshes */
   double replay_tol; /* independent replay's terminal error */
   double switch_h;   /* s: ramps of a switching control at most this long */
   double switch_dt;  /* s: switch intervals split down to 2 switch_dt */
@@ -80,7 +80,7 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.nlp_tol = o->tol > 0 ? o->tol : 1e-9;
   c.constr_tol = 1e-11;
   c.tf_rel_tol = 1e-3;
-  /* What issue 5 demands of the replay.  The kip-up amplifies local
+  /* The replay's tolerance (docs/model.md §7).  The kip-up amplifies local
    * errors some hundredfold over the motion, and its replay error levels
    * off at 5e-4 to 8e-4 (the smoothing of the stops in the NLP, see
    * smooth_eps): a tighter target does not converge. */

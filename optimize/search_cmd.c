@@ -1,5 +1,5 @@
 /* kip-optimize search: find a bang-bang torque program whose motion ends
- * near Table 1's final state, for the sample kip-up (issue 2, part 4).
+ * near Table 1's final state, for the sample kip-up (docs/model.md §2.3).
  *
  * The family (signs as in docs/model.md §3.1): shoulder at level a until
  * ts, then at its upper limit; hip at its upper limit until th1, at level b
@@ -236,10 +236,10 @@ static int write_program(const char *path, const search_ctx *c, const double *q,
   write_list(fp, "level", p.level[1], p.npieces[1]);
   fprintf(fp, "\n[simulation]\nt_end = %.3f\nrate = 500   # Hz\n", t_end);
   fprintf(fp,
-          "\n# The body that performs differs from the default model "
-          "(issue 2):\n[performer]\nI1_scale = %.3f\nI2_scale = %.3f\n"
-          "I3_scale = %.3f\nflex_deg = %.2f\nflex_start = %.3f\n"
-          "flex_end = %.3f\nactivation_time = %.3f\n",
+          "\n# The performer differs from the default model "
+          "(docs/model.md section 2.3):\n[performer]\nI1_scale = %.3f\n"
+          "I2_scale = %.3f\nI3_scale = %.3f\nflex_deg = %.2f\n"
+          "flex_start = %.3f\nflex_end = %.3f\nactivation_time = %.3f\n",
           I_scale[0], I_scale[1], I_scale[2], flex[0], flex[1], flex[2],
           c->ramp);
   return kip_outfile_commit(&out);

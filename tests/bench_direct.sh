@@ -1,5 +1,6 @@
 #!/bin/sh
-# make bench: the direct method's wall time (issue 5's target: under 10 s).
+# make bench: the direct method's wall time (its target: the kip-up in
+# under 10 s).
 # The example, then the kip-up from collocation's guess (the default
 # start), three runs with the default threads (one per CPU) and one on a
 # single thread (--threads 1); with KIP_LONG=1 also the demo's three starts

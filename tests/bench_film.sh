@@ -1,5 +1,5 @@
 #!/bin/sh
-# make bench, film part (issue 3): the strobe timing over many seeds (error,
+# make bench, film part: the strobe timing over many seeds (error,
 # reported sd, coverage of truth within 2 sd) and kip-digitize's throughput
 # beside the time OpenCV needs only to decode the same take.
 # KIP_FILM_SEEDS (default 40) sets the number of seeds per case.

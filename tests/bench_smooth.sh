@@ -1,6 +1,6 @@
 #!/bin/sh
-# Timing of kip-smooth (issue: "time to smooth a 3-column, 150-sample series
-# with GCV selection, and with 2,000 samples; it should grow linearly").
+# Timing of kip-smooth: a 3-column, 150-sample series with GCV selection,
+# and one of 2,000 samples; the time should grow linearly with the length.
 #
 #   KIP_BIN=build/rel/bin sh tests/bench_smooth.sh
 #

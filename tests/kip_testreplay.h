@@ -1,7 +1,8 @@
-/* The independent replay of issue 5: a mintime.sto's control history fed
- * to the model of lib/ (the forward simulator's equations, CVODES BDF at
- * rtol 1e-10, controls linear between rows) from Table 1's initial state;
- * returns max_i |x_i(t_f) - xf_i|.  Uses nothing of kip-optimize's own
+/* The independent replay every minimum-time method must pass (docs/model.md
+ * §7): a mintime.sto's control history fed to the model of lib/ (the
+ * forward simulator's equations, CVODES BDF at rtol 1e-10, controls linear
+ * between rows) from Table 1's initial state; returns
+ * max_i |x_i(t_f) - xf_i|.  Uses nothing of kip-optimize's own
  * code, so a method that only satisfies its own discretization fails. */
 #ifndef KIP_TESTREPLAY_H
 #define KIP_TESTREPLAY_H

@@ -1,4 +1,4 @@
-/* kip-optimize --method direct (issue 5): the example problem's exact
+/* kip-optimize --method direct (docs/model.md §7): the example problem's exact
  * answer, the kip-up's boundary conditions and limits, an independent
  * replay of its controls (tests/kip_testreplay.h: lib/'s model only), and
  * the refusals.  The kip-up runs once, for all its cases, from two starts

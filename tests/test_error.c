@@ -1,6 +1,6 @@
-/* kip_error's promises (issue 7): a message is one line whatever the input
- * quoted in it holds, and wrapping the previous message in a new one works
- * (callers pass kip_error_message() itself as an argument). */
+/* kip_error's promises (docs/formats.md §1): a message is one line whatever
+ * the input quoted in it holds, and wrapping the previous message in a new
+ * one works (callers pass kip_error_message() itself as an argument). */
 #include "kip_error.h"
 #include "kip_test.h"
 

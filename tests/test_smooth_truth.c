@@ -1,22 +1,23 @@
-/* kip-smooth against truth (the issue's "what must hold"):
+/* kip-smooth against truth (what it must achieve):
  *
- *   - the simulated kip-up (data/kipup.sto, the foundation's CVODE sample
- *     motion) resampled to 62.1 frames/s with 1 degree Gaussian noise:
+ *   - the simulated kip-up (data/kipup.sto, the sample motion integrated
+ *     by CVODES) resampled to 62.1 frames/s with 1 degree Gaussian noise:
  *     RMS error of rates and accelerations, default method;
  *   - honest error bars: coverage of the truth by +-1 reported sd over 200
  *     noise replicates, value and rate, interior samples, every method;
  *   - 10 % of the samples NaN at random;
  *   - the Pezzack benchmark (filmed lever angle, accelerometer truth).
  *
- * Every figure is printed.  The coverage checks hold the issue's band,
- * 0.60..0.76, for value and rate at the interior samples, for the default
- * of every method: spline (quintic, robust GCV, bayes sd), Butterworth
- * (robust GCV cutoff, bayes sd) and Savitzky-Golay 7/3 (operator sd).
- * The accuracy checks hold the issue's bounds where this implementation
- * meets them and, where the truth itself defeats a global smoothing
- * parameter (phi's acceleration, see the note there), a regression bound
- * a little above the measured figure, so a change for the worse is caught
- * and the shortfall stays visible in the output. */
+ * Every figure is printed.  The coverage checks hold the band 0.60..0.76
+ * (about the nominal 0.68), for value and rate at the interior samples,
+ * for the default of every method: spline (quintic, robust GCV, bayes
+ * sd), Butterworth (robust GCV cutoff, bayes sd) and Savitzky-Golay 7/3
+ * (operator sd).  The accuracy checks hold the target bounds (rates
+ * within 10 %, accelerations within 30 % of their RMS) where this
+ * implementation meets them and, where the truth itself defeats a global
+ * smoothing parameter (phi's acceleration, see the note there), a
+ * regression bound a little above the measured figure, so a change for the
+ * worse is caught and the shortfall stays visible in the output. */
 #include "../smooth/band.c"
 #include "../smooth/butterworth.c"
 #include "../smooth/savgol.c"
@@ -243,7 +244,7 @@ static void print_coverage(const char *what, const angle_stats st[NANG]) {
            st[a].op_rate);
 }
 
-/* The issue's honest error bars: over the replicates, the fraction of
+/* Honest error bars: over the replicates, the fraction of
  * interior samples whose truth lies within +-1 reported sd is 0.60..0.76,
  * for value and rate, every angle. */
 static void check_band(const char *what, const angle_stats st[NANG]) {
@@ -257,7 +258,7 @@ static void check_band(const char *what, const angle_stats st[NANG]) {
 
 /* ---- against truth -------------------------------------------------------- */
 
-/* The issue asks rates within 10 % and accelerations within 30 % of their
+/* The target: rates within 10 % and accelerations within 30 % of their
  * RMS for the default method (the thesis: > 30 % and > 100 %).
  *
  * Shortfall: phi's acceleration.  The simulated kip-up hits its joint stops
@@ -350,7 +351,7 @@ static void test_kipup_butterworth(void) {
  * residual at the full noise level where the MSE optimum has it below
  * (butterworth.c), so the cutoff is lower than GCV's, the rates less
  * accurate and their bias larger than even the bayes sd allows for
- * (rate coverage about 0.57-0.62).  Checked: the issue's rate accuracy. */
+ * (rate coverage about 0.57-0.62).  Checked: the 10 % rate accuracy. */
 static void test_kipup_butterworth_winter(void) {
   kip_smooth_opts o;
   kip_smooth_opts_default(&o);

@@ -12,8 +12,8 @@
 #include "../validate/agreement.c"
 #include "kip_hermite.h"
 
-/* The orientation program of issue 2 (a kip-like motion with big rates and
- * the joint stops engaged), simulated at high accuracy. */
+/* A kip-like torque program (big rates, the joint stops engaged), simulated
+ * at high accuracy. */
 static const char *program_text =
     "[initial]\nphi = 0.34\nphi_dot = -2.3\ntheta = 0.305\n"
     "theta_dot = -0.66\npsi = -0.087\npsi_dot = -1.2\n"

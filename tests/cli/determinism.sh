@@ -1,4 +1,4 @@
-# Determinism (issue 7): the demo run twice from clean, into the same
+# Determinism: the demo run twice from clean, into the same
 # directory (outputs record their paths), gives byte-identical files, with
 # no exception: the demo sets SOURCE_DATE_EPOCH, so kip-optimize leaves out
 # its clock readings (wall_seconds, timing) and every PDF carries a fixed

@@ -1,4 +1,4 @@
-# The failure modes of README.md "Failure modes" (issue 7): one case per
+# The failure modes of README.md "Failure modes": one case per
 # row that no other script covers yet (the table names the cases in
 # film_errors.sh, validate_errors.sh, simulate_errors.sh and smooth.sh that
 # cover the rest).  Each refusal: the exit code of docs/formats.md §1, one

@@ -1,6 +1,6 @@
 # The film stages refuse bad takes with one line naming the file (and frame
 # where there is one), exit 1, and leave their output as it was; usage
-# errors exit 2 (issue 3, "Robustness").
+# errors exit 2 (docs/formats.md §1).
 . tests/cli/lib.sh
 d=$KIP_TMP/film_errors
 rm -rf "$d"

@@ -1,6 +1,6 @@
 # The film pipeline end to end: kip-synth -> kip-ingest -> kip-digitize on
 # the shipped sample takes and on small fresh ones, against the truth files
-# (issue 3: frame rate, angles, robustness).
+# (frame rate, angles, robustness).
 . tests/cli/lib.sh
 
 # Numbers out of take.json and angle errors against the truth files.

@@ -1,4 +1,4 @@
-# Interrupted runs (issue 7): SIGINT or SIGTERM while a stage is writing
+# Interrupted runs: SIGINT or SIGTERM while a stage is writing
 # leaves no temporary and no partial output beside the target, the previous
 # output untouched, and the stage dies of the signal (exit 128 + signal, as
 # a shell reports it).  The stages are started through perl (part of every

@@ -1,4 +1,4 @@
-/* Shared by the fuzz targets (tests/fuzz/fuzz_*.c, issue 7).
+/* Shared by the fuzz targets (tests/fuzz/fuzz_*.c; README.md, "Fuzzing").
  *
  * Each target is one function built two ways: by `make fuzz` (clang,
  * -DKIP_FUZZ_LIBFUZZER) as the libFuzzer entry point, and inside
