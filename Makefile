@@ -136,7 +136,7 @@ check: $(PROGRAMS) $(TEST_BINS)
 # ---- sample motions: a perturbed performer's (docs/model.md §2.3) -----------
 # The torque programs are data; the motions are regenerated from them here
 # and committed in data/ so that tests and the demo need no search.
-# `make search` reruns the coarse bang-bang search (about 2 minutes).
+# `make search` reruns the coarse bang-bang search (it takes minutes).
 samples: $(BIN)/kip-optimize
 	$(BIN)/kip-optimize simulate --program data/swing.program.ini \
 	    -o data/swing.sto
@@ -283,9 +283,10 @@ $(OUT)/mintime.sd3.initial.sto $(OUT)/mintime.sd3.feasible.sto &: \
 
 # Beyond the thesis: the certified solution, by the direct method
 # (multiple shooting on the exact model), from three starts: collocation's
-# guess, the sample kip-up motion (the foundation's bang-bang program) and
+# guess, the sample kip-up motion (the bang-bang program of make search) and
 # sd2's solution.  They end in different local minima; the output is the
-# best and its header lists all three (about 80 s).
+# best and its header lists all three (the longest step of the demo after
+# sd2; tests/bench_direct.sh times the method).
 DIRECT_STARTS := collocation data/kipup.sto $(OUT)/mintime.sd2.sto
 $(OUT)/mintime.direct.sto $(OUT)/mintime.direct.history.sto &: \
     $(filter-out collocation,$(DIRECT_STARTS)) \

@@ -150,8 +150,8 @@ void direct_costates(const ocp *p, const direct_point *d, double *lam,
        * make it jump there; the midpoint of the jump changed H only in
        * the third digit.)  At t_0 the first interval's, first order.
        * Interpolating between intervals as for collocation shifted lambda
-       * by half an interval: |H| up to 0.29 on the kip-up instead of
-       * 0.026. */
+       * by half an interval, and made |H| on the kip-up about ten times
+       * larger. */
       const double *m = mu + (k > 0 ? k - 1 : 0) * nx;
       for (int i = 0; i < nx; i++)
         l[i] = -m[i];

@@ -24,11 +24,12 @@ enum { MS_MAXS = OCP_MAXX + 2 * OCP_MAXU + 1 };
  * not stiff (the stops' spring, K = 1000 ft-lb/rad on inertias of ~5
  * slug ft^2, rings with a period of ~0.4 s, far longer than the steps), so
  * the variable-order Adams method reaches high order in few steps and the
- * corrector needs no Newton matrix; with fused vector operations, which
- * cut the per-vector overhead on the 11 sensitivity vectors of length 6,
- * an interval costs 0.17 ms where BDF/Newton took 1.1 ms (66 steps per
- * interval at rtol 1e-11 against 18 at 1e-10).  A stiffer stop (K in
- * limits.ini) makes CVODES shorten its steps: slower, still correct. */
+ * corrector needs no Newton matrix; fused vector operations cut the
+ * per-vector overhead on the 11 short (length 6) sensitivity vectors.  In
+ * the measurements that chose it an interval cost several times less than
+ * with BDF and Newton (make bench, tests/bench_direct.sh, times the
+ * method).  A stiffer stop (K in limits.ini) makes CVODES shorten its
+ * steps: slower, still correct. */
 typedef struct ms_cvodes {
   SUNContext ctx;
   void *cv;

@@ -82,8 +82,8 @@ typedef struct nlp {
   double dual_inf; /* IPOPT's (scaled) dual infeasibility, last iterate */
   /* Shooting: the defect rows' Jacobian integrated with the defects at
    * msz.  IPOPT asks for the Jacobian at the trial point it has just
-   * accepted, and the sensitivities cost less than a second integration
-   * of the state alone (2.6 x one state-only pass, against 3.6 for both). */
+   * accepted, and integrating the sensitivities with the state costs less
+   * than integrating the state a second time on its own. */
   double *msJ, *msz;
   int msJ_ok;
   double *hwin;     /* collocation: every interval's Hessian, nw x nw each */
@@ -419,16 +419,16 @@ static void add_node_block(double *v, const hess_layout *L, size_t k, int r0,
 }
 
 /* Every interval's window_hessian into c->hwin, the intervals shared
- * among the threads (direct_par.h): a third of a collocation iteration. */
+ * among the threads (direct_par.h): a large share of a collocation
+ * iteration. */
 typedef struct hess_job {
   const nlp *c;
   const double *z, *lambda;
 } hess_job;
 
 /* Every node evaluated with each of its variables stepped, once: the two
- * windows sharing the node use the same evaluations, bit for bit (a window
- * made 16 of its 34 model evaluations for its stepped nodes; now 8 per
- * node are made in all). */
+ * windows sharing the node use the same evaluations, bit for bit, instead
+ * of each window stepping both its nodes itself. */
 static int node_steps(void *arg, int part, size_t k0, size_t k1) {
   enum { NZ = OCP_MAXX + OCP_MAXU };
   const hess_job *a = arg;
@@ -711,7 +711,7 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
    * node, not within IPOPT's default relative 1e-8. */
   AddIpoptNumOption(ip, "bound_relax_factor", 0);
   /* IPOPT's default lets MUMPS allocate (and clear) ten times its
-   * estimate at every factorization: a third of the run time on the
+   * estimate at every factorization, a large share of the run time on the
    * kip-up's meshes.  MUMPS asks for more when it needs it. */
   AddIpoptIntOption(ip, "mumps_mem_percent", 10);
   /* A fixed ordering (approximate minimum fill), so that a run repeats:
@@ -728,11 +728,11 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
      * cores.  Each pair the limited-memory BFGS keeps costs two more
      * back-solves per iteration, and MUMPS's own scaling is recomputed at
      * every factorization (the NLP is scaled already).  With 2 pairs
-     * instead of 6 and no MUMPS scaling, the demo's three starts took 21,
-     * 34 and 23 iterations on that mesh instead of 30, 53 and 60, at
-     * 145-200 ms instead of 220-250 ms each.  On the first shooting mesh,
-     * which starts further away, either change cost iterations: 3 pairs
-     * took 115 instead of 23, no scaling 70. */
+     * instead of IPOPT's default 6 and no MUMPS scaling, the demo's starts
+     * need fewer iterations on that mesh, and each is cheaper.  On the
+     * first shooting mesh, which starts further away, either change costs
+     * iterations, so both are for the refined mesh only (make bench,
+     * tests/bench_direct.sh, times the method). */
     AddIpoptIntOption(ip, "limited_memory_max_history", 2);
     AddIpoptIntOption(ip, "mumps_scaling", 0);
   }
@@ -748,8 +748,8 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
   if (o->warm) {
     /* Start at the interpolated solution and its multipliers, close to the
      * barrier's end: pushing them into the interior (or a larger mu_init,
-     * or a primal-only warm start) cost the kip-up's refined meshes five to
-     * ten times the iterations; a smaller mu_init (1e-8) made IPOPT wander. */
+     * or a primal-only warm start) cost the kip-up's refined meshes several
+     * times the iterations; a smaller mu_init (1e-8) made IPOPT wander. */
     AddIpoptStrOption(ip, "warm_start_init_point", "yes");
     AddIpoptNumOption(ip, "warm_start_bound_push", 1e-9);
     AddIpoptNumOption(ip, "warm_start_slack_bound_push", 1e-9);
@@ -761,8 +761,9 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
 /* MUMPS allocates its work arrays (megabytes on the refined mesh) afresh
  * at every factorization and frees them after.  Above glibc's mmap
  * threshold each is a new mapping whose pages fault in zeroed, then go
- * back to the kernel: the kip-up's direct run spent 0.65 s in the kernel,
- * 0.2 s with freed memory kept in the heap instead (up to 256 MB). */
+ * back to the kernel: the kip-up's direct run spent a noticeable part of
+ * its time in the kernel doing so, and far less with freed memory kept in
+ * the heap instead (up to 256 MB). */
 static void keep_freed_memory(void) {
 #ifdef __GLIBC__
   mallopt(M_MMAP_THRESHOLD, 256 << 20);

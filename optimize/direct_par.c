@@ -20,7 +20,8 @@ int direct_par_threads(int threads, size_t n) {
   size_t T = threads < 1 ? 1 : (size_t)threads;
   if (T > DIRECT_PAR_MAX_THREADS)
     T = DIRECT_PAR_MAX_THREADS;
-  /* a thread's start costs ~50 us, an interval ~0.2 ms */
+  /* at least 8 intervals per thread, so that starting a thread costs
+   * little beside its share of the work */
   if (T > n / 8)
     T = n / 8 ? n / 8 : 1;
   return (int)T;

@@ -4,8 +4,8 @@
  * The stops (docs/model.md §5.4) are springs that switch on past an angle: the
  * torque is continuous but its derivative jumps by K there, and an
  * interior-point method fed that kink by the dynamics wanders instead of
- * converging (seen on the kip-up: thousands of iterations from a cubic
- * guess, against about 80 with the stops removed).  The smoothed spring
+ * converging (seen on the kip-up: from a cubic guess, orders of magnitude
+ * more iterations than with the stops removed).  The smoothed spring
  *   tau_eps = K eps log(1 + exp(s / eps)),  s = penetration past the stop,
  * differs from the exact one by at most K eps log 2 (at the stop angle) and
  * tends to it as eps -> 0; the method solves with decreasing eps and then

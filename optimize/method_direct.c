@@ -97,8 +97,8 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   /* Intervals integrated at the replay's rtol, 1e-10; the defects then
    * carry ~1e-9 of integration noise, so 1e-8 is the tightest feasibility
    * IPOPT can certify, and its overall (scaled) tolerance cannot be below
-   * that either: at tol 1e-9 it spent a third of its iterations, t_f fixed
-   * to ten digits, waiting for the noise to fall under 1e-9.  (rtol 1e-11
+   * that either: at tol 1e-9 it spent many of its iterations, t_f fixed to
+   * ten digits, waiting for the noise to fall under 1e-9.  (rtol 1e-11
    * bought nothing: the same t_f to ten digits, the same replay error.) */
   c.shoot_rtol = 1e-10;
   c.shoot_constr_tol = 1e-8;

@@ -38,8 +38,9 @@ void kip_spline_free(kip_spline *s) {
 
 /* ---- B-splines --------------------------------------------------------------
  * GSL's gsl_bspline finds the knot interval of every point by a linear
- * scan (GSL 2.7), which makes n evaluations O(n^2): 22 us each at 32000
- * knots.  The interval is known here (or found by bisection), so the basis
+ * scan (GSL 2.7), which makes n evaluations O(n^2), slow on long series
+ * (tests/bench_smooth.sh times kip-smooth's growth with n).  The interval
+ * is known here (or found by bisection), so the basis
  * comes from de Boor's recurrence for the non-zero B-splines and their
  * derivatives directly (de Boor 1978, BSPLVD; in the form of Piegl &
  * Tiller 1997, The NURBS Book, algorithm A2.3).  The knot vector is the

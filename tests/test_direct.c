@@ -263,8 +263,8 @@ int main(void) {
   KIP_RUN(test_example);
   KIP_RUN(test_unreachable_final_state);
   KIP_RUN(test_iteration_limit);
-  /* The kip-up: about 40 s (one run from two starts, shared by the
-   * cases). */
+  /* The kip-up: one run from two starts, shared by the cases (the
+   * longest part of this test; tests/bench_direct.sh times the method). */
   KIP_RUN(test_kipup_conditions);
   KIP_RUN(test_kipup_independent_replay);
   KIP_RUN(test_kipup_starts);

@@ -162,8 +162,8 @@ static void check_kipup(const char *method, const char *path, int rc,
   kip_sto_free(&s);
 }
 
-/* sd2 and sd3 on the kip-up, run side by side (each takes 30-45 s on one
- * core of the reference machine, the longest part of the suite). */
+/* sd2 and sd3 on the kip-up, run side by side (each is among the longest
+ * parts of the suite; tests/bench_sd.sh times them). */
 static void test_kipup_sd2_sd3(void) {
   const char *methods[2] = {"sd2", "sd3"};
   char out[2][512], rcf[2][512], cmd[4096];

@@ -4,7 +4,7 @@
 # demo`), each writing into a scratch directory.  A definite leak or any
 # memory error fails (--error-exitcode); suppressions are for third-party
 # libraries only (tests/valgrind.supp).  The minimum-time kip-ups (sd2,
-# sd3, direct) run 3 iterations (a minute each natively, an hour under
+# sd3, direct) run 3 iterations (a full run would take far too long under
 # valgrind): the same code, ending in the not-converged path that writes
 # the best iterate; the example problem runs to convergence.
 #

@@ -6,8 +6,8 @@
 # By default the stages that take seconds: the film (ingest, digitize with
 # its overlay PDF and PNG, the rods' calibration, smooth, validate), the
 # validations and the example problem (quasi, sd2).  KIP_LONG=1 runs the
-# whole `make demo` (the two minimum-time kip-ups, about a minute each, and
-# the report: PDF and PNGs).  Under SANITIZE=1 (ASan binaries) the film
+# whole `make demo` (the minimum-time kip-ups, its longest stages, and the
+# report: PDF and PNGs).  Under SANITIZE=1 (ASan binaries) the film
 # part only.  The second run is interrupted once in the middle (SIGINT to
 # make and its stage, as ^C would) and then completed: an interrupted run
 # must leave nothing that changes what the next one writes.

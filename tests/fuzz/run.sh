@@ -20,7 +20,7 @@ run=$bindir/run
 mkdir -p "$run"
 # The targets' own scratch files, removed at the end.
 # On tmpfs when there is one: a file there costs a few system calls, not a
-# disk write (3 to 4 times the executions of the path-based targets).
+# disk write (several times the executions of the path-based targets).
 scratch=${TMPDIR:-/tmp}
 [ -d /dev/shm ] && [ -w /dev/shm ] && scratch=/dev/shm
 KIP_FUZZ_TMP=$(mktemp -d "$scratch/kipfuzz.XXXXXX")
