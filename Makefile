@@ -138,10 +138,10 @@ check: $(PROGRAMS) $(TEST_BINS) $(MANPAGES)
 	@KIP_BIN=$(BIN) KIP_TESTBIN=$(BUILD)/tests KIP_BUILD=$(BUILD) \
 	    KIP_SANITIZE=$(SANITIZE) sh tests/run.sh
 
-# ---- sample motions (issue 2, part 4) -------------------------------------
+# ---- sample motions: a perturbed performer's (docs/model.md §2.3) -----------
 # The torque programs are data; the motions are regenerated from them here
 # and committed in data/ so that tests and the demo need no search.
-# `make search` reruns the coarse bang-bang search (about 2 minutes).
+# `make search` reruns the coarse bang-bang search (it takes minutes).
 samples: $(BIN)/kip-optimize
 	$(BIN)/kip-optimize simulate --program data/swing.program.ini \
 	    -o data/swing.sto
@@ -288,9 +288,10 @@ $(OUT)/mintime.sd3.initial.sto $(OUT)/mintime.sd3.feasible.sto &: \
 
 # Beyond the thesis: the certified solution, by the direct method
 # (multiple shooting on the exact model), from three starts: collocation's
-# guess, the sample kip-up motion (the foundation's bang-bang program) and
+# guess, the sample kip-up motion (the bang-bang program of make search) and
 # sd2's solution.  They end in different local minima; the output is the
-# best and its header lists all three (about 80 s).
+# best and its header lists all three (the longest step of the demo after
+# sd2; tests/bench_direct.sh times the method).
 DIRECT_STARTS := collocation data/kipup.sto $(OUT)/mintime.sd2.sto
 $(OUT)/mintime.direct.sto $(OUT)/mintime.direct.history.sto &: \
     $(filter-out collocation,$(DIRECT_STARTS)) \
@@ -337,7 +338,7 @@ docs-figures: $(OUT)/report.pdf
 bench: $(PROGRAMS)
 	@KIP_BIN=$(BIN) sh tests/bench.sh
 
-# ---- hardening (issue 7): fuzzing ------------------------------------------
+# ---- hardening: fuzzing every parser ----------------------------------------
 # `make fuzz [FUZZ_SECONDS=60]` runs every parser's fuzz target
 # (tests/fuzz/fuzz_*.c) under libFuzzer with ASan + UBSan for FUZZ_SECONDS
 # each and prints the executions per target; a crash, hang, leak or broken
@@ -372,7 +373,7 @@ fuzz: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(BUILD)/fuzz \
 	    $(FUZZ_TARGETS)
 
-# ---- hardening (issue 7): valgrind ------------------------------------------
+# ---- hardening: the demo's stages under valgrind ----------------------------
 # `make valgrind`: every demo stage once under memcheck (tests/valgrind.sh),
 # on the inputs of a demo run into $(BUILD)/valgrind/demo; a definite leak or
 # a memory error fails it; suppressions are third-party only

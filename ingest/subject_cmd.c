@@ -72,7 +72,7 @@ static void print_standing(const kip_subject *s, const kip_hanavan *h) {
 
 static void print_links(const kip_links *L) {
   static const double ft2 = KIP_SLUGFT2;
-  printf("# three links (MODEL.md section 2)\n");
+  printf("# three links (docs/model.md section 3)\n");
   printf("    %12s         %12s\n", "SI", "thesis");
   printf("l1  %12.5f m       %12.5f ft\n", L->l1, L->l1 / KIP_FT);
   printf("l2  %12.5f m       %12.5f ft\n", L->l2, L->l2 / KIP_FT);

@@ -1,6 +1,7 @@
-/* kip_cli: what every kipup program does the same way: one option parser
- * with one set of messages, --help, --version, -v, progress on stderr when
- * it is a terminal, the model loaded from its files. */
+/* kip_cli: what every kipup program does the same way (docs/formats.md §1):
+ * one option parser with one set of messages, --help, --version, -v,
+ * progress on stderr when it is a terminal, the model loaded from its
+ * files, the default inputs found. */
 #ifndef KIP_CLI_H
 #define KIP_CLI_H
 

@@ -14,7 +14,8 @@
  * The local errors against CVODES are measured on every mesh and reported.
  * Each refined mesh is warm-started from the last solution with its
  * multipliers.  The answer is then checked against the necessary conditions
- * of MODEL.md 3.5 (direct_check.h), and the facts go into the header. */
+ * of docs/model.md §5.5 (direct_check.h), and the facts go into the
+ * header. */
 #include "direct_check.h"
 #include "direct_guess.h"
 #include "direct_mesh.h"
@@ -44,7 +45,7 @@ typedef struct direct_cfg {
   int max_iter;      /* IPOPT iterations per mesh */
   double nlp_tol;    /* IPOPT's scaled KKT tolerance */
   double constr_tol; /* defects and limits, unscaled */
-  double tf_rel_tol; /* issue 5: t_f changes < 0.1 % between meshes */
+  double tf_rel_tol; /* t_f changes < 0.1 % between meshes */
   double replay_tol; /* independent replay's terminal error */
   double switch_h;   /* s: ramps of a switching control at most this long */
   double switch_dt;  /* s: switch intervals split down to 2 switch_dt */
@@ -79,7 +80,7 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.nlp_tol = o->tol > 0 ? o->tol : 1e-9;
   c.constr_tol = 1e-11;
   c.tf_rel_tol = 1e-3;
-  /* What issue 5 demands of the replay.  The kip-up amplifies local
+  /* The replay's tolerance (docs/model.md §7).  The kip-up amplifies local
    * errors some hundredfold over the motion, and its replay error levels
    * off at 5e-4 to 8e-4 (the smoothing of the stops in the NLP, see
    * smooth_eps): a tighter target does not converge. */
@@ -96,8 +97,8 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   /* Intervals integrated at the replay's rtol, 1e-10; the defects then
    * carry ~1e-9 of integration noise, so 1e-8 is the tightest feasibility
    * IPOPT can certify, and its overall (scaled) tolerance cannot be below
-   * that either: at tol 1e-9 it spent a third of its iterations, t_f fixed
-   * to ten digits, waiting for the noise to fall under 1e-9.  (rtol 1e-11
+   * that either: at tol 1e-9 it spent many of its iterations, t_f fixed to
+   * ten digits, waiting for the noise to fall under 1e-9.  (rtol 1e-11
    * bought nothing: the same t_f to ten digits, the same replay error.) */
   c.shoot_rtol = 1e-10;
   c.shoot_constr_tol = 1e-8;

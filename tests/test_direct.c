@@ -1,4 +1,4 @@
-/* kip-optimize --method direct (issue 5): the example problem's exact
+/* kip-optimize --method direct (docs/model.md §7): the example problem's exact
  * answer, the kip-up's boundary conditions and limits, an independent
  * replay of its controls (tests/kip_testreplay.h: lib/'s model only), and
  * the refusals.  The kip-up runs once, for all its cases, from two starts
@@ -263,8 +263,8 @@ int main(void) {
   KIP_RUN(test_example);
   KIP_RUN(test_unreachable_final_state);
   KIP_RUN(test_iteration_limit);
-  /* The kip-up: about 40 s (one run from two starts, shared by the
-   * cases). */
+  /* The kip-up: one run from two starts, shared by the cases (the
+   * longest part of this test; tests/bench_direct.sh times the method). */
   KIP_RUN(test_kipup_conditions);
   KIP_RUN(test_kipup_independent_replay);
   KIP_RUN(test_kipup_starts);
