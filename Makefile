@@ -28,7 +28,9 @@ BIN := $(BUILD)/bin
 
 SUNDIALS_LIBS := -lsundials_cvodes -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -lsundials_sunlinsoldense
-PKGS          := gsl cairo
+# inih and jansson parse the INI files and take.json (lib/kip_ini.c,
+# lib/kip_json.c); the fuzz build links them through LDLIBS too.
+PKGS          := gsl cairo inih jansson
 CPPFLAGS += -Ilib -MMD -MP -D_DEFAULT_SOURCE
 CFLAGS   ?= -O2 -g
 CFLAGS   += -std=c11 -Wall -Wextra -Wshadow -Wno-unused-parameter -pthread $(SANFLAGS)

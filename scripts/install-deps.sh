@@ -4,10 +4,11 @@
 # installs, otherwise it names what to install.
 set -eu
 # clang and its runtimes (libFuzzer, ASan, UBSan): make fuzz.  Debian 12's
-# clang is 14, whose compiler-rt is libclang-rt-14-dev.
+# clang is 14, whose compiler-rt is libclang-rt-14-dev.  inih and jansson
+# parse the INI files and take.json (lib/kip_ini.c, lib/kip_json.c).
 PACKAGES="build-essential pkg-config libsundials-dev libgsl-dev libcairo2-dev
 libopencv-dev coinor-libipopt-dev poppler-utils valgrind clang-format
-clang libclang-rt-14-dev"
+clang libclang-rt-14-dev libinih-dev libjansson-dev"
 
 missing=""
 for p in $PACKAGES; do
