@@ -1,3 +1,26 @@
+/* kip_ini: inih parses; this layer adds line numbers, used-key tracking and
+ * kipup's strictness, and guards against inih's compile-time defaults as
+ * Debian builds libinih (r55, checked on the installed library):
+ *
+ *   - an indented line continues the previous value (INI_ALLOW_MULTILINE):
+ *     "a = 1" then "  b = 2" would give a second value for 'a';
+ *   - inline comments start only at a ';' after a space, never at '#';
+ *   - a line longer than its 200-byte buffer (INI_MAX_LINE) is split, the
+ *     rest read as the next line (and the line numbers shift);
+ *   - a section name is cut to 49 characters without a word (MAX_SECTION);
+ *   - 'name: value' is a pair too, '[s] text' drops the text, '[]' and
+ *     empty names and values are accepted;
+ *   - a UTF-8 byte-order mark is skipped on the first line only;
+ *   - the handler is not told the line number.
+ *
+ * So inih is fed through ini_parse_stream() by our own reader, which reads
+ * each line whole (getline, any length), counts it, drops a leading BOM,
+ * strips a '#' or ';' comment wherever it starts and the blanks around what
+ * is left, refuses what kipup never accepted (no '=', an empty key or
+ * value, a malformed section header) and what inih would split or cut (a
+ * line too long for its buffer, a section name over 49 characters), and
+ * hands inih one clean line at a time: the handler then knows the line
+ * number, and inih never sees an indented line or a comment. */
 #define _POSIX_C_SOURCE 200809L
 #include "kip_ini.h"
 
@@ -5,10 +28,24 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* inih's section buffer (ini.c: MAX_SECTION 50, with its NUL). */
+enum { INIH_MAX_SECTION = 49 };
+
+typedef struct reader {
+  FILE *fp;
+  kip_ini *ini;
+  char *buf; /* the current line, as read */
+  size_t cap;
+  int line;       /* of the line inih is parsing */
+  int st;         /* the first error (KIP_OK while none) */
+  int read_errno; /* errno of a failed read, 0 at end of file */
+} reader;
 
 static char *trim(char *s) {
   while (isspace((unsigned char)*s))
@@ -19,16 +56,89 @@ static char *trim(char *s) {
   return s;
 }
 
-static void strip_comment(char *s) {
-  for (char *c = s; *c; c++)
-    if (*c == '#' || *c == ';') {
-      *c = '\0';
-      return;
-    }
+/* The line without its comment and outer blanks, checked the way kipup
+ * always read INI files; KIP_OK with *out = "" for a blank line. */
+static int clean_line(reader *r, char *raw, char **out) {
+  const char *path = r->ini->path;
+  raw[strcspn(raw, "#;")] = '\0';
+  char *s = trim(raw);
+  *out = s;
+  if (!*s)
+    return KIP_OK;
+  if (*s == '[') {
+    char *close = strchr(s, ']');
+    if (!close || close[1] != '\0' || close == s + 1)
+      return kip_error(KIP_EINPUT, "%s:%d: malformed section header '%s'", path,
+                       r->line, s);
+    *close = '\0';
+    char *name = trim(s + 1);
+    if (strlen(name) > INIH_MAX_SECTION)
+      return kip_error(KIP_EINPUT,
+                       "%s:%d: section name longer than %d characters", path,
+                       r->line, INIH_MAX_SECTION);
+    /* inih reads "[name]" with the blanks inside the brackets trimmed. */
+    *out = name - 1;
+    name[-1] = '[';
+    strcat(name, "]");
+    return KIP_OK;
+  }
+  char *eq = strchr(s, '=');
+  if (!eq)
+    return kip_error(KIP_EINPUT, "%s:%d: expected key = value, got '%.40s'",
+                     path, r->line, s);
+  *eq = '\0';
+  char *key = trim(s), *value = trim(eq + 1);
+  if (!*key)
+    return kip_error(KIP_EINPUT, "%s:%d: empty key", path, r->line);
+  if (!*value)
+    return kip_error(KIP_EINPUT, "%s:%d: key '%s' has no value", path, r->line,
+                     key);
+  /* inih splits at the first '=' or ':'. */
+  if (strchr(key, ':'))
+    return kip_error(KIP_EINPUT, "%s:%d: ':' in key '%s'", path, r->line, key);
+  /* inih reads "key=value". */
+  size_t klen = strlen(key);
+  key[klen] = '=';
+  memmove(key + klen + 1, value, strlen(value) + 1);
+  *out = key;
+  return KIP_OK;
 }
 
-static int add_entry(kip_ini *ini, const char *section, const char *key,
-                     const char *value, int line) {
+/* inih's fgets-style reader: one clean line into str (num bytes), or NULL
+ * at the end of the file or at the first error. */
+static char *read_line(char *str, int num, void *stream) {
+  reader *r = stream;
+  if (r->st)
+    return NULL;
+  errno = 0;
+  if (getline(&r->buf, &r->cap, r->fp) < 0) {
+    r->read_errno = ferror(r->fp) ? (errno ? errno : EIO) : 0;
+    return NULL;
+  }
+  r->line++;
+  char *s = r->buf, *clean;
+  if (r->line == 1 && strncmp(s, "\xEF\xBB\xBF", 3) == 0)
+    s += 3;
+  if ((r->st = clean_line(r, s, &clean)))
+    return NULL;
+  /* The line and its newline must fit with the NUL, or inih would read the
+   * rest as another line; what counts is what inih is given. */
+  size_t len = strlen(clean);
+  if (len + 2 > (size_t)num) {
+    r->st = kip_error(KIP_EINPUT,
+                      "%s:%d: line too long: %s has %zu characters, at most %d",
+                      r->ini->path, r->line,
+                      *clean == '[' ? "[section]" : "key=value", len, num - 2);
+    return NULL;
+  }
+  memcpy(str, clean, len);
+  memcpy(str + len, "\n", 2);
+  return str;
+}
+
+static int add_entry(reader *r, const char *section, const char *key,
+                     const char *value) {
+  kip_ini *ini = r->ini;
   size_t klen = strlen(section) + strlen(key) + 2;
   char *full = malloc(klen);
   if (!full)
@@ -38,8 +148,9 @@ static int add_entry(kip_ini *ini, const char *section, const char *key,
     if (strcmp(ini->e[i].key, full) == 0) {
       int first = ini->e[i].line;
       free(full);
-      return kip_error(KIP_EINPUT, "%s:%d: duplicate key '%s' (first on line %d)",
-                       ini->path, line, key, first);
+      return kip_error(KIP_EINPUT,
+                       "%s:%d: duplicate key '%s' (first on line %d)",
+                       ini->path, r->line, key, first);
     }
   kip_ini_entry *ne = realloc(ini->e, (ini->n + 1) * sizeof *ne);
   if (!ne) {
@@ -47,7 +158,7 @@ static int add_entry(kip_ini *ini, const char *section, const char *key,
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
   ini->e = ne;
-  ne[ini->n] = (kip_ini_entry){full, strdup(value), line, 0};
+  ne[ini->n] = (kip_ini_entry){full, strdup(value), r->line, 0};
   if (!ne[ini->n].value) {
     free(full);
     return kip_error(KIP_ESYSTEM, "out of memory");
@@ -56,56 +167,31 @@ static int add_entry(kip_ini *ini, const char *section, const char *key,
   return KIP_OK;
 }
 
-static int parse_line(kip_ini *ini, char *raw, int line, char *section,
-                      size_t seccap) {
-  strip_comment(raw);
-  char *s = trim(raw);
-  if (!*s)
-    return KIP_OK;
-  if (*s == '[') {
-    char *close = strchr(s, ']');
-    if (!close || close[1] != '\0' || close == s + 1)
-      return kip_error(KIP_EINPUT, "%s:%d: malformed section header '%s'",
-                       ini->path, line, s);
-    *close = '\0';
-    char *name = trim(s + 1);
-    if (strlen(name) >= seccap)
-      return kip_error(KIP_EINPUT, "%s:%d: section name too long", ini->path,
-                       line);
-    strcpy(section, name);
-    return KIP_OK;
-  }
-  char *eq = strchr(s, '=');
-  if (!eq)
-    return kip_error(KIP_EINPUT, "%s:%d: expected key = value, got '%.40s'",
-                     ini->path, line, s);
-  *eq = '\0';
-  char *key = trim(s), *value = trim(eq + 1);
-  if (!*key)
-    return kip_error(KIP_EINPUT, "%s:%d: empty key", ini->path, line);
-  if (!*value)
-    return kip_error(KIP_EINPUT, "%s:%d: key '%s' has no value", ini->path,
-                     line, key);
-  return add_entry(ini, section, key, value, line);
+/* inih's handler: nonzero to go on. */
+static int on_pair(void *user, const char *section, const char *name,
+                   const char *value) {
+  reader *r = user;
+  r->st = add_entry(r, section, name, value);
+  return r->st == KIP_OK;
 }
 
 int kip_ini_read_stream(FILE *fp, const char *name, kip_ini *ini) {
   memset(ini, 0, sizeof *ini);
   if (!(ini->path = strdup(name)))
     return kip_error(KIP_ESYSTEM, "out of memory");
-  char section[128] = "";
-  char *buf = NULL;
-  size_t cap = 0;
-  int line = 0, st = KIP_OK;
-  while (getline(&buf, &cap, fp) >= 0) {
-    line++;
-    if ((st = parse_line(ini, buf, line, section, sizeof section)))
-      break;
-  }
-  free(buf);
+  reader r = {.fp = fp, .ini = ini};
+  int bad = ini_parse_stream(read_line, &r, on_pair, &r);
+  free(r.buf);
+  int st = r.st;
   /* A directory opens but does not read: say so instead of "missing key". */
-  if (!st && ferror(fp))
-    st = kip_error(KIP_EINPUT, "%s: read error: %s", name, strerror(errno));
+  if (!st && r.read_errno)
+    st = kip_error(KIP_EINPUT, "%s: read error: %s", name,
+                   strerror(r.read_errno));
+  /* Every line inih sees is one it accepts; should it still complain, its
+   * line number is ours (one line handed per line read). */
+  if (!st && bad)
+    st = kip_error(KIP_EINPUT, "%s:%d: not a line of an INI file", name,
+                   bad > 0 ? bad : r.line);
   if (st)
     kip_ini_free(ini);
   return st;
@@ -178,8 +264,8 @@ int kip_ini_doubles(kip_ini *ini, const char *key, double *out, size_t *n) {
   for (char *tok = strtok_r(copy, ", \t", &save); tok;
        tok = strtok_r(NULL, ", \t", &save)) {
     if (k == cap) {
-      st = kip_error(KIP_EINPUT, "%s:%d: %s: more than %zu values",
-                     ini->path, e->line, key, cap);
+      st = kip_error(KIP_EINPUT, "%s:%d: %s: more than %zu values", ini->path,
+                     e->line, key, cap);
       break;
     }
     if ((st = parse_number(ini, e, tok, &out[k])))
