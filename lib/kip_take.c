@@ -1,3 +1,8 @@
+/* kip_take: take.json, written here in its own layout (one member a line,
+ * eight frame times a line, integers without ".0") and read back through
+ * kip_json, i.e. jansson's tree.  jansson keeps no line per value, so the
+ * reader's messages name the member and the entry of a list instead;
+ * kip-ingest writes one member per key, which locates a value as well. */
 #define _POSIX_C_SOURCE 200809L
 #include "kip_take.h"
 
@@ -48,6 +53,16 @@ static void member_str(FILE *fp, const char *key, const char *s) {
 }
 
 int kip_take_write(const char *path, const kip_take *t) {
+  /* A name in another encoding than UTF-8 (a file's, or an argument in the
+   * command) would make a take.json jansson cannot read back. */
+  const char *const keys[] = {"video", "timing_video", "command", "options"};
+  const char *const text[] = {t->video, t->timing_video, t->command,
+                              t->options};
+  for (int k = 0; k < 4; k++)
+    if (text[k] && !kip_json_is_text(text[k]))
+      return kip_error(KIP_EINPUT,
+                       "%s: \"%s\" is not UTF-8 text, which JSON must be", path,
+                       keys[k]);
   kip_outfile out;
   int st = kip_outfile_open(&out, path);
   if (st)
@@ -89,34 +104,55 @@ int kip_take_write(const char *path, const kip_take *t) {
 }
 
 /* ---- reading ------------------------------------------------------------ */
+/* jansson keeps no line per value: messages name the member, and the entry
+ * of a list by its index ("FILE: \"strobe_frames\"[3]: ..."). */
 typedef struct reader {
   const char *path;
-  const kip_json *root;
+  const json_t *root;
 } reader;
 
-static int need(reader *r, const char *key, kip_json_type type,
-                const kip_json **out) {
-  const kip_json *v = kip_json_get(r->root, key);
+/* What a value is, for messages; JSON_REAL stands for every number
+ * (kip_json reads them all as reals), JSON_TRUE for true and false. */
+static json_type kind(const json_t *v) {
+  json_type t = json_typeof(v);
+  return t == JSON_INTEGER ? JSON_REAL : t == JSON_FALSE ? JSON_TRUE : t;
+}
+
+static const char *kind_name(json_type t) {
+  switch (t) {
+  case JSON_OBJECT: return "an object";
+  case JSON_ARRAY: return "an array";
+  case JSON_STRING: return "a string";
+  case JSON_REAL: return "a number";
+  case JSON_TRUE: return "true or false";
+  default: return "null";
+  }
+}
+
+static int need(reader *r, const char *key, json_type type,
+                const json_t **out) {
+  const json_t *v = json_object_get(r->root, key);
   *out = NULL;
   if (!v)
     return kip_error(KIP_EINPUT, "%s: no member \"%s\"", r->path, key);
-  if (v->type != type)
-    return kip_error(KIP_EINPUT, "%s:%d: \"%s\" has the wrong type", r->path,
-                     v->line, key);
+  if (kind(v) != type)
+    return kip_error(KIP_EINPUT, "%s: \"%s\" has the wrong type: %s, not %s",
+                     r->path, key, kind_name(kind(v)), kind_name(type));
   *out = v;
   return KIP_OK;
 }
 
 static int need_num(reader *r, const char *key, double lo, double hi,
                     double *x) {
-  const kip_json *v = NULL;
-  int st = need(r, key, KIP_JSON_NUMBER, &v);
+  const json_t *v = NULL;
+  int st = need(r, key, JSON_REAL, &v);
   if (st)
     return st;
-  if (!(v->num >= lo && v->num <= hi))
-    return kip_error(KIP_EINPUT, "%s:%d: \"%s\" = %g is out of range", r->path,
-                     v->line, key, v->num);
-  *x = v->num;
+  double d = json_number_value(v);
+  if (!(d >= lo && d <= hi))
+    return kip_error(KIP_EINPUT, "%s: \"%s\" = %g is out of range [%g, %g]",
+                     r->path, key, d, lo, hi);
+  *x = d;
   return KIP_OK;
 }
 
@@ -132,11 +168,11 @@ static int need_int(reader *r, const char *key, int lo, int hi, int *x) {
 }
 
 static int need_str(reader *r, const char *key, char **s) {
-  const kip_json *v = NULL;
-  int st = need(r, key, KIP_JSON_STRING, &v);
+  const json_t *v = NULL;
+  int st = need(r, key, JSON_STRING, &v);
   if (st)
     return st;
-  if (!(*s = strdup(v->str)))
+  if (!(*s = strdup(json_string_value(v))))
     return kip_error(KIP_ESYSTEM, "out of memory");
   return KIP_OK;
 }
@@ -144,38 +180,39 @@ static int need_str(reader *r, const char *key, char **s) {
 /* An array of integers in [lo, hi); strictly increasing when sorted. */
 static int need_ints(reader *r, const char *key, int lo, int hi, int sorted,
                      int **out, int *n) {
-  const kip_json *v = NULL;
-  int st = need(r, key, KIP_JSON_ARRAY, &v);
+  const json_t *v = NULL;
+  int st = need(r, key, JSON_ARRAY, &v);
   if (st)
     return st;
-  *n = (int)v->n;
-  *out = malloc(sizeof **out * (v->n ? v->n : 1));
+  size_t len = json_array_size(v);
+  *n = (int)len;
+  *out = malloc(sizeof **out * (len ? len : 1));
   if (!*out)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  for (size_t k = 0; k < v->n; k++) {
-    const kip_json *e = &v->items[k];
-    if (e->type != KIP_JSON_NUMBER || e->num != floor(e->num) || e->num < lo ||
-        e->num >= hi)
+  for (size_t k = 0; k < len; k++) {
+    const json_t *e = json_array_get(v, k);
+    double d = json_number_value(e); /* 0 for what is no number */
+    if (!json_is_number(e) || d != floor(d) || d < lo || d >= hi)
       return kip_error(KIP_EINPUT,
-                       "%s:%d: \"%s\": element %zu is not a frame index in "
-                       "[%d, %d)",
-                       r->path, e->line, key, k, lo, hi);
-    (*out)[k] = (int)e->num;
+                       "%s: \"%s\"[%zu]: not a frame index in [%d, %d)",
+                       r->path, key, k, lo, hi);
+    (*out)[k] = (int)d;
     if (sorted && k && (*out)[k] <= (*out)[k - 1])
-      return kip_error(KIP_EINPUT, "%s:%d: \"%s\" is not increasing", r->path,
-                       e->line, key);
+      return kip_error(KIP_EINPUT,
+                       "%s: \"%s\"[%zu]: %d after %d, not increasing", r->path,
+                       key, k, (*out)[k], (*out)[k - 1]);
   }
   return KIP_OK;
 }
 
 static int read_members(reader *r, kip_take *t) {
-  const kip_json *v = NULL;
+  const json_t *v = NULL;
   int st;
-  if ((st = need(r, "format", KIP_JSON_STRING, &v)))
+  if ((st = need(r, "format", JSON_STRING, &v)))
     return st;
-  if (strcmp(v->str, "kipup take 1") != 0)
-    return kip_error(KIP_EINPUT, "%s:%d: unknown format \"%s\"", r->path,
-                     v->line, v->str);
+  if (strcmp(json_string_value(v), "kipup take 1") != 0)
+    return kip_error(KIP_EINPUT, "%s: unknown format \"%s\"", r->path,
+                     json_string_value(v));
   if ((st = need_str(r, "video", &t->video)) ||
       (st = need_int(r, "frames", 1, 100000000, &t->frames)) ||
       (st = need_int(r, "width", 1, 100000, &t->width)) ||
@@ -199,9 +236,9 @@ static int read_members(reader *r, kip_take *t) {
   }
   memcpy(t->strobe_roi, roi, sizeof t->strobe_roi);
   free(roi);
-  if ((st = need(r, "roi_in_take", KIP_JSON_BOOL, &v)))
+  if ((st = need(r, "roi_in_take", JSON_TRUE, &v)))
     return st;
-  t->roi_in_take = (int)v->num;
+  t->roi_in_take = json_is_true(v);
   if ((st = need_num(r, "flash_threshold", 0, 1e9, &t->flash_threshold)) ||
       (st = need_int(r, "flashes_expected", 0, 100000000,
                      &t->flashes_expected)) ||
@@ -211,25 +248,27 @@ static int read_members(reader *r, kip_take *t) {
       (st = need_str(r, "command", &t->command)) ||
       (st = need_str(r, "options", &t->options)))
     return st;
-  if ((st = need(r, "frame_times", KIP_JSON_ARRAY, &v)))
+  if ((st = need(r, "frame_times", JSON_ARRAY, &v)))
     return st;
-  if ((int)v->n != t->frames)
+  size_t n = json_array_size(v);
+  if (n != (size_t)t->frames)
     return kip_error(KIP_EINPUT,
-                     "%s:%d: \"frame_times\" has %zu entries, not "
-                     "frames = %d",
-                     r->path, v->line, v->n, t->frames);
+                     "%s: \"frame_times\" has %zu entries, not frames = %d",
+                     r->path, n, t->frames);
   /* kip-ingest writes frame j at j / frame_rate, and the readers time the
    * frames by frame_rate alone: times that say otherwise mean an edited or
    * damaged manifest, which must not be half believed. */
-  for (size_t j = 0; j < v->n; j++) {
-    const kip_json *e = &v->items[j];
+  for (size_t j = 0; j < n; j++) {
+    const json_t *e = json_array_get(v, j);
     double want = (double)j / t->frame_rate;
-    if (e->type != KIP_JSON_NUMBER ||
-        !(fabs(e->num - want) <= 1e-7 * fmax(1, want)))
+    if (!json_is_number(e))
+      return kip_error(KIP_EINPUT, "%s: \"frame_times\"[%zu]: not a number",
+                       r->path, j);
+    if (!(fabs(json_number_value(e) - want) <= 1e-7 * fmax(1, want)))
       return kip_error(KIP_EINPUT,
-                       "%s:%d: \"frame_times\": entry %zu is not %zu / "
+                       "%s: \"frame_times\"[%zu]: %.9g is not %zu / "
                        "frame_rate = %.9g s",
-                       r->path, e->line, j, j, want);
+                       r->path, j, json_number_value(e), j, want);
   }
   /* The lamp in the take itself: the take timed itself, and the lamp's
    * region (masked by kip-digitize) lies inside its frames. */
@@ -252,17 +291,17 @@ static int read_members(reader *r, kip_take *t) {
 
 int kip_take_read(const char *path, kip_take *t) {
   kip_take_init(t);
-  kip_json root;
+  json_t *root;
   int st = kip_json_read(path, &root);
   if (st)
     return st;
-  reader r = {path, &root};
-  if (root.type != KIP_JSON_OBJECT)
-    st = kip_error(KIP_EINPUT, "%s:%d: a take manifest is a JSON object", path,
-                   root.line);
+  reader r = {path, root};
+  if (!json_is_object(root))
+    st = kip_error(KIP_EINPUT, "%s: a take manifest is a JSON object, not %s",
+                   path, kind_name(kind(root)));
   else
     st = read_members(&r, t);
-  kip_json_free(&root);
+  json_decref(root);
   if (st)
     kip_take_free(t);
   return st;

@@ -31,10 +31,13 @@ typedef struct kip_take {
 
 void kip_take_init(kip_take *t);
 void kip_take_free(kip_take *t);
-/* Atomic write (temporary + rename). */
+/* Atomic write (temporary + rename); strings that are not UTF-8 are
+ * refused (JSON holds nothing else). */
 int kip_take_write(const char *path, const kip_take *t);
 /* Strict read: every required member present with the right type and
- * consistent values; errors name path:line. */
+ * consistent values.  Errors name the file and the member, and the entry
+ * of a list by its index (FILE: "frame_times"[12]: ...); JSON syntax
+ * errors name FILE:LINE:COLUMN. */
 int kip_take_read(const char *path, kip_take *t);
 
 /* Resolve the take's video path: as written when it exists, otherwise

@@ -78,7 +78,7 @@ cp "$d/sw.avi" "$d/sw.full.avi"
 awk '/"frame_times"/ { sub(/, [0-9.e-]+,/, ", 0.5,") } { print }' "$d/sw.json" \
   >"$d/times.json"
 expect_refusal take_frame_times_disagree 1 \
-  "times.json:[0-9]+: \"frame_times\": entry 1 is not 1 / frame_rate" "$sto" -- \
+  "times.json: \"frame_times\"\[1\]: 0.5 is not 1 / frame_rate = [0-9.]+ s" "$sto" -- \
   "$B/kip-digitize" "$d/times.json" -o "$sto"
 sed 's/"timing_frames": [0-9]*/"timing_frames": 61/' "$d/sw.json" >"$d/timing.json"
 expect_refusal take_timing_frames 1 \

@@ -73,7 +73,7 @@ ang=$d/angles.sto
 expect_refusal digitize_missing_take 1 "none.json: cannot open" "$ang" -- \
   "$D" "$d/none.json" -o "$ang"
 printf '{"format": "kipup take 1",\n "frames": 3,}\n' >"$d/bad.json"
-expect_refusal digitize_malformed_take 1 "bad.json:2: trailing comma" "$ang" -- \
+expect_refusal digitize_malformed_take 1 "bad.json:2:14: trailing comma before '}'" "$ang" -- \
   "$D" "$d/bad.json" -o "$ang"
 "$I" data/swing.take.avi --strobe-hz $HZ -o "$d/swing.json" 2>/dev/null
 awk '/"frames": 192/ { sub(/192/, "200") } { print }' "$d/swing.json" >"$d/count.json"
