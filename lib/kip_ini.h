@@ -1,5 +1,5 @@
 /* kip_ini: the small key=value files of kipup (subject, limits, boundary
- * conditions, programs).
+ * conditions, programs), parsed by Debian's inih (kip_ini.c says how).
  *
  *   # comment            ; comment
  *   [section]
@@ -7,7 +7,13 @@
  *
  * Keys are looked up as "section.key".  Every key must be used by the
  * program that reads the file (kip_ini_check_unused), so a misspelt key is
- * an error instead of a silently ignored measurement. */
+ * an error instead of a silently ignored measurement; a key twice, a key
+ * without a value, a line without '=' are errors too.  Leading blanks do
+ * not matter (an indented line is a line of its own).  inih's buffers set
+ * two limits, refused with the line number rather than cut: a key=value of
+ * at most 198 characters (comments and the blanks around '=' aside) and a
+ * section name of at most 49.  A UTF-8 byte-order mark at the start is
+ * skipped. */
 #ifndef KIP_INI_H
 #define KIP_INI_H
 
@@ -15,7 +21,7 @@
 #include <stdio.h>
 
 typedef struct kip_ini_entry {
-  char *key;   /* "section.key" (or "key" before any section) */
+  char *key; /* "section.key" (or "key" before any section) */
   char *value;
   int line;
   int used;
