@@ -8,8 +8,9 @@
  *   - a line longer than its 200-byte buffer (INI_MAX_LINE) is split, the
  *     rest read as the next line (and the line numbers shift);
  *   - a section name is cut to 49 characters without a word (MAX_SECTION);
- *   - 'name: value' is a pair too, '[s] text' drops the text, '[]' and
- *     empty names and values are accepted;
+ *   - 'name: value' is a pair too, '[s] text' drops the text, '[ s ]'
+ *     keeps the blanks in the name, '[]' and empty names and values are
+ *     accepted;
  *   - a UTF-8 byte-order mark is skipped on the first line only;
  *   - the handler is not told the line number.
  *
@@ -17,10 +18,13 @@
  * each line whole (getline, any length), counts it, drops a leading BOM,
  * strips a '#' or ';' comment wherever it starts and the blanks around what
  * is left, refuses what kipup never accepted (no '=', an empty key or
- * value, a malformed section header) and what inih would split or cut (a
- * line too long for its buffer, a section name over 49 characters), and
- * hands inih one clean line at a time: the handler then knows the line
- * number, and inih never sees an indented line or a comment. */
+ * value, a malformed section header) and what inih would split, cut or
+ * read otherwise (a line too long for its buffer, a section name over 49
+ * characters, a ':' in a key), and hands inih one clean line at a time:
+ * the handler then knows the line number, and inih never sees an indented
+ * line or a comment.  (Debian's libinih also exports run-time switches,
+ * ini_max_line and friends; upstream inih has none, so they are left
+ * alone.) */
 #define _POSIX_C_SOURCE 200809L
 #include "kip_ini.h"
 

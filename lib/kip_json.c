@@ -44,12 +44,14 @@ static const char *near(const char *msg, char *buf, size_t cap) {
 
 /* The closing bracket at byte pos - 1 follows a comma. */
 static int trailing_comma(const char *text, size_t len, int pos) {
-  if (pos < 2 || (size_t)pos > len || !strchr("]}", text[pos - 1]))
+  if (pos < 2 || (size_t)pos > len ||
+      (text[pos - 1] != ']' && text[pos - 1] != '}'))
     return 0;
-  for (int k = pos - 2; k >= 0; k--)
-    if (!strchr(" \t\r\n", text[k]))
-      return text[k] == ',';
-  return 0;
+  int k = pos - 2;
+  while (k > 0 && (text[k] == ' ' || text[k] == '\t' || text[k] == '\r' ||
+                   text[k] == '\n'))
+    k--;
+  return text[k] == ',';
 }
 
 static int syntax_error(const char *text, size_t len, const char *name,
