@@ -2,7 +2,7 @@
  * and its typed getters, from memory.  Every file format of kipup's small
  * inputs goes through it.  Besides the getters' promises, an accepted file
  * shows none of inih's own habits: no comment or outer blank left in a
- * value, no ':' in a key, and every entry on its own line, in order, within
+ * value, no ':' in a name, and every entry on its own line, in order, within
  * the input (a split long line or a continued value would break these). */
 #include "fuzz.h"
 
@@ -28,8 +28,12 @@ KIP_FUZZ_TARGET(ini) {
   for (size_t i = 0; i < ini.n; i++) {
     const kip_ini_entry *e = &ini.e[i];
     kip_fuzz_require(*e->key && *e->value, "keys and values are not empty");
-    kip_fuzz_require(!strpbrk(e->value, "#;") && !strchr(e->key, ':'),
-                     "no comment in a value, no ':' in a key");
+    /* A section name may hold ':' and '.'; the key's last part is the
+     * name inih split at '='. */
+    const char *dot = strrchr(e->key, '.');
+    kip_fuzz_require(!strpbrk(e->value, "#;") &&
+                         !strchr(dot ? dot + 1 : e->key, ':'),
+                     "no comment in a value, no ':' in a name");
     kip_fuzz_require(
         !isspace((unsigned char)e->value[0]) &&
             !isspace((unsigned char)e->value[strlen(e->value) - 1]),
