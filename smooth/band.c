@@ -39,7 +39,9 @@ double kip_band_get(const kip_band *m, size_t i, size_t j) {
   return *kip_band_ref(m, i, j);
 }
 
-static size_t band_lo(size_t i, size_t b) { return i > b ? i - b : 0; }
+static size_t band_lo(size_t i, size_t b) {
+  return i > b ? i - b : 0;
+}
 
 /* Row i of the factorization: L(i, j) for j < i, then D(i).  The tangent
  * lines are the same sums differentiated term by term (product rule). */
@@ -56,9 +58,10 @@ int kip_band_ldlt(kip_band *g, kip_band *dg) {
         double dk = *kip_band_ref(g, k, k);
         s -= lik * ljk * dk;
         if (dg)
-          ds -= (*kip_band_ref(dg, i, k) * ljk + lik * *kip_band_ref(dg, j, k))
-                    * dk +
-                lik * ljk * *kip_band_ref(dg, k, k);
+          ds -=
+              (*kip_band_ref(dg, i, k) * ljk + lik * *kip_band_ref(dg, j, k)) *
+                  dk +
+              lik * ljk * *kip_band_ref(dg, k, k);
       }
       double dj = *kip_band_ref(g, j, j);
       double lij = s / dj;

@@ -62,7 +62,7 @@
 #define BUTTER_TAIL 1e-15       /* impulse response cut below this */
 
 typedef struct {
-  int ns;                                   /* biquad sections */
+  int ns; /* biquad sections */
   double b[BUTTER_MAX_SECTIONS][3], a[BUTTER_MAX_SECTIONS][3];
 } butter_filter;
 
@@ -135,8 +135,7 @@ static void butter_pass(const butter_filter *f, double *x, size_t len,
 
 /* Linear interpolation over NaN runs; constant beyond the first and last
  * valid sample.  x gets the filled series. */
-static void butter_fill(const double *t, const double *y, size_t n,
-                        double *x) {
+static void butter_fill(const double *t, const double *y, size_t n, double *x) {
   size_t prev = n; /* last valid index seen */
   for (size_t i = 0; i < n; i++) {
     if (isnan(y[i]))
@@ -181,8 +180,7 @@ static void butter_diff(const double *x, size_t n, double dt, double *d1,
   d1[n - 1] = (3.0 * x[n - 1] - 4.0 * x[n - 2] + x[n - 3]) / (2.0 * dt);
   d2[0] = (2.0 * x[0] - 5.0 * x[1] + 4.0 * x[2] - x[3]) / (dt * dt);
   d2[n - 1] =
-      (2.0 * x[n - 1] - 5.0 * x[n - 2] + 4.0 * x[n - 3] - x[n - 4]) /
-      (dt * dt);
+      (2.0 * x[n - 1] - 5.0 * x[n - 2] + 4.0 * x[n - 3] - x[n - 4]) / (dt * dt);
 }
 
 /* Long enough for the filter's transient to die out (about two periods of
@@ -202,8 +200,8 @@ static void butter_setup(butter_work *w, int order, double fc) {
   w->reach = reach > pad + 1 ? reach : pad + 1;
 }
 
-static double butter_rss(butter_work *w, int order, double fc,
-                         const double *x, const double *y) {
+static double butter_rss(butter_work *w, int order, double fc, const double *x,
+                         const double *y) {
   butter_setup(w, order, fc);
   butter_filtfilt(w, x);
   double rss = 0.0;
@@ -343,9 +341,8 @@ static void butter_propagate(butter_work *w, const double *t, const double *y,
  * from 20 % to 40 % of the sampling rate (40 % to 80 % of the Nyquist
  * frequency), where a signal sampled fast enough for film analysis has no
  * power left. */
-static double butter_residual_cutoff(butter_work *w, int order,
-                                     const double *x, const double *y,
-                                     size_t nv) {
+static double butter_residual_cutoff(butter_work *w, int order, const double *x,
+                                     const double *y, size_t nv) {
   const double fs = 1.0 / w->dt, fmax = BUTTER_FC_MAX * fs;
   double fc[BUTTER_GRID], R[BUTTER_GRID];
   for (int g = 0; g < BUTTER_GRID; g++) {
@@ -365,8 +362,8 @@ static double butter_residual_cutoff(butter_work *w, int order,
   double a = (sy - slope * sx) / cnt; /* intercept: noise RMS */
   for (int g = 1; g < BUTTER_GRID; g++)
     if (R[g] <= a && R[g - 1] > a) /* first crossing, interpolated */
-      return fc[g - 1] + (fc[g] - fc[g - 1]) * (R[g - 1] - a) /
-                             (R[g - 1] - R[g]);
+      return fc[g - 1] +
+             (fc[g] - fc[g - 1]) * (R[g - 1] - a) / (R[g - 1] - R[g]);
   int best = 0; /* no crossing: closest approach */
   for (int g = 1; g < BUTTER_GRID; g++)
     if (fabs(R[g] - a) < fabs(R[best] - a))
@@ -380,9 +377,9 @@ typedef struct {
   const double *t, *y, *x; /* times, data (NaN = missing), bridged data */
   double nv;               /* valid samples */
   int order;
-  kip_smooth_select rule;  /* GCV or SIGMA */
-  double arg;              /* gamma, or sigma */
-  double best;             /* smallest criterion so far (for pruning) */
+  kip_smooth_select rule; /* GCV or SIGMA */
+  double arg;             /* gamma, or sigma */
+  double best;            /* smallest criterion so far (for pruning) */
 } butter_crit;
 
 /* (Robust) GCV V = n RSS / (n - tr S)^2 * (gamma + (1 - gamma) tr(S^T S)
@@ -513,10 +510,8 @@ static int butter_check_opts(const kip_smooth_opts *o, double fs) {
       return kip_error(KIP_EUSAGE, "choosing the cutoff by sigma needs a "
                                    "sigma > 0");
     return KIP_OK;
-  case KIP_SELECT_RESIDUAL:
-    return KIP_OK;
-  case KIP_SELECT_EDF:
-    break;
+  case KIP_SELECT_RESIDUAL: return KIP_OK;
+  case KIP_SELECT_EDF: break;
   }
   return kip_error(KIP_EUSAGE, "butterworth chooses its cutoff by gcv, "
                                "sigma, residual or a given cutoff");
@@ -528,17 +523,23 @@ static int butter_choose(const kip_smooth_opts *o, butter_work *w,
                          const double *x, size_t nv, double *fc,
                          kip_smooth_fit *f) {
   switch (o->select) {
-  case KIP_SELECT_GIVEN:
-    *fc = o->cutoff_hz;
-    return KIP_OK;
+  case KIP_SELECT_GIVEN: *fc = o->cutoff_hz; return KIP_OK;
   case KIP_SELECT_RESIDUAL:
     *fc = butter_residual_cutoff(w, o->filter_order, x, y, nv);
     return KIP_OK;
   default: {
-    butter_crit c = {w, b, t, y, x, (double)nv, o->filter_order,
-                     o->select,
-                     o->select == KIP_SELECT_GCV ? o->gcv_gamma : o->sigma,
-                     HUGE_VAL};
+    butter_crit c = {
+        .w = w,
+        .b = b,
+        .t = t,
+        .y = y,
+        .x = x,
+        .nv = (double)nv,
+        .order = o->filter_order,
+        .rule = o->select,
+        .arg = o->select == KIP_SELECT_GCV ? o->gcv_gamma : o->sigma,
+        .best = HUGE_VAL,
+    };
     int st = butter_gcv_cutoff(&c, fc, &f->at_bound);
     if (!st)
       f->score = butter_criterion(log10(*fc), &c);

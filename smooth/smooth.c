@@ -41,28 +41,20 @@ kip_smooth_sd kip_smooth_sd_resolve(const kip_smooth_opts *o) {
 
 const char *kip_smooth_method_name(kip_smooth_method m) {
   switch (m) {
-  case KIP_SMOOTH_SPLINE:
-    return "spline";
-  case KIP_SMOOTH_BUTTERWORTH:
-    return "butterworth";
-  case KIP_SMOOTH_SAVGOL:
-    return "savgol";
+  case KIP_SMOOTH_SPLINE: return "spline";
+  case KIP_SMOOTH_BUTTERWORTH: return "butterworth";
+  case KIP_SMOOTH_SAVGOL: return "savgol";
   }
   return "?";
 }
 
 const char *kip_smooth_select_name(kip_smooth_select s) {
   switch (s) {
-  case KIP_SELECT_GCV:
-    return "gcv";
-  case KIP_SELECT_SIGMA:
-    return "sigma";
-  case KIP_SELECT_EDF:
-    return "dof";
-  case KIP_SELECT_GIVEN:
-    return "given";
-  case KIP_SELECT_RESIDUAL:
-    return "residual";
+  case KIP_SELECT_GCV: return "gcv";
+  case KIP_SELECT_SIGMA: return "sigma";
+  case KIP_SELECT_EDF: return "dof";
+  case KIP_SELECT_GIVEN: return "given";
+  case KIP_SELECT_RESIDUAL: return "residual";
   }
   return "?";
 }
@@ -98,20 +90,18 @@ void kip_smooth_fit_free(kip_smooth_fit *f) {
 
 size_t kip_smooth_min_samples(const kip_smooth_opts *o) {
   switch (o->method) {
-  case KIP_SMOOTH_SPLINE:
-    return (size_t)(2 * o->m);
+  case KIP_SMOOTH_SPLINE: return (size_t)(2 * o->m);
   case KIP_SMOOTH_BUTTERWORTH: {
     /* differences need 4; a filter needs room for its transient */
     size_t k = 3 * (size_t)o->filter_order + 3;
     return k > 10 ? k : 10;
   }
-  case KIP_SMOOTH_SAVGOL:
-    return o->window > 0 ? (size_t)o->window : 1;
+  case KIP_SMOOTH_SAVGOL: return o->window > 0 ? (size_t)o->window : 1;
   }
   return 1;
 }
 
-/* ---- the spline method ---------------------------------------------------- */
+/* ---- the spline method --------------------------------------------------- */
 
 static int smooth_spline_select(const kip_smooth_opts *o, kip_spline *s,
                                 kip_smooth_fit *f) {
@@ -130,8 +120,7 @@ static int smooth_spline_select(const kip_smooth_opts *o, kip_spline *s,
     if (!(o->p >= 0.0))
       return kip_error(KIP_EUSAGE, "smoothing parameter p must be >= 0");
     return kip_spline_fit(s, kip_spline_p_scaled(s, o->p), 1);
-  case KIP_SELECT_RESIDUAL:
-    break;
+  case KIP_SELECT_RESIDUAL: break;
   }
   return kip_error(KIP_EUSAGE, "the spline chooses p by gcv, sigma, edf or "
                                "a given p");
@@ -174,8 +163,7 @@ int kip_smooth_spline(const kip_smooth_opts *o, const double *t,
     f->param = kip_spline_p_physical(&s, s.p);
     f->cutoff_hz = kip_spline_cutoff_hz(&s, s.p);
     f->chosen_by = o->select;
-    f->score = o->select == KIP_SELECT_GCV
-                   ? kip_spline_rgcv(&s, o->gcv_gamma)
+    f->score = o->select == KIP_SELECT_GCV ? kip_spline_rgcv(&s, o->gcv_gamma)
                : o->select == KIP_SELECT_SIGMA ? kip_spline_mse(&s, o->sigma)
                                                : NAN;
   }
@@ -183,7 +171,7 @@ int kip_smooth_spline(const kip_smooth_opts *o, const double *t,
   return st;
 }
 
-/* ---- the driver ----------------------------------------------------------- */
+/* ---- the driver ---------------------------------------------------------- */
 
 static int smooth_check_input(const kip_smooth_opts *o, const double *t,
                               const double *y, size_t n, size_t *nv) {
@@ -199,9 +187,8 @@ static int smooth_check_input(const kip_smooth_opts *o, const double *t,
     return kip_error(KIP_EINPUT, "every value is NaN: nothing to smooth");
   size_t need = kip_smooth_min_samples(o);
   if (*nv < need)
-    return kip_error(KIP_EINPUT,
-                     "%zu valid samples; %s%s needs at least %zu", *nv,
-                     kip_smooth_method_name(o->method),
+    return kip_error(KIP_EINPUT, "%zu valid samples; %s%s needs at least %zu",
+                     *nv, kip_smooth_method_name(o->method),
                      o->method != KIP_SMOOTH_SPLINE ? ""
                      : o->m == 2                    ? " (cubic)"
                                                     : " (quintic)",
@@ -219,22 +206,19 @@ int kip_smooth_column(const kip_smooth_opts *o, const double *t,
     return st;
   f->sd_kind = kip_smooth_sd_resolve(o);
   if (f->sd_kind == KIP_SD_BAYES && !kip_smooth_has_bayes(o->method))
-    return kip_error(KIP_EUSAGE, "%s has no posterior (bayes) sd; use the "
-                                 "operator sd",
+    return kip_error(KIP_EUSAGE,
+                     "%s has no posterior (bayes) sd; use the "
+                     "operator sd",
                      kip_smooth_method_name(o->method));
   f->score = NAN;
   f->cutoff_hz = NAN;
   f->at_bound = 0;
   switch (o->method) {
-  case KIP_SMOOTH_SPLINE:
-    st = kip_smooth_spline(o, t, y, n, f);
-    break;
+  case KIP_SMOOTH_SPLINE: st = kip_smooth_spline(o, t, y, n, f); break;
   case KIP_SMOOTH_BUTTERWORTH:
     st = kip_smooth_butterworth(o, t, y, n, f);
     break;
-  case KIP_SMOOTH_SAVGOL:
-    st = kip_smooth_savgol(o, t, y, n, f);
-    break;
+  case KIP_SMOOTH_SAVGOL: st = kip_smooth_savgol(o, t, y, n, f); break;
   }
   if (st)
     return st;
@@ -248,19 +232,18 @@ int kip_smooth_column(const kip_smooth_opts *o, const double *t,
   }
   for (int d = 0; d < 3; d++)
     for (size_t i = 0; i < n; i++) {
-      f->var[d][i] = f->sd_kind == KIP_SD_BAYES ? f->var_bayes[d][i]
-                                                : f->var_op[d][i];
+      f->var[d][i] =
+          f->sd_kind == KIP_SD_BAYES ? f->var_bayes[d][i] : f->var_op[d][i];
       f->sd[d][i] = f->sigma * sqrt(f->var[d][i]);
     }
   return KIP_OK;
 }
 
-/* ---- Monte Carlo ---------------------------------------------------------- */
+/* ---- Monte Carlo --------------------------------------------------------- */
 
 int kip_smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
-                           const double *y, size_t n,
-                           const kip_smooth_fit *f, int nrep,
-                           unsigned long seed, double *const mc_sd[3],
+                           const double *y, size_t n, const kip_smooth_fit *f,
+                           int nrep, unsigned long seed, double *const mc_sd[3],
                            double ratio[3]) {
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   double *yr = malloc(n * sizeof *yr);
@@ -276,8 +259,8 @@ int kip_smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
    * the fit used. */
   for (int r = 0; r < nrep; r++) {
     for (size_t i = 0; i < n; i++)
-      yr[i] = isnan(y[i]) ? NAN
-                          : f->val[0][i] + gsl_ran_gaussian(rng, f->sigma);
+      yr[i] =
+          isnan(y[i]) ? NAN : f->val[0][i] + gsl_ran_gaussian(rng, f->sigma);
     if ((st = kip_smooth_column(o, t, yr, n, &g)))
       goto done;
     for (int d = 0; d < 3; d++)

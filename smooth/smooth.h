@@ -95,15 +95,15 @@ typedef struct kip_smooth_opts {
 void kip_smooth_opts_default(kip_smooth_opts *o);
 
 typedef struct kip_smooth_fit {
-  size_t n;         /* samples, NaN ones included */
-  double *val[3];   /* value, rate, acceleration at every sample */
-  double *sd[3];    /* their standard deviations */
-  double *var[3];   /* the same per unit data variance (sd^2 / sigma^2) */
-  double *var_op[3];    /* operator variance per unit data variance */
-  double *var_bayes[3]; /* posterior variance per unit data variance
-                           (spline, Butterworth; zero for Savitzky-Golay) */
+  size_t n;              /* samples, NaN ones included */
+  double *val[3];        /* value, rate, acceleration at every sample */
+  double *sd[3];         /* their standard deviations */
+  double *var[3];        /* the same per unit data variance (sd^2 / sigma^2) */
+  double *var_op[3];     /* operator variance per unit data variance */
+  double *var_bayes[3];  /* posterior variance per unit data variance
+                            (spline, Butterworth; zero for Savitzky-Golay) */
   kip_smooth_sd sd_kind; /* what var and sd hold: OPERATOR or BAYES */
-  size_t nvalid;    /* samples that entered the fit */
+  size_t nvalid;         /* samples that entered the fit */
   kip_smooth_select chosen_by;
   double param;     /* spline p (physical), cutoff Hz, or window */
   double cutoff_hz; /* spline: equivalent Butterworth cutoff */
@@ -112,9 +112,9 @@ typedef struct kip_smooth_fit {
   double edf2;      /* tr S^T S over the fitted samples */
   double rss;       /* residual sum of squares over the fitted samples */
   double residual_rms;
-  double sigma;     /* used for the sd columns */
-  int sigma_given;  /* 1: given, 0: residual estimate */
-  double score;     /* criterion at the optimum ((R)GCV, MSE) or NaN */
+  double sigma;    /* used for the sd columns */
+  int sigma_given; /* 1: given, 0: residual estimate */
+  double score;    /* criterion at the optimum ((R)GCV, MSE) or NaN */
 } kip_smooth_fit;
 
 int kip_smooth_fit_alloc(kip_smooth_fit *f, size_t n);
@@ -143,9 +143,8 @@ int kip_smooth_has_bayes(kip_smooth_method m);
  * (sigma^2 var_op): the replicates spread by measurement error alone, so
  * that is the sd they check, whichever sd is reported. */
 int kip_smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
-                           const double *y, size_t n,
-                           const kip_smooth_fit *f, int nrep,
-                           unsigned long seed, double *const mc_sd[3],
+                           const double *y, size_t n, const kip_smooth_fit *f,
+                           int nrep, unsigned long seed, double *const mc_sd[3],
                            double ratio[3]);
 
 /* Names for headers. */

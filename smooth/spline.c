@@ -73,8 +73,8 @@ size_t kip_spline_interval(const kip_spline *s, double x) {
 void kip_spline_basis(const kip_spline *s, size_t i, double x, int nd,
                       double ders[][KIP_SPLINE_KMAX]) {
   enum { K = KIP_SPLINE_KMAX };
-  const int p = s->k - 1;         /* degree */
-  const long span = (long)i + p;  /* knot span index: knots[span] = tau_i */
+  const int p = s->k - 1;        /* degree */
+  const long span = (long)i + p; /* knot span index: knots[span] = tau_i */
   double ndu[K][K], a[2][K], left[K], right[K];
   ndu[0][0] = 1.0;
   for (int j = 1; j <= p; j++) { /* basis values, and knot differences */
@@ -171,8 +171,7 @@ static int spline_knots(kip_spline *s, const double *t) {
   for (size_t i = 0; i < s->n; i++) {
     s->tau[i] = (t[i] - s->t0) / s->h;
     if (i > 0 && !(s->tau[i] > s->tau[i - 1]))
-      return kip_error(KIP_EINPUT, "time does not increase at sample %zu",
-                       i);
+      return kip_error(KIP_EINPUT, "time does not increase at sample %zu", i);
   }
   s->nc = s->n + (size_t)s->k - 2;
   return KIP_OK;
@@ -210,12 +209,13 @@ static void spline_basis_at_knots(kip_spline *s) {
 int kip_spline_init(kip_spline *s, int m, const double *t, size_t n) {
   memset(s, 0, sizeof *s);
   if (m < 2 || m > 3)
-    return kip_error(KIP_EUSAGE, "spline half order m=%d: only 2 (cubic) and "
-                                 "3 (quintic) are built", m);
+    return kip_error(KIP_EUSAGE,
+                     "spline half order m=%d: only 2 (cubic) and "
+                     "3 (quintic) are built",
+                     m);
   if (n < (size_t)(2 * m))
-    return kip_error(KIP_EINPUT,
-                     "%zu samples; the %s spline needs at least %d", n,
-                     m == 2 ? "cubic" : "quintic", 2 * m);
+    return kip_error(KIP_EINPUT, "%zu samples; the %s spline needs at least %d",
+                     n, m == 2 ? "cubic" : "quintic", 2 * m);
   s->m = m;
   s->k = 2 * m;
   s->n = n;
@@ -305,7 +305,7 @@ int kip_spline_set_data(kip_spline *s, const double *y) {
   return spline_fit_poly(s, y);
 }
 
-/* ---- fit for one p -------------------------------------------------------- */
+/* ---- fit for one p ------------------------------------------------------- */
 
 static double spline_knot_value(const kip_spline *s, size_t i) {
   const double *v = &s->bval[i * s->k];
@@ -377,7 +377,7 @@ double kip_spline_mse(const kip_spline *s, double sigma) {
   return s->rss / n + 2.0 * v * s->trace / n - v;
 }
 
-/* ---- choosing p ----------------------------------------------------------- */
+/* ---- choosing p ---------------------------------------------------------- */
 
 typedef struct {
   kip_spline *s;
@@ -398,10 +398,8 @@ static double spline_criterion(double logp, void *vp) {
   switch (c->rule) {
   case KIP_SPLINE_GCV:
     return robust ? kip_spline_rgcv(c->s, c->arg) : kip_spline_gcv(c->s);
-  case KIP_SPLINE_SIGMA:
-    return kip_spline_mse(c->s, c->arg);
-  case KIP_SPLINE_EDF:
-    return c->s->trace - c->arg;
+  case KIP_SPLINE_SIGMA: return kip_spline_mse(c->s, c->arg);
+  case KIP_SPLINE_EDF: return c->s->trace - c->arg;
   }
   return HUGE_VAL;
 }
@@ -418,10 +416,9 @@ static double spline_brent(spline_crit *c, double a, double x, double b,
   gsl_min_fminimizer *mz = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
   if (!mz)
     return x;
-  if (gsl_min_fminimizer_set_with_values(mz, &F, x, fx, a,
-                                         spline_criterion(a, c), b,
-                                         spline_criterion(b, c)) !=
-      GSL_SUCCESS) {
+  if (gsl_min_fminimizer_set_with_values(
+          mz, &F, x, fx, a, spline_criterion(a, c), b,
+          spline_criterion(b, c)) != GSL_SUCCESS) {
     gsl_min_fminimizer_free(mz);
     return x;
   }
@@ -507,7 +504,7 @@ int kip_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
   return kip_spline_fit(s, pow(10.0, logp), 1);
 }
 
-/* ---- units ---------------------------------------------------------------- */
+/* ---- units --------------------------------------------------------------- */
 
 /* sum (y - s)^2 + P int (s^(m)(t))^2 dt with t = h tau gives
  * P h^(1-2m) int (s^(m)(tau))^2 d tau, so p_scaled = P h^(1-2m). */
@@ -527,7 +524,7 @@ double kip_spline_cutoff_hz(const kip_spline *s, double p_scaled) {
   return pow(p_scaled, -1.0 / (2.0 * s->m)) / (2.0 * M_PI * s->h);
 }
 
-/* ---- evaluation ----------------------------------------------------------- */
+/* ---- evaluation ---------------------------------------------------------- */
 
 static double spline_factorial(int j) {
   double f = 1.0;
@@ -562,8 +559,7 @@ static int spline_tau_row(kip_spline *s, double tau, int d, double *row,
   return KIP_OK;
 }
 
-int kip_spline_row(kip_spline *s, double t, int d, double *row,
-                   size_t *start) {
+int kip_spline_row(kip_spline *s, double t, int d, double *row, size_t *start) {
   int st = spline_tau_row(s, (t - s->t0) / s->h, d, row, start);
   double scale = pow(s->h, -d);
   for (int c = 0; c < s->k; c++)
@@ -593,8 +589,8 @@ static double spline_row_var(const kip_spline *s, const kip_band *M,
   return q > 0.0 ? q : 0.0;
 }
 
-int kip_spline_eval(kip_spline *s, double t, int d, double *val,
-                    double *var_op, double *var_bayes) {
+int kip_spline_eval(kip_spline *s, double t, int d, double *val, double *var_op,
+                    double *var_bayes) {
   double row[8];
   size_t start;
   int st = kip_spline_row(s, t, d, row, &start);

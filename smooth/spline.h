@@ -60,10 +60,10 @@ typedef struct kip_spline {
   double *r;      /* data minus its least-squares polynomial (see .c) */
   double poly[4]; /* that polynomial, degree m-1 in u = (tau - uc) / us */
   double uc, us;
-  double p;       /* scaled smoothing parameter of the current fit */
-  double rss;     /* residual sum of squares of the current fit */
-  double trace;   /* tr A: effective number of parameters */
-  double trace2;  /* tr A^2 (only after a fit with covariance) */
+  double p;      /* scaled smoothing parameter of the current fit */
+  double rss;    /* residual sum of squares of the current fit */
+  double trace;  /* tr A: effective number of parameters */
+  double trace2; /* tr A^2 (only after a fit with covariance) */
   int have_cov;
 } kip_spline;
 
@@ -99,7 +99,11 @@ double kip_spline_mse(const kip_spline *s, double sigma);
  * arg, or to reach arg effective degrees of freedom, then fit with
  * covariance.  *at_bound is set to -1/+1 when the optimum lies at the end
  * of the search range. */
-typedef enum { KIP_SPLINE_GCV, KIP_SPLINE_SIGMA, KIP_SPLINE_EDF } kip_spline_rule;
+typedef enum {
+  KIP_SPLINE_GCV,
+  KIP_SPLINE_SIGMA,
+  KIP_SPLINE_EDF
+} kip_spline_rule;
 int kip_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
                       int *at_bound);
 
@@ -121,12 +125,11 @@ double kip_spline_cutoff_hz(const kip_spline *s, double p_scaled);
  *              the prior implies, so on average over the curve it covers
  *              the truth at the nominal rate (Nychka 1988, JASA 83:1134).
  * Here e is the B-spline row of s^(d)(t). */
-int kip_spline_eval(kip_spline *s, double t, int d, double *val,
-                    double *var_op, double *var_bayes);
+int kip_spline_eval(kip_spline *s, double t, int d, double *val, double *var_op,
+                    double *var_bayes);
 
 /* The B-spline row of s^(d)(t): *start and k values; exposed for tests. */
-int kip_spline_row(kip_spline *s, double t, int d, double *row,
-                   size_t *start);
+int kip_spline_row(kip_spline *s, double t, int d, double *row, size_t *start);
 
 /* The k B-splines that are non-zero on knot interval i (tau_i <= x <=
  * tau_{i+1}; they are numbers i .. i+k-1) and their x-derivatives up to

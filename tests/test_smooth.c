@@ -14,7 +14,7 @@
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_matrix.h>
 
-/* ---- band algebra --------------------------------------------------------- */
+/* ---- band algebra -------------------------------------------------------- */
 
 /* A random symmetric band matrix, diagonally dominant (so SPD). */
 static void random_band(kip_band *m, gsl_rng *r, double diag) {
@@ -57,7 +57,8 @@ static void test_band_inverse_and_tangent(void) {
   double worst = 0.0;
   for (size_t i = 0; i < n; i++)
     for (size_t j = i >= b ? i - b : 0; j <= i; j++)
-      worst = fmax(worst, fabs(kip_band_get(&S, i, j) - gsl_matrix_get(D, i, j)));
+      worst =
+          fmax(worst, fabs(kip_band_get(&S, i, j) - gsl_matrix_get(D, i, j)));
   CHECK(worst < 1e-13, "band of the inverse off by %g", worst);
 
   /* solve against the dense inverse */
@@ -141,7 +142,7 @@ static void test_basis_matches_gsl(void) {
   }
 }
 
-/* ---- exactness ------------------------------------------------------------- */
+/* ---- exactness ----------------------------------------------------------- */
 
 /* Uneven times around 62.1 frames/s. */
 static void uneven_times(double *t, size_t n) {
@@ -164,7 +165,8 @@ static void test_spline_polynomial_exact(void) {
     o.select = KIP_SELECT_GIVEN;
     double c[3] = {0.3, -1.7, m == 3 ? 2.1 : 0.0};
     for (size_t i = 0; i < N; i++)
-      y[i] = (i >= 40 && i < 47) ? NAN : c[0] + c[1] * t[i] + c[2] * t[i] * t[i];
+      y[i] =
+          (i >= 40 && i < 47) ? NAN : c[0] + c[1] * t[i] + c[2] * t[i] * t[i];
     double worst[3] = {0};
     for (double lp = -6; lp <= 11; lp += 1.0) {
       kip_smooth_fit f;
@@ -227,7 +229,7 @@ static void test_spline_sinusoid(void) {
   kip_smooth_fit_free(&f);
 }
 
-/* ---- propagated error against brute force --------------------------------- */
+/* ---- propagated error against brute force -------------------------------- */
 
 /* The operator's rows by smoothing unit impulses at fixed parameter: the
  * squared norms must equal the propagated variances at every sample,
@@ -237,7 +239,9 @@ static void check_against_impulses(const kip_smooth_opts *o, const char *what,
   enum { N = 90 };
   double t[N], y[N], imp[N];
   for (size_t i = 0; i < N; i++) {
-    t[i] = o->method == KIP_SMOOTH_BUTTERWORTH ? i / 62.1 : i / 62.1 + 0.002 * sin(3.1 * i);
+    t[i] = o->method == KIP_SMOOTH_BUTTERWORTH
+               ? i / 62.1
+               : i / 62.1 + 0.002 * sin(3.1 * i);
     y[i] = sin(3 * t[i]) + 0.01 * cos(40 * t[i]);
     if (gaps && (i == 0 || i == 17 || i == 18 || i == 50 || i == N - 1))
       y[i] = NAN;
@@ -323,8 +327,8 @@ static void test_bayes_sd_wider(void) {
     kip_smooth_opts_default(&o);
     o.method = cases[c].method;
     o.m = cases[c].m;
-    CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s: %s",
-          cases[c].name, kip_error_message());
+    CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s: %s", cases[c].name,
+          kip_error_message());
     CHECK(f.sd_kind == KIP_SD_BAYES, "%s: default sd is not bayes",
           cases[c].name);
     int wider = 1, reported = 1;
@@ -340,12 +344,11 @@ static void test_bayes_sd_wider(void) {
       }
       ratio[d] = sqrt(sb / so);
     }
-    printf("  %s: RMS bayes sd / operator sd %.3f %.3f %.3f\n",
-           cases[c].name, ratio[0], ratio[1], ratio[2]);
+    printf("  %s: RMS bayes sd / operator sd %.3f %.3f %.3f\n", cases[c].name,
+           ratio[0], ratio[1], ratio[2]);
     CHECK(wider, "%s: a bayes variance fell below the operator variance",
           cases[c].name);
-    CHECK(reported, "%s: sd columns do not hold the bayes sd",
-          cases[c].name);
+    CHECK(reported, "%s: sd columns do not hold the bayes sd", cases[c].name);
     o.sd = KIP_SD_OPERATOR;
     CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", cases[c].name);
     int op = f.sd_kind == KIP_SD_OPERATOR;
@@ -461,7 +464,8 @@ static void test_butterworth_cutoff(void) {
   o.cutoff_hz = fc;
   kip_smooth_fit f;
   kip_smooth_fit_alloc(&f, N);
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
+  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
+        kip_error_message());
   double num = 0, den = 0; /* amplitude by projection, away from the ends */
   for (size_t i = 100; i < N - 100; i++) {
     num += f.val[0][i] * y[i];
@@ -471,7 +475,7 @@ static void test_butterworth_cutoff(void) {
   kip_smooth_fit_free(&f);
 }
 
-/* ---- choosing the parameter ----------------------------------------------- */
+/* ---- choosing the parameter ---------------------------------------------- */
 
 static void noisy_series(double *t, double *y, size_t n, double sigma,
                          unsigned long seed) {
@@ -497,11 +501,13 @@ static void test_select_rules(void) {
 
   o.select = KIP_SELECT_EDF;
   o.edf = 17.5;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
+  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
+        kip_error_message());
   CHECK_CLOSE(f.edf, 17.5, 1e-6);
 
   o.select = KIP_SELECT_GCV;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
+  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
+        kip_error_message());
   double p_gcv = f.param, edf_gcv = f.edf, sig_est = f.sigma;
   CHECK(f.at_bound == 0, "GCV at the end of the range");
   CHECK(fabs(sig_est / sigma - 1) < 0.2, "residual sigma %g vs true %g",
@@ -509,7 +515,8 @@ static void test_select_rules(void) {
 
   o.select = KIP_SELECT_SIGMA;
   o.sigma = sigma;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
+  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
+        kip_error_message());
   printf("  GCV p=%.3g (edf %.2f, sigma estimate %.4f); known sigma p=%.3g "
          "(edf %.2f)\n",
          p_gcv, edf_gcv, sig_est, f.param, f.edf);
@@ -521,7 +528,8 @@ static void test_select_rules(void) {
   double v = f.val[1][40];
   o.select = KIP_SELECT_GIVEN;
   o.p = f.param;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
+  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
+        kip_error_message());
   CHECK_CLOSE(f.val[1][40], v, 1e-9);
 
   o.select = KIP_SELECT_EDF;
@@ -585,7 +593,7 @@ static void test_butterworth_select(void) {
   kip_smooth_fit_free(&f);
 }
 
-/* ---- Monte Carlo ------------------------------------------------------------ */
+/* ---- Monte Carlo --------------------------------------------------------- */
 
 /* With the parameter fixed the replicate sd must match the propagated one
  * (the check --monte-carlo offers).  With GCV re-run per replicate the
@@ -605,8 +613,7 @@ static void test_monte_carlo(void) {
   kip_smooth_fit_alloc(&f, N);
   kip_smooth_column(&o, t, y, N, &f);
   double ratio[3];
-  CHECK(kip_smooth_monte_carlo(&o, t, y, N, &f, 400, 11, NULL, ratio) ==
-            KIP_OK,
+  CHECK(kip_smooth_monte_carlo(&o, t, y, N, &f, 400, 11, NULL, ratio) == KIP_OK,
         "%s", kip_error_message());
   printf("  fixed p: replicate/propagated sd %.3f %.3f %.3f\n", ratio[0],
          ratio[1], ratio[2]);
@@ -623,7 +630,7 @@ static void test_monte_carlo(void) {
   kip_smooth_fit_free(&f);
 }
 
-/* ---- bad input ------------------------------------------------------------- */
+/* ---- bad input ----------------------------------------------------------- */
 
 static void test_bad_input(void) {
   enum { N = 40 };
@@ -682,7 +689,8 @@ static void test_spline_ends_outside(void) {
   kip_smooth_opts_default(&o);
   kip_smooth_fit f;
   kip_smooth_fit_alloc(&f, N);
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
+  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
+        kip_error_message());
   CHECK_CLOSE(f.val[0][0], 1.0, 1e-9);
   CHECK_CLOSE(f.val[1][N - 1], -1.0 + t[N - 1], 1e-9);
   CHECK_CLOSE(f.val[2][N - 1], 1.0, 1e-9);

@@ -46,7 +46,7 @@ typedef struct {
 
 static truth_series kipup;
 
-/* ---- the truth ------------------------------------------------------------ */
+/* ---- the truth ----------------------------------------------------------- */
 
 /* Resampling by cubic Hermite interpolation: value from (value, rate),
  * rate and acceleration from (rate, acceleration), so all three are as
@@ -115,7 +115,8 @@ static void kipup_analytic(truth_series *tr) {
     tr->ydd[0][i] = -1.5 * k * k * cos(k * t) - 0.3 * w1 * w1 * sin(w1 * t);
     tr->y[1][i] = 0.3 + 1.3 * (1 - cos(k * t)) + 0.3 * sin(w2 * t + 0.5);
     tr->yd[1][i] = 1.3 * k * sin(k * t) + 0.3 * w2 * cos(w2 * t + 0.5);
-    tr->ydd[1][i] = 1.3 * k * k * cos(k * t) - 0.3 * w2 * w2 * sin(w2 * t + 0.5);
+    tr->ydd[1][i] =
+        1.3 * k * k * cos(k * t) - 0.3 * w2 * w2 * sin(w2 * t + 0.5);
     tr->y[2][i] = 0.55 * sin(w3 * t + 0.3);
     tr->yd[2][i] = 0.55 * w3 * cos(w3 * t + 0.3);
     tr->ydd[2][i] = -0.55 * w3 * w3 * sin(w3 * t + 0.3);
@@ -134,14 +135,14 @@ static void load_kipup(void) {
          kipup.n);
 }
 
-/* ---- the study ------------------------------------------------------------ */
+/* ---- the study ----------------------------------------------------------- */
 
 typedef struct {
-  double rate_err, acc_err;     /* RMS error / RMS truth, all samples */
-  double rate_rms, acc_rms;     /* RMS truth */
-  double cov_val, cov_rate;     /* interior coverage by +-1 reported sd */
+  double rate_err, acc_err;         /* RMS error / RMS truth, all samples */
+  double rate_rms, acc_rms;         /* RMS truth */
+  double cov_val, cov_rate;         /* interior coverage by +-1 reported sd */
   double cov_val_end, cov_rate_end; /* the EDGE samples at either end */
-  double op_val, op_rate;       /* interior coverage by +-1 operator sd */
+  double op_val, op_rate;           /* interior coverage by +-1 operator sd */
   double e2_rate, e2_acc, t2_rate, t2_acc; /* sums for pooling */
 } angle_stats;
 
@@ -239,8 +240,7 @@ static void print_coverage(const char *what, const angle_stats st[NANG]) {
     printf("  %s %-5s: coverage value %.3f rate %.3f (interior); ends "
            "%.3f %.3f; operator sd alone %.3f %.3f\n",
            what, angle_name[a], st[a].cov_val, st[a].cov_rate,
-           st[a].cov_val_end, st[a].cov_rate_end, st[a].op_val,
-           st[a].op_rate);
+           st[a].cov_val_end, st[a].cov_rate_end, st[a].op_val, st[a].op_rate);
 }
 
 /* The issue's honest error bars: over the replicates, the fraction of
@@ -255,7 +255,7 @@ static void check_band(const char *what, const angle_stats st[NANG]) {
   }
 }
 
-/* ---- against truth -------------------------------------------------------- */
+/* ---- against truth ------------------------------------------------------- */
 
 /* The issue asks rates within 10 % and accelerations within 30 % of their
  * RMS for the default method (the thesis: > 30 % and > 100 %).
@@ -391,8 +391,8 @@ static void test_kipup_gaps(void) {
   CHECK(study(&o, 100, 0.10, 105, st) == KIP_OK, "study failed");
   print_accuracy("spline, 10 % NaN", st);
   for (int a = 0; a < NANG; a++)
-    CHECK(st[a].rate_err < 0.10, "%s rate error with gaps %.3f",
-          angle_name[a], st[a].rate_err);
+    CHECK(st[a].rate_err < 0.10, "%s rate error with gaps %.3f", angle_name[a],
+          st[a].rate_err);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   CHECK(study(&o, 50, 0.10, 106, st) == KIP_OK, "study failed");
   print_accuracy("butterworth, 10 % NaN", st);
@@ -469,13 +469,13 @@ static void test_pezzack(void) {
     kip_smooth_select select;
     int m, window, degree;
   } cases[] = {
-      {"spline quintic gcv (default)", KIP_SMOOTH_SPLINE, KIP_SELECT_GCV, 3,
-       0, 0},
+      {"spline quintic gcv (default)", KIP_SMOOTH_SPLINE, KIP_SELECT_GCV, 3, 0,
+       0},
       {"spline cubic gcv", KIP_SMOOTH_SPLINE, KIP_SELECT_GCV, 2, 0, 0},
-      {"butterworth gcv (default)", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_GCV,
-       0, 0, 0},
-      {"butterworth residual", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_RESIDUAL,
-       0, 0, 0},
+      {"butterworth gcv (default)", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_GCV, 0,
+       0, 0},
+      {"butterworth residual", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_RESIDUAL, 0,
+       0, 0},
       {"savgol 7/3", KIP_SMOOTH_SAVGOL, KIP_SELECT_GIVEN, 0, 7, 3},
   };
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
