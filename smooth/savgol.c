@@ -20,6 +20,10 @@
 #include "smooth.h"
 
 #include "kip_error.h"
+#include "numeric.h"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_linalg.h>
 
 #include <math.h>
 #include <stdlib.h>
@@ -42,50 +46,29 @@ static size_t savgol_nearest(const double *tv, size_t nv, double t) {
 
 /* Weights c[q][j], j < w, of derivative q = 0, 1, 2 at time t of the
  * least-squares polynomial through (tv[j], .).  Local variable u = (t_j -
- * t) / hs keeps the Vandermonde columns of order one; modified
- * Gram-Schmidt gives V = Q R and c_q = Q R^-T (q! / hs^q) e_q. */
-static void savgol_weights(const double *tv, size_t w, int deg, double t,
-                           double *q, double *c[3]) {
+ * t) / hs keeps the Vandermonde columns of order one; with V = Q R (GSL's
+ * Householder QR, numeric.h) c_q = Q R^-T (q! / hs^q) e_q.  qr holds w x
+ * (deg + 1) doubles. */
+static int savgol_weights(const double *tv, size_t w, int deg, double t,
+                          double *qr, double *c[3]) {
   const size_t np = (size_t)deg + 1;
-  double hs = 0.5 * (tv[w - 1] - tv[0]);
-  double R[SAVGOL_MAX_DEGREE + 1][SAVGOL_MAX_DEGREE + 1] = {{0}};
-  for (size_t j = 0; j < w; j++) {
-    double u = (tv[j] - t) / hs, pw = 1.0;
-    for (size_t a = 0; a < np; a++, pw *= u)
-      q[j * np + a] = pw;
-  }
-  for (size_t a = 0; a < np; a++) {
-    for (size_t b = 0; b < a; b++) {
-      double d = 0.0;
-      for (size_t j = 0; j < w; j++)
-        d += q[j * np + b] * q[j * np + a];
-      R[b][a] = d;
-      for (size_t j = 0; j < w; j++)
-        q[j * np + a] -= d * q[j * np + b];
-    }
-    double nn = 0.0;
-    for (size_t j = 0; j < w; j++)
-      nn += q[j * np + a] * q[j * np + a];
-    R[a][a] = sqrt(nn);
-    for (size_t j = 0; j < w; j++)
-      q[j * np + a] /= R[a][a];
-  }
+  double hs = 0.5 * (tv[w - 1] - tv[0]), tau[SAVGOL_MAX_DEGREE + 1];
+  gsl_matrix_view V = gsl_matrix_view_array(qr, w, np);
+  gsl_vector_view tauv = gsl_vector_view_array(tau, np);
+  int st = smooth_poly_qr(tv, t, hs, &V.matrix, &tauv.vector);
+  if (st)
+    return st;
+  gsl_matrix_const_view R = gsl_matrix_const_submatrix(&V.matrix, 0, 0, np, np);
   for (int d = 0; d < 3; d++) {
-    double z[SAVGOL_MAX_DEGREE + 1] = {0}; /* R^T z = e_d */
-    for (size_t a = 0; a < np; a++) {
-      double v = (a == (size_t)d) ? 1.0 : 0.0;
-      for (size_t b = 0; b < a; b++)
-        v -= R[b][a] * z[b];
-      z[a] = v / R[a][a];
-    }
-    double scale = (d == 2 ? 2.0 : 1.0) / pow(hs, d);
-    for (size_t j = 0; j < w; j++) {
-      double v = 0.0;
-      for (size_t a = 0; a < np; a++)
-        v += q[j * np + a] * z[a];
-      c[d][j] = v * scale;
-    }
+    gsl_vector_view cd = gsl_vector_view_array(c[d], w);
+    gsl_vector_view z = gsl_vector_subvector(&cd.vector, 0, np);
+    gsl_vector_set_basis(&cd.vector, (size_t)d);
+    /* R^T z = e_d, then c_d = Q (z; 0) */
+    gsl_blas_dtrsv(CblasUpper, CblasTrans, CblasNonUnit, &R.matrix, &z.vector);
+    gsl_linalg_QR_Qvec(&V.matrix, &tauv.vector, &cd.vector);
+    gsl_vector_scale(&cd.vector, (d == 2 ? 2.0 : 1.0) / pow(hs, d));
   }
+  return KIP_OK;
 }
 
 int kip_smooth_savgol(const kip_smooth_opts *o, const double *t,
@@ -131,7 +114,8 @@ int kip_smooth_savgol(const kip_smooth_opts *o, const double *t,
     size_t s0 = near >= w / 2 ? near - w / 2 : 0;
     if (s0 + w > nv)
       s0 = nv - w;
-    savgol_weights(tv + s0, w, o->degree, t[i], q, c);
+    if ((st = savgol_weights(tv + s0, w, o->degree, t[i], q, c)))
+      goto done;
     for (int d = 0; d < 3; d++) {
       double v = 0.0, ss = 0.0;
       for (size_t j = 0; j < w; j++) {

@@ -1,9 +1,11 @@
 #include "spline.h"
 
 #include "kip_error.h"
+#include "numeric.h"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
+#include <gsl/gsl_linalg.h>
 #include <gsl/gsl_min.h>
 #include <gsl/gsl_roots.h>
 
@@ -248,51 +250,29 @@ static double spline_u(const kip_spline *s, double tau) {
   return (tau - s->uc) / s->us;
 }
 
-/* Least squares on 1, u, .., u^(m-1) by modified Gram-Schmidt (u in
- * [-1, 1], so the monomials are well conditioned for m <= 3). */
+/* Least squares on 1, u, .., u^(m-1) by GSL's Householder QR (numeric.h;
+ * u in [-1, 1], so the monomials are well conditioned for m <= 3); the
+ * residual, r = Q (0; (Q^T y)_m..), comes with the solve. */
 static int spline_fit_poly(kip_spline *s, const double *y) {
   const size_t n = s->n, m = (size_t)s->m;
-  double *q = malloc(n * m * sizeof *q);
+  double *q = malloc(n * m * sizeof *q), tau[4];
   if (!q)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  double R[4][4] = {{0}};
-  for (size_t i = 0; i < n; i++) {
-    double u = spline_u(s, s->tau[i]), pw = 1.0;
-    for (size_t j = 0; j < m; j++, pw *= u)
-      q[i * m + j] = pw;
-  }
-  double c[4] = {0};
-  memcpy(s->r, y, n * sizeof *y);
-  for (size_t j = 0; j < m; j++) {
-    for (size_t l = 0; l < j; l++) {
-      double d = 0.0;
-      for (size_t i = 0; i < n; i++)
-        d += q[i * m + l] * q[i * m + j];
-      R[l][j] = d;
-      for (size_t i = 0; i < n; i++)
-        q[i * m + j] -= d * q[i * m + l];
-    }
-    double nn = 0.0;
-    for (size_t i = 0; i < n; i++)
-      nn += q[i * m + j] * q[i * m + j];
-    R[j][j] = sqrt(nn);
-    double dy = 0.0;
-    for (size_t i = 0; i < n; i++) {
-      q[i * m + j] /= R[j][j];
-      dy += q[i * m + j] * s->r[i];
-    }
-    c[j] = dy;
-    for (size_t i = 0; i < n; i++)
-      s->r[i] -= dy * q[i * m + j];
-  }
-  for (size_t j = m; j-- > 0;) { /* R poly = c */
-    double v = c[j];
-    for (size_t l = j + 1; l < m; l++)
-      v -= R[j][l] * s->poly[l];
-    s->poly[j] = v / R[j][j];
+  gsl_matrix_view V = gsl_matrix_view_array(q, n, m);
+  gsl_vector_view tauv = gsl_vector_view_array(tau, m);
+  int st = smooth_poly_qr(s->tau, s->uc, s->us, &V.matrix, &tauv.vector);
+  if (!st) {
+    gsl_vector_const_view b = gsl_vector_const_view_array(y, n);
+    gsl_vector_view x = gsl_vector_view_array(s->poly, m);
+    gsl_vector_view r = gsl_vector_view_array(s->r, n);
+    int gs = gsl_linalg_QR_lssolve(&V.matrix, &tauv.vector, &b.vector,
+                                   &x.vector, &r.vector);
+    if (gs != GSL_SUCCESS)
+      st = kip_error(KIP_ENUMERIC, "least-squares polynomial: %s",
+                     gsl_strerror(gs));
   }
   free(q);
-  return KIP_OK;
+  return st;
 }
 
 int kip_spline_set_data(kip_spline *s, const double *y) {

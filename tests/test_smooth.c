@@ -4,6 +4,7 @@
  * (every smooth/ file but the command line) is compiled in here. */
 #include "../smooth/band.c"
 #include "../smooth/butterworth.c"
+#include "../smooth/numeric.c"
 #include "../smooth/savgol.c"
 #include "../smooth/smooth.c"
 #include "../smooth/spline.c"
@@ -187,6 +188,54 @@ static void test_spline_polynomial_exact(void) {
            m, m - 1, worst[0], worst[1], worst[2]);
     for (int d = 0; d < 3; d++)
       CHECK(worst[d] < 1e-9, "m=%d derivative %d off by %g", m, d, worst[d]);
+  }
+}
+
+/* Savitzky-Golay reproduces a polynomial of its window's degree, with its
+ * derivatives, at every sample: centred, off centre at the ends, across a
+ * gap and on uneven time (the weights come from a Householder QR, whose Q
+ * is orthogonal to rounding). */
+static void test_savgol_polynomial_exact(void) {
+  enum { N = 150 };
+  double t[N], y[N];
+  uneven_times(t, N);
+  const struct { int window, degree; } cases[] = {{7, 3}, {15, 5}};
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    const int deg = cases[c].degree;
+    kip_smooth_opts o;
+    kip_smooth_opts_default(&o);
+    o.method = KIP_SMOOTH_SAVGOL;
+    o.window = cases[c].window;
+    o.degree = deg;
+    double truth[N][3], scale[3] = {0}, worst[3] = {0};
+    for (size_t i = 0; i < N; i++) {
+      double x = t[i] - 1.2, v = 0, dv = 0, ddv = 0; /* sum_k x^k / (k+1) */
+      for (int k = deg; k >= 0; k--) {
+        ddv = ddv * x + 2 * dv;
+        dv = dv * x + v;
+        v = v * x + 1.0 / (k + 1);
+      }
+      truth[i][0] = v;
+      truth[i][1] = dv;
+      truth[i][2] = ddv;
+      y[i] = (i >= 40 && i < 47) ? NAN : v;
+      for (int d = 0; d < 3; d++)
+        scale[d] = fmax(scale[d], fabs(truth[i][d]));
+    }
+    kip_smooth_fit f;
+    kip_smooth_fit_alloc(&f, N);
+    CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
+          kip_error_message());
+    for (size_t i = 0; i < N; i++)
+      for (int d = 0; d < 3; d++)
+        worst[d] = fmax(worst[d], fabs(f.val[d][i] - truth[i][d]) / scale[d]);
+    kip_smooth_fit_free(&f);
+    printf("  savgol %d/%d, polynomial of degree %d: max relative error "
+           "%.1e %.1e %.1e (value, rate, acceleration)\n",
+           o.window, deg, deg, worst[0], worst[1], worst[2]);
+    for (int d = 0; d < 3; d++)
+      CHECK(worst[d] < 1e-11, "savgol %d/%d derivative %d off by %g", o.window,
+            deg, d, worst[d]);
   }
 }
 
@@ -702,6 +751,7 @@ int main(void) {
   KIP_RUN(test_band_inverse_and_tangent);
   KIP_RUN(test_basis_matches_gsl);
   KIP_RUN(test_spline_polynomial_exact);
+  KIP_RUN(test_savgol_polynomial_exact);
   KIP_RUN(test_spline_sinusoid);
   KIP_RUN(test_spline_ends_outside);
   KIP_RUN(test_propagation_matches_operator);

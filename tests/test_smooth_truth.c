@@ -19,6 +19,7 @@
  * and the shortfall stays visible in the output. */
 #include "../smooth/band.c"
 #include "../smooth/butterworth.c"
+#include "../smooth/numeric.c"
 #include "../smooth/savgol.c"
 #include "../smooth/smooth.c"
 #include "../smooth/spline.c"
