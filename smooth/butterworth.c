@@ -46,9 +46,7 @@
 #include "smooth.h"
 
 #include "kip_error.h"
-
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_min.h>
+#include "numeric.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -59,6 +57,7 @@
 #define BUTTER_GRID 400         /* residual analysis: cutoffs tried */
 #define BUTTER_FC_MAX 0.4       /* highest cutoff tried, x sampling rate */
 #define BUTTER_LOG_STEP 0.04    /* GCV scan: step in log10 fc (10 %) */
+#define BUTTER_BRENT_TOL 1e-4   /* Brent's final bracket in log10 fc */
 #define BUTTER_TAIL 1e-15       /* impulse response cut below this */
 
 typedef struct {
@@ -413,32 +412,6 @@ static double butter_criterion(double lf, void *vp) {
   return butter_criterion_at(vp, lf, 0);
 }
 
-/* Brent's method (GSL) inside the grid bracket [a, b] around x. */
-static double butter_brent(butter_crit *c, double a, double x, double b,
-                           double fx) {
-  gsl_function F = {butter_criterion, c};
-  gsl_min_fminimizer *mz = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
-  if (!mz)
-    return x;
-  double fa = butter_criterion(a, c), fb = butter_criterion(b, c);
-  if (gsl_min_fminimizer_set_with_values(mz, &F, x, fx, a, fa, b, fb) !=
-      GSL_SUCCESS) {
-    gsl_min_fminimizer_free(mz);
-    return x;
-  }
-  for (int it = 0; it < 100; it++) {
-    if (gsl_min_fminimizer_iterate(mz) != GSL_SUCCESS)
-      break;
-    if (gsl_min_test_interval(gsl_min_fminimizer_x_lower(mz),
-                              gsl_min_fminimizer_x_upper(mz), 1e-4,
-                              0.0) == GSL_SUCCESS)
-      break;
-  }
-  double best = gsl_min_fminimizer_x_minimum(mz);
-  gsl_min_fminimizer_free(mz);
-  return best;
-}
-
 /* The criterion over log10 fc from half a cycle over the record, fs / 2n,
  * to BUTTER_FC_MAX fs, from the top down (the cheap, short windows first,
  * so that the pruning bound bites on the expensive low cutoffs); Brent
@@ -468,7 +441,8 @@ static int butter_gcv_cutoff(butter_crit *c, double *fc, int *at_bound) {
   *at_bound = ibest == ng - 1 ? -1 : ibest == 0 ? 1 : 0;
   double x = lo + step * (double)ibest;
   if (!*at_bound)
-    x = butter_brent(c, x - step, x, x + step, fbest);
+    x = smooth_brent(butter_criterion, c, x - step, x, x + step, fbest,
+                     BUTTER_BRENT_TOL);
   *fc = pow(10.0, x);
   return KIP_OK;
 }

@@ -1,5 +1,8 @@
 /* numeric: the GSL steps that more than one smoother takes, set up once.
  *
+ * Minimizing a criterion: the spline's p and the Butterworth cutoff are
+ * each chosen by a grid scan that Brent's method then polishes.
+ *
  * Least-squares polynomials: Savitzky-Golay fits one in every window
  * (savgol.c) and the spline removes the data's least-squares polynomial of
  * degree m-1 before its band solve (spline.c).  Both are small and dense
@@ -14,6 +17,17 @@
 #include <gsl/gsl_vector.h>
 
 #include <stddef.h>
+
+/* Brent's method (GSL's gsl_min_fminimizer_brent) polishing the best point
+ * x of a grid scan, value fx, inside the bracket [a, b] of its two
+ * neighbours, until the bracket is narrower than tol (absolute, in x) or
+ * after 100 iterations.  f(a) and f(b) are evaluated here, in that order.
+ * Where GSL cannot start (fx not below both ends) or stops, the best point
+ * it has is returned, x at worst: a polish never loses the grid's
+ * minimum.  The smoothers scan their whole range first because GCV can
+ * dip spuriously near interpolation (spline.c). */
+double smooth_brent(double (*f)(double x, void *params), void *params, double a,
+                    double x, double b, double fx, double tol);
 
 /* The Householder QR (GSL) of the Vandermonde matrix of 1, u, .., u^(np-1)
  * at u_j = (x_j - c) / s for the n = qr->size1 points x_j, np = qr->size2

@@ -6,7 +6,6 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_linalg.h>
-#include <gsl/gsl_min.h>
 #include <gsl/gsl_roots.h>
 
 #include <math.h>
@@ -22,6 +21,7 @@
 #define SPLINE_LOG_P_MIN (-6.0)
 #define SPLINE_LOG_P_CAP 11.0
 #define SPLINE_GRID_STEP 0.25
+#define SPLINE_BRENT_TOL 1e-5 /* Brent's final bracket in log10 p */
 
 void kip_spline_free(kip_spline *s) {
   free(s->tau);
@@ -389,32 +389,6 @@ static double spline_log_p_max(const kip_spline *s) {
   return hi < SPLINE_LOG_P_CAP ? hi : SPLINE_LOG_P_CAP;
 }
 
-/* Brent's method (GSL) inside the grid bracket [a, b] around x. */
-static double spline_brent(spline_crit *c, double a, double x, double b,
-                           double fx) {
-  gsl_function F = {spline_criterion, c};
-  gsl_min_fminimizer *mz = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
-  if (!mz)
-    return x;
-  if (gsl_min_fminimizer_set_with_values(
-          mz, &F, x, fx, a, spline_criterion(a, c), b,
-          spline_criterion(b, c)) != GSL_SUCCESS) {
-    gsl_min_fminimizer_free(mz);
-    return x;
-  }
-  for (int it = 0; it < 100; it++) {
-    if (gsl_min_fminimizer_iterate(mz) != GSL_SUCCESS)
-      break;
-    double lo = gsl_min_fminimizer_x_lower(mz);
-    double hi = gsl_min_fminimizer_x_upper(mz);
-    if (gsl_min_test_interval(lo, hi, 1e-5, 0.0) == GSL_SUCCESS)
-      break;
-  }
-  double best = gsl_min_fminimizer_x_minimum(mz);
-  gsl_min_fminimizer_free(mz);
-  return best;
-}
-
 /* GCV and the MSE criterion can have several local minima (the quintic
  * GCV curve is often flat, with a spurious dip near interpolation), so the
  * whole range is scanned first and Brent only polishes the best grid
@@ -438,7 +412,8 @@ static int spline_minimize(spline_crit *c, double *logp, int *at_bound) {
   *at_bound = ibest == 0 ? -1 : ibest == ng - 1 ? 1 : 0;
   double x = lo + step * (double)ibest;
   if (!*at_bound)
-    x = spline_brent(c, x - step, x, x + step, fbest);
+    x = smooth_brent(spline_criterion, c, x - step, x, x + step, fbest,
+                     SPLINE_BRENT_TOL);
   *logp = x;
   return KIP_OK;
 }
