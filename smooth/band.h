@@ -24,34 +24,34 @@ typedef struct kip_band {
   double *a;
 } kip_band;
 
-int kip_band_alloc(kip_band *m, size_t n, size_t b);
-void kip_band_free(kip_band *m);
-void kip_band_zero(kip_band *m);
-void kip_band_copy(kip_band *dst, const kip_band *src);
+int smooth_band_alloc(kip_band *m, size_t n, size_t b);
+void smooth_band_free(kip_band *m);
+void smooth_band_zero(kip_band *m);
+void smooth_band_copy(kip_band *dst, const kip_band *src);
 
 /* Element (i, j) of the symmetric matrix, either triangle; 0 outside. */
-double kip_band_get(const kip_band *m, size_t i, size_t j);
+double smooth_band_get(const kip_band *m, size_t i, size_t j);
 /* Pointer to stored element (i, j), j <= i, |i - j| <= b. */
-static inline double *kip_band_ref(const kip_band *m, size_t i, size_t j) {
+static inline double *smooth_band_ref(const kip_band *m, size_t i, size_t j) {
   return &m->a[i * (m->b + 1) + (j + m->b - i)];
 }
 
 /* In place: g <- its LDL^T factors (unit L strictly below the diagonal, D on
  * it).  If dg is not NULL it holds dG/dp on entry and d(factors)/dp on
  * return.  KIP_ENUMERIC if a pivot is not positive. */
-int kip_band_ldlt(kip_band *g, kip_band *dg);
+int smooth_band_ldlt(kip_band *g, kip_band *dg);
 
-/* Solve G x = rhs in place with the factors of kip_band_ldlt. */
-void kip_band_solve(const kip_band *f, double *x);
+/* Solve G x = rhs in place with the factors of smooth_band_ldlt. */
+void smooth_band_solve(const kip_band *f, double *x);
 
 /* s <- the band of G^-1 from the factors f; if df and ds are not NULL also
  * ds <- d(band of G^-1)/dp from the tangent factors df. */
-void kip_band_inverse(const kip_band *f, const kip_band *df, kip_band *s,
-                      kip_band *ds);
+void smooth_band_inverse(const kip_band *f, const kip_band *df, kip_band *s,
+                         kip_band *ds);
 
 /* x^T M x for a vector x that is zero except x[start .. start+len-1]
  * (given as v[0 .. len-1]), M symmetric band. */
-double kip_band_quad(const kip_band *m, size_t start, const double *v,
-                     size_t len);
+double smooth_band_quad(const kip_band *m, size_t start, const double *v,
+                        size_t len);
 
 #endif

@@ -546,8 +546,8 @@ static int butter_run(const kip_smooth_opts *o, butter_work *w,
   return KIP_OK;
 }
 
-int kip_smooth_butterworth(const kip_smooth_opts *o, const double *t,
-                           const double *y, size_t n, kip_smooth_fit *f) {
+int smooth_butterworth(const kip_smooth_opts *o, const double *t,
+                       const double *y, size_t n, kip_smooth_fit *f) {
   butter_work w = {.n = n};
   int st = butter_check_spacing(t, n, &w.dt);
   if (!st)

@@ -329,8 +329,8 @@ static int resolve_options(smooth_args *a) {
     if (a->method_opt[m] && (int)o->method != m)
       return kip_error(KIP_EUSAGE, "%s is an option of --method %s, not %s",
                        a->method_opt[m],
-                       kip_smooth_method_name((kip_smooth_method)m),
-                       kip_smooth_method_name(o->method));
+                       smooth_method_name((kip_smooth_method)m),
+                       smooth_method_name(o->method));
   if (a->fit_opt && o->method == KIP_SMOOTH_SAVGOL)
     return kip_error(KIP_EUSAGE, "%s is an option of --method spline and "
                                  "butterworth, not savgol",
@@ -362,7 +362,7 @@ static int resolve_options(smooth_args *a) {
                        "%d",
                        o->window, o->degree + 2);
   }
-  if (o->sd == KIP_SD_BAYES && !kip_smooth_has_bayes(o->method))
+  if (o->sd == KIP_SD_BAYES && !smooth_has_bayes(o->method))
     return kip_error(KIP_EUSAGE, "--sd bayes: only for --method spline or "
                                  "butterworth (savgol has no posterior sd)");
   if (o->method == KIP_SMOOTH_BUTTERWORTH && o->filter_order % 2)
@@ -373,7 +373,7 @@ static int resolve_options(smooth_args *a) {
 
 static int parse_args(smooth_args *a, int argc, char **argv) {
   memset(a, 0, sizeof *a);
-  kip_smooth_opts_default(&a->o);
+  smooth_opts_default(&a->o);
   a->seed = 1;
   for (int i = 1; i < argc; i++) {
     int st = parse_one(a, argc, argv, &i);
@@ -538,8 +538,8 @@ static const char *const sd_text_operator =
     "sqrt(diag(L L^T)): measurement error alone, not the smoothing bias";
 
 static int record_sd(kip_sto *s, const kip_smooth_opts *o) {
-  kip_smooth_sd k = kip_smooth_sd_resolve(o);
-  int has = kip_smooth_has_bayes(o->method);
+  kip_smooth_sd k = smooth_sd_resolve(o);
+  int has = smooth_has_bayes(o->method);
   int st = kip_sto_set_meta(s, "sd", "%s",
                             k == KIP_SD_BAYES ? sd_text_bayes(o->method)
                                               : sd_text_operator);
@@ -564,7 +564,7 @@ static int record_sd(kip_sto *s, const kip_smooth_opts *o) {
 
 static int record_method(kip_sto *s, const smooth_args *a) {
   const kip_smooth_opts *o = &a->o;
-  int st = kip_sto_set_meta(s, "method", "%s", kip_smooth_method_name(o->method));
+  int st = kip_sto_set_meta(s, "method", "%s", smooth_method_name(o->method));
   if (st)
     return st;
   switch (o->method) {
@@ -644,7 +644,7 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
     PER_COLUMN("p", "%.6g", f->param);
   if (m != KIP_SMOOTH_SAVGOL)
     PER_COLUMN("cutoff_hz", "%.4g", f->cutoff_hz);
-  PER_COLUMN("chosen_by", "%s", kip_smooth_select_name(f->chosen_by));
+  PER_COLUMN("chosen_by", "%s", smooth_select_name(f->chosen_by));
   int searched = m != KIP_SMOOTH_SAVGOL && (a->o.select == KIP_SELECT_GCV ||
                                              a->o.select == KIP_SELECT_SIGMA);
   if (m == KIP_SMOOTH_SPLINE)
@@ -679,7 +679,7 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
              !f->sigma_given           ? "residual"
              : res[k].from_calibration ? "calibration"
                                        : "given");
-  if (kip_smooth_has_bayes(m))
+  if (smooth_has_bayes(m))
     PER_COLUMN(res[0].fit.sd_kind == KIP_SD_BAYES ? "sd_operator_ratio"
                                                   : "sd_bayes_ratio",
                "%.3f,%.3f,%.3f", sd_alt_ratio(f, 0), sd_alt_ratio(f, 1),
@@ -842,16 +842,16 @@ static int smooth_one(const smooth_args *a, const kip_sto *in, int col,
   int st = column_opts(a, in->colnames[col], &o, &r->from_calibration);
   if (st)
     return st;
-  st = kip_smooth_fit_alloc(&r->fit, n);
+  st = smooth_fit_alloc(&r->fit, n);
   if (!st)
-    st = kip_smooth_column(&o, t, y, n, &r->fit);
+    st = smooth_column(&o, t, y, n, &r->fit);
   if (!st && a->mc) {
     for (int d = 0; d < 3 && !st; d++)
       if (!(r->mc_sd[d] = calloc(n, sizeof(double))))
         st = kip_error(KIP_ESYSTEM, "out of memory");
     if (!st)
-      st = kip_smooth_monte_carlo(&o, t, y, n, &r->fit, a->mc, a->seed,
-                                  r->mc_sd, r->mc_ratio);
+      st = smooth_monte_carlo(&o, t, y, n, &r->fit, a->mc, a->seed, r->mc_sd,
+                              r->mc_ratio);
   }
   if (st && st != KIP_ESYSTEM) {
     char msg[1024];
@@ -884,7 +884,7 @@ static int run(const smooth_args *a, int argc, char **argv) {
   for (int k = 0; !st && k < nc; k++) {
     kip_progress(PROG ": %s: smoothing '%s' (%zu samples, %s)", a->in,
                  in.colnames[cols[k]], in.nrows,
-                 kip_smooth_method_name(a->o.method));
+                 smooth_method_name(a->o.method));
     st = smooth_one(a, &in, cols[k], t, y, &res[k]);
   }
   if (!st)
@@ -896,7 +896,7 @@ static int run(const smooth_args *a, int argc, char **argv) {
   if (!st)
     kip_progress(PROG ": wrote %s", a->out);
   for (int k = 0; res && k < nc; k++) {
-    kip_smooth_fit_free(&res[k].fit);
+    smooth_fit_free(&res[k].fit);
     for (int d = 0; d < 3; d++)
       free(res[k].mc_sd[d]);
   }

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-void kip_smooth_opts_default(kip_smooth_opts *o) {
+void smooth_opts_default(kip_smooth_opts *o) {
   memset(o, 0, sizeof *o);
   o->method = KIP_SMOOTH_SPLINE;
   o->select = KIP_SELECT_GCV;
@@ -27,19 +27,19 @@ void kip_smooth_opts_default(kip_smooth_opts *o) {
   o->sd = KIP_SD_DEFAULT;
 }
 
-int kip_smooth_has_bayes(kip_smooth_method m) {
+int smooth_has_bayes(kip_smooth_method m) {
   return m == KIP_SMOOTH_SPLINE || m == KIP_SMOOTH_BUTTERWORTH;
 }
 
 /* The posterior sd where the method has one: it is the honest error bar
  * (smooth.h); the operator sd only on request. */
-kip_smooth_sd kip_smooth_sd_resolve(const kip_smooth_opts *o) {
+kip_smooth_sd smooth_sd_resolve(const kip_smooth_opts *o) {
   if (o->sd != KIP_SD_DEFAULT)
     return o->sd;
-  return kip_smooth_has_bayes(o->method) ? KIP_SD_BAYES : KIP_SD_OPERATOR;
+  return smooth_has_bayes(o->method) ? KIP_SD_BAYES : KIP_SD_OPERATOR;
 }
 
-const char *kip_smooth_method_name(kip_smooth_method m) {
+const char *smooth_method_name(kip_smooth_method m) {
   switch (m) {
   case KIP_SMOOTH_SPLINE: return "spline";
   case KIP_SMOOTH_BUTTERWORTH: return "butterworth";
@@ -48,7 +48,7 @@ const char *kip_smooth_method_name(kip_smooth_method m) {
   return "?";
 }
 
-const char *kip_smooth_select_name(kip_smooth_select s) {
+const char *smooth_select_name(kip_smooth_select s) {
   switch (s) {
   case KIP_SELECT_GCV: return "gcv";
   case KIP_SELECT_SIGMA: return "sigma";
@@ -59,7 +59,7 @@ const char *kip_smooth_select_name(kip_smooth_select s) {
   return "?";
 }
 
-int kip_smooth_fit_alloc(kip_smooth_fit *f, size_t n) {
+int smooth_fit_alloc(kip_smooth_fit *f, size_t n) {
   memset(f, 0, sizeof *f);
   f->n = n;
   for (int d = 0; d < 3; d++) {
@@ -70,14 +70,14 @@ int kip_smooth_fit_alloc(kip_smooth_fit *f, size_t n) {
     f->var_bayes[d] = calloc(n, sizeof(double));
     if (!f->val[d] || !f->sd[d] || !f->var[d] || !f->var_op[d] ||
         !f->var_bayes[d]) {
-      kip_smooth_fit_free(f);
+      smooth_fit_free(f);
       return kip_error(KIP_ESYSTEM, "out of memory");
     }
   }
   return KIP_OK;
 }
 
-void kip_smooth_fit_free(kip_smooth_fit *f) {
+void smooth_fit_free(kip_smooth_fit *f) {
   for (int d = 0; d < 3; d++) {
     free(f->val[d]);
     free(f->sd[d]);
@@ -88,7 +88,7 @@ void kip_smooth_fit_free(kip_smooth_fit *f) {
   memset(f, 0, sizeof *f);
 }
 
-size_t kip_smooth_min_samples(const kip_smooth_opts *o) {
+size_t smooth_min_samples(const kip_smooth_opts *o) {
   switch (o->method) {
   case KIP_SMOOTH_SPLINE: return (size_t)(2 * o->m);
   case KIP_SMOOTH_BUTTERWORTH: {
@@ -109,25 +109,25 @@ static int smooth_spline_select(const kip_smooth_opts *o, kip_spline *s,
   case KIP_SELECT_GCV:
     if (!(o->gcv_gamma > 0.0 && o->gcv_gamma <= 1.0))
       return kip_error(KIP_EUSAGE, "GCV gamma must be in (0, 1]");
-    return kip_spline_choose(s, KIP_SPLINE_GCV, o->gcv_gamma, &f->at_bound);
+    return smooth_spline_choose(s, KIP_SPLINE_GCV, o->gcv_gamma, &f->at_bound);
   case KIP_SELECT_SIGMA:
     if (!(o->sigma > 0.0))
       return kip_error(KIP_EUSAGE, "choosing p by sigma needs a sigma > 0");
-    return kip_spline_choose(s, KIP_SPLINE_SIGMA, o->sigma, &f->at_bound);
+    return smooth_spline_choose(s, KIP_SPLINE_SIGMA, o->sigma, &f->at_bound);
   case KIP_SELECT_EDF:
-    return kip_spline_choose(s, KIP_SPLINE_EDF, o->edf, &f->at_bound);
+    return smooth_spline_choose(s, KIP_SPLINE_EDF, o->edf, &f->at_bound);
   case KIP_SELECT_GIVEN:
     if (!(o->p >= 0.0))
       return kip_error(KIP_EUSAGE, "smoothing parameter p must be >= 0");
-    return kip_spline_fit(s, kip_spline_p_scaled(s, o->p), 1);
+    return smooth_spline_fit(s, smooth_spline_p_scaled(s, o->p), 1);
   case KIP_SELECT_RESIDUAL: break;
   }
   return kip_error(KIP_EUSAGE, "the spline chooses p by gcv, sigma, edf or "
                                "a given p");
 }
 
-int kip_smooth_spline(const kip_smooth_opts *o, const double *t,
-                      const double *y, size_t n, kip_smooth_fit *f) {
+int smooth_spline(const kip_smooth_opts *o, const double *t, const double *y,
+                  size_t n, kip_smooth_fit *f) {
   double *tv = malloc(n * sizeof *tv), *yv = malloc(n * sizeof *yv);
   if (!tv || !yv) {
     free(tv);
@@ -141,33 +141,34 @@ int kip_smooth_spline(const kip_smooth_opts *o, const double *t,
       yv[nv++] = y[i];
     }
   kip_spline s;
-  int st = kip_spline_init(&s, o->m, tv, nv);
+  int st = smooth_spline_init(&s, o->m, tv, nv);
   free(tv);
   if (st) {
     free(yv);
     return st;
   }
-  st = kip_spline_set_data(&s, yv);
+  st = smooth_spline_set_data(&s, yv);
   free(yv);
   if (!st)
     st = smooth_spline_select(o, &s, f);
   for (size_t i = 0; !st && i < n; i++)
     for (int d = 0; !st && d < 3; d++)
-      st = kip_spline_eval(&s, t[i], d, &f->val[d][i], &f->var_op[d][i],
-                           &f->var_bayes[d][i]);
+      st = smooth_spline_eval(&s, t[i], d, &f->val[d][i], &f->var_op[d][i],
+                              &f->var_bayes[d][i]);
   if (!st) {
     f->nvalid = nv;
     f->rss = s.rss;
     f->edf = s.trace;
     f->edf2 = s.trace2;
-    f->param = kip_spline_p_physical(&s, s.p);
-    f->cutoff_hz = kip_spline_cutoff_hz(&s, s.p);
+    f->param = smooth_spline_p_physical(&s, s.p);
+    f->cutoff_hz = smooth_spline_cutoff_hz(&s, s.p);
     f->chosen_by = o->select;
-    f->score = o->select == KIP_SELECT_GCV ? kip_spline_rgcv(&s, o->gcv_gamma)
-               : o->select == KIP_SELECT_SIGMA ? kip_spline_mse(&s, o->sigma)
+    f->score = o->select == KIP_SELECT_GCV
+                   ? smooth_spline_rgcv(&s, o->gcv_gamma)
+               : o->select == KIP_SELECT_SIGMA ? smooth_spline_mse(&s, o->sigma)
                                                : NAN;
   }
-  kip_spline_free(&s);
+  smooth_spline_free(&s);
   return st;
 }
 
@@ -185,10 +186,10 @@ static int smooth_check_input(const kip_smooth_opts *o, const double *t,
   }
   if (*nv == 0)
     return kip_error(KIP_EINPUT, "every value is NaN: nothing to smooth");
-  size_t need = kip_smooth_min_samples(o);
+  size_t need = smooth_min_samples(o);
   if (*nv < need)
     return kip_error(KIP_EINPUT, "%zu valid samples; %s%s needs at least %zu",
-                     *nv, kip_smooth_method_name(o->method),
+                     *nv, smooth_method_name(o->method),
                      o->method != KIP_SMOOTH_SPLINE ? ""
                      : o->m == 2                    ? " (cubic)"
                                                     : " (quintic)",
@@ -196,29 +197,27 @@ static int smooth_check_input(const kip_smooth_opts *o, const double *t,
   return KIP_OK;
 }
 
-int kip_smooth_column(const kip_smooth_opts *o, const double *t,
-                      const double *y, size_t n, kip_smooth_fit *f) {
+int smooth_column(const kip_smooth_opts *o, const double *t, const double *y,
+                  size_t n, kip_smooth_fit *f) {
   /* GSL's default handler aborts; every GSL status is checked here. */
   gsl_set_error_handler_off();
   size_t nv;
   int st = smooth_check_input(o, t, y, n, &nv);
   if (st)
     return st;
-  f->sd_kind = kip_smooth_sd_resolve(o);
-  if (f->sd_kind == KIP_SD_BAYES && !kip_smooth_has_bayes(o->method))
+  f->sd_kind = smooth_sd_resolve(o);
+  if (f->sd_kind == KIP_SD_BAYES && !smooth_has_bayes(o->method))
     return kip_error(KIP_EUSAGE,
                      "%s has no posterior (bayes) sd; use the "
                      "operator sd",
-                     kip_smooth_method_name(o->method));
+                     smooth_method_name(o->method));
   f->score = NAN;
   f->cutoff_hz = NAN;
   f->at_bound = 0;
   switch (o->method) {
-  case KIP_SMOOTH_SPLINE: st = kip_smooth_spline(o, t, y, n, f); break;
-  case KIP_SMOOTH_BUTTERWORTH:
-    st = kip_smooth_butterworth(o, t, y, n, f);
-    break;
-  case KIP_SMOOTH_SAVGOL: st = kip_smooth_savgol(o, t, y, n, f); break;
+  case KIP_SMOOTH_SPLINE: st = smooth_spline(o, t, y, n, f); break;
+  case KIP_SMOOTH_BUTTERWORTH: st = smooth_butterworth(o, t, y, n, f); break;
+  case KIP_SMOOTH_SAVGOL: st = smooth_savgol(o, t, y, n, f); break;
   }
   if (st)
     return st;
@@ -241,15 +240,15 @@ int kip_smooth_column(const kip_smooth_opts *o, const double *t,
 
 /* ---- Monte Carlo --------------------------------------------------------- */
 
-int kip_smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
-                           const double *y, size_t n, const kip_smooth_fit *f,
-                           int nrep, unsigned long seed, double *const mc_sd[3],
-                           double ratio[3]) {
+int smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
+                       const double *y, size_t n, const kip_smooth_fit *f,
+                       int nrep, unsigned long seed, double *const mc_sd[3],
+                       double ratio[3]) {
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   double *yr = malloc(n * sizeof *yr);
   double *mean = calloc(3 * n, sizeof *mean), *m2 = calloc(3 * n, sizeof *m2);
   kip_smooth_fit g;
-  int st = kip_smooth_fit_alloc(&g, n);
+  int st = smooth_fit_alloc(&g, n);
   if (!rng || !yr || !mean || !m2 || st) {
     st = st ? st : kip_error(KIP_ESYSTEM, "out of memory");
     goto done;
@@ -261,7 +260,7 @@ int kip_smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
     for (size_t i = 0; i < n; i++)
       yr[i] =
           isnan(y[i]) ? NAN : f->val[0][i] + gsl_ran_gaussian(rng, f->sigma);
-    if ((st = kip_smooth_column(o, t, yr, n, &g)))
+    if ((st = smooth_column(o, t, yr, n, &g)))
       goto done;
     for (int d = 0; d < 3; d++)
       for (size_t i = 0; i < n; i++) { /* Welford */
@@ -283,7 +282,7 @@ int kip_smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
     ratio[d] = san > 0.0 ? sqrt(smc / san) : NAN;
   }
 done:
-  kip_smooth_fit_free(&g);
+  smooth_fit_free(&g);
   gsl_rng_free(rng);
   free(yr);
   free(mean);

@@ -92,7 +92,7 @@ typedef struct kip_smooth_opts {
  * zero-lag) with robust GCV (butterworth.c says why not Winter's residual
  * analysis), Savitzky-Golay 7 samples (0.11 s at 62.1 Hz), degree 3; the
  * bayes sd where the method has one. */
-void kip_smooth_opts_default(kip_smooth_opts *o);
+void smooth_opts_default(kip_smooth_opts *o);
 
 typedef struct kip_smooth_fit {
   size_t n;              /* samples, NaN ones included */
@@ -117,22 +117,22 @@ typedef struct kip_smooth_fit {
   double score;    /* criterion at the optimum ((R)GCV, MSE) or NaN */
 } kip_smooth_fit;
 
-int kip_smooth_fit_alloc(kip_smooth_fit *f, size_t n);
-void kip_smooth_fit_free(kip_smooth_fit *f);
+int smooth_fit_alloc(kip_smooth_fit *f, size_t n);
+void smooth_fit_free(kip_smooth_fit *f);
 
 /* Minimum number of valid samples the method needs with these options. */
-size_t kip_smooth_min_samples(const kip_smooth_opts *o);
+size_t smooth_min_samples(const kip_smooth_opts *o);
 
 /* Smooth one column: t strictly increasing, y with NaN where missing.
  * Errors (KIP_EINPUT) say what is wrong without naming file or column; the
  * caller adds those. */
-int kip_smooth_column(const kip_smooth_opts *o, const double *t,
-                      const double *y, size_t n, kip_smooth_fit *f);
+int smooth_column(const kip_smooth_opts *o, const double *t, const double *y,
+                  size_t n, kip_smooth_fit *f);
 
 /* The sd a method reports when opts ask for KIP_SD_DEFAULT, and whether
  * it has a posterior (bayes) sd at all. */
-kip_smooth_sd kip_smooth_sd_resolve(const kip_smooth_opts *o);
-int kip_smooth_has_bayes(kip_smooth_method m);
+kip_smooth_sd smooth_sd_resolve(const kip_smooth_opts *o);
+int smooth_has_bayes(kip_smooth_method m);
 
 /* Monte Carlo check: nrep replicates of the fitted values plus Gaussian
  * noise of the fit's sigma at the valid samples, each smoothed again with
@@ -142,23 +142,23 @@ int kip_smooth_has_bayes(kip_smooth_method m);
  * over samples of the replicate sd divided by the RMS of the operator sd
  * (sigma^2 var_op): the replicates spread by measurement error alone, so
  * that is the sd they check, whichever sd is reported. */
-int kip_smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
-                           const double *y, size_t n, const kip_smooth_fit *f,
-                           int nrep, unsigned long seed, double *const mc_sd[3],
-                           double ratio[3]);
+int smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
+                       const double *y, size_t n, const kip_smooth_fit *f,
+                       int nrep, unsigned long seed, double *const mc_sd[3],
+                       double ratio[3]);
 
 /* Names for headers. */
-const char *kip_smooth_method_name(kip_smooth_method m);
-const char *kip_smooth_select_name(kip_smooth_select s);
+const char *smooth_method_name(kip_smooth_method m);
+const char *smooth_select_name(kip_smooth_select s);
 
 /* The methods (spline in smooth.c, butterworth.c, savgol.c).  Each fills
  * val[], var_op[] and, where it has one, var_bayes[] (per unit variance),
- * rss, edf, edf2, param and chosen_by; kip_smooth_column does the rest. */
-int kip_smooth_spline(const kip_smooth_opts *o, const double *t,
-                      const double *y, size_t n, kip_smooth_fit *f);
-int kip_smooth_butterworth(const kip_smooth_opts *o, const double *t,
-                           const double *y, size_t n, kip_smooth_fit *f);
-int kip_smooth_savgol(const kip_smooth_opts *o, const double *t,
-                      const double *y, size_t n, kip_smooth_fit *f);
+ * rss, edf, edf2, param and chosen_by; smooth_column does the rest. */
+int smooth_spline(const kip_smooth_opts *o, const double *t, const double *y,
+                  size_t n, kip_smooth_fit *f);
+int smooth_butterworth(const kip_smooth_opts *o, const double *t,
+                       const double *y, size_t n, kip_smooth_fit *f);
+int smooth_savgol(const kip_smooth_opts *o, const double *t, const double *y,
+                  size_t n, kip_smooth_fit *f);
 
 #endif

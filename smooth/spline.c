@@ -23,18 +23,18 @@
 #define SPLINE_GRID_STEP 0.25
 #define SPLINE_BRENT_TOL 1e-5 /* Brent's final bracket in log10 p */
 
-void kip_spline_free(kip_spline *s) {
+void smooth_spline_free(kip_spline *s) {
   free(s->tau);
   free(s->bval);
   free(s->bstart);
   free(s->coef);
   free(s->r);
-  kip_band_free(&s->H);
-  kip_band_free(&s->Om);
-  kip_band_free(&s->L);
-  kip_band_free(&s->dL);
-  kip_band_free(&s->S);
-  kip_band_free(&s->C);
+  smooth_band_free(&s->H);
+  smooth_band_free(&s->Om);
+  smooth_band_free(&s->L);
+  smooth_band_free(&s->dL);
+  smooth_band_free(&s->S);
+  smooth_band_free(&s->C);
   memset(s, 0, sizeof *s);
 }
 
@@ -56,7 +56,7 @@ static double spline_knot(const kip_spline *s, long j) {
   return s->tau[q];
 }
 
-size_t kip_spline_interval(const kip_spline *s, double x) {
+size_t smooth_spline_interval(const kip_spline *s, double x) {
   size_t lo = 0, hi = s->n - 1; /* tau[lo] <= x < tau[hi] */
   if (x <= s->tau[0])
     return 0;
@@ -72,8 +72,8 @@ size_t kip_spline_interval(const kip_spline *s, double x) {
   return lo;
 }
 
-void kip_spline_basis(const kip_spline *s, size_t i, double x, int nd,
-                      double ders[][KIP_SPLINE_KMAX]) {
+void smooth_spline_basis(const kip_spline *s, size_t i, double x, int nd,
+                         double ders[][KIP_SPLINE_KMAX]) {
   enum { K = KIP_SPLINE_KMAX };
   const int p = s->k - 1;        /* degree */
   const long span = (long)i + p; /* knot span index: knots[span] = tau_i */
@@ -128,13 +128,13 @@ void kip_spline_basis(const kip_spline *s, size_t i, double x, int nd,
 
 /* H = B^T B from the basis values at the knots. */
 static void spline_gram(kip_spline *s) {
-  kip_band_zero(&s->H);
+  smooth_band_zero(&s->H);
   for (size_t i = 0; i < s->n; i++) {
     const double *v = &s->bval[i * s->k];
     size_t j0 = s->bstart[i];
     for (int a = 0; a < s->k; a++)
       for (int c = 0; c <= a; c++)
-        *kip_band_ref(&s->H, j0 + a, j0 + c) += v[a] * v[c];
+        *smooth_band_ref(&s->H, j0 + a, j0 + c) += v[a] * v[c];
   }
 }
 
@@ -147,16 +147,16 @@ static int spline_penalty(kip_spline *s) {
   if (!gl)
     return kip_error(KIP_ESYSTEM, "out of memory");
   double ders[KIP_SPLINE_KMAX][KIP_SPLINE_KMAX];
-  kip_band_zero(&s->Om);
+  smooth_band_zero(&s->Om);
   for (size_t i = 0; i + 1 < s->n; i++) {
     for (size_t q = 0; q < (size_t)s->m; q++) {
       double x, w;
       gsl_integration_glfixed_point(s->tau[i], s->tau[i + 1], q, &x, &w, gl);
-      kip_spline_basis(s, i, x, s->m, ders);
+      smooth_spline_basis(s, i, x, s->m, ders);
       const double *v = ders[s->m];
       for (int a = 0; a < s->k; a++)
         for (int c = 0; c <= a; c++)
-          *kip_band_ref(&s->Om, i + (size_t)a, i + (size_t)c) +=
+          *smooth_band_ref(&s->Om, i + (size_t)a, i + (size_t)c) +=
               w * v[a] * v[c];
     }
   }
@@ -189,7 +189,7 @@ static int spline_alloc(kip_spline *s) {
     return kip_error(KIP_ESYSTEM, "out of memory");
   kip_band *bands[] = {&s->H, &s->Om, &s->L, &s->dL, &s->S, &s->C};
   for (size_t q = 0; q < sizeof bands / sizeof bands[0]; q++) {
-    int st = kip_band_alloc(bands[q], s->nc, b);
+    int st = smooth_band_alloc(bands[q], s->nc, b);
     if (st)
       return st;
   }
@@ -202,13 +202,13 @@ static void spline_basis_at_knots(kip_spline *s) {
   double ders[KIP_SPLINE_KMAX][KIP_SPLINE_KMAX];
   for (size_t i = 0; i < s->n; i++) {
     size_t iv = i + 1 < s->n ? i : i - 1;
-    kip_spline_basis(s, iv, s->tau[i], 0, ders);
+    smooth_spline_basis(s, iv, s->tau[i], 0, ders);
     s->bstart[i] = iv;
     memcpy(&s->bval[i * (size_t)s->k], ders[0], (size_t)s->k * sizeof(double));
   }
 }
 
-int kip_spline_init(kip_spline *s, int m, const double *t, size_t n) {
+int smooth_spline_init(kip_spline *s, int m, const double *t, size_t n) {
   memset(s, 0, sizeof *s);
   if (m < 2 || m > 3)
     return kip_error(KIP_EUSAGE,
@@ -234,7 +234,7 @@ int kip_spline_init(kip_spline *s, int m, const double *t, size_t n) {
     st = spline_penalty(s);
   }
   if (st)
-    kip_spline_free(s);
+    smooth_spline_free(s);
   return st;
 }
 
@@ -275,7 +275,7 @@ static int spline_fit_poly(kip_spline *s, const double *y) {
   return st;
 }
 
-int kip_spline_set_data(kip_spline *s, const double *y) {
+int smooth_spline_set_data(kip_spline *s, const double *y) {
   s->uc = 0.5 * (s->tau[0] + s->tau[s->n - 1]);
   s->us = 0.5 * (s->tau[s->n - 1] - s->tau[0]);
   for (size_t i = 0; i < s->n; i++)
@@ -302,34 +302,34 @@ static double spline_trace_with_h(const kip_spline *s, const kip_band *M) {
   for (size_t i = 0; i < s->nc; i++) {
     size_t lo = i > b ? i - b : 0;
     for (size_t j = lo; j <= i; j++) {
-      double x = *kip_band_ref(M, i, j) * *kip_band_ref(&s->H, i, j);
+      double x = *smooth_band_ref(M, i, j) * *smooth_band_ref(&s->H, i, j);
       tr += j == i ? x : 2.0 * x;
     }
   }
   return tr;
 }
 
-int kip_spline_fit(kip_spline *s, double p, int want_cov) {
+int smooth_spline_fit(kip_spline *s, double p, int want_cov) {
   const size_t nc = s->nc, w = s->H.b + 1;
   for (size_t i = 0; i < nc * w; i++)
     s->L.a[i] = s->H.a[i] + p * s->Om.a[i];
   if (want_cov)
-    kip_band_copy(&s->dL, &s->Om);
-  int st = kip_band_ldlt(&s->L, want_cov ? &s->dL : NULL);
+    smooth_band_copy(&s->dL, &s->Om);
+  int st = smooth_band_ldlt(&s->L, want_cov ? &s->dL : NULL);
   if (st)
     return st;
   memset(s->coef, 0, nc * sizeof *s->coef);
   for (size_t i = 0; i < s->n; i++)
     for (int a = 0; a < s->k; a++)
       s->coef[s->bstart[i] + (size_t)a] += s->bval[i * s->k + a] * s->r[i];
-  kip_band_solve(&s->L, s->coef);
+  smooth_band_solve(&s->L, s->coef);
   s->rss = 0.0;
   for (size_t i = 0; i < s->n; i++) {
     double e = s->r[i] - spline_knot_value(s, i);
     s->rss += e * e;
   }
-  kip_band_inverse(&s->L, want_cov ? &s->dL : NULL, &s->S,
-                   want_cov ? &s->C : NULL);
+  smooth_band_inverse(&s->L, want_cov ? &s->dL : NULL, &s->S,
+                      want_cov ? &s->C : NULL);
   s->p = p;
   s->trace = spline_trace_with_h(s, &s->S);
   s->have_cov = want_cov;
@@ -342,17 +342,17 @@ int kip_spline_fit(kip_spline *s, double p, int want_cov) {
   return KIP_OK;
 }
 
-double kip_spline_gcv(const kip_spline *s) {
+double smooth_spline_gcv(const kip_spline *s) {
   double n = (double)s->n, dof = n - s->trace;
   return n * s->rss / (dof * dof);
 }
 
-double kip_spline_rgcv(const kip_spline *s, double gamma) {
+double smooth_spline_rgcv(const kip_spline *s, double gamma) {
   double mu2 = s->trace2 / (double)s->n;
-  return kip_spline_gcv(s) * (gamma + (1.0 - gamma) * mu2);
+  return smooth_spline_gcv(s) * (gamma + (1.0 - gamma) * mu2);
 }
 
-double kip_spline_mse(const kip_spline *s, double sigma) {
+double smooth_spline_mse(const kip_spline *s, double sigma) {
   double n = (double)s->n, v = sigma * sigma;
   return s->rss / n + 2.0 * v * s->trace / n - v;
 }
@@ -371,14 +371,14 @@ typedef struct {
 static double spline_criterion(double logp, void *vp) {
   spline_crit *c = vp;
   int robust = c->rule == KIP_SPLINE_GCV && c->arg < 1.0;
-  if (kip_spline_fit(c->s, pow(10.0, logp), robust)) {
+  if (smooth_spline_fit(c->s, pow(10.0, logp), robust)) {
     c->failed = 1;
     return HUGE_VAL;
   }
   switch (c->rule) {
   case KIP_SPLINE_GCV:
-    return robust ? kip_spline_rgcv(c->s, c->arg) : kip_spline_gcv(c->s);
-  case KIP_SPLINE_SIGMA: return kip_spline_mse(c->s, c->arg);
+    return robust ? smooth_spline_rgcv(c->s, c->arg) : smooth_spline_gcv(c->s);
+  case KIP_SPLINE_SIGMA: return smooth_spline_mse(c->s, c->arg);
   case KIP_SPLINE_EDF: return c->s->trace - c->arg;
   }
   return HUGE_VAL;
@@ -447,8 +447,8 @@ static int spline_match_edf(spline_crit *c, double *logp) {
   return KIP_OK;
 }
 
-int kip_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
-                      int *at_bound) {
+int smooth_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
+                         int *at_bound) {
   spline_crit c = {s, rule, arg, 0};
   double logp = 0.0;
   *at_bound = 0;
@@ -456,18 +456,18 @@ int kip_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
                                   : spline_minimize(&c, &logp, at_bound);
   if (st)
     return st;
-  return kip_spline_fit(s, pow(10.0, logp), 1);
+  return smooth_spline_fit(s, pow(10.0, logp), 1);
 }
 
 /* ---- units --------------------------------------------------------------- */
 
 /* sum (y - s)^2 + P int (s^(m)(t))^2 dt with t = h tau gives
  * P h^(1-2m) int (s^(m)(tau))^2 d tau, so p_scaled = P h^(1-2m). */
-double kip_spline_p_physical(const kip_spline *s, double p_scaled) {
+double smooth_spline_p_physical(const kip_spline *s, double p_scaled) {
   return p_scaled * pow(s->h, 2 * s->m - 1);
 }
 
-double kip_spline_p_scaled(const kip_spline *s, double p_physical) {
+double smooth_spline_p_scaled(const kip_spline *s, double p_physical) {
   return p_physical / pow(s->h, 2 * s->m - 1);
 }
 
@@ -475,7 +475,7 @@ double kip_spline_p_scaled(const kip_spline *s, double p_physical) {
  * frequency domain S = Y / (1 + p omega^(2m)) with omega in rad/sample and p
  * scaled (Woltring 1986, sec. 2): the squared magnitude response of an
  * order-m Butterworth filter with cutoff omega_c = p^(-1/(2m)). */
-double kip_spline_cutoff_hz(const kip_spline *s, double p_scaled) {
+double smooth_spline_cutoff_hz(const kip_spline *s, double p_scaled) {
   return pow(p_scaled, -1.0 / (2.0 * s->m)) / (2.0 * M_PI * s->h);
 }
 
@@ -501,8 +501,8 @@ static int spline_tau_row(kip_spline *s, double tau, int d, double *row,
   if (d < 0 || top >= s->k)
     return kip_error(KIP_EUSAGE, "derivative %d of a spline of order %d", d,
                      s->k);
-  size_t iv = kip_spline_interval(s, te);
-  kip_spline_basis(s, iv, te, top, ders);
+  size_t iv = smooth_spline_interval(s, te);
+  smooth_spline_basis(s, iv, te, top, ders);
   *start = iv;
   for (int c = 0; c < s->k; c++)
     row[c] = delta == 0.0 ? ders[d][c] : 0.0;
@@ -514,7 +514,8 @@ static int spline_tau_row(kip_spline *s, double tau, int d, double *row,
   return KIP_OK;
 }
 
-int kip_spline_row(kip_spline *s, double t, int d, double *row, size_t *start) {
+int smooth_spline_row(kip_spline *s, double t, int d, double *row,
+                      size_t *start) {
   int st = spline_tau_row(s, (t - s->t0) / s->h, d, row, start);
   double scale = pow(s->h, -d);
   for (int c = 0; c < s->k; c++)
@@ -540,15 +541,15 @@ static double spline_row_var(const kip_spline *s, const kip_band *M,
                              size_t start, const double *row) {
   if (!s->have_cov)
     return NAN;
-  double q = kip_band_quad(M, start, row, (size_t)s->k);
+  double q = smooth_band_quad(M, start, row, (size_t)s->k);
   return q > 0.0 ? q : 0.0;
 }
 
-int kip_spline_eval(kip_spline *s, double t, int d, double *val, double *var_op,
-                    double *var_bayes) {
+int smooth_spline_eval(kip_spline *s, double t, int d, double *val,
+                       double *var_op, double *var_bayes) {
   double row[8];
   size_t start;
-  int st = kip_spline_row(s, t, d, row, &start);
+  int st = smooth_spline_row(s, t, d, row, &start);
   if (st)
     return st;
   double f = spline_poly_deriv(s, t, d);

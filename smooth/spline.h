@@ -68,15 +68,15 @@ typedef struct kip_spline {
 } kip_spline;
 
 /* Knots at the n increasing times t; m = 2 or 3; n >= 2m. */
-int kip_spline_init(kip_spline *s, int m, const double *t, size_t n);
-void kip_spline_free(kip_spline *s);
+int smooth_spline_init(kip_spline *s, int m, const double *t, size_t n);
+void smooth_spline_free(kip_spline *s);
 
 /* Data for the knots (finite values). */
-int kip_spline_set_data(kip_spline *s, const double *y);
+int smooth_spline_set_data(kip_spline *s, const double *y);
 
 /* Fit with scaled parameter p >= 0; with want_cov the coefficient
  * covariance band (per unit variance) is formed too. */
-int kip_spline_fit(kip_spline *s, double p, int want_cov);
+int smooth_spline_fit(kip_spline *s, double p, int want_cov);
 
 /* The criteria of Woltring's GCVSPL modes, for the current fit:
  * generalized cross-validation V = n RSS / (n - tr A)^2 (Craven & Wahba
@@ -91,9 +91,9 @@ int kip_spline_fit(kip_spline *s, double p, int want_cov);
  * interpolation and near gamma for heavy smoothing, removes those picks;
  * gamma = 1 is plain GCV.  The robust form needs tr A^2, so the fit must
  * have been made with covariance. */
-double kip_spline_gcv(const kip_spline *s);
-double kip_spline_rgcv(const kip_spline *s, double gamma);
-double kip_spline_mse(const kip_spline *s, double sigma);
+double smooth_spline_gcv(const kip_spline *s);
+double smooth_spline_rgcv(const kip_spline *s, double gamma);
+double smooth_spline_mse(const kip_spline *s, double sigma);
 
 /* Choose p (scaled) by (robust) GCV with arg = gamma, by the known sigma
  * arg, or to reach arg effective degrees of freedom, then fit with
@@ -104,15 +104,15 @@ typedef enum {
   KIP_SPLINE_SIGMA,
   KIP_SPLINE_EDF
 } kip_spline_rule;
-int kip_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
-                      int *at_bound);
+int smooth_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
+                         int *at_bound);
 
 /* Physical <-> scaled smoothing parameter, and the equivalent cutoff (Hz)
  * of the spline seen as a zero-lag Butterworth filter of order m for
  * evenly spaced data: |H(f)| = 1 / (1 + (f / fc)^(2m)). */
-double kip_spline_p_physical(const kip_spline *s, double p_scaled);
-double kip_spline_p_scaled(const kip_spline *s, double p_physical);
-double kip_spline_cutoff_hz(const kip_spline *s, double p_scaled);
+double smooth_spline_p_physical(const kip_spline *s, double p_scaled);
+double smooth_spline_p_scaled(const kip_spline *s, double p_physical);
+double smooth_spline_cutoff_hz(const kip_spline *s, double p_scaled);
 
 /* s^(d)(t), d = 0, 1, 2, at any t (natural continuation outside the knots)
  * and, after a fit with covariance, two variances per unit data variance
@@ -125,18 +125,19 @@ double kip_spline_cutoff_hz(const kip_spline *s, double p_scaled);
  *              the prior implies, so on average over the curve it covers
  *              the truth at the nominal rate (Nychka 1988, JASA 83:1134).
  * Here e is the B-spline row of s^(d)(t). */
-int kip_spline_eval(kip_spline *s, double t, int d, double *val, double *var_op,
-                    double *var_bayes);
+int smooth_spline_eval(kip_spline *s, double t, int d, double *val,
+                       double *var_op, double *var_bayes);
 
 /* The B-spline row of s^(d)(t): *start and k values; exposed for tests. */
-int kip_spline_row(kip_spline *s, double t, int d, double *row, size_t *start);
+int smooth_spline_row(kip_spline *s, double t, int d, double *row,
+                      size_t *start);
 
 /* The k B-splines that are non-zero on knot interval i (tau_i <= x <=
  * tau_{i+1}; they are numbers i .. i+k-1) and their x-derivatives up to
  * order nd < k: ders[q][c] = d^q B_{i+c}(x) / dx^q, x in scaled time. */
-void kip_spline_basis(const kip_spline *s, size_t i, double x, int nd,
-                      double ders[][KIP_SPLINE_KMAX]);
+void smooth_spline_basis(const kip_spline *s, size_t i, double x, int nd,
+                         double ders[][KIP_SPLINE_KMAX]);
 /* The knot interval holding scaled time x (clamped to the ends). */
-size_t kip_spline_interval(const kip_spline *s, double x);
+size_t smooth_spline_interval(const kip_spline *s, double x);
 
 #endif

@@ -22,27 +22,27 @@ static void random_band(kip_band *m, gsl_rng *r, double diag) {
   for (size_t i = 0; i < m->n; i++) {
     size_t lo = i > m->b ? i - m->b : 0;
     for (size_t j = lo; j < i; j++)
-      *kip_band_ref(m, i, j) = gsl_rng_uniform(r) - 0.5;
-    *kip_band_ref(m, i, i) = diag + gsl_rng_uniform(r);
+      *smooth_band_ref(m, i, j) = gsl_rng_uniform(r) - 0.5;
+    *smooth_band_ref(m, i, i) = diag + gsl_rng_uniform(r);
   }
 }
 
 static void band_to_dense(const kip_band *m, gsl_matrix *d) {
   for (size_t i = 0; i < m->n; i++)
     for (size_t j = 0; j < m->n; j++)
-      gsl_matrix_set(d, i, j, kip_band_get(m, i, j));
+      gsl_matrix_set(d, i, j, smooth_band_get(m, i, j));
 }
 
 static void test_band_inverse_and_tangent(void) {
   const size_t n = 40, b = 5;
   gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
   kip_band H, Om, G, dG, S, dS;
-  kip_band_alloc(&H, n, b);
-  kip_band_alloc(&Om, n, b);
-  kip_band_alloc(&G, n, b);
-  kip_band_alloc(&dG, n, b);
-  kip_band_alloc(&S, n, b);
-  kip_band_alloc(&dS, n, b);
+  smooth_band_alloc(&H, n, b);
+  smooth_band_alloc(&Om, n, b);
+  smooth_band_alloc(&G, n, b);
+  smooth_band_alloc(&dG, n, b);
+  smooth_band_alloc(&S, n, b);
+  smooth_band_alloc(&dS, n, b);
   random_band(&H, r, 4.0);
   random_band(&Om, r, 3.0);
   const double p = 0.7;
@@ -50,23 +50,23 @@ static void test_band_inverse_and_tangent(void) {
     G.a[i] = H.a[i] + p * Om.a[i];
   gsl_matrix *D = gsl_matrix_alloc(n, n);
   band_to_dense(&G, D);
-  kip_band_copy(&dG, &Om);
-  CHECK(kip_band_ldlt(&G, &dG) == KIP_OK, "factorization failed");
-  kip_band_inverse(&G, &dG, &S, &dS);
+  smooth_band_copy(&dG, &Om);
+  CHECK(smooth_band_ldlt(&G, &dG) == KIP_OK, "factorization failed");
+  smooth_band_inverse(&G, &dG, &S, &dS);
   gsl_linalg_cholesky_decomp1(D);
   gsl_linalg_cholesky_invert(D);
   double worst = 0.0;
   for (size_t i = 0; i < n; i++)
     for (size_t j = i >= b ? i - b : 0; j <= i; j++)
-      worst =
-          fmax(worst, fabs(kip_band_get(&S, i, j) - gsl_matrix_get(D, i, j)));
+      worst = fmax(worst,
+                   fabs(smooth_band_get(&S, i, j) - gsl_matrix_get(D, i, j)));
   CHECK(worst < 1e-13, "band of the inverse off by %g", worst);
 
   /* solve against the dense inverse */
   double x[40], y[40];
   for (size_t i = 0; i < n; i++)
     x[i] = y[i] = sin(1.0 + i);
-  kip_band_solve(&G, x);
+  smooth_band_solve(&G, x);
   worst = 0.0;
   for (size_t i = 0; i < n; i++) {
     double v = 0.0;
@@ -79,27 +79,27 @@ static void test_band_inverse_and_tangent(void) {
   /* tangent against central differences of the band of the inverse */
   const double h = 1e-5;
   kip_band Sp, Sm;
-  kip_band_alloc(&Sp, n, b);
-  kip_band_alloc(&Sm, n, b);
+  smooth_band_alloc(&Sp, n, b);
+  smooth_band_alloc(&Sm, n, b);
   for (int sgn = -1; sgn <= 1; sgn += 2) {
     for (size_t i = 0; i < n * (b + 1); i++)
       G.a[i] = H.a[i] + (p + sgn * h) * Om.a[i];
-    kip_band_ldlt(&G, NULL);
-    kip_band_inverse(&G, NULL, sgn > 0 ? &Sp : &Sm, NULL);
+    smooth_band_ldlt(&G, NULL);
+    smooth_band_inverse(&G, NULL, sgn > 0 ? &Sp : &Sm, NULL);
   }
   worst = 0.0;
   for (size_t i = 0; i < n * (b + 1); i++)
     worst = fmax(worst, fabs((Sp.a[i] - Sm.a[i]) / (2 * h) - dS.a[i]));
   CHECK(worst < 1e-8, "tangent of the inverse off by %g", worst);
-  kip_band_free(&Sp);
-  kip_band_free(&Sm);
+  smooth_band_free(&Sp);
+  smooth_band_free(&Sm);
   gsl_matrix_free(D);
-  kip_band_free(&H);
-  kip_band_free(&Om);
-  kip_band_free(&G);
-  kip_band_free(&dG);
-  kip_band_free(&S);
-  kip_band_free(&dS);
+  smooth_band_free(&H);
+  smooth_band_free(&Om);
+  smooth_band_free(&G);
+  smooth_band_free(&dG);
+  smooth_band_free(&S);
+  smooth_band_free(&dS);
   gsl_rng_free(r);
 }
 
@@ -116,7 +116,7 @@ static void test_basis_matches_gsl(void) {
     t[i] = 0.1 * i + 0.03 * sin(2.3 * i);
   for (int m = 2; m <= 3; m++) {
     kip_spline s;
-    CHECK(kip_spline_init(&s, m, t, N) == KIP_OK, "%s", kip_error_message());
+    CHECK(smooth_spline_init(&s, m, t, N) == KIP_OK, "%s", kip_error_message());
     gsl_bspline_workspace *w = gsl_bspline_alloc((size_t)s.k, N);
     gsl_vector *bp = gsl_vector_alloc(N);
     for (size_t i = 0; i < N; i++)
@@ -126,9 +126,9 @@ static void test_basis_matches_gsl(void) {
     gsl_matrix *dB = gsl_matrix_alloc((size_t)s.k, (size_t)m + 1);
     double worst = 0.0, ders[KIP_SPLINE_KMAX][KIP_SPLINE_KMAX];
     for (double x = 0.0; x <= s.tau[N - 1]; x += 0.0731) {
-      size_t j0, j1, iv = kip_spline_interval(&s, x);
+      size_t j0, j1, iv = smooth_spline_interval(&s, x);
       gsl_bspline_deriv_eval_nonzero(x, (size_t)m, dB, &j0, &j1, w);
-      kip_spline_basis(&s, iv, x, m, ders);
+      smooth_spline_basis(&s, iv, x, m, ders);
       CHECK(j0 == iv, "first basis %zu vs %zu at %g", j0, iv, x);
       for (int q = 0; q <= m; q++)
         for (int c = 0; c < s.k; c++)
@@ -139,7 +139,7 @@ static void test_basis_matches_gsl(void) {
     gsl_matrix_free(dB);
     gsl_vector_free(bp);
     gsl_bspline_free(w);
-    kip_spline_free(&s);
+    smooth_spline_free(&s);
   }
 }
 
@@ -161,7 +161,7 @@ static void test_spline_polynomial_exact(void) {
   uneven_times(t, N);
   for (int m = 2; m <= 3; m++) {
     kip_smooth_opts o;
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.m = m;
     o.select = KIP_SELECT_GIVEN;
     double c[3] = {0.3, -1.7, m == 3 ? 2.1 : 0.0};
@@ -171,9 +171,9 @@ static void test_spline_polynomial_exact(void) {
     double worst[3] = {0};
     for (double lp = -6; lp <= 11; lp += 1.0) {
       kip_smooth_fit f;
-      kip_smooth_fit_alloc(&f, N);
+      smooth_fit_alloc(&f, N);
       o.p = pow(10.0, lp) * pow(1 / 62.1, 2 * m - 1);
-      CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
+      CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
             kip_error_message());
       for (size_t i = 0; i < N; i++) {
         double truth[3] = {c[0] + c[1] * t[i] + c[2] * t[i] * t[i],
@@ -181,7 +181,7 @@ static void test_spline_polynomial_exact(void) {
         for (int d = 0; d < 3; d++)
           worst[d] = fmax(worst[d], fabs(f.val[d][i] - truth[d]));
       }
-      kip_smooth_fit_free(&f);
+      smooth_fit_free(&f);
     }
     printf("  m=%d polynomial of degree %d: max error %.1e %.1e %.1e "
            "(value, rate, acceleration) over p = 1e-6..1e11\n",
@@ -203,7 +203,7 @@ static void test_savgol_polynomial_exact(void) {
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     const int deg = cases[c].degree;
     kip_smooth_opts o;
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.method = KIP_SMOOTH_SAVGOL;
     o.window = cases[c].window;
     o.degree = deg;
@@ -223,13 +223,12 @@ static void test_savgol_polynomial_exact(void) {
         scale[d] = fmax(scale[d], fabs(truth[i][d]));
     }
     kip_smooth_fit f;
-    kip_smooth_fit_alloc(&f, N);
-    CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-          kip_error_message());
+    smooth_fit_alloc(&f, N);
+    CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
     for (size_t i = 0; i < N; i++)
       for (int d = 0; d < 3; d++)
         worst[d] = fmax(worst[d], fabs(f.val[d][i] - truth[i][d]) / scale[d]);
-    kip_smooth_fit_free(&f);
+    smooth_fit_free(&f);
     printf("  savgol %d/%d, polynomial of degree %d: max relative error "
            "%.1e %.1e %.1e (value, rate, acceleration)\n",
            o.window, deg, deg, worst[0], worst[1], worst[2]);
@@ -251,11 +250,10 @@ static void test_spline_sinusoid(void) {
     y[i] = sin(w * t[i] + 0.4);
   }
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, N);
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  smooth_fit_alloc(&f, N);
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double e_in = 0, r_in = 0, e_all = 0, r_all = 0, worst_end = 0;
   for (size_t i = 0; i < N; i++) {
     double truth = w * cos(w * t[i] + 0.4), e = f.val[1][i] - truth;
@@ -275,7 +273,7 @@ static void test_spline_sinusoid(void) {
          rel_in, rel_all, worst_end, f.at_bound);
   CHECK(rel_in < 1e-4, "interior rate error %g", rel_in);
   CHECK(rel_all < 1e-3, "overall rate error %g", rel_all);
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
 }
 
 /* ---- propagated error against brute force -------------------------------- */
@@ -296,9 +294,9 @@ static void check_against_impulses(const kip_smooth_opts *o, const char *what,
       y[i] = NAN;
   }
   kip_smooth_fit f, g;
-  kip_smooth_fit_alloc(&f, N);
-  kip_smooth_fit_alloc(&g, N);
-  CHECK(kip_smooth_column(o, t, y, N, &f) == KIP_OK, "%s: %s", what,
+  smooth_fit_alloc(&f, N);
+  smooth_fit_alloc(&g, N);
+  CHECK(smooth_column(o, t, y, N, &f) == KIP_OK, "%s: %s", what,
         kip_error_message());
   double brute[3][N] = {{0}};
   for (size_t j = 0; j < N; j++) {
@@ -306,7 +304,7 @@ static void check_against_impulses(const kip_smooth_opts *o, const char *what,
       continue;
     for (size_t i = 0; i < N; i++)
       imp[i] = isnan(y[i]) ? NAN : (i == j ? 1.0 : 0.0);
-    CHECK(kip_smooth_column(o, t, imp, N, &g) == KIP_OK, "%s", what);
+    CHECK(smooth_column(o, t, imp, N, &g) == KIP_OK, "%s", what);
     for (int d = 0; d < 3; d++)
       for (size_t i = 0; i < N; i++)
         brute[d][i] += g.val[d][i] * g.val[d][i];
@@ -325,26 +323,26 @@ static void check_against_impulses(const kip_smooth_opts *o, const char *what,
          "difference %.1e\n",
          what, gaps ? " with gaps" : "", worst);
   CHECK(worst < 1e-7, "%s: propagated variance off by %g", what, worst);
-  kip_smooth_fit_free(&f);
-  kip_smooth_fit_free(&g);
+  smooth_fit_free(&f);
+  smooth_fit_free(&g);
 }
 
 static void test_propagation_matches_operator(void) {
   kip_smooth_opts o;
   for (int gaps = 0; gaps <= 1; gaps++) {
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.select = KIP_SELECT_GIVEN;
     o.p = 1e-9;
     check_against_impulses(&o, "quintic spline", gaps);
     o.m = 2;
     o.p = 1e-6;
     check_against_impulses(&o, "cubic spline", gaps);
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.method = KIP_SMOOTH_BUTTERWORTH;
     o.select = KIP_SELECT_GIVEN;
     o.cutoff_hz = 6.0;
     check_against_impulses(&o, "butterworth", gaps);
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.method = KIP_SMOOTH_SAVGOL;
     o.select = KIP_SELECT_GIVEN;
     check_against_impulses(&o, "savgol", gaps);
@@ -363,7 +361,7 @@ static void test_bayes_sd_wider(void) {
     y[i] = sin(5 * t[i]) + 0.02 * sin(97.0 * i);
   }
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, N);
+  smooth_fit_alloc(&f, N);
   const struct {
     const char *name;
     kip_smooth_method method;
@@ -373,10 +371,10 @@ static void test_bayes_sd_wider(void) {
                {"butterworth", KIP_SMOOTH_BUTTERWORTH, 3}};
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     kip_smooth_opts o;
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.method = cases[c].method;
     o.m = cases[c].m;
-    CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s: %s", cases[c].name,
+    CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s: %s", cases[c].name,
           kip_error_message());
     CHECK(f.sd_kind == KIP_SD_BAYES, "%s: default sd is not bayes",
           cases[c].name);
@@ -399,22 +397,22 @@ static void test_bayes_sd_wider(void) {
           cases[c].name);
     CHECK(reported, "%s: sd columns do not hold the bayes sd", cases[c].name);
     o.sd = KIP_SD_OPERATOR;
-    CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", cases[c].name);
+    CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", cases[c].name);
     int op = f.sd_kind == KIP_SD_OPERATOR;
     for (size_t i = 0; i < N; i++)
       op &= f.var[1][i] == f.var_op[1][i];
     CHECK(op, "%s: --sd operator not reported", cases[c].name);
   }
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_SAVGOL;
   o.select = KIP_SELECT_GIVEN;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "savgol");
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "savgol");
   CHECK(f.sd_kind == KIP_SD_OPERATOR, "savgol default sd is not operator");
   o.sd = KIP_SD_BAYES;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_EUSAGE,
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_EUSAGE,
         "savgol accepted --sd bayes");
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
 }
 
 /* The Butterworth columns are computed on windows around their samples
@@ -435,15 +433,14 @@ static void test_butterworth_windows(void) {
   const double cutoffs[2] = {10.0, 2.5};
   for (int c = 0; c < 2; c++) {
     kip_smooth_opts o;
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.method = KIP_SMOOTH_BUTTERWORTH;
     o.select = KIP_SELECT_GIVEN;
     o.cutoff_hz = cutoffs[c];
     kip_smooth_fit f, g;
-    kip_smooth_fit_alloc(&f, N);
-    kip_smooth_fit_alloc(&g, N);
-    CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-          kip_error_message());
+    smooth_fit_alloc(&f, N);
+    smooth_fit_alloc(&g, N);
+    CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
     memset(brute, 0, sizeof brute);
     double tr = 0, tr2 = 0;
     for (size_t j = 0; j < N; j++) {
@@ -451,7 +448,7 @@ static void test_butterworth_windows(void) {
         continue;
       for (size_t i = 0; i < N; i++)
         imp[i] = isnan(y[i]) ? NAN : (i == j ? 1.0 : 0.0);
-      CHECK(kip_smooth_column(&o, t, imp, N, &g) == KIP_OK, "impulse");
+      CHECK(smooth_column(&o, t, imp, N, &g) == KIP_OK, "impulse");
       butter_fill(t, imp, N, x);
       memcpy(dx[0], x, sizeof x);
       butter_diff(x, N, 1 / 62.1, dx[1], dx[2]);
@@ -490,8 +487,8 @@ static void test_butterworth_windows(void) {
           worst);
     CHECK(fabs(f.edf - tr) < 1e-9 * tr && fabs(f.edf2 - tr2) < 1e-9 * tr2,
           "%.1f Hz: traces off", cutoffs[c]);
-    kip_smooth_fit_free(&f);
-    kip_smooth_fit_free(&g);
+    smooth_fit_free(&f);
+    smooth_fit_free(&g);
   }
 }
 
@@ -507,21 +504,20 @@ static void test_butterworth_cutoff(void) {
     y[i] = sin(2 * M_PI * fc * t[i]);
   }
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   o.select = KIP_SELECT_GIVEN;
   o.cutoff_hz = fc;
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, N);
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  smooth_fit_alloc(&f, N);
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double num = 0, den = 0; /* amplitude by projection, away from the ends */
   for (size_t i = 100; i < N - 100; i++) {
     num += f.val[0][i] * y[i];
     den += y[i] * y[i];
   }
   CHECK_CLOSE(num / den, 1 / sqrt(2.0), 0.01);
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
 }
 
 /* ---- choosing the parameter ---------------------------------------------- */
@@ -544,19 +540,17 @@ static void test_select_rules(void) {
   const double sigma = M_PI / 180;
   noisy_series(t, y, N, sigma, 7);
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, N);
+  smooth_fit_alloc(&f, N);
 
   o.select = KIP_SELECT_EDF;
   o.edf = 17.5;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   CHECK_CLOSE(f.edf, 17.5, 1e-6);
 
   o.select = KIP_SELECT_GCV;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double p_gcv = f.param, edf_gcv = f.edf, sig_est = f.sigma;
   CHECK(f.at_bound == 0, "GCV at the end of the range");
   CHECK(fabs(sig_est / sigma - 1) < 0.2, "residual sigma %g vs true %g",
@@ -564,8 +558,7 @@ static void test_select_rules(void) {
 
   o.select = KIP_SELECT_SIGMA;
   o.sigma = sigma;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   printf("  GCV p=%.3g (edf %.2f, sigma estimate %.4f); known sigma p=%.3g "
          "(edf %.2f)\n",
          p_gcv, edf_gcv, sig_est, f.param, f.edf);
@@ -577,14 +570,13 @@ static void test_select_rules(void) {
   double v = f.val[1][40];
   o.select = KIP_SELECT_GIVEN;
   o.p = f.param;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   CHECK_CLOSE(f.val[1][40], v, 1e-9);
 
   o.select = KIP_SELECT_EDF;
   o.edf = 2.0; /* below m = 3: out of reach */
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_EINPUT, "edf 2 accepted");
-  kip_smooth_fit_free(&f);
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_EINPUT, "edf 2 accepted");
+  smooth_fit_free(&f);
 }
 
 /* The Butterworth cutoff by robust GCV: an interior optimum, its score the
@@ -602,12 +594,11 @@ static void test_butterworth_select(void) {
   const double sigma = M_PI / 180;
   noisy_series(t, y, N, sigma, 7);
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, N);
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  smooth_fit_alloc(&f, N);
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double fc = f.cutoff_hz, score = f.score, sig = f.sigma;
   CHECK(f.chosen_by == KIP_SELECT_GCV && f.at_bound == 0,
         "chosen_by %d at_bound %d", f.chosen_by, f.at_bound);
@@ -617,19 +608,17 @@ static void test_butterworth_select(void) {
   o.select = KIP_SELECT_GIVEN;
   for (int s = -1; s <= 1; s += 2) {
     o.cutoff_hz = fc * (1 + 0.05 * s);
-    CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "given");
+    CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "given");
     CHECK(butter_gcv_of(&f, o.gcv_gamma) >= score * (1 - 1e-9),
           "GCV at %.3f Hz below the chosen %.3f Hz", o.cutoff_hz, fc);
   }
   o.select = KIP_SELECT_SIGMA;
   o.sigma = sigma;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double fc_sigma = f.cutoff_hz;
   o.select = KIP_SELECT_RESIDUAL;
   o.sigma = NAN;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   printf("  butterworth cutoff: gcv %.3f Hz (sigma estimate %.4f), known "
          "sigma %.3f Hz, Winter's residual analysis %.3f Hz\n",
          fc, sig, fc_sigma, f.cutoff_hz);
@@ -637,9 +626,9 @@ static void test_butterworth_select(void) {
   CHECK(fc_sigma / fc < 1.5 && fc / fc_sigma < 1.5,
         "gcv and sigma rules disagree: %g vs %g Hz", fc, fc_sigma);
   o.select = KIP_SELECT_EDF;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_EUSAGE,
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_EUSAGE,
         "butterworth accepted an edf rule");
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
 }
 
 /* ---- Monte Carlo --------------------------------------------------------- */
@@ -655,28 +644,28 @@ static void test_monte_carlo(void) {
   double t[N], y[N];
   noisy_series(t, y, N, 0.01, 3);
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.select = KIP_SELECT_GIVEN;
   o.p = 3e-9;
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, N);
-  kip_smooth_column(&o, t, y, N, &f);
+  smooth_fit_alloc(&f, N);
+  smooth_column(&o, t, y, N, &f);
   double ratio[3];
-  CHECK(kip_smooth_monte_carlo(&o, t, y, N, &f, 400, 11, NULL, ratio) == KIP_OK,
+  CHECK(smooth_monte_carlo(&o, t, y, N, &f, 400, 11, NULL, ratio) == KIP_OK,
         "%s", kip_error_message());
   printf("  fixed p: replicate/propagated sd %.3f %.3f %.3f\n", ratio[0],
          ratio[1], ratio[2]);
   for (int d = 0; d < 3; d++)
     CHECK(fabs(ratio[d] - 1) < 0.08, "d=%d ratio %g", d, ratio[d]);
   o.select = KIP_SELECT_GCV;
-  kip_smooth_column(&o, t, y, N, &f);
-  kip_smooth_monte_carlo(&o, t, y, N, &f, 200, 12, NULL, ratio);
+  smooth_column(&o, t, y, N, &f);
+  smooth_monte_carlo(&o, t, y, N, &f, 200, 12, NULL, ratio);
   printf("  GCV per replicate: replicate/propagated sd %.3f %.3f %.3f\n",
          ratio[0], ratio[1], ratio[2]);
   for (int d = 0; d < 2; d++)
     CHECK(ratio[d] > 0.8 && ratio[d] < 1.5, "d=%d ratio %g", d, ratio[d]);
   CHECK(ratio[2] > 0.8 && ratio[2] < 3.0, "acceleration ratio %g", ratio[2]);
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
 }
 
 /* ---- bad input ----------------------------------------------------------- */
@@ -690,39 +679,39 @@ static void test_bad_input(void) {
   }
   kip_smooth_opts o;
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, N);
-  kip_smooth_opts_default(&o);
-  CHECK(kip_smooth_column(&o, t, y, 5, &f) == KIP_EINPUT,
+  smooth_fit_alloc(&f, N);
+  smooth_opts_default(&o);
+  CHECK(smooth_column(&o, t, y, 5, &f) == KIP_EINPUT,
         "5 samples accepted by the quintic spline");
   CHECK(strstr(kip_error_message(), "at least 6"), "message: %s",
         kip_error_message());
   double yn[N];
   for (size_t i = 0; i < N; i++)
     yn[i] = i < 35 ? NAN : y[i];
-  CHECK(kip_smooth_column(&o, t, yn, N, &f) == KIP_EINPUT,
+  CHECK(smooth_column(&o, t, yn, N, &f) == KIP_EINPUT,
         "5 valid samples accepted");
   for (size_t i = 0; i < N; i++)
     yn[i] = NAN;
-  CHECK(kip_smooth_column(&o, t, yn, N, &f) == KIP_EINPUT, "all NaN accepted");
+  CHECK(smooth_column(&o, t, yn, N, &f) == KIP_EINPUT, "all NaN accepted");
   CHECK(strstr(kip_error_message(), "NaN"), "message: %s", kip_error_message());
   double tb[N];
   memcpy(tb, t, sizeof tb);
   tb[10] = tb[9];
-  CHECK(kip_smooth_column(&o, tb, y, N, &f) == KIP_EINPUT,
+  CHECK(smooth_column(&o, tb, y, N, &f) == KIP_EINPUT,
         "repeated time accepted");
   o.method = KIP_SMOOTH_SAVGOL;
   o.window = 41;
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_EINPUT,
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_EINPUT,
         "window longer than the series accepted");
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   o.select = KIP_SELECT_RESIDUAL;
   uneven_times(tb, N);
-  CHECK(kip_smooth_column(&o, tb, y, N, &f) == KIP_EINPUT,
+  CHECK(smooth_column(&o, tb, y, N, &f) == KIP_EINPUT,
         "butterworth accepted uneven time");
-  CHECK(kip_smooth_column(&o, t, y, 9, &f) == KIP_EINPUT,
+  CHECK(smooth_column(&o, t, y, 9, &f) == KIP_EINPUT,
         "butterworth accepted 9 samples");
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
 }
 
 /* Extrapolation over leading and trailing NaN continues the natural
@@ -735,16 +724,15 @@ static void test_spline_ends_outside(void) {
     y[i] = (i < 3 || i >= N - 4) ? NAN : 1.0 - t[i] + 0.5 * t[i] * t[i];
   }
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, N);
-  CHECK(kip_smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
-        kip_error_message());
+  smooth_fit_alloc(&f, N);
+  CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   CHECK_CLOSE(f.val[0][0], 1.0, 1e-9);
   CHECK_CLOSE(f.val[1][N - 1], -1.0 + t[N - 1], 1e-9);
   CHECK_CLOSE(f.val[2][N - 1], 1.0, 1e-9);
   CHECK(f.sd[0][0] > f.sd[0][3], "sd does not grow outside the data");
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
 }
 
 int main(void) {

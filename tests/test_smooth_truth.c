@@ -156,7 +156,7 @@ static int study(const kip_smooth_opts *o, int nrep, double nan_fraction,
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   gsl_rng_set(rng, seed);
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, n);
+  smooth_fit_alloc(&f, n);
   double y[MAXN];
   int status = KIP_OK;
   for (int a = 0; a < NANG; a++) {
@@ -169,7 +169,7 @@ static int study(const kip_smooth_opts *o, int nrep, double nan_fraction,
         if (gsl_rng_uniform(rng) < nan_fraction)
           y[i] = NAN;
       }
-      if ((status = kip_smooth_column(o, kipup.t, y, n, &f))) {
+      if ((status = smooth_column(o, kipup.t, y, n, &f))) {
         printf("  %s: %s\n", angle_name[a], kip_error_message());
         break;
       }
@@ -207,7 +207,7 @@ static int study(const kip_smooth_opts *o, int nrep, double nan_fraction,
     s->cov_val_end = cend[0] / nend;
     s->cov_rate_end = cend[1] / nend;
   }
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
   gsl_rng_free(rng);
   return status;
 }
@@ -278,7 +278,7 @@ static void check_band(const char *what, const angle_stats st[NANG]) {
  * is as large as the noise sd; it must stay below the bayes coverage. */
 static void test_kipup_default(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 101, st) == KIP_OK, "study failed");
   print_accuracy("spline", st);
@@ -314,7 +314,7 @@ static void test_kipup_default(void) {
  * and that the rate error bars are not too narrow. */
 static void test_kipup_cubic(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.m = 2;
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 102, st) == KIP_OK, "study failed");
@@ -334,7 +334,7 @@ static void test_kipup_cubic(void) {
  * sd of the prior whose Wiener filter the zero-lag Butterworth is). */
 static void test_kipup_butterworth(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 103, st) == KIP_OK, "study failed");
@@ -354,7 +354,7 @@ static void test_kipup_butterworth(void) {
  * (rate coverage about 0.57-0.62).  Checked: the issue's rate accuracy. */
 static void test_kipup_butterworth_winter(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   o.select = KIP_SELECT_RESIDUAL;
   angle_stats st[NANG];
@@ -371,7 +371,7 @@ static void test_kipup_butterworth_winter(void) {
  * on the kip-up. */
 static void test_kipup_savgol(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_SAVGOL;
   o.select = KIP_SELECT_GIVEN;
   o.window = 7;
@@ -387,7 +387,7 @@ static void test_kipup_savgol(void) {
  * spline bridges them; the rates keep within the same 10 % bound. */
 static void test_kipup_gaps(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   angle_stats st[NANG];
   CHECK(study(&o, 100, 0.10, 105, st) == KIP_OK, "study failed");
   print_accuracy("spline, 10 % NaN", st);
@@ -441,16 +441,16 @@ static int pezzack_load(pezzack_data *p) {
 static double pezzack_rms(const kip_smooth_opts *o, const pezzack_data *p,
                           const double *y, double *param) {
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, p->n);
+  smooth_fit_alloc(&f, p->n);
   double e = NAN;
-  if (kip_smooth_column(o, p->t, y, p->n, &f) == KIP_OK) {
+  if (smooth_column(o, p->t, y, p->n, &f) == KIP_OK) {
     e = 0.0;
     for (size_t i = 0; i < p->n; i++)
       e += (f.val[2][i] - p->acc[i]) * (f.val[2][i] - p->acc[i]);
     e = sqrt(e / p->n);
     *param = o->method == KIP_SMOOTH_SPLINE ? f.cutoff_hz : f.param;
   }
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
   return e;
 }
 
@@ -481,7 +481,7 @@ static void test_pezzack(void) {
   };
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     kip_smooth_opts o;
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.method = cases[c].method;
     o.select = cases[c].select;
     if (o.method == KIP_SMOOTH_SPLINE)
