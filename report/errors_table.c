@@ -273,7 +273,9 @@ static int load_film(const report_inputs *in, figure_data *d, const char *video,
   for (int k = 0; k < 3; k++) {
     char col[32];
     snprintf(col, sizeof col, "%s_sd", angle_names[k]);
-    med_sd[k] = report_median_col(sm, kip_sto_col(sm, col)) * DEG;
+    if ((st = report_median_col(sm, kip_sto_col(sm, col), &med_sd[k])))
+      return st;
+    med_sd[k] *= DEG;
   }
   row(t, "smooth", "median reported sd of phi, theta, psi", base(in->smoothed),
       "%.4f, %.4f, %.4f deg (%s)", med_sd[0], med_sd[1], med_sd[2],
@@ -460,8 +462,8 @@ static double table_height(cairo_t *cr, const report_table *t, double w,
   return sum;
 }
 
-void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h) {
+int draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h) {
   const report_table *t = d->table;
   /* The table uses the page's full text width (the plot area leaves room
    * for a y label on its left). */
@@ -497,4 +499,5 @@ void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
       cairo_stroke(cr);
     }
   }
+  return KIP_OK;
 }

@@ -43,11 +43,15 @@ static int load_fig06(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-static void draw_fig06(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h) {
+static int draw_fig06(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h) {
   const kip_sto *s = &d->sto[0];
   double *t = report_column(s, "time"), *m = scaled(s, "phi", DEG);
   double *c = scaled(s, "phi_c1", DEG);
+  if (!t || !m || !c) {
+    free(t), free(m), free(c);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
   kip_range yr = range_of(m, s->nrows);
   kip_range_add(&yr, c, s->nrows);
   kip_axes ax;
@@ -58,6 +62,7 @@ static void draw_fig06(cairo_t *cr, const figure_data *d, double x, double y,
                 "2  computed, one integration");
   kip_axes_end(&ax);
   free(t), free(m), free(c);
+  return KIP_OK;
 }
 
 /* ---- Figure 7: the kip-up, restarted --------------------------------------
@@ -93,12 +98,16 @@ static kip_style segment_style(int k) {
   return kip_style_series(idx[(k - 1) % 5]);
 }
 
-static void draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h) {
+static int draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h) {
   const kip_sto *s = &d->sto[0], *one = &d->sto[1];
   double *t = report_column(s, "time"), *m = scaled(s, "phi", DEG);
   double *t1 = report_column(one, "time"), *c1 = scaled(one, "phi_c1", DEG);
   double *m1 = scaled(one, "phi", DEG);
+  if (!t || !m || !t1 || !c1 || !m1) {
+    free(t), free(m), free(t1), free(c1), free(m1);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
   kip_range yr = range_of(m, s->nrows);
   kip_range_add(&yr, c1, one->nrows);
   int nseg = 0;
@@ -119,6 +128,13 @@ static void draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
     char col[16], label[48];
     snprintf(col, sizeof col, "phi_c%d", k);
     double *c = scaled(s, col, DEG);
+    if (!c) {
+      kip_axes_end(&ax);
+      for (int j = 1; j < k; j++)
+        free(err[j]);
+      free(t), free(m), free(t1), free(c1), free(m1);
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    }
     snprintf(label, sizeof label, "%d  computed from restart %d", k + 1, k);
     kip_axes_line(&ax, t, c, s->nrows, segment_style(k), label);
     err[k] = c;
@@ -140,6 +156,7 @@ static void draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
   }
   kip_axes_end(&ax);
   free(t), free(m), free(t1), free(c1), free(m1);
+  return KIP_OK;
 }
 
 /* ---- Figure 8: the control limits ------------------------------------------
@@ -155,14 +172,16 @@ static int load_fig08(const report_inputs *in, figure_data *d) {
    * optimizer uses, not a second implementation. */
   static const char *cols[] = {"time", "S1lo", "S1hi", "S2lo", "S2hi"};
   kip_sto *s = &d->sto[d->nsto++];
-  kip_sto_init(s, "limits", 5, cols);
-  for (int k = 0; k <= 400; k++) {
+  st = kip_sto_init(s, "limits", 5, cols);
+  for (int k = 0; !st && k <= 400; k++) {
     double a = -1.0 + 4.0 * k / 400, X[KIP_NX] = {0}, lo[2], hi[2];
     X[KIP_THETA] = X[KIP_PSI] = a;
     kip_limits_eval(&lim, X, lo, hi, NULL, NULL);
     double row[5] = {a, lo[0], hi[0], lo[1], hi[1]};
-    kip_sto_append_row(s, row);
+    st = kip_sto_append_row(s, row);
   }
+  if (st)
+    return kip_error(st, "Figure 8: %s", kip_error_message());
   snprintf(d->caption, sizeof d->caption,
            "Figure 8 analog. Control limit functions: shoulder torque limits "
            "against theta (left) and hip torque limits against psi (right), "
@@ -174,11 +193,13 @@ static int load_fig08(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-static void draw_fig08(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h) {
+static int draw_fig08(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h) {
   const kip_sto *s = &d->sto[0];
   const double ftlb = 1.3558179483;
   double *a = scaled(s, "time", DEG);
+  if (!a)
+    return kip_error(KIP_ESYSTEM, "out of memory");
   const char *names[2][2] = {{"S1lo", "S1hi"}, {"S2lo", "S2hi"}};
   const char *xl[2] = {"theta (deg)", "psi (deg)"};
   const char *tt[2] = {"Shoulder", "Hip"};
@@ -186,6 +207,10 @@ static void draw_fig08(cairo_t *cr, const figure_data *d, double x, double y,
   for (int p = 0; p < 2; p++) {
     double *lo = scaled(s, names[p][0], 1 / ftlb);
     double *hi = scaled(s, names[p][1], 1 / ftlb);
+    if (!lo || !hi) {
+      free(lo), free(hi), free(a);
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    }
     kip_range yr = range_of(lo, s->nrows);
     kip_range_add(&yr, hi, s->nrows);
     kip_axes ax;
@@ -198,6 +223,7 @@ static void draw_fig08(cairo_t *cr, const figure_data *d, double x, double y,
     free(lo), free(hi);
   }
   free(a);
+  return KIP_OK;
 }
 
 /* ---- Figure 10: quasilinearization on the example
@@ -224,8 +250,8 @@ static int load_fig10(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-static void draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h) {
+static int draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h) {
   double ph = (h - 50) / 2;
   const char *cols[2] = {"u", "x1"};
   const char *yl[2] = {"u", "x1"};
@@ -255,6 +281,11 @@ static void draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
     for (int k = 0; k < 3; k++) {
       const kip_sto *s = &d->sto[k];
       double *t = report_column(s, "time"), *v = report_column(s, cols[p]);
+      if (!t || !v) {
+        free(t), free(v);
+        kip_axes_end(&ax);
+        return kip_error(KIP_ESYSTEM, "out of memory");
+      }
       char label[48];
       snprintf(label, sizeof label, "t_f = %s", kip_sto_meta(s, "tf"));
       kip_axes_line(&ax, t, v, s->nrows, kip_style_series(k == 2 ? 0 : k + 1),
@@ -263,6 +294,7 @@ static void draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
     }
     kip_axes_end(&ax);
   }
+  return KIP_OK;
 }
 
 /* ---- Figure 18: measured minus model angle
@@ -290,12 +322,16 @@ static int load_fig18(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-static void draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h) {
+static int draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h) {
   const kip_sto *s = &d->sto[0];
   double *t = report_column(s, "time");
   double *th = report_column(s, "theta"), *tl = report_column(s, "theta_link");
   double *ps = report_column(s, "psi"), *pl = report_column(s, "psi_link");
+  if (!t || !th || !tl || !ps || !pl) {
+    free(t), free(th), free(tl), free(ps), free(pl);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
   for (size_t i = 0; i < s->nrows; i++) {
     th[i] = (th[i] - tl[i]) * DEG;
     ps[i] = (ps[i] - pl[i]) * DEG;
@@ -310,6 +346,7 @@ static void draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
   kip_axes_line(&ax, t, ps, s->nrows, kip_style_series(1), "psi");
   kip_axes_end(&ax);
   free(t), free(th), free(tl), free(ps), free(pl);
+  return KIP_OK;
 }
 
 /* The report's pages after the title page, in the order of the study;

@@ -46,8 +46,8 @@ int load_fig_overlay(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-void draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
-                      double w, double h) {
+int draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
+                     double w, double h) {
   /* The full text width, the aspect ratio kept. */
   x -= 44;
   w += 44;
@@ -64,6 +64,7 @@ void draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
   cairo_set_line_width(cr, 0.5);
   cairo_rectangle(cr, x + (w - k * iw) / 2, y, k * iw, k * ih);
   cairo_stroke(cr);
+  return KIP_OK;
 }
 
 /* ---- Figure 5: measured and smoothed angles
@@ -93,7 +94,9 @@ int load_fig05(const report_inputs *in, figure_data *d) {
     int jm = kip_sto_col(m, fig05_angles[a]), js = kip_sto_col(s, sd);
     for (size_t i = 0; i < m->nrows; i++)
       nmeas[a] += !isnan(kip_sto_at(m, i, (size_t)jm));
-    band[a] = 2 * report_median_col(s, js) * DEG;
+    if ((st = report_median_col(s, js, &band[a])))
+      return st;
+    band[a] *= 2 * DEG;
   }
   char src1[700], src2[700];
   report_source(src1, sizeof src1, m, in->angles);
@@ -124,16 +127,28 @@ int load_fig05(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-void draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
-                double h) {
+/* The arrays of Figure 5's panels, freed together. */
+static void fig05_free(double *tm, double *ts, double *res[2], double *lo[2],
+                       double *hi[2]) {
+  free(tm), free(ts);
+  for (int a = 0; a < 2; a++)
+    free(res[a]), free(lo[a]), free(hi[a]);
+}
+
+int draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h) {
   const kip_sto *m = &d->sto[0], *s = &d->sto[1];
   double gap = 30, ph = (h - 2 * gap) / 3;
   double *tm = report_column(m, "time"), *ts = report_column(s, "time");
+  double *res[2] = {0}, *lo[2] = {0}, *hi[2] = {0};
+  if (!tm || !ts) {
+    fig05_free(tm, ts, res, lo, hi);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
   kip_range xr;
   kip_range_init(&xr);
   kip_range_add(&xr, ts, s->nrows);
   kip_range_add(&xr, tm, m->nrows);
-  double *res[2], *lo[2], *hi[2];
   kip_range rr;
   kip_range_init(&rr);
   for (int a = 0; a < 2; a++) {
@@ -146,6 +161,11 @@ void draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
     lo[a] = malloc(sizeof(double) * (s->nrows ? s->nrows : 1));
     hi[a] = malloc(sizeof(double) * (s->nrows ? s->nrows : 1));
     res[a] = malloc(sizeof(double) * (m->nrows ? m->nrows : 1));
+    if (!vm || !vs || !sd || !lo[a] || !hi[a] || !res[a]) {
+      free(vm), free(vs), free(sd);
+      fig05_free(tm, ts, res, lo, hi);
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    }
     for (size_t i = 0; i < s->nrows; i++) {
       vs[i] *= DEG;
       sd[i] *= DEG;
@@ -206,7 +226,6 @@ void draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
   kip_axes_points(&ax, tm, res[0], m->nrows, kip_style_series(1), "theta");
   kip_axes_points(&ax, tm, res[1], m->nrows, ps, "psi");
   kip_axes_end(&ax);
-  for (int a = 0; a < 2; a++)
-    free(res[a]), free(lo[a]), free(hi[a]);
-  free(tm), free(ts);
+  fig05_free(tm, ts, res, lo, hi);
+  return KIP_OK;
 }

@@ -22,7 +22,7 @@ const char *const report_guess_method = "sd2";
 
 static double *col_scaled(const kip_sto *s, const char *name, double k) {
   double *v = report_column(s, name);
-  for (size_t i = 0; i < s->nrows; i++)
+  for (size_t i = 0; v && i < s->nrows; i++)
     v[i] *= k;
   return v;
 }
@@ -86,9 +86,9 @@ int load_fig_controls(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-void report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
-                          const char *const *label, double x, double y,
-                          double w, double h, int time_label) {
+int report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
+                         const char *const *label, double x, double y, double w,
+                         double h, int time_label) {
   const char *u[2] = {"u1", "u2"}, *lo[2] = {"u1_lo", "u2_lo"},
              *hi[2] = {"u1_hi", "u2_hi"};
   const char *title[2] = {"Shoulder torque u1", "Hip torque u2"};
@@ -102,6 +102,10 @@ void report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
       double *v = col_scaled(&s[k], u[p], 1 / FTLB);
       double *l = col_scaled(&s[k], lo[p], 1 / FTLB);
       double *hh = col_scaled(&s[k], hi[p], 1 / FTLB);
+      if (!t || !v || !l || !hh) {
+        free(t), free(v), free(l), free(hh);
+        return kip_error(KIP_ESYSTEM, "out of memory");
+      }
       kip_range_add(&xr, t, s[k].nrows);
       kip_range_add(&yr, v, s[k].nrows);
       kip_range_add(&yr, l, s[k].nrows);
@@ -118,6 +122,11 @@ void report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
       double *v = col_scaled(&s[k], u[p], 1 / FTLB);
       double *l = col_scaled(&s[k], lo[p], 1 / FTLB);
       double *hh = col_scaled(&s[k], hi[p], 1 / FTLB);
+      if (!t || !v || !l || !hh) {
+        free(t), free(v), free(l), free(hh);
+        kip_axes_end(&ax);
+        return kip_error(KIP_ESYSTEM, "out of memory");
+      }
       kip_style lim = kip_style_band(k);
       lim.width = 0.8;
       kip_axes_line(&ax, t, l, s[k].nrows, lim, NULL);
@@ -130,12 +139,13 @@ void report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
     }
     kip_axes_end(&ax);
   }
+  return KIP_OK;
 }
 
-void draw_fig_controls(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h) {
-  report_draw_controls(cr, d->sto, report_nmintime, report_mintime_methods, x,
-                       y, w, h, 1);
+int draw_fig_controls(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h) {
+  return report_draw_controls(cr, d->sto, report_nmintime,
+                              report_mintime_methods, x, y, w, h, 1);
 }
 
 /* ---- angle histories
@@ -160,8 +170,8 @@ int load_fig_angles(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-void draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
-                     double w, double h) {
+int draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
+                    double w, double h) {
   const char *names[3] = {"phi", "theta", "psi"};
   double ph = (h - 2 * 30) / 3;
   int n = report_nmintime + 1; /* the solutions, then the film */
@@ -173,6 +183,11 @@ void draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
     for (int k = 0; k < n; k++) {
       t[k] = report_column(&d->sto[k], "time");
       v[k] = col_scaled(&d->sto[k], names[p], DEG);
+      if (!t[k] || !v[k]) {
+        for (int j = 0; j <= k; j++)
+          free(t[j]), free(v[j]);
+        return kip_error(KIP_ESYSTEM, "out of memory");
+      }
       kip_range_add(&xr, t[k], d->sto[k].nrows);
       kip_range_add(&yr, v[k], d->sto[k].nrows);
     }
@@ -194,6 +209,7 @@ void draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
     for (int k = 0; k < n; k++)
       free(t[k]), free(v[k]);
   }
+  return KIP_OK;
 }
 
 /* ---- the chronophotograph
@@ -278,8 +294,8 @@ static int stick_row(cairo_t *cr, const kip_sto *s, const figure_data *d,
   return 0;
 }
 
-void draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
-                     double w, double h) {
+int draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
+                    double w, double h) {
   char primary[64];
   snprintf(primary, sizeof primary, "Minimum-time kip-up (%s)",
            report_mintime_methods[0]);
@@ -294,6 +310,7 @@ void draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
                     7, st[m]))
         break;
   }
+  return KIP_OK;
 }
 
 /* ---- convergence
@@ -317,8 +334,8 @@ int load_fig_convergence(const report_inputs *in, figure_data *d) {
   return KIP_OK;
 }
 
-void draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
-                          double w, double h) {
+int draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
+                         double w, double h) {
   double ph = (h - 45) / 2;
   for (int p = 0; p < 2; p++) {
     kip_range xr, yr;
@@ -329,6 +346,11 @@ void draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
       const kip_sto *s = &d->sto[q];
       it[q] = report_column(s, "time");
       v[q] = report_column(s, p ? "tf" : "error_norm");
+      if (!it[q] || !v[q]) {
+        for (int j = 0; j <= q; j++)
+          free(it[j]), free(v[j]);
+        return kip_error(KIP_ESYSTEM, "out of memory");
+      }
       if (!p)
         for (size_t i = 0; i < s->nrows; i++)
           v[q][i] = v[q][i] > 0 ? log10(v[q][i]) : NAN;
@@ -346,4 +368,5 @@ void draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
     }
     kip_axes_end(&ax);
   }
+  return KIP_OK;
 }

@@ -70,8 +70,8 @@ static kip_style exact_style(void) {
   return g;
 }
 
-void draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
-                double h) {
+int draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h) {
   const kip_sto *s = &d->sto[0], *hs = &d->sto[1];
   enum { NE = 401 };
   double te[NE], ve[3][NE];
@@ -84,6 +84,12 @@ void draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
   double *t = report_column(s, "time"), *u = report_column(s, "u");
   double *x1 = report_column(s, "x1"), *x2 = report_column(s, "x2");
   double *ulo = report_column(s, "u_lo"), *uhi = report_column(s, "u_hi");
+  double *it = report_column(hs, "time"), *tf = report_column(hs, "tf");
+  if (!t || !u || !x1 || !x2 || !ulo || !uhi || !it || !tf) {
+    free(t), free(u), free(x1), free(x2), free(ulo), free(uhi), free(it),
+        free(tf);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
   kip_range xr;
   kip_range_init(&xr);
   kip_range_add(&xr, te, NE);
@@ -121,7 +127,6 @@ void draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
   kip_axes_line(&ax, t, x2, s->nrows, kip_style_series(1), "x2");
   kip_axes_end(&ax);
 
-  double *it = report_column(hs, "time"), *tf = report_column(hs, "tf");
   kip_range ir, fr;
   kip_range_init(&ir);
   kip_range_init(&fr);
@@ -135,6 +140,7 @@ void draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
   kip_axes_end(&ax);
   free(t), free(u), free(x1), free(x2), free(ulo), free(uhi), free(it),
       free(tf);
+  return KIP_OK;
 }
 
 /* ---- Figures 13, 14: the starting guess and a feasible iterate
@@ -185,23 +191,30 @@ int load_fig14(const report_inputs *in, figure_data *d) {
                     "(Figures 15, 16).");
 }
 
-void draw_fig_guess(cairo_t *cr, const figure_data *d, double x, double y,
-                    double w, double h) {
+int draw_fig_guess(cairo_t *cr, const figure_data *d, double x, double y,
+                   double w, double h) {
   const kip_sto *s = &d->sto[0];
   double hc = 0.64 * h, gap = 45, ha = h - hc - gap;
   char label[64];
   snprintf(label, sizeof label, "%s, iteration %s", report_guess_method,
            report_meta(s, "iterations"));
   const char *labels[1] = {label};
-  report_draw_controls(cr, s, 1, labels, x, y, w, hc, 0);
+  int st = report_draw_controls(cr, s, 1, labels, x, y, w, hc, 0);
+  if (st)
+    return st;
   static const char *const names[3] = {"phi", "theta", "psi"};
   double *t = report_column(s, "time"), *v[3];
+  for (int k = 0; k < 3; k++)
+    v[k] = report_column(s, names[k]);
+  if (!t || !v[0] || !v[1] || !v[2]) {
+    free(t), free(v[0]), free(v[1]), free(v[2]);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
   kip_range xr, yr;
   kip_range_init(&xr);
   kip_range_init(&yr);
   kip_range_add(&xr, t, s->nrows);
   for (int k = 0; k < 3; k++) {
-    v[k] = report_column(s, names[k]);
     for (size_t i = 0; i < s->nrows; i++)
       v[k][i] *= DEG;
     kip_range_add(&yr, v[k], s->nrows);
@@ -215,4 +228,5 @@ void draw_fig_guess(cairo_t *cr, const figure_data *d, double x, double y,
   for (int k = 0; k < 3; k++)
     free(v[k]);
   free(t);
+  return KIP_OK;
 }

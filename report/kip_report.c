@@ -89,19 +89,21 @@ static int cmp_double(const void *a, const void *b) {
   return (x > y) - (x < y);
 }
 
-double report_median_col(const kip_sto *s, int j) {
+int report_median_col(const kip_sto *s, int j, double *median) {
   double *v = malloc(sizeof *v * (s->nrows ? s->nrows : 1));
+  if (!v)
+    return kip_error(KIP_ESYSTEM, "out of memory");
   size_t n = 0;
-  for (size_t i = 0; v && j >= 0 && i < s->nrows; i++)
+  for (size_t i = 0; j >= 0 && i < s->nrows; i++)
     if (isfinite(kip_sto_at(s, i, (size_t)j)))
       v[n++] = kip_sto_at(s, i, (size_t)j);
-  double m = NAN;
+  *median = NAN;
   if (n) {
     qsort(v, n, sizeof *v, cmp_double);
-    m = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    *median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   }
   free(v);
-  return m;
+  return KIP_OK;
 }
 
 typedef struct options {
@@ -243,19 +245,22 @@ static int parse_args(int argc, char **argv, options *o) {
 /* ---- pages ----------------------------------------------------------------
  */
 
-static void draw_figure_page(cairo_t *cr, const figure *f, const figure_data *d,
-                             int page) {
+static int draw_figure_page(cairo_t *cr, const figure *f, const figure_data *d,
+                            int page) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
   kip_text_block(cr, MARGIN, MARGIN - 14, PAGE_W - 2 * MARGIN, 13, 1, f->title);
   double px = MARGIN + 44, py = MARGIN + 30, pw = PAGE_W - 2 * MARGIN - 50;
   double ph = 380;
-  f->draw(cr, d, px, py, pw, ph);
+  int st = f->draw(cr, d, px, py, pw, ph);
+  if (st)
+    return kip_error(st, "%s: %s", f->id, kip_error_message());
   kip_text_block(cr, MARGIN, py + ph + 62, PAGE_W - 2 * MARGIN, 9.5, 0,
                  d->caption);
   char foot[64];
   snprintf(foot, sizeof foot, "kipup report, page %d", page);
   kip_text_block(cr, MARGIN, PAGE_H - MARGIN + 10, 300, 8, 0, foot);
+  return KIP_OK;
 }
 
 static double meta_deg(const kip_sto *s, const char *key) {
@@ -403,14 +408,18 @@ static int write_pdf(const options *o, figure_data *data) {
   cairo_t *cr = cairo_create(s);
   draw_title_page(cr, o, data);
   cairo_show_page(cr);
-  for (int k = 0; k < report_nfigures; k++) {
-    draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
+  for (int k = 0; !st && k < report_nfigures; k++) {
+    st = draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
     cairo_show_page(cr);
   }
   cairo_destroy(cr);
   cairo_surface_finish(s);
   int bad = cairo_surface_status(s) != CAIRO_STATUS_SUCCESS;
   cairo_surface_destroy(s);
+  if (st) {
+    kip_outfile_abort(&out);
+    return st;
+  }
   if (bad) {
     kip_outfile_abort(&out);
     return kip_error(KIP_ESYSTEM, "%s: cairo could not write the PDF", o->out);
@@ -428,9 +437,10 @@ static int write_pngs(const options *o, figure_data *data) {
         (int)(PAGE_H * o->png_scale));
     cairo_t *cr = cairo_create(s);
     cairo_scale(cr, o->png_scale, o->png_scale);
-    draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
+    int st = draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
     cairo_destroy(cr);
-    int st = kip_plot_write_png(s, path);
+    if (!st)
+      st = kip_plot_write_png(s, path);
     cairo_surface_destroy(s);
     if (st)
       return st;
@@ -444,6 +454,8 @@ int main(int argc, char **argv) {
   if (st)
     kip_die(prog, st);
   figure_data *data = calloc(report_nfigures, sizeof *data);
+  if (!data)
+    kip_die(prog, kip_error(KIP_ESYSTEM, "out of memory"));
   for (int k = 0; !st && k < report_nfigures; k++)
     st = report_figures[k].load(&o.in, &data[k]);
   if (!st)

@@ -83,53 +83,55 @@ typedef struct figure {
   const char *title;
   /* Load inputs into d (error naming the file); KIP_OK or a status. */
   int (*load)(const report_inputs *in, figure_data *d);
-  /* Draw into the plot area (x, y, w, h) of the page. */
-  void (*draw)(cairo_t *cr, const figure_data *d, double x, double y, double w,
-               double h);
+  /* Draw into the plot area (x, y, w, h) of the page; KIP_OK, or
+   * KIP_ESYSTEM when the columns it draws find no memory. */
+  int (*draw)(cairo_t *cr, const figure_data *d, double x, double y, double w,
+              double h);
 } figure;
 
 /* The optimizer's figures (figures_opt.c). */
 int load_fig_controls(const report_inputs *in, figure_data *d);
-void draw_fig_controls(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h);
+int draw_fig_controls(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h);
 int load_fig_angles(const report_inputs *in, figure_data *d);
-void draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
-                     double w, double h);
+int draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
+                    double w, double h);
 int load_fig_sticks(const report_inputs *in, figure_data *d);
-void draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
-                     double w, double h);
+int draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
+                    double w, double h);
 int load_fig_convergence(const report_inputs *in, figure_data *d);
-void draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
-                          double w, double h);
+int draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
+                         double w, double h);
 /* The two control panels (u1, u2 in ft-lb, each with its limits along the
  * trajectory) of n solutions s[k] labelled label[k]; the time axis is
- * labelled under the second panel when time_label. */
-void report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
-                          const char *const *label, double x, double y,
-                          double w, double h, int time_label);
+ * labelled under the second panel when time_label.  KIP_OK or KIP_ESYSTEM
+ * (out of memory). */
+int report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
+                         const char *const *label, double x, double y, double w,
+                         double h, int time_label);
 
 /* Steepest descent's figures (figures_sd.c): 12 the example problem, 13
  * the starting guess, 14 a non-optimal control meeting the conditions. */
 int load_fig12(const report_inputs *in, figure_data *d);
-void draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
-                double h);
+int draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h);
 int load_fig13(const report_inputs *in, figure_data *d);
 int load_fig14(const report_inputs *in, figure_data *d);
-void draw_fig_guess(cairo_t *cr, const figure_data *d, double x, double y,
-                    double w, double h);
+int draw_fig_guess(cairo_t *cr, const figure_data *d, double x, double y,
+                   double w, double h);
 
 /* The film's figures (figures_film.c): Figure 5 and the overlay sample. */
 int load_fig05(const report_inputs *in, figure_data *d);
-void draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
-                double h);
+int draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h);
 int load_fig_overlay(const report_inputs *in, figure_data *d);
-void draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
-                      double w, double h);
+int draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
+                     double w, double h);
 
 /* The table of errors per stage (errors_table.c). */
 int load_errors_table(const report_inputs *in, figure_data *d);
-void draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
-                       double w, double h);
+int draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h);
 
 extern const figure report_figures[];
 extern const int report_nfigures;
@@ -137,7 +139,7 @@ extern const int report_nfigures;
 /* Read a series for a figure: errors name the file and the figure. */
 int report_load_sto(figure_data *d, const char *path, const char *figure_id);
 /* Column j of a series as a fresh array (caller frees), NaN-filled if the
- * column is missing. */
+ * column is missing; NULL when there is no memory for it. */
 double *report_column(const kip_sto *s, const char *name);
 /* "file (command)" for captions. */
 void report_source(char *buf, size_t cap, const kip_sto *s, const char *path);
@@ -148,7 +150,8 @@ const char *report_meta(const kip_sto *s, const char *key);
 /* Series s's value of column j at time t: linear between rows, NaN
  * outside them or where a neighbour is NaN. */
 double report_at_time(const kip_sto *s, int j, double t);
-/* The median of column j's finite values (NaN if none). */
-double report_median_col(const kip_sto *s, int j);
+/* *median <- the median of column j's finite values (NaN if none);
+ * KIP_ESYSTEM when there is no memory to sort them. */
+int report_median_col(const kip_sto *s, int j, double *median);
 
 #endif
