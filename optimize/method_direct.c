@@ -262,8 +262,8 @@ static void note_stops(const ocp *p, const double *x, size_t n,
            ps_max, s->psi_lo, s->psi_hi);
 }
 
-static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
-                    const mesh_stats *ms, int nmesh, ocp_notes *notes) {
+static int certify(const ocp *p, const direct_point *d, const direct_cfg *c,
+                   const mesh_stats *ms, int nmesh, ocp_notes *notes) {
   size_t n = d->n;
   int nu = p->nu;
   double *lam = malloc(n * p->nx * sizeof *lam);
@@ -271,7 +271,7 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
   int *cls = malloc(n * nu * sizeof *cls);
   if (!lam || !sw || !H || !cls) {
     free(lam), free(sw), free(H), free(cls);
-    return;
+    return kip_error(KIP_ESYSTEM, "out of memory");
   }
   direct_costates(p, d, lam, sw, H);
   direct_classify(p, d, CLASS_FRAC, cls);
@@ -323,6 +323,7 @@ static void certify(const ocp *p, const direct_point *d, const direct_cfg *c,
                     ms[m].replay);
   ocp_note(notes, "mesh_history", "%s", buf);
   free(lam), free(sw), free(H), free(cls);
+  return KIP_OK;
 }
 
 /* The stop smoothing of the kip-up's NLP (direct_smooth.h): a decreasing
@@ -449,8 +450,7 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
            "start from steepest descent's solution, --guess, ends "
            "elsewhere), so compare starts with --guess",
            o_guess ? o_guess : "collocation's guess");
-  certify(p, d, c, ms, nmesh, notes);
-  return KIP_OK;
+  return certify(p, d, c, ms, nmesh, notes);
 }
 
 /* ---- the method
@@ -738,7 +738,7 @@ int direct_from_start(const ocp *p, const method_opts *o, ocp_solution *sol,
                  "%.3g (per interval, collocation vs CVODES rtol 1e-11)",
                  ms[nmesh - 1].max_local);
         ocp_note(notes, "own_replay_error", "%.3g", ms[nmesh - 1].replay);
-        certify(p, out, &c, ms, nmesh, notes);
+        st = certify(p, out, &c, ms, nmesh, notes);
       }
     }
   }

@@ -304,6 +304,10 @@ static int quasi_fixed_tf(quasi *q, const method_opts *o, ocp_history *hist,
   int max_iter = o->max_iter > 0 ? o->max_iter : 30, st = KIP_OK;
   double tol = o->tol > 0 ? o->tol : 1e-9, eta = 0.5;
   memset(res, 0, sizeof *res);
+  if (!z0 || !trial || !best) {
+    free(z0), free(trial), free(best);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
   double J1 = residuals(q, q->z, q->r, &res->e2max);
   while (!st && res->e2max >= tol) {
     if (res->iterations == max_iter) {
@@ -353,8 +357,9 @@ static int quasi_fixed_tf(quasi *q, const method_opts *o, ocp_history *hist,
     J1 = bestJ;
     res->e2max = beste2;
     res->iterations++;
-    ocp_history_add(hist, (int)hist->n + 1, q->tf, res->e2max, J1, eta,
-                    ocp_wall_time() - t_start);
+    if ((st = ocp_history_add(hist, (int)hist->n + 1, q->tf, res->e2max, J1,
+                              eta, ocp_wall_time() - t_start)))
+      break;
     if (o->verbose)
       fprintf(stderr,
               "kip-optimize quasi: t_f %.5g it %d: E2MAX %.3g J %.3g eta %.3g "
@@ -615,6 +620,8 @@ int method_quasi(const ocp *p, const method_opts *o, ocp_solution *sol,
                         "Miele-Iyer-Well least squares (3.7.4)");
   size_t len = (size_t)(m + 1) * q.n;
   double *good = malloc(sizeof(double) * len);
+  if (!st && !good)
+    st = kip_error(KIP_ESYSTEM, "out of memory");
   char sequence[512] = "", conds[2048] = "";
   double good_tf = NAN, step = 0.1 * tf;
   quasi_result res = {0}, good_res = {0};
@@ -631,7 +638,7 @@ int method_quasi(const ocp *p, const method_opts *o, ocp_solution *sol,
       good_tf = q.tf;
       good_res = res;
     }
-    if (single) {
+    if (single || fst == KIP_ESYSTEM) { /* out of memory: no t_f to try */
       st = fst;
       break;
     }

@@ -528,12 +528,14 @@ static int pen_method(const ocp *p, const method_opts *o, int formulation,
     }
   }
   double wall = ocp_wall_time() - wall0;
-  int fst = st;
-  char msg[1024];
-  snprintf(msg, sizeof msg, "%s", kip_error_message());
   double *lam = have_nominal && r.nom.n > 0
                     ? malloc(sizeof(double) * N / p->nu * p->nx)
                     : NULL;
+  if (have_nominal && r.nom.n > 0 && !lam && !st)
+    st = kip_error(KIP_ESYSTEM, "out of memory");
+  int fst = st;
+  char msg[1024];
+  snprintf(msg, sizeof msg, "%s", kip_error_message());
   if (lam) {
     /* The solution is the nominal (the best accepted iterate), with the
      * switching functions from a fresh backward pass. */

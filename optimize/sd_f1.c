@@ -332,14 +332,17 @@ int sd1_method(const ocp *p, const method_opts *o, ocp_solution *sol,
     }
   }
   double wall = ocp_wall_time() - wall0;
+  int export = have_nominal && r.nom.n > 0 && r.nom.x;
+  double *lam = export ? malloc(sizeof(double) * (r.nom.n + 1) * p->nx) : NULL;
+  if (export && !lam && !st)
+    st = kip_error(KIP_ESYSTEM, "out of memory");
   int fst = st;
   char msg[1024];
   snprintf(msg, sizeof msg, "%s", kip_error_message());
-  if (have_nominal && r.nom.n > 0 && r.nom.x) {
+  if (export) {
     /* Switching functions lam = R nu (nu of the last accepted step): nu is
      * the costate at t_f of the minimum-time problem (H = 1 + nu^T f(t_f)
      * -> 0 at convergence).  R is recomputed for the final nominal. */
-    double *lam = malloc(sizeof(double) * (r.nom.n + 1) * p->nx);
     int gst = lam ? sd_infl_compute(&r.nom, 1, r.sp.rtol_b, &r.inf) : 1;
     if (!gst)
       for (int k = 0; k <= r.nom.n; k++)
