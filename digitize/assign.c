@@ -398,8 +398,8 @@ static void fit_shoulder(const double *x, const double *y, int n, double *tmp,
 }
 
 /* Shoulder and hip from frames where the links meet at a clear angle. */
-static void learn_joints(dig_frame *fr, int n, const dig_refs *R,
-                         chain_scales *C) {
+static int learn_joints(dig_frame *fr, int n, const dig_refs *R,
+                        chain_scales *C) {
   double *vs = malloc(sizeof *vs * (size_t)n),
          *vt = malloc(sizeof *vt * (size_t)n);
   double *vh = malloc(sizeof *vh * (size_t)n);
@@ -409,7 +409,7 @@ static void learn_joints(dig_frame *fr, int n, const dig_refs *R,
   int ns = 0, nt = 0, nh = 0;
   if (!vs || !vt || !vh || !vx || !vn || !tmp) {
     free(vs), free(vt), free(vh), free(vx), free(vn), free(tmp);
-    return;
+    return kip_error(KIP_ESYSTEM, "out of memory");
   }
   for (int j = 0; j < n; j++) {
     dig_frame *f = &fr[j];
@@ -454,6 +454,7 @@ static void learn_joints(dig_frame *fr, int n, const dig_refs *R,
   if (na >= 3)
     C->arm_resid = 1.6 * median_of(vs, na);
   free(vs), free(vt), free(vh), free(vx), free(vn), free(tmp);
+  return KIP_OK;
 }
 
 /* A torso tape cut lengthwise by the arm in front of it (the arm folded
@@ -575,9 +576,11 @@ int dig_assign(dig_frame *fr, int n, const dig_refs *R) {
   C.t_near = 0;
   C.arm_resid = R->max_resid;
   pass(fr, n, R, &C);
-  learn_joints(fr, n, R, &C);
+  if ((st = learn_joints(fr, n, R, &C)))
+    return st;
   pass(fr, n, R, &C);
-  learn_joints(fr, n, R, &C);
+  if ((st = learn_joints(fr, n, R, &C)))
+    return st;
   pass(fr, n, R, &C);
   unwrap(fr, n);
   return KIP_OK;

@@ -41,11 +41,11 @@ typedef struct levels {
   int nhigh, consecutive, first, last;
 } levels;
 
-static void two_levels(const double *s, int n, levels *L) {
+static int two_levels(const double *s, int n, levels *L) {
   double *v = malloc(sizeof *v * (size_t)n);
   memset(L, 0, sizeof *L);
   if (!v)
-    return;
+    return kip_error(KIP_ESYSTEM, "out of memory");
   memcpy(v, s, sizeof *v * (size_t)n);
   qsort(v, (size_t)n, sizeof *v, cmp_double);
   double total = 0, best = -1, split = v[0];
@@ -69,7 +69,7 @@ static void two_levels(const double *s, int n, levels *L) {
   nh = n - nl;
   if (nl == 0 || nh == 0) {
     free(v);
-    return;
+    return KIP_OK;
   }
   L->lo = median(v, nl);
   L->hi = median(v + nl, nh);
@@ -91,13 +91,14 @@ static void two_levels(const double *s, int n, levels *L) {
         L->consecutive++;
     }
   free(v);
+  return KIP_OK;
 }
 
-/* How much a series looks like a strobe lamp; 0 when it does not.  A
- * region the user named only has to jump by a flash now and then: how
- * many flashes are enough is the frame-rate fit's to say. */
-static double lamp_score(const double *s, int n, int given, levels *L) {
-  two_levels(s, n, L);
+/* How much a series of n frames with levels L (two_levels) looks like a
+ * strobe lamp; 0 when it does not.  A region the user named only has to
+ * jump by a flash now and then: how many flashes are enough is the
+ * frame-rate fit's to say. */
+static double lamp_score(int n, int given, const levels *L) {
   double gap = L->hi - L->lo;
   if (given)
     return gap >= MIN_JUMP && L->nhigh >= 1 && L->nhigh <= 0.7 * n &&
@@ -153,7 +154,9 @@ static int from_roi(const ingest_clip *c, const int *roi, ingest_lamp *l) {
     return st;
   memcpy(l->roi, roi, sizeof l->roi);
   levels L;
-  if (lamp_score(l->level, c->frames, 1, &L) <= 0)
+  if ((st = two_levels(l->level, c->frames, &L)))
+    return st;
+  if (lamp_score(c->frames, 1, &L) <= 0)
     return kip_error(KIP_EINPUT,
                      "%s: no strobe flashes in --strobe-roi %d,%d,%d,%d (the "
                      "region never jumps by a flash)",
@@ -224,7 +227,8 @@ int ingest_lamp_find(const ingest_clip *c, const int *roi, ingest_lamp *l) {
   levels L, bestL;
   memset(&bestL, 0, sizeof bestL);
   for (int k = 0; !st && k < nlab; k++) {
-    double s = lamp_score(series + (size_t)k * c->frames, c->frames, 0, &L);
+    st = two_levels(series + (size_t)k * c->frames, c->frames, &L);
+    double s = st ? 0 : lamp_score(c->frames, 0, &L);
     if (s > best_score) {
       best_score = s;
       best = k;
