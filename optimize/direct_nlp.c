@@ -121,8 +121,9 @@ static void fill_cache(nlp *c, const double *z) {
 }
 
 /* Multiple-shooting defects (and Jacobian rows when v is not NULL, laid out
- * as the structure); 0 when an interval's integration failed.  Each share
- * of the intervals (direct_par.h) has its own CVODES instance. */
+ * as the structure); KIP_OK, or the status of an interval's integration
+ * that failed.  Each share of the intervals (direct_par.h) has its own
+ * CVODES instance. */
 typedef struct ms_job {
   const nlp *c;
   direct_ms *ms[DIRECT_PAR_MAX_THREADS];
@@ -135,21 +136,25 @@ static int ms_share(void *arg, int part, size_t k0, size_t k1) {
   const nlp *c = a->c;
   const double *z = a->z;
   int nx = c->nx;
-  for (size_t k = k0; k < k1; k++)
-    if (direct_ms_defect(a->ms[part], node_x(c, z, k), node_u(c, z, k),
-                         node_x(c, z, k + 1), node_u(c, z, k + 1), z[c->itf],
-                         interval_D(c, k), a->g + k * nx,
-                         a->v ? a->v + k * nx * c->nw : NULL))
-      return 0;
-  return 1;
+  for (size_t k = k0; k < k1; k++) {
+    int st = direct_ms_defect(a->ms[part], node_x(c, z, k), node_u(c, z, k),
+                              node_x(c, z, k + 1), node_u(c, z, k + 1),
+                              z[c->itf], interval_D(c, k), a->g + k * nx,
+                              a->v ? a->v + k * nx * c->nw : NULL);
+    if (st)
+      return st;
+  }
+  return KIP_OK;
 }
 
 static int ms_defects(const nlp *c, const double *z, double *g, double *v) {
   ms_job a = {c, {NULL}, z, g, v};
   int T = direct_par_threads(c->o->threads, c->n - 1);
-  for (int i = 0; i < T; i++)
-    if (direct_ms_instance(c->o->ms, i, &a.ms[i]))
-      return 0;
+  for (int i = 0; i < T; i++) {
+    int st = direct_ms_instance(c->o->ms, i, &a.ms[i]);
+    if (st)
+      return st;
+  }
   return direct_par_run(c->o->threads, c->n - 1, ms_share, &a);
 }
 
@@ -175,7 +180,7 @@ static Bool eval_g(Index n, Number *z, Bool new_x, Index m, Number *g,
   if (c->o->ms) {
     size_t nz = (size_t)c->itf + 1;
     c->msJ_ok = 0;
-    if (!ms_defects(c, z, g, c->msJ))
+    if (ms_defects(c, z, g, c->msJ))
       return FALSE;
     memcpy(c->msz, z, nz * sizeof *z);
     c->msJ_ok = 1;
@@ -257,7 +262,7 @@ static Bool eval_jac_g(Index n, Number *z, Bool new_x, Index m, Index nele,
     memcpy(v, c->msJ, sizeof(double) * c->mdef * c->nw);
   } else if (c->o->ms) {
     double *g = malloc(sizeof(double) * c->mdef);
-    int ok = g && ms_defects(c, z, g, v);
+    int ok = g && !ms_defects(c, z, g, v);
     free(g);
     if (!ok)
       return FALSE;
@@ -443,7 +448,7 @@ static int node_steps(void *arg, int part, size_t k0, size_t k1) {
       zp[q] = a->z[k * mm + q];
     }
   }
-  return 1;
+  return KIP_OK;
 }
 
 static int hess_share(void *arg, int part, size_t k0, size_t k1) {
@@ -459,18 +464,18 @@ static int hess_share(void *arg, int part, size_t k0, size_t k1) {
                    &c->ev[k + 1], c->evp + k * mm, c->evp + (k + 1) * mm,
                    c->hwin + k * nw * nw);
   }
-  return 1;
+  return KIP_OK;
 }
 
 static int window_hessians(nlp *c, const double *z, const double *lambda) {
   size_t nint = c->n - 1;
   if (!c->hwin && !(c->hwin = malloc(sizeof(double) * nint * c->nw * c->nw)))
-    return 0;
+    return kip_error(KIP_ESYSTEM, "out of memory");
   if (!c->evp && !(c->evp = malloc(sizeof *c->evp * c->n * c->nzn)))
-    return 0;
+    return kip_error(KIP_ESYSTEM, "out of memory");
   hess_job a = {c, z, lambda};
-  return direct_par_run(c->o->threads, c->n, node_steps, &a) &&
-         direct_par_run(c->o->threads, nint, hess_share, &a);
+  int st = direct_par_run(c->o->threads, c->n, node_steps, &a);
+  return st ? st : direct_par_run(c->o->threads, nint, hess_share, &a);
 }
 
 static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor, Index m,
@@ -484,7 +489,7 @@ static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor, Index m,
   fill_cache(c, z);
   hess_layout L = layout(c);
   int nx = c->nx, nu = c->nu, mm = c->nzn, nw = c->nw;
-  if (!window_hessians(c, z, lambda))
+  if (window_hessians(c, z, lambda))
     return FALSE;
   memset(v, 0, sizeof(double) * nele);
   for (size_t k = 0; k + 1 < c->n; k++) {
@@ -833,7 +838,7 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
     if (o->ms) {
       /* the shooting defects, not the collocation rule's */
       info->max_defect = INFINITY;
-      if (ms_defects(&c, z, mg, NULL)) {
+      if (!ms_defects(&c, z, mg, NULL)) {
         info->max_defect = 0;
         for (int r = 0; r < c.mdef; r++)
           info->max_defect = fmax(info->max_defect, fabs(mg[r]));

@@ -1,5 +1,7 @@
 #include "direct_par.h"
 
+#include "kip_error.h"
+
 #include <pthread.h>
 
 typedef struct par_share {
@@ -7,12 +9,12 @@ typedef struct par_share {
   void *arg;
   int part;
   size_t k0, k1;
-  int ok;
+  int st;
 } par_share;
 
 static void *share_run(void *a) {
   par_share *s = a;
-  s->ok = s->fn(s->arg, s->part, s->k0, s->k1);
+  s->st = s->fn(s->arg, s->part, s->k0, s->k1);
   return NULL;
 }
 
@@ -36,13 +38,14 @@ int direct_par_run(int threads, size_t n, direct_par_fn fn, void *arg) {
   for (int i = 1; i < T; i++)
     started[i] = !pthread_create(&tid[i], NULL, share_run, &share[i]);
   share_run(&share[0]);
-  int ok = share[0].ok;
+  int st = share[0].st;
   for (int i = 1; i < T; i++) {
     if (started[i])
       pthread_join(tid[i], NULL);
     else
       share_run(&share[i]);
-    ok = ok && share[i].ok;
+    if (st == KIP_OK)
+      st = share[i].st;
   }
-  return ok;
+  return st;
 }

@@ -13,7 +13,7 @@
 
 #define DIRECT_PAR_MAX_THREADS 8
 
-/* Work on intervals k0 <= k < k1 as share `part`; 0 on failure. */
+/* Work on intervals k0 <= k < k1 as share `part`; KIP_OK or a status. */
 typedef int (*direct_par_fn)(void *arg, int part, size_t k0, size_t k1);
 
 /* The threads direct_par_run uses for n intervals when asked for `threads`:
@@ -22,7 +22,8 @@ int direct_par_threads(int threads, size_t n);
 
 /* fn over 0 <= k < n in direct_par_threads(threads, n) shares, share 0 on
  * the caller's thread (and any share whose thread could not be started);
- * 1 when every share succeeded. */
+ * KIP_OK when every share succeeded, else the status of the first share
+ * (in k) that failed. */
 int direct_par_run(int threads, size_t n, direct_par_fn fn, void *arg);
 
 #endif
