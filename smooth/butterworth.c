@@ -46,9 +46,7 @@
 #include "smooth.h"
 
 #include "kip_error.h"
-
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_min.h>
+#include "numeric.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -59,10 +57,11 @@
 #define BUTTER_GRID 400         /* residual analysis: cutoffs tried */
 #define BUTTER_FC_MAX 0.4       /* highest cutoff tried, x sampling rate */
 #define BUTTER_LOG_STEP 0.04    /* GCV scan: step in log10 fc (10 %) */
+#define BUTTER_BRENT_TOL 1e-4   /* Brent's final bracket in log10 fc */
 #define BUTTER_TAIL 1e-15       /* impulse response cut below this */
 
 typedef struct {
-  int ns;                                   /* biquad sections */
+  int ns; /* biquad sections */
   double b[BUTTER_MAX_SECTIONS][3], a[BUTTER_MAX_SECTIONS][3];
 } butter_filter;
 
@@ -135,8 +134,7 @@ static void butter_pass(const butter_filter *f, double *x, size_t len,
 
 /* Linear interpolation over NaN runs; constant beyond the first and last
  * valid sample.  x gets the filled series. */
-static void butter_fill(const double *t, const double *y, size_t n,
-                        double *x) {
+static void butter_fill(const double *t, const double *y, size_t n, double *x) {
   size_t prev = n; /* last valid index seen */
   for (size_t i = 0; i < n; i++) {
     if (isnan(y[i]))
@@ -181,8 +179,7 @@ static void butter_diff(const double *x, size_t n, double dt, double *d1,
   d1[n - 1] = (3.0 * x[n - 1] - 4.0 * x[n - 2] + x[n - 3]) / (2.0 * dt);
   d2[0] = (2.0 * x[0] - 5.0 * x[1] + 4.0 * x[2] - x[3]) / (dt * dt);
   d2[n - 1] =
-      (2.0 * x[n - 1] - 5.0 * x[n - 2] + 4.0 * x[n - 3] - x[n - 4]) /
-      (dt * dt);
+      (2.0 * x[n - 1] - 5.0 * x[n - 2] + 4.0 * x[n - 3] - x[n - 4]) / (dt * dt);
 }
 
 /* Long enough for the filter's transient to die out (about two periods of
@@ -202,8 +199,8 @@ static void butter_setup(butter_work *w, int order, double fc) {
   w->reach = reach > pad + 1 ? reach : pad + 1;
 }
 
-static double butter_rss(butter_work *w, int order, double fc,
-                         const double *x, const double *y) {
+static double butter_rss(butter_work *w, int order, double fc, const double *x,
+                         const double *y) {
   butter_setup(w, order, fc);
   butter_filtfilt(w, x);
   double rss = 0.0;
@@ -343,9 +340,8 @@ static void butter_propagate(butter_work *w, const double *t, const double *y,
  * from 20 % to 40 % of the sampling rate (40 % to 80 % of the Nyquist
  * frequency), where a signal sampled fast enough for film analysis has no
  * power left. */
-static double butter_residual_cutoff(butter_work *w, int order,
-                                     const double *x, const double *y,
-                                     size_t nv) {
+static double butter_residual_cutoff(butter_work *w, int order, const double *x,
+                                     const double *y, size_t nv) {
   const double fs = 1.0 / w->dt, fmax = BUTTER_FC_MAX * fs;
   double fc[BUTTER_GRID], R[BUTTER_GRID];
   for (int g = 0; g < BUTTER_GRID; g++) {
@@ -365,8 +361,8 @@ static double butter_residual_cutoff(butter_work *w, int order,
   double a = (sy - slope * sx) / cnt; /* intercept: noise RMS */
   for (int g = 1; g < BUTTER_GRID; g++)
     if (R[g] <= a && R[g - 1] > a) /* first crossing, interpolated */
-      return fc[g - 1] + (fc[g] - fc[g - 1]) * (R[g - 1] - a) /
-                             (R[g - 1] - R[g]);
+      return fc[g - 1] +
+             (fc[g] - fc[g - 1]) * (R[g - 1] - a) / (R[g - 1] - R[g]);
   int best = 0; /* no crossing: closest approach */
   for (int g = 1; g < BUTTER_GRID; g++)
     if (fabs(R[g] - a) < fabs(R[best] - a))
@@ -380,9 +376,9 @@ typedef struct {
   const double *t, *y, *x; /* times, data (NaN = missing), bridged data */
   double nv;               /* valid samples */
   int order;
-  kip_smooth_select rule;  /* GCV or SIGMA */
-  double arg;              /* gamma, or sigma */
-  double best;             /* smallest criterion so far (for pruning) */
+  kip_smooth_select rule; /* GCV or SIGMA */
+  double arg;             /* gamma, or sigma */
+  double best;            /* smallest criterion so far (for pruning) */
 } butter_crit;
 
 /* (Robust) GCV V = n RSS / (n - tr S)^2 * (gamma + (1 - gamma) tr(S^T S)
@@ -416,32 +412,6 @@ static double butter_criterion(double lf, void *vp) {
   return butter_criterion_at(vp, lf, 0);
 }
 
-/* Brent's method (GSL) inside the grid bracket [a, b] around x. */
-static double butter_brent(butter_crit *c, double a, double x, double b,
-                           double fx) {
-  gsl_function F = {butter_criterion, c};
-  gsl_min_fminimizer *mz = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
-  if (!mz)
-    return x;
-  double fa = butter_criterion(a, c), fb = butter_criterion(b, c);
-  if (gsl_min_fminimizer_set_with_values(mz, &F, x, fx, a, fa, b, fb) !=
-      GSL_SUCCESS) {
-    gsl_min_fminimizer_free(mz);
-    return x;
-  }
-  for (int it = 0; it < 100; it++) {
-    if (gsl_min_fminimizer_iterate(mz) != GSL_SUCCESS)
-      break;
-    if (gsl_min_test_interval(gsl_min_fminimizer_x_lower(mz),
-                              gsl_min_fminimizer_x_upper(mz), 1e-4,
-                              0.0) == GSL_SUCCESS)
-      break;
-  }
-  double best = gsl_min_fminimizer_x_minimum(mz);
-  gsl_min_fminimizer_free(mz);
-  return best;
-}
-
 /* The criterion over log10 fc from half a cycle over the record, fs / 2n,
  * to BUTTER_FC_MAX fs, from the top down (the cheap, short windows first,
  * so that the pruning bound bites on the expensive low cutoffs); Brent
@@ -471,7 +441,8 @@ static int butter_gcv_cutoff(butter_crit *c, double *fc, int *at_bound) {
   *at_bound = ibest == ng - 1 ? -1 : ibest == 0 ? 1 : 0;
   double x = lo + step * (double)ibest;
   if (!*at_bound)
-    x = butter_brent(c, x - step, x, x + step, fbest);
+    x = smooth_brent(butter_criterion, c, x - step, x, x + step, fbest,
+                     BUTTER_BRENT_TOL);
   *fc = pow(10.0, x);
   return KIP_OK;
 }
@@ -513,10 +484,8 @@ static int butter_check_opts(const kip_smooth_opts *o, double fs) {
       return kip_error(KIP_EUSAGE, "choosing the cutoff by sigma needs a "
                                    "sigma > 0");
     return KIP_OK;
-  case KIP_SELECT_RESIDUAL:
-    return KIP_OK;
-  case KIP_SELECT_EDF:
-    break;
+  case KIP_SELECT_RESIDUAL: return KIP_OK;
+  case KIP_SELECT_EDF: break;
   }
   return kip_error(KIP_EUSAGE, "butterworth chooses its cutoff by gcv, "
                                "sigma, residual or a given cutoff");
@@ -528,17 +497,23 @@ static int butter_choose(const kip_smooth_opts *o, butter_work *w,
                          const double *x, size_t nv, double *fc,
                          kip_smooth_fit *f) {
   switch (o->select) {
-  case KIP_SELECT_GIVEN:
-    *fc = o->cutoff_hz;
-    return KIP_OK;
+  case KIP_SELECT_GIVEN: *fc = o->cutoff_hz; return KIP_OK;
   case KIP_SELECT_RESIDUAL:
     *fc = butter_residual_cutoff(w, o->filter_order, x, y, nv);
     return KIP_OK;
   default: {
-    butter_crit c = {w, b, t, y, x, (double)nv, o->filter_order,
-                     o->select,
-                     o->select == KIP_SELECT_GCV ? o->gcv_gamma : o->sigma,
-                     HUGE_VAL};
+    butter_crit c = {
+        .w = w,
+        .b = b,
+        .t = t,
+        .y = y,
+        .x = x,
+        .nv = (double)nv,
+        .order = o->filter_order,
+        .rule = o->select,
+        .arg = o->select == KIP_SELECT_GCV ? o->gcv_gamma : o->sigma,
+        .best = HUGE_VAL,
+    };
     int st = butter_gcv_cutoff(&c, fc, &f->at_bound);
     if (!st)
       f->score = butter_criterion(log10(*fc), &c);
@@ -571,8 +546,8 @@ static int butter_run(const kip_smooth_opts *o, butter_work *w,
   return KIP_OK;
 }
 
-int kip_smooth_butterworth(const kip_smooth_opts *o, const double *t,
-                           const double *y, size_t n, kip_smooth_fit *f) {
+int smooth_butterworth(const kip_smooth_opts *o, const double *t,
+                       const double *y, size_t n, kip_smooth_fit *f) {
   butter_work w = {.n = n};
   int st = butter_check_spacing(t, n, &w.dt);
   if (!st)

@@ -20,6 +20,7 @@
  * worse is caught and the shortfall stays visible in the output. */
 #include "../smooth/band.c"
 #include "../smooth/butterworth.c"
+#include "../smooth/numeric.c"
 #include "../smooth/savgol.c"
 #include "../smooth/smooth.c"
 #include "../smooth/spline.c"
@@ -47,7 +48,7 @@ typedef struct {
 
 static truth_series kipup;
 
-/* ---- the truth ------------------------------------------------------------ */
+/* ---- the truth ----------------------------------------------------------- */
 
 /* Resampling by cubic Hermite interpolation: value from (value, rate),
  * rate and acceleration from (rate, acceleration), so all three are as
@@ -116,7 +117,8 @@ static void kipup_analytic(truth_series *tr) {
     tr->ydd[0][i] = -1.5 * k * k * cos(k * t) - 0.3 * w1 * w1 * sin(w1 * t);
     tr->y[1][i] = 0.3 + 1.3 * (1 - cos(k * t)) + 0.3 * sin(w2 * t + 0.5);
     tr->yd[1][i] = 1.3 * k * sin(k * t) + 0.3 * w2 * cos(w2 * t + 0.5);
-    tr->ydd[1][i] = 1.3 * k * k * cos(k * t) - 0.3 * w2 * w2 * sin(w2 * t + 0.5);
+    tr->ydd[1][i] =
+        1.3 * k * k * cos(k * t) - 0.3 * w2 * w2 * sin(w2 * t + 0.5);
     tr->y[2][i] = 0.55 * sin(w3 * t + 0.3);
     tr->yd[2][i] = 0.55 * w3 * cos(w3 * t + 0.3);
     tr->ydd[2][i] = -0.55 * w3 * w3 * sin(w3 * t + 0.3);
@@ -135,14 +137,14 @@ static void load_kipup(void) {
          kipup.n);
 }
 
-/* ---- the study ------------------------------------------------------------ */
+/* ---- the study ----------------------------------------------------------- */
 
 typedef struct {
-  double rate_err, acc_err;     /* RMS error / RMS truth, all samples */
-  double rate_rms, acc_rms;     /* RMS truth */
-  double cov_val, cov_rate;     /* interior coverage by +-1 reported sd */
+  double rate_err, acc_err;         /* RMS error / RMS truth, all samples */
+  double rate_rms, acc_rms;         /* RMS truth */
+  double cov_val, cov_rate;         /* interior coverage by +-1 reported sd */
   double cov_val_end, cov_rate_end; /* the EDGE samples at either end */
-  double op_val, op_rate;       /* interior coverage by +-1 operator sd */
+  double op_val, op_rate;           /* interior coverage by +-1 operator sd */
   double e2_rate, e2_acc, t2_rate, t2_acc; /* sums for pooling */
 } angle_stats;
 
@@ -155,7 +157,7 @@ static int study(const kip_smooth_opts *o, int nrep, double nan_fraction,
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   gsl_rng_set(rng, seed);
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, n);
+  smooth_fit_alloc(&f, n);
   double y[MAXN];
   int status = KIP_OK;
   for (int a = 0; a < NANG; a++) {
@@ -168,7 +170,7 @@ static int study(const kip_smooth_opts *o, int nrep, double nan_fraction,
         if (gsl_rng_uniform(rng) < nan_fraction)
           y[i] = NAN;
       }
-      if ((status = kip_smooth_column(o, kipup.t, y, n, &f))) {
+      if ((status = smooth_column(o, kipup.t, y, n, &f))) {
         printf("  %s: %s\n", angle_name[a], kip_error_message());
         break;
       }
@@ -206,7 +208,7 @@ static int study(const kip_smooth_opts *o, int nrep, double nan_fraction,
     s->cov_val_end = cend[0] / nend;
     s->cov_rate_end = cend[1] / nend;
   }
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
   gsl_rng_free(rng);
   return status;
 }
@@ -240,8 +242,7 @@ static void print_coverage(const char *what, const angle_stats st[NANG]) {
     printf("  %s %-5s: coverage value %.3f rate %.3f (interior); ends "
            "%.3f %.3f; operator sd alone %.3f %.3f\n",
            what, angle_name[a], st[a].cov_val, st[a].cov_rate,
-           st[a].cov_val_end, st[a].cov_rate_end, st[a].op_val,
-           st[a].op_rate);
+           st[a].cov_val_end, st[a].cov_rate_end, st[a].op_val, st[a].op_rate);
 }
 
 /* Honest error bars: over the replicates, the fraction of
@@ -256,7 +257,7 @@ static void check_band(const char *what, const angle_stats st[NANG]) {
   }
 }
 
-/* ---- against truth -------------------------------------------------------- */
+/* ---- against truth ------------------------------------------------------- */
 
 /* The target: rates within 10 % and accelerations within 30 % of their
  * RMS for the default method (the thesis: > 30 % and > 100 %).
@@ -278,7 +279,7 @@ static void check_band(const char *what, const angle_stats st[NANG]) {
  * is as large as the noise sd; it must stay below the bayes coverage. */
 static void test_kipup_default(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 101, st) == KIP_OK, "study failed");
   print_accuracy("spline", st);
@@ -314,7 +315,7 @@ static void test_kipup_default(void) {
  * and that the rate error bars are not too narrow. */
 static void test_kipup_cubic(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.m = 2;
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 102, st) == KIP_OK, "study failed");
@@ -334,7 +335,7 @@ static void test_kipup_cubic(void) {
  * sd of the prior whose Wiener filter the zero-lag Butterworth is). */
 static void test_kipup_butterworth(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 103, st) == KIP_OK, "study failed");
@@ -354,7 +355,7 @@ static void test_kipup_butterworth(void) {
  * (rate coverage about 0.57-0.62).  Checked: the 10 % rate accuracy. */
 static void test_kipup_butterworth_winter(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   o.select = KIP_SELECT_RESIDUAL;
   angle_stats st[NANG];
@@ -371,7 +372,7 @@ static void test_kipup_butterworth_winter(void) {
  * on the kip-up. */
 static void test_kipup_savgol(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   o.method = KIP_SMOOTH_SAVGOL;
   o.select = KIP_SELECT_GIVEN;
   o.window = 7;
@@ -387,13 +388,13 @@ static void test_kipup_savgol(void) {
  * spline bridges them; the rates keep within the same 10 % bound. */
 static void test_kipup_gaps(void) {
   kip_smooth_opts o;
-  kip_smooth_opts_default(&o);
+  smooth_opts_default(&o);
   angle_stats st[NANG];
   CHECK(study(&o, 100, 0.10, 105, st) == KIP_OK, "study failed");
   print_accuracy("spline, 10 % NaN", st);
   for (int a = 0; a < NANG; a++)
-    CHECK(st[a].rate_err < 0.10, "%s rate error with gaps %.3f",
-          angle_name[a], st[a].rate_err);
+    CHECK(st[a].rate_err < 0.10, "%s rate error with gaps %.3f", angle_name[a],
+          st[a].rate_err);
   o.method = KIP_SMOOTH_BUTTERWORTH;
   CHECK(study(&o, 50, 0.10, 106, st) == KIP_OK, "study failed");
   print_accuracy("butterworth, 10 % NaN", st);
@@ -435,16 +436,16 @@ static int pezzack_load(pezzack_data *p) {
 static double pezzack_rms(const kip_smooth_opts *o, const pezzack_data *p,
                           const double *y, double *param) {
   kip_smooth_fit f;
-  kip_smooth_fit_alloc(&f, p->n);
+  smooth_fit_alloc(&f, p->n);
   double e = NAN;
-  if (kip_smooth_column(o, p->t, y, p->n, &f) == KIP_OK) {
+  if (smooth_column(o, p->t, y, p->n, &f) == KIP_OK) {
     e = 0.0;
     for (size_t i = 0; i < p->n; i++)
       e += (f.val[2][i] - p->acc[i]) * (f.val[2][i] - p->acc[i]);
     e = sqrt(e / p->n);
     *param = o->method == KIP_SMOOTH_SPLINE ? f.cutoff_hz : f.param;
   }
-  kip_smooth_fit_free(&f);
+  smooth_fit_free(&f);
   return e;
 }
 
@@ -462,18 +463,18 @@ static void test_pezzack(void) {
     kip_smooth_select select;
     int m, window, degree;
   } cases[] = {
-      {"spline quintic gcv (default)", KIP_SMOOTH_SPLINE, KIP_SELECT_GCV, 3,
-       0, 0},
+      {"spline quintic gcv (default)", KIP_SMOOTH_SPLINE, KIP_SELECT_GCV, 3, 0,
+       0},
       {"spline cubic gcv", KIP_SMOOTH_SPLINE, KIP_SELECT_GCV, 2, 0, 0},
-      {"butterworth gcv (default)", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_GCV,
-       0, 0, 0},
-      {"butterworth residual", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_RESIDUAL,
-       0, 0, 0},
+      {"butterworth gcv (default)", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_GCV, 0,
+       0, 0},
+      {"butterworth residual", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_RESIDUAL, 0,
+       0, 0},
       {"savgol 7/3", KIP_SMOOTH_SAVGOL, KIP_SELECT_GIVEN, 0, 7, 3},
   };
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     kip_smooth_opts o;
-    kip_smooth_opts_default(&o);
+    smooth_opts_default(&o);
     o.method = cases[c].method;
     o.select = cases[c].select;
     if (o.method == KIP_SMOOTH_SPLINE)
