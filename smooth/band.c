@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-int smooth_band_alloc(kip_band *m, size_t n, size_t b) {
+int smooth_band_alloc(smooth_band *m, size_t n, size_t b) {
   m->n = n;
   m->b = b;
   m->a = calloc(n * (b + 1), sizeof *m->a);
@@ -15,20 +15,20 @@ int smooth_band_alloc(kip_band *m, size_t n, size_t b) {
   return KIP_OK;
 }
 
-void smooth_band_free(kip_band *m) {
+void smooth_band_free(smooth_band *m) {
   free(m->a);
   memset(m, 0, sizeof *m);
 }
 
-void smooth_band_zero(kip_band *m) {
+void smooth_band_zero(smooth_band *m) {
   memset(m->a, 0, m->n * (m->b + 1) * sizeof *m->a);
 }
 
-void smooth_band_copy(kip_band *dst, const kip_band *src) {
+void smooth_band_copy(smooth_band *dst, const smooth_band *src) {
   memcpy(dst->a, src->a, src->n * (src->b + 1) * sizeof *src->a);
 }
 
-double smooth_band_get(const kip_band *m, size_t i, size_t j) {
+double smooth_band_get(const smooth_band *m, size_t i, size_t j) {
   if (j > i) {
     size_t t = i;
     i = j;
@@ -45,7 +45,7 @@ static size_t band_lo(size_t i, size_t b) {
 
 /* Row i of the factorization: L(i, j) for j < i, then D(i).  The tangent
  * lines are the same sums differentiated term by term (product rule). */
-int smooth_band_ldlt(kip_band *g, kip_band *dg) {
+int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
   const size_t n = g->n, b = g->b;
   for (size_t i = 0; i < n; i++) {
     size_t lo = band_lo(i, b);
@@ -91,7 +91,7 @@ int smooth_band_ldlt(kip_band *g, kip_band *dg) {
   return KIP_OK;
 }
 
-void smooth_band_solve(const kip_band *f, double *x) {
+void smooth_band_solve(const smooth_band *f, double *x) {
   const size_t n = f->n, b = f->b;
   for (size_t i = 0; i < n; i++) /* L z = x */
     for (size_t k = band_lo(i, b); k < i; k++)
@@ -111,8 +111,8 @@ void smooth_band_solve(const kip_band *f, double *x) {
  * Every X(k, i) needed has |k - i| < b and a column index above j, so the
  * band is filled from the bottom right corner upward (Hutchinson & de Hoog
  * 1985, eq. 2.5). */
-void smooth_band_inverse(const kip_band *f, const kip_band *df, kip_band *s,
-                         kip_band *ds) {
+void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
+                         smooth_band *s, smooth_band *ds) {
   const size_t n = f->n, b = f->b;
   const int tangent = df && ds;
   for (size_t j = n; j-- > 0;) {
@@ -148,7 +148,7 @@ void smooth_band_inverse(const kip_band *f, const kip_band *df, kip_band *s,
   }
 }
 
-double smooth_band_quad(const kip_band *m, size_t start, const double *v,
+double smooth_band_quad(const smooth_band *m, size_t start, const double *v,
                         size_t len) {
   double q = 0.0;
   for (size_t a = 0; a < len; a++) {

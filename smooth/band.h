@@ -13,45 +13,46 @@
  *
  * Storage: row-wise lower band.  Element (i, j), i - b <= j <= i, lives at
  * a[i*(b+1) + (j - i + b)]; the diagonal is column b of a row. */
-#ifndef KIP_BAND_H
-#define KIP_BAND_H
+#ifndef SMOOTH_BAND_H
+#define SMOOTH_BAND_H
 
 #include <stddef.h>
 
-typedef struct kip_band {
+typedef struct smooth_band {
   size_t n; /* order */
   size_t b; /* half-bandwidth */
   double *a;
-} kip_band;
+} smooth_band;
 
-int smooth_band_alloc(kip_band *m, size_t n, size_t b);
-void smooth_band_free(kip_band *m);
-void smooth_band_zero(kip_band *m);
-void smooth_band_copy(kip_band *dst, const kip_band *src);
+int smooth_band_alloc(smooth_band *m, size_t n, size_t b);
+void smooth_band_free(smooth_band *m);
+void smooth_band_zero(smooth_band *m);
+void smooth_band_copy(smooth_band *dst, const smooth_band *src);
 
 /* Element (i, j) of the symmetric matrix, either triangle; 0 outside. */
-double smooth_band_get(const kip_band *m, size_t i, size_t j);
+double smooth_band_get(const smooth_band *m, size_t i, size_t j);
 /* Pointer to stored element (i, j), j <= i, |i - j| <= b. */
-static inline double *smooth_band_ref(const kip_band *m, size_t i, size_t j) {
+static inline double *smooth_band_ref(const smooth_band *m, size_t i,
+                                      size_t j) {
   return &m->a[i * (m->b + 1) + (j + m->b - i)];
 }
 
 /* In place: g <- its LDL^T factors (unit L strictly below the diagonal, D on
  * it).  If dg is not NULL it holds dG/dp on entry and d(factors)/dp on
  * return.  KIP_ENUMERIC if a pivot is not positive. */
-int smooth_band_ldlt(kip_band *g, kip_band *dg);
+int smooth_band_ldlt(smooth_band *g, smooth_band *dg);
 
 /* Solve G x = rhs in place with the factors of smooth_band_ldlt. */
-void smooth_band_solve(const kip_band *f, double *x);
+void smooth_band_solve(const smooth_band *f, double *x);
 
 /* s <- the band of G^-1 from the factors f; if df and ds are not NULL also
  * ds <- d(band of G^-1)/dp from the tangent factors df. */
-void smooth_band_inverse(const kip_band *f, const kip_band *df, kip_band *s,
-                         kip_band *ds);
+void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
+                         smooth_band *s, smooth_band *ds);
 
 /* x^T M x for a vector x that is zero except x[start .. start+len-1]
  * (given as v[0 .. len-1]), M symmetric band. */
-double smooth_band_quad(const kip_band *m, size_t start, const double *v,
+double smooth_band_quad(const smooth_band *m, size_t start, const double *v,
                         size_t len);
 
 #endif

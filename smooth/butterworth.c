@@ -300,7 +300,7 @@ static void butter_traces(butter_work *w, const double *t, const double *y,
  * formulas there change nothing.  tr S and tr S^T S are summed over
  * valid samples for the sigma estimate. */
 static void butter_propagate(butter_work *w, const double *t, const double *y,
-                             kip_smooth_fit *f, butter_scratch *b) {
+                             smooth_fit *f, butter_scratch *b) {
   const size_t n = w->n;
   for (int d = 0; d < 3; d++) {
     memset(f->var_op[d], 0, n * sizeof(double));
@@ -376,9 +376,9 @@ typedef struct {
   const double *t, *y, *x; /* times, data (NaN = missing), bridged data */
   double nv;               /* valid samples */
   int order;
-  kip_smooth_select rule; /* GCV or SIGMA */
-  double arg;             /* gamma, or sigma */
-  double best;            /* smallest criterion so far (for pruning) */
+  smooth_select rule; /* GCV or SIGMA */
+  double arg;         /* gamma, or sigma */
+  double best;        /* smallest criterion so far (for pruning) */
 } butter_crit;
 
 /* (Robust) GCV V = n RSS / (n - tr S)^2 * (gamma + (1 - gamma) tr(S^T S)
@@ -388,7 +388,7 @@ typedef struct {
  * rules it out while scanning is not traced (prune = 1). */
 static double butter_criterion_at(butter_crit *c, double lf, int prune) {
   double rss = butter_rss(c->w, c->order, pow(10.0, lf), c->x, c->y);
-  int gcv = c->rule == KIP_SELECT_GCV;
+  int gcv = c->rule == SMOOTH_SELECT_GCV;
   double bound = gcv ? c->arg * rss / c->nv : rss / c->nv - c->arg * c->arg;
   if (prune && bound > c->best)
     return HUGE_VAL;
@@ -461,44 +461,44 @@ static int butter_check_spacing(const double *t, size_t n, double *dt) {
   return KIP_OK;
 }
 
-static int butter_check_opts(const kip_smooth_opts *o, double fs) {
+static int butter_check_opts(const smooth_opts *o, double fs) {
   if (o->filter_order < 2 || o->filter_order % 2 ||
       o->filter_order > 2 * BUTTER_MAX_SECTIONS)
     return kip_error(KIP_EUSAGE,
                      "--filter-order %d: must be even, 2..%d (one pass)",
                      o->filter_order, 2 * BUTTER_MAX_SECTIONS);
   switch (o->select) {
-  case KIP_SELECT_GIVEN:
+  case SMOOTH_SELECT_GIVEN:
     if (!(o->cutoff_hz > 0.0 && o->cutoff_hz < 0.5 * fs))
       return kip_error(KIP_EINPUT,
                        "cutoff %g Hz must lie between 0 and the Nyquist "
                        "frequency %g Hz",
                        o->cutoff_hz, 0.5 * fs);
     return KIP_OK;
-  case KIP_SELECT_GCV:
+  case SMOOTH_SELECT_GCV:
     if (!(o->gcv_gamma > 0.0 && o->gcv_gamma <= 1.0))
       return kip_error(KIP_EUSAGE, "GCV gamma must be in (0, 1]");
     return KIP_OK;
-  case KIP_SELECT_SIGMA:
+  case SMOOTH_SELECT_SIGMA:
     if (!(o->sigma > 0.0))
       return kip_error(KIP_EUSAGE, "choosing the cutoff by sigma needs a "
                                    "sigma > 0");
     return KIP_OK;
-  case KIP_SELECT_RESIDUAL: return KIP_OK;
-  case KIP_SELECT_EDF: break;
+  case SMOOTH_SELECT_RESIDUAL: return KIP_OK;
+  case SMOOTH_SELECT_EDF: break;
   }
   return kip_error(KIP_EUSAGE, "butterworth chooses its cutoff by gcv, "
                                "sigma, residual or a given cutoff");
 }
 
 /* The cutoff by the rule of the options; x is the bridged data. */
-static int butter_choose(const kip_smooth_opts *o, butter_work *w,
+static int butter_choose(const smooth_opts *o, butter_work *w,
                          butter_scratch *b, const double *t, const double *y,
                          const double *x, size_t nv, double *fc,
-                         kip_smooth_fit *f) {
+                         smooth_fit *f) {
   switch (o->select) {
-  case KIP_SELECT_GIVEN: *fc = o->cutoff_hz; return KIP_OK;
-  case KIP_SELECT_RESIDUAL:
+  case SMOOTH_SELECT_GIVEN: *fc = o->cutoff_hz; return KIP_OK;
+  case SMOOTH_SELECT_RESIDUAL:
     *fc = butter_residual_cutoff(w, o->filter_order, x, y, nv);
     return KIP_OK;
   default: {
@@ -511,7 +511,7 @@ static int butter_choose(const kip_smooth_opts *o, butter_work *w,
         .nv = (double)nv,
         .order = o->filter_order,
         .rule = o->select,
-        .arg = o->select == KIP_SELECT_GCV ? o->gcv_gamma : o->sigma,
+        .arg = o->select == SMOOTH_SELECT_GCV ? o->gcv_gamma : o->sigma,
         .best = HUGE_VAL,
     };
     int st = butter_gcv_cutoff(&c, fc, &f->at_bound);
@@ -523,9 +523,9 @@ static int butter_choose(const kip_smooth_opts *o, butter_work *w,
 }
 
 /* Cutoff, smoothed series, differences, propagated variances. */
-static int butter_run(const kip_smooth_opts *o, butter_work *w,
-                      butter_scratch *b, const double *t, const double *y,
-                      double *x, kip_smooth_fit *f) {
+static int butter_run(const smooth_opts *o, butter_work *w, butter_scratch *b,
+                      const double *t, const double *y, double *x,
+                      smooth_fit *f) {
   const size_t n = w->n;
   size_t nv = 0;
   for (size_t i = 0; i < n; i++)
@@ -546,8 +546,8 @@ static int butter_run(const kip_smooth_opts *o, butter_work *w,
   return KIP_OK;
 }
 
-int smooth_butterworth(const kip_smooth_opts *o, const double *t,
-                       const double *y, size_t n, kip_smooth_fit *f) {
+int smooth_by_butterworth(const smooth_opts *o, const double *t,
+                          const double *y, size_t n, smooth_fit *f) {
   butter_work w = {.n = n};
   int st = butter_check_spacing(t, n, &w.dt);
   if (!st)

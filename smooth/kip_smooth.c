@@ -23,7 +23,7 @@
 
 typedef struct {
   const char *in, *out, *columns;
-  kip_smooth_opts o;
+  smooth_opts o;
   int select_set; /* --select, --edf or --p given */
   const char *sigma_text;
   int sigma_in_deg;
@@ -137,10 +137,10 @@ static void usage(FILE *fp) {
 /* ---- command line ---------------------------------------------------------
  */
 
-static int parse_method(const char *v, kip_smooth_opts *o) {
+static int parse_method(const char *v, smooth_opts *o) {
   static const char *const names[] = {"spline", "butterworth", "savgol", NULL};
-  static const kip_smooth_method methods[] = {
-      KIP_SMOOTH_SPLINE, KIP_SMOOTH_BUTTERWORTH, KIP_SMOOTH_SAVGOL};
+  static const smooth_method methods[] = {SMOOTH_SPLINE, SMOOTH_BUTTERWORTH,
+                                          SMOOTH_SAVGOL};
   int k;
   int st = kip_cli_choice("--method", v, names, &k);
   if (!st)
@@ -149,7 +149,7 @@ static int parse_method(const char *v, kip_smooth_opts *o) {
 }
 
 /* The spline's m: quintic splines penalize the third derivative. */
-static int parse_order(const char *v, kip_smooth_opts *o) {
+static int parse_order(const char *v, smooth_opts *o) {
   static const char *const names[] = {"quintic", "cubic", NULL};
   int k;
   int st = kip_cli_choice("--order", v, names, &k);
@@ -160,8 +160,8 @@ static int parse_order(const char *v, kip_smooth_opts *o) {
 
 static int parse_select(const char *v, smooth_args *a) {
   static const char *const names[] = {"gcv", "sigma", "residual", NULL};
-  static const kip_smooth_select rules[] = {KIP_SELECT_GCV, KIP_SELECT_SIGMA,
-                                            KIP_SELECT_RESIDUAL};
+  static const smooth_select rules[] = {SMOOTH_SELECT_GCV, SMOOTH_SELECT_SIGMA,
+                                        SMOOTH_SELECT_RESIDUAL};
   int k;
   int st = kip_cli_choice("--select", v, names, &k);
   if (!st) {
@@ -172,7 +172,7 @@ static int parse_select(const char *v, smooth_args *a) {
 }
 
 static int parse_p(const char *v, smooth_args *a) {
-  a->o.select = KIP_SELECT_GIVEN;
+  a->o.select = SMOOTH_SELECT_GIVEN;
   a->select_set = 1;
   int st = kip_cli_double("--p", v, &a->o.p);
   if (!st && a->o.p < 0.0)
@@ -180,7 +180,7 @@ static int parse_p(const char *v, smooth_args *a) {
   return st;
 }
 
-static int parse_gamma(const char *v, kip_smooth_opts *o) {
+static int parse_gamma(const char *v, smooth_opts *o) {
   int st = kip_cli_double("--gcv-gamma", v, &o->gcv_gamma);
   if (!st && !(o->gcv_gamma > 0.0 && o->gcv_gamma <= 1.0))
     st = kip_error(KIP_EUSAGE, "--gcv-gamma '%s': must be in (0, 1]", v);
@@ -196,12 +196,12 @@ static int parse_sigma(const char *opt, const char *v, smooth_args *a) {
   return kip_cli_positive(opt, v, &a->o.sigma);
 }
 
-static int parse_sd(const char *v, kip_smooth_opts *o) {
+static int parse_sd(const char *v, smooth_opts *o) {
   static const char *const names[] = {"operator", "bayes", NULL};
   int k;
   int st = kip_cli_choice("--sd", v, names, &k);
   if (!st)
-    o->sd = k == 0 ? KIP_SD_OPERATOR : KIP_SD_BAYES;
+    o->sd = k == 0 ? SMOOTH_SD_OPERATOR : SMOOTH_SD_BAYES;
   return st;
 }
 
@@ -268,11 +268,11 @@ static void note_method_option(smooth_args *a, int id, const char *opt) {
   switch (id) {
   case OPT_ORDER:
   case OPT_EDF:
-  case OPT_P: a->method_opt[KIP_SMOOTH_SPLINE] = opt; break;
+  case OPT_P: a->method_opt[SMOOTH_SPLINE] = opt; break;
   case OPT_CUTOFF:
-  case OPT_FILTER_ORDER: a->method_opt[KIP_SMOOTH_BUTTERWORTH] = opt; break;
+  case OPT_FILTER_ORDER: a->method_opt[SMOOTH_BUTTERWORTH] = opt; break;
   case OPT_WINDOW:
-  case OPT_DEGREE: a->method_opt[KIP_SMOOTH_SAVGOL] = opt; break;
+  case OPT_DEGREE: a->method_opt[SMOOTH_SAVGOL] = opt; break;
   case OPT_SELECT:
   case OPT_GCV_GAMMA: a->fit_opt = opt; break;
   default: break;
@@ -281,7 +281,7 @@ static void note_method_option(smooth_args *a, int id, const char *opt) {
 
 /* One option (with its value) or the input path. */
 static int parse_one(smooth_args *a, int id, const char *o, const char *v) {
-  kip_smooth_opts *so = &a->o;
+  smooth_opts *so = &a->o;
   note_method_option(a, id, o);
   switch (id) {
   case OPT_OUT: a->out = v; return KIP_OK;
@@ -290,7 +290,7 @@ static int parse_one(smooth_args *a, int id, const char *o, const char *v) {
   case OPT_ORDER: return parse_order(v, so);
   case OPT_SELECT: return parse_select(v, a);
   case OPT_EDF:
-    so->select = KIP_SELECT_EDF;
+    so->select = SMOOTH_SELECT_EDF;
     a->select_set = 1;
     return kip_cli_positive(o, v, &so->edf);
   case OPT_P: return parse_p(v, a);
@@ -318,14 +318,13 @@ static int parse_one(smooth_args *a, int id, const char *o, const char *v) {
 /* Consistency of the options with each other, and the selection rule each
  * method ends up with. */
 static int resolve_options(smooth_args *a) {
-  kip_smooth_opts *o = &a->o;
+  smooth_opts *o = &a->o;
   for (int m = 0; m < 3; m++)
     if (a->method_opt[m] && (int)o->method != m)
       return kip_error(KIP_EUSAGE, "%s is an option of --method %s, not %s",
-                       a->method_opt[m],
-                       smooth_method_name((kip_smooth_method)m),
+                       a->method_opt[m], smooth_method_name((smooth_method)m),
                        smooth_method_name(o->method));
-  if (a->fit_opt && o->method == KIP_SMOOTH_SAVGOL)
+  if (a->fit_opt && o->method == SMOOTH_SAVGOL)
     return kip_error(KIP_EUSAGE,
                      "%s is an option of --method spline and "
                      "butterworth, not savgol",
@@ -335,32 +334,32 @@ static int resolve_options(smooth_args *a) {
   /* spline and butterworth choose their parameter alike: by the known
    * sigma if one is given, by robust GCV otherwise */
   if (!a->select_set)
-    o->select =
-        o->sigma > 0.0 || a->calibration ? KIP_SELECT_SIGMA : KIP_SELECT_GCV;
-  if (o->method != KIP_SMOOTH_SAVGOL && o->select == KIP_SELECT_SIGMA &&
+    o->select = o->sigma > 0.0 || a->calibration ? SMOOTH_SELECT_SIGMA
+                                                 : SMOOTH_SELECT_GCV;
+  if (o->method != SMOOTH_SAVGOL && o->select == SMOOTH_SELECT_SIGMA &&
       !(o->sigma > 0.0) && !a->calibration)
     return kip_error(KIP_EUSAGE, "--select sigma needs --sigma-deg, "
                                  "--sigma or --calibration");
-  if (o->method == KIP_SMOOTH_SPLINE && o->select == KIP_SELECT_RESIDUAL)
+  if (o->method == SMOOTH_SPLINE && o->select == SMOOTH_SELECT_RESIDUAL)
     return kip_error(KIP_EUSAGE, "--select residual (Winter's residual "
                                  "analysis) is for --method butterworth");
-  if (o->method == KIP_SMOOTH_BUTTERWORTH && o->cutoff_hz > 0.0) {
+  if (o->method == SMOOTH_BUTTERWORTH && o->cutoff_hz > 0.0) {
     if (a->select_set)
       return kip_error(KIP_EUSAGE, "give --cutoff or --select, not both");
-    o->select = KIP_SELECT_GIVEN;
+    o->select = SMOOTH_SELECT_GIVEN;
   }
-  if (o->method == KIP_SMOOTH_SAVGOL) {
-    o->select = KIP_SELECT_GIVEN;
+  if (o->method == SMOOTH_SAVGOL) {
+    o->select = SMOOTH_SELECT_GIVEN;
     if (o->window % 2 == 0 || o->window < o->degree + 2)
       return kip_error(KIP_EUSAGE,
                        "--window %d: must be odd and at least degree + 2 = "
                        "%d",
                        o->window, o->degree + 2);
   }
-  if (o->sd == KIP_SD_BAYES && !smooth_has_bayes(o->method))
+  if (o->sd == SMOOTH_SD_BAYES && !smooth_has_bayes(o->method))
     return kip_error(KIP_EUSAGE, "--sd bayes: only for --method spline or "
                                  "butterworth (savgol has no posterior sd)");
-  if (o->method == KIP_SMOOTH_BUTTERWORTH && o->filter_order % 2)
+  if (o->method == SMOOTH_BUTTERWORTH && o->filter_order % 2)
     return kip_error(KIP_EUSAGE, "--filter-order %d: must be even",
                      o->filter_order);
   return KIP_OK;
@@ -489,7 +488,7 @@ static const char *const mc_suffix[3] = {"_mc_sd", "_dot_mc_sd", "_ddot_mc_sd"};
  */
 
 typedef struct {
-  kip_smooth_fit fit;
+  smooth_fit fit;
   double *mc_sd[3];
   double mc_ratio[3];
   int from_calibration; /* its sigma is the calibration's angle sd */
@@ -515,8 +514,8 @@ static int set_per_column(kip_sto *s, const kip_sto *in, const int *cols,
 }
 
 /* What the sd columns hold, why, and the alternative (smooth.h). */
-static const char *sd_text_bayes(kip_smooth_method m) {
-  return m == KIP_SMOOTH_SPLINE
+static const char *sd_text_bayes(smooth_method m) {
+  return m == SMOOTH_SPLINE
              ? "bayes (Wahba 1983): measurement error plus the smoothing "
                "bias it implies; sigma * sqrt(e^T (B^T B + p Omega)^-1 e), "
                "the posterior sd of the spline's prior, which covers the "
@@ -535,13 +534,13 @@ static const char *const sd_text_operator =
     "operator: sigma * norm of the linear operator's row, sigma * "
     "sqrt(diag(L L^T)): measurement error alone, not the smoothing bias";
 
-static int record_sd(kip_sto *s, const kip_smooth_opts *o) {
-  kip_smooth_sd k = smooth_sd_resolve(o);
+static int record_sd(kip_sto *s, const smooth_opts *o) {
+  smooth_sd k = smooth_sd_resolve(o);
   int has = smooth_has_bayes(o->method);
   int st = kip_sto_set_meta(s, "sd", "%s",
-                            k == KIP_SD_BAYES ? sd_text_bayes(o->method)
-                                              : sd_text_operator);
-  if (!st && k == KIP_SD_BAYES)
+                            k == SMOOTH_SD_BAYES ? sd_text_bayes(o->method)
+                                                 : sd_text_operator);
+  if (!st && k == SMOOTH_SD_BAYES)
     st = kip_sto_set_meta(s, "sd_alternative",
                           "%s (--sd operator; sd_operator_ratio = its RMS "
                           "over the reported sd, value,rate,acceleration)",
@@ -561,12 +560,12 @@ static int record_sd(kip_sto *s, const kip_smooth_opts *o) {
 }
 
 static int record_method(kip_sto *s, const smooth_args *a) {
-  const kip_smooth_opts *o = &a->o;
+  const smooth_opts *o = &a->o;
   int st = kip_sto_set_meta(s, "method", "%s", smooth_method_name(o->method));
   if (st)
     return st;
   switch (o->method) {
-  case KIP_SMOOTH_SPLINE:
+  case SMOOTH_SPLINE:
     if (!st)
       st = kip_sto_set_meta(s, "order", "%s", o->m == 3 ? "quintic" : "cubic");
     if (!st)
@@ -578,25 +577,25 @@ static int record_method(kip_sto *s, const smooth_args *a) {
                             "sum (y-s)^2 + p int (s^(%d))^2 dt; natural "
                             "spline, knots at the samples (Woltring 1986)",
                             o->m);
-    if (!st && o->select == KIP_SELECT_EDF)
+    if (!st && o->select == SMOOTH_SELECT_EDF)
       st = kip_sto_set_meta(s, "edf_target", "%.6g", o->edf);
-    if (!st && o->select == KIP_SELECT_GCV)
+    if (!st && o->select == SMOOTH_SELECT_GCV)
       st = kip_sto_set_meta(s, "gcv_gamma",
                             "%g (robust GCV, Lukas 2006; 1 = plain GCV)",
                             o->gcv_gamma);
     break;
-  case KIP_SMOOTH_BUTTERWORTH:
+  case SMOOTH_BUTTERWORTH:
     st = kip_sto_set_meta(s, "filter_order", "%d", o->filter_order);
     if (!st)
       st = kip_sto_set_meta(s, "zero_lag_order", "%d", 2 * o->filter_order);
     if (!st)
       st = kip_sto_set_meta(s, "differences", "central, second order");
-    if (!st && o->select == KIP_SELECT_GCV)
+    if (!st && o->select == SMOOTH_SELECT_GCV)
       st = kip_sto_set_meta(s, "gcv_gamma",
                             "%g (robust GCV, Lukas 2006; 1 = plain GCV)",
                             o->gcv_gamma);
     break;
-  case KIP_SMOOTH_SAVGOL:
+  case SMOOTH_SAVGOL:
     st = kip_sto_set_meta(s, "window", "%d", o->window);
     if (!st)
       st = kip_sto_set_meta(s, "degree", "%d", o->degree);
@@ -609,9 +608,9 @@ static int record_method(kip_sto *s, const smooth_args *a) {
 
 /* RMS over the samples of the sd not reported divided by that of the
  * reported one, for quantity d (a summary of how much the bias adds). */
-static double sd_alt_ratio(const kip_smooth_fit *f, int d) {
+static double sd_alt_ratio(const smooth_fit *f, int d) {
   const double *alt =
-      f->sd_kind == KIP_SD_BAYES ? f->var_op[d] : f->var_bayes[d];
+      f->sd_kind == SMOOTH_SD_BAYES ? f->var_op[d] : f->var_bayes[d];
   double num = 0.0, den = 0.0;
   for (size_t i = 0; i < f->n; i++) {
     num += alt[i];
@@ -630,27 +629,27 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
 #define PER_COLUMN(key, ...)                                                   \
   do {                                                                         \
     for (int k = 0; k < nc; k++) {                                             \
-      const kip_smooth_fit *f = &res[k].fit;                                   \
+      const smooth_fit *f = &res[k].fit;                                       \
       (void)f;                                                                 \
       snprintf(v[k], 64, __VA_ARGS__);                                         \
     }                                                                          \
     if (!st)                                                                   \
       st = set_per_column(s, in, cols, nc, key, v);                            \
   } while (0)
-  kip_smooth_method m = a->o.method;
-  if (m == KIP_SMOOTH_SPLINE)
+  smooth_method m = a->o.method;
+  if (m == SMOOTH_SPLINE)
     PER_COLUMN("p", "%.6g", f->param);
-  if (m != KIP_SMOOTH_SAVGOL)
+  if (m != SMOOTH_SAVGOL)
     PER_COLUMN("cutoff_hz", "%.4g", f->cutoff_hz);
   PER_COLUMN("chosen_by", "%s", smooth_select_name(f->chosen_by));
-  int searched = m != KIP_SMOOTH_SAVGOL && (a->o.select == KIP_SELECT_GCV ||
-                                            a->o.select == KIP_SELECT_SIGMA);
-  if (m == KIP_SMOOTH_SPLINE)
+  int searched = m != SMOOTH_SAVGOL && (a->o.select == SMOOTH_SELECT_GCV ||
+                                        a->o.select == SMOOTH_SELECT_SIGMA);
+  if (m == SMOOTH_SPLINE)
     PER_COLUMN("at_bound", "%s",
                f->at_bound < 0   ? "lower (interpolating)"
                : f->at_bound > 0 ? "upper (polynomial)"
                                  : "no");
-  if (m == KIP_SMOOTH_BUTTERWORTH && searched)
+  if (m == SMOOTH_BUTTERWORTH && searched)
     PER_COLUMN("at_bound", "%s",
                f->at_bound < 0   ? "upper cutoff (nearly interpolating)"
                : f->at_bound > 0 ? "lower cutoff (heaviest smoothing)"
@@ -661,12 +660,12 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
   for (int k = 1; k < nc; k++)
     mixed |= res[k].fit.chosen_by != res[0].fit.chosen_by;
   if (searched && !mixed)
-    PER_COLUMN(res[0].fit.chosen_by == KIP_SELECT_GCV ? "gcv" : "mse", "%.6g",
-               f->score);
+    PER_COLUMN(res[0].fit.chosen_by == SMOOTH_SELECT_GCV ? "gcv" : "mse",
+               "%.6g", f->score);
   for (int k = 0; searched && mixed && !st && k < nc; k++) {
     char name[300];
     snprintf(name, sizeof name, "%s.%s", in->colnames[cols[k]],
-             res[k].fit.chosen_by == KIP_SELECT_GCV ? "gcv" : "mse");
+             res[k].fit.chosen_by == SMOOTH_SELECT_GCV ? "gcv" : "mse");
     st = kip_sto_set_meta(s, name, "%.6g", res[k].fit.score);
   }
   PER_COLUMN("samples_fitted", "%zu", f->nvalid);
@@ -678,8 +677,8 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
              : res[k].from_calibration ? "calibration"
                                        : "given");
   if (smooth_has_bayes(m))
-    PER_COLUMN(res[0].fit.sd_kind == KIP_SD_BAYES ? "sd_operator_ratio"
-                                                  : "sd_bayes_ratio",
+    PER_COLUMN(res[0].fit.sd_kind == SMOOTH_SD_BAYES ? "sd_operator_ratio"
+                                                     : "sd_bayes_ratio",
                "%.3f,%.3f,%.3f", sd_alt_ratio(f, 0), sd_alt_ratio(f, 1),
                sd_alt_ratio(f, 2));
   if (a->mc)
@@ -785,7 +784,7 @@ static int make_output(kip_sto *s, const char *path, const kip_sto *in,
   for (size_t i = 0; !st && i < in->nrows; i++) {
     row[0] = kip_sto_at(in, i, 0);
     for (int k = 0; k < nc; k++) {
-      const kip_smooth_fit *f = &res[k].fit;
+      const smooth_fit *f = &res[k].fit;
       double *r = row + 1 + (size_t)k * per;
       for (int d = 0; d < 3; d++) {
         r[2 * d] = f->val[d][i];
@@ -809,8 +808,8 @@ static int make_output(kip_sto *s, const char *path, const kip_sto *in,
 /* The options for one column: with --calibration, an angle column's sigma
  * is the calibration's angle sd, and any other column is smoothed as
  * without a sigma. */
-static int column_opts(const smooth_args *a, const char *name,
-                       kip_smooth_opts *o, int *from_calibration) {
+static int column_opts(const smooth_args *a, const char *name, smooth_opts *o,
+                       int *from_calibration) {
   *o = a->o;
   *from_calibration = 0;
   if (!a->calibration)
@@ -821,14 +820,14 @@ static int column_opts(const smooth_args *a, const char *name,
     return KIP_OK;
   }
   o->sigma = NAN;
-  if (o->select == KIP_SELECT_SIGMA && o->method != KIP_SMOOTH_SAVGOL) {
+  if (o->select == SMOOTH_SELECT_SIGMA && o->method != SMOOTH_SAVGOL) {
     if (a->select_set)
       return kip_error(KIP_EUSAGE,
                        "column '%s' is not an angle (phi*, theta*, psi*): "
                        "--calibration gives it no sigma, and --select sigma "
                        "needs one (choose the columns with --columns)",
                        name);
-    o->select = KIP_SELECT_GCV;
+    o->select = SMOOTH_SELECT_GCV;
   }
   return KIP_OK;
 }
@@ -838,7 +837,7 @@ static int smooth_one(const smooth_args *a, const kip_sto *in, int col,
   const size_t n = in->nrows;
   for (size_t i = 0; i < n; i++)
     y[i] = kip_sto_at(in, i, (size_t)col);
-  kip_smooth_opts o;
+  smooth_opts o;
   int st = column_opts(a, in->colnames[col], &o, &r->from_calibration);
   if (st)
     return st;

@@ -71,8 +71,8 @@ static int savgol_weights(const double *tv, size_t w, int deg, double t,
   return KIP_OK;
 }
 
-int smooth_savgol(const kip_smooth_opts *o, const double *t, const double *y,
-                  size_t n, kip_smooth_fit *f) {
+int smooth_by_savgol(const smooth_opts *o, const double *t, const double *y,
+                     size_t n, smooth_fit *f) {
   const size_t w = (size_t)o->window;
   if (o->degree < 2 || o->degree > SAVGOL_MAX_DEGREE)
     return kip_error(KIP_EUSAGE,
@@ -135,7 +135,7 @@ int smooth_savgol(const kip_smooth_opts *o, const double *t, const double *y,
   }
   f->nvalid = nv;
   f->param = (double)w;
-  f->chosen_by = KIP_SELECT_GIVEN;
+  f->chosen_by = SMOOTH_SELECT_GIVEN;
 done:
   free(tv);
   free(yv);

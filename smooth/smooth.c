@@ -11,10 +11,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-void smooth_opts_default(kip_smooth_opts *o) {
+void smooth_opts_default(smooth_opts *o) {
   memset(o, 0, sizeof *o);
-  o->method = KIP_SMOOTH_SPLINE;
-  o->select = KIP_SELECT_GCV;
+  o->method = SMOOTH_SPLINE;
+  o->select = SMOOTH_SELECT_GCV;
   o->m = 3;
   o->p = NAN;
   o->edf = NAN;
@@ -24,42 +24,42 @@ void smooth_opts_default(kip_smooth_opts *o) {
   o->filter_order = 2;
   o->window = 7;
   o->degree = 3;
-  o->sd = KIP_SD_DEFAULT;
+  o->sd = SMOOTH_SD_DEFAULT;
 }
 
-int smooth_has_bayes(kip_smooth_method m) {
-  return m == KIP_SMOOTH_SPLINE || m == KIP_SMOOTH_BUTTERWORTH;
+int smooth_has_bayes(smooth_method m) {
+  return m == SMOOTH_SPLINE || m == SMOOTH_BUTTERWORTH;
 }
 
 /* The posterior sd where the method has one: it is the honest error bar
  * (smooth.h); the operator sd only on request. */
-kip_smooth_sd smooth_sd_resolve(const kip_smooth_opts *o) {
-  if (o->sd != KIP_SD_DEFAULT)
+smooth_sd smooth_sd_resolve(const smooth_opts *o) {
+  if (o->sd != SMOOTH_SD_DEFAULT)
     return o->sd;
-  return smooth_has_bayes(o->method) ? KIP_SD_BAYES : KIP_SD_OPERATOR;
+  return smooth_has_bayes(o->method) ? SMOOTH_SD_BAYES : SMOOTH_SD_OPERATOR;
 }
 
-const char *smooth_method_name(kip_smooth_method m) {
+const char *smooth_method_name(smooth_method m) {
   switch (m) {
-  case KIP_SMOOTH_SPLINE: return "spline";
-  case KIP_SMOOTH_BUTTERWORTH: return "butterworth";
-  case KIP_SMOOTH_SAVGOL: return "savgol";
+  case SMOOTH_SPLINE: return "spline";
+  case SMOOTH_BUTTERWORTH: return "butterworth";
+  case SMOOTH_SAVGOL: return "savgol";
   }
   return "?";
 }
 
-const char *smooth_select_name(kip_smooth_select s) {
+const char *smooth_select_name(smooth_select s) {
   switch (s) {
-  case KIP_SELECT_GCV: return "gcv";
-  case KIP_SELECT_SIGMA: return "sigma";
-  case KIP_SELECT_EDF: return "dof";
-  case KIP_SELECT_GIVEN: return "given";
-  case KIP_SELECT_RESIDUAL: return "residual";
+  case SMOOTH_SELECT_GCV: return "gcv";
+  case SMOOTH_SELECT_SIGMA: return "sigma";
+  case SMOOTH_SELECT_EDF: return "dof";
+  case SMOOTH_SELECT_GIVEN: return "given";
+  case SMOOTH_SELECT_RESIDUAL: return "residual";
   }
   return "?";
 }
 
-int smooth_fit_alloc(kip_smooth_fit *f, size_t n) {
+int smooth_fit_alloc(smooth_fit *f, size_t n) {
   memset(f, 0, sizeof *f);
   f->n = n;
   for (int d = 0; d < 3; d++) {
@@ -77,7 +77,7 @@ int smooth_fit_alloc(kip_smooth_fit *f, size_t n) {
   return KIP_OK;
 }
 
-void smooth_fit_free(kip_smooth_fit *f) {
+void smooth_fit_free(smooth_fit *f) {
   for (int d = 0; d < 3; d++) {
     free(f->val[d]);
     free(f->sd[d]);
@@ -88,46 +88,47 @@ void smooth_fit_free(kip_smooth_fit *f) {
   memset(f, 0, sizeof *f);
 }
 
-size_t smooth_min_samples(const kip_smooth_opts *o) {
+size_t smooth_min_samples(const smooth_opts *o) {
   switch (o->method) {
-  case KIP_SMOOTH_SPLINE: return (size_t)(2 * o->m);
-  case KIP_SMOOTH_BUTTERWORTH: {
+  case SMOOTH_SPLINE: return (size_t)(2 * o->m);
+  case SMOOTH_BUTTERWORTH: {
     /* differences need 4; a filter needs room for its transient */
     size_t k = 3 * (size_t)o->filter_order + 3;
     return k > 10 ? k : 10;
   }
-  case KIP_SMOOTH_SAVGOL: return o->window > 0 ? (size_t)o->window : 1;
+  case SMOOTH_SAVGOL: return o->window > 0 ? (size_t)o->window : 1;
   }
   return 1;
 }
 
 /* ---- the spline method --------------------------------------------------- */
 
-static int smooth_spline_select(const kip_smooth_opts *o, kip_spline *s,
-                                kip_smooth_fit *f) {
+static int smooth_spline_select(const smooth_opts *o, smooth_spline *s,
+                                smooth_fit *f) {
   switch (o->select) {
-  case KIP_SELECT_GCV:
+  case SMOOTH_SELECT_GCV:
     if (!(o->gcv_gamma > 0.0 && o->gcv_gamma <= 1.0))
       return kip_error(KIP_EUSAGE, "GCV gamma must be in (0, 1]");
-    return smooth_spline_choose(s, KIP_SPLINE_GCV, o->gcv_gamma, &f->at_bound);
-  case KIP_SELECT_SIGMA:
+    return smooth_spline_choose(s, SMOOTH_SPLINE_GCV, o->gcv_gamma,
+                                &f->at_bound);
+  case SMOOTH_SELECT_SIGMA:
     if (!(o->sigma > 0.0))
       return kip_error(KIP_EUSAGE, "choosing p by sigma needs a sigma > 0");
-    return smooth_spline_choose(s, KIP_SPLINE_SIGMA, o->sigma, &f->at_bound);
-  case KIP_SELECT_EDF:
-    return smooth_spline_choose(s, KIP_SPLINE_EDF, o->edf, &f->at_bound);
-  case KIP_SELECT_GIVEN:
+    return smooth_spline_choose(s, SMOOTH_SPLINE_SIGMA, o->sigma, &f->at_bound);
+  case SMOOTH_SELECT_EDF:
+    return smooth_spline_choose(s, SMOOTH_SPLINE_EDF, o->edf, &f->at_bound);
+  case SMOOTH_SELECT_GIVEN:
     if (!(o->p >= 0.0))
       return kip_error(KIP_EUSAGE, "smoothing parameter p must be >= 0");
     return smooth_spline_fit(s, smooth_spline_p_scaled(s, o->p), 1);
-  case KIP_SELECT_RESIDUAL: break;
+  case SMOOTH_SELECT_RESIDUAL: break;
   }
   return kip_error(KIP_EUSAGE, "the spline chooses p by gcv, sigma, edf or "
                                "a given p");
 }
 
-int smooth_spline(const kip_smooth_opts *o, const double *t, const double *y,
-                  size_t n, kip_smooth_fit *f) {
+int smooth_by_spline(const smooth_opts *o, const double *t, const double *y,
+                     size_t n, smooth_fit *f) {
   double *tv = malloc(n * sizeof *tv), *yv = malloc(n * sizeof *yv);
   if (!tv || !yv) {
     free(tv);
@@ -140,7 +141,7 @@ int smooth_spline(const kip_smooth_opts *o, const double *t, const double *y,
       tv[nv] = t[i];
       yv[nv++] = y[i];
     }
-  kip_spline s;
+  smooth_spline s;
   int st = smooth_spline_init(&s, o->m, tv, nv);
   free(tv);
   if (st) {
@@ -163,10 +164,10 @@ int smooth_spline(const kip_smooth_opts *o, const double *t, const double *y,
     f->param = smooth_spline_p_physical(&s, s.p);
     f->cutoff_hz = smooth_spline_cutoff_hz(&s, s.p);
     f->chosen_by = o->select;
-    f->score = o->select == KIP_SELECT_GCV
-                   ? smooth_spline_rgcv(&s, o->gcv_gamma)
-               : o->select == KIP_SELECT_SIGMA ? smooth_spline_mse(&s, o->sigma)
-                                               : NAN;
+    f->score =
+        o->select == SMOOTH_SELECT_GCV ? smooth_spline_rgcv(&s, o->gcv_gamma)
+        : o->select == SMOOTH_SELECT_SIGMA ? smooth_spline_mse(&s, o->sigma)
+                                           : NAN;
   }
   smooth_spline_free(&s);
   return st;
@@ -174,7 +175,7 @@ int smooth_spline(const kip_smooth_opts *o, const double *t, const double *y,
 
 /* ---- the driver ---------------------------------------------------------- */
 
-static int smooth_check_input(const kip_smooth_opts *o, const double *t,
+static int smooth_check_input(const smooth_opts *o, const double *t,
                               const double *y, size_t n, size_t *nv) {
   *nv = 0;
   for (size_t i = 0; i < n; i++) {
@@ -190,15 +191,15 @@ static int smooth_check_input(const kip_smooth_opts *o, const double *t,
   if (*nv < need)
     return kip_error(KIP_EINPUT, "%zu valid samples; %s%s needs at least %zu",
                      *nv, smooth_method_name(o->method),
-                     o->method != KIP_SMOOTH_SPLINE ? ""
-                     : o->m == 2                    ? " (cubic)"
-                                                    : " (quintic)",
+                     o->method != SMOOTH_SPLINE ? ""
+                     : o->m == 2                ? " (cubic)"
+                                                : " (quintic)",
                      need);
   return KIP_OK;
 }
 
-int smooth_column(const kip_smooth_opts *o, const double *t, const double *y,
-                  size_t n, kip_smooth_fit *f) {
+int smooth_column(const smooth_opts *o, const double *t, const double *y,
+                  size_t n, smooth_fit *f) {
   /* GSL's default handler aborts; every GSL status is checked here. */
   gsl_set_error_handler_off();
   size_t nv;
@@ -206,7 +207,7 @@ int smooth_column(const kip_smooth_opts *o, const double *t, const double *y,
   if (st)
     return st;
   f->sd_kind = smooth_sd_resolve(o);
-  if (f->sd_kind == KIP_SD_BAYES && !smooth_has_bayes(o->method))
+  if (f->sd_kind == SMOOTH_SD_BAYES && !smooth_has_bayes(o->method))
     return kip_error(KIP_EUSAGE,
                      "%s has no posterior (bayes) sd; use the "
                      "operator sd",
@@ -215,9 +216,9 @@ int smooth_column(const kip_smooth_opts *o, const double *t, const double *y,
   f->cutoff_hz = NAN;
   f->at_bound = 0;
   switch (o->method) {
-  case KIP_SMOOTH_SPLINE: st = smooth_spline(o, t, y, n, f); break;
-  case KIP_SMOOTH_BUTTERWORTH: st = smooth_butterworth(o, t, y, n, f); break;
-  case KIP_SMOOTH_SAVGOL: st = smooth_savgol(o, t, y, n, f); break;
+  case SMOOTH_SPLINE: st = smooth_by_spline(o, t, y, n, f); break;
+  case SMOOTH_BUTTERWORTH: st = smooth_by_butterworth(o, t, y, n, f); break;
+  case SMOOTH_SAVGOL: st = smooth_by_savgol(o, t, y, n, f); break;
   }
   if (st)
     return st;
@@ -232,7 +233,7 @@ int smooth_column(const kip_smooth_opts *o, const double *t, const double *y,
   for (int d = 0; d < 3; d++)
     for (size_t i = 0; i < n; i++) {
       f->var[d][i] =
-          f->sd_kind == KIP_SD_BAYES ? f->var_bayes[d][i] : f->var_op[d][i];
+          f->sd_kind == SMOOTH_SD_BAYES ? f->var_bayes[d][i] : f->var_op[d][i];
       f->sd[d][i] = f->sigma * sqrt(f->var[d][i]);
     }
   return KIP_OK;
@@ -240,14 +241,14 @@ int smooth_column(const kip_smooth_opts *o, const double *t, const double *y,
 
 /* ---- Monte Carlo --------------------------------------------------------- */
 
-int smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
-                       const double *y, size_t n, const kip_smooth_fit *f,
-                       int nrep, unsigned long seed, double *const mc_sd[3],
+int smooth_monte_carlo(const smooth_opts *o, const double *t, const double *y,
+                       size_t n, const smooth_fit *f, int nrep,
+                       unsigned long seed, double *const mc_sd[3],
                        double ratio[3]) {
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   double *yr = malloc(n * sizeof *yr);
   double *mean = calloc(3 * n, sizeof *mean), *m2 = calloc(3 * n, sizeof *m2);
-  kip_smooth_fit g;
+  smooth_fit g;
   int st = smooth_fit_alloc(&g, n);
   if (!rng || !yr || !mean || !m2 || st) {
     st = st ? st : kip_error(KIP_ESYSTEM, "out of memory");

@@ -43,38 +43,38 @@
  * Samples whose value is NaN are left out of the fit (never filled with
  * zeros); every method still reports all three quantities at their times.
  */
-#ifndef KIP_SMOOTH_H
-#define KIP_SMOOTH_H
+#ifndef SMOOTH_SMOOTH_H
+#define SMOOTH_SMOOTH_H
 
 #include <stddef.h>
 
 typedef enum {
-  KIP_SMOOTH_SPLINE,
-  KIP_SMOOTH_BUTTERWORTH,
-  KIP_SMOOTH_SAVGOL,
-} kip_smooth_method;
+  SMOOTH_SPLINE,
+  SMOOTH_BUTTERWORTH,
+  SMOOTH_SAVGOL,
+} smooth_method;
 
 /* How the smoothing parameter is chosen. */
 typedef enum {
-  KIP_SELECT_GCV,      /* spline, Butterworth: robust generalized
+  SMOOTH_SELECT_GCV,      /* spline, Butterworth: robust generalized
                           cross-validation (the default) */
-  KIP_SELECT_SIGMA,    /* spline, Butterworth: predicted MSE for the known
+  SMOOTH_SELECT_SIGMA,    /* spline, Butterworth: predicted MSE for the known
                           sigma */
-  KIP_SELECT_EDF,      /* spline: given effective degrees of freedom */
-  KIP_SELECT_GIVEN,    /* spline p, Butterworth cutoff, Savitzky-Golay */
-  KIP_SELECT_RESIDUAL, /* Butterworth: Winter's residual analysis */
-} kip_smooth_select;
+  SMOOTH_SELECT_EDF,      /* spline: given effective degrees of freedom */
+  SMOOTH_SELECT_GIVEN,    /* spline p, Butterworth cutoff, Savitzky-Golay */
+  SMOOTH_SELECT_RESIDUAL, /* Butterworth: Winter's residual analysis */
+} smooth_select;
 
 /* Which standard deviation the sd columns hold (see the top of the file). */
 typedef enum {
-  KIP_SD_DEFAULT,  /* bayes for spline and Butterworth, operator else */
-  KIP_SD_OPERATOR, /* sigma * norm of the operator's row */
-  KIP_SD_BAYES,    /* sigma * sqrt(L S L^T): posterior sd */
-} kip_smooth_sd;
+  SMOOTH_SD_DEFAULT,  /* bayes for spline and Butterworth, operator else */
+  SMOOTH_SD_OPERATOR, /* sigma * norm of the operator's row */
+  SMOOTH_SD_BAYES,    /* sigma * sqrt(L S L^T): posterior sd */
+} smooth_sd;
 
-typedef struct kip_smooth_opts {
-  kip_smooth_method method;
-  kip_smooth_select select;
+typedef struct smooth_opts {
+  smooth_method method;
+  smooth_select select;
   int m;            /* spline half order: 2 cubic, 3 quintic */
   double p;         /* spline p (physical units) when select is GIVEN */
   double edf;       /* target when select is EDF */
@@ -85,26 +85,26 @@ typedef struct kip_smooth_opts {
   int filter_order; /* Butterworth order of one pass (even) */
   int window;       /* Savitzky-Golay window, samples (odd) */
   int degree;       /* Savitzky-Golay polynomial degree */
-  kip_smooth_sd sd; /* which sd to report */
-} kip_smooth_opts;
+  smooth_sd sd;     /* which sd to report */
+} smooth_opts;
 
 /* Defaults: quintic robust-GCV spline, Butterworth 2nd order (4th-order
  * zero-lag) with robust GCV (butterworth.c says why not Winter's residual
  * analysis), Savitzky-Golay 7 samples (0.11 s at 62.1 Hz), degree 3; the
  * bayes sd where the method has one. */
-void smooth_opts_default(kip_smooth_opts *o);
+void smooth_opts_default(smooth_opts *o);
 
-typedef struct kip_smooth_fit {
-  size_t n;              /* samples, NaN ones included */
-  double *val[3];        /* value, rate, acceleration at every sample */
-  double *sd[3];         /* their standard deviations */
-  double *var[3];        /* the same per unit data variance (sd^2 / sigma^2) */
-  double *var_op[3];     /* operator variance per unit data variance */
-  double *var_bayes[3];  /* posterior variance per unit data variance
-                            (spline, Butterworth; zero for Savitzky-Golay) */
-  kip_smooth_sd sd_kind; /* what var and sd hold: OPERATOR or BAYES */
-  size_t nvalid;         /* samples that entered the fit */
-  kip_smooth_select chosen_by;
+typedef struct smooth_fit {
+  size_t n;             /* samples, NaN ones included */
+  double *val[3];       /* value, rate, acceleration at every sample */
+  double *sd[3];        /* their standard deviations */
+  double *var[3];       /* the same per unit data variance (sd^2 / sigma^2) */
+  double *var_op[3];    /* operator variance per unit data variance */
+  double *var_bayes[3]; /* posterior variance per unit data variance
+                           (spline, Butterworth; zero for Savitzky-Golay) */
+  smooth_sd sd_kind;    /* what var and sd hold: OPERATOR or BAYES */
+  size_t nvalid;        /* samples that entered the fit */
+  smooth_select chosen_by;
   double param;     /* spline p (physical), cutoff Hz, or window */
   double cutoff_hz; /* spline: equivalent Butterworth cutoff */
   int at_bound;     /* -1/+1: optimum at the end of the search range */
@@ -115,24 +115,24 @@ typedef struct kip_smooth_fit {
   double sigma;    /* used for the sd columns */
   int sigma_given; /* 1: given, 0: residual estimate */
   double score;    /* criterion at the optimum ((R)GCV, MSE) or NaN */
-} kip_smooth_fit;
+} smooth_fit;
 
-int smooth_fit_alloc(kip_smooth_fit *f, size_t n);
-void smooth_fit_free(kip_smooth_fit *f);
+int smooth_fit_alloc(smooth_fit *f, size_t n);
+void smooth_fit_free(smooth_fit *f);
 
 /* Minimum number of valid samples the method needs with these options. */
-size_t smooth_min_samples(const kip_smooth_opts *o);
+size_t smooth_min_samples(const smooth_opts *o);
 
 /* Smooth one column: t strictly increasing, y with NaN where missing.
  * Errors (KIP_EINPUT) say what is wrong without naming file or column; the
  * caller adds those. */
-int smooth_column(const kip_smooth_opts *o, const double *t, const double *y,
-                  size_t n, kip_smooth_fit *f);
+int smooth_column(const smooth_opts *o, const double *t, const double *y,
+                  size_t n, smooth_fit *f);
 
-/* The sd a method reports when opts ask for KIP_SD_DEFAULT, and whether
+/* The sd a method reports when opts ask for SMOOTH_SD_DEFAULT, and whether
  * it has a posterior (bayes) sd at all. */
-kip_smooth_sd smooth_sd_resolve(const kip_smooth_opts *o);
-int smooth_has_bayes(kip_smooth_method m);
+smooth_sd smooth_sd_resolve(const smooth_opts *o);
+int smooth_has_bayes(smooth_method m);
 
 /* Monte Carlo check: nrep replicates of the fitted values plus Gaussian
  * noise of the fit's sigma at the valid samples, each smoothed again with
@@ -142,23 +142,23 @@ int smooth_has_bayes(kip_smooth_method m);
  * over samples of the replicate sd divided by the RMS of the operator sd
  * (sigma^2 var_op): the replicates spread by measurement error alone, so
  * that is the sd they check, whichever sd is reported. */
-int smooth_monte_carlo(const kip_smooth_opts *o, const double *t,
-                       const double *y, size_t n, const kip_smooth_fit *f,
-                       int nrep, unsigned long seed, double *const mc_sd[3],
+int smooth_monte_carlo(const smooth_opts *o, const double *t, const double *y,
+                       size_t n, const smooth_fit *f, int nrep,
+                       unsigned long seed, double *const mc_sd[3],
                        double ratio[3]);
 
 /* Names for headers. */
-const char *smooth_method_name(kip_smooth_method m);
-const char *smooth_select_name(kip_smooth_select s);
+const char *smooth_method_name(smooth_method m);
+const char *smooth_select_name(smooth_select s);
 
 /* The methods (spline in smooth.c, butterworth.c, savgol.c).  Each fills
  * val[], var_op[] and, where it has one, var_bayes[] (per unit variance),
  * rss, edf, edf2, param and chosen_by; smooth_column does the rest. */
-int smooth_spline(const kip_smooth_opts *o, const double *t, const double *y,
-                  size_t n, kip_smooth_fit *f);
-int smooth_butterworth(const kip_smooth_opts *o, const double *t,
-                       const double *y, size_t n, kip_smooth_fit *f);
-int smooth_savgol(const kip_smooth_opts *o, const double *t, const double *y,
-                  size_t n, kip_smooth_fit *f);
+int smooth_by_spline(const smooth_opts *o, const double *t, const double *y,
+                     size_t n, smooth_fit *f);
+int smooth_by_butterworth(const smooth_opts *o, const double *t,
+                          const double *y, size_t n, smooth_fit *f);
+int smooth_by_savgol(const smooth_opts *o, const double *t, const double *y,
+                     size_t n, smooth_fit *f);
 
 #endif

@@ -23,7 +23,7 @@
 #define SPLINE_GRID_STEP 0.25
 #define SPLINE_BRENT_TOL 1e-5 /* Brent's final bracket in log10 p */
 
-void smooth_spline_free(kip_spline *s) {
+void smooth_spline_free(smooth_spline *s) {
   free(s->tau);
   free(s->bval);
   free(s->bstart);
@@ -48,7 +48,7 @@ void smooth_spline_free(kip_spline *s) {
  * Tiller 1997, The NURBS Book, algorithm A2.3).  The knot vector is the
  * data's scaled times with the two ends repeated k times. */
 
-static double spline_knot(const kip_spline *s, long j) {
+static double spline_knot(const smooth_spline *s, long j) {
   long p = s->k - 1, q = j - p;
   if (q < 0)
     q = 0;
@@ -57,7 +57,7 @@ static double spline_knot(const kip_spline *s, long j) {
   return s->tau[q];
 }
 
-size_t smooth_spline_interval(const kip_spline *s, double x) {
+size_t smooth_spline_interval(const smooth_spline *s, double x) {
   size_t lo = 0, hi = s->n - 1; /* tau[lo] <= x < tau[hi] */
   if (x <= s->tau[0])
     return 0;
@@ -73,9 +73,9 @@ size_t smooth_spline_interval(const kip_spline *s, double x) {
   return lo;
 }
 
-void smooth_spline_basis(const kip_spline *s, size_t i, double x, int nd,
-                         double ders[][KIP_SPLINE_KMAX]) {
-  enum { K = KIP_SPLINE_KMAX };
+void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
+                         double ders[][SMOOTH_SPLINE_KMAX]) {
+  enum { K = SMOOTH_SPLINE_KMAX };
   const int p = s->k - 1;        /* degree */
   const long span = (long)i + p; /* knot span index: knots[span] = tau_i */
   double ndu[K][K], a[2][K], left[K], right[K];
@@ -128,7 +128,7 @@ void smooth_spline_basis(const kip_spline *s, size_t i, double x, int nd,
 }
 
 /* H = B^T B from the basis values at the knots. */
-static void spline_gram(kip_spline *s) {
+static void spline_gram(smooth_spline *s) {
   smooth_band_zero(&s->H);
   for (size_t i = 0; i < s->n; i++) {
     const double *v = &s->bval[i * s->k];
@@ -142,12 +142,12 @@ static void spline_gram(kip_spline *s) {
 /* Omega_jl = int B_j^(m) B_l^(m) d tau.  On each knot interval the
  * integrand is a polynomial of degree 2(m-1), so m-point Gauss-Legendre is
  * exact. */
-static int spline_penalty(kip_spline *s) {
+static int spline_penalty(smooth_spline *s) {
   gsl_integration_glfixed_table *gl =
       gsl_integration_glfixed_table_alloc((size_t)s->m);
   if (!gl)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  double ders[KIP_SPLINE_KMAX][KIP_SPLINE_KMAX];
+  double ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
   smooth_band_zero(&s->Om);
   for (size_t i = 0; i + 1 < s->n; i++) {
     for (size_t q = 0; q < (size_t)s->m; q++) {
@@ -168,7 +168,7 @@ static int spline_penalty(kip_spline *s) {
 /* Scaled knots tau_i = (t_i - t_0) / h; B-splines of order 2m on them with
  * end knots of multiplicity 2m span every spline on the data's range, the
  * natural spline among them: n + 2m - 2 coefficients. */
-static int spline_knots(kip_spline *s, const double *t) {
+static int spline_knots(smooth_spline *s, const double *t) {
   if (!(s->tau = malloc(s->n * sizeof *s->tau)))
     return kip_error(KIP_ESYSTEM, "out of memory");
   for (size_t i = 0; i < s->n; i++) {
@@ -180,7 +180,7 @@ static int spline_knots(kip_spline *s, const double *t) {
   return KIP_OK;
 }
 
-static int spline_alloc(kip_spline *s) {
+static int spline_alloc(smooth_spline *s) {
   const size_t b = (size_t)s->k - 1;
   s->bval = malloc(s->n * (size_t)s->k * sizeof *s->bval);
   s->bstart = malloc(s->n * sizeof *s->bstart);
@@ -188,7 +188,7 @@ static int spline_alloc(kip_spline *s) {
   s->r = calloc(s->n, sizeof *s->r);
   if (!s->bval || !s->bstart || !s->coef || !s->r)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  kip_band *bands[] = {&s->H, &s->Om, &s->L, &s->dL, &s->S, &s->C};
+  smooth_band *bands[] = {&s->H, &s->Om, &s->L, &s->dL, &s->S, &s->C};
   for (size_t q = 0; q < sizeof bands / sizeof bands[0]; q++) {
     int st = smooth_band_alloc(bands[q], s->nc, b);
     if (st)
@@ -199,8 +199,8 @@ static int spline_alloc(kip_spline *s) {
 
 /* The k non-zero B-splines at every knot (the last knot closes the last
  * interval). */
-static void spline_basis_at_knots(kip_spline *s) {
-  double ders[KIP_SPLINE_KMAX][KIP_SPLINE_KMAX];
+static void spline_basis_at_knots(smooth_spline *s) {
+  double ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
   for (size_t i = 0; i < s->n; i++) {
     size_t iv = i + 1 < s->n ? i : i - 1;
     smooth_spline_basis(s, iv, s->tau[i], 0, ders);
@@ -209,7 +209,7 @@ static void spline_basis_at_knots(kip_spline *s) {
   }
 }
 
-int smooth_spline_init(kip_spline *s, int m, const double *t, size_t n) {
+int smooth_spline_init(smooth_spline *s, int m, const double *t, size_t n) {
   memset(s, 0, sizeof *s);
   if (m < 2 || m > 3)
     return kip_error(KIP_EUSAGE,
@@ -247,14 +247,14 @@ int smooth_spline_init(kip_spline *s, int m, const double *t, size_t n) {
  * whose condition number grows like p: the polynomial is then reproduced
  * to rounding for every p, not to 1e-16 p. */
 
-static double spline_u(const kip_spline *s, double tau) {
+static double spline_u(const smooth_spline *s, double tau) {
   return (tau - s->uc) / s->us;
 }
 
 /* Least squares on 1, u, .., u^(m-1) by GSL's Householder QR (numeric.h;
  * u in [-1, 1], so the monomials are well conditioned for m <= 3); the
  * residual, r = Q (0; (Q^T y)_m..), comes with the solve. */
-static int spline_fit_poly(kip_spline *s, const double *y) {
+static int spline_fit_poly(smooth_spline *s, const double *y) {
   const size_t n = s->n, m = (size_t)s->m;
   double *q = malloc(n * m * sizeof *q), tau[4];
   if (!q)
@@ -276,7 +276,7 @@ static int spline_fit_poly(kip_spline *s, const double *y) {
   return st;
 }
 
-int smooth_spline_set_data(kip_spline *s, const double *y) {
+int smooth_spline_set_data(smooth_spline *s, const double *y) {
   s->uc = 0.5 * (s->tau[0] + s->tau[s->n - 1]);
   s->us = 0.5 * (s->tau[s->n - 1] - s->tau[0]);
   for (size_t i = 0; i < s->n; i++)
@@ -288,7 +288,7 @@ int smooth_spline_set_data(kip_spline *s, const double *y) {
 
 /* ---- fit for one p ------------------------------------------------------- */
 
-static double spline_knot_value(const kip_spline *s, size_t i) {
+static double spline_knot_value(const smooth_spline *s, size_t i) {
   const double *v = &s->bval[i * s->k];
   double f = 0.0;
   for (int a = 0; a < s->k; a++)
@@ -297,7 +297,8 @@ static double spline_knot_value(const kip_spline *s, size_t i) {
 }
 
 /* tr(M H) for symmetric band matrices of the same band. */
-static double spline_trace_with_h(const kip_spline *s, const kip_band *M) {
+static double spline_trace_with_h(const smooth_spline *s,
+                                  const smooth_band *M) {
   double tr = 0.0;
   const size_t b = s->H.b;
   for (size_t i = 0; i < s->nc; i++) {
@@ -310,7 +311,7 @@ static double spline_trace_with_h(const kip_spline *s, const kip_band *M) {
   return tr;
 }
 
-int smooth_spline_fit(kip_spline *s, double p, int want_cov) {
+int smooth_spline_fit(smooth_spline *s, double p, int want_cov) {
   const size_t nc = s->nc, w = s->H.b + 1;
   for (size_t i = 0; i < nc * w; i++)
     s->L.a[i] = s->H.a[i] + p * s->Om.a[i];
@@ -343,17 +344,17 @@ int smooth_spline_fit(kip_spline *s, double p, int want_cov) {
   return KIP_OK;
 }
 
-double smooth_spline_gcv(const kip_spline *s) {
+double smooth_spline_gcv(const smooth_spline *s) {
   double n = (double)s->n, dof = n - s->trace;
   return n * s->rss / (dof * dof);
 }
 
-double smooth_spline_rgcv(const kip_spline *s, double gamma) {
+double smooth_spline_rgcv(const smooth_spline *s, double gamma) {
   double mu2 = s->trace2 / (double)s->n;
   return smooth_spline_gcv(s) * (gamma + (1.0 - gamma) * mu2);
 }
 
-double smooth_spline_mse(const kip_spline *s, double sigma) {
+double smooth_spline_mse(const smooth_spline *s, double sigma) {
   double n = (double)s->n, v = sigma * sigma;
   return s->rss / n + 2.0 * v * s->trace / n - v;
 }
@@ -361,8 +362,8 @@ double smooth_spline_mse(const kip_spline *s, double sigma) {
 /* ---- choosing p ---------------------------------------------------------- */
 
 typedef struct {
-  kip_spline *s;
-  kip_spline_rule rule;
+  smooth_spline *s;
+  smooth_spline_rule rule;
   double arg;
   int failed;
 } spline_crit;
@@ -371,21 +372,21 @@ typedef struct {
  * trace vary smoothly in it over many decades). */
 static double spline_criterion(double logp, void *vp) {
   spline_crit *c = vp;
-  int robust = c->rule == KIP_SPLINE_GCV && c->arg < 1.0;
+  int robust = c->rule == SMOOTH_SPLINE_GCV && c->arg < 1.0;
   if (smooth_spline_fit(c->s, pow(10.0, logp), robust)) {
     c->failed = 1;
     return HUGE_VAL;
   }
   switch (c->rule) {
-  case KIP_SPLINE_GCV:
+  case SMOOTH_SPLINE_GCV:
     return robust ? smooth_spline_rgcv(c->s, c->arg) : smooth_spline_gcv(c->s);
-  case KIP_SPLINE_SIGMA: return smooth_spline_mse(c->s, c->arg);
-  case KIP_SPLINE_EDF: return c->s->trace - c->arg;
+  case SMOOTH_SPLINE_SIGMA: return smooth_spline_mse(c->s, c->arg);
+  case SMOOTH_SPLINE_EDF: return c->s->trace - c->arg;
   }
   return HUGE_VAL;
 }
 
-static double spline_log_p_max(const kip_spline *s) {
+static double spline_log_p_max(const smooth_spline *s) {
   double hi = 2.0 * s->m * log10((double)s->n / M_PI) + 1.0;
   return hi < SPLINE_LOG_P_CAP ? hi : SPLINE_LOG_P_CAP;
 }
@@ -448,13 +449,13 @@ static int spline_match_edf(spline_crit *c, double *logp) {
   return KIP_OK;
 }
 
-int smooth_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
+int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
                          int *at_bound) {
   spline_crit c = {s, rule, arg, 0};
   double logp = 0.0;
   *at_bound = 0;
-  int st = rule == KIP_SPLINE_EDF ? spline_match_edf(&c, &logp)
-                                  : spline_minimize(&c, &logp, at_bound);
+  int st = rule == SMOOTH_SPLINE_EDF ? spline_match_edf(&c, &logp)
+                                     : spline_minimize(&c, &logp, at_bound);
   if (st)
     return st;
   return smooth_spline_fit(s, pow(10.0, logp), 1);
@@ -464,11 +465,11 @@ int smooth_spline_choose(kip_spline *s, kip_spline_rule rule, double arg,
 
 /* sum (y - s)^2 + P int (s^(m)(t))^2 dt with t = h tau gives
  * P h^(1-2m) int (s^(m)(tau))^2 d tau, so p_scaled = P h^(1-2m). */
-double smooth_spline_p_physical(const kip_spline *s, double p_scaled) {
+double smooth_spline_p_physical(const smooth_spline *s, double p_scaled) {
   return p_scaled * pow(s->h, 2 * s->m - 1);
 }
 
-double smooth_spline_p_scaled(const kip_spline *s, double p_physical) {
+double smooth_spline_p_scaled(const smooth_spline *s, double p_physical) {
   return p_physical / pow(s->h, 2 * s->m - 1);
 }
 
@@ -476,7 +477,7 @@ double smooth_spline_p_scaled(const kip_spline *s, double p_physical) {
  * frequency domain S = Y / (1 + p omega^(2m)) with omega in rad/sample and p
  * scaled (Woltring 1986, sec. 2): the squared magnitude response of an
  * order-m Butterworth filter with cutoff omega_c = p^(-1/(2m)). */
-double smooth_spline_cutoff_hz(const kip_spline *s, double p_scaled) {
+double smooth_spline_cutoff_hz(const smooth_spline *s, double p_scaled) {
   return pow(p_scaled, -1.0 / (2.0 * s->m)) / (2.0 * M_PI * s->h);
 }
 
@@ -493,9 +494,9 @@ static double spline_factorial(int j) {
  * the polynomial of degree m-1 matching the derivatives 0..m-1 at the end
  * (all higher ones vanish there), so its row is a Taylor combination of the
  * rows at the end. */
-static int spline_tau_row(kip_spline *s, double tau, int d, double *row,
+static int spline_tau_row(smooth_spline *s, double tau, int d, double *row,
                           size_t *start) {
-  double ders[KIP_SPLINE_KMAX][KIP_SPLINE_KMAX];
+  double ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
   double a = s->tau[0], b = s->tau[s->n - 1];
   double te = tau < a ? a : tau > b ? b : tau, delta = tau - te;
   int top = delta == 0.0 ? d : (d > s->m - 1 ? d : s->m - 1);
@@ -515,7 +516,7 @@ static int spline_tau_row(kip_spline *s, double tau, int d, double *row,
   return KIP_OK;
 }
 
-int smooth_spline_row(kip_spline *s, double t, int d, double *row,
+int smooth_spline_row(smooth_spline *s, double t, int d, double *row,
                       size_t *start) {
   int st = spline_tau_row(s, (t - s->t0) / s->h, d, row, start);
   double scale = pow(s->h, -d);
@@ -525,7 +526,7 @@ int smooth_spline_row(kip_spline *s, double t, int d, double *row,
 }
 
 /* d-th derivative in t of the deflated polynomial. */
-static double spline_poly_deriv(const kip_spline *s, double t, int d) {
+static double spline_poly_deriv(const smooth_spline *s, double t, int d) {
   double u = spline_u(s, (t - s->t0) / s->h), du = 1.0 / (s->h * s->us);
   double v = 0.0;
   for (int j = s->m - 1; j >= d; j--) {
@@ -538,7 +539,7 @@ static double spline_poly_deriv(const kip_spline *s, double t, int d) {
 }
 
 /* x^T M x for the row, clipped at zero (rounding in the band inverse). */
-static double spline_row_var(const kip_spline *s, const kip_band *M,
+static double spline_row_var(const smooth_spline *s, const smooth_band *M,
                              size_t start, const double *row) {
   if (!s->have_cov)
     return NAN;
@@ -546,7 +547,7 @@ static double spline_row_var(const kip_spline *s, const kip_band *M,
   return q > 0.0 ? q : 0.0;
 }
 
-int smooth_spline_eval(kip_spline *s, double t, int d, double *val,
+int smooth_spline_eval(smooth_spline *s, double t, int d, double *val,
                        double *var_op, double *var_bayes) {
   double row[8];
   size_t start;

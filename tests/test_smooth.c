@@ -18,7 +18,7 @@
 /* ---- band algebra -------------------------------------------------------- */
 
 /* A random symmetric band matrix, diagonally dominant (so SPD). */
-static void random_band(kip_band *m, gsl_rng *r, double diag) {
+static void random_band(smooth_band *m, gsl_rng *r, double diag) {
   for (size_t i = 0; i < m->n; i++) {
     size_t lo = i > m->b ? i - m->b : 0;
     for (size_t j = lo; j < i; j++)
@@ -27,7 +27,7 @@ static void random_band(kip_band *m, gsl_rng *r, double diag) {
   }
 }
 
-static void band_to_dense(const kip_band *m, gsl_matrix *d) {
+static void band_to_dense(const smooth_band *m, gsl_matrix *d) {
   for (size_t i = 0; i < m->n; i++)
     for (size_t j = 0; j < m->n; j++)
       gsl_matrix_set(d, i, j, smooth_band_get(m, i, j));
@@ -36,7 +36,7 @@ static void band_to_dense(const kip_band *m, gsl_matrix *d) {
 static void test_band_inverse_and_tangent(void) {
   const size_t n = 40, b = 5;
   gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-  kip_band H, Om, G, dG, S, dS;
+  smooth_band H, Om, G, dG, S, dS;
   smooth_band_alloc(&H, n, b);
   smooth_band_alloc(&Om, n, b);
   smooth_band_alloc(&G, n, b);
@@ -78,7 +78,7 @@ static void test_band_inverse_and_tangent(void) {
 
   /* tangent against central differences of the band of the inverse */
   const double h = 1e-5;
-  kip_band Sp, Sm;
+  smooth_band Sp, Sm;
   smooth_band_alloc(&Sp, n, b);
   smooth_band_alloc(&Sm, n, b);
   for (int sgn = -1; sgn <= 1; sgn += 2) {
@@ -115,7 +115,7 @@ static void test_basis_matches_gsl(void) {
   for (size_t i = 0; i < N; i++)
     t[i] = 0.1 * i + 0.03 * sin(2.3 * i);
   for (int m = 2; m <= 3; m++) {
-    kip_spline s;
+    smooth_spline s;
     CHECK(smooth_spline_init(&s, m, t, N) == KIP_OK, "%s", kip_error_message());
     gsl_bspline_workspace *w = gsl_bspline_alloc((size_t)s.k, N);
     gsl_vector *bp = gsl_vector_alloc(N);
@@ -124,7 +124,7 @@ static void test_basis_matches_gsl(void) {
     gsl_bspline_knots(bp, w);
     CHECK(gsl_bspline_ncoeffs(w) == s.nc, "coefficient count");
     gsl_matrix *dB = gsl_matrix_alloc((size_t)s.k, (size_t)m + 1);
-    double worst = 0.0, ders[KIP_SPLINE_KMAX][KIP_SPLINE_KMAX];
+    double worst = 0.0, ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
     for (double x = 0.0; x <= s.tau[N - 1]; x += 0.0731) {
       size_t j0, j1, iv = smooth_spline_interval(&s, x);
       gsl_bspline_deriv_eval_nonzero(x, (size_t)m, dB, &j0, &j1, w);
@@ -160,17 +160,17 @@ static void test_spline_polynomial_exact(void) {
   double t[N], y[N];
   uneven_times(t, N);
   for (int m = 2; m <= 3; m++) {
-    kip_smooth_opts o;
+    smooth_opts o;
     smooth_opts_default(&o);
     o.m = m;
-    o.select = KIP_SELECT_GIVEN;
+    o.select = SMOOTH_SELECT_GIVEN;
     double c[3] = {0.3, -1.7, m == 3 ? 2.1 : 0.0};
     for (size_t i = 0; i < N; i++)
       y[i] =
           (i >= 40 && i < 47) ? NAN : c[0] + c[1] * t[i] + c[2] * t[i] * t[i];
     double worst[3] = {0};
     for (double lp = -6; lp <= 11; lp += 1.0) {
-      kip_smooth_fit f;
+      smooth_fit f;
       smooth_fit_alloc(&f, N);
       o.p = pow(10.0, lp) * pow(1 / 62.1, 2 * m - 1);
       CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s",
@@ -202,9 +202,9 @@ static void test_savgol_polynomial_exact(void) {
   const struct { int window, degree; } cases[] = {{7, 3}, {15, 5}};
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     const int deg = cases[c].degree;
-    kip_smooth_opts o;
+    smooth_opts o;
     smooth_opts_default(&o);
-    o.method = KIP_SMOOTH_SAVGOL;
+    o.method = SMOOTH_SAVGOL;
     o.window = cases[c].window;
     o.degree = deg;
     double truth[N][3], scale[3] = {0}, worst[3] = {0};
@@ -222,7 +222,7 @@ static void test_savgol_polynomial_exact(void) {
       for (int d = 0; d < 3; d++)
         scale[d] = fmax(scale[d], fabs(truth[i][d]));
     }
-    kip_smooth_fit f;
+    smooth_fit f;
     smooth_fit_alloc(&f, N);
     CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
     for (size_t i = 0; i < N; i++)
@@ -249,9 +249,9 @@ static void test_spline_sinusoid(void) {
     t[i] = i / 62.1;
     y[i] = sin(w * t[i] + 0.4);
   }
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  kip_smooth_fit f;
+  smooth_fit f;
   smooth_fit_alloc(&f, N);
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double e_in = 0, r_in = 0, e_all = 0, r_all = 0, worst_end = 0;
@@ -281,19 +281,18 @@ static void test_spline_sinusoid(void) {
 /* The operator's rows by smoothing unit impulses at fixed parameter: the
  * squared norms must equal the propagated variances at every sample,
  * ends and gaps included. */
-static void check_against_impulses(const kip_smooth_opts *o, const char *what,
+static void check_against_impulses(const smooth_opts *o, const char *what,
                                    int gaps) {
   enum { N = 90 };
   double t[N], y[N], imp[N];
   for (size_t i = 0; i < N; i++) {
-    t[i] = o->method == KIP_SMOOTH_BUTTERWORTH
-               ? i / 62.1
-               : i / 62.1 + 0.002 * sin(3.1 * i);
+    t[i] = o->method == SMOOTH_BUTTERWORTH ? i / 62.1
+                                           : i / 62.1 + 0.002 * sin(3.1 * i);
     y[i] = sin(3 * t[i]) + 0.01 * cos(40 * t[i]);
     if (gaps && (i == 0 || i == 17 || i == 18 || i == 50 || i == N - 1))
       y[i] = NAN;
   }
-  kip_smooth_fit f, g;
+  smooth_fit f, g;
   smooth_fit_alloc(&f, N);
   smooth_fit_alloc(&g, N);
   CHECK(smooth_column(o, t, y, N, &f) == KIP_OK, "%s: %s", what,
@@ -328,23 +327,23 @@ static void check_against_impulses(const kip_smooth_opts *o, const char *what,
 }
 
 static void test_propagation_matches_operator(void) {
-  kip_smooth_opts o;
+  smooth_opts o;
   for (int gaps = 0; gaps <= 1; gaps++) {
     smooth_opts_default(&o);
-    o.select = KIP_SELECT_GIVEN;
+    o.select = SMOOTH_SELECT_GIVEN;
     o.p = 1e-9;
     check_against_impulses(&o, "quintic spline", gaps);
     o.m = 2;
     o.p = 1e-6;
     check_against_impulses(&o, "cubic spline", gaps);
     smooth_opts_default(&o);
-    o.method = KIP_SMOOTH_BUTTERWORTH;
-    o.select = KIP_SELECT_GIVEN;
+    o.method = SMOOTH_BUTTERWORTH;
+    o.select = SMOOTH_SELECT_GIVEN;
     o.cutoff_hz = 6.0;
     check_against_impulses(&o, "butterworth", gaps);
     smooth_opts_default(&o);
-    o.method = KIP_SMOOTH_SAVGOL;
-    o.select = KIP_SELECT_GIVEN;
+    o.method = SMOOTH_SAVGOL;
+    o.select = SMOOTH_SELECT_GIVEN;
     check_against_impulses(&o, "savgol", gaps);
   }
 }
@@ -360,23 +359,23 @@ static void test_bayes_sd_wider(void) {
     t[i] = i / 62.1;
     y[i] = sin(5 * t[i]) + 0.02 * sin(97.0 * i);
   }
-  kip_smooth_fit f;
+  smooth_fit f;
   smooth_fit_alloc(&f, N);
   const struct {
     const char *name;
-    kip_smooth_method method;
+    smooth_method method;
     int m;
-  } cases[] = {{"quintic spline", KIP_SMOOTH_SPLINE, 3},
-               {"cubic spline", KIP_SMOOTH_SPLINE, 2},
-               {"butterworth", KIP_SMOOTH_BUTTERWORTH, 3}};
+  } cases[] = {{"quintic spline", SMOOTH_SPLINE, 3},
+               {"cubic spline", SMOOTH_SPLINE, 2},
+               {"butterworth", SMOOTH_BUTTERWORTH, 3}};
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-    kip_smooth_opts o;
+    smooth_opts o;
     smooth_opts_default(&o);
     o.method = cases[c].method;
     o.m = cases[c].m;
     CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s: %s", cases[c].name,
           kip_error_message());
-    CHECK(f.sd_kind == KIP_SD_BAYES, "%s: default sd is not bayes",
+    CHECK(f.sd_kind == SMOOTH_SD_BAYES, "%s: default sd is not bayes",
           cases[c].name);
     int wider = 1, reported = 1;
     double ratio[3] = {0};
@@ -396,20 +395,20 @@ static void test_bayes_sd_wider(void) {
     CHECK(wider, "%s: a bayes variance fell below the operator variance",
           cases[c].name);
     CHECK(reported, "%s: sd columns do not hold the bayes sd", cases[c].name);
-    o.sd = KIP_SD_OPERATOR;
+    o.sd = SMOOTH_SD_OPERATOR;
     CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", cases[c].name);
-    int op = f.sd_kind == KIP_SD_OPERATOR;
+    int op = f.sd_kind == SMOOTH_SD_OPERATOR;
     for (size_t i = 0; i < N; i++)
       op &= f.var[1][i] == f.var_op[1][i];
     CHECK(op, "%s: --sd operator not reported", cases[c].name);
   }
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  o.method = KIP_SMOOTH_SAVGOL;
-  o.select = KIP_SELECT_GIVEN;
+  o.method = SMOOTH_SAVGOL;
+  o.select = SMOOTH_SELECT_GIVEN;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "savgol");
-  CHECK(f.sd_kind == KIP_SD_OPERATOR, "savgol default sd is not operator");
-  o.sd = KIP_SD_BAYES;
+  CHECK(f.sd_kind == SMOOTH_SD_OPERATOR, "savgol default sd is not operator");
+  o.sd = SMOOTH_SD_BAYES;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_EUSAGE,
         "savgol accepted --sd bayes");
   smooth_fit_free(&f);
@@ -432,12 +431,12 @@ static void test_butterworth_windows(void) {
   }
   const double cutoffs[2] = {10.0, 2.5};
   for (int c = 0; c < 2; c++) {
-    kip_smooth_opts o;
+    smooth_opts o;
     smooth_opts_default(&o);
-    o.method = KIP_SMOOTH_BUTTERWORTH;
-    o.select = KIP_SELECT_GIVEN;
+    o.method = SMOOTH_BUTTERWORTH;
+    o.select = SMOOTH_SELECT_GIVEN;
     o.cutoff_hz = cutoffs[c];
-    kip_smooth_fit f, g;
+    smooth_fit f, g;
     smooth_fit_alloc(&f, N);
     smooth_fit_alloc(&g, N);
     CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
@@ -503,12 +502,12 @@ static void test_butterworth_cutoff(void) {
     t[i] = i / 62.1;
     y[i] = sin(2 * M_PI * fc * t[i]);
   }
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  o.method = KIP_SMOOTH_BUTTERWORTH;
-  o.select = KIP_SELECT_GIVEN;
+  o.method = SMOOTH_BUTTERWORTH;
+  o.select = SMOOTH_SELECT_GIVEN;
   o.cutoff_hz = fc;
-  kip_smooth_fit f;
+  smooth_fit f;
   smooth_fit_alloc(&f, N);
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double num = 0, den = 0; /* amplitude by projection, away from the ends */
@@ -539,24 +538,24 @@ static void test_select_rules(void) {
   double t[N], y[N];
   const double sigma = M_PI / 180;
   noisy_series(t, y, N, sigma, 7);
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  kip_smooth_fit f;
+  smooth_fit f;
   smooth_fit_alloc(&f, N);
 
-  o.select = KIP_SELECT_EDF;
+  o.select = SMOOTH_SELECT_EDF;
   o.edf = 17.5;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   CHECK_CLOSE(f.edf, 17.5, 1e-6);
 
-  o.select = KIP_SELECT_GCV;
+  o.select = SMOOTH_SELECT_GCV;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double p_gcv = f.param, edf_gcv = f.edf, sig_est = f.sigma;
   CHECK(f.at_bound == 0, "GCV at the end of the range");
   CHECK(fabs(sig_est / sigma - 1) < 0.2, "residual sigma %g vs true %g",
         sig_est, sigma);
 
-  o.select = KIP_SELECT_SIGMA;
+  o.select = SMOOTH_SELECT_SIGMA;
   o.sigma = sigma;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   printf("  GCV p=%.3g (edf %.2f, sigma estimate %.4f); known sigma p=%.3g "
@@ -568,12 +567,12 @@ static void test_select_rules(void) {
 
   /* The chosen p, given back, reproduces the fit (units round trip). */
   double v = f.val[1][40];
-  o.select = KIP_SELECT_GIVEN;
+  o.select = SMOOTH_SELECT_GIVEN;
   o.p = f.param;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   CHECK_CLOSE(f.val[1][40], v, 1e-9);
 
-  o.select = KIP_SELECT_EDF;
+  o.select = SMOOTH_SELECT_EDF;
   o.edf = 2.0; /* below m = 3: out of reach */
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_EINPUT, "edf 2 accepted");
   smooth_fit_free(&f);
@@ -583,7 +582,7 @@ static void test_select_rules(void) {
  * criterion recomputed from the fit's exact traces and no larger than at
  * cutoffs 5 % either side; the known-sigma rule agrees within a factor of
  * 1.5; Winter's residual analysis still runs and is labelled. */
-static double butter_gcv_of(const kip_smooth_fit *f, double gamma) {
+static double butter_gcv_of(const smooth_fit *f, double gamma) {
   double nv = (double)f->nvalid, dof = nv - f->edf;
   return nv * f->rss / (dof * dof) * (gamma + (1 - gamma) * f->edf2 / nv);
 }
@@ -593,39 +592,39 @@ static void test_butterworth_select(void) {
   double t[N], y[N];
   const double sigma = M_PI / 180;
   noisy_series(t, y, N, sigma, 7);
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  o.method = KIP_SMOOTH_BUTTERWORTH;
-  kip_smooth_fit f;
+  o.method = SMOOTH_BUTTERWORTH;
+  smooth_fit f;
   smooth_fit_alloc(&f, N);
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double fc = f.cutoff_hz, score = f.score, sig = f.sigma;
-  CHECK(f.chosen_by == KIP_SELECT_GCV && f.at_bound == 0,
+  CHECK(f.chosen_by == SMOOTH_SELECT_GCV && f.at_bound == 0,
         "chosen_by %d at_bound %d", f.chosen_by, f.at_bound);
   CHECK_CLOSE(score, butter_gcv_of(&f, o.gcv_gamma), 1e-9);
   CHECK(fabs(sig / sigma - 1) < 0.2, "residual sigma %g vs true %g", sig,
         sigma);
-  o.select = KIP_SELECT_GIVEN;
+  o.select = SMOOTH_SELECT_GIVEN;
   for (int s = -1; s <= 1; s += 2) {
     o.cutoff_hz = fc * (1 + 0.05 * s);
     CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "given");
     CHECK(butter_gcv_of(&f, o.gcv_gamma) >= score * (1 - 1e-9),
           "GCV at %.3f Hz below the chosen %.3f Hz", o.cutoff_hz, fc);
   }
-  o.select = KIP_SELECT_SIGMA;
+  o.select = SMOOTH_SELECT_SIGMA;
   o.sigma = sigma;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   double fc_sigma = f.cutoff_hz;
-  o.select = KIP_SELECT_RESIDUAL;
+  o.select = SMOOTH_SELECT_RESIDUAL;
   o.sigma = NAN;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   printf("  butterworth cutoff: gcv %.3f Hz (sigma estimate %.4f), known "
          "sigma %.3f Hz, Winter's residual analysis %.3f Hz\n",
          fc, sig, fc_sigma, f.cutoff_hz);
-  CHECK(f.chosen_by == KIP_SELECT_RESIDUAL, "residual not labelled");
+  CHECK(f.chosen_by == SMOOTH_SELECT_RESIDUAL, "residual not labelled");
   CHECK(fc_sigma / fc < 1.5 && fc / fc_sigma < 1.5,
         "gcv and sigma rules disagree: %g vs %g Hz", fc, fc_sigma);
-  o.select = KIP_SELECT_EDF;
+  o.select = SMOOTH_SELECT_EDF;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_EUSAGE,
         "butterworth accepted an edf rule");
   smooth_fit_free(&f);
@@ -643,11 +642,11 @@ static void test_monte_carlo(void) {
   enum { N = 120 };
   double t[N], y[N];
   noisy_series(t, y, N, 0.01, 3);
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  o.select = KIP_SELECT_GIVEN;
+  o.select = SMOOTH_SELECT_GIVEN;
   o.p = 3e-9;
-  kip_smooth_fit f;
+  smooth_fit f;
   smooth_fit_alloc(&f, N);
   smooth_column(&o, t, y, N, &f);
   double ratio[3];
@@ -657,7 +656,7 @@ static void test_monte_carlo(void) {
          ratio[1], ratio[2]);
   for (int d = 0; d < 3; d++)
     CHECK(fabs(ratio[d] - 1) < 0.08, "d=%d ratio %g", d, ratio[d]);
-  o.select = KIP_SELECT_GCV;
+  o.select = SMOOTH_SELECT_GCV;
   smooth_column(&o, t, y, N, &f);
   smooth_monte_carlo(&o, t, y, N, &f, 200, 12, NULL, ratio);
   printf("  GCV per replicate: replicate/propagated sd %.3f %.3f %.3f\n",
@@ -677,8 +676,8 @@ static void test_bad_input(void) {
     t[i] = i * 0.02;
     y[i] = sin(t[i]);
   }
-  kip_smooth_opts o;
-  kip_smooth_fit f;
+  smooth_opts o;
+  smooth_fit f;
   smooth_fit_alloc(&f, N);
   smooth_opts_default(&o);
   CHECK(smooth_column(&o, t, y, 5, &f) == KIP_EINPUT,
@@ -699,13 +698,13 @@ static void test_bad_input(void) {
   tb[10] = tb[9];
   CHECK(smooth_column(&o, tb, y, N, &f) == KIP_EINPUT,
         "repeated time accepted");
-  o.method = KIP_SMOOTH_SAVGOL;
+  o.method = SMOOTH_SAVGOL;
   o.window = 41;
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_EINPUT,
         "window longer than the series accepted");
   smooth_opts_default(&o);
-  o.method = KIP_SMOOTH_BUTTERWORTH;
-  o.select = KIP_SELECT_RESIDUAL;
+  o.method = SMOOTH_BUTTERWORTH;
+  o.select = SMOOTH_SELECT_RESIDUAL;
   uneven_times(tb, N);
   CHECK(smooth_column(&o, tb, y, N, &f) == KIP_EINPUT,
         "butterworth accepted uneven time");
@@ -723,9 +722,9 @@ static void test_spline_ends_outside(void) {
     t[i] = i / 62.1;
     y[i] = (i < 3 || i >= N - 4) ? NAN : 1.0 - t[i] + 0.5 * t[i] * t[i];
   }
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  kip_smooth_fit f;
+  smooth_fit f;
   smooth_fit_alloc(&f, N);
   CHECK(smooth_column(&o, t, y, N, &f) == KIP_OK, "%s", kip_error_message());
   CHECK_CLOSE(f.val[0][0], 1.0, 1e-9);

@@ -150,13 +150,13 @@ typedef struct {
 
 /* nrep replicates with 1 degree noise (and a fraction of NaN samples) on
  * each angle, smoothed with o. */
-static int study(const kip_smooth_opts *o, int nrep, double nan_fraction,
+static int study(const smooth_opts *o, int nrep, double nan_fraction,
                  unsigned long seed, angle_stats st[NANG]) {
   const size_t n = kipup.n;
   const double sigma = M_PI / 180.0;
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   gsl_rng_set(rng, seed);
-  kip_smooth_fit f;
+  smooth_fit f;
   smooth_fit_alloc(&f, n);
   double y[MAXN];
   int status = KIP_OK;
@@ -278,7 +278,7 @@ static void check_band(const char *what, const angle_stats st[NANG]) {
  * because at the stops and torque switches the smoothing bias of the rate
  * is as large as the noise sd; it must stay below the bayes coverage. */
 static void test_kipup_default(void) {
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 101, st) == KIP_OK, "study failed");
@@ -314,7 +314,7 @@ static void test_kipup_default(void) {
  * sd undercovers phi's rate (0.56).  Checked: rate accuracy, value band,
  * and that the rate error bars are not too narrow. */
 static void test_kipup_cubic(void) {
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
   o.m = 2;
   angle_stats st[NANG];
@@ -334,9 +334,9 @@ static void test_kipup_cubic(void) {
 /* Butterworth, the default: cutoff by robust GCV, bayes sd (the posterior
  * sd of the prior whose Wiener filter the zero-lag Butterworth is). */
 static void test_kipup_butterworth(void) {
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  o.method = KIP_SMOOTH_BUTTERWORTH;
+  o.method = SMOOTH_BUTTERWORTH;
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 103, st) == KIP_OK, "study failed");
   print_accuracy("butterworth", st);
@@ -354,10 +354,10 @@ static void test_kipup_butterworth(void) {
  * accurate and their bias larger than even the bayes sd allows for
  * (rate coverage about 0.57-0.62).  Checked: the 10 % rate accuracy. */
 static void test_kipup_butterworth_winter(void) {
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  o.method = KIP_SMOOTH_BUTTERWORTH;
-  o.select = KIP_SELECT_RESIDUAL;
+  o.method = SMOOTH_BUTTERWORTH;
+  o.select = SMOOTH_SELECT_RESIDUAL;
   angle_stats st[NANG];
   CHECK(study(&o, 200, 0.0, 103, st) == KIP_OK, "study failed");
   print_accuracy("butterworth residual", st);
@@ -371,10 +371,10 @@ static void test_kipup_butterworth_winter(void) {
  * defaults, operator sd (it has no other): its bias stays below its noise
  * on the kip-up. */
 static void test_kipup_savgol(void) {
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
-  o.method = KIP_SMOOTH_SAVGOL;
-  o.select = KIP_SELECT_GIVEN;
+  o.method = SMOOTH_SAVGOL;
+  o.select = SMOOTH_SELECT_GIVEN;
   o.window = 7;
   o.degree = 3;
   angle_stats st[NANG];
@@ -387,7 +387,7 @@ static void test_kipup_savgol(void) {
 /* 10 % of the samples NaN at random: they are left out of the fit and the
  * spline bridges them; the rates keep within the same 10 % bound. */
 static void test_kipup_gaps(void) {
-  kip_smooth_opts o;
+  smooth_opts o;
   smooth_opts_default(&o);
   angle_stats st[NANG];
   CHECK(study(&o, 100, 0.10, 105, st) == KIP_OK, "study failed");
@@ -395,11 +395,11 @@ static void test_kipup_gaps(void) {
   for (int a = 0; a < NANG; a++)
     CHECK(st[a].rate_err < 0.10, "%s rate error with gaps %.3f", angle_name[a],
           st[a].rate_err);
-  o.method = KIP_SMOOTH_BUTTERWORTH;
+  o.method = SMOOTH_BUTTERWORTH;
   CHECK(study(&o, 50, 0.10, 106, st) == KIP_OK, "study failed");
   print_accuracy("butterworth, 10 % NaN", st);
-  o.method = KIP_SMOOTH_SAVGOL;
-  o.select = KIP_SELECT_GIVEN;
+  o.method = SMOOTH_SAVGOL;
+  o.select = SMOOTH_SELECT_GIVEN;
   o.window = 7;
   CHECK(study(&o, 50, 0.10, 107, st) == KIP_OK, "study failed");
   print_accuracy("savgol 7/3, 10 % NaN", st);
@@ -433,9 +433,9 @@ static int pezzack_load(pezzack_data *p) {
   return p->n > 100 ? 0 : -1;
 }
 
-static double pezzack_rms(const kip_smooth_opts *o, const pezzack_data *p,
+static double pezzack_rms(const smooth_opts *o, const pezzack_data *p,
                           const double *y, double *param) {
-  kip_smooth_fit f;
+  smooth_fit f;
   smooth_fit_alloc(&f, p->n);
   double e = NAN;
   if (smooth_column(o, p->t, y, p->n, &f) == KIP_OK) {
@@ -443,7 +443,7 @@ static double pezzack_rms(const kip_smooth_opts *o, const pezzack_data *p,
     for (size_t i = 0; i < p->n; i++)
       e += (f.val[2][i] - p->acc[i]) * (f.val[2][i] - p->acc[i]);
     e = sqrt(e / p->n);
-    *param = o->method == KIP_SMOOTH_SPLINE ? f.cutoff_hz : f.param;
+    *param = o->method == SMOOTH_SPLINE ? f.cutoff_hz : f.param;
   }
   smooth_fit_free(&f);
   return e;
@@ -459,27 +459,27 @@ static void test_pezzack(void) {
     return;
   struct {
     const char *name;
-    kip_smooth_method method;
-    kip_smooth_select select;
+    smooth_method method;
+    smooth_select select;
     int m, window, degree;
   } cases[] = {
-      {"spline quintic gcv (default)", KIP_SMOOTH_SPLINE, KIP_SELECT_GCV, 3, 0,
+      {"spline quintic gcv (default)", SMOOTH_SPLINE, SMOOTH_SELECT_GCV, 3, 0,
        0},
-      {"spline cubic gcv", KIP_SMOOTH_SPLINE, KIP_SELECT_GCV, 2, 0, 0},
-      {"butterworth gcv (default)", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_GCV, 0,
-       0, 0},
-      {"butterworth residual", KIP_SMOOTH_BUTTERWORTH, KIP_SELECT_RESIDUAL, 0,
-       0, 0},
-      {"savgol 7/3", KIP_SMOOTH_SAVGOL, KIP_SELECT_GIVEN, 0, 7, 3},
+      {"spline cubic gcv", SMOOTH_SPLINE, SMOOTH_SELECT_GCV, 2, 0, 0},
+      {"butterworth gcv (default)", SMOOTH_BUTTERWORTH, SMOOTH_SELECT_GCV, 0, 0,
+       0},
+      {"butterworth residual", SMOOTH_BUTTERWORTH, SMOOTH_SELECT_RESIDUAL, 0, 0,
+       0},
+      {"savgol 7/3", SMOOTH_SAVGOL, SMOOTH_SELECT_GIVEN, 0, 7, 3},
   };
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-    kip_smooth_opts o;
+    smooth_opts o;
     smooth_opts_default(&o);
     o.method = cases[c].method;
     o.select = cases[c].select;
-    if (o.method == KIP_SMOOTH_SPLINE)
+    if (o.method == SMOOTH_SPLINE)
       o.m = cases[c].m;
-    if (o.method == KIP_SMOOTH_SAVGOL) {
+    if (o.method == SMOOTH_SAVGOL) {
       o.window = cases[c].window;
       o.degree = cases[c].degree;
     }
@@ -489,7 +489,7 @@ static void test_pezzack(void) {
     printf("  pezzack %-30s raw %.2f rad/s^2, noisy %.2f rad/s^2 "
            "(%s %.3g / %.3g)\n",
            cases[c].name, er, en,
-           o.method == KIP_SMOOTH_SAVGOL ? "window" : "cutoff Hz", pr, pn);
+           o.method == SMOOTH_SAVGOL ? "window" : "cutoff Hz", pr, pn);
     if (c == 0) {
       CHECK(er <= 4.4, "default on raw: %.3f > 4.4", er);
       CHECK(en <= 4.7, "default on noisy: %.3f > 4.7", en);
