@@ -101,7 +101,10 @@ int kip_sto_set_meta(kip_sto *s, const char *key, const char *fmt, ...) {
   for (char *c = buf; *c; c++)
     if (*c == '\n' || *c == '\r')
       *c = ' ';
-  return set_meta_str(s, key, buf);
+  int st = set_meta_str(s, key, buf);
+  if (st)
+    s->meta_lost = 1;
+  return st;
 }
 
 const char *kip_sto_meta(const kip_sto *s, const char *key) {
@@ -384,6 +387,11 @@ static void write_cell(FILE *fp, double x) {
 
 int kip_sto_write_unpublished(const kip_sto *s, kip_outfile *out,
                               kip_outfile_ready *r) {
+  if (s->meta_lost) {
+    kip_error(KIP_ESYSTEM, "%s: out of memory for its header", out->path);
+    kip_outfile_abort(out);
+    return KIP_ESYSTEM;
+  }
   FILE *fp = out->fp;
   fprintf(fp, "%s\nversion=1\nnRows=%zu\nnColumns=%zu\ninDegrees=no\n", s->name,
           s->nrows, s->ncols);

@@ -22,6 +22,10 @@ typedef struct kip_sto {
   char **meta_keys;
   char **meta_vals;
   size_t cap_rows; /* allocated rows */
+  /* A header line that could not be stored (out of memory): kip_sto_write
+   * refuses the series then, so a caller that records many provenance
+   * lines need not check each one, and no output lacks one silently. */
+  int meta_lost;
 } kip_sto;
 
 /* A new, empty series with the given columns (names[0] must be "time"). */
