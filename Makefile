@@ -41,8 +41,11 @@ LDLIBS   += $(PKG_LIBS) $(SUNDIALS_LIBS) -lm
 
 # kip-synth renders the synthetic takes the study's lost film is replaced by.
 ALL_STAGES := synth ingest digitize smooth validate optimize report
-# A stage is built once its folder holds code.
-STAGES   := $(foreach s,$(ALL_STAGES),$(if $(wildcard $(s)/*.c),$(s)))
+# A stage is built once its folder holds code; a large stage keeps its
+# families of files in sub-folders (optimize/: problem, sd, quasi, direct,
+# commands), one level deep.
+stage_src = $(wildcard $(1)/*.c $(1)/*/*.c)
+STAGES   := $(foreach s,$(ALL_STAGES),$(if $(call stage_src,$(s)),$(s)))
 PROGRAMS := $(STAGES:%=$(BIN)/kip-%)
 # One man page per program (make man, make install).
 MANPAGES := $(STAGES:%=$(BUILD)/man/kip-%.1)
@@ -109,13 +112,13 @@ $(LIBKIPVIDEO): $(VIDEO_OBJ)
 # coinor-libipopt-dev, C interface).
 IPOPT_CFLAGS = $(shell pkg-config --cflags ipopt 2>/dev/null)
 IPOPT_LIBS   = $(shell pkg-config --libs ipopt 2>/dev/null)
-$(BUILD)/optimize/%.o: CPPFLAGS += $(IPOPT_CFLAGS)
+$(BUILD)/optimize/%.o: CPPFLAGS += $(IPOPT_CFLAGS) -Ioptimize
 $(BIN)/kip-optimize: LDLIBS += $(IPOPT_LIBS)
 
 # One program per stage folder: every .c file in it, linked against lib/
 # (and, for the video stages, the OpenCV shim, linked by the C++ driver).
 define stage_program
-$(BIN)/kip-$(1): $$(patsubst %.c,$(BUILD)/%.o,$$(wildcard $(1)/*.c)) \
+$(BIN)/kip-$(1): $$(patsubst %.c,$(BUILD)/%.o,$$(call stage_src,$(1))) \
     $(if $(filter $(1),$(VIDEO_STAGES)),$(if $(VIDEO_SRC),$(LIBKIPVIDEO))) $(LIBKIP)
 	@mkdir -p $$(@D)
 	$$(call say,LINK,$$@)
@@ -354,7 +357,7 @@ FUZZ_FLAGS   := -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined \
                 -fno-sanitize-recover=undefined
 FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
 FUZZ_LIBOBJ  := $(LIB_SRC:%.c=$(BUILD)/fuzz/%.o)
-FUZZ_EXTRA_bc    := $(BUILD)/fuzz/optimize/ocp.o
+FUZZ_EXTRA_bc    := $(BUILD)/fuzz/optimize/problem/ocp.o
 FUZZ_EXTRA_scene := $(BUILD)/fuzz/synth/scene.o
 
 $(BUILD)/fuzz/%.o: %.c | $(DEPS_STAMP)
@@ -395,11 +398,11 @@ valgrind: $(PROGRAMS) $(VALGRIND_SHIM)
 # make check replays the kept fuzz inputs (tests/test_fuzz_regress.c) in the
 # normal build, with the two stage parsers it fuzzes.
 $(BUILD)/tests/test_fuzz_regress: $(BUILD)/tests/test_fuzz_regress.o \
-    $(BUILD)/optimize/ocp.o $(BUILD)/synth/scene.o $(LIBKIP)
+    $(BUILD)/optimize/problem/ocp.o $(BUILD)/synth/scene.o $(LIBKIP)
 	@mkdir -p $(@D)
 	$(call say,LINK,$@)
 	$(Q)$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
--include $(wildcard $(BUILD)/fuzz/*/*.d $(BUILD)/fuzz/*/*/*.d)
+-include $(wildcard $(BUILD)/fuzz/*/*.d $(BUILD)/fuzz/*/*/*.d $(BUILD)/fuzz/*/*/*/*.d)
 
 # ---- installing: make install [PREFIX=/usr/local] [DESTDIR=] ---------------
 # The GNU conventions: PREFIX where the programs will live, DESTDIR a staging
@@ -460,10 +463,11 @@ uninstall:
 
 format:
 	clang-format -i lib/*.[ch] $(VIDEO_SRC) lib/video/*.h \
-	    $(foreach s,$(STAGES),$(s)/*.[ch]) tests/*.[ch] tests/fuzz/*.[ch]
+	    $(foreach s,$(STAGES),$(wildcard $(s)/*.[ch] $(s)/*/*.[ch])) \
+	    tests/*.[ch] tests/fuzz/*.[ch]
 
 clean:
 	rm -rf build out
 
 -include $(LIB_OBJ:.o=.d) $(VIDEO_OBJ:.o=.d) $(TEST_BINS:=.d) \
-	$(foreach s,$(STAGES),$(patsubst %.c,$(BUILD)/%.d,$(wildcard $(s)/*.c)))
+	$(foreach s,$(STAGES),$(patsubst %.c,$(BUILD)/%.d,$(call stage_src,$(s))))

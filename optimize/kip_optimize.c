@@ -7,7 +7,7 @@
  */
 #include "kip_cli.h"
 #include "kip_error.h"
-#include "optimize_cmds.h"
+#include "commands/optimize_cmds.h"
 
 #include <stdio.h>
 #include <string.h>

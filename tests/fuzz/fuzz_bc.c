@@ -1,9 +1,9 @@
 /* Fuzz target: boundary-condition files (Table 1, data/table1.ini), read by
- * kip-optimize's ocp_kipup (optimize/ocp.c) beside the shipped model and
+ * kip-optimize's ocp_kipup (optimize/problem/ocp.c) beside the shipped model and
  * limits. */
 #include "fuzz.h"
 
-#include "../../optimize/ocp.h"
+#include "../../optimize/problem/ocp.h"
 
 #include <math.h>
 

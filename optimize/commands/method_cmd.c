@@ -1,9 +1,9 @@
 /* kip-optimize --method M: solve the minimum-time problem and write
  * mintime.sto with its convergence history. */
-#include "direct_starts.h"
+#include "direct/direct_starts.h"
 #include "kip_cli.h"
 #include "kip_error.h"
-#include "methods.h"
+#include "problem/methods.h"
 #include "optimize_cmds.h"
 
 #include <stdio.h>

@@ -23,7 +23,7 @@
 #ifndef DIRECT_MS_H
 #define DIRECT_MS_H
 
-#include "ocp.h"
+#include "problem/ocp.h"
 
 typedef struct direct_ms direct_ms;
 

@@ -21,7 +21,7 @@
 #ifndef SD_CORE_H
 #define SD_CORE_H
 
-#include "ocp.h"
+#include "problem/ocp.h"
 
 /* Node classification of one control: on its lower limit, free, on its
  * upper limit. */

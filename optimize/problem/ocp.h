@@ -40,6 +40,9 @@ struct ocp {
 
 /* The kip-up with the model, limits and boundary-condition files (Table 1
  * by default: data/table1.ini).  Errors name the file. */
+/* Boundary conditions ([initial] and [final], the six states each, rad
+ * and rad/s; data/table1.ini): every key required, no other. */
+int ocp_read_bc(const char *path, double *x0, double *xf);
 int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
               const char *bc_file);
 /* The example problem of 3.7.3: x1' = x2, x2' = u, |u| <= 1, (0,0) ->

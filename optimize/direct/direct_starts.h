@@ -3,7 +3,7 @@
 #ifndef DIRECT_STARTS_H
 #define DIRECT_STARTS_H
 
-#include "methods.h"
+#include "problem/methods.h"
 
 /* The --guess name of collocation's own starting guess. */
 #define DIRECT_START_COLLOCATION "collocation"

@@ -13,7 +13,7 @@
 #ifndef DIRECT_SMOOTH_H
 #define DIRECT_SMOOTH_H
 
-#include "ocp.h"
+#include "problem/ocp.h"
 
 typedef struct direct_smooth {
   ocp q;      /* the problem with the smoothed dynamics (must be first) */

@@ -39,7 +39,7 @@ static void kipup_bounds(const ocp *p, const double *x, double *lo, double *hi,
     memcpy(dhi, DHI, sizeof DHI);
 }
 
-static int read_bc(const char *path, double *x0, double *xf) {
+int ocp_read_bc(const char *path, double *x0, double *xf) {
   static const char *const names[KIP_NX] = {"phi",       "phi_dot", "theta",
                                             "theta_dot", "psi",     "psi_dot"};
   kip_ini ini;
@@ -80,7 +80,7 @@ int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
   int st = kip_cli_load_model(model_file, limits_file, NULL, 1, &p->model,
                               &p->limits, &L);
   if (!st)
-    st = read_bc(bc_file, p->x0, p->xf);
+    st = ocp_read_bc(bc_file, p->x0, p->xf);
   return st;
 }
 

@@ -9,10 +9,10 @@
  * as well. */
 #include "kip_cli.h"
 #include "kip_error.h"
-#include "kip_ini.h"
 #include "kip_outfile.h"
 #include "kip_simulate.h"
 #include "optimize_cmds.h"
+#include "problem/ocp.h"
 
 #include <gsl/gsl_multimin.h>
 #include <math.h>
@@ -177,26 +177,6 @@ static int grid_search(search_ctx *c, candidate *best, int nbest) {
   return total;
 }
 
-static int read_final_state(const char *path, double X0[KIP_NX],
-                            double Xf[KIP_NX]) {
-  static const char *const names[KIP_NX] = {"phi",       "phi_dot", "theta",
-                                            "theta_dot", "psi",     "psi_dot"};
-  kip_ini ini;
-  int st = kip_ini_read(path, &ini);
-  char key[64];
-  for (int i = 0; i < KIP_NX && !st; i++) {
-    snprintf(key, sizeof key, "initial.%s", names[i]);
-    st = kip_ini_double(&ini, key, &X0[i]);
-    snprintf(key, sizeof key, "final.%s", names[i]);
-    if (!st)
-      st = kip_ini_double(&ini, key, &Xf[i]);
-  }
-  if (!st)
-    st = kip_ini_check_unused(&ini);
-  kip_ini_free(&ini);
-  return st;
-}
-
 static void write_list(FILE *fp, const char *key, const double *v, int n) {
   fprintf(fp, "%s = ", key);
   for (int k = 0; k < n; k++)
@@ -329,7 +309,7 @@ int kip_search_cmd(int argc, char **argv) {
   search_ctx sc = {
       .m = &m, .lim = &lim, .stop_penalty = stop_penalty, .ramp = activation};
   if ((st = kip_cli_load_model(model, limits, I_scale, 1, &m, &lim, &L)) ||
-      (st = read_final_state(bc, sc.X0, sc.Xf)))
+      (st = ocp_read_bc(bc, sc.X0, sc.Xf)))
     kip_die(prog, st);
   sc.ntimes = (int)lround(T_LAST / T_STEP) + 1;
   sc.times = malloc(sizeof(double) * sc.ntimes);

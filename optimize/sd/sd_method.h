@@ -2,7 +2,7 @@
 #ifndef SD_METHOD_H
 #define SD_METHOD_H
 
-#include "methods.h"
+#include "problem/methods.h"
 
 int sd1_method(const ocp *p, const method_opts *o, ocp_solution *sol,
                ocp_history *hist, ocp_notes *notes);

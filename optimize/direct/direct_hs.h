@@ -15,7 +15,7 @@
 #ifndef DIRECT_HS_H
 #define DIRECT_HS_H
 
-#include "ocp.h"
+#include "problem/ocp.h"
 
 typedef struct direct_eval {
   double f[OCP_MAXX];

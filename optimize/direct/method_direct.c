@@ -27,7 +27,7 @@
 #include "direct_starts.h"
 #include "kip_cli.h"
 #include "kip_error.h"
-#include "methods.h"
+#include "problem/methods.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -29,7 +29,7 @@
 #include "kip_error.h"
 #include "kip_hermite.h"
 #include "kip_sto.h"
-#include "methods.h"
+#include "problem/methods.h"
 
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_linalg.h>

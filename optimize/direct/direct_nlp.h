@@ -28,7 +28,7 @@
 #ifndef DIRECT_NLP_H
 #define DIRECT_NLP_H
 
-#include "ocp.h"
+#include "problem/ocp.h"
 
 #include <stddef.h>
 

@@ -43,7 +43,7 @@
  * iterations with max |xi_i| <= err_tol. */
 #include "kip_cli.h"
 #include "kip_error.h"
-#include "methods.h"
+#include "problem/methods.h"
 #include "sd_arcs.h"
 #include "sd_core.h"
 #include "sd_infl.h"
