@@ -314,320 +314,386 @@ static void pen_costate(const pen_run *r, double *lam) {
     lam[q] *= s;
 }
 
-static int pen_method(const ocp *p, const method_opts *o, int formulation,
-                      ocp_solution *sol, ocp_history *hist, ocp_notes *notes) {
-  const char *name = formulation == 2 ? "sd2" : "sd3";
-  double wall0 = ocp_wall_time();
-  pen_run r;
-  int st = pen_setup(&r, p, o, formulation, notes);
-  /* Only a nominal that was set up and integrated is an iterate to keep. */
-  int have_nominal = !st;
-  int max_iter = o->max_iter > 0 ? o->max_iter : r.sp.max_iter;
-  int iter = 0, converged = 0, rejected = 0, raised = 0, last_raise = 0;
-  int shifts = 0, forced = 0, last_conv = 0, sd2_iters = 0;
-  double err_at_shift = INFINITY, sd2_tf = NAN;
-  if (!st && formulation == 3 && r.sp.from_sd2)
-    r.formulation = 2;
-  double *tf_hist = calloc((size_t)max_iter + 2, sizeof *tf_hist);
-  double *J_hist = calloc((size_t)max_iter + 2, sizeof *J_hist);
-  double last_step = 0, time_bwd = 0, time_fwd = 0, cond_max = 0, pgr = 1;
-  int n_fwd = 0, n_bwd = 0, nmask = 0;
-  if (!st && (!tf_hist || !J_hist))
-    st = kip_error(KIP_ESYSTEM, "out of memory");
-  if (!st)
-    st = ocp_history_add(hist, 0, r.nom.tf, r.err, r.cost, 0,
-                         ocp_wall_time() - wall0);
-  if (!st && o->initial)
-    st = sd_export(&r.nom, NULL, 0, 0, o->initial);
-  int feasible_kept = 0;
-  size_t N = ((size_t)r.sp.n + 1) * p->nu;
-  while (!st && iter < max_iter) {
-    double t0 = ocp_wall_time();
-    st = sd_infl_compute(&r.nom, r.formulation == 3 || r.sp.sx, r.sp.rtol_b,
-                         &r.inf);
-    time_bwd += ocp_wall_time() - t0;
-    n_bwd++;
-    if (st)
-      break;
-    pgr = pen_pgrad_ratio(&r);
-    if (r.formulation == 3)
-      nmask = sd_arcs_mask(&r.nom, r.base);
-    else
-      memset(r.base, 1, N), nmask = (int)N;
-    if (iter == 0) {
-      /* W and b make the first plain-gradient steps du0 and da0. */
-      double gm = 0, ga = 2 * r.sp.K0 * r.nom.tf;
-      for (size_t q = 0; q < N; q++) {
-        double s = 0;
-        for (int j = 0; j < p->nx; j++)
-          s += r.inf.c[q * p->nx + j] * 2 * r.K * (r.xi[j] + r.mu[j]);
-        gm = fmax(gm, fabs(s));
-      }
-      for (int j = 0; j < p->nx; j++)
-        ga += r.inf.g[j] * 2 * r.K * (r.xi[j] + r.mu[j]);
-      r.W = gm > 0 ? gm / r.sp.du0 : 1;
-      /* The plain gradient step in a is da0; the influence-function step
-       * starts at b = b0 (2 K0), a fraction 1/(1 + b0) of the Newton step
-       * in a.  (Scaling b with the first gradient, as for W, freezes t_f:
-       * that gradient is all terminal error.) */
-      r.b = r.sp.gradient ? (fabs(ga) > 0 ? fabs(ga) / r.sp.da0 : 1)
-                          : r.sp.b0 * 2 * r.sp.K0;
+/* ---- the iteration, step by step ------------------------------------------
+ */
+
+/* The loop's bookkeeping, beside the run's state in pen_run. */
+typedef struct pen_loop {
+  const char *name; /* "sd2" or "sd3" */
+  int formulation;  /* the one asked for (r.formulation: the one running) */
+  size_t N;         /* control values: (n + 1) nu */
+  int max_iter, iter, converged, rejected, raised, shifts, forced;
+  int last_raise, last_conv, sd2_iters, feasible_kept;
+  int n_fwd, n_bwd, nmask;
+  double err_at_shift, sd2_tf, last_step, time_bwd, time_fwd, cond_max, pgr;
+  double wall0;
+  double *tf_hist, *J_hist; /* per iteration, for the settling tests */
+} pen_loop;
+
+/* W and b make the first plain-gradient steps du0 and da0. */
+static void pen_first_weights(pen_run *r, const pen_loop *L) {
+  int nx = r->p->nx;
+  double gm = 0, ga = 2 * r->sp.K0 * r->nom.tf;
+  for (size_t q = 0; q < L->N; q++) {
+    double s = 0;
+    for (int j = 0; j < nx; j++)
+      s += r->inf.c[q * nx + j] * 2 * r->K * (r->xi[j] + r->mu[j]);
+    gm = fmax(gm, fabs(s));
+  }
+  for (int j = 0; j < nx; j++)
+    ga += r->inf.g[j] * 2 * r->K * (r->xi[j] + r->mu[j]);
+  r->W = gm > 0 ? gm / r->sp.du0 : 1;
+  /* The plain gradient step in a is da0; the influence-function step
+   * starts at b = b0 (2 K0), a fraction 1/(1 + b0) of the Newton step
+   * in a.  (Scaling b with the first gradient, as for W, freezes t_f:
+   * that gradient is all terminal error.) */
+  r->b = r->sp.gradient ? (fabs(ga) > 0 ? fabs(ga) / r->sp.da0 : 1)
+                        : r->sp.b0 * 2 * r->sp.K0;
+}
+
+/* The backward pass at the nominal, and the nodes the step may move. */
+static int pen_backward(pen_run *r, pen_loop *L) {
+  double t0 = ocp_wall_time();
+  int st = sd_infl_compute(&r->nom, r->formulation == 3 || r->sp.sx,
+                           r->sp.rtol_b, &r->inf);
+  L->time_bwd += ocp_wall_time() - t0;
+  L->n_bwd++;
+  if (st)
+    return st;
+  L->pgr = pen_pgrad_ratio(r);
+  if (r->formulation == 3)
+    L->nmask = sd_arcs_mask(&r->nom, r->base);
+  else
+    memset(r->base, 1, L->N), L->nmask = (int)L->N;
+  if (L->iter == 0)
+    pen_first_weights(r, L);
+  return KIP_OK;
+}
+
+/* One trial: the step at the present W and b, its forward pass (with the
+ * second-order correction) and its cost; the trial becomes the nominal if
+ * it lowers J.  W and b shrink after a failure and grow after a success. */
+static int pen_try(pen_run *r, pen_loop *L, int *accepted) {
+  double da;
+  int st = pen_step(r, r->base, &da);
+  if (st)
+    return st;
+  L->cond_max = fmax(L->cond_max, r->cond);
+  pen_candidate(r);
+  double tf = fmax(r->nom.tf + da, 0.5 * r->nom.tf);
+  double t0 = ocp_wall_time();
+  int fst = sd_forward(&r->trial, tf, r->rule, r->v);
+  if (!fst && !r->sp.gradient && r->sp.soc) {
+    double xt[OCP_MAXX];
+    sd_terminal(&r->trial, xt);
+    if (!pen_correct(r, tf - r->nom.tf, xt)) {
+      fst = sd_forward(&r->trial, tf, r->rule, r->v);
+      L->n_fwd++;
     }
-    int accepted = 0;
-    for (int tries = 0; tries < 40 && !accepted && !st; tries++) {
-      double da;
-      if ((st = pen_step(&r, r.base, &da)))
-        break;
-      cond_max = fmax(cond_max, r.cond);
-      pen_candidate(&r);
-      double tf = fmax(r.nom.tf + da, 0.5 * r.nom.tf);
-      t0 = ocp_wall_time();
-      int fst = sd_forward(&r.trial, tf, r.rule, r.v);
-      if (!fst && !r.sp.gradient && r.sp.soc) {
-        double xt[OCP_MAXX];
-        sd_terminal(&r.trial, xt);
-        if (!pen_correct(&r, tf - r.nom.tf, xt)) {
-          fst = sd_forward(&r.trial, tf, r.rule, r.v);
-          n_fwd++;
-        }
-      }
-      time_fwd += ocp_wall_time() - t0;
-      n_fwd++;
-      double err = INFINITY, xi[OCP_MAXX];
-      double J = fst ? INFINITY : pen_cost(&r, &r.trial, &err, xi);
-      if (J < r.cost) {
-        accepted = 1;
-        last_step = 0;
-        for (size_t q = 0; q < N; q++)
-          last_step = fmax(last_step, fabs(r.trial.u[q] - r.nom.u[q]));
-        sd_traj_copy(&r.nom, &r.trial);
-        r.cost = J;
-        r.err = err;
-        memcpy(r.xi, xi, sizeof xi);
-        r.W /= r.sp.grow;
-        r.b /= r.sp.grow;
-      } else {
-        rejected++;
-        r.W *= r.sp.shrink;
-        r.b *= r.sp.shrink;
-      }
-    }
-    if (st)
-      break;
-    iter++;
-    /* No step lowers J: the nominal is stationary at these weights and
-     * targets as far as the step control can resolve (the predicted
-     * decrease goes to rounding level), so it counts as settled.  Twice in
-     * a row, with a continuation step between, is a stall. */
-    if (!accepted && forced) {
-      st = kip_error(KIP_ENUMERIC,
+  }
+  L->time_fwd += ocp_wall_time() - t0;
+  L->n_fwd++;
+  double err = INFINITY, xi[OCP_MAXX];
+  double J = fst ? INFINITY : pen_cost(r, &r->trial, &err, xi);
+  if (J < r->cost) {
+    *accepted = 1;
+    L->last_step = 0;
+    for (size_t q = 0; q < L->N; q++)
+      L->last_step = fmax(L->last_step, fabs(r->trial.u[q] - r->nom.u[q]));
+    sd_traj_copy(&r->nom, &r->trial);
+    r->cost = J;
+    r->err = err;
+    memcpy(r->xi, xi, sizeof xi);
+    r->W /= r->sp.grow;
+    r->b /= r->sp.grow;
+  } else {
+    L->rejected++;
+    r->W *= r->sp.shrink;
+    r->b *= r->sp.shrink;
+  }
+  return KIP_OK;
+}
+
+/* No step lowers J: the nominal is stationary at these weights and targets
+ * as far as the step control can resolve (the predicted decrease goes to
+ * rounding level), so it counts as settled.  Twice in a row, with a
+ * continuation step between, is a stall. */
+static int pen_no_descent(pen_run *r, pen_loop *L, int accepted) {
+  if (!accepted && L->forced)
+    return kip_error(KIP_ENUMERIC,
                      "%s: no step lowers the cost any more (W = %.3g, "
                      "b = %.3g after 40 reductions), also after a "
                      "continuation step: stalled at t_f %.5g s, terminal "
                      "error %.3g",
-                     name, r.W, r.b, r.nom.tf, r.err);
-      break;
-    }
-    forced = !accepted;
-    if (forced) {
-      /* back to the step sizes of before the failed reductions */
-      for (int t = 0; t < 40; t++) {
-        r.W /= r.sp.shrink;
-        r.b /= r.sp.shrink;
-      }
-    }
-    if (o->feasible && !feasible_kept && r.err <= r.sp.err_tol) {
-      if ((st = sd_export(&r.nom, NULL, iter, 0, o->feasible)))
-        break;
-      feasible_kept = 1;
-    }
-    tf_hist[iter] = r.nom.tf;
-    J_hist[iter] = r.cost;
-    st = ocp_history_add(hist, iter, r.nom.tf, r.err, r.cost, last_step,
-                         ocp_wall_time() - wall0);
-    if (o->verbose && (iter % 10 == 0 || iter < 5))
-      kip_progress("%s: iter %d  tf %.6f  err %.3e  J %.8g  K %.3g  W %.3g  "
-                   "b %.3g  step %.3g  cond %.3g  free %d  pgrad %.3g",
-                   name, iter, r.nom.tf, r.err, r.cost, r.K, r.W, r.b,
-                   last_step, r.cond, nmask, pgr);
-    /* Settled over a window of w iterations: at least 2 w iterations at
-     * these weights and targets, t_f moved less than `settle` (relative)
-     * and J fell by less than 10 settle (relative).  The continuation
-     * acts on the short window settle_iter; convergence needs the long
-     * one, 4 settle_iter (steepest descent crawls along the terminal
-     * manifold long after single steps stopped counting), with the
-     * terminal error within err_tol.  (The projected-gradient ratio is
-     * recorded, not required.) */
-    int w_short = r.sp.settle_iter, w_long = 4 * r.sp.settle_iter;
-    int settled = forced || settled_over(tf_hist, J_hist, iter, last_raise,
-                                         w_short, r.sp.settle, r.cost);
-    int settled_long = settled_over(tf_hist, J_hist, iter, last_conv, w_long,
-                                    r.sp.settle, r.cost);
-    if ((settled_long || forced) && r.err <= r.sp.err_tol) {
-      if (r.formulation == 2 && formulation == 3) {
-        /* The thesis's way: the solution of Formulation 2 verified by
-         * Formulation 3, which goes on from it. */
-        r.formulation = 3;
-        sd2_iters = iter;
-        sd2_tf = r.nom.tf;
-        last_raise = last_conv = iter;
-        forced = 0;
-        if (o->verbose)
-          kip_progress("sd3: iter %d: sd2 converged at t_f %.6f s; "
-                       "Formulation 3 from here",
-                       iter, r.nom.tf);
-        continue;
-      }
-      converged = 1;
-      break;
-    }
-    if (settled) {
-      /* Continuation (method of multipliers on the penalty): shift the
-       * targets by the error left, mu += xi, so that the minimum of
-       * K0 a^2 + K |xi + mu|^2 moves to xi = 0 without K growing without
-       * bound (a large K makes the steps along the terminal manifold tiny:
-       * a tangent step raises xi quadratically, at K times the cost).  If
-       * the error did not fall to a quarter since the last shift, K grows
-       * by K_factor instead (keeping the multiplier 2 K mu). */
-      int stuck = r.err > r.sp.err_tol && r.err > 0.25 * err_at_shift;
-      int grow_K = stuck && r.K < r.sp.K_max;
-      if (stuck && !grow_K) {
-        /* K at its limit and the error no longer falling: shifting the
-         * targets again would only chase an error the descent cannot
-         * remove (a local minimum of the terminal error). */
-        st = kip_error(KIP_ENUMERIC,
-                       "%s: the terminal error stays at %.3g with K at its "
-                       "limit %.3g (t_f %.5g s): a local minimum of the "
-                       "terminal error",
-                       name, r.err, r.K, r.nom.tf);
-        break;
-      }
-      if (grow_K) {
-        double f = fmin(r.sp.K_factor, r.sp.K_max / r.K);
-        r.K *= f;
-        r.W *= f;
-        r.b *= f;
-        for (int j = 0; j < p->nx; j++)
-          r.mu[j] /= f;
-        raised++;
-      } else {
-        for (int j = 0; j < p->nx; j++)
-          r.mu[j] += r.xi[j];
-        shifts++;
-      }
-      err_at_shift = r.err;
-      last_raise = iter;
-      if (grow_K)
-        last_conv = iter;
-      r.cost = pen_cost(&r, &r.nom, &r.err, r.xi);
-      J_hist[iter] = r.cost;
-      if (o->verbose)
-        kip_progress("%s: iter %d: %s (K %.3g, |mu| %.3g)", name, iter,
-                     grow_K ? "K raised" : "targets shifted", r.K,
-                     max_abs(r.mu, p->nx));
+                     L->name, r->W, r->b, r->nom.tf, r->err);
+  L->forced = !accepted;
+  if (L->forced) {
+    /* back to the step sizes of before the failed reductions */
+    for (int t = 0; t < 40; t++) {
+      r->W /= r->sp.shrink;
+      r->b /= r->sp.shrink;
     }
   }
-  double wall = ocp_wall_time() - wall0;
-  double *lam = have_nominal && r.nom.n > 0
-                    ? malloc(sizeof(double) * N / p->nu * p->nx)
-                    : NULL;
-  if (have_nominal && r.nom.n > 0 && !lam && !st)
-    st = kip_error(KIP_ESYSTEM, "out of memory");
-  int fst = st;
+  return KIP_OK;
+}
+
+/* The iterate's record: the first one meeting the boundary conditions
+ * (Figure 14), the history row, progress. */
+static int pen_record(pen_run *r, pen_loop *L, const method_opts *o,
+                      ocp_history *hist) {
+  int st = KIP_OK;
+  if (o->feasible && !L->feasible_kept && r->err <= r->sp.err_tol) {
+    if ((st = sd_export(&r->nom, NULL, L->iter, 0, o->feasible)))
+      return st;
+    L->feasible_kept = 1;
+  }
+  L->tf_hist[L->iter] = r->nom.tf;
+  L->J_hist[L->iter] = r->cost;
+  st = ocp_history_add(hist, L->iter, r->nom.tf, r->err, r->cost, L->last_step,
+                       ocp_wall_time() - L->wall0);
+  if (o->verbose && (L->iter % 10 == 0 || L->iter < 5))
+    kip_progress("%s: iter %d  tf %.6f  err %.3e  J %.8g  K %.3g  W %.3g  "
+                 "b %.3g  step %.3g  cond %.3g  free %d  pgrad %.3g",
+                 L->name, L->iter, r->nom.tf, r->err, r->cost, r->K, r->W, r->b,
+                 L->last_step, r->cond, L->nmask, L->pgr);
+  return st;
+}
+
+/* Continuation (method of multipliers on the penalty): shift the targets by
+ * the error left, mu += xi, so that the minimum of K0 a^2 + K |xi + mu|^2
+ * moves to xi = 0 without K growing without bound (a large K makes the
+ * steps along the terminal manifold tiny: a tangent step raises xi
+ * quadratically, at K times the cost).  If the error did not fall to a
+ * quarter since the last shift, K grows by K_factor instead (keeping the
+ * multiplier 2 K mu). */
+static int pen_continue(pen_run *r, pen_loop *L, const method_opts *o) {
+  int nx = r->p->nx;
+  int stuck = r->err > r->sp.err_tol && r->err > 0.25 * L->err_at_shift;
+  int grow_K = stuck && r->K < r->sp.K_max;
+  if (stuck && !grow_K)
+    /* K at its limit and the error no longer falling: shifting the targets
+     * again would only chase an error the descent cannot remove (a local
+     * minimum of the terminal error). */
+    return kip_error(KIP_ENUMERIC,
+                     "%s: the terminal error stays at %.3g with K at its "
+                     "limit %.3g (t_f %.5g s): a local minimum of the "
+                     "terminal error",
+                     L->name, r->err, r->K, r->nom.tf);
+  if (grow_K) {
+    double f = fmin(r->sp.K_factor, r->sp.K_max / r->K);
+    r->K *= f;
+    r->W *= f;
+    r->b *= f;
+    for (int j = 0; j < nx; j++)
+      r->mu[j] /= f;
+    L->raised++;
+  } else {
+    for (int j = 0; j < nx; j++)
+      r->mu[j] += r->xi[j];
+    L->shifts++;
+  }
+  L->err_at_shift = r->err;
+  L->last_raise = L->iter;
+  if (grow_K)
+    L->last_conv = L->iter;
+  r->cost = pen_cost(r, &r->nom, &r->err, r->xi);
+  L->J_hist[L->iter] = r->cost;
+  if (o->verbose)
+    kip_progress("%s: iter %d: %s (K %.3g, |mu| %.3g)", L->name, L->iter,
+                 grow_K ? "K raised" : "targets shifted", r->K,
+                 max_abs(r->mu, nx));
+  return KIP_OK;
+}
+
+/* Settled over a window of w iterations: at least 2 w iterations at these
+ * weights and targets, t_f moved less than `settle` (relative) and J fell
+ * by less than 10 settle (relative).  The continuation acts on the short
+ * window settle_iter; convergence needs the long one, 4 settle_iter
+ * (steepest descent crawls along the terminal manifold long after single
+ * steps stopped counting), with the terminal error within err_tol.  (The
+ * projected-gradient ratio is recorded, not required.)  *done: converged.
+ * sd3 starting from sd2 switches to Formulation 3 where sd2 converges: the
+ * thesis's way, Formulation 2's solution verified by Formulation 3. */
+static int pen_settle(pen_run *r, pen_loop *L, const method_opts *o,
+                      int *done) {
+  int w_short = r->sp.settle_iter, w_long = 4 * r->sp.settle_iter;
+  int settled =
+      L->forced || settled_over(L->tf_hist, L->J_hist, L->iter, L->last_raise,
+                                w_short, r->sp.settle, r->cost);
+  int settled_long = settled_over(L->tf_hist, L->J_hist, L->iter, L->last_conv,
+                                  w_long, r->sp.settle, r->cost);
+  if ((settled_long || L->forced) && r->err <= r->sp.err_tol) {
+    if (r->formulation == 2 && L->formulation == 3) {
+      r->formulation = 3;
+      L->sd2_iters = L->iter;
+      L->sd2_tf = r->nom.tf;
+      L->last_raise = L->last_conv = L->iter;
+      L->forced = 0;
+      if (o->verbose)
+        kip_progress("sd3: iter %d: sd2 converged at t_f %.6f s; "
+                     "Formulation 3 from here",
+                     L->iter, r->nom.tf);
+      return KIP_OK;
+    }
+    L->converged = *done = 1;
+    return KIP_OK;
+  }
+  return settled ? pen_continue(r, L, o) : KIP_OK;
+}
+
+/* One iteration: backward pass, up to 40 trials, the record, the tests. */
+static int pen_iterate(pen_run *r, pen_loop *L, const method_opts *o,
+                       ocp_history *hist, int *done) {
+  int st = pen_backward(r, L);
+  int accepted = 0;
+  for (int tries = 0; tries < 40 && !accepted && !st; tries++)
+    st = pen_try(r, L, &accepted);
+  if (st)
+    return st;
+  L->iter++;
+  if ((st = pen_no_descent(r, L, accepted)) || (st = pen_record(r, L, o, hist)))
+    return st;
+  return pen_settle(r, L, o, done);
+}
+
+/* What the solution's header says of how it was found. */
+static void pen_notes(const pen_run *r, const pen_loop *L, double wall,
+                      double diff, double rerr, ocp_notes *notes) {
+  const ocp *p = r->p;
+  char buf[1024];
+  ocp_note(notes, "formulation",
+           L->formulation == 2
+               ? "2: t = a tau, a = t_f; J = K0 a^2 + sum K_i xi_i^2; "
+                 "adjoint as if unconstrained (lam' = -f_x^T lam), "
+                 "controls clipped to the limits on the next forward pass"
+               : "3: cost and time scaling of 2; arc handling of 1 "
+                 "(lam' = -(f_x + delta f_u dS/dx)^T lam, improvements on "
+                 "free arcs and junctions only, corner points regenerated "
+                 "in the forward pass by extrapolating the free arcs)");
+  if (L->formulation == 3 && r->sp.from_sd2)
+    ocp_note(notes, "start",
+             "from the converged sd2 solution (t_f %.6g s "
+             "after %d sd2 iterations), as the thesis "
+             "verified Formulation 2 by Formulation 3",
+             L->sd2_tf, L->sd2_iters);
+  ocp_note(notes, "step", "%s",
+           r->sp.gradient
+               ? "plain gradient: du = -W^-1 f_u^T lam, da = -dJ/da / b"
+               : "influence functions: du = -W^-1 f_u^T R nu, nu from the "
+                 "linearized terminal errors (penalty form of 3.8.18)");
+  ocp_note(notes, "K0", "%g s^-2", r->sp.K0);
+  ocp_note(notes, "K_i",
+           "%g for every state at the end (started at %g; "
+           "each time t_f and J settled: targets shifted by "
+           "the error left (%d times) or, when the error had "
+           "not fallen to a quarter, K x%g (%d times))",
+           r->K, r->sp.K, L->shifts, r->sp.K_factor, L->raised);
+  ocp_note(notes, "target_shift",
+           "mu = %.3g %.3g %.3g %.3g %.3g %.3g "
+           "(J = K0 a^2 + K |xi + mu|^2)",
+           r->mu[0], r->mu[1 % p->nx], r->mu[2 % p->nx], r->mu[3 % p->nx],
+           r->mu[4 % p->nx], r->mu[5 % p->nx]);
+  ocp_note(notes, "W_b",
+           "W = %.4g, b = %.4g at the end (first steps "
+           "du0 = %g, da0 = %g s; x%g after a failure, "
+           "/%g after a success); %d rejected steps; "
+           "largest condition number of the nu system %.3g",
+           r->W, r->b, r->sp.du0, r->sp.da0, r->sp.shrink, r->sp.grow,
+           L->rejected, L->cond_max);
+  sd_note_arcs(p, &r->nom, notes);
+  ocp_note(notes, "grid",
+           "%d uniform intervals of %.4g ms; controls "
+           "linear between nodes; forward pass "
+           "Dormand-Prince 5(4), local error < 1e-11",
+           r->nom.n, 1e3 * r->nom.tf / r->nom.n);
+  ocp_note(notes, "forward_check",
+           "the pass vs CVODES BDF rtol 1e-10 on the same control: max "
+           "state difference at t_f %.3g; replayed terminal error %.3g",
+           diff, rerr);
+  if (ocp_records_clock())
+    ocp_note(notes, "timing",
+             "%.4f s per iteration (%d backward passes "
+             "%.2f ms each, %d forward passes %.2f ms each)",
+             L->iter ? wall / L->iter : 0, L->n_bwd,
+             L->n_bwd ? 1e3 * L->time_bwd / L->n_bwd : 0, L->n_fwd,
+             L->n_fwd ? 1e3 * L->time_fwd / L->n_fwd : 0);
+  sd_params_describe(&r->sp, buf, sizeof buf);
+  ocp_note(notes, "sd_params", "%s", buf);
+  ocp_note(notes, "stationarity",
+           "at the end %.3g of dJ/du (L2 over the "
+           "nodes) could still be followed (free "
+           "nodes, or pointing inside a limit)",
+           L->pgr);
+  ocp_note(notes, "switching",
+           "lam^T B_i, lam the cost's adjoint scaled "
+           "so that H = 1 + lam^T f averages 0 (u_i = "
+           "lo where > 0, hi where < 0)");
+  ocp_note(notes, "history_step", "max |du| of the accepted step (N m)");
+}
+
+/* The solution is the nominal (the best accepted iterate), with the
+ * switching functions from a fresh backward pass; st is the loop's. */
+static int pen_finish(pen_run *r, const pen_loop *L, int st, ocp_solution *sol,
+                      ocp_notes *notes) {
+  const ocp *p = r->p;
+  double wall = ocp_wall_time() - L->wall0;
+  double *lam = malloc(sizeof(double) * L->N / p->nu * p->nx);
+  if (!lam)
+    return st ? st : kip_error(KIP_ESYSTEM, "out of memory");
   char msg[1024];
   snprintf(msg, sizeof msg, "%s", kip_error_message());
-  if (lam) {
-    /* The solution is the nominal (the best accepted iterate), with the
-     * switching functions from a fresh backward pass. */
-    int gst = sd_infl_compute(&r.nom, formulation == 3 || r.sp.sx, r.sp.rtol_b,
-                              &r.inf);
-    if (!gst)
-      pen_costate(&r, lam);
-    sd_export(&r.nom, gst ? NULL : lam, iter, converged, sol);
-    double diff = NAN, rerr = NAN;
-    sd_verify(&r.nom, 1e-10, &diff, &rerr);
-    char buf[1024];
-    ocp_note(notes, "formulation",
-             formulation == 2
-                 ? "2: t = a tau, a = t_f; J = K0 a^2 + sum K_i xi_i^2; "
-                   "adjoint as if unconstrained (lam' = -f_x^T lam), "
-                   "controls clipped to the limits on the next forward pass"
-                 : "3: cost and time scaling of 2; arc handling of 1 "
-                   "(lam' = -(f_x + delta f_u dS/dx)^T lam, improvements on "
-                   "free arcs and junctions only, corner points regenerated "
-                   "in the forward pass by extrapolating the free arcs)");
-    if (formulation == 3 && r.sp.from_sd2)
-      ocp_note(notes, "start",
-               "from the converged sd2 solution (t_f %.6g s "
-               "after %d sd2 iterations), as the thesis "
-               "verified Formulation 2 by Formulation 3",
-               sd2_tf, sd2_iters);
-    ocp_note(notes, "step", "%s",
-             r.sp.gradient
-                 ? "plain gradient: du = -W^-1 f_u^T lam, da = -dJ/da / b"
-                 : "influence functions: du = -W^-1 f_u^T R nu, nu from the "
-                   "linearized terminal errors (penalty form of 3.8.18)");
-    ocp_note(notes, "K0", "%g s^-2", r.sp.K0);
-    ocp_note(notes, "K_i",
-             "%g for every state at the end (started at %g; "
-             "each time t_f and J settled: targets shifted by "
-             "the error left (%d times) or, when the error had "
-             "not fallen to a quarter, K x%g (%d times))",
-             r.K, r.sp.K, shifts, r.sp.K_factor, raised);
-    ocp_note(notes, "target_shift",
-             "mu = %.3g %.3g %.3g %.3g %.3g %.3g "
-             "(J = K0 a^2 + K |xi + mu|^2)",
-             r.mu[0], r.mu[1 % p->nx], r.mu[2 % p->nx], r.mu[3 % p->nx],
-             r.mu[4 % p->nx], r.mu[5 % p->nx]);
-    ocp_note(notes, "W_b",
-             "W = %.4g, b = %.4g at the end (first steps "
-             "du0 = %g, da0 = %g s; x%g after a failure, "
-             "/%g after a success); %d rejected steps; "
-             "largest condition number of the nu system %.3g",
-             r.W, r.b, r.sp.du0, r.sp.da0, r.sp.shrink, r.sp.grow, rejected,
-             cond_max);
-    sd_note_arcs(p, &r.nom, notes);
-    ocp_note(notes, "grid",
-             "%d uniform intervals of %.4g ms; controls "
-             "linear between nodes; forward pass "
-             "Dormand-Prince 5(4), local error < 1e-11",
-             r.nom.n, 1e3 * r.nom.tf / r.nom.n);
-    ocp_note(notes, "forward_check",
-             "the pass vs CVODES BDF rtol 1e-10 on the same control: max "
-             "state difference at t_f %.3g; replayed terminal error %.3g",
-             diff, rerr);
-    if (ocp_records_clock())
-      ocp_note(notes, "timing",
-               "%.4f s per iteration (%d backward passes "
-               "%.2f ms each, %d forward passes %.2f ms each)",
-               iter ? wall / iter : 0, n_bwd,
-               n_bwd ? 1e3 * time_bwd / n_bwd : 0, n_fwd,
-               n_fwd ? 1e3 * time_fwd / n_fwd : 0);
-    sd_params_describe(&r.sp, buf, sizeof buf);
-    ocp_note(notes, "sd_params", "%s", buf);
-    ocp_note(notes, "stationarity",
-             "at the end %.3g of dJ/du (L2 over the "
-             "nodes) could still be followed (free "
-             "nodes, or pointing inside a limit)",
-             pgr);
-    ocp_note(notes, "switching",
-             "lam^T B_i, lam the cost's adjoint scaled "
-             "so that H = 1 + lam^T f averages 0 (u_i = "
-             "lo where > 0, hi where < 0)");
-    ocp_note(notes, "history_step", "max |du| of the accepted step (N m)");
-  }
+  int gst = sd_infl_compute(&r->nom, L->formulation == 3 || r->sp.sx,
+                            r->sp.rtol_b, &r->inf);
+  if (!gst)
+    pen_costate(r, lam);
+  sd_export(&r->nom, gst ? NULL : lam, L->iter, L->converged, sol);
+  double diff = NAN, rerr = NAN;
+  sd_verify(&r->nom, 1e-10, &diff, &rerr);
+  pen_notes(r, L, wall, diff, rerr, notes);
   free(lam);
+  return st ? kip_error(st, "%s", msg) : KIP_OK;
+}
+
+static int pen_method(const ocp *p, const method_opts *o, int formulation,
+                      ocp_solution *sol, ocp_history *hist, ocp_notes *notes) {
+  pen_loop L = {.name = formulation == 2 ? "sd2" : "sd3",
+                .formulation = formulation,
+                .err_at_shift = INFINITY,
+                .sd2_tf = NAN,
+                .pgr = 1,
+                .wall0 = ocp_wall_time()};
+  pen_run r;
+  int st = pen_setup(&r, p, o, formulation, notes);
+  /* Only a nominal that was set up and integrated is an iterate to keep. */
+  int have_nominal = !st;
+  L.max_iter = o->max_iter > 0 ? o->max_iter : r.sp.max_iter;
+  L.N = ((size_t)r.sp.n + 1) * p->nu;
+  if (!st && formulation == 3 && r.sp.from_sd2)
+    r.formulation = 2;
+  L.tf_hist = calloc((size_t)L.max_iter + 2, sizeof *L.tf_hist);
+  L.J_hist = calloc((size_t)L.max_iter + 2, sizeof *L.J_hist);
+  if (!st && (!L.tf_hist || !L.J_hist))
+    st = kip_error(KIP_ESYSTEM, "out of memory");
+  if (!st)
+    st = ocp_history_add(hist, 0, r.nom.tf, r.err, r.cost, 0,
+                         ocp_wall_time() - L.wall0);
+  if (!st && o->initial)
+    st = sd_export(&r.nom, NULL, 0, 0, o->initial);
+  for (int done = 0; !st && !done && L.iter < L.max_iter;)
+    st = pen_iterate(&r, &L, o, hist, &done);
+  if (have_nominal && r.nom.n > 0)
+    st = pen_finish(&r, &L, st, sol, notes);
   double err_tol = r.sp.err_tol;
   pen_free(&r);
-  free(tf_hist);
-  free(J_hist);
-  if (fst)
-    return kip_error(fst, "%s", msg);
-  if (!converged)
+  free(L.tf_hist);
+  free(L.J_hist);
+  if (st)
+    return st;
+  if (!L.converged)
     return kip_error(KIP_ENUMERIC,
                      "%s did not converge in %d iterations: terminal error "
                      "%.3g (target %.3g), t_f %.5g s",
-                     name, iter, sol->terminal_error, err_tol, sol->tf);
+                     L.name, L.iter, sol->terminal_error, err_tol, sol->tf);
   return KIP_OK;
 }
 
