@@ -128,6 +128,22 @@ static double stop_torque(double K, double x, double lo, double hi,
   return 0;
 }
 
+const char *const kip_stop_names[KIP_NSTOPS] = {"shoulder_lo", "shoulder_hi",
+                                                "hip_lo", "hip_hi"};
+
+double kip_stop_angle(const kip_stops *s, int k) {
+  const double a[KIP_NSTOPS] = {s->theta_lo, s->theta_hi, s->psi_lo, s->psi_hi};
+  return a[k];
+}
+
+void kip_stop_penetration(const kip_stops *s, const double X[KIP_NX],
+                          double pen[KIP_NSTOPS]) {
+  pen[KIP_STOP_SHOULDER_LO] = fmax(0, s->theta_lo - X[KIP_THETA]);
+  pen[KIP_STOP_SHOULDER_HI] = fmax(0, X[KIP_THETA] - s->theta_hi);
+  pen[KIP_STOP_HIP_LO] = fmax(0, s->psi_lo - X[KIP_PSI]);
+  pen[KIP_STOP_HIP_HI] = fmax(0, X[KIP_PSI] - s->psi_hi);
+}
+
 void kip_stop_torques(const kip_model *m, const double X[KIP_NX], double tau[2],
                       double dtau[2]) {
   if (!m->use_stops) {

@@ -10,8 +10,14 @@
 #define KIP_MODEL_H
 
 enum { KIP_NX = 6, KIP_NU = 2 };
-enum { KIP_PHI = 0, KIP_PHI_DOT, KIP_THETA, KIP_THETA_DOT, KIP_PSI,
-       KIP_PSI_DOT };
+enum {
+  KIP_PHI = 0,
+  KIP_PHI_DOT,
+  KIP_THETA,
+  KIP_THETA_DOT,
+  KIP_PSI,
+  KIP_PSI_DOT
+};
 
 /* Physical link parameters (the thesis's Figure 3 nomenclature,
  * docs/model.md §3.2). */
@@ -32,9 +38,9 @@ typedef struct kip_consts {
 /* Joint stops (docs/model.md §5.4): stiff torsional springs beyond a
  * range.  An infinite bound means no stop on that side. */
 typedef struct kip_stops {
-  double K;                 /* N m/rad */
-  double theta_lo, theta_hi;/* rad */
-  double psi_lo, psi_hi;    /* rad */
+  double K;                  /* N m/rad */
+  double theta_lo, theta_hi; /* rad */
+  double psi_lo, psi_hi;     /* rad */
 } kip_stops;
 
 typedef struct kip_model {
@@ -53,17 +59,35 @@ void kip_mass_matrix(const kip_consts *c, double theta, double psi,
  * gravity terms); the torques enter d2, d3 additively. */
 void kip_rhs_free(const kip_consts *c, const double X[KIP_NX], double d[3]);
 
+/* The four stops, each a side of a joint's range. */
+enum {
+  KIP_STOP_SHOULDER_LO, /* theta below theta_lo */
+  KIP_STOP_SHOULDER_HI, /* theta above theta_hi */
+  KIP_STOP_HIP_LO,      /* psi below psi_lo */
+  KIP_STOP_HIP_HI,      /* psi above psi_hi */
+  KIP_NSTOPS
+};
+/* "shoulder_lo", ...: names for headers. */
+extern const char *const kip_stop_names[KIP_NSTOPS];
+/* How far X lies past each stop (rad, 0 where it does not); the spring
+ * torque of a stop is K times its penetration.  A stop that is not there
+ * (an infinite bound) has penetration 0. */
+void kip_stop_penetration(const kip_stops *s, const double X[KIP_NX],
+                          double pen[KIP_NSTOPS]);
+/* The stop angle of stop k (rad; infinite when there is none). */
+double kip_stop_angle(const kip_stops *s, int k);
+
 /* Stop torques (shoulder, hip) at X, and their derivatives with respect to
  * theta and psi. */
-void kip_stop_torques(const kip_model *m, const double X[KIP_NX],
-                      double tau[2], double dtau[2]);
+void kip_stop_torques(const kip_model *m, const double X[KIP_NX], double tau[2],
+                      double dtau[2]);
 
 /* X' = f(X,u) = A(X) + B(X) u  (A includes the stop torques when enabled).
  * Bcols, when not NULL, receives B as two columns B1, B2. */
 void kip_f(const kip_model *m, const double X[KIP_NX], const double u[KIP_NU],
            double Xdot[KIP_NX]);
-void kip_f_split(const kip_model *m, const double X[KIP_NX],
-                 double Ax[KIP_NX], double Bcols[KIP_NU][KIP_NX]);
+void kip_f_split(const kip_model *m, const double X[KIP_NX], double Ax[KIP_NX],
+                 double Bcols[KIP_NU][KIP_NX]);
 
 /* Analytic Jacobians f_X (row-major 6x6) and f_u (6x2). */
 void kip_jacobians(const kip_model *m, const double X[KIP_NX],

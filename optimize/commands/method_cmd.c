@@ -3,9 +3,11 @@
 #include "direct/direct_starts.h"
 #include "kip_cli.h"
 #include "kip_error.h"
-#include "problem/methods.h"
+#include "kip_units.h"
 #include "optimize_cmds.h"
+#include "problem/methods.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,6 +53,11 @@ void kip_method_usage(FILE *fp) {
         "                    FILE 'collocation' is that guess.  Up to 8\n"
         "                    --guess: each start is solved and certified,\n"
         "                    the best kept, and the header lists them all\n"
+        "  --stop-torque-max T  direct: no joint-stop spring carries more\n"
+        "                    than T ft-lb at any instant (a state bound at\n"
+        "                    every node; the header lists its arcs and\n"
+        "                    multipliers).  Default: no bound, the thesis's\n"
+        "                    model as it stands\n"
         "  --threads N       direct: share the mesh intervals' work among N\n"
         "                    threads (default one per CPU; at most 8 are\n"
         "                    used); the result does not depend on N\n"
@@ -124,25 +131,29 @@ enum {
   OPT_SD,
   OPT_GUESS,
   OPT_THREADS,
+  OPT_STOP_TORQUE_MAX,
   OPT_OUT
 };
-static const kip_cli_opt options[] = {{"--method", 0, 1, OPT_METHOD},
-                                      {"--problem", 0, 1, OPT_PROBLEM},
-                                      {"--model", 0, 1, OPT_MODEL},
-                                      {"--limits", 0, 1, OPT_LIMITS},
-                                      {"--bc", 0, 1, OPT_BC},
-                                      {"--max-iter", 0, 1, OPT_MAX_ITER},
-                                      {"--intervals", 0, 1, OPT_INTERVALS},
-                                      {"--tf", 0, 1, OPT_TF},
-                                      {"--tol", 0, 1, OPT_TOL},
-                                      {"--sd", 0, 1, OPT_SD},
-                                      {"--guess", 0, 1, OPT_GUESS},
-                                      {"--threads", 0, 1, OPT_THREADS},
-                                      {"--out", 'o', 1, OPT_OUT},
-                                      {NULL, 0, 0, 0}};
+static const kip_cli_opt options[] = {
+    {"--method", 0, 1, OPT_METHOD},
+    {"--problem", 0, 1, OPT_PROBLEM},
+    {"--model", 0, 1, OPT_MODEL},
+    {"--limits", 0, 1, OPT_LIMITS},
+    {"--bc", 0, 1, OPT_BC},
+    {"--max-iter", 0, 1, OPT_MAX_ITER},
+    {"--intervals", 0, 1, OPT_INTERVALS},
+    {"--tf", 0, 1, OPT_TF},
+    {"--tol", 0, 1, OPT_TOL},
+    {"--sd", 0, 1, OPT_SD},
+    {"--guess", 0, 1, OPT_GUESS},
+    {"--threads", 0, 1, OPT_THREADS},
+    {"--stop-torque-max", 0, 1, OPT_STOP_TORQUE_MAX},
+    {"--out", 'o', 1, OPT_OUT},
+    {NULL, 0, 0, 0}};
 
 typedef struct method_args {
   const char *method, *problem, *model, *limits, *bc, *out;
+  double stop_torque_max_ftlb; /* NAN: not given */
   const char *starts[DIRECT_MAX_STARTS];
   method_opts mo;
 } method_args;
@@ -171,6 +182,8 @@ static int parse_one(const kip_cli *c, int id, method_args *a) {
   case OPT_SD: mo->sd_params = v; return KIP_OK;
   case OPT_GUESS: return add_start(v, a);
   case OPT_THREADS: return kip_cli_int(o, v, 1, 64, &mo->threads);
+  case OPT_STOP_TORQUE_MAX:
+    return kip_cli_positive(o, v, &a->stop_torque_max_ftlb);
   case OPT_OUT: a->out = v; return KIP_OK;
   case KIP_CLI_OPERAND: return kip_cli_extra_operand(c, v);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
@@ -182,7 +195,8 @@ static int parse_args(int argc, char **argv, method_args *a) {
                      .model = kip_cli_data("subject.ini"),
                      .limits = kip_cli_data("limits.ini"),
                      .bc = kip_cli_data("table1.ini"),
-                     .out = "mintime.sto"};
+                     .out = "mintime.sto",
+                     .stop_torque_max_ftlb = NAN};
   kip_cli c;
   kip_cli_init(&c, prog, options, kip_method_usage, argc, argv, 1);
   int st = KIP_OK;
@@ -197,6 +211,8 @@ static int parse_args(int argc, char **argv, method_args *a) {
                      "--method must be one of sd1 sd2 sd3 quasi "
                      "direct (try '%s --help')",
                      prog);
+  if (!isnan(a->stop_torque_max_ftlb) && strcmp(a->method, "direct"))
+    return kip_error(KIP_EUSAGE, "--stop-torque-max is for --method direct");
   return kip_cli_choice("--problem", a->problem, problems, &k);
 }
 
@@ -214,6 +230,9 @@ int kip_method_cmd(int argc, char **argv) {
   if (!strcmp(problem, "example"))
     ocp_example(&p);
   else if ((st = ocp_kipup(&p, a.model, a.limits, a.bc)))
+    kip_die(prog, st);
+  if (!isnan(a.stop_torque_max_ftlb) &&
+      (st = ocp_bound_stop_torque(&p, a.stop_torque_max_ftlb * KIP_FTLB)))
     kip_die(prog, st);
   char cmd[2048];
   snprintf(cmd, sizeof cmd, "%s", kip_cli_command_line(argc, argv));

@@ -106,6 +106,7 @@ int direct_guess(const ocp *p, double tf, direct_point *d) {
   memset(d->mu, 0, (d->n - 1) * nx * sizeof *d->mu);
   memset(d->mlo, 0, d->n * nu * sizeof *d->mlo);
   memset(d->mhi, 0, d->n * nu * sizeof *d->mhi);
+  memset(d->mx, 0, d->n * nx * sizeof *d->mx);
   return KIP_OK;
 }
 

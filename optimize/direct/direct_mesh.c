@@ -76,7 +76,8 @@ int direct_mesh_insert(const ocp *p, const direct_point *old, const double *pts,
   out->tf = old->tf;
   out->has_mult = old->has_mult;
   out->mu_at_end = old->mu_at_end;
-  /* First pass: nodes, states, controls, limit-multiplier densities. */
+  /* First pass: nodes, states, controls, limit- and state-bound-multiplier
+   * densities. */
   size_t e = 0, iq = 0;
   for (size_t k = 0; k < old->n; k++) {
     double sk = node_share(old->tau, old->n, k);
@@ -87,6 +88,8 @@ int direct_mesh_insert(const ocp *p, const direct_point *old, const double *pts,
       out->mlo[e * nu + j] = old->mlo[k * nu + j] / sk;
       out->mhi[e * nu + j] = old->mhi[k * nu + j] / sk;
     }
+    for (int i = 0; i < nx; i++)
+      out->mx[e * nx + i] = old->mx[k * nx + i] / sk;
     if (k + 1 < old->n)
       memcpy(out->mu + e * nx, old->mu + k * nx, sizeof(double) * nx);
     e++;
@@ -106,6 +109,9 @@ int direct_mesh_insert(const ocp *p, const direct_point *old, const double *pts,
         out->mhi[e * nu + j] = (1 - a) * old->mhi[k * nu + j] / sk +
                                a * old->mhi[(k + 1) * nu + j] / sk1;
       }
+      for (int i = 0; i < nx; i++)
+        out->mx[e * nx + i] = (1 - a) * old->mx[k * nx + i] / sk +
+                              a * old->mx[(k + 1) * nx + i] / sk1;
       memcpy(out->mu + e * nx, old->mu + k * nx, sizeof(double) * nx);
     }
   }
@@ -119,6 +125,8 @@ int direct_mesh_insert(const ocp *p, const direct_point *old, const double *pts,
       out->mlo[k * nu + j] *= s;
       out->mhi[k * nu + j] *= s;
     }
+    for (int i = 0; i < nx; i++)
+      out->mx[k * nx + i] *= s;
   }
   return KIP_OK;
 }

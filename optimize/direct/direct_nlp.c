@@ -25,7 +25,8 @@ int direct_point_alloc(direct_point *d, const ocp *p, size_t n) {
   d->mu = calloc((n - 1) * p->nx, sizeof *d->mu);
   d->mlo = calloc(n * p->nu, sizeof *d->mlo);
   d->mhi = calloc(n * p->nu, sizeof *d->mhi);
-  if (!d->tau || !d->x || !d->u || !d->mu || !d->mlo || !d->mhi) {
+  d->mx = calloc(n * p->nx, sizeof *d->mx);
+  if (!d->tau || !d->x || !d->u || !d->mu || !d->mlo || !d->mhi || !d->mx) {
     direct_point_free(d);
     return kip_error(KIP_ESYSTEM, "out of memory (%zu mesh nodes)", n);
   }
@@ -39,6 +40,7 @@ void direct_point_free(direct_point *d) {
   free(d->mu);
   free(d->mlo);
   free(d->mhi);
+  free(d->mx);
   memset(d, 0, sizeof *d);
 }
 
@@ -54,6 +56,7 @@ int direct_point_copy(direct_point *dst, const ocp *p,
   memcpy(dst->mu, src->mu, (n - 1) * p->nx * sizeof *dst->mu);
   memcpy(dst->mlo, src->mlo, n * p->nu * sizeof *dst->mlo);
   memcpy(dst->mhi, src->mhi, n * p->nu * sizeof *dst->mhi);
+  memcpy(dst->mx, src->mx, n * p->nx * sizeof *dst->mx);
   dst->tf = src->tf;
   dst->has_mult = src->has_mult;
   dst->mu_at_end = src->mu_at_end;
@@ -636,16 +639,19 @@ static void nlp_free(nlp *c) {
   free(c->evp);
 }
 
-/* z from d, with the variable bounds: the end states fixed, tf positive. */
+/* z from d, with the variable bounds: the end states fixed, tf positive,
+ * the states within the stop-torque constraint's bounds. */
 static void pack(const ocp *p, const direct_point *d, const nlp *c, double *z,
                  double *zl, double *zu) {
+  double xlo[OCP_MAXX], xhi[OCP_MAXX];
+  ocp_state_bounds(p, xlo, xhi);
   for (size_t k = 0; k < d->n; k++) {
     double *zk = z + k * c->nzn;
     memcpy(zk, d->x + k * p->nx, sizeof(double) * p->nx);
     memcpy(zk + p->nx, d->u + k * p->nu, sizeof(double) * p->nu);
     for (int q = 0; q < c->nzn; q++) {
-      zl[k * c->nzn + q] = -1e20;
-      zu[k * c->nzn + q] = 1e20;
+      zl[k * c->nzn + q] = q < p->nx && isfinite(xlo[q]) ? xlo[q] : -1e20;
+      zu[k * c->nzn + q] = q < p->nx && isfinite(xhi[q]) ? xhi[q] : 1e20;
     }
   }
   for (int i = 0; i < p->nx; i++) {
@@ -659,7 +665,11 @@ static void pack(const ocp *p, const direct_point *d, const nlp *c, double *z,
 }
 
 static void unpack(const ocp *p, const nlp *c, const double *z,
-                   const double *mg, direct_point *d) {
+                   const double *mg, const double *ml, const double *mu,
+                   direct_point *d) {
+  for (size_t k = 0; k < d->n; k++)
+    for (int i = 0; i < p->nx; i++)
+      d->mx[k * p->nx + i] = ml[k * c->nzn + i] - mu[k * c->nzn + i];
   for (size_t k = 0; k < d->n; k++) {
     memcpy(d->x + k * p->nx, z + k * c->nzn, sizeof(double) * p->nx);
     memcpy(d->u + k * p->nu, z + k * c->nzn + p->nx, sizeof(double) * p->nu);
@@ -807,6 +817,12 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
       gu[r] = r < c.mdef ? 0 : 1e20;
     }
     if (o->warm && d->has_mult) {
+      for (size_t k = 0; k < d->n; k++)
+        for (int i = 0; i < p->nx; i++) {
+          double v = d->mx[k * p->nx + i];
+          ml[k * c.nzn + i] = fmax(v, 0);
+          mu[k * c.nzn + i] = fmax(-v, 0);
+        }
       memcpy(mg, d->mu, sizeof(double) * c.mdef);
       for (size_t k = 0; k < d->n; k++)
         for (int j = 0; j < p->nu; j++) {
@@ -827,7 +843,7 @@ int direct_solve(const ocp *p, direct_point *d, const direct_solve_opts *o,
     SetIntermediateCallback(ip, intermediate);
     double obj;
     int ist = IpoptSolve(ip, z, NULL, &obj, mg, ml, mu, &c);
-    unpack(p, &c, z, mg, d);
+    unpack(p, &c, z, mg, ml, mu, d);
     info->status = ist;
     info->status_text = status_text(ist);
     info->iterations = c.iterations;

@@ -35,14 +35,18 @@
 /* An iterate on its mesh, with the NLP multipliers (IPOPT's
  * sign convention: Lagrangian = tf + mu^T g). */
 typedef struct direct_point {
-  size_t n;     /* nodes */
-  double *tau;  /* n normalized node times, tau[0] = 0, tau[n-1] = 1 */
-  double *x;    /* n * nx */
-  double *u;    /* n * nu */
-  double tf;    /* s */
-  double *mu;   /* (n-1) * nx: multipliers of the defects */
-  double *mlo;  /* n * nu: multipliers of u - lo(x) >= 0 (<= 0 when active) */
-  double *mhi;  /* n * nu: multipliers of hi(x) - u >= 0 */
+  size_t n;    /* nodes */
+  double *tau; /* n normalized node times, tau[0] = 0, tau[n-1] = 1 */
+  double *x;   /* n * nx */
+  double *u;   /* n * nu */
+  double tf;   /* s */
+  double *mu;  /* (n-1) * nx: multipliers of the defects */
+  double *mlo; /* n * nu: multipliers of u - lo(x) >= 0 (<= 0 when active) */
+  double *mhi; /* n * nu: multipliers of hi(x) - u >= 0 */
+  /* n * nx: multipliers of the state bounds (the stop-torque constraint,
+   * ocp_state_bounds): IPOPT's z_L - z_U, > 0 where a lower bound holds
+   * the state, < 0 an upper one, 0 off the bounds. */
+  double *mx;
   int has_mult; /* the multipliers are meaningful (a warm start may use them) */
   /* mu_k approximates -lambda at the end of interval k (shooting: the
    * multiplier of x_{k+1} - X(t_{k+1}; x_k, ...)), not at its midpoint

@@ -27,6 +27,7 @@
 #include "direct_starts.h"
 #include "kip_cli.h"
 #include "kip_error.h"
+#include "kip_units.h"
 #include "problem/methods.h"
 
 #include <math.h>
@@ -263,6 +264,82 @@ static void note_stops(const ocp *p, const double *x, size_t n,
            ps_max, s->psi_lo, s->psi_hi);
 }
 
+/* The stop-torque constraint (ocp_state_bounds): for each bounded state,
+ * the arcs where it rides its bound and the multipliers' signs there and
+ * off it -- a lower bound's multiplier is >= 0 where the bound holds the
+ * state, an upper one's <= 0, and both vanish off the bounds
+ * (complementarity).  On a bound: within ON_BOUND of it (the interior
+ * point leaves a gap of barrier / multiplier); clearly off: beyond
+ * OFF_BOUND; between, a node entering or leaving an arc. */
+#define ON_BOUND 1e-5  /* rad */
+#define OFF_BOUND 1e-3 /* rad */
+typedef struct bound_tally {
+  int right, on, near, narcs;
+  double on_max, off_max;
+  char arcs[512];
+  size_t len;
+} bound_tally;
+
+/* (The end nodes are fixed variables: their multipliers are the boundary
+ * conditions', not the bound's.) */
+static void tally_bound(const ocp *p, const direct_point *d, int i, int upper,
+                        double b, bound_tally *t) {
+  size_t k = 1, end = d->n - 1;
+  while (k < end) {
+    double gap = fabs(d->x[k * p->nx + i] - b), m = d->mx[k * p->nx + i];
+    if (gap > ON_BOUND) {
+      /* this side's share of z_L - z_U */
+      if (gap > OFF_BOUND)
+        t->off_max = fmax(t->off_max, upper ? fmax(-m, 0) : fmax(m, 0));
+      else
+        t->near++;
+      k++;
+      continue;
+    }
+    size_t k0 = k;
+    for (; k < end && fabs(d->x[k * p->nx + i] - b) <= ON_BOUND; k++) {
+      double mk = d->mx[k * p->nx + i];
+      t->right += upper ? mk <= 0 : mk >= 0;
+      t->on++;
+      t->on_max = fmax(t->on_max, fabs(mk));
+    }
+    t->narcs++;
+    if (t->len + 60 < sizeof t->arcs)
+      t->len += (size_t)snprintf(t->arcs + t->len, sizeof t->arcs - t->len,
+                                 "%s%s %s %.4f-%.4f s", t->len ? ", " : "",
+                                 p->x_names[i], upper ? "max" : "min",
+                                 d->tf * d->tau[k0], d->tf * d->tau[k - 1]);
+  }
+}
+
+static void note_state_bounds(const ocp *p, const direct_point *d,
+                              ocp_notes *notes) {
+  if (!isfinite(p->stop_torque_max))
+    return;
+  double lo[OCP_MAXX], hi[OCP_MAXX];
+  ocp_state_bounds(p, lo, hi);
+  bound_tally t = {0};
+  for (int i = 0; i < p->nx; i++) {
+    if (isfinite(lo[i]))
+      tally_bound(p, d, i, 0, lo[i], &t);
+    if (isfinite(hi[i]))
+      tally_bound(p, d, i, 1, hi[i], &t);
+  }
+  ocp_note(notes, "stop_torque_bound",
+           "%.1f ft-lb (%.1f N m): every stop's spring torque at most that, "
+           "imposed as state bounds %.4g rad inside T/K at every node",
+           p->stop_torque_max / KIP_FTLB, p->stop_torque_max, OCP_STOP_MARGIN);
+  ocp_note(notes, "state_constraint_arcs", "%d: %s", t.narcs,
+           t.narcs ? t.arcs : "none (the bound holds with room to spare)");
+  ocp_note(notes, "state_constraint_multipliers",
+           "%d of %d nodes on a bound (within %.0e rad) with the "
+           "multiplier's sign right (lower >= 0, upper <= 0), largest "
+           "|multiplier| there %.3g; off the bounds (beyond %.0e rad) the "
+           "largest %.3g; %d nodes entering or leaving an arc (IPOPT's z_L - "
+           "z_U, in the NLP's scaling)",
+           t.right, t.on, ON_BOUND, t.on_max, OFF_BOUND, t.off_max, t.near);
+}
+
 static int certify(const ocp *p, const direct_point *d, const direct_cfg *c,
                    const mesh_stats *ms, int nmesh, ocp_notes *notes) {
   size_t n = d->n;
@@ -314,6 +391,7 @@ static int certify(const ocp *p, const direct_point *d, const direct_cfg *c,
            "inside its limits)",
            n_interior, max_ramp);
   note_stops(p, d->x, d->n, notes);
+  note_state_bounds(p, d, notes);
   char buf[512];
   size_t len = 0;
   for (int m = 0; m < nmesh && len + 60 < sizeof buf; m++)

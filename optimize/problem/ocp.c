@@ -1,5 +1,7 @@
 #include "ocp.h"
 
+#include "kip_units.h"
+
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_hermite.h"
@@ -58,6 +60,64 @@ int ocp_read_bc(const char *path, double *x0, double *xf) {
   return st;
 }
 
+void ocp_state_bounds(const ocp *p, double *lo, double *hi) {
+  for (int i = 0; i < p->nx; i++)
+    lo[i] = -INFINITY, hi[i] = INFINITY;
+  if (strcmp(p->name, "kipup") || !p->model.use_stops ||
+      !isfinite(p->stop_torque_max))
+    return;
+  const kip_stops *s = &p->model.stops;
+  double reach = p->stop_torque_max / s->K - OCP_STOP_MARGIN;
+  lo[KIP_THETA] = s->theta_lo - reach;
+  hi[KIP_THETA] = s->theta_hi + reach;
+  lo[KIP_PSI] = s->psi_lo - reach;
+  hi[KIP_PSI] = s->psi_hi + reach;
+}
+
+/* The boundary state's stop torque above T: the first stop that carries
+ * it, else -1. */
+static int over_stop_torque(const kip_stops *s, const double *x, double T,
+                            double *torque) {
+  double pen[KIP_NSTOPS];
+  kip_stop_penetration(s, x, pen);
+  for (int k = 0; k < KIP_NSTOPS; k++)
+    if (s->K * pen[k] > T - s->K * OCP_STOP_MARGIN) {
+      *torque = s->K * pen[k];
+      return k;
+    }
+  return -1;
+}
+
+int ocp_bound_stop_torque(ocp *p, double T) {
+  if (strcmp(p->name, "kipup") || !p->model.use_stops)
+    return kip_error(KIP_EUSAGE, "--stop-torque-max: only the kip-up has "
+                                 "joint stops");
+  const struct {
+    const char *name, *file;
+    const double *x;
+  } ends[2] = {{"initial", p->bc_file, p->x0}, {"final", p->bc_file, p->xf}};
+  for (int e = 0; e < 2; e++) {
+    double torque;
+    int k = over_stop_torque(&p->model.stops, ends[e].x, T, &torque);
+    if (k >= 0)
+      return kip_error(
+          KIP_EINPUT,
+          "%s: the %s state (%s %.4g rad) already carries %.1f "
+          "ft-lb in the %s stop (at %.4g rad), more than "
+          "--stop-torque-max %.1f ft-lb allows: give at least "
+          "%.1f",
+          ends[e].file, ends[e].name, k < KIP_STOP_HIP_LO ? "theta" : "psi",
+          ends[e].x[k < KIP_STOP_HIP_LO ? KIP_THETA : KIP_PSI],
+          torque / KIP_FTLB, kip_stop_names[k],
+          kip_stop_angle(&p->model.stops, k), T / KIP_FTLB,
+          ceil(10 * (torque / KIP_FTLB +
+                     OCP_STOP_MARGIN * p->model.stops.K / KIP_FTLB)) /
+              10);
+  }
+  p->stop_torque_max = T;
+  return KIP_OK;
+}
+
 int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
               const char *bc_file) {
   static const char *const xn[KIP_NX] = {"phi",       "phi_dot", "theta",
@@ -76,6 +136,7 @@ int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
   p->model_file = model_file;
   p->limits_file = limits_file;
   p->bc_file = bc_file;
+  p->stop_torque_max = INFINITY;
   kip_links L;
   int st = kip_cli_load_model(model_file, limits_file, NULL, 1, &p->model,
                               &p->limits, &L);
@@ -121,6 +182,7 @@ void ocp_example(ocp *p) {
   p->dynamics = example_dynamics;
   p->bounds = example_bounds;
   p->tf_guess = 2.5;
+  p->stop_torque_max = INFINITY;
 }
 
 /* ---- solutions --------------------------------------------------------------
@@ -162,7 +224,7 @@ void ocp_note(ocp_notes *notes, const char *key, const char *fmt, ...) {
   int k = 0;
   while (k < notes->n && strcmp(notes->key[k], key))
     k++;
-  if (k == 32)
+  if (k == OCP_MAX_NOTES)
     return;
   snprintf(notes->key[k], sizeof notes->key[0], "%s", key);
   va_list ap;
@@ -276,6 +338,84 @@ static int solution_rows(const ocp *p, const ocp_solution *s, kip_sto *out,
   return kip_sto_append_row(out, row);
 }
 
+/* ---- joint stops along a solution -------------------------------------- */
+
+typedef struct stop_watch {
+  const kip_stops *stops;
+  ocp_stop_stats *ss;
+} stop_watch;
+
+static void watch_stops(void *ctx, double t, const double *x) {
+  stop_watch *w = ctx;
+  double pen[KIP_NSTOPS];
+  kip_stop_penetration(w->stops, x, pen);
+  for (int k = 0; k < KIP_NSTOPS; k++)
+    if (pen[k] > w->ss->replay_pen[k]) {
+      w->ss->replay_pen[k] = pen[k];
+      w->ss->replay_t[k] = t;
+    }
+}
+
+int ocp_stops_along(const ocp *p, const ocp_solution *s, double rtol,
+                    ocp_stop_stats *ss, double *x_end) {
+  memset(ss, 0, sizeof *ss);
+  int has = !strcmp(p->name, "kipup") && p->model.use_stops;
+  for (size_t i = 0; has && i < s->n; i++) {
+    double pen[KIP_NSTOPS];
+    kip_stop_penetration(&p->model.stops, s->x + i * p->nx, pen);
+    for (int k = 0; k < KIP_NSTOPS; k++)
+      if (pen[k] > ss->node_pen[k]) {
+        ss->node_pen[k] = pen[k];
+        ss->node_t[k] = s->t[i];
+      }
+  }
+  stop_watch w = {&p->model.stops, ss};
+  /* Between nodes every 0.25 ms: a stop's deepest point lies between
+   * samples by at most (1/8) |x''| dt^2, some 1e-6 rad here. */
+  int st = ocp_replay_watch(p, s, rtol, has ? 2.5e-4 : 0,
+                            has ? watch_stops : NULL, &w, x_end);
+  ss->replayed = !st;
+  ss->K = has ? p->model.stops.K : 0;
+  return st;
+}
+
+double ocp_stop_torque_max(const ocp_stop_stats *ss, int replay) {
+  double m = 0;
+  for (int k = 0; k < KIP_NSTOPS; k++)
+    m = fmax(m, ss->K * (replay ? ss->replay_pen[k] : ss->node_pen[k]));
+  return m;
+}
+
+/* stop_penetration_rad=, stop_torque_ftlb= and stop_torque_max_ftlb=: the
+ * stops that exist, the largest depth on the replay (the nodes' in
+ * stop_torque_max_ftlb too). */
+static void record_stops(kip_sto *out, const ocp *p, const ocp_stop_stats *ss) {
+  char pen[256] = "", tq[256] = "";
+  size_t np = 0, nt = 0;
+  int worst = 0;
+  for (int k = 0; k < KIP_NSTOPS; k++) {
+    if (!isfinite(kip_stop_angle(&p->model.stops, k)))
+      continue;
+    np +=
+        (size_t)snprintf(pen + np, sizeof pen - np, "%s%s %.4f", np ? ", " : "",
+                         kip_stop_names[k], ss->replay_pen[k]);
+    nt += (size_t)snprintf(tq + nt, sizeof tq - nt, "%s%s %.2f", nt ? ", " : "",
+                           kip_stop_names[k],
+                           ss->K * ss->replay_pen[k] / KIP_FTLB);
+    if (ss->replay_pen[k] > ss->replay_pen[worst])
+      worst = k;
+  }
+  kip_sto_set_meta(out, "stop_penetration_rad",
+                   "%s (the largest past each "
+                   "stop on the replay)",
+                   pen);
+  kip_sto_set_meta(out, "stop_torque_ftlb", "%s (K times that)", tq);
+  kip_sto_set_meta(out, "stop_torque_max_ftlb",
+                   "%.2f (%s at t = %.3f s on the replay; at the nodes %.2f)",
+                   ocp_stop_torque_max(ss, 1) / KIP_FTLB, kip_stop_names[worst],
+                   ss->replay_t[worst], ocp_stop_torque_max(ss, 0) / KIP_FTLB);
+}
+
 int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
                        const char *method, double wall_seconds,
                        const ocp_notes *notes, const char *command) {
@@ -288,7 +428,8 @@ int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
     return st;
   if (!(st = solution_rows(p, s, &out, ncols))) {
     double xe[OCP_MAXX];
-    int rst = ocp_replay(p, s, 1e-10, xe);
+    ocp_stop_stats ss;
+    int rst = ocp_stops_along(p, s, 1e-10, &ss, xe);
     kip_sto_set_meta(&out, "problem", "%s", p->name);
     kip_sto_set_meta(&out, "method", "%s", method);
     kip_sto_set_meta(&out, "command", "%s", command);
@@ -318,6 +459,8 @@ int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
                        "= %.4f",
                        s->tf / 2.16);
       kip_cli_record_consts(&out, &p->model.c);
+      if (!rst && p->model.use_stops)
+        record_stops(&out, p, &ss);
       kip_sto_set_meta(&out, "units",
                        "time s; angles rad; rates rad/s; "
                        "torques N m");
@@ -412,27 +555,43 @@ static int replay_rhs(double t, const double *x, double *xdot, void *user) {
   return 0;
 }
 
-int ocp_replay(const ocp *p, const ocp_solution *s, double rtol,
-               double *x_end) {
+int ocp_replay_watch(const ocp *p, const ocp_solution *s, double rtol,
+                     double sample_dt, ocp_replay_watcher watch, void *ctx,
+                     double *x_end) {
   replay_ctx c = {p, s, 0};
   kip_ode_opts o = {KIP_ODE_BDF, rtol, rtol, 0, 1000000};
   kip_ode *ode = NULL;
   int st = kip_ode_create(&ode, p->nx, replay_rhs, NULL, &c, &o);
   double x[OCP_MAXX];
   memcpy(x, p->x0, sizeof(double) * p->nx);
+  if (!st && watch)
+    watch(ctx, s->t[0], x);
   /* The control has a kink at every node: restart there. */
   for (size_t i = 0; !st && i + 1 < s->n; i++) {
-    if (s->t[i + 1] <= s->t[i])
+    double t0 = s->t[i], t1 = s->t[i + 1];
+    if (t1 <= t0)
       continue;
     c.seg = i;
-    if (!(st = kip_ode_start(ode, s->t[i], x)) &&
-        !(st = kip_ode_set_stop(ode, s->t[i + 1])))
-      st = kip_ode_advance(ode, s->t[i + 1], x);
+    if ((st = kip_ode_start(ode, t0, x)) || (st = kip_ode_set_stop(ode, t1)))
+      break;
+    /* Samples inside the interval come from CVODES's own interpolant:
+     * they cost no extra steps. */
+    int m = watch && sample_dt > 0 ? (int)ceil((t1 - t0) / sample_dt) : 1;
+    for (int q = 1; !st && q <= m; q++) {
+      double tq = q == m ? t1 : t0 + (t1 - t0) * q / m;
+      if (!(st = kip_ode_advance(ode, tq, x)) && watch)
+        watch(ctx, tq, x);
+    }
   }
   kip_ode_free(ode);
   if (!st)
     memcpy(x_end, x, sizeof(double) * p->nx);
   return st;
+}
+
+int ocp_replay(const ocp *p, const ocp_solution *s, double rtol,
+               double *x_end) {
+  return ocp_replay_watch(p, s, rtol, 0, NULL, NULL, x_end);
 }
 
 /* ---- a solution file as a guess

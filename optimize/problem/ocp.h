@@ -36,7 +36,22 @@ struct ocp {
   kip_model model;
   kip_limits limits;
   const char *model_file, *limits_file, *bc_file;
+  /* The largest spring torque a joint stop may carry (N m; INFINITY: no
+   * bound, the thesis's model as it stands): a path constraint, which
+   * with a spring of stiffness K is the state bound of ocp_state_bounds. */
+  double stop_torque_max;
 };
+
+/* Keep every joint stop's spring torque at most T (N m) along the kip-up:
+ * refused (KIP_EINPUT, naming the stop) when x0 or xf already carries more,
+ * for then no motion can meet it. */
+int ocp_bound_stop_torque(ocp *p, double T);
+/* The state bounds the stop-torque constraint makes (lo, hi: nx each;
+ * +-INFINITY where none).  They stand a little inside T/K of the stop
+ * (OCP_STOP_MARGIN), so that the state between nodes, where the bound is
+ * not imposed, stays within T too. */
+#define OCP_STOP_MARGIN 1e-4 /* rad */
+void ocp_state_bounds(const ocp *p, double *lo, double *hi);
 
 /* The kip-up with the model, limits and boundary-condition files (Table 1
  * by default: data/table1.ini).  Errors name the file. */
@@ -71,11 +86,13 @@ void ocp_solution_free(ocp_solution *s);
 double ocp_terminal_error(const ocp *p, const double *x);
 
 /* Extra header lines a method adds to its output (key, value pairs; a
- * key noted again gets the new value; beyond 32 keys notes are dropped). */
+ * key noted again gets the new value; beyond OCP_MAX_NOTES keys notes are
+ * dropped). */
+enum { OCP_MAX_NOTES = 48 };
 typedef struct ocp_notes {
   int n;
-  char key[32][32];
-  char value[32][512];
+  char key[OCP_MAX_NOTES][32];
+  char value[OCP_MAX_NOTES][512];
 } ocp_notes;
 void ocp_note(ocp_notes *notes, const char *key, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
@@ -106,6 +123,27 @@ void ocp_sibling_path(const char *path, const char *tag, char *out, size_t cap);
 /* Integrate x' = f(x, u(t)) with u piecewise linear through the solution's
  * controls (CVODES BDF at rtol), from x0 to tf: the independent replay. */
 int ocp_replay(const ocp *p, const ocp_solution *s, double rtol, double *x_end);
+/* The same, with watch called at t = 0, at every node and at least every
+ * sample_dt between nodes (the replayed state, not the method's). */
+typedef void (*ocp_replay_watcher)(void *ctx, double t, const double *x);
+int ocp_replay_watch(const ocp *p, const ocp_solution *s, double rtol,
+                     double sample_dt, ocp_replay_watcher watch, void *ctx,
+                     double *x_end);
+
+/* The joint stops along a solution (the kip-up): the largest penetration
+ * of each stop (rad) and where, at the nodes and on the replay between
+ * them; all zero for the example. */
+typedef struct ocp_stop_stats {
+  double node_pen[KIP_NSTOPS], node_t[KIP_NSTOPS];
+  double replay_pen[KIP_NSTOPS], replay_t[KIP_NSTOPS];
+  double K; /* N m/rad (0: no stops) */
+  int replayed;
+} ocp_stop_stats;
+/* The replay at rtol (its end in x_end) with the stops watched. */
+int ocp_stops_along(const ocp *p, const ocp_solution *s, double rtol,
+                    ocp_stop_stats *ss, double *x_end);
+/* The largest spring torque (N m), on the replay or at the nodes. */
+double ocp_stop_torque_max(const ocp_stop_stats *ss, int replay);
 
 /* A solution file (mintime.sto of any method) as a starting guess: its
  * t_f, and its states and controls interpolated linearly at any time
