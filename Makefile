@@ -146,16 +146,21 @@ check: $(PROGRAMS) $(TEST_BINS) $(MANPAGES)
 # ---- sample motions: a perturbed performer's (docs/model.md §2.3) -----------
 # The torque programs are data; the motions are regenerated from them here
 # and committed in data/ so that tests and the demo need no search.
-# `make search` reruns the coarse bang-bang search (it takes minutes).
+# `make search` computes the sample kip-up's controls again (a minute).
 samples: $(BIN)/kip-optimize
 	$(BIN)/kip-optimize simulate --program data/swing.program.ini \
 	    -o data/swing.sto
 	$(BIN)/kip-optimize simulate --program data/kipup.program.ini \
 	    -o data/kipup.sto
 
+# The sample kip-up's controls: the minimum-time kip-up of the sample
+# performer (his inertias, 85 % of the limits' strength, no stop spring
+# above 200 ft-lb; data/kipup.program.ini says why), by the direct method.
 search: $(BIN)/kip-optimize
-	$(BIN)/kip-optimize search -v --I-scale 1.06,0.93,1.08 \
-	    --flex 3,0.8,1.8 -o data/kipup.program.ini
+	SOURCE_DATE_EPOCH=$(DEMO_EPOCH) $(BIN)/kip-optimize --method direct \
+	    --I-scale 1.06,0.93,1.08 --strength 0.85 --stop-torque-max 200 \
+	    -o data/kipup.controls.sto
+	@rm -f data/kipup.controls.history.sto
 
 # ---- the demo: the reduction, stage by stage --------------------------------
 # Each output is a target with its inputs as prerequisites, so a second
@@ -274,12 +279,27 @@ MINTIME_METHODS := sd2 sd3
 MINTIME := $(MINTIME_METHODS:%=$(OUT)/mintime.%.sto)
 MINTIME_SIDES := $(foreach m,$(MINTIME_METHODS),\
     $(foreach s,history initial feasible,$(OUT)/mintime.$(m).$(s).sto))
-$(OUT)/mintime.%.sto $(OUT)/mintime.%.history.sto \
-$(OUT)/mintime.%.initial.sto $(OUT)/mintime.%.feasible.sto: \
+#
+# With the shoulder stop as printed, Table 1's initial state lies inside
+# the stop, and steepest descent from the sample kip-up's torques stalls in
+# a local minimum of the terminal error; it starts from a kip-up instead:
+# the direct method's with every joint-stop spring within 200 ft-lb (a
+# solution of its own too, beyond the thesis: the stops held as a body can
+# hold them).
+$(OUT)/mintime.stops200.sto $(OUT)/mintime.stops200.history.sto &: \
     data/table1.ini data/limits.ini data/subject.ini $(BIN)/kip-optimize
 	@mkdir -p $(@D)
-	@echo "kip-optimize  minimum-time kip-up, --method $*"
-	@$(BIN)/kip-optimize --method $* -o $(OUT)/mintime.$*.sto
+	@echo "kip-optimize  minimum-time kip-up, --method direct --stop-torque-max 200"
+	@$(BIN)/kip-optimize --method direct --stop-torque-max 200 \
+	    -o $(OUT)/mintime.stops200.sto
+
+$(OUT)/mintime.sd2.sto $(OUT)/mintime.sd2.history.sto \
+$(OUT)/mintime.sd2.initial.sto $(OUT)/mintime.sd2.feasible.sto &: \
+    $(OUT)/mintime.stops200.sto data/table1.ini data/limits.ini \
+    data/subject.ini $(BIN)/kip-optimize
+	@echo "kip-optimize  minimum-time kip-up, --method sd2 (from the stops200 kip-up)"
+	@$(BIN)/kip-optimize --method sd2 --sd guess=$(OUT)/mintime.stops200.sto \
+	    -o $(OUT)/mintime.sd2.sto
 
 # Formulation 3 goes on from Formulation 2's solution, as the thesis
 # verified the one by the other (sd3 alone would first redo sd2's run).
@@ -293,7 +313,7 @@ $(OUT)/mintime.sd3.initial.sto $(OUT)/mintime.sd3.feasible.sto &: \
 
 # Beyond the thesis: the certified solution, by the direct method
 # (multiple shooting on the exact model), from three starts: collocation's
-# guess, the sample kip-up motion (the bang-bang program of make search) and
+# guess, the sample kip-up motion (its performer's own minimum-time kip-up) and
 # sd2's solution.  They end in different local minima; the output is the
 # best and its header lists all three (the longest step of the demo after
 # sd2; tests/bench_direct.sh times the method).
@@ -305,8 +325,9 @@ $(OUT)/mintime.direct.sto $(OUT)/mintime.direct.history.sto &: \
 	@echo "kip-optimize  minimum-time kip-up, --method direct (certified; starts: $(DIRECT_STARTS))"
 	@$(BIN)/kip-optimize --method direct $(DIRECT_STARTS:%=--guess %) \
 	    -o $(OUT)/mintime.direct.sto
-MINTIME += $(OUT)/mintime.direct.sto
-MINTIME_SIDES += $(OUT)/mintime.direct.history.sto
+MINTIME += $(OUT)/mintime.direct.sto $(OUT)/mintime.stops200.sto
+MINTIME_SIDES += $(OUT)/mintime.direct.history.sto \
+                 $(OUT)/mintime.stops200.history.sto
 
 DEMO_INPUTS := $(OUT)/swing.validate.sto $(OUT)/kipup.validate.sto \
                $(OUT)/kipup.restarts.validate.sto $(QUASI_EXAMPLE) \
@@ -417,7 +438,8 @@ BINDIR  ?= $(PREFIX)/bin
 DATADIR ?= $(PREFIX)/share/kipup
 DOCDIR  ?= $(PREFIX)/share/doc/kipup
 MAN1DIR ?= $(PREFIX)/share/man/man1
-INSTALL_DATA_FILES := $(wildcard data/*.ini) data/kipup.sto data/swing.sto
+INSTALL_DATA_FILES := $(wildcard data/*.ini) data/kipup.sto data/swing.sto \
+    data/kipup.controls.sto
 INSTALL_DOCS := README.md $(wildcard docs/*.md)
 
 MAN_NAME_synth    := render a synthetic take of a kip-up, with its truth file

@@ -302,12 +302,16 @@ int kip_cli_record_consts(kip_sto *s, const kip_consts *c) {
   return st;
 }
 
+/* The program by its name, not the path it was run by (build/rel/bin/...),
+ * so that a provenance line reads the same wherever the program lives. */
 const char *kip_cli_command_line(int argc, char **argv) {
   static char buf[2048];
   size_t n = 0;
   buf[0] = '\0';
-  for (int i = 0; i < argc && n + 2 < sizeof buf; i++)
+  for (int i = 0; i < argc && n + 2 < sizeof buf; i++) {
+    const char *a = argv[i], *slash = i ? NULL : strrchr(a, '/');
     n += (size_t)snprintf(buf + n, sizeof buf - n, "%s%s", i ? " " : "",
-                          argv[i]);
+                          slash ? slash + 1 : a);
+  }
   return buf;
 }

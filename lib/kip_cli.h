@@ -104,7 +104,8 @@ const char *kip_cli_data(const char *name);
 /* Record the model constants A..R (SI) in a series header. */
 int kip_cli_record_consts(kip_sto *s, const kip_consts *c);
 
-/* The command line as one string, for provenance headers. */
+/* The command line as one string, for provenance headers (the program by
+ * its name, without its directory). */
 const char *kip_cli_command_line(int argc, char **argv);
 
 #endif

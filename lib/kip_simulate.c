@@ -9,7 +9,53 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The table's knot interval holding t: t[k] <= t < t[k+1] (the last one
+ * for t at or beyond the end). */
+static size_t table_interval(const kip_level_table *tb, double t) {
+  size_t lo = 0, hi = tb->n - 1;
+  while (hi - lo > 1) {
+    size_t mid = (lo + hi) / 2;
+    if (tb->t[mid] <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+static double table_level(const kip_level_table *tb, int i, double t) {
+  size_t k = table_interval(tb, t);
+  double a = (t - tb->t[k]) / (tb->t[k + 1] - tb->t[k]);
+  a = fmin(1, fmax(0, a));
+  return (1 - a) * tb->level[i][k] + a * tb->level[i][k + 1];
+}
+
+void kip_program_free(kip_program *p) {
+  kip_level_table *tb = p->table;
+  if (tb) {
+    free(tb->t);
+    for (int i = 0; i < KIP_NU; i++)
+      free(tb->level[i]);
+    free(tb->source);
+    free(tb);
+  }
+  p->table = NULL;
+}
+
+void kip_limits_scale(kip_limits *lim, double s) {
+  for (int i = 0; i < KIP_NU; i++) {
+    kip_bound *b[2] = {&lim->lo[i], &lim->hi[i]};
+    for (int e = 0; e < 2; e++) {
+      for (int k = 0; k < b[e]->ncoef; k++)
+        b[e]->coef[k] *= s;
+      b[e]->cap *= s;
+    }
+  }
+}
+
 double kip_program_level(const kip_program *p, int i, double t) {
+  if (p->table)
+    return table_level(p->table, i, t);
   int k = 0;
   while (k + 1 < p->npieces[i] && t >= p->start[i][k + 1])
     k++;
@@ -20,9 +66,8 @@ double kip_program_level(const kip_program *p, int i, double t) {
   return p->level[i][k];
 }
 
-void kip_program_controls(const kip_limits *lim, const kip_program *p,
-                          double t, const double X[KIP_NX],
-                          double u[KIP_NU]) {
+void kip_program_controls(const kip_limits *lim, const kip_program *p, double t,
+                          const double X[KIP_NX], double u[KIP_NU]) {
   double lo[KIP_NU], hi[KIP_NU];
   kip_limits_eval(lim, X, lo, hi, NULL, NULL);
   for (int i = 0; i < KIP_NU; i++)
@@ -42,6 +87,18 @@ typedef struct {
 
 static void enter_piece(sim_ctx *c, double t) {
   c->t_piece = t;
+  const kip_level_table *tb = c->p->table;
+  if (tb) {
+    size_t k = table_interval(tb, t);
+    double h = tb->t[k + 1] - tb->t[k];
+    for (int i = 0; i < KIP_NU; i++) {
+      c->level0[i] = table_level(tb, i, t);
+      c->slope[i] = t < tb->t[tb->n - 1]
+                        ? (tb->level[i][k + 1] - tb->level[i][k]) / h
+                        : 0;
+    }
+    return;
+  }
   for (int i = 0; i < KIP_NU; i++) {
     const kip_program *p = c->p;
     c->level0[i] = kip_program_level(p, i, t);
@@ -84,14 +141,23 @@ static int sim_jac(double t, const double *X, double *J, void *user) {
   kip_jacobians(c->m, X, u, fX, fu);
   for (int i = 0; i < KIP_NX; i++)
     for (int j = 0; j < KIP_NX; j++)
-      J[i * KIP_NX + j] =
-          fX[i][j] + fu[i][0] * du[0][j] + fu[i][1] * du[1][j];
+      J[i * KIP_NX + j] = fX[i][j] + fu[i][0] * du[0][j] + fu[i][1] * du[1][j];
   return 0;
 }
 
 /* The earliest corner of either control's level strictly after t (a
  * switch, or the end of a ramp), or INFINITY. */
 static double next_switch(const kip_program *p, double t) {
+  const kip_level_table *tb = p->table;
+  if (tb) {
+    if (t >= tb->t[tb->n - 1])
+      return INFINITY;
+    size_t k = table_interval(tb, t);
+    /* (a knot within TIME_EPS of t counts as passed) */
+    while (k + 1 < tb->n && tb->t[k + 1] <= t + 1e-9)
+      k++;
+    return k + 1 < tb->n ? tb->t[k + 1] : INFINITY;
+  }
   double best = INFINITY;
   for (int i = 0; i < KIP_NU; i++)
     for (int k = 1; k < p->npieces[i]; k++)
@@ -162,8 +228,7 @@ int kip_simulate_states(const kip_model *m, const kip_limits *lim,
                         const kip_program *p, const double X0[KIP_NX],
                         double rtol, double atol, int ntimes,
                         const double *times, double (*states)[KIP_NX]) {
-  return sim_run(m, lim, p, X0, rtol, atol, ntimes, times, store_state,
-                 states);
+  return sim_run(m, lim, p, X0, rtol, atol, ntimes, times, store_state, states);
 }
 
 typedef struct {
@@ -191,11 +256,19 @@ static int store_row(void *arg, int k, double t, const double *X,
   kip_f(c->m, X, u, Xd);
   flex(ra->perf, t, &f, &fd, &fdd);
   double row[] = {t,
-                  X[KIP_PHI], X[KIP_PHI_DOT], Xd[KIP_PHI_DOT],
-                  X[KIP_THETA] + f, X[KIP_THETA_DOT] + fd,
+                  X[KIP_PHI],
+                  X[KIP_PHI_DOT],
+                  Xd[KIP_PHI_DOT],
+                  X[KIP_THETA] + f,
+                  X[KIP_THETA_DOT] + fd,
                   Xd[KIP_THETA_DOT] + fdd,
-                  X[KIP_PSI] - f, X[KIP_PSI_DOT] - fd, Xd[KIP_PSI_DOT] - fdd,
-                  u[0], u[1], X[KIP_THETA], X[KIP_PSI]};
+                  X[KIP_PSI] - f,
+                  X[KIP_PSI_DOT] - fd,
+                  Xd[KIP_PSI_DOT] - fdd,
+                  u[0],
+                  u[1],
+                  X[KIP_THETA],
+                  X[KIP_PSI]};
   return kip_sto_append_row(ra->out, row);
 }
 
@@ -204,9 +277,9 @@ int kip_simulate(const kip_model *m, const kip_limits *lim,
                  const kip_sim_opts *opts, const kip_performer *perf,
                  kip_sto *out) {
   static const char *const cols[] = {
-      "time",  "phi",       "phi_dot",    "phi_ddot", "theta",
-      "theta_dot", "theta_ddot", "psi",   "psi_dot",  "psi_ddot",
-      "u1",    "u2",        "theta_link", "psi_link"};
+      "time",      "phi",        "phi_dot",    "phi_ddot", "theta",
+      "theta_dot", "theta_ddot", "psi",        "psi_dot",  "psi_ddot",
+      "u1",        "u2",         "theta_link", "psi_link"};
   int st = kip_sto_init(out, "motion", sizeof cols / sizeof cols[0], cols);
   if (st)
     return st;
@@ -226,8 +299,7 @@ int kip_simulate(const kip_model *m, const kip_limits *lim,
   for (int k = 0; k < n; k++)
     times[k] = k * opts->dt_out;
   row_arg ra = {out, perf};
-  st = sim_run(m, lim, p, X0, opts->rtol, opts->atol, n, times, store_row,
-               &ra);
+  st = sim_run(m, lim, p, X0, opts->rtol, opts->atol, n, times, store_row, &ra);
   free(times);
   return st;
 }
@@ -267,8 +339,7 @@ static int read_control(kip_ini *ini, const char *joint, kip_program *p,
 }
 
 static int read_performer(kip_ini *ini, kip_performer *pf) {
-  static const char *const keys[] = {"performer.I1_scale",
-                                     "performer.I2_scale",
+  static const char *const keys[] = {"performer.I1_scale", "performer.I2_scale",
                                      "performer.I3_scale"};
   int st;
   for (int k = 0; k < 3; k++) {
@@ -287,25 +358,88 @@ static int read_performer(kip_ini *ini, kip_performer *pf) {
     return st;
   pf->flex_amp = deg * M_PI / 180;
   pf->activation_time = 0;
+  pf->strength = 1;
   if ((st = kip_ini_double_opt(ini, "performer.activation_time",
-                               &pf->activation_time)))
+                               &pf->activation_time)) ||
+      (st = kip_ini_double_opt(ini, "performer.strength", &pf->strength)))
     return st;
+  if (!(pf->strength > 0 && pf->strength <= 2))
+    return kip_error(KIP_EINPUT, "%s: performer.strength must be in (0, 2]",
+                     ini->path);
   if (pf->activation_time < 0 || pf->activation_time > 0.5)
-    return kip_error(KIP_EINPUT, "%s: performer.activation_time must be "
-                                 "in [0, 0.5] s",
+    return kip_error(KIP_EINPUT,
+                     "%s: performer.activation_time must be "
+                     "in [0, 0.5] s",
                      ini->path);
   if (deg != 0 && pf->flex_t1 <= pf->flex_t0)
-    return kip_error(KIP_EINPUT, "%s: performer.flex_end must be after "
-                                 "flex_start",
+    return kip_error(KIP_EINPUT,
+                     "%s: performer.flex_end must be after "
+                     "flex_start",
                      ini->path);
   return KIP_OK;
+}
+
+/* [controls] solution = FILE: the solution's u1, u2 as fractions of its
+ * own limits (u1_lo ... u2_hi), at its rows. */
+static int read_table(kip_ini *ini, const kip_ini_entry *e, kip_program *p) {
+  /* A relative path is relative to the program file: the two travel
+   * together (make install puts both in share/kipup). */
+  char path[4096];
+  const char *slash = strrchr(ini->path, '/');
+  if (e->value[0] == '/' || !slash)
+    snprintf(path, sizeof path, "%s", e->value);
+  else
+    snprintf(path, sizeof path, "%.*s/%s", (int)(slash - ini->path), ini->path,
+             e->value);
+  kip_sto s;
+  int st = kip_sto_read(path, &s);
+  if (st)
+    return st;
+  static const char *const col[KIP_NU][3] = {{"u1", "u1_lo", "u1_hi"},
+                                             {"u2", "u2_lo", "u2_hi"}};
+  int j[KIP_NU][3];
+  for (int i = 0; i < KIP_NU && !st; i++)
+    for (int k = 0; k < 3 && !st; k++)
+      if ((j[i][k] = kip_sto_col(&s, col[i][k])) < 0)
+        st = kip_error(KIP_EINPUT,
+                       "%s:%d: controls.solution: %s has no column '%s' (a "
+                       "minimum-time solution, mintime.sto, has)",
+                       ini->path, e->line, path, col[i][k]);
+  if (!st && (s.nrows < 2 || kip_sto_at(&s, 0, 0) != 0))
+    st = kip_error(KIP_EINPUT,
+                   "%s:%d: controls.solution: %s must start at time 0 and "
+                   "have two rows at least",
+                   ini->path, e->line, path);
+  kip_level_table *tb = st ? NULL : calloc(1, sizeof *tb);
+  if (!st && !tb)
+    st = kip_error(KIP_ESYSTEM, "out of memory");
+  if (tb) {
+    p->table = tb;
+    tb->n = s.nrows;
+    tb->t = malloc(s.nrows * sizeof *tb->t);
+    tb->source = strdup(path);
+    for (int i = 0; i < KIP_NU; i++)
+      tb->level[i] = malloc(s.nrows * sizeof *tb->level[i]);
+    if (!tb->t || !tb->source || !tb->level[0] || !tb->level[1])
+      st = kip_error(KIP_ESYSTEM, "out of memory");
+  }
+  for (size_t r = 0; !st && r < s.nrows; r++) {
+    tb->t[r] = kip_sto_at(&s, r, 0);
+    for (int i = 0; i < KIP_NU; i++) {
+      double u = kip_sto_at(&s, r, j[i][0]), lo = kip_sto_at(&s, r, j[i][1]),
+             hi = kip_sto_at(&s, r, j[i][2]);
+      tb->level[i][r] = hi > lo ? fmin(1, fmax(0, (u - lo) / (hi - lo))) : 0.5;
+    }
+  }
+  kip_sto_free(&s);
+  return st;
 }
 
 int kip_program_read(const char *path, kip_program *p, double X0[KIP_NX],
                      kip_sim_opts *opts, kip_performer *perf) {
   static const char *const state_keys[KIP_NX] = {
-      "initial.phi", "initial.phi_dot", "initial.theta",
-      "initial.theta_dot", "initial.psi", "initial.psi_dot"};
+      "initial.phi",       "initial.phi_dot", "initial.theta",
+      "initial.theta_dot", "initial.psi",     "initial.psi_dot"};
   kip_ini ini;
   int st = kip_ini_read(path, &ini);
   if (st)
@@ -316,16 +450,22 @@ int kip_program_read(const char *path, kip_program *p, double X0[KIP_NX],
   opts->atol = 1e-9;
   for (int k = 0; k < KIP_NX && !st; k++)
     st = kip_ini_double(&ini, state_keys[k], &X0[k]);
-  if (!st && !(st = read_control(&ini, "shoulder", p, 0)) &&
-      !(st = read_control(&ini, "hip", p, 1)) &&
-      !(st = kip_ini_double(&ini, "simulation.t_end", &opts->t_end)) &&
+  const kip_ini_entry *table = kip_ini_find(&ini, "controls.solution");
+  if (!st && table) {
+    st = read_table(&ini, table, p);
+    p->npieces[0] = p->npieces[1] = 1;
+  } else if (!st && !(st = read_control(&ini, "shoulder", p, 0))) {
+    st = read_control(&ini, "hip", p, 1);
+  }
+  if (!st && !(st = kip_ini_double(&ini, "simulation.t_end", &opts->t_end)) &&
       !(st = kip_ini_double(&ini, "simulation.rate", &rate)) &&
       !(st = kip_ini_double_opt(&ini, "simulation.rtol", &opts->rtol)) &&
       !(st = read_performer(&ini, perf)))
     st = kip_ini_check_unused(&ini);
   if (!st && (opts->t_end <= 0 || rate <= 0))
-    st = kip_error(KIP_EINPUT, "%s: simulation.t_end and rate must be "
-                               "positive",
+    st = kip_error(KIP_EINPUT,
+                   "%s: simulation.t_end and rate must be "
+                   "positive",
                    path);
   if (!st && !(opts->t_end * rate < KIP_SIM_MAX_ROWS))
     st = kip_error(KIP_EINPUT,
@@ -347,5 +487,7 @@ int kip_program_read(const char *path, kip_program *p, double X0[KIP_NX],
       }
   }
   kip_ini_free(&ini);
+  if (st)
+    kip_program_free(p);
   return st;
 }

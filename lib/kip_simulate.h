@@ -17,6 +17,15 @@ enum { KIP_PROGRAM_MAX = 32 };
 /* Output rows a simulation may write (10 million: hours at 500 Hz). */
 #define KIP_SIM_MAX_ROWS 1e7
 
+/* Levels given at many times, linear between them: the controls of a
+ * minimum-time solution as fractions of their ranges. */
+typedef struct kip_level_table {
+  size_t n;
+  double *t;             /* n increasing times, t[0] = 0 */
+  double *level[KIP_NU]; /* n each */
+  char *source;          /* the solution file they came from */
+} kip_level_table;
+
 typedef struct kip_program {
   int npieces[KIP_NU];
   double start[KIP_NU][KIP_PROGRAM_MAX]; /* s, start[i][0] = 0 */
@@ -24,7 +33,12 @@ typedef struct kip_program {
   /* s: a level change takes this long, linearly from its start time (a
    * muscle's activation time); 0 switches at once. */
   double ramp;
+  /* Not NULL: the levels come from this table instead of the pieces
+   * (owned by the program: kip_program_free). */
+  kip_level_table *table;
 } kip_program;
+
+void kip_program_free(kip_program *p);
 
 /* level_i(t), right-continuous at the switches (continuous with a ramp). */
 double kip_program_level(const kip_program *p, int i, double t);
@@ -38,7 +52,12 @@ typedef struct kip_performer {
   double I_scale[3];                 /* multiplies I1, I2, I3 */
   double flex_amp, flex_t0, flex_t1; /* rad, s, s; amp 0: none */
   double activation_time;            /* s: the program's ramp */
+  double strength; /* the torque limits times this (1: as given) */
 } kip_performer;
+
+/* The bounds of lim times s (s > 0): the polynomials and caps scaled, so
+ * that the sign clipping stays where it was. */
+void kip_limits_scale(kip_limits *lim, double s);
 
 typedef struct kip_sim_opts {
   double t_end;  /* s */
@@ -47,9 +66,12 @@ typedef struct kip_sim_opts {
 } kip_sim_opts;
 
 /* A program file: [initial] phi ... psi_dot (rad, rad/s); [shoulder] and
- * [hip] with `start = ...` (s) and `level = ...`; [simulation] t_end, rate
- * (Hz); optional [performer] I1_scale.. I3_scale, flex_deg, flex_start,
- * flex_end, activation_time (s; sets the program's ramp). */
+ * [hip] with `start = ...` (s) and `level = ...`, or instead [controls]
+ * solution = FILE (a minimum-time solution whose controls, as fractions of
+ * its own limits, become a level table); [simulation] t_end, rate (Hz);
+ * optional [performer] I1_scale.. I3_scale, flex_deg, flex_start,
+ * flex_end, activation_time (s; sets the program's ramp), strength.  The
+ * caller frees p (kip_program_free). */
 int kip_program_read(const char *path, kip_program *p, double X0[KIP_NX],
                      kip_sim_opts *opts, kip_performer *perf);
 
@@ -69,8 +91,7 @@ int kip_simulate_states(const kip_model *m, const kip_limits *lim,
                         const double *times, double (*states)[KIP_NX]);
 
 /* The controls a program applies at state X and time t. */
-void kip_program_controls(const kip_limits *lim, const kip_program *p,
-                          double t, const double X[KIP_NX],
-                          double u[KIP_NU]);
+void kip_program_controls(const kip_limits *lim, const kip_program *p, double t,
+                          const double X[KIP_NX], double u[KIP_NU]);
 
 #endif

@@ -24,9 +24,15 @@ fi
 echo "  validation RMS, swing (one integration):       $(deg "$(meta "$1" rms_all)")"
 echo "  validation RMS, kip-up (one integration):      $(deg "$(meta "$2" rms_all)")"
 echo "  validation RMS, kip-up ($(meta "$3" segments) segments, restarts): $(deg "$(meta "$3" rms_all)")"
-for m in sd2 sd3 direct; do
+# Each solution with its largest joint-stop spring torque, flagged above
+# 200 ft-lb (about the strongest voluntary torque: a spring used as a
+# catapult, which no joint can be).
+for m in sd2 sd3 direct stops200; do
   f=$(dirname "$1")/mintime.$m.sto
-  [ -f "$f" ] && echo "  minimum time, $m: $(meta "$f" tf) s vs 2.16 s measured, terminal error $(meta "$f" terminal_error) (replayed: $(meta "$f" replay_terminal_error))"
-  [ -f "$f" ] && [ -n "$(meta "$f" starts_spread)" ] && echo "    starts: $(meta "$f" starts); $(meta "$f" starts_spread)"
+  [ -f "$f" ] || continue
+  tq=$(meta "$f" stop_torque_max_ftlb | awk '{print $1}')
+  flag=$(awk -v t="$tq" 'BEGIN { if (t > 200.05) print ", OVER 200 ft-lb: no body can" }')
+  echo "  minimum time, $m: $(meta "$f" tf) s vs 2.16 s measured, terminal error $(meta "$f" terminal_error) (replayed: $(meta "$f" replay_terminal_error)); largest stop torque $tq ft-lb$flag"
+  [ -n "$(meta "$f" starts_spread)" ] && echo "    starts: $(meta "$f" starts); $(meta "$f" starts_spread)"
 done
 echo "  sample kip-up duration: $(awk '/^endheader/ {h=1; next} h && NF {t=$1} END {print t}' data/kipup.sto) s (the subject's fastest: 2.16 s)"

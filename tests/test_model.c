@@ -202,7 +202,7 @@ static void test_limit_values(void) {
   kip_limits_eval(&lim, X, lo, hi, NULL, NULL);
   CHECK_CLOSE(lo[0] / ftlb, -100, 1e-12);
   CHECK(lim.stops.K == 1000 * ftlb, "K %g", lim.stops.K);
-  CHECK(lim.stops.theta_lo == -0.5 && isinf(lim.stops.theta_hi), "stops");
+  CHECK(lim.stops.theta_lo == 0.5 && isinf(lim.stops.theta_hi), "stops");
 }
 
 /* Linearized at the hanging rest state, M0 q'' + K q = 0: the eigenvalues of

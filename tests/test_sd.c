@@ -5,8 +5,8 @@
  * (non-zero exit, FILE.best.sto), and what it reports must hold up under
  * the independent replay either way.  Long runs: tests/bench_sd.sh. */
 #include "kip_sto.h"
-#include "kip_testreplay.h"
 #include "kip_test.h"
+#include "kip_testreplay.h"
 #include "kip_testutil.h"
 
 #include <math.h>
@@ -163,11 +163,21 @@ static void check_kipup(const char *method, const char *path, int rc,
 }
 
 /* sd2 and sd3 on the kip-up, run side by side (each is among the longest
- * parts of the suite; tests/bench_sd.sh times them). */
+ * parts of the suite; tests/bench_sd.sh times them).  With the shoulder
+ * stop as printed, Table 1's initial state lies inside the stop, and
+ * steepest descent from the sample's torques stalls in a local minimum of
+ * the terminal error; both start from a kip-up, the direct method's with
+ * every stop torque within 200 ft-lb, as the demo starts them. */
 static void test_kipup_sd2_sd3(void) {
   const char *methods[2] = {"sd2", "sd3"};
-  char out[2][512], rcf[2][512], cmd[4096];
+  char out[2][512], rcf[2][512], cmd[4096], start[512];
   const char *bin = getenv("KIP_BIN");
+  snprintf(start, sizeof start, "%s", kip_test_path("sd_start.sto"));
+  int rc0 = kip_test_run("kip-optimize --method direct --stop-torque-max 200 "
+                         "-o %s 2>/dev/null",
+                         start);
+  CHECK(rc0 == 0, "the start (direct, stop torques <= 200 ft-lb): exit %d",
+        rc0);
   for (int m = 0; m < 2; m++) {
     char name[64];
     snprintf(name, sizeof name, "%s_kipup.sto", methods[m]);
@@ -176,11 +186,12 @@ static void test_kipup_sd2_sd3(void) {
     snprintf(rcf[m], sizeof rcf[m], "%s", kip_test_path(name));
   }
   snprintf(cmd, sizeof cmd,
-           "(%s/kip-optimize --method sd2 -o %s 2>/dev/null; echo $? > %s) & "
-           "(%s/kip-optimize --method sd3 -o %s 2>/dev/null; echo $? > %s) & "
-           "wait",
-           bin && *bin ? bin : "build/rel/bin", out[0], rcf[0],
-           bin && *bin ? bin : "build/rel/bin", out[1], rcf[1]);
+           "(%s/kip-optimize --method sd2 --sd guess=%s -o %s 2>/dev/null; "
+           "echo $? > %s) & "
+           "(%s/kip-optimize --method sd3 --sd guess=%s -o %s 2>/dev/null; "
+           "echo $? > %s) & wait",
+           bin && *bin ? bin : "build/rel/bin", start, out[0], rcf[0],
+           bin && *bin ? bin : "build/rel/bin", start, out[1], rcf[1]);
   CHECK(system(cmd) == 0, "could not run %s", cmd);
   for (int m = 0; m < 2; m++) {
     int rc = -1;

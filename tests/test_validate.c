@@ -30,6 +30,19 @@ static int simulate_at(const char *rate, const char *out) {
                       prog, out);
 }
 
+/* The same without the joint stops: a smooth motion between the program's
+ * switches (a stop's spring is a kink in the acceleration every time its
+ * angle is crossed, which no cubic interpolant follows at its order). */
+static int simulate_smooth_at(const char *rate, const char *out) {
+  char text[1024];
+  snprintf(text, sizeof text, program_text, rate);
+  const char *prog = kip_test_path("smooth.program.ini");
+  kip_test_write_file(prog, text);
+  return kip_test_run(
+      "kip-optimize simulate --exact-model --no-stops --program %s -o %s", prog,
+      out);
+}
+
 /* Max |computed - measured| from the output columns themselves. */
 static double max_error(const char *path, int *ok) {
   kip_sto s;
@@ -44,11 +57,12 @@ static double max_error(const char *path, int *ok) {
   return mx;
 }
 
-static double validate_error(const char *rate) {
+static double validate_error(const char *rate, int stops) {
   const char *motion = kip_test_path("exact.sto");
   const char *out = kip_test_path("exact.validate.sto");
   int ok;
-  if (simulate_at(rate, motion) != 0 ||
+  if ((stops ? simulate_at(rate, motion) : simulate_smooth_at(rate, motion)) !=
+          0 ||
       kip_test_run("kip-validate %s -o %s --rtol 1e-11 --atol 1e-11", motion,
                    out) != 0)
     return INFINITY;
@@ -56,16 +70,17 @@ static double validate_error(const char *rate) {
 }
 
 static void test_exact_data_1khz(void) {
-  double e = validate_error("1000");
+  double e = validate_error("1000", 1);
   printf("  1 kHz: max |phi error| over 2 s = %.3g rad\n", e);
   CHECK(e < 1e-6, "max error %g", e);
 }
 
 /* Cubic Hermite: value error O(h^4), rate error O(h^3); phi integrates
  * the rate error, so halving the sample interval must shrink the error by
- * 2^3 to 2^5. */
+ * 2^3 to 2^5 -- on a smooth motion (the stops' kinks left out, see
+ * simulate_smooth_at). */
 static void test_interpolation_order(void) {
-  double e1 = validate_error("62.1"), e2 = validate_error("124.2");
+  double e1 = validate_error("62.1", 0), e2 = validate_error("124.2", 0);
   double order = log2(e1 / e2);
   printf("  62.1 Hz: %.3g rad, 124.2 Hz: %.3g rad, observed order %.2f\n", e1,
          e2, order);
@@ -73,12 +88,11 @@ static void test_interpolation_order(void) {
   CHECK(order > 3.0 && order < 5.5, "order %g", order);
 }
 
-
 /* A stand-in smoother for this test only (kip-smooth is its own stage):
  * local quadratic least squares over 2m+1 samples, value and rate, with the
  * window clamped at the ends. */
-static void local_quadratic(const double *t, const double *y, size_t n,
-                            int m, double *val, double *rate) {
+static void local_quadratic(const double *t, const double *y, size_t n, int m,
+                            double *val, double *rate) {
   for (size_t i = 0; i < n; i++) {
     size_t lo = i >= (size_t)m ? i - m : 0, hi = i + m < n ? i + m : n - 1;
     double S[5] = {0}, T[3] = {0};
@@ -91,7 +105,8 @@ static void local_quadratic(const double *t, const double *y, size_t n,
       T[2] += y[k] * x * x;
     }
     /* Normal equations [S0 S1 S2; S1 S2 S3; S2 S3 S4] c = T (Cramer). */
-    double M[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
+    double M[3][3] = {
+        {S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
     double det = M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
                  M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
                  M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
@@ -118,7 +133,8 @@ static int noisy_film(const char *motion, double rate_hz, double sigma,
   kip_sto s, f;
   if (kip_sto_read(motion, &s))
     return -1;
-  const char *cols[] = {"time", "phi", "phi_dot", "theta", "theta_dot", "psi", "psi_dot"};
+  const char *cols[] = {"time",      "phi", "phi_dot", "theta",
+                        "theta_dot", "psi", "psi_dot"};
   kip_sto_init(&f, "film", 7, cols);
   double T = kip_sto_at(&s, s.nrows - 1, 0);
   size_t n = (size_t)floor(T * rate_hz) + 1;
@@ -129,8 +145,10 @@ static int noisy_film(const char *motion, double rate_hz, double sigma,
   for (size_t i = 0; i < n; i++)
     t[i] = i / rate_hz;
   for (int a = 0; a < 3; a++) {
-    int ja = kip_sto_col(&s, cols[1 + 2 * a]), jr = kip_sto_col(&s, cols[2 + 2 * a]);
-    double *ya = malloc(sizeof(double) * s.nrows), *ra = malloc(sizeof(double) * s.nrows);
+    int ja = kip_sto_col(&s, cols[1 + 2 * a]),
+        jr = kip_sto_col(&s, cols[2 + 2 * a]);
+    double *ya = malloc(sizeof(double) * s.nrows),
+           *ra = malloc(sizeof(double) * s.nrows);
     for (size_t i = 0; i < s.nrows; i++) {
       ya[i] = kip_sto_at(&s, i, ja);
       ra[i] = kip_sto_at(&s, i, jr);
@@ -147,7 +165,8 @@ static int noisy_film(const char *motion, double rate_hz, double sigma,
     free(ra);
   }
   for (size_t i = 0; i < n; i++) {
-    double row[7] = {t[i], v[0][i], r[0][i], v[1][i], r[1][i], v[2][i], r[2][i]};
+    double row[7] = {t[i],    v[0][i], r[0][i], v[1][i],
+                     r[1][i], v[2][i], r[2][i]};
     kip_sto_append_row(&f, row);
   }
   int st = kip_sto_write(out, &f);
@@ -190,7 +209,8 @@ static void check_restarts(const char *motion, const char *label,
   motion = src;
   for (int rep = 0; rep < 5; rep++) {
     CHECK(noisy_film(motion, 62.1, M_PI / 180, 1000 + rep, film) == 0, "film");
-    CHECK(kip_test_run("kip-validate %s --model %s -o %s", film, model, v1) == 0,
+    CHECK(kip_test_run("kip-validate %s --model %s -o %s", film, model, v1) ==
+              0,
           "no restarts");
     CHECK(kip_test_run("kip-validate %s --model %s -o %s --restart-every 0.4",
                        film, model, v2) == 0,
@@ -229,8 +249,8 @@ static void test_lag_detected(void) {
   }
   agreement a;
   agreement_measure(t, meas, rate, N, comp, 20, N - 1, 0.2, &a);
-  printf("  imposed lag 0.0370 s, reported %.5f s (RMS %.3g -> %.3g)\n",
-         a.lag, a.rms, a.rms_at_lag);
+  printf("  imposed lag 0.0370 s, reported %.5f s (RMS %.3g -> %.3g)\n", a.lag,
+         a.rms, a.rms_at_lag);
   CHECK(fabs(a.lag - 0.037) < 1e-4, "lag %g", a.lag);
   CHECK(a.rms_at_lag < 1e-3 * a.rms, "aligned RMS %g", a.rms_at_lag);
 }
@@ -240,9 +260,11 @@ static void test_lag_detected(void) {
 static void test_friction(void) {
   const char *motion = kip_test_path("fric.sto");
   CHECK(simulate_at("200", motion) == 0, "simulate");
-  const char *a = kip_test_path("fric.none.sto"), *b = kip_test_path("fric.c.sto");
+  const char *a = kip_test_path("fric.none.sto"),
+             *b = kip_test_path("fric.c.sto");
   CHECK(kip_test_run("kip-validate %s -o %s", motion, a) == 0, "none");
-  CHECK(kip_test_run("kip-validate %s -o %s --friction coulomb", motion, b) == 0,
+  CHECK(kip_test_run("kip-validate %s -o %s --friction coulomb", motion, b) ==
+            0,
         "coulomb");
   int ok1, ok2;
   double e0 = max_error(a, &ok1), e1 = max_error(b, &ok2);

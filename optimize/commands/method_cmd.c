@@ -58,6 +58,10 @@ void kip_method_usage(FILE *fp) {
         "                    every node; the header lists its arcs and\n"
         "                    multipliers).  Default: no bound, the thesis's\n"
         "                    model as it stands\n"
+        "  --strength S      the body's torque limits are the limits file's\n"
+        "                    times S (default 1)\n"
+        "  --I-scale a,b,c   the body's inertias I1..I3 are the model's\n"
+        "                    times these (a perturbed performer; default 1)\n"
         "  --threads N       direct: share the mesh intervals' work among N\n"
         "                    threads (default one per CPU; at most 8 are\n"
         "                    used); the result does not depend on N\n"
@@ -132,6 +136,8 @@ enum {
   OPT_GUESS,
   OPT_THREADS,
   OPT_STOP_TORQUE_MAX,
+  OPT_I_SCALE,
+  OPT_STRENGTH,
   OPT_OUT
 };
 static const kip_cli_opt options[] = {
@@ -148,12 +154,16 @@ static const kip_cli_opt options[] = {
     {"--guess", 0, 1, OPT_GUESS},
     {"--threads", 0, 1, OPT_THREADS},
     {"--stop-torque-max", 0, 1, OPT_STOP_TORQUE_MAX},
+    {"--I-scale", 0, 1, OPT_I_SCALE},
+    {"--strength", 0, 1, OPT_STRENGTH},
     {"--out", 'o', 1, OPT_OUT},
     {NULL, 0, 0, 0}};
 
 typedef struct method_args {
   const char *method, *problem, *model, *limits, *bc, *out;
   double stop_torque_max_ftlb; /* NAN: not given */
+  double I_scale[3];
+  double strength;
   const char *starts[DIRECT_MAX_STARTS];
   method_opts mo;
 } method_args;
@@ -184,6 +194,15 @@ static int parse_one(const kip_cli *c, int id, method_args *a) {
   case OPT_THREADS: return kip_cli_int(o, v, 1, 64, &mo->threads);
   case OPT_STOP_TORQUE_MAX:
     return kip_cli_positive(o, v, &a->stop_torque_max_ftlb);
+  case OPT_STRENGTH: return kip_cli_positive(o, v, &a->strength);
+  case OPT_I_SCALE: {
+    int n;
+    int st = kip_cli_doubles(o, v, a->I_scale, 3, &n);
+    if (!st && (n != 3 ||
+                !(a->I_scale[0] > 0 && a->I_scale[1] > 0 && a->I_scale[2] > 0)))
+      st = kip_error(KIP_EUSAGE, "%s '%s': want 3 positive factors", o, v);
+    return st;
+  }
   case OPT_OUT: a->out = v; return KIP_OK;
   case KIP_CLI_OPERAND: return kip_cli_extra_operand(c, v);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
@@ -196,7 +215,9 @@ static int parse_args(int argc, char **argv, method_args *a) {
                      .limits = kip_cli_data("limits.ini"),
                      .bc = kip_cli_data("table1.ini"),
                      .out = "mintime.sto",
-                     .stop_torque_max_ftlb = NAN};
+                     .stop_torque_max_ftlb = NAN,
+                     .I_scale = {1, 1, 1},
+                     .strength = 1};
   kip_cli c;
   kip_cli_init(&c, prog, options, kip_method_usage, argc, argv, 1);
   int st = KIP_OK;
@@ -229,8 +250,9 @@ int kip_method_cmd(int argc, char **argv) {
   ocp p;
   if (!strcmp(problem, "example"))
     ocp_example(&p);
-  else if ((st = ocp_kipup(&p, a.model, a.limits, a.bc)))
+  else if ((st = ocp_kipup_scaled(&p, a.model, a.limits, a.bc, a.I_scale)))
     kip_die(prog, st);
+  p.strength = a.strength;
   if (!isnan(a.stop_torque_max_ftlb) &&
       (st = ocp_bound_stop_torque(&p, a.stop_torque_max_ftlb * KIP_FTLB)))
     kip_die(prog, st);

@@ -11,6 +11,7 @@
 #include "kip_error.h"
 #include "kip_outfile.h"
 #include "kip_simulate.h"
+#include "kip_units.h"
 #include "optimize_cmds.h"
 #include "problem/ocp.h"
 
@@ -32,6 +33,7 @@ enum { NPAR = 5 };
 typedef struct {
   double ramp;         /* s: activation time of the performer */
   double stop_penalty; /* per rad of the deepest joint-stop penetration */
+  double stop_reach;   /* rad: penetration a stop's torque bound allows */
   const kip_model *m;
   const kip_limits *lim;
   double X0[KIP_NX], Xf[KIP_NX];
@@ -92,13 +94,16 @@ static double program_distance(search_ctx *c, const double *q, double *t_best) {
   const kip_stops *sp = &c->m->stops;
   for (int k = 0; k < c->ntimes; k++) {
     const double *X = c->states[k];
-    deepest = fmax(deepest, fmax(sp->theta_lo - X[KIP_THETA],
-                                 X[KIP_THETA] - sp->theta_hi));
-    deepest =
-        fmax(deepest, fmax(sp->psi_lo - X[KIP_PSI], X[KIP_PSI] - sp->psi_hi));
+    double pen[KIP_NSTOPS];
+    kip_stop_penetration(sp, X, pen);
+    for (int s = 0; s < KIP_NSTOPS; s++)
+      deepest = fmax(deepest, pen[s]);
     if (c->times[k] < T_FIRST)
       continue;
-    double d = state_distance(X, c->Xf) + c->stop_penalty * deepest;
+    /* A motion past the stop-torque bound is no candidate: its excess
+     * weighs as much as ten times the distance it could buy. */
+    double d = state_distance(X, c->Xf) + c->stop_penalty * deepest +
+               10 * fmax(0, deepest - c->stop_reach);
     if (d < best) {
       best = d;
       if (t_best)
@@ -239,6 +244,9 @@ static void usage(FILE *fp) {
         "  --activation T   torque levels change over T s (muscle activation)\n"
         "  --stop-penalty W add W times the deepest joint-stop penetration\n"
         "                   (rad) to the distance (default 0)\n"
+        "  --stop-torque-max T  keep every joint stop's spring torque\n"
+        "                   within T ft-lb (a penalty ten times the excess,\n"
+        "                   in rad of penetration; default: no bound)\n"
         "  -o, --out FILE   the program file to write\n"
         "  -v, --verbose    progress on stderr\n",
         fp);
@@ -260,6 +268,7 @@ int kip_search_cmd(int argc, char **argv) {
     OPT_I_SCALE,
     OPT_FLEX,
     OPT_STOP_PENALTY,
+    OPT_STOP_TORQUE_MAX,
     OPT_ACTIVATION,
     OPT_OUT
   };
@@ -270,12 +279,14 @@ int kip_search_cmd(int argc, char **argv) {
       {"--I-scale", 0, 1, OPT_I_SCALE},
       {"--flex", 0, 1, OPT_FLEX},
       {"--stop-penalty", 0, 1, OPT_STOP_PENALTY},
+      {"--stop-torque-max", 0, 1, OPT_STOP_TORQUE_MAX},
       {"--activation", 0, 1, OPT_ACTIVATION},
       {"--out", 'o', 1, OPT_OUT},
       {NULL, 0, 0, 0}};
   const char *bc = kip_cli_data("table1.ini"),
              *model = kip_cli_data("subject.ini"),
              *limits = kip_cli_data("limits.ini"), *out = NULL;
+  double stop_torque_max = INFINITY; /* ft-lb */
   double I_scale[3] = {1, 1, 1}, flex[3] = {0, 0, 0}, stop_penalty = 0,
          activation = 0;
   int id, st = KIP_OK;
@@ -290,6 +301,9 @@ int kip_search_cmd(int argc, char **argv) {
     case OPT_FLEX: st = three_values(c.opt, c.value, flex); break;
     case OPT_ACTIVATION:
       st = kip_cli_double(c.opt, c.value, &activation);
+      break;
+    case OPT_STOP_TORQUE_MAX:
+      st = kip_cli_positive(c.opt, c.value, &stop_torque_max);
       break;
     case OPT_STOP_PENALTY:
       st = kip_cli_double(c.opt, c.value, &stop_penalty);
@@ -311,6 +325,7 @@ int kip_search_cmd(int argc, char **argv) {
   if ((st = kip_cli_load_model(model, limits, I_scale, 1, &m, &lim, &L)) ||
       (st = ocp_read_bc(bc, sc.X0, sc.Xf)))
     kip_die(prog, st);
+  sc.stop_reach = stop_torque_max * KIP_FTLB / m.stops.K;
   sc.ntimes = (int)lround(T_LAST / T_STEP) + 1;
   sc.times = malloc(sizeof(double) * sc.ntimes);
   sc.states = malloc(sizeof(double[KIP_NX]) * sc.ntimes);

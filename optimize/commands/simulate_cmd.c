@@ -3,8 +3,10 @@
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_simulate.h"
+#include "kip_units.h"
 #include "optimize_cmds.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -32,11 +34,57 @@ static void usage(FILE *fp) {
         fp);
 }
 
+/* Each stop's deepest penetration over the rows (the model's own angles,
+ * theta_link and psi_link) and its spring torque, as a solution's header
+ * gives them. */
+static int record_stops(kip_sto *s, const kip_model *m) {
+  int jt = kip_sto_col(s, "theta_link"), jp = kip_sto_col(s, "psi_link");
+  double deepest[KIP_NSTOPS] = {0}, at[KIP_NSTOPS] = {0};
+  for (size_t r = 0; r < s->nrows; r++) {
+    double X[KIP_NX] = {0}, pen[KIP_NSTOPS];
+    X[KIP_THETA] = kip_sto_at(s, r, jt);
+    X[KIP_PSI] = kip_sto_at(s, r, jp);
+    kip_stop_penetration(&m->stops, X, pen);
+    for (int k = 0; k < KIP_NSTOPS; k++)
+      if (pen[k] > deepest[k])
+        deepest[k] = pen[k], at[k] = kip_sto_at(s, r, 0);
+  }
+  char pen[256] = "", tq[256] = "";
+  size_t np = 0, nt = 0;
+  int worst = 0;
+  for (int k = 0; k < KIP_NSTOPS; k++) {
+    if (!isfinite(kip_stop_angle(&m->stops, k)))
+      continue;
+    np += (size_t)snprintf(pen + np, sizeof pen - np, "%s%s %.4f",
+                           np ? ", " : "", kip_stop_names[k], deepest[k]);
+    nt +=
+        (size_t)snprintf(tq + nt, sizeof tq - nt, "%s%s %.2f", nt ? ", " : "",
+                         kip_stop_names[k], m->stops.K * deepest[k] / KIP_FTLB);
+    if (deepest[k] > deepest[worst])
+      worst = k;
+  }
+  int st = kip_sto_set_meta(s, "stop_penetration_rad",
+                            "%s (the largest past each stop)", pen);
+  if (!st)
+    st = kip_sto_set_meta(s, "stop_torque_ftlb", "%s (K times that)", tq);
+  if (!st)
+    st = kip_sto_set_meta(s, "stop_torque_max_ftlb", "%.2f (%s at t = %.3f s)",
+                          m->stops.K * deepest[worst] / KIP_FTLB,
+                          kip_stop_names[worst], at[worst]);
+  return st;
+}
+
 static int write_motion(const char *out_path, kip_sto *s, int argc, char **argv,
-                        const char *program, const char *model,
-                        const char *limits, const kip_performer *pf,
-                        const kip_sim_opts *so, const kip_model *m) {
+                        const char *program, const kip_program *p,
+                        const char *model, const char *limits,
+                        const kip_performer *pf, const kip_sim_opts *so,
+                        const kip_model *m) {
   int st = kip_sto_set_meta(s, "source", "%s", program);
+  if (!st && p->table)
+    st = kip_sto_set_meta(s, "controls",
+                          "the controls of %s, as fractions of its own "
+                          "limits, linear between its rows",
+                          p->table->source);
   if (!st)
     st = kip_sto_set_meta(s, "command", "%s", kip_cli_command_line(argc, argv));
   if (!st)
@@ -57,8 +105,15 @@ static int write_motion(const char *out_path, kip_sto *s, int argc, char **argv,
         pf->I_scale[0], pf->I_scale[1], pf->I_scale[2],
         pf->flex_amp * 180 / 3.14159265358979, pf->flex_t0, pf->flex_t1,
         pf->activation_time);
+  if (!st && pf->strength != 1)
+    st = kip_sto_set_meta(s, "strength",
+                          "%g (the performer's torque limits are the limits "
+                          "file's times this)",
+                          pf->strength);
   if (!st)
     st = kip_sto_set_meta(s, "stops", "%s", m->use_stops ? "on" : "off");
+  if (!st && m->use_stops)
+    st = record_stops(s, m);
   if (!st)
     st = kip_sto_set_meta(s, "units",
                           "time s; angles rad; rates rad/s; accelerations "
@@ -113,7 +168,7 @@ int kip_simulate_cmd(int argc, char **argv) {
   if (st)
     kip_die(prog, st);
   if (exact) {
-    pf = (kip_performer){{1, 1, 1}, 0, 0, 0, 0};
+    pf = (kip_performer){{1, 1, 1}, 0, 0, 0, 0, 1};
     p.ramp = 0;
   }
   kip_model m;
@@ -121,15 +176,17 @@ int kip_simulate_cmd(int argc, char **argv) {
   kip_links L;
   if ((st = kip_cli_load_model(model, limits, pf.I_scale, stops, &m, &lim, &L)))
     kip_die(prog, st);
+  kip_limits_scale(&lim, pf.strength);
   clock_t t0 = clock();
   kip_sto s;
   st = kip_simulate(&m, &lim, &p, X0, &so, &pf, &s);
   if (!st)
-    st =
-        write_motion(out, &s, argc, argv, program, model, limits, &pf, &so, &m);
+    st = write_motion(out, &s, argc, argv, program, &p, model, limits, &pf, &so,
+                      &m);
   kip_progress("%s: %zu rows to %s in %.2f s", prog, s.nrows, out,
                (double)(clock() - t0) / CLOCKS_PER_SEC);
   kip_sto_free(&s);
+  kip_program_free(&p);
   if (st)
     kip_die(prog, st);
   return 0;

@@ -31,10 +31,17 @@ static void kipup_dynamics(const ocp *p, const double *x, const double *u,
   }
 }
 
+/* The limits, times the body's strength (1: the limits as given). */
 static void kipup_bounds(const ocp *p, const double *x, double *lo, double *hi,
                          double *dlo, double *dhi) {
   double DLO[KIP_NU][KIP_NX], DHI[KIP_NU][KIP_NX];
   kip_limits_eval(&p->limits, x, lo, hi, dlo ? DLO : NULL, dhi ? DHI : NULL);
+  double s = p->strength;
+  for (int j = 0; j < KIP_NU; j++) {
+    lo[j] *= s, hi[j] *= s;
+    for (int i = 0; i < KIP_NX; i++)
+      DLO[j][i] *= s, DHI[j][i] *= s;
+  }
   if (dlo)
     memcpy(dlo, DLO, sizeof DLO);
   if (dhi)
@@ -120,6 +127,11 @@ int ocp_bound_stop_torque(ocp *p, double T) {
 
 int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
               const char *bc_file) {
+  return ocp_kipup_scaled(p, model_file, limits_file, bc_file, NULL);
+}
+
+int ocp_kipup_scaled(ocp *p, const char *model_file, const char *limits_file,
+                     const char *bc_file, const double *I_scale) {
   static const char *const xn[KIP_NX] = {"phi",       "phi_dot", "theta",
                                          "theta_dot", "psi",     "psi_dot"};
   memset(p, 0, sizeof *p);
@@ -137,8 +149,9 @@ int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
   p->limits_file = limits_file;
   p->bc_file = bc_file;
   p->stop_torque_max = INFINITY;
+  p->strength = 1;
   kip_links L;
-  int st = kip_cli_load_model(model_file, limits_file, NULL, 1, &p->model,
+  int st = kip_cli_load_model(model_file, limits_file, I_scale, 1, &p->model,
                               &p->limits, &L);
   if (!st)
     st = ocp_read_bc(bc_file, p->x0, p->xf);
@@ -183,6 +196,7 @@ void ocp_example(ocp *p) {
   p->bounds = example_bounds;
   p->tf_guess = 2.5;
   p->stop_torque_max = INFINITY;
+  p->strength = 1;
 }
 
 /* ---- solutions --------------------------------------------------------------
@@ -461,6 +475,11 @@ int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
       kip_cli_record_consts(&out, &p->model.c);
       if (!rst && p->model.use_stops)
         record_stops(&out, p, &ss);
+      if (p->strength != 1)
+        kip_sto_set_meta(&out, "strength",
+                         "%g (the torque limits of %s times this: a body "
+                         "that weak)",
+                         p->strength, p->limits_file);
       kip_sto_set_meta(&out, "units",
                        "time s; angles rad; rates rad/s; "
                        "torques N m");

@@ -40,6 +40,9 @@ struct ocp {
    * bound, the thesis's model as it stands): a path constraint, which
    * with a spring of stiffness K is the state bound of ocp_state_bounds. */
   double stop_torque_max;
+  /* The body's strength: the torque limits are the limits file's times
+   * this (1 as given; the sample's performer is weaker). */
+  double strength;
 };
 
 /* Keep every joint stop's spring torque at most T (N m) along the kip-up:
@@ -60,6 +63,10 @@ void ocp_state_bounds(const ocp *p, double *lo, double *hi);
 int ocp_read_bc(const char *path, double *x0, double *xf);
 int ocp_kipup(ocp *p, const char *model_file, const char *limits_file,
               const char *bc_file);
+/* The same for a body whose inertias I1..I3 are the model's times I_scale
+ * (NULL: 1, 1, 1): the sample's perturbed performer. */
+int ocp_kipup_scaled(ocp *p, const char *model_file, const char *limits_file,
+                     const char *bc_file, const double *I_scale);
 /* The example problem of 3.7.3: x1' = x2, x2' = u, |u| <= 1, (0,0) ->
  * (1,0). */
 void ocp_example(ocp *p);

@@ -724,6 +724,8 @@ int sd_initial_guess(const ocp *p, const sd_params *sp, int n, double *tfp,
       v[k * nu + i] =
           st ? 0.5 : kip_program_level(&prog, i, scale * tf * k / n);
     }
+  if (!st)
+    kip_program_free(&prog);
   if (st)
     snprintf(what, cap,
              "level 0.5 of the range everywhere (%s unreadable: "

@@ -77,8 +77,10 @@ if "$D" "$d/kipup.json" -o "$d/kipup.angles.sto" --overlay "$d/kipup.pdf" \
   # At the end of the kip the arm folds along the torso.  The torso tape
   # runs beside the shoulder-hip line, toward the back (scene.ini's
   # torso_tape_offset), so the arm hides it only in the few frames where
-  # the torso swings past the arm line to the back: at least 95 % valid.
-  if [ "$4" -ge 133 ] && [ "$5" -eq 139 ]; then
+  # the torso swings past the arm line to the back: at least 95 % valid,
+  # of every frame the truth has.
+  frames=$(awk '/^endheader/ { h = NR } END { print NR - h - 1 }' data/kipup.take.truth.sto)
+  if [ "$5" -eq "$frames" ] && [ "$4" -ge $(( (95 * frames + 99) / 100 )) ]; then
     pass kipup_valid_frames
   else
     fail kipup_valid_frames "$4 of $5 frames valid"

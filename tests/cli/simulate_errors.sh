@@ -5,7 +5,7 @@ mkdir -p "$d"
 out=$d/motion.sto
 S="$KIP_BIN/kip-optimize simulate"
 
-sed 's/^level = 0.2567, 1.0000/level = 0.2567, 1.5/' data/kipup.program.ini >"$d/level.ini"
+sed 's/^level = 0.3515, 0.3365, 0.3515, 0.3365, 0.3515/level = 0.3515, 1.5, 0.3515, 0.3365, 0.3515/' data/swing.program.ini >"$d/level.ini"
 expect_refusal level_out_of_range 1 "level.ini:[0-9]+: shoulder level 1.5 outside" "$out" -- \
   $S --program "$d/level.ini" -o "$out"
 sed 's/^phi_dot .*$//' data/kipup.program.ini >"$d/missing.ini"

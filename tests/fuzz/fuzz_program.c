@@ -30,5 +30,6 @@ KIP_FUZZ_TARGET(program) {
       kip_fuzz_require(lv >= 0 && lv <= 1, "levels in [0, 1]");
     }
   }
+  kip_program_free(&p);
   return 0;
 }
