@@ -31,10 +31,12 @@ static int col(const kip_sto *s, const char *name) {
 
 /* Every row's controls within that row's limit columns, up to the linear
  * interpolation of a curved limit between nodes: a control that follows
- * its limit is exact at the nodes (2.2 ms apart) and the chord of S(x(t))
- * between them misses by about h^2/8 S''(t), a few 0.01 N m where the
- * angles accelerate fastest (LIMIT_SLACK). */
-#define LIMIT_SLACK 0.05 /* N m */
+ * its limit is exact at the nodes (about 2 ms apart) and the chord of
+ * S(x(t)) between them misses by about h^2/8 S''(t).  S'' is largest in a
+ * joint stop, where the spring accelerates the angle by up to some
+ * 1000 rad/s^2: S''(t) = S'(x) x'' + S''(x) x'^2 ~ 1e5 N m/s^2, and the
+ * chord misses by up to 0.07 N m (LIMIT_SLACK). */
+#define LIMIT_SLACK 0.1 /* N m */
 static double worst_violation(const kip_sto *s, int nu) {
   static const char *u[2] = {"u1", "u2"}, *lo[2] = {"u1_lo", "u2_lo"},
                     *hi[2] = {"u1_hi", "u2_hi"};

@@ -58,6 +58,9 @@ void kip_method_usage(FILE *fp) {
         "                    every node; the header lists its arcs and\n"
         "                    multipliers).  Default: no bound, the thesis's\n"
         "                    model as it stands\n"
+        "  --uncertainty FILE  direct: the inputs' stated sd for the error\n"
+        "                    bar tf_sd (default: inertias 5 %, masses 3 %,\n"
+        "                    limits 10 %, ...; see data/uncertainty.ini)\n"
         "  --strength S      the body's torque limits are the limits file's\n"
         "                    times S (default 1)\n"
         "  --I-scale a,b,c   the body's inertias I1..I3 are the model's\n"
@@ -138,6 +141,7 @@ enum {
   OPT_STOP_TORQUE_MAX,
   OPT_I_SCALE,
   OPT_STRENGTH,
+  OPT_UNCERTAINTY,
   OPT_OUT
 };
 static const kip_cli_opt options[] = {
@@ -156,6 +160,7 @@ static const kip_cli_opt options[] = {
     {"--stop-torque-max", 0, 1, OPT_STOP_TORQUE_MAX},
     {"--I-scale", 0, 1, OPT_I_SCALE},
     {"--strength", 0, 1, OPT_STRENGTH},
+    {"--uncertainty", 0, 1, OPT_UNCERTAINTY},
     {"--out", 'o', 1, OPT_OUT},
     {NULL, 0, 0, 0}};
 
@@ -195,6 +200,7 @@ static int parse_one(const kip_cli *c, int id, method_args *a) {
   case OPT_STOP_TORQUE_MAX:
     return kip_cli_positive(o, v, &a->stop_torque_max_ftlb);
   case OPT_STRENGTH: return kip_cli_positive(o, v, &a->strength);
+  case OPT_UNCERTAINTY: mo->uncertainty = v; return KIP_OK;
   case OPT_I_SCALE: {
     int n;
     int st = kip_cli_doubles(o, v, a->I_scale, 3, &n);
@@ -264,6 +270,9 @@ int kip_method_cmd(int argc, char **argv) {
   ocp_solution initial = {0}, feasible = {0};
   mo.initial = &initial;
   mo.feasible = &feasible;
+  static ocp_sens sens; /* 6 kB: not on the stack */
+  sens.n = 0;
+  mo.sens = &sens;
   double t0 = ocp_wall_time();
   int mst = fn(&p, &mo, &sol, &hist, &notes);
   double wall = ocp_wall_time() - t0;
@@ -280,6 +289,15 @@ int kip_method_cmd(int argc, char **argv) {
   int have_best = sol.n > 0 && !st;
   if (!st && !mst)
     st = write_side_solutions(out, &p, &initial, &feasible, method, cmd);
+  if (!st && !mst && sens.n) {
+    char sens_path[1024];
+    ocp_sibling_path(out, "sensitivities", sens_path, sizeof sens_path);
+    /* (not .sto: a table of inputs, not a series in time) */
+    size_t len = strlen(sens_path);
+    if (len > 4 && !strcmp(sens_path + len - 4, ".sto"))
+      strcpy(sens_path + len - 4, ".tsv");
+    st = ocp_sens_write(sens_path, &sens, out, cmd);
+  }
   ocp_solution_free(&initial);
   ocp_solution_free(&feasible);
   ocp_solution_free(&sol);

@@ -23,6 +23,7 @@
 #include "direct_nlp.h"
 #include "direct_par.h"
 #include "direct_refine.h"
+#include "direct_sens.h"
 #include "direct_smooth.h"
 #include "direct_starts.h"
 #include "kip_cli.h"
@@ -94,7 +95,7 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.h_max = 2e-3;
   c.max_meshes = 12;
   c.max_nodes = 12000;
-  c.shooting = direct_smooth_applies(p);
+  c.shooting = direct_smooth_applies(p) && !getenv("KIP_NO_SHOOT");
   /* Intervals integrated at the replay's rtol, 1e-10; the defects then
    * carry ~1e-9 of integration noise, so 1e-8 is the tightest feasibility
    * IPOPT can certify, and its overall (scaled) tolerance cannot be below
@@ -532,6 +533,31 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
   return certify(p, d, c, ms, nmesh, notes);
 }
 
+/* tf_sd= and tf_sensitivities=: t_f's error bar from the optimum's
+ * costates and multipliers (direct_sens.h). */
+static int note_sensitivities(const ocp *p, const direct_point *d,
+                              const method_opts *o, ocp_notes *notes) {
+  direct_uncertainty u;
+  direct_sens s;
+  int st = o->uncertainty ? direct_uncertainty_read(o->uncertainty, &u)
+                          : (direct_uncertainty_default(&u), KIP_OK);
+  if (!st)
+    st = direct_sensitivities(p, d, &u, &s);
+  if (!st && o->sens)
+    *o->sens = s;
+  if (!st) {
+    direct_sens_notes(&s, d->tf, notes);
+    ocp_note(notes, "uncertainty",
+             "%s: inertias %g %%, masses %g %%, lengths %g %%, centres of "
+             "mass %g %%, limit coefficients and caps %g %%, K %g %% (one "
+             "sd each), boundary values in rad and rad/s",
+             u.source ? u.source : "the defaults", 100 * u.inertia,
+             100 * u.mass, 100 * u.length, 100 * u.cg, 100 * u.limits,
+             100 * u.K);
+  }
+  return st;
+}
+
 /* ---- the method
  * ------------------------------------------------------------------ */
 
@@ -821,6 +847,8 @@ int direct_from_start(const ocp *p, const method_opts *o, ocp_solution *sol,
       }
     }
   }
+  if (!st && converged && !strcmp(p->name, "kipup"))
+    st = note_sensitivities(p, &best, o, notes);
   direct_ms_free(shoot);
   direct_point_free(&d);
   direct_point_free(&best);

@@ -28,6 +28,12 @@ typedef struct method_opts {
   int nstarts;
   int threads; /* direct: threads for the shooting intervals (0: one per
                   online CPU, at most DIRECT_PAR_MAX_THREADS) */
+  /* direct, kip-up: the stated input uncertainties for tf_sd (an INI file;
+   * NULL: the defaults of direct_sens.h) */
+  const char *uncertainty;
+  /* direct, kip-up: filled with t_f's sensitivities when not NULL (the
+   * caller writes them beside the solution) */
+  ocp_sens *sens;
 } method_opts;
 
 typedef int (*method_fn)(const ocp *p, const method_opts *o, ocp_solution *sol,

@@ -7,6 +7,7 @@
 #include "kip_hermite.h"
 #include "kip_ini.h"
 #include "kip_ode.h"
+#include "kip_outfile.h"
 #include "kip_sto.h"
 
 #include <math.h>
@@ -150,9 +151,8 @@ int ocp_kipup_scaled(ocp *p, const char *model_file, const char *limits_file,
   p->bc_file = bc_file;
   p->stop_torque_max = INFINITY;
   p->strength = 1;
-  kip_links L;
   int st = kip_cli_load_model(model_file, limits_file, I_scale, 1, &p->model,
-                              &p->limits, &L);
+                              &p->limits, &p->links);
   if (!st)
     st = ocp_read_bc(bc_file, p->x0, p->xf);
   return st;
@@ -492,6 +492,28 @@ int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
   }
   kip_sto_free(&out);
   return st;
+}
+
+/* ---- sensitivities ------------------------------------------------------ */
+
+int ocp_sens_write(const char *path, const ocp_sens *s, const char *solution,
+                   const char *command) {
+  kip_outfile out;
+  int st = kip_outfile_open(&out, path);
+  if (st)
+    return st;
+  fprintf(out.fp,
+          "# dt_f/dp of %s for every input p, from the optimum's costates and "
+          "multipliers (first order); sd is p's stated uncertainty, and "
+          "contribution_s = |dt_f/dp| sd.  tf_sd = %.6g s.\n# %s\n",
+          solution, s->tf_sd, command);
+  fputs("name\tunit\tvalue\tsd\tdtf_dp\tcontribution_s\n", out.fp);
+  for (int k = 0; k < s->n; k++) {
+    const ocp_sens_item *it = &s->item[k];
+    fprintf(out.fp, "%s\t%s\t%.10g\t%.6g\t%.8g\t%.6g\n", it->name, it->unit,
+            it->value, it->sd, it->dtf, fabs(it->dtf * it->sd));
+  }
+  return kip_outfile_commit(&out);
 }
 
 /* ---- history

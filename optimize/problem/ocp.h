@@ -35,6 +35,7 @@ struct ocp {
   /* kip-up only */
   kip_model model;
   kip_limits limits;
+  kip_links links; /* the model's links, from which model.c was computed */
   const char *model_file, *limits_file, *bc_file;
   /* The largest spring torque a joint stop may carry (N m; INFINITY: no
    * bound, the thesis's model as it stands): a path constraint, which
@@ -151,6 +152,26 @@ int ocp_stops_along(const ocp *p, const ocp_solution *s, double rtol,
                     ocp_stop_stats *ss, double *x_end);
 /* The largest spring torque (N m), on the replay or at the nodes. */
 double ocp_stop_torque_max(const ocp_stop_stats *ss, int replay);
+
+/* How t_f depends on each input of the model at a solution, with the
+ * inputs' stated sd (the direct method's error bar; direct_sens.h). */
+enum { OCP_SENS_MAX = 48 };
+typedef struct ocp_sens_item {
+  char name[48];    /* "shoulder upper c0", "I2", "x0 phi_dot", ... */
+  const char *unit; /* of the value and of sd */
+  double value;     /* the input's value (SI) */
+  double dtf;       /* dt_f/dp, s per unit */
+  double sd;        /* its stated sd (SI), 0 when none */
+} ocp_sens_item;
+typedef struct ocp_sens {
+  int n;
+  ocp_sens_item item[OCP_SENS_MAX];
+  double tf_sd; /* s: sqrt(sum (dtf sd)^2) */
+} ocp_sens;
+/* The table as tab-separated text: name, unit, value, sd, dtf_dp,
+ * contribution_s (|dtf_dp| sd), with a header naming the solution. */
+int ocp_sens_write(const char *path, const ocp_sens *s, const char *solution,
+                   const char *command);
 
 /* A solution file (mintime.sto of any method) as a starting guess: its
  * t_f, and its states and controls interpolated linearly at any time

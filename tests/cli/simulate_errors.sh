@@ -11,7 +11,7 @@ expect_refusal level_out_of_range 1 "level.ini:[0-9]+: shoulder level 1.5 outsid
 sed 's/^phi_dot .*$//' data/kipup.program.ini >"$d/missing.ini"
 expect_refusal missing_initial 1 "missing.ini: missing key 'initial.phi_dot'" "$out" -- \
   $S --program "$d/missing.ini" -o "$out"
-printf 'typo_key = 3\n' | cat data/kipup.program.ini - >"$d/typo.ini"
+printf 'typo_key = 3\n' | cat data/swing.program.ini - >"$d/typo.ini"
 expect_refusal unknown_key 1 "typo.ini:[0-9]+: unknown key 'performer.typo_key'" "$out" -- \
   $S --program "$d/typo.ini" -o "$out"
 sed 's/^lower = -90, 15, 5 .*$/lower = 190, 15, 5/' data/limits.ini >"$d/limits.ini"
