@@ -223,186 +223,227 @@ static void f1_candidate(f1_run *r, int n_new) {
     }
 }
 
-int sd1_method(const ocp *p, const method_opts *o, ocp_solution *sol,
-               ocp_history *hist, ocp_notes *notes) {
-  double wall0 = ocp_wall_time();
-  f1_run r;
-  int st = f1_setup(&r, p, o, notes);
-  /* Only a nominal that was set up and integrated is an iterate to keep. */
-  int have_nominal = !st;
-  int max_iter = o->max_iter > 0 ? o->max_iter : r.sp.max_iter;
-  int iter = 0, converged = 0, rejected = 0, still = 0, nmask = 0;
-  int frozen = 0;
-  double W = 0, b = 0, cond = 0, cond_max = 0, dtf = 0, n_min = INFINITY,
-         n_max = 0;
-  double nu_[OCP_MAXX] = {0}, nub[OCP_MAXX] = {0}, nu_acc[OCP_MAXX] = {0};
-  double e2 = st ? INFINITY : err_norm2(&r.nom);
-  double tol2 = r.sp.err_tol * r.sp.err_tol;
-  if (!st)
-    st = ocp_history_add(hist, 0, r.nom.tf, sd_terminal(&r.nom, NULL), r.nom.tf,
-                         0, ocp_wall_time() - wall0);
-  while (!st && iter < max_iter) {
-    if ((st = sd_infl_compute(&r.nom, 1, r.sp.rtol_b, &r.inf)))
-      break;
-    nmask = sd_arcs_mask(&r.nom, r.base);
-    if (iter == 0) {
-      /* W and b so that the first plain steps are du0 and da0: du scales
-       * with |R^T f_u| |xi| / W, dt_f with 1/b. */
-      double gm = 0, xi[OCP_MAXX];
-      sd_terminal(&r.nom, xi);
-      for (int q = 0; q < (r.nom.n + 1) * p->nu; q++) {
-        double s = 0;
-        for (int j = 0; j < p->nx; j++)
-          s += r.inf.c[q * p->nx + j] * xi[j];
-        gm = fmax(gm, fabs(s));
-      }
-      W = gm > 0 ? gm / r.sp.du0 : 1;
-      b = 1 / r.sp.da0;
-    }
-    int accepted = 0, dn = 0;
-    for (int tries = 0; tries < 40 && !accepted && !st; tries++) {
-      if ((st = f1_step(&r, W, b, nu_, nub, &dtf, &dn, &cond)))
-        break;
-      cond_max = fmax(cond_max, cond);
-      int n_new = r.nom.n + dn;
-      f1_candidate(&r, n_new);
-      int fst = r.trial.n != n_new ? sd_traj_resize(&r.trial, n_new) : 0;
-      if (!fst)
-        fst = sd_forward(&r.trial, n_new * r.H, r.rule, r.v);
-      double e2n = fst ? INFINITY : err_norm2(&r.trial);
-      if (e2n < e2 || (e2n <= tol2 && isfinite(e2n))) {
-        accepted = 1;
-        if ((st = sd_traj_copy(&r.nom, &r.trial)))
-          break;
-        e2 = e2n;
-        memcpy(nu_acc, nub, sizeof nu_acc);
-        W /= r.sp.grow;
-        b /= r.sp.grow;
-        r.e = fmin(r.sp.e1, r.e * r.sp.grow);
-      } else {
-        rejected++;
-        W *= r.sp.shrink;
-        b *= r.sp.shrink;
-        r.e /= r.sp.shrink;
-      }
-    }
-    if (st)
-      break;
-    iter++;
-    if (!accepted) {
-      st = kip_error(KIP_ENUMERIC,
-                     "sd1: no step lowers the terminal error any more (W = "
-                     "%.3g, b = %.3g after 40 reductions): stalled at t_f "
-                     "%.5g s, terminal error %.3g",
-                     W, b, r.nom.tf, sd_terminal(&r.nom, NULL));
-      break;
-    }
-    n_min = fmin(n_min, r.nom.n);
-    n_max = fmax(n_max, r.nom.n);
-    double err = sd_terminal(&r.nom, NULL);
-    st = ocp_history_add(hist, iter, r.nom.tf, err, r.nom.tf, dtf,
-                         ocp_wall_time() - wall0);
-    if (o->verbose && (iter % 10 == 0 || iter < 5))
-      kip_progress("sd1: iter %d  tf %.6f  err %.3e  dtf %.3g  W %.3g  "
-                   "b %.3g  cond %.3g  improvable %d  H(tf) %.3g",
-                   iter, r.nom.tf, err, dtf, W, b, cond, nmask, -b * dtf);
-    /* Converged when the terminal error is within tolerance, t_f has not
-     * moved by a grid step for settle_iter iterations and the
-     * transversality condition H(t_f) = 1 + nu^T f(t_f) = -b dt_f = 0
-     * holds to H_TOL (dt_f alone says little: a large b makes it small). */
-    still =
-        err <= r.sp.err_tol && dn == 0 && fabs(b * dtf) < H_TOL ? still + 1 : 0;
-    if (still >= r.sp.settle_iter) {
-      converged = 1;
-      break;
-    }
-    /* The stall the whole-step rule runs into: dt_f stays below half a
-     * step (no change), or a step of t_f raises the error and is refused;
-     * W and b cycle and nothing moves. */
-    frozen = dn == 0 ? frozen + 1 : 0;
-    if (frozen >= STALL_ITER) {
-      st = kip_error(KIP_ENUMERIC,
+/* ---- the iteration, step by step ------------------------------------------
+ */
+
+/* The loop's bookkeeping, beside the run's state in f1_run. */
+typedef struct f1_loop {
+  int max_iter, iter, converged, rejected, still, nmask, frozen, dn;
+  double W, b, cond, cond_max, dtf, n_min, n_max;
+  double nu_[OCP_MAXX], nub[OCP_MAXX], nu_acc[OCP_MAXX];
+  double e2, tol2, wall0;
+} f1_loop;
+
+/* W and b so that the first plain steps are du0 and da0: du scales with
+ * |R^T f_u| |xi| / W, dt_f with 1/b. */
+static void f1_first_weights(const f1_run *r, f1_loop *L) {
+  const ocp *p = r->p;
+  double gm = 0, xi[OCP_MAXX];
+  sd_terminal(&r->nom, xi);
+  for (int q = 0; q < (r->nom.n + 1) * p->nu; q++) {
+    double s = 0;
+    for (int j = 0; j < p->nx; j++)
+      s += r->inf.c[q * p->nx + j] * xi[j];
+    gm = fmax(gm, fabs(s));
+  }
+  L->W = gm > 0 ? gm / r->sp.du0 : 1;
+  L->b = 1 / r->sp.da0;
+}
+
+/* One trial at the present W and b: the step, its candidate on the grid
+ * it extends or truncates to, the forward pass; accepted when it lowers
+ * the terminal error (or meets the tolerance). */
+static int f1_try(f1_run *r, f1_loop *L, int *accepted) {
+  int st = f1_step(r, L->W, L->b, L->nu_, L->nub, &L->dtf, &L->dn, &L->cond);
+  if (st)
+    return st;
+  L->cond_max = fmax(L->cond_max, L->cond);
+  int n_new = r->nom.n + L->dn;
+  f1_candidate(r, n_new);
+  int fst = r->trial.n != n_new ? sd_traj_resize(&r->trial, n_new) : 0;
+  if (!fst)
+    fst = sd_forward(&r->trial, n_new * r->H, r->rule, r->v);
+  double e2n = fst ? INFINITY : err_norm2(&r->trial);
+  if (e2n < L->e2 || (e2n <= L->tol2 && isfinite(e2n))) {
+    *accepted = 1;
+    if ((st = sd_traj_copy(&r->nom, &r->trial)))
+      return st;
+    L->e2 = e2n;
+    memcpy(L->nu_acc, L->nub, sizeof L->nu_acc);
+    L->W /= r->sp.grow;
+    L->b /= r->sp.grow;
+    r->e = fmin(r->sp.e1, r->e * r->sp.grow);
+  } else {
+    L->rejected++;
+    L->W *= r->sp.shrink;
+    L->b *= r->sp.shrink;
+    r->e /= r->sp.shrink;
+  }
+  return KIP_OK;
+}
+
+/* Converged when the terminal error is within tolerance, t_f has not moved
+ * by a grid step for settle_iter iterations and the transversality
+ * condition H(t_f) = 1 + nu^T f(t_f) = -b dt_f = 0 holds to H_TOL (dt_f
+ * alone says little: a large b makes it small).  Stalled when the
+ * whole-step rule freezes t_f: dt_f stays below half a step, or a step of
+ * t_f raises the error and is refused; W and b cycle and nothing moves. */
+static int f1_tests(const f1_run *r, f1_loop *L, double err, int *done) {
+  L->still = err <= r->sp.err_tol && L->dn == 0 && fabs(L->b * L->dtf) < H_TOL
+                 ? L->still + 1
+                 : 0;
+  if (L->still >= r->sp.settle_iter) {
+    L->converged = *done = 1;
+    return KIP_OK;
+  }
+  L->frozen = L->dn == 0 ? L->frozen + 1 : 0;
+  if (L->frozen >= STALL_ITER)
+    return kip_error(KIP_ENUMERIC,
                      "sd1: stalled: t_f has not changed by a grid step "
                      "(%.3g ms) in %d iterations (t_f %.5g s, terminal "
                      "error %.3g, H(t_f) = %.3g, %d improvable nodes, "
                      "condition of IM + f f^T/b %.3g)",
-                     1e3 * r.H, STALL_ITER, r.nom.tf, err, -b * dtf, nmask,
-                     cond);
-      break;
-    }
-  }
-  double wall = ocp_wall_time() - wall0;
-  int export = have_nominal && r.nom.n > 0 && r.nom.x;
-  double *lam = export ? malloc(sizeof(double) * (r.nom.n + 1) * p->nx) : NULL;
-  if (export && !lam && !st)
-    st = kip_error(KIP_ESYSTEM, "out of memory");
-  int fst = st;
+                     1e3 * r->H, STALL_ITER, r->nom.tf, err, -L->b * L->dtf,
+                     L->nmask, L->cond);
+  return KIP_OK;
+}
+
+/* One iteration: backward pass, up to 40 trials, the record, the tests. */
+static int f1_iterate(f1_run *r, f1_loop *L, const method_opts *o,
+                      ocp_history *hist, int *done) {
+  int st = sd_infl_compute(&r->nom, 1, r->sp.rtol_b, &r->inf);
+  if (st)
+    return st;
+  L->nmask = sd_arcs_mask(&r->nom, r->base);
+  if (L->iter == 0)
+    f1_first_weights(r, L);
+  int accepted = 0;
+  L->dn = 0;
+  for (int tries = 0; tries < 40 && !accepted && !st; tries++)
+    st = f1_try(r, L, &accepted);
+  if (st)
+    return st;
+  L->iter++;
+  if (!accepted)
+    return kip_error(KIP_ENUMERIC,
+                     "sd1: no step lowers the terminal error any more (W = "
+                     "%.3g, b = %.3g after 40 reductions): stalled at t_f "
+                     "%.5g s, terminal error %.3g",
+                     L->W, L->b, r->nom.tf, sd_terminal(&r->nom, NULL));
+  L->n_min = fmin(L->n_min, r->nom.n);
+  L->n_max = fmax(L->n_max, r->nom.n);
+  double err = sd_terminal(&r->nom, NULL);
+  if ((st = ocp_history_add(hist, L->iter, r->nom.tf, err, r->nom.tf, L->dtf,
+                            ocp_wall_time() - L->wall0)))
+    return st;
+  if (o->verbose && (L->iter % 10 == 0 || L->iter < 5))
+    kip_progress("sd1: iter %d  tf %.6f  err %.3e  dtf %.3g  W %.3g  "
+                 "b %.3g  cond %.3g  improvable %d  H(tf) %.3g",
+                 L->iter, r->nom.tf, err, L->dtf, L->W, L->b, L->cond, L->nmask,
+                 -L->b * L->dtf);
+  return f1_tests(r, L, err, done);
+}
+
+/* What the solution's header says of how it was found. */
+static void f1_notes(const f1_run *r, const f1_loop *L, double wall, double Hf,
+                     double diff, double rerr, ocp_notes *notes) {
+  const ocp *p = r->p;
+  char buf[1024];
+  ocp_note(notes, "formulation",
+           "1: cost t_f; terminal errors reduced by dx^P = -e xi with the "
+           "multiplier nu (3.8.12-3.8.20); t_f changed by extending or "
+           "truncating the trajectory in whole grid steps; improvements "
+           "on free arcs and junctions only, corner points regenerated "
+           "in the forward pass");
+  ocp_note(notes, "e_i", "%g for every state", r->sp.e1);
+  ocp_note(notes, "W_b",
+           "W = %.4g, b = %.4g at the end (first steps "
+           "du0 = %g N m, dt_f 1/b = %g s; x%g after a "
+           "failure, /%g after a success); %d rejected "
+           "steps; largest condition number of IM + f f^T/b "
+           "%.3g",
+           L->W, L->b, r->sp.du0, r->sp.da0, r->sp.shrink, r->sp.grow,
+           L->rejected, L->cond_max);
+  ocp_note(notes, "transversality",
+           "H(t_f) = 1 + nu^T f(t_f) = %.4g at "
+           "the end (0 at a minimum-time "
+           "solution)",
+           Hf);
+  sd_note_arcs(p, &r->nom, notes);
+  ocp_note(notes, "grid",
+           "fixed step %.4g ms; %d intervals at the end "
+           "(%g to %g during the run); forward pass "
+           "Dormand-Prince 5(4), local error < 1e-11",
+           1e3 * r->H, r->nom.n, L->n_min, L->n_max);
+  ocp_note(notes, "forward_check",
+           "the pass vs CVODES BDF rtol 1e-10 on the same control: max "
+           "state difference at t_f %.3g; replayed terminal error %.3g",
+           diff, rerr);
+  if (ocp_records_clock())
+    ocp_note(notes, "timing", "%.4f s per iteration",
+             L->iter ? wall / L->iter : 0);
+  sd_params_describe(&r->sp, buf, sizeof buf);
+  ocp_note(notes, "sd_params", "%s", buf);
+  ocp_note(notes, "switching",
+           "lam^T B_i with lam = R nu (u_i = lo where "
+           "> 0, hi where < 0)");
+  ocp_note(notes, "history_step",
+           "dt_f of the accepted step (s); cost "
+           "column = t_f");
+}
+
+/* The solution is the nominal, with the switching functions lam = R nu (nu
+ * of the last accepted step: the costate at t_f of the minimum-time
+ * problem, H = 1 + nu^T f(t_f) -> 0 at convergence), R recomputed for the
+ * final nominal; st is the loop's. */
+static int f1_finish(f1_run *r, const f1_loop *L, int st, ocp_solution *sol,
+                     ocp_notes *notes) {
+  const ocp *p = r->p;
+  double wall = ocp_wall_time() - L->wall0;
+  double *lam = malloc(sizeof(double) * (r->nom.n + 1) * p->nx);
+  if (!lam)
+    return st ? st : kip_error(KIP_ESYSTEM, "out of memory");
   char msg[1024];
   snprintf(msg, sizeof msg, "%s", kip_error_message());
-  if (export) {
-    /* Switching functions lam = R nu (nu of the last accepted step): nu is
-     * the costate at t_f of the minimum-time problem (H = 1 + nu^T f(t_f)
-     * -> 0 at convergence).  R is recomputed for the final nominal. */
-    int gst = lam ? sd_infl_compute(&r.nom, 1, r.sp.rtol_b, &r.inf) : 1;
-    if (!gst)
-      for (int k = 0; k <= r.nom.n; k++)
-        sd_infl_lambda(&r.inf, k, nu_acc, lam + k * p->nx);
-    sd_export(&r.nom, gst ? NULL : lam, iter, converged, sol);
-    free(lam);
-    double diff = NAN, rerr = NAN, Hf = 1;
-    for (int j = 0; j < p->nx; j++)
-      Hf += nu_acc[j] * r.nom.f[r.nom.n * p->nx + j];
-    sd_verify(&r.nom, 1e-10, &diff, &rerr);
-    char buf[1024];
-    ocp_note(notes, "formulation",
-             "1: cost t_f; terminal errors reduced by dx^P = -e xi with the "
-             "multiplier nu (3.8.12-3.8.20); t_f changed by extending or "
-             "truncating the trajectory in whole grid steps; improvements "
-             "on free arcs and junctions only, corner points regenerated "
-             "in the forward pass");
-    ocp_note(notes, "e_i", "%g for every state", r.sp.e1);
-    ocp_note(notes, "W_b",
-             "W = %.4g, b = %.4g at the end (first steps "
-             "du0 = %g N m, dt_f 1/b = %g s; x%g after a "
-             "failure, /%g after a success); %d rejected "
-             "steps; largest condition number of IM + f f^T/b "
-             "%.3g",
-             W, b, r.sp.du0, r.sp.da0, r.sp.shrink, r.sp.grow, rejected,
-             cond_max);
-    ocp_note(notes, "transversality",
-             "H(t_f) = 1 + nu^T f(t_f) = %.4g at "
-             "the end (0 at a minimum-time "
-             "solution)",
-             Hf);
-    sd_note_arcs(p, &r.nom, notes);
-    ocp_note(notes, "grid",
-             "fixed step %.4g ms; %d intervals at the end "
-             "(%g to %g during the run); forward pass "
-             "Dormand-Prince 5(4), local error < 1e-11",
-             1e3 * r.H, r.nom.n, n_min, n_max);
-    ocp_note(notes, "forward_check",
-             "the pass vs CVODES BDF rtol 1e-10 on the same control: max "
-             "state difference at t_f %.3g; replayed terminal error %.3g",
-             diff, rerr);
-    if (ocp_records_clock())
-      ocp_note(notes, "timing", "%.4f s per iteration", iter ? wall / iter : 0);
-    sd_params_describe(&r.sp, buf, sizeof buf);
-    ocp_note(notes, "sd_params", "%s", buf);
-    ocp_note(notes, "switching",
-             "lam^T B_i with lam = R nu (u_i = lo where "
-             "> 0, hi where < 0)");
-    ocp_note(notes, "history_step",
-             "dt_f of the accepted step (s); cost "
-             "column = t_f");
-  }
+  int gst = sd_infl_compute(&r->nom, 1, r->sp.rtol_b, &r->inf);
+  if (!gst)
+    for (int k = 0; k <= r->nom.n; k++)
+      sd_infl_lambda(&r->inf, k, L->nu_acc, lam + k * p->nx);
+  sd_export(&r->nom, gst ? NULL : lam, L->iter, L->converged, sol);
+  free(lam);
+  double diff = NAN, rerr = NAN, Hf = 1;
+  for (int j = 0; j < p->nx; j++)
+    Hf += L->nu_acc[j] * r->nom.f[r->nom.n * p->nx + j];
+  sd_verify(&r->nom, 1e-10, &diff, &rerr);
+  f1_notes(r, L, wall, Hf, diff, rerr, notes);
+  return st ? kip_error(st, "%s", msg) : KIP_OK;
+}
+
+int sd1_method(const ocp *p, const method_opts *o, ocp_solution *sol,
+               ocp_history *hist, ocp_notes *notes) {
+  f1_loop L = {.n_min = INFINITY, .wall0 = ocp_wall_time()};
+  f1_run r;
+  int st = f1_setup(&r, p, o, notes);
+  /* Only a nominal that was set up and integrated is an iterate to keep. */
+  int have_nominal = !st;
+  L.max_iter = o->max_iter > 0 ? o->max_iter : r.sp.max_iter;
+  L.e2 = st ? INFINITY : err_norm2(&r.nom);
+  L.tol2 = r.sp.err_tol * r.sp.err_tol;
+  if (!st)
+    st = ocp_history_add(hist, 0, r.nom.tf, sd_terminal(&r.nom, NULL), r.nom.tf,
+                         0, ocp_wall_time() - L.wall0);
+  for (int done = 0; !st && !done && L.iter < L.max_iter;)
+    st = f1_iterate(&r, &L, o, hist, &done);
+  if (have_nominal && r.nom.n > 0 && r.nom.x)
+    st = f1_finish(&r, &L, st, sol, notes);
   double err_tol = r.sp.err_tol;
   f1_free(&r);
-  if (fst)
-    return kip_error(fst, "%s", msg);
-  if (!converged)
+  if (st)
+    return st;
+  if (!L.converged)
     return kip_error(KIP_ENUMERIC,
                      "sd1 did not converge in %d iterations: terminal error "
                      "%.3g (target %.3g), t_f %.5g s",
-                     iter, sol->terminal_error, err_tol, sol->tf);
+                     L.iter, sol->terminal_error, err_tol, sol->tf);
   return KIP_OK;
 }
