@@ -329,10 +329,22 @@ MINTIME += $(OUT)/mintime.direct.sto $(OUT)/mintime.stops200.sto
 MINTIME_SIDES += $(OUT)/mintime.direct.history.sto \
                  $(OUT)/mintime.stops200.history.sto
 
+# Beyond the thesis: the minimum time against the largest torque a stop's
+# spring may carry, from what Table 1's initial state already carries
+# (195 ft-lb) to no bound, each run going on from the one before
+# (scripts/stop-study.sh; the report's stop-torque figure).
+STOP_STUDY_T := 196,200,300,500,800,none
+$(OUT)/stop-study.tsv: scripts/stop-study.sh data/table1.ini data/limits.ini \
+    data/subject.ini $(BIN)/kip-optimize
+	@mkdir -p $(@D)
+	@echo "kip-optimize  the minimum time against the stop-torque bound, T = $(STOP_STUDY_T) ft-lb"
+	@sh scripts/stop-study.sh $(BIN)/kip-optimize $(OUT) $(STOP_STUDY_T) \
+	    2>$(OUT)/stop-study.log
+
 DEMO_INPUTS := $(OUT)/swing.validate.sto $(OUT)/kipup.validate.sto \
                $(OUT)/kipup.restarts.validate.sto $(QUASI_EXAMPLE) \
                $(OUT)/sd2.example.sto $(OUT)/sd2.example.history.sto \
-               $(MINTIME) $(MINTIME_SIDES)
+               $(MINTIME) $(MINTIME_SIDES) $(OUT)/stop-study.tsv
 # The film's figures (5, the overlay sample, the table of errors); the
 # truth file is the synthetic take's, found beside its video.
 FILM_INPUTS := $(OUT)/kipup.take.json $(OUT)/kipup.angles.sto \

@@ -373,6 +373,8 @@ const figure report_figures[] = {
     {"fig17", "Figure 17: angle histories of the minimum-time kip-up",
      load_fig_angles, draw_fig_angles},
     {"fig18", "Figure 18: measured vs model angle", load_fig18, draw_fig18},
+    {"stops", "The minimum time against the joint stops' torque bound",
+     load_fig_stops, draw_fig_stops},
     {"sticks", "Stick figures: the film's kip-up and the minimum-time one",
      load_fig_sticks, draw_fig_sticks},
     {"convergence", "Convergence of the minimum-time methods",

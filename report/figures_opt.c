@@ -6,6 +6,7 @@
 #include "kip_links_io.h"
 #include "report.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,8 +15,10 @@
 #define FTLB 1.3558179483
 
 /* The thesis's methods first, then the certified direct solution, drawn
- * last so that it lies on top (report_inputs holds up to 4 methods). */
-const char *const report_mintime_methods[] = {"sd2", "sd3", "direct"};
+ * last so that it lies on top, and the direct method's with every stop
+ * spring within 200 ft-lb (report_inputs holds up to 4 methods). */
+const char *const report_mintime_methods[] = {"sd2", "sd3", "direct",
+                                              "stops200"};
 const int report_nmintime =
     sizeof report_mintime_methods / sizeof report_mintime_methods[0];
 const char *const report_guess_method = "sd2";
@@ -50,13 +53,28 @@ static double last_time(const kip_sto *s) {
 /* ---- controls with limits ---------------------------------------------------
  */
 
-/* "sd2 (t_f = 1.919 s), sd3 (...)" for captions. */
+/* A solution's largest joint-stop spring torque (ft-lb, on its replay). */
+static double stop_torque_of(const kip_sto *s) {
+  const char *v = kip_sto_meta(s, "stop_torque_max_ftlb");
+  return v ? atof(v) : NAN;
+}
+
+/* "sd2 (t_f = 1.919 s, stop springs up to 355 ft-lb: OVER 200), ..." for
+ * captions: any solution whose stop springs carry more than 200 ft-lb,
+ * about the strongest voluntary torque, is flagged -- it uses a joint stop
+ * as a catapult, which no body can. */
 static void method_list(char *buf, size_t cap, const figure_data *d) {
   size_t n = 0;
   buf[0] = '\0';
-  for (int k = 0; k < report_nmintime && n < cap; k++)
-    n += snprintf(buf + n, cap - n, "%s%s (t_f = %s s)", k ? ", " : "",
-                  report_mintime_methods[k], meta(&d->sto[k], "tf"));
+  for (int k = 0; k < report_nmintime && n < cap; k++) {
+    double tq = stop_torque_of(&d->sto[k]);
+    n += snprintf(
+        buf + n, cap - n, "%s%s (t_f = %s s, stop springs up to %.0f ft-lb%s)",
+        k ? ", " : "", report_mintime_methods[k], meta(&d->sto[k], "tf"), tq,
+        tq > 200.05 ? ": OVER 200 ft-lb, a stop used as a catapult, "
+                      "which no body can"
+                    : "");
+  }
 }
 
 static void source_list(char *buf, size_t cap, char srcs[][700]) {
@@ -79,7 +97,8 @@ int load_fig_controls(const report_inputs *in, figure_data *d) {
            "lower) along each solution: shoulder torque u1 (top) and hip "
            "torque u2 (bottom), by %s (sd2 = steepest descent Formulation 2, "
            "sd3 = Formulation 3, direct = the certified solution by multiple "
-           "shooting, the best of the starts its header lists). The "
+           "shooting, the best of the starts its header lists, stops200 = the "
+           "same with every joint-stop spring held within 200 ft-lb). The "
            "subject's fastest kip-up took 2.16 s.\n"
            "Inputs: %s.",
            methods, sources);
@@ -368,5 +387,114 @@ int draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
     }
     kip_axes_end(&ax);
   }
+  return KIP_OK;
+}
+
+/* ---- the minimum time against the stop-torque bound ------------------- */
+
+/* scripts/stop-study.sh's table: the bounded runs into d->sto[0] (a
+ * series whose "time" is T, ft-lb, with tf, stop_torque_max_ftlb), the
+ * unbounded one ("none") into d->sto[1]; refused T are left out. */
+static int read_stop_study(const char *path, figure_data *d) {
+  FILE *fp = fopen(path, "r");
+  if (!fp)
+    return kip_error(KIP_EINPUT,
+                     "the stop-torque study needs %s: cannot "
+                     "open: %s (make stop-study writes it)",
+                     path, strerror(errno));
+  static const char *const cols[] = {"time", "tf", "tf_sd", "stop_torque"};
+  int st = kip_sto_init(&d->sto[0], "stop-study", 4, cols);
+  if (!st)
+    st = kip_sto_init(&d->sto[1], "stop-study none", 4, cols);
+  d->nsto = 2;
+  char line[1024];
+  int lineno = 0;
+  while (!st && fgets(line, sizeof line, fp)) {
+    if (++lineno == 1)
+      continue; /* the column names */
+    char T[32], conv[32];
+    double tf, sd, tq;
+    if (sscanf(line, "%31s %lf %lf %31s %lf", T, &tf, &sd, conv, &tq) != 5) {
+      st = kip_error(KIP_EINPUT, "%s:%d: not a line of the stop study", path,
+                     lineno);
+      break;
+    }
+    if (strcmp(conv, "yes"))
+      continue;
+    int none = !strcmp(T, "none");
+    double row[4] = {none ? 0 : atof(T), tf, sd, tq};
+    st = kip_sto_append_row(&d->sto[none ? 1 : 0], row);
+  }
+  fclose(fp);
+  if (!st && (d->sto[0].nrows < 2 || d->sto[1].nrows != 1))
+    st = kip_error(KIP_EINPUT,
+                   "%s: the study needs two bounded runs at least and the "
+                   "unbounded one",
+                   path);
+  return st;
+}
+
+int load_fig_stops(const report_inputs *in, figure_data *d) {
+  int st = read_stop_study(in->stop_study, d);
+  if (st)
+    return kip_error(st, "the stop-torque study: %s", kip_error_message());
+  const kip_sto *b = &d->sto[0], *u = &d->sto[1];
+  size_t r200 = 0; /* the run nearest 200 ft-lb */
+  for (size_t r = 0; r < b->nrows; r++)
+    if (fabs(kip_sto_at(b, r, 0) - 200) < fabs(kip_sto_at(b, r200, 0) - 200))
+      r200 = r;
+  snprintf(d->caption, sizeof d->caption,
+           "The minimum time against the largest torque a joint stop's "
+           "spring may carry (the direct method with --stop-torque-max T). "
+           "With the stops held at %.0f ft-lb, about the strongest voluntary "
+           "torque, the kip-up takes %.3f s; without a bound, the thesis's "
+           "model as it stands, %.3f s, with a spring of %.0f ft-lb: the "
+           "optimum then uses a stop as a catapult. Bottom: the largest "
+           "spring torque each solution reaches (on its replay) against the "
+           "bound, which it rides wherever the bound is below the "
+           "unbounded optimum's. T starts at what Table 1's initial state "
+           "already carries (195 ft-lb, theta 0.305 rad inside the "
+           "shoulder's stop at 0.5 rad).\nInputs: %s (scripts/stop-study.sh).",
+           kip_sto_at(b, r200, 0), kip_sto_at(b, r200, 1), kip_sto_at(u, 0, 1),
+           kip_sto_at(u, 0, 3), in->stop_study);
+  return KIP_OK;
+}
+
+int draw_fig_stops(cairo_t *cr, const figure_data *d, double x, double y,
+                   double w, double h) {
+  const kip_sto *b = &d->sto[0], *u = &d->sto[1];
+  size_t n = b->nrows;
+  double *T = report_column(b, "time"), *tf = report_column(b, "tf"),
+         *tq = report_column(b, "stop_torque");
+  if (!T || !tf || !tq) {
+    free(T), free(tf), free(tq);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
+  double ph = (h - 45) / 2;
+  kip_range xr, yr;
+  kip_range_init(&xr);
+  kip_range_init(&yr);
+  kip_range_add(&xr, T, n);
+  kip_range_add(&yr, tf, n);
+  kip_range_add_value(&yr, kip_sto_at(u, 0, 1));
+  kip_axes ax;
+  kip_axes_begin(&ax, cr, x, y, w, ph, xr, yr, 1, NULL, "t_f (s)",
+                 "Minimum time against the stop-torque bound T");
+  kip_axes_line(&ax, T, tf, n, kip_style_series(0), "bounded by T");
+  kip_axes_points(&ax, T, tf, n, kip_style_series(0), NULL);
+  kip_style dash = kip_style_series(1);
+  kip_axes_hline(&ax, kip_sto_at(u, 0, 1), dash, "no bound");
+  kip_axes_end(&ax);
+  kip_range_init(&yr);
+  kip_range_add(&yr, tq, n);
+  kip_range_add(&yr, T, n);
+  kip_range_add_value(&yr, kip_sto_at(u, 0, 3));
+  kip_axes_begin(&ax, cr, x, y + ph + 45, w, ph, xr, yr, 1, "T (ft-lb)",
+                 "torque (ft-lb)", "The largest stop torque of each solution");
+  kip_axes_line(&ax, T, T, n, kip_style_band(2), "T");
+  kip_axes_points(&ax, T, tq, n, kip_style_series(0), "largest stop torque");
+  kip_axes_hline(&ax, kip_sto_at(u, 0, 3), dash, "no bound");
+  kip_axes_end(&ax);
+  free(T), free(tf), free(tq);
   return KIP_OK;
 }

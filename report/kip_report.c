@@ -172,6 +172,7 @@ static void set_inputs(report_inputs *in, const char *dir) {
   PATH(smoothed, "%s/kipup.smoothed.sto", dir);
   PATH(film_validate, "%s/kipup.film.validate.sto", dir);
   PATH(rods_calib, "%s/rods.calib.ini", dir);
+  PATH(stop_study, "%s/stop-study.tsv", dir);
 #undef PATH
   static const char *tf[3] = {"2.25", "2.05", "2.005"};
   for (int k = 0; k < 3; k++)

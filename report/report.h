@@ -37,6 +37,7 @@ typedef struct report_inputs {
   char film_validate[512]; /* kip-validate on the smoothed film */
   char rods_calib[512];    /* kip-digitize calibrate */
   char truth[512];         /* "": beside the take's video, if any */
+  char stop_study[512];    /* scripts/stop-study.sh's table */
 } report_inputs;
 
 /* The minimum-time solutions the report shows, the first one the primary
@@ -100,6 +101,9 @@ int load_fig_sticks(const report_inputs *in, figure_data *d);
 int draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
                     double w, double h);
 int load_fig_convergence(const report_inputs *in, figure_data *d);
+int load_fig_stops(const report_inputs *in, figure_data *d);
+int draw_fig_stops(cairo_t *cr, const figure_data *d, double x, double y,
+                   double w, double h);
 int draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
                          double w, double h);
 /* The two control panels (u1, u2 in ft-lb, each with its limits along the

@@ -41,8 +41,8 @@ static int make_inputs(void) {
    * first feasible iterate: any file of mintime.sto's format exercises the
    * figures (quasi's kip-up iterate is quick). */
   kip_test_run("kip-optimize --method quasi -o %s/q.sto 2>/dev/null", dir);
-  const char *methods[3] = {"sd2", "sd3", "direct"};
-  for (int k = 0; k < 3; k++) {
+  const char *methods[4] = {"sd2", "sd3", "direct", "stops200"};
+  for (int k = 0; k < 4; k++) {
     snprintf(cmd, sizeof cmd,
              "cp %s/q.best.sto %s/mintime.%s.sto && cp %s/q.history.sto "
              "%s/mintime.%s.history.sto && cp %s/q.best.sto "
@@ -52,6 +52,18 @@ static int make_inputs(void) {
              dir, dir, methods[k]);
     rc |= system(cmd);
   }
+  /* A stand-in for the stop-torque study (scripts/stop-study.sh's table):
+   * three bounded runs and the unbounded one. */
+  snprintf(cmd, sizeof cmd,
+           "printf 'T_ftlb\ttf_s\ttf_sd_s\tconverged\tstop_torque_max_ftlb\t"
+           "shoulder_lo_rad\thip_lo_rad\thip_hi_rad\treplay_terminal_error\n"
+           "196\t2.05\t0.03\tyes\t196\t0.196\t0.196\t0.196\t1e-4\n"
+           "300\t1.98\t0.03\tyes\t300\t0.3\t0.3\t0.3\t1e-4\n"
+           "800\t1.88\t0.03\tyes\t800\t0.8\t0.8\t0.8\t1e-4\n"
+           "none\t1.85\t0.03\tyes\t1245\t0.2\t0.6\t1.245\t1e-4\n' > "
+           "%s/stop-study.tsv",
+           dir);
+  rc |= system(cmd);
   /* The film, as the demo reduces it: the sample take timed by the strobe
    * clip, digitized (with the overlay sample), the rods' calibration (a
    * 1 s clip), smoothed with the rods' sigma, validated. */
@@ -83,9 +95,9 @@ static int make_inputs(void) {
 /* The report's pages after the title page, in order; the overlay page is
  * a photograph, checked for an image rather than for sparse ink. */
 static const char *const page_ids[] = {
-    "overlay", "fig05", "fig06",  "fig07",       "fig08",
-    "fig10",   "fig12", "fig13",  "fig14",       "fig15",
-    "fig17",   "fig18", "sticks", "convergence", "errors"};
+    "overlay", "fig05",  "fig06",       "fig07", "fig08", "fig10",
+    "fig12",   "fig13",  "fig14",       "fig15", "fig17", "fig18",
+    "stops",   "sticks", "convergence", "errors"};
 enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {

@@ -50,9 +50,14 @@ void kip_method_usage(FILE *fp) {
         "  --tol X           convergence tolerance\n"
         "  --guess FILE      direct: start from a solution (a mintime.sto of\n"
         "                    any method) instead of collocation's guess;\n"
-        "                    FILE 'collocation' is that guess.  Up to 8\n"
+        "                    FILE 'collocation' is that guess.  Up to 32\n"
         "                    --guess: each start is solved and certified,\n"
+        "                    in parallel (a process per CPU, or --threads),\n"
         "                    the best kept, and the header lists them all\n"
+        "                    with their distribution\n"
+        "  --starts N        direct: N starts in all: the --guess ones, then\n"
+        "                    collocation's guess at other final times and\n"
+        "                    bang-bang programs spread over search's family\n"
         "  --stop-torque-max T  direct: no joint-stop spring carries more\n"
         "                    than T ft-lb at any instant (a state bound at\n"
         "                    every node; the header lists its arcs and\n"
@@ -142,6 +147,7 @@ enum {
   OPT_I_SCALE,
   OPT_STRENGTH,
   OPT_UNCERTAINTY,
+  OPT_STARTS,
   OPT_OUT
 };
 static const kip_cli_opt options[] = {
@@ -161,6 +167,7 @@ static const kip_cli_opt options[] = {
     {"--I-scale", 0, 1, OPT_I_SCALE},
     {"--strength", 0, 1, OPT_STRENGTH},
     {"--uncertainty", 0, 1, OPT_UNCERTAINTY},
+    {"--starts", 0, 1, OPT_STARTS},
     {"--out", 'o', 1, OPT_OUT},
     {NULL, 0, 0, 0}};
 
@@ -201,6 +208,7 @@ static int parse_one(const kip_cli *c, int id, method_args *a) {
     return kip_cli_positive(o, v, &a->stop_torque_max_ftlb);
   case OPT_STRENGTH: return kip_cli_positive(o, v, &a->strength);
   case OPT_UNCERTAINTY: mo->uncertainty = v; return KIP_OK;
+  case OPT_STARTS: return kip_cli_int(o, v, 1, DIRECT_MAX_STARTS, &mo->nauto);
   case OPT_I_SCALE: {
     int n;
     int st = kip_cli_doubles(o, v, a->I_scale, 3, &n);
@@ -238,6 +246,9 @@ static int parse_args(int argc, char **argv, method_args *a) {
                      "--method must be one of sd1 sd2 sd3 quasi "
                      "direct (try '%s --help')",
                      prog);
+  if ((a->mo.nauto || a->mo.nstarts) && strcmp(a->method, "direct"))
+    return kip_error(KIP_EUSAGE, "--guess and --starts are for --method "
+                                 "direct");
   if (!isnan(a->stop_torque_max_ftlb) && strcmp(a->method, "direct"))
     return kip_error(KIP_EUSAGE, "--stop-torque-max is for --method direct");
   return kip_cli_choice("--problem", a->problem, problems, &k);

@@ -7,7 +7,7 @@
 
 /* The --guess name of collocation's own starting guess. */
 #define DIRECT_START_COLLOCATION "collocation"
-enum { DIRECT_MAX_STARTS = 8 };
+enum { DIRECT_MAX_STARTS = 32 };
 
 /* One start (o->guess, or collocation's guess when NULL): solved on the
  * meshes of method_direct.c and certified. */

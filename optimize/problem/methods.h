@@ -26,6 +26,9 @@ typedef struct method_opts {
    * (direct_starts.c) */
   const char *const *starts;
   int nstarts;
+  /* direct, --starts N: as many starts in all, the --guess ones first and
+   * then generated ones (direct_starts.c); 0: the --guess list only */
+  int nauto;
   int threads; /* direct: threads for the shooting intervals (0: one per
                   online CPU, at most DIRECT_PAR_MAX_THREADS) */
   /* direct, kip-up: the stated input uncertainties for tf_sd (an INI file;

@@ -96,11 +96,11 @@ double ocp_terminal_error(const ocp *p, const double *x);
 /* Extra header lines a method adds to its output (key, value pairs; a
  * key noted again gets the new value; beyond OCP_MAX_NOTES keys notes are
  * dropped). */
-enum { OCP_MAX_NOTES = 48 };
+enum { OCP_MAX_NOTES = 64 };
 typedef struct ocp_notes {
   int n;
   char key[OCP_MAX_NOTES][32];
-  char value[OCP_MAX_NOTES][512];
+  char value[OCP_MAX_NOTES][1024];
 } ocp_notes;
 void ocp_note(ocp_notes *notes, const char *key, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));

@@ -38,11 +38,13 @@ expect_refusal direct_starts_bad_file 1 "nonexistent.sto: cannot open" \
   "$O/m.sto" -- "$B" --method direct --guess collocation \
   --guess data/kipup.sto --guess "$O/nonexistent.sto" -o "$O/m.sto"
 no_best direct_starts_bad_file_no_best "$O/m.best.sto"
-expect_refusal direct_starts_too_many 2 "at most 8 --guess starts" "$O/m.sto" \
-  -- "$B" --method direct --guess collocation --guess collocation \
-  --guess collocation --guess collocation --guess collocation \
-  --guess collocation --guess collocation --guess collocation \
-  --guess collocation -o "$O/m.sto"
+many=""
+for k in $(seq 33); do many="$many --guess collocation"; done
+# shellcheck disable=SC2086
+expect_refusal direct_starts_too_many 2 "at most 32 --guess starts" "$O/m.sto" \
+  -- "$B" --method direct $many -o "$O/m.sto"
+expect_refusal direct_starts_range 2 "--starts '33': want a whole number 1-32" \
+  "$O/m.sto" -- "$B" --method direct --starts 33 -o "$O/m.sto"
 # The example problem from two starts: the mechanics (the starts line, the
 # spread, the best kept) on a problem with one minimum, t_f = 2.
 "$B" --method direct --problem example --guess collocation \
