@@ -337,8 +337,10 @@ docs-figures: $(OUT)/report.pdf
 	@cp $(DOC_FIGURES:%=$(OUT)/figures-96/%.png) docs/figures/
 	@echo "docs/figures: $(DOC_FIGURES:%=%.png)"
 
-bench: $(PROGRAMS)
-	@KIP_BIN=$(BIN) sh tests/bench.sh
+# tests/coverage.c measures the error bars of a smoothed take against its
+# truth for tests/bench_coverage.sh.
+bench: $(PROGRAMS) $(BUILD)/tests/coverage
+	@KIP_BIN=$(BIN) KIP_TESTBIN=$(BUILD)/tests sh tests/bench.sh
 
 # ---- hardening: fuzzing every parser ----------------------------------------
 # `make fuzz [FUZZ_SECONDS=60]` runs every parser's fuzz target
