@@ -378,11 +378,104 @@ int kip_sto_read(const char *path, kip_sto *s) {
 
 /* ---- writing ---------------------------------------------------------- */
 
-static void write_cell(FILE *fp, double x) {
+/* %.10g without printf's arbitrary-precision path, which costs some two
+ * thousand instructions a number and was half of kip-smooth's run on a
+ * long series.  For 1e-4 <= |x| < 1e10 after rounding (%g's fixed style)
+ * the ten significant digits are the exact value |x| 10^(9-E) rounded half
+ * to even (as glibc rounds in the default mode), computed in 128-bit
+ * integers: x = m 2^q with m < 2^53, 10^(9-E) <= 10^13 < 2^44, so
+ * m 10^(9-E) < 2^97, then shifted right by -q <= 66 bits with the
+ * remainder deciding the rounding.  Everything else goes to snprintf.
+ * tests/test_sto.c checks it against snprintf. */
+static int format_fixed10(double x, char *buf) {
+#ifdef __SIZEOF_INT128__
+  typedef unsigned __int128 u128;
+  double ax = fabs(x);
+  if (!(ax >= 9e-5 && ax < 1e10))
+    return 0;
+  int e2;
+  double f = frexp(ax, &e2); /* ax = f 2^e2, f in [0.5, 1) */
+  uint64_t m = (uint64_t)ldexp(f, 53);
+  int shift = 53 - e2; /* ax = m 2^-shift; shift > 0 here */
+  int E = (int)floor(log10(ax));
+  uint64_t D = 0;
+  for (int tries = 0; tries < 3; tries++) {
+    int k = 9 - E;
+    if (k < 0 || k > 13 || shift <= 0 || shift > 120)
+      return 0;
+    u128 p10 = 1;
+    for (int i = 0; i < k; i++)
+      p10 *= 10;
+    u128 N = (u128)m * p10;
+    u128 q = N >> shift, r = N - (q << shift), half = (u128)1 << (shift - 1);
+    if (r > half || (r == half && (q & 1)))
+      q++;
+    D = (uint64_t)q;
+    if (D >= 10000000000ULL && D != 10000000000ULL) {
+      E++;
+      continue;
+    }
+    if (D < 1000000000ULL) {
+      E--;
+      continue;
+    }
+    break;
+  }
+  if (D == 10000000000ULL) { /* rounded up to the next power of ten */
+    D = 1000000000ULL;
+    E++;
+  }
+  if (D < 1000000000ULL || D > 9999999999ULL || E < -4 || E > 9)
+    return 0;
+  char dig[10];
+  for (int i = 9; i >= 0; i--) {
+    dig[i] = (char)('0' + D % 10);
+    D /= 10;
+  }
+  int last = 9; /* the last significant digit after stripping zeros */
+  while (last > 0 && last > E && dig[last] == '0')
+    last--;
+  char *o = buf;
+  if (x < 0)
+    *o++ = '-';
+  if (E >= 0) {
+    for (int i = 0; i <= E; i++)
+      *o++ = dig[i];
+    if (last > E) {
+      *o++ = '.';
+      for (int i = E + 1; i <= last; i++)
+        *o++ = dig[i];
+    }
+  } else {
+    *o++ = '0';
+    *o++ = '.';
+    for (int i = 0; i < -E - 1; i++)
+      *o++ = '0';
+    for (int i = 0; i <= last; i++)
+      *o++ = dig[i];
+  }
+  *o = '\0';
+  return 1;
+#else
+  (void)x;
+  (void)buf;
+  return 0;
+#endif
+}
+
+void kip_sto_format_number(double x, char buf[32]) {
   if (isnan(x))
-    fputs("nan", fp);
-  else
-    fprintf(fp, "%.10g", x); /* 10 digits: far below any measurement error */
+    strcpy(buf, "nan");
+  else if (x == 0.0)
+    strcpy(buf, signbit(x) ? "-0" : "0");
+  else if (!format_fixed10(x, buf))
+    snprintf(buf, 32, "%.10g", x); /* 10 digits: far below any error */
+}
+
+static void write_cell(FILE *fp, double x) {
+  char buf[32];
+  kip_sto_format_number(x, buf);
+  fputs(buf, fp);
 }
 
 int kip_sto_write_unpublished(const kip_sto *s, kip_outfile *out,

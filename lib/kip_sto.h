@@ -56,6 +56,9 @@ int kip_sto_read(const char *path, kip_sto *s);
  * reads from memory through it. */
 int kip_sto_read_stream(FILE *fp, const char *name, kip_sto *s);
 
+/* A cell as the writer writes it: printf's %.10g ("nan" for NaN). */
+void kip_sto_format_number(double x, char buf[32]);
+
 /* Write atomically (temporary file + rename), inDegrees=no. */
 int kip_sto_write(const char *path, const kip_sto *s);
 /* The same into out (opened by kip_outfile_open), finished but not put in

@@ -5,15 +5,74 @@
 #include "kip_test.h"
 #include "kip_testutil.h"
 
+#include <math.h>
 #include <string.h>
 #include <sys/stat.h>
+
+/* The writer's own %.10g (kip_sto_format_number) must give printf's text,
+ * byte for byte: values of every magnitude the fast path takes and around
+ * it, halfway cases, powers of ten and their neighbours, from a seeded
+ * generator (an LCG, so the same on every run). */
+static void test_format_matches_printf(void) {
+  unsigned long long x = 12345;
+  long bad = 0, n = 0;
+  char mine[32], ref[32];
+#define TRY(v)                                                                 \
+  do {                                                                         \
+    double v_ = (v);                                                           \
+    kip_sto_format_number(v_, mine);                                           \
+    snprintf(ref, sizeof ref, "%.10g", v_);                                    \
+    if (isnan(v_))                                                             \
+      strcpy(ref, "nan");                                                      \
+    n++;                                                                       \
+    if (strcmp(mine, ref) != 0 && bad++ < 5)                                   \
+      printf("  %.17g: '%s', printf '%s'\n", v_, mine, ref);                   \
+  } while (0)
+  for (long i = 0; i < 2000000; i++) {
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    double u = (double)(x >> 11) / 9007199254740992.0; /* [0, 1) */
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    int e = (int)((x >> 40) % 36) - 20; /* 10^-20 .. 10^15 */
+    double v = (u + 0.1) * pow(10.0, e);
+    TRY((x >> 63) ? -v : v);
+  }
+  for (int e = -12; e <= 14; e++) {
+    double p = pow(10.0, e);
+    TRY(p);
+    TRY(nextafter(p, 0));
+    TRY(nextafter(p, 1e300));
+    TRY(-p);
+    TRY(9.9999999995 * p); /* rounds to the next power of ten, or not */
+    TRY(9.99999999949 * p);
+    TRY(1.0000000005 * p);
+    TRY(1.00000000049 * p);
+  }
+  for (int i = 0; i < 1000; i++) { /* exact halves at the tenth digit */
+    TRY(0.5 + i);
+    TRY(1234567890.5 + i);
+    TRY(123456789.25 + i);
+    TRY(0.00012345678905);
+    TRY(ldexp(1.0, i % 60 - 30));
+  }
+  TRY(0.0);
+  TRY(-0.0);
+  TRY(NAN);
+  TRY(INFINITY);
+  TRY(-INFINITY);
+  TRY(1e300);
+  TRY(4.9e-324);
+#undef TRY
+  printf("  %ld numbers, %ld unlike printf's %%.10g\n", n, bad);
+  CHECK(bad == 0, "%ld of %ld numbers formatted unlike printf", bad, n);
+}
 
 static void test_round_trip(void) {
   const char *names[] = {"time", "phi", "theta_dot", "u1"};
   kip_sto s, r;
   CHECK(kip_sto_init(&s, "series", 4, names) == 0, "init");
   for (int i = 0; i < 100; i++) {
-    double row[4] = {i / 62.1, sin(i * 0.1) * 3, 1e-7 * i - 2, i == 7 ? NAN : 150.25};
+    double row[4] = {i / 62.1, sin(i * 0.1) * 3, 1e-7 * i - 2,
+                     i == 7 ? NAN : 150.25};
     kip_sto_append_row(&s, row);
   }
   kip_sto_set_meta(&s, "source", "a file with = signs and\nnewline");
@@ -31,7 +90,8 @@ static void test_round_trip(void) {
         worst = fmax(worst, fabs(a - b) / fmax(1, fabs(a)));
     }
   CHECK(worst < 1e-9, "round trip error %g", worst);
-  CHECK(strcmp(kip_sto_meta(&r, "source"), "a file with = signs and newline") == 0,
+  CHECK(strcmp(kip_sto_meta(&r, "source"), "a file with = signs and newline") ==
+            0,
         "meta '%s'", kip_sto_meta(&r, "source"));
   CHECK(strcmp(r.colnames[2], "theta_dot") == 0, "names");
   kip_sto_free(&s);
@@ -87,7 +147,8 @@ static void test_malformed(void) {
   expect_error(buf, "9", "not a number");
   snprintf(buf, sizeof buf, "%stime\ta\tb\n0\t1\t2\n1\tinf\t2\n", good_header);
   expect_error(buf, "9", "infinite");
-  snprintf(buf, sizeof buf, "%stime\ta\tb\n0.5\t1\t2\n0.5\t1\t2\n", good_header);
+  snprintf(buf, sizeof buf, "%stime\ta\tb\n0.5\t1\t2\n0.5\t1\t2\n",
+           good_header);
   expect_error(buf, "9", "non-increasing time");
   snprintf(buf, sizeof buf, "%stime\ta\tb\n0\t1\t2\n", good_header);
   expect_error(buf, "8", "nRows=2 but 1");
@@ -122,6 +183,7 @@ static void test_atomic_write(void) {
 }
 
 int main(void) {
+  KIP_RUN(test_format_matches_printf);
   KIP_RUN(test_round_trip);
   KIP_RUN(test_degrees_and_crlf);
   KIP_RUN(test_malformed);
