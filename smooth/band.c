@@ -43,10 +43,95 @@ static size_t band_lo(size_t i, size_t b) {
   return i > b ? i - b : 0;
 }
 
+/* Without the tangent, row i as a dot product of stored rows: with
+ * t_k = L(i, k) D(k) kept as they are found, L(i, j) = (G(i, j) - sum_k
+ * t_k L(j, k)) / D(j) and D(i) = G(i, i) - sum_k t_k L(i, k), so each term
+ * is one multiply-add on two contiguous rows (REML factors G at every
+ * trial p, and this is most of its time).  Rows i >= b have the full band,
+ * and for the spline's bands (3 to 6) that loop is instantiated with b a
+ * constant, which the compiler unrolls. */
+static int band_pivot_error(size_t i, double d) {
+  return kip_error(KIP_ENUMERIC,
+                   "band factorization: pivot %zu is %g (matrix not "
+                   "positive definite)",
+                   i, d);
+}
+
+/* Row i of the plain factorization, any band. */
+static int band_ldlt_row(smooth_band *g, size_t i, double *t) {
+  const size_t b = g->b, w = b + 1, lo = band_lo(i, b);
+  double *ri = &g->a[i * w + b - i]; /* ri[j] = element (i, j) */
+  for (size_t j = lo; j < i; j++) {
+    const double *rj = &g->a[j * w + b - j];
+    size_t k0 = band_lo(j, b) > lo ? band_lo(j, b) : lo;
+    double s = ri[j];
+    for (size_t k = k0; k < j; k++)
+      s -= t[k - lo] * rj[k];
+    t[j - lo] = s;     /* L(i, j) D(j) */
+    ri[j] = s / rj[j]; /* rj[j] = D(j) */
+  }
+  double d = ri[i];
+  for (size_t k = lo; k < i; k++)
+    d -= t[k - lo] * ri[k];
+  if (!(d > 0.0))
+    return band_pivot_error(i, d);
+  ri[i] = d;
+  return KIP_OK;
+}
+
+#define BAND_LDLT_FIXED(B)                                                     \
+  static int band_ldlt_##B(smooth_band *g) {                                   \
+    const size_t n = g->n, w = (B) + 1;                                        \
+    double t[B];                                                               \
+    for (size_t i = 0; i < n && i < (B); i++)                                  \
+      if (band_ldlt_row(g, i, t))                                              \
+        return KIP_ENUMERIC;                                                   \
+    for (size_t i = (B); i < n; i++) {                                         \
+      double *ri = &g->a[i * w]; /* ri[c]: element (i, i - B + c) */           \
+      _Pragma("GCC unroll 8") for (size_t c = 0; c < (B); c++) {               \
+        /* row j = i - B + c: its element (j, i - B + q) at rj[q + B - c] */   \
+        const double *rj = &g->a[(i - (B) + c) * w + (B)-c];                   \
+        double s = ri[c];                                                      \
+        _Pragma("GCC unroll 8") for (size_t q = 0; q < c; q++) s -=            \
+            t[q] * rj[q];                                                      \
+        t[c] = s;                                                              \
+        ri[c] = s / rj[c];                                                     \
+      }                                                                        \
+      double d = ri[B];                                                        \
+      _Pragma("GCC unroll 8") for (size_t q = 0; q < (B); q++) d -=            \
+          t[q] * ri[q];                                                        \
+      if (!(d > 0.0))                                                          \
+        return band_pivot_error(i, d);                                         \
+      ri[B] = d;                                                               \
+    }                                                                          \
+    return KIP_OK;                                                             \
+  }
+BAND_LDLT_FIXED(3)
+BAND_LDLT_FIXED(4)
+BAND_LDLT_FIXED(5)
+BAND_LDLT_FIXED(6)
+
+static int band_ldlt_plain(smooth_band *g) {
+  switch (g->b) {
+  case 3: return band_ldlt_3(g);
+  case 4: return band_ldlt_4(g);
+  case 5: return band_ldlt_5(g);
+  case 6: return band_ldlt_6(g);
+  default: break;
+  }
+  double t[64];
+  for (size_t i = 0; i < g->n; i++)
+    if (band_ldlt_row(g, i, t))
+      return KIP_ENUMERIC;
+  return KIP_OK;
+}
+
 /* Row i of the factorization: L(i, j) for j < i, then D(i).  The tangent
  * lines are the same sums differentiated term by term (product rule). */
 int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
   const size_t n = g->n, b = g->b;
+  if (!dg && b < 64)
+    return band_ldlt_plain(g);
   for (size_t i = 0; i < n; i++) {
     size_t lo = band_lo(i, b);
     for (size_t j = lo; j < i; j++) {
@@ -91,17 +176,61 @@ int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
   return KIP_OK;
 }
 
+/* L z = x, D w = z, L^T x = w; the interior rows (i >= b) with b a
+ * constant for the spline's bands, as in the factorization. */
+#define BAND_SOLVE_FIXED(B)                                                    \
+  static void band_solve_##B(const smooth_band *f, double *x) {                \
+    const size_t n = f->n, w = (B) + 1;                                        \
+    for (size_t i = 1; i < n && i < (B); i++)                                  \
+      for (size_t k = 0; k < i; k++)                                           \
+        x[i] -= f->a[i * w + (B)-i + k] * x[k];                                \
+    for (size_t i = (B); i < n; i++) {                                         \
+      const double *ri = &f->a[i * w], *xi = &x[i - (B)];                      \
+      double s = x[i];                                                         \
+      _Pragma("GCC unroll 8") for (size_t q = 0; q < (B); q++) s -=            \
+          ri[q] * xi[q];                                                       \
+      x[i] = s;                                                                \
+    }                                                                          \
+    for (size_t i = 0; i < n; i++)                                             \
+      x[i] /= f->a[i * w + (B)];                                               \
+    for (size_t i = n; i-- > (B);) {                                           \
+      const double *ri = &f->a[i * w];                                         \
+      double *xi = &x[i - (B)], v = x[i];                                      \
+      _Pragma("GCC unroll 8") for (size_t q = 0; q < (B); q++) xi[q] -=        \
+          ri[q] * v;                                                           \
+    }                                                                          \
+    for (size_t i = (B) < n ? (B) : n; i-- > 0;)                               \
+      for (size_t k = 0; k < i; k++)                                           \
+        x[k] -= f->a[i * w + (B)-i + k] * x[i];                                \
+  }
+BAND_SOLVE_FIXED(3)
+BAND_SOLVE_FIXED(4)
+BAND_SOLVE_FIXED(5)
+BAND_SOLVE_FIXED(6)
+
 void smooth_band_solve(const smooth_band *f, double *x) {
-  const size_t n = f->n, b = f->b;
-  for (size_t i = 0; i < n; i++) /* L z = x */
+  const size_t n = f->n, b = f->b, w = b + 1;
+  switch (b) {
+  case 3: band_solve_3(f, x); return;
+  case 4: band_solve_4(f, x); return;
+  case 5: band_solve_5(f, x); return;
+  case 6: band_solve_6(f, x); return;
+  default: break;
+  }
+  for (size_t i = 0; i < n; i++) { /* L z = x */
+    const double *ri = &f->a[i * w + b - i];
+    double s = x[i];
     for (size_t k = band_lo(i, b); k < i; k++)
-      x[i] -= *smooth_band_ref(f, i, k) * x[k];
+      s -= ri[k] * x[k];
+    x[i] = s;
+  }
   for (size_t i = 0; i < n; i++) /* D w = z */
-    x[i] /= *smooth_band_ref(f, i, i);
-  for (size_t i = n; i-- > 0;) { /* L^T x = w */
-    size_t hi = i + b < n ? i + b : n - 1;
-    for (size_t k = i + 1; k <= hi; k++)
-      x[i] -= *smooth_band_ref(f, k, i) * x[k];
+    x[i] /= f->a[i * w + b];
+  for (size_t i = n; i-- > 0;) { /* L^T x = w: row i's share of each x[k] */
+    const double *ri = &f->a[i * w + b - i];
+    double xi = x[i];
+    for (size_t k = band_lo(i, b); k < i; k++)
+      x[k] -= ri[k] * xi;
   }
 }
 
@@ -154,9 +283,14 @@ double smooth_band_quad(const smooth_band *m, size_t start, const double *v,
   for (size_t a = 0; a < len; a++) {
     if (v[a] == 0.0)
       continue;
-    q += v[a] * v[a] * *smooth_band_ref(m, start + a, start + a);
-    for (size_t c = 0; c < a; c++)
-      q += 2.0 * v[a] * v[c] * smooth_band_get(m, start + a, start + c);
+    /* row start + a, columns start + c for c < a: inside the band when
+     * a - c <= b, so the row's stored part is read directly */
+    const double *row = &m->a[(start + a) * (m->b + 1) + m->b - a];
+    size_t c0 = a > m->b ? a - m->b : 0;
+    double off = 0.0;
+    for (size_t c = c0; c < a; c++)
+      off += v[c] * row[c];
+    q += v[a] * (v[a] * row[a] + 2.0 * off);
   }
   return q;
 }

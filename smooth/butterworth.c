@@ -316,13 +316,15 @@ static void butter_propagate(butter_work *w, const double *t, const double *y,
     size_t len = hi - lo + 1;
     butter_diff(b->x + lo, len, w->dt, b->d1x + lo, b->d2x + lo);
     butter_diff(w->sm + lo, len, w->dt, b->d1 + lo, b->d2 + lo);
+    /* a claimed sd weights sample j's column by its variance (smooth.h) */
+    double vj = f->claimed ? f->claimed_sd[j] * f->claimed_sd[j] : 1.0;
     for (size_t i = lo; i <= hi; i++) {
-      f->var_op[0][i] += w->sm[i] * w->sm[i];
-      f->var_op[1][i] += b->d1[i] * b->d1[i];
-      f->var_op[2][i] += b->d2[i] * b->d2[i];
-      f->var_bayes[0][i] += w->sm[i] * b->x[i];
-      f->var_bayes[1][i] += b->d1[i] * b->d1x[i];
-      f->var_bayes[2][i] += b->d2[i] * b->d2x[i];
+      f->var_op[0][i] += vj * w->sm[i] * w->sm[i];
+      f->var_op[1][i] += vj * b->d1[i] * b->d1[i];
+      f->var_op[2][i] += vj * b->d2[i] * b->d2[i];
+      f->var_bayes[0][i] += vj * w->sm[i] * b->x[i];
+      f->var_bayes[1][i] += vj * b->d1[i] * b->d1x[i];
+      f->var_bayes[2][i] += vj * b->d2[i] * b->d2x[i];
       if (!isnan(y[i]))
         f->edf2 += w->sm[i] * w->sm[i];
     }
@@ -485,7 +487,8 @@ static int butter_check_opts(const smooth_opts *o, double fs) {
                                    "sigma > 0");
     return KIP_OK;
   case SMOOTH_SELECT_RESIDUAL: return KIP_OK;
-  case SMOOTH_SELECT_EDF: break;
+  case SMOOTH_SELECT_EDF:
+  case SMOOTH_SELECT_REML: break;
   }
   return kip_error(KIP_EUSAGE, "butterworth chooses its cutoff by gcv, "
                                "sigma, residual or a given cutoff");

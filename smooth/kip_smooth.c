@@ -5,14 +5,18 @@
  *
  * For every data column X (or those named by --columns) the output holds
  * X X_sd X_dot X_dot_sd X_ddot X_ddot_sd, and the header records how each
- * column was smoothed.  The numerical work is in smooth.c, spline.c,
- * butterworth.c and savgol.c; this file is the command line. */
+ * column was smoothed.  A column X_sd of the input beside X is X's claimed
+ * sd per sample (kip-digitize writes them): it weights and checks the fit
+ * (smooth.h) and is not smoothed itself.  The numerical work is in smooth.c,
+ * spline.c, butterworth.c and savgol.c; this file is the command line. */
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_ini.h"
 #include "kip_sto.h"
 #include "smooth.h"
+#include "spline.h"
 
+#include <malloc.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,6 +36,8 @@ typedef struct {
   double calib_repeat_deg, calib_bias_deg; /* NaN when absent */
   int mc;
   unsigned long seed;
+  int ignore_sd_columns;     /* --sd-columns ignore */
+  const char *rho_text;      /* --rho, NULL: auto */
   const char *method_opt[3]; /* an option given that only one method takes */
   const char *fit_opt;       /* one that spline and butterworth take */
 } smooth_args;
@@ -89,16 +95,31 @@ static void usage(FILE *fp) {
       "  --degree D            polynomial degree 2..6 (default 3)\n"
       "\n"
       "measurement error:\n"
+      "  a column X_sd beside X in IN.sto (kip-digitize's) is X's claimed\n"
+      "  sd per sample: the spline is weighted by it (Woltring's weighted\n"
+      "  GCVSPL form) with AR(1)-correlated errors, p and the correlation\n"
+      "  chosen by REML; the claim is checked against the residuals and\n"
+      "  widened where they show more (never narrowed); butterworth and\n"
+      "  savgol weight their sd by it (header: sd_claim=, sd_scale=,\n"
+      "  sigma_hat=, rho=, widened=).  X_sd is not smoothed itself\n"
+      "  --sd-columns C        use (default) | ignore: smooth as without them\n"
+      "  --rho R               auto (default: estimated, by REML with the\n"
+      "                        claim as the errors' sd) or the lag-one\n"
+      "                        correlation 0..0.95 of the claimed errors\n"
       "  --sigma-deg S         measurement sd in degrees (files hold\n"
       "                        radians), e.g. from the rod calibration\n"
-      "  --sigma S             measurement sd in data units\n"
+      "  --sigma S             measurement sd in data units (not with X_sd\n"
+      "                        columns unless --sd-columns ignore)\n"
       "  --calibration FILE    the angle sd measured by kip-digitize\n"
       "                        calibrate on static rods (its -o INI:\n"
-      "                        [digitize] angle_sd, rad) as the sigma of\n"
-      "                        the angle columns (phi*, theta*, psi*);\n"
+      "                        [digitize] angle_sd, rad) as the floor of\n"
+      "                        the angle columns' (phi*, theta*, psi*)\n"
+      "                        claimed sd, or their claim where there is\n"
+      "                        no X_sd; checked and widened as above;\n"
       "                        other columns as without a sigma (header:\n"
       "                        calibration=, calibration_angle_sd=,\n"
-      "                        sigma_from=calibration)\n"
+      "                        sigma_from=claim); refused when larger than\n"
+      "                        an angle column's spread\n"
       "                        without any of these, each column's sigma is\n"
       "                        estimated from its residuals (header:\n"
       "                        sigma_from=residual)\n"
@@ -220,6 +241,28 @@ static int parse_calibration(const char *v, smooth_args *a) {
   return KIP_OK;
 }
 
+static int parse_sd_columns(const char *v, smooth_args *a) {
+  static const char *const names[] = {"use", "ignore", NULL};
+  int k;
+  int st = kip_cli_choice("--sd-columns", v, names, &k);
+  if (!st)
+    a->ignore_sd_columns = k == 1;
+  return st;
+}
+
+static int parse_rho(const char *v, smooth_args *a) {
+  a->rho_text = v;
+  if (strcmp(v, "auto") == 0) {
+    a->o.rho = NAN;
+    return KIP_OK;
+  }
+  int st = kip_cli_double("--rho", v, &a->o.rho);
+  if (!st && !(a->o.rho >= 0.0 && a->o.rho <= SMOOTH_RHO_MAX))
+    st = kip_error(KIP_EUSAGE, "--rho '%s': auto, or a number 0..%g", v,
+                   SMOOTH_RHO_MAX);
+  return st;
+}
+
 enum {
   OPT_OUT,
   OPT_COLUMNS,
@@ -238,7 +281,9 @@ enum {
   OPT_CALIBRATION,
   OPT_SD,
   OPT_MONTE_CARLO,
-  OPT_SEED
+  OPT_SEED,
+  OPT_SD_COLUMNS,
+  OPT_RHO
 };
 static const kip_cli_opt options[] = {
     {"--out", 'o', 1, OPT_OUT},
@@ -259,6 +304,8 @@ static const kip_cli_opt options[] = {
     {"--sd", 0, 1, OPT_SD},
     {"--monte-carlo", 0, 1, OPT_MONTE_CARLO},
     {"--seed", 0, 1, OPT_SEED},
+    {"--sd-columns", 0, 1, OPT_SD_COLUMNS},
+    {"--rho", 0, 1, OPT_RHO},
     {NULL, 0, 0, 0}};
 
 /* Options that only one method takes, remembered so that resolve_options
@@ -275,6 +322,7 @@ static void note_method_option(smooth_args *a, int id, const char *opt) {
   case OPT_DEGREE: a->method_opt[SMOOTH_SAVGOL] = opt; break;
   case OPT_SELECT:
   case OPT_GCV_GAMMA: a->fit_opt = opt; break;
+  case OPT_RHO: a->method_opt[SMOOTH_SPLINE] = opt; break;
   default: break;
   }
 }
@@ -305,6 +353,8 @@ static int parse_one(smooth_args *a, int id, const char *o, const char *v) {
   case OPT_SD: return parse_sd(v, so);
   case OPT_MONTE_CARLO: return kip_cli_int(o, v, 2, 100000, &a->mc);
   case OPT_SEED: return parse_seed(v, a);
+  case OPT_SD_COLUMNS: return parse_sd_columns(v, a);
+  case OPT_RHO: return parse_rho(v, a);
   case KIP_CLI_OPERAND:
     if (a->in)
       return kip_error(KIP_EUSAGE, "more than one input: '%s' and '%s'", a->in,
@@ -334,12 +384,16 @@ static int resolve_options(smooth_args *a) {
   /* spline and butterworth choose their parameter alike: by the known
    * sigma if one is given, by robust GCV otherwise */
   if (!a->select_set)
-    o->select = o->sigma > 0.0 || a->calibration ? SMOOTH_SELECT_SIGMA
-                                                 : SMOOTH_SELECT_GCV;
+    o->select = o->sigma > 0.0 ? SMOOTH_SELECT_SIGMA : SMOOTH_SELECT_GCV;
   if (o->method != SMOOTH_SAVGOL && o->select == SMOOTH_SELECT_SIGMA &&
       !(o->sigma > 0.0) && !a->calibration)
     return kip_error(KIP_EUSAGE, "--select sigma needs --sigma-deg, "
                                  "--sigma or --calibration");
+  if (o->method == SMOOTH_BUTTERWORTH && o->select == SMOOTH_SELECT_SIGMA &&
+      a->calibration)
+    return kip_error(KIP_EUSAGE, "--select sigma with --calibration: the "
+                                 "claimed sd chooses by sigma for --method "
+                                 "spline only");
   if (o->method == SMOOTH_SPLINE && o->select == SMOOTH_SELECT_RESIDUAL)
     return kip_error(KIP_EUSAGE, "--select residual (Winter's residual "
                                  "analysis) is for --method butterworth");
@@ -444,13 +498,57 @@ static int is_angle_column(const char *name) {
 /* ---- columns --------------------------------------------------------------
  */
 
-/* Indices of the columns to smooth, validated against the series. */
+/* The column X of which name is the sd, X_sd (X_mc_sd, kip-smooth's own
+ * Monte Carlo sd, is not a claim); -1 if name is no sd column, -2 if it is
+ * one whose X is missing. */
+static int sd_column_stem(const kip_sto *in, const char *name) {
+  size_t len = strlen(name);
+  if (len < 4 || strcmp(name + len - 3, "_sd") != 0 ||
+      (len >= 6 && strcmp(name + len - 6, "_mc_sd") == 0))
+    return -1;
+  char stem[256];
+  if (len - 3 >= sizeof stem)
+    return -2;
+  memcpy(stem, name, len - 3);
+  stem[len - 3] = '\0';
+  int c = kip_sto_col(in, stem);
+  return c > 0 ? c : -2;
+}
+
+/* Every sd column must stand beside its value: an X_sd without X is a
+ * series misread or misnamed (docs/formats.md §4.4). */
+static int check_sd_columns(const smooth_args *a, const kip_sto *in) {
+  if (a->ignore_sd_columns)
+    return KIP_OK;
+  for (size_t j = 1; j < in->ncols; j++)
+    if (sd_column_stem(in, in->colnames[j]) == -2)
+      return kip_error(KIP_EINPUT,
+                       "%s: column '%s' has no column '%.*s' beside it: an "
+                       "sd needs its value (or give --sd-columns ignore)",
+                       a->in, in->colnames[j],
+                       (int)(strlen(in->colnames[j]) - 3), in->colnames[j]);
+  return KIP_OK;
+}
+
+/* The claimed sd column of column col, or -1. */
+static int claim_column(const smooth_args *a, const kip_sto *in, int col) {
+  if (a->ignore_sd_columns)
+    return -1;
+  char name[300];
+  snprintf(name, sizeof name, "%s_sd", in->colnames[col]);
+  return kip_sto_col(in, name);
+}
+
+/* Indices of the columns to smooth, validated against the series: by
+ * default every data column but the claimed sd columns, which go with
+ * their values. */
 static int pick_columns(const smooth_args *a, const kip_sto *in, int *cols,
                         int *ncols) {
   *ncols = 0;
   if (!a->columns) {
     for (size_t j = 1; j < in->ncols && *ncols < MAX_COLS; j++)
-      cols[(*ncols)++] = (int)j;
+      if (a->ignore_sd_columns || sd_column_stem(in, in->colnames[j]) < 0)
+        cols[(*ncols)++] = (int)j;
     if (*ncols == 0)
       return kip_error(KIP_EINPUT, "%s: no data column besides time", a->in);
     return KIP_OK;
@@ -491,7 +589,8 @@ typedef struct {
   smooth_fit fit;
   double *mc_sd[3];
   double mc_ratio[3];
-  int from_calibration; /* its sigma is the calibration's angle sd */
+  int from_calibration; /* its claim is floored by the calibration */
+  int claim_col;        /* its X_sd column, or -1 */
 } column_result;
 
 /* A per-column fact: written once if every column agrees, else per
@@ -671,11 +770,50 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
   PER_COLUMN("samples_fitted", "%zu", f->nvalid);
   PER_COLUMN("edf", "%.4f", f->edf);
   PER_COLUMN("residual_rms", "%.6g", f->residual_rms);
-  PER_COLUMN("sigma", "%.6g", f->sigma);
+  int any_claim = 0;
+  for (int k = 0; k < nc; k++)
+    any_claim |= res[k].fit.claimed;
+  if (any_claim) {
+    PER_COLUMN("sigma", f->claimed ? "claim x sd_scale" : "%.6g", f->sigma);
+  } else {
+    PER_COLUMN("sigma", "%.6g", f->sigma);
+  }
   PER_COLUMN("sigma_from", "%s",
-             !f->sigma_given           ? "residual"
-             : res[k].from_calibration ? "calibration"
-                                       : "given");
+             f->claimed        ? "claim"
+             : !f->sigma_given ? "residual"
+                               : "given");
+  if (any_claim) {
+    char col[64];
+    PER_COLUMN(
+        "sd_claim", "%s",
+        !f->claimed ? "none"
+        : res[k].claim_col < 0
+            ? "calibration"
+            : (snprintf(col, sizeof col, "%.40s%s",
+                        in->colnames[res[k].claim_col],
+                        res[k].from_calibration ? ",calibration floor" : ""),
+               col));
+    PER_COLUMN("sd_floored", "%d", f->claimed ? f->floored : 0);
+    PER_COLUMN("sigma_hat", f->claimed ? "%.4g" : "none", f->sigma_hat);
+    PER_COLUMN("sd_scale", f->claimed ? "%.4g" : "none", f->sigma);
+    PER_COLUMN("rho", f->claimed ? "%.3f" : "none", f->rho);
+    PER_COLUMN("rho_from", "%s",
+               !f->claimed          ? "none"
+               : m != SMOOTH_SPLINE ? "not modelled"
+               : f->chosen_by == SMOOTH_SELECT_REML && isnan(a->o.rho)
+                   ? "reml"
+                   : "given");
+    PER_COLUMN("sigma0",
+               f->claimed && f->chosen_by == SMOOTH_SELECT_REML ? "%.4g"
+                                                                : "none",
+               f->sigma0);
+    PER_COLUMN("sigma0_from", "%s",
+               !(f->claimed && f->chosen_by == SMOOTH_SELECT_REML) ? "none"
+               : f->check_by_gcv                                   ? "gcv"
+                                                                   : "reml");
+    PER_COLUMN("widened", f->claimed ? "%zu samples by up to %.3g" : "none",
+               f->widened, f->widen_max);
+  }
   if (smooth_has_bayes(m))
     PER_COLUMN(res[0].fit.sd_kind == SMOOTH_SD_BAYES ? "sd_operator_ratio"
                                                      : "sd_bayes_ratio",
@@ -692,6 +830,25 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
   if (!st && any_estimated)
     st = kip_sto_set_meta(s, "sigma_estimate",
                           "RSS / (n - 2 tr S + tr S^T S) of each column");
+  int any_claim2 = 0;
+  for (int k = 0; k < nc; k++)
+    any_claim2 |= res[k].fit.claimed;
+  if (!st && any_claim2)
+    st = kip_sto_set_meta(
+        s, "sd_check",
+        "the claimed sd (sd_claim: an X_sd column, floored by "
+        "--calibration, or the calibration itself) weights the fit; "
+        "sigma_hat = the residuals over the claim (spline: REML's "
+        "Q/(n-m); others: weighted RSS/(n - 2 tr S + tr S^T S)); the sd "
+        "columns are the claim times sd_scale = max(1, sigma_hat), never "
+        "narrowed; widened: samples whose window of %g effective samples "
+        "showed a mean squared standardized residual above %g, their claim "
+        "widened by its square root and the fit made again (at most %d "
+        "passes); spline: errors AR(1) with lag-one correlation rho "
+        "(rho_from: reml,sigma=claim when sigma0, the residuals over a "
+        "white claim, is within 3 standard errors of 1 or below; reml,sigma "
+        "free otherwise), and the posterior sd carries it",
+        SMOOTH_WIDEN_DOF, SMOOTH_WIDEN_RATIO, SMOOTH_WIDEN_PASSES);
   if (!st && a->mc) {
     st = kip_sto_set_meta(s, "mc_replicates", "%d", a->mc);
     if (!st)
@@ -805,52 +962,111 @@ static int make_output(kip_sto *s, const char *path, const kip_sto *in,
 /* ---- main -----------------------------------------------------------------
  */
 
-/* The options for one column: with --calibration, an angle column's sigma
- * is the calibration's angle sd, and any other column is smoothed as
- * without a sigma. */
-static int column_opts(const smooth_args *a, const char *name, smooth_opts *o,
-                       int *from_calibration) {
+/* The options for one column.  A column with a claim (its X_sd, or for
+ * an angle the calibration) is chosen by REML for the spline unless a rule
+ * was given, by GCV for Butterworth; --calibration floors an angle's claim
+ * and gives any other column no sigma. */
+static int column_opts(const smooth_args *a, const char *name, int claimed,
+                       smooth_opts *o, int *from_calibration) {
   *o = a->o;
   *from_calibration = 0;
-  if (!a->calibration)
-    return KIP_OK;
-  if (is_angle_column(name)) {
-    o->sigma = a->calib_sd;
+  int angle = a->calibration && is_angle_column(name);
+  if (angle) {
+    o->sd_floor = a->calib_sd;
     *from_calibration = 1;
+  }
+  if (claimed || angle) {
+    if (o->sigma > 0.0)
+      return kip_error(KIP_EUSAGE,
+                       "column '%s' has a claimed sd (its %s_sd column): "
+                       "--sigma would override it; give --sd-columns "
+                       "ignore to smooth with a common sigma",
+                       name, name);
+    if (!a->select_set && o->method == SMOOTH_SPLINE)
+      o->select = SMOOTH_SELECT_REML;
     return KIP_OK;
   }
-  o->sigma = NAN;
-  if (o->select == SMOOTH_SELECT_SIGMA && o->method != SMOOTH_SAVGOL) {
-    if (a->select_set)
-      return kip_error(KIP_EUSAGE,
-                       "column '%s' is not an angle (phi*, theta*, psi*): "
-                       "--calibration gives it no sigma, and --select sigma "
-                       "needs one (choose the columns with --columns)",
-                       name);
-    o->select = SMOOTH_SELECT_GCV;
+  if (a->calibration) {
+    o->sigma = NAN;
+    if (o->select == SMOOTH_SELECT_SIGMA && o->method != SMOOTH_SAVGOL) {
+      if (a->select_set)
+        return kip_error(KIP_EUSAGE,
+                         "column '%s' is not an angle (phi*, theta*, psi*): "
+                         "--calibration gives it no sigma, and --select "
+                         "sigma needs one (choose the columns with "
+                         "--columns)",
+                         name);
+      o->select = SMOOTH_SELECT_GCV;
+    }
   }
   return KIP_OK;
 }
 
+/* The claimed sd of column col where its value is measured: positive and
+ * finite, else refused naming the row and both columns. */
+static int read_claim(const smooth_args *a, const kip_sto *in, int col, int csd,
+                      const double *y, double *ysd) {
+  for (size_t i = 0; i < in->nrows; i++) {
+    ysd[i] = kip_sto_at(in, i, (size_t)csd);
+    if (!isnan(y[i]) && !(ysd[i] > 0.0 && isfinite(ysd[i])))
+      return kip_error(KIP_EINPUT,
+                       "%s: row %zu (t = %.4f s): column '%s' is %g where "
+                       "'%s' is measured: an sd must be positive",
+                       a->in, i + 1, kip_sto_at(in, i, 0), in->colnames[csd],
+                       ysd[i], in->colnames[col]);
+  }
+  return KIP_OK;
+}
+
+/* A calibration whose angle sd exceeds the column's own spread (the sd of
+ * its measured values) is another take's, or in other units: refused. */
+static int check_calibration_spread(const smooth_args *a, const kip_sto *in,
+                                    int col, const double *y) {
+  double s1 = 0.0, s2 = 0.0, n = 0.0;
+  for (size_t i = 0; i < in->nrows; i++)
+    if (!isnan(y[i])) {
+      s1 += y[i];
+      s2 += y[i] * y[i];
+      n++;
+    }
+  double spread = n > 1 ? sqrt(fmax(0.0, (s2 - s1 * s1 / n) / (n - 1))) : 0.0;
+  if (a->calib_sd > spread)
+    return kip_error(KIP_EINPUT,
+                     "%s: angle_sd = %g rad is larger than the spread of "
+                     "column '%s' of %s (its sd %g rad): the calibration of "
+                     "another take, or of other units?",
+                     a->calibration, a->calib_sd, in->colnames[col], a->in,
+                     spread);
+  return KIP_OK;
+}
+
 static int smooth_one(const smooth_args *a, const kip_sto *in, int col,
-                      double *t, double *y, column_result *r) {
+                      double *t, double *y, double *ysd, column_result *r) {
   const size_t n = in->nrows;
   for (size_t i = 0; i < n; i++)
     y[i] = kip_sto_at(in, i, (size_t)col);
+  int csd = claim_column(a, in, col);
+  r->claim_col = csd;
   smooth_opts o;
-  int st = column_opts(a, in->colnames[col], &o, &r->from_calibration);
+  int st =
+      column_opts(a, in->colnames[col], csd >= 0, &o, &r->from_calibration);
   if (st)
     return st;
+  if (csd >= 0 && (st = read_claim(a, in, col, csd, y, ysd)))
+    return st;
+  if (r->from_calibration && (st = check_calibration_spread(a, in, col, y)))
+    return st;
+  const double *claim = csd >= 0 ? ysd : NULL;
   st = smooth_fit_alloc(&r->fit, n);
   if (!st)
-    st = smooth_column(&o, t, y, n, &r->fit);
+    st = smooth_column_claimed(&o, t, y, claim, n, &r->fit);
   if (!st && a->mc) {
     for (int d = 0; d < 3 && !st; d++)
       if (!(r->mc_sd[d] = calloc(n, sizeof(double))))
         st = kip_error(KIP_ESYSTEM, "out of memory");
     if (!st)
-      st = smooth_monte_carlo(&o, t, y, n, &r->fit, a->mc, a->seed, r->mc_sd,
-                              r->mc_ratio);
+      st = smooth_monte_carlo_claimed(&o, t, y, claim, n, &r->fit, a->mc,
+                                      a->seed, r->mc_sd, r->mc_ratio);
   }
   if (st && st != KIP_ESYSTEM) {
     char msg[1024];
@@ -870,8 +1086,11 @@ static int run(const smooth_args *a, int argc, char **argv) {
   column_result *res = NULL;
   double *t = malloc((in.nrows + 1) * sizeof *t);
   double *y = malloc((in.nrows + 1) * sizeof *y);
-  if (!t || !y)
+  double *ysd = malloc((in.nrows + 1) * sizeof *ysd);
+  if (!t || !y || !ysd)
     st = kip_error(KIP_ESYSTEM, "out of memory");
+  if (!st)
+    st = check_sd_columns(a, &in);
   if (!st)
     st = pick_columns(a, &in, cols, &nc);
   if (!st && in.nrows == 0)
@@ -884,7 +1103,7 @@ static int run(const smooth_args *a, int argc, char **argv) {
     kip_progress(PROG ": %s: smoothing '%s' (%zu samples, %s)", a->in,
                  in.colnames[cols[k]], in.nrows,
                  smooth_method_name(a->o.method));
-    st = smooth_one(a, &in, cols[k], t, y, &res[k]);
+    st = smooth_one(a, &in, cols[k], t, y, ysd, &res[k]);
   }
   if (!st)
     st = make_output(&out, a->in, &in, cols, nc, res, a->mc > 0);
@@ -902,12 +1121,20 @@ static int run(const smooth_args *a, int argc, char **argv) {
   free(res);
   free(t);
   free(y);
+  free(ysd);
   kip_sto_free(&out);
   kip_sto_free(&in);
   return st;
 }
 
 int main(int argc, char **argv) {
+  /* The band matrices of a long series are large enough for glibc to map
+   * each from the kernel and unmap it on free, so that every column (and
+   * every fit's scratch) starts on fresh, zeroed pages; kept on the heap
+   * they are reused instead (on a long series the faults were a fifth of
+   * the run). */
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
   smooth_args a;
   int st = parse_args(&a, argc, argv);
   if (!st && a.calibration)

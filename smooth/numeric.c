@@ -31,6 +31,33 @@ double smooth_brent(double (*f)(double x, void *params), void *params, double a,
   return best;
 }
 
+double smooth_brent_fx(double (*f)(double x, void *params), void *params,
+                       double a, double fa, double x, double fx, double b,
+                       double fb, double tol, double *fmin) {
+  gsl_function F = {f, params};
+  *fmin = fx;
+  gsl_min_fminimizer *mz = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+  if (!mz)
+    return x;
+  if (gsl_min_fminimizer_set_with_values(mz, &F, x, fx, a, fa, b, fb) !=
+      GSL_SUCCESS) {
+    gsl_min_fminimizer_free(mz);
+    return x;
+  }
+  for (int it = 0; it < 100; it++) {
+    if (gsl_min_fminimizer_iterate(mz) != GSL_SUCCESS)
+      break;
+    if (gsl_min_test_interval(gsl_min_fminimizer_x_lower(mz),
+                              gsl_min_fminimizer_x_upper(mz), tol,
+                              0.0) == GSL_SUCCESS)
+      break;
+  }
+  double best = gsl_min_fminimizer_x_minimum(mz);
+  *fmin = gsl_min_fminimizer_f_minimum(mz);
+  gsl_min_fminimizer_free(mz);
+  return best;
+}
+
 int smooth_poly_qr(const double *x, double c, double s, gsl_matrix *qr,
                    gsl_vector *tau) {
   const size_t n = qr->size1, np = qr->size2;

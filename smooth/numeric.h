@@ -29,6 +29,13 @@
 double smooth_brent(double (*f)(double x, void *params), void *params, double a,
                     double x, double b, double fx, double tol);
 
+/* The same with f(a) and f(b) known (fx below both), returning the
+ * minimum's abscissa and, in *fmin, its value, with no evaluation beyond
+ * Brent's own. */
+double smooth_brent_fx(double (*f)(double x, void *params), void *params,
+                       double a, double fa, double x, double fx, double b,
+                       double fb, double tol, double *fmin);
+
 /* The Householder QR (GSL) of the Vandermonde matrix of 1, u, .., u^(np-1)
  * at u_j = (x_j - c) / s for the n = qr->size1 points x_j, np = qr->size2
  * <= n: qr and tau (np) as gsl_linalg_QR_decomp leaves them.  Centre c and

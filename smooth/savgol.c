@@ -119,8 +119,10 @@ int smooth_by_savgol(const smooth_opts *o, const double *t, const double *y,
     for (int d = 0; d < 3; d++) {
       double v = 0.0, ss = 0.0;
       for (size_t j = 0; j < w; j++) {
+        /* a claimed sd weights each sample's variance (smooth.h) */
+        double sdj = f->claimed ? f->claimed_sd[iv[s0 + j]] : 1.0;
         v += c[d][j] * yv[s0 + j];
-        ss += c[d][j] * c[d][j];
+        ss += c[d][j] * c[d][j] * sdj * sdj;
       }
       f->val[d][i] = v;
       f->var_op[d][i] = ss;
@@ -129,7 +131,8 @@ int smooth_by_savgol(const smooth_opts *o, const double *t, const double *y,
       double e = y[i] - f->val[0][i];
       f->rss += e * e;
       f->edf += c[0][jv - s0];
-      f->edf2 += f->var_op[0][i];
+      for (size_t j = 0; j < w; j++)
+        f->edf2 += c[0][j] * c[0][j];
       jv++;
     }
   }

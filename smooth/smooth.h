@@ -42,7 +42,34 @@
  *
  * Samples whose value is NaN are left out of the fit (never filled with
  * zeros); every method still reports all three quantities at their times.
- */
+ *
+ * A claimed sd per sample (kip-digitize's X_sd columns, or the rods'
+ * calibration as a floor: smooth_column_claimed).  Every method weights
+ * its propagated error by it, sample by sample, and then checks the claim
+ * against its own residuals:
+ *
+ *   - spline (Woltring's weighted form, spline.h): the errors are modelled
+ *     as sigma^2 D R(rho) D, D the claimed sd, R an AR(1) correlation (the
+ *     digitizing errors of consecutive frames are correlated: the same
+ *     blur, the same merged tape), and p, rho and sigma are estimated
+ *     together by REML.  sigma is the factor by which the residuals exceed
+ *     the claim; the sd is widened by it when it is above 1 (never
+ *     narrowed: the claim stands where the residuals show less).  Then, in
+ *     windows of SMOOTH_WIDEN_DOF effective samples (more samples for a
+ *     larger rho), the residuals' energy is compared with what the fitted
+ *     model expects there, sigma^2 (d_i^2 - posterior variance at i); where
+ *     it is above SMOOTH_WIDEN_RATIO times that (1 in 200 windows by chance
+ *     for a true claim), the claimed sd there is widened by the square
+ *     root of the ratio and the fit is made again, at most
+ *     SMOOTH_WIDEN_PASSES times.  The posterior sd then carries the
+ *     correlation: it is sigma^2 e^T G^-1 e with G built from the
+ *     correlated, widened errors.
+ *   - Butterworth and Savitzky-Golay: the operator (and Butterworth's
+ *     posterior) variance sums each sample's weight squared times its
+ *     claimed sd squared; sigma is the weighted residual estimate
+ *     sum (r_i / d_i)^2 / (n - 2 tr S + tr S^T S), applied when above 1.
+ *     They model no correlation (their cutoff or window is not chosen for
+ *     it); the spline is the method for correlated errors. */
 #ifndef SMOOTH_SMOOTH_H
 #define SMOOTH_SMOOTH_H
 
@@ -63,7 +90,14 @@ typedef enum {
   SMOOTH_SELECT_EDF,      /* spline: given effective degrees of freedom */
   SMOOTH_SELECT_GIVEN,    /* spline p, Butterworth cutoff, Savitzky-Golay */
   SMOOTH_SELECT_RESIDUAL, /* Butterworth: Winter's residual analysis */
+  SMOOTH_SELECT_REML,     /* spline with a claimed sd: restricted maximum
+                          likelihood over p and rho (spline.h) */
 } smooth_select;
+
+/* The local check of a claimed sd (see the top). */
+#define SMOOTH_WIDEN_DOF 20.0
+#define SMOOTH_WIDEN_RATIO 2.0
+#define SMOOTH_WIDEN_PASSES 1
 
 /* Which standard deviation the sd columns hold (see the top of the file). */
 typedef enum {
@@ -86,6 +120,13 @@ typedef struct smooth_opts {
   int window;       /* Savitzky-Golay window, samples (odd) */
   int degree;       /* Savitzky-Golay polynomial degree */
   smooth_sd sd;     /* which sd to report */
+  double sd_floor;  /* a claimed sd is never taken below this (the rods'
+                       calibration); > 0 with no sd per sample claims it
+                       for every sample; 0: none */
+  double rho;       /* spline, claimed sd: the errors' lag-one correlation,
+                       or NaN to estimate it by REML (the default) */
+  int widen_local;  /* claimed sd: widen it where the residuals show more
+                       (default 1) */
 } smooth_opts;
 
 /* Defaults: quintic robust-GCV spline, Butterworth 2nd order (4th-order
@@ -112,9 +153,26 @@ typedef struct smooth_fit {
   double edf2;      /* tr S^T S over the fitted samples */
   double rss;       /* residual sum of squares over the fitted samples */
   double residual_rms;
-  double sigma;    /* used for the sd columns */
+  double sigma;    /* used for the sd columns; with a claimed sd the
+                      factor it is widened by (sd_scale), >= 1 */
   int sigma_given; /* 1: given, 0: residual estimate */
-  double score;    /* criterion at the optimum ((R)GCV, MSE) or NaN */
+  double score;    /* criterion at the optimum ((R)GCV, MSE, REML) or NaN */
+  /* With a claimed sd (smooth_column_claimed): */
+  int claimed;        /* 1: the sd columns rest on a claimed sd */
+  double *claimed_sd; /* n: the claim after the floor, NaN where no
+                         sample; widened locally where widen[i] > 1 */
+  double *widen;      /* n: the local widening factor (1: none) */
+  double sigma_hat;   /* residuals / claim, estimated (may be < 1) */
+  double rho;         /* the errors' lag-one correlation used */
+  int rho_estimated;  /* 1: by REML; 0: given or not modelled */
+  int rho_at_bound;   /* -1/+1: at the end of its range */
+  double sigma0;      /* the residuals' excess over the claim for
+                         uncorrelated errors (spline.c) */
+  int check_by_gcv;   /* 1: sigma0 from robust GCV's fit (spline.c) */
+  double claim_scale; /* the claim's widening by the check (>= 1) */
+  size_t widened;     /* samples widened locally */
+  double widen_max;   /* the largest local factor */
+  int floored;        /* samples whose claim the floor raised */
 } smooth_fit;
 
 int smooth_fit_alloc(smooth_fit *f, size_t n);
@@ -128,6 +186,11 @@ size_t smooth_min_samples(const smooth_opts *o);
  * caller adds those. */
 int smooth_column(const smooth_opts *o, const double *t, const double *y,
                   size_t n, smooth_fit *f);
+/* The same with a claimed sd per sample (ysd, NaN where y is NaN; NULL:
+ * o->sd_floor for every sample, which must then be > 0); see the top. */
+int smooth_column_claimed(const smooth_opts *o, const double *t,
+                          const double *y, const double *ysd, size_t n,
+                          smooth_fit *f);
 
 /* The sd a method reports when opts ask for SMOOTH_SD_DEFAULT, and whether
  * it has a posterior (bayes) sd at all. */
@@ -146,6 +209,14 @@ int smooth_monte_carlo(const smooth_opts *o, const double *t, const double *y,
                        size_t n, const smooth_fit *f, int nrep,
                        unsigned long seed, double *const mc_sd[3],
                        double ratio[3]);
+/* The same for a fit with a claimed sd: the replicates' noise is the
+ * fit's, sigma * claimed_sd[i] with the fit's AR(1) correlation, and each
+ * is smoothed with the same claim. */
+int smooth_monte_carlo_claimed(const smooth_opts *o, const double *t,
+                               const double *y, const double *ysd, size_t n,
+                               const smooth_fit *f, int nrep,
+                               unsigned long seed, double *const mc_sd[3],
+                               double ratio[3]);
 
 /* Names for headers. */
 const char *smooth_method_name(smooth_method m);
@@ -156,6 +227,9 @@ const char *smooth_select_name(smooth_select s);
  * rss, edf, edf2, param and chosen_by; smooth_column does the rest. */
 int smooth_by_spline(const smooth_opts *o, const double *t, const double *y,
                      size_t n, smooth_fit *f);
+/* With f->claimed, f->claimed_sd holds each sample's claim (the floor
+ * applied); the spline weights by it and checks it (see the top), the
+ * others weight their var_op (and var_bayes) by it. */
 int smooth_by_butterworth(const smooth_opts *o, const double *t,
                           const double *y, size_t n, smooth_fit *f);
 int smooth_by_savgol(const smooth_opts *o, const double *t, const double *y,

@@ -23,12 +23,17 @@
 #define SPLINE_GRID_STEP 0.25
 #define SPLINE_BRENT_TOL 1e-5 /* Brent's final bracket in log10 p */
 
+static void spline_rhs(smooth_spline *s);
+
 void smooth_spline_free(smooth_spline *s) {
   free(s->tau);
   free(s->bval);
   free(s->bstart);
   free(s->coef);
   free(s->r);
+  free(s->alpha);
+  free(s->beta);
+  free(s->rhs);
   smooth_band_free(&s->H);
   smooth_band_free(&s->Om);
   smooth_band_free(&s->L);
@@ -127,22 +132,88 @@ void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
   }
 }
 
-/* H = B^T B from the basis values at the knots. */
+/* Row j of W B, the whitened design (spline.h): alpha_j b_j + beta_j
+ * b_(j-1), into row[] from *start; its length (k, or k + 1 when it reaches
+ * back to b_(j-1), which starts one coefficient earlier or at the same). */
+static size_t spline_white_row(const smooth_spline *s, size_t j, double *row,
+                               size_t *start) {
+  const size_t k = (size_t)s->k;
+  const double *v = &s->bval[j * k];
+  if (j == 0 || s->beta[j] == 0.0) {
+    *start = s->bstart[j];
+    for (size_t a = 0; a < k; a++)
+      row[a] = s->alpha[j] * v[a];
+    return k;
+  }
+  size_t s0 = s->bstart[j - 1], off = s->bstart[j] - s0;
+  const double *u = &s->bval[(j - 1) * k];
+  size_t len = off + k;
+  for (size_t a = 0; a < len; a++)
+    row[a] = 0.0;
+  for (size_t a = 0; a < k; a++) {
+    row[a] += s->beta[j] * u[a];
+    row[off + a] += s->alpha[j] * v[a];
+  }
+  *start = s0;
+  return len;
+}
+
+/* H = (W B)^T (W B) = B^T Sigma^-1 B, row by whitened row. */
 static void spline_gram(smooth_spline *s) {
+  double row[SMOOTH_SPLINE_KMAX + 1];
   smooth_band_zero(&s->H);
   for (size_t i = 0; i < s->n; i++) {
-    const double *v = &s->bval[i * s->k];
-    size_t j0 = s->bstart[i];
-    for (int a = 0; a < s->k; a++)
-      for (int c = 0; c <= a; c++)
-        *smooth_band_ref(&s->H, j0 + a, j0 + c) += v[a] * v[c];
+    size_t j0, len = spline_white_row(s, i, row, &j0);
+    for (size_t a = 0; a < len; a++)
+      for (size_t c = 0; c <= a; c++)
+        *smooth_band_ref(&s->H, j0 + a, j0 + c) += row[a] * row[c];
   }
 }
 
 /* Omega_jl = int B_j^(m) B_l^(m) d tau.  On each knot interval the
  * integrand is a polynomial of degree 2(m-1), so m-point Gauss-Legendre is
  * exact. */
+/* The penalty depends on the knots alone, and kip-smooth's columns share
+ * theirs unless their gaps differ, so the last one is kept (per thread)
+ * and copied when the knots are the same: the Gauss sums below are the
+ * costliest part of a fit at a known p. */
+static _Thread_local struct {
+  int m;
+  size_t n, len;
+  double *tau, *om;
+} penalty_memo;
+
+static int spline_penalty_memo_get(smooth_spline *s) {
+  if (penalty_memo.m != s->m || penalty_memo.n != s->n ||
+      penalty_memo.len != s->Om.n * (s->Om.b + 1) ||
+      memcmp(penalty_memo.tau, s->tau, s->n * sizeof *s->tau) != 0)
+    return 0;
+  memcpy(s->Om.a, penalty_memo.om, penalty_memo.len * sizeof *s->Om.a);
+  return 1;
+}
+
+static void spline_penalty_memo_put(const smooth_spline *s) {
+  size_t len = s->Om.n * (s->Om.b + 1);
+  double *tau = realloc(penalty_memo.tau, s->n * sizeof *tau);
+  if (tau)
+    penalty_memo.tau = tau;
+  double *om = tau ? realloc(penalty_memo.om, len * sizeof *om) : NULL;
+  if (om)
+    penalty_memo.om = om;
+  if (!tau || !om) { /* no memo then: the next fit computes it again */
+    penalty_memo.m = 0;
+    return;
+  }
+  memcpy(tau, s->tau, s->n * sizeof *tau);
+  memcpy(om, s->Om.a, len * sizeof *om);
+  penalty_memo.m = s->m;
+  penalty_memo.n = s->n;
+  penalty_memo.len = len;
+}
+
 static int spline_penalty(smooth_spline *s) {
+  if (spline_penalty_memo_get(s))
+    return KIP_OK;
   gsl_integration_glfixed_table *gl =
       gsl_integration_glfixed_table_alloc((size_t)s->m);
   if (!gl)
@@ -162,6 +233,7 @@ static int spline_penalty(smooth_spline *s) {
     }
   }
   gsl_integration_glfixed_table_free(gl);
+  spline_penalty_memo_put(s);
   return KIP_OK;
 }
 
@@ -180,14 +252,22 @@ static int spline_knots(smooth_spline *s, const double *t) {
   return KIP_OK;
 }
 
+/* Half-bandwidth k - 1 of B^T B, one more for correlated errors (the
+ * whitened rows reach one coefficient further back). */
 static int spline_alloc(smooth_spline *s) {
-  const size_t b = (size_t)s->k - 1;
+  const size_t b = (size_t)s->k - 1 + (s->correlated ? 1 : 0);
   s->bval = malloc(s->n * (size_t)s->k * sizeof *s->bval);
   s->bstart = malloc(s->n * sizeof *s->bstart);
   s->coef = calloc(s->nc, sizeof *s->coef);
   s->r = calloc(s->n, sizeof *s->r);
-  if (!s->bval || !s->bstart || !s->coef || !s->r)
+  s->alpha = malloc(s->n * sizeof *s->alpha);
+  s->beta = calloc(s->n, sizeof *s->beta);
+  s->rhs = calloc(s->nc, sizeof *s->rhs);
+  if (!s->bval || !s->bstart || !s->coef || !s->r || !s->alpha || !s->beta ||
+      !s->rhs)
     return kip_error(KIP_ESYSTEM, "out of memory");
+  for (size_t i = 0; i < s->n; i++)
+    s->alpha[i] = 1.0;
   smooth_band *bands[] = {&s->H, &s->Om, &s->L, &s->dL, &s->S, &s->C};
   for (size_t q = 0; q < sizeof bands / sizeof bands[0]; q++) {
     int st = smooth_band_alloc(bands[q], s->nc, b);
@@ -210,7 +290,13 @@ static void spline_basis_at_knots(smooth_spline *s) {
 }
 
 int smooth_spline_init(smooth_spline *s, int m, const double *t, size_t n) {
+  return smooth_spline_init_errors(s, m, t, n, 0);
+}
+
+int smooth_spline_init_errors(smooth_spline *s, int m, const double *t,
+                              size_t n, int correlated) {
   memset(s, 0, sizeof *s);
+  s->correlated = correlated;
   if (m < 2 || m > 3)
     return kip_error(KIP_EUSAGE,
                      "spline half order m=%d: only 2 (cubic) and "
@@ -237,6 +323,46 @@ int smooth_spline_init(smooth_spline *s, int m, const double *t, size_t n) {
   if (st)
     smooth_spline_free(s);
   return st;
+}
+
+/* The whitening of AR(1) errors with sd d_i: z_0 = e_0 / d_0 and
+ * z_i = (e_i / d_i - phi_i e_(i-1) / d_(i-1)) / sqrt(1 - phi_i^2), the
+ * innovations of the Markov chain e_i / d_i = phi_i e_(i-1) / d_(i-1) +
+ * sqrt(1 - phi_i^2) eps_i whose consecutive correlation is phi_i =
+ * rho^(tau_i - tau_(i-1)) (the sign of a negative rho to the power of the
+ * whole steps, so that even sampling gives the discrete AR(1)). */
+int smooth_spline_set_errors(smooth_spline *s, const double *sd, double rho) {
+  if (!(fabs(rho) < 1.0) || (rho != 0.0 && !s->correlated))
+    return kip_error(KIP_EUSAGE,
+                     "spline errors: correlation %g not available "
+                     "(|rho| < 1, and the spline made for it)",
+                     rho);
+  double ld = 0.0;
+  for (size_t i = 0; i < s->n; i++) {
+    double d = sd ? sd[i] : 1.0;
+    if (!(d > 0.0) || !isfinite(d))
+      return kip_error(KIP_EINPUT, "sample %zu: sd %g is not positive", i, d);
+    double phi = 0.0;
+    if (i > 0 && rho != 0.0) {
+      double step = s->tau[i] - s->tau[i - 1];
+      phi = pow(fabs(rho), step);
+      if (rho < 0.0 && ((long)floor(step + 0.5)) % 2 != 0)
+        phi = -phi;
+    }
+    double c = 1.0 / sqrt(1.0 - phi * phi);
+    s->alpha[i] = c / d;
+    s->beta[i] = i > 0 ? -c * phi / (sd ? sd[i - 1] : 1.0) : 0.0;
+    ld -= 2.0 * log(s->alpha[i]);
+  }
+  s->rho = rho;
+  s->logdet_sigma = ld;
+  double w = 0.0;
+  for (size_t i = 0; i < s->n; i++)
+    w += sd ? 1.0 / (sd[i] * sd[i]) : 1.0;
+  s->log_p_shift = log10(w / (double)s->n);
+  spline_gram(s);
+  spline_rhs(s);
+  return KIP_OK;
 }
 
 /* ---- data: the polynomial part first ------------------------------------
@@ -283,7 +409,10 @@ int smooth_spline_set_data(smooth_spline *s, const double *y) {
     if (!isfinite(y[i]))
       return kip_error(KIP_EINPUT, "sample %zu is not finite", i);
   memset(s->poly, 0, sizeof s->poly);
-  return spline_fit_poly(s, y);
+  int st = spline_fit_poly(s, y);
+  if (!st)
+    spline_rhs(s);
+  return st;
 }
 
 /* ---- fit for one p ------------------------------------------------------- */
@@ -294,6 +423,24 @@ static double spline_knot_value(const smooth_spline *s, size_t i) {
   for (int a = 0; a < s->k; a++)
     f += v[a] * s->coef[s->bstart[i] + (size_t)a];
   return f;
+}
+
+/* x^T M x over the whole vector (M symmetric band): O(n b). */
+static double spline_band_form(const smooth_band *M, const double *x) {
+  double q = 0.0;
+  for (size_t i = 0; i < M->n; i++) {
+    size_t lo = i > M->b ? i - M->b : 0;
+    double off = 0.0;
+    for (size_t j = lo; j < i; j++)
+      off += *smooth_band_ref(M, i, j) * x[j];
+    q += x[i] * (*smooth_band_ref(M, i, i) * x[i] + 2.0 * off);
+  }
+  return q;
+}
+
+/* Component i of W x (the whitening of spline.h). */
+static double spline_white(const smooth_spline *s, const double *x, size_t i) {
+  return s->alpha[i] * x[i] + (i > 0 ? s->beta[i] * x[i - 1] : 0.0);
 }
 
 /* tr(M H) for symmetric band matrices of the same band. */
@@ -311,28 +458,90 @@ static double spline_trace_with_h(const smooth_spline *s,
   return tr;
 }
 
-int smooth_spline_fit(smooth_spline *s, double p, int want_cov) {
+/* B^T Sigma^-1 r = B^T W^T (W r), the right side of every fit: it changes
+ * only with the data and the errors' model. */
+static void spline_rhs(smooth_spline *s) {
+  memset(s->rhs, 0, s->nc * sizeof *s->rhs);
+  for (size_t i = 0; i < s->n; i++) {
+    double v = s->alpha[i] * spline_white(s, s->r, i);
+    if (i + 1 < s->n)
+      v += s->beta[i + 1] * spline_white(s, s->r, i + 1);
+    for (int a = 0; a < s->k; a++)
+      s->rhs[s->bstart[i] + (size_t)a] += s->bval[i * s->k + a] * v;
+  }
+}
+
+/* sum log x_i without a logarithm per term: the product kept as mantissa
+ * and exponent (frexp), so that no range of pivots over- or underflows. */
+static double spline_sum_log(const smooth_band *L) {
+  double mant = 1.0;
+  long ex = 0;
+  const size_t w = L->b + 1;
+  for (size_t i = 0; i < L->n;) {
+    /* eight pivots at a time, normalized once, unless their product left
+     * the normal range (then one by one) */
+    size_t end = i + 8 < L->n ? i + 8 : L->n;
+    double prod = mant;
+    for (size_t j = i; j < end; j++)
+      prod *= L->a[j * w + L->b];
+    int e;
+    if (isnormal(prod)) {
+      mant = frexp(prod, &e);
+      ex += e;
+    } else {
+      for (size_t j = i; j < end; j++) {
+        mant = frexp(mant * L->a[j * w + L->b], &e);
+        ex += e;
+      }
+    }
+    i = end;
+  }
+  return log(mant) + (double)ex * M_LN2;
+}
+
+/* What every criterion needs: G = H + p Omega factored (with its tangent
+ * for the covariance), the coefficients, the whitened RSS, log det G and
+ * the penalty a^T Omega a. */
+static int spline_fit_core(smooth_spline *s, double p, int tangent) {
   const size_t nc = s->nc, w = s->H.b + 1;
+  double *restrict L = s->L.a;
+  const double *restrict H = s->H.a, *restrict Om = s->Om.a;
   for (size_t i = 0; i < nc * w; i++)
-    s->L.a[i] = s->H.a[i] + p * s->Om.a[i];
-  if (want_cov)
+    L[i] = H[i] + p * Om[i];
+  if (tangent)
     smooth_band_copy(&s->dL, &s->Om);
-  int st = smooth_band_ldlt(&s->L, want_cov ? &s->dL : NULL);
+  int st = smooth_band_ldlt(&s->L, tangent ? &s->dL : NULL);
   if (st)
     return st;
-  memset(s->coef, 0, nc * sizeof *s->coef);
-  for (size_t i = 0; i < s->n; i++)
-    for (int a = 0; a < s->k; a++)
-      s->coef[s->bstart[i] + (size_t)a] += s->bval[i * s->k + a] * s->r[i];
+  memcpy(s->coef, s->rhs, nc * sizeof *s->coef);
   smooth_band_solve(&s->L, s->coef);
   s->rss = 0.0;
+  double eprev = 0.0;
   for (size_t i = 0; i < s->n; i++) {
     double e = s->r[i] - spline_knot_value(s, i);
-    s->rss += e * e;
+    double z = s->alpha[i] * e + s->beta[i] * eprev;
+    s->rss += z * z;
+    eprev = e;
   }
+  s->logdet_g = spline_sum_log(&s->L);
+  s->penalty = spline_band_form(&s->Om, s->coef);
+  s->p = p;
+  s->have_cov = 0;
+  s->trace = s->trace2 = NAN;
+  return KIP_OK;
+}
+
+int smooth_spline_fit_reml(smooth_spline *s, double p) {
+  return spline_fit_core(s, p, 0);
+}
+
+int smooth_spline_fit(smooth_spline *s, double p, int want_cov) {
+  const size_t nc = s->nc, w = s->H.b + 1;
+  int st = spline_fit_core(s, p, want_cov);
+  if (st)
+    return st;
   smooth_band_inverse(&s->L, want_cov ? &s->dL : NULL, &s->S,
                       want_cov ? &s->C : NULL);
-  s->p = p;
   s->trace = spline_trace_with_h(s, &s->S);
   s->have_cov = want_cov;
   if (want_cov) {
@@ -359,6 +568,25 @@ double smooth_spline_mse(const smooth_spline *s, double sigma) {
   return s->rss / n + 2.0 * v * s->trace / n - v;
 }
 
+double smooth_spline_reml_sigma2(const smooth_spline *s) {
+  return (s->rss + s->p * s->penalty) / (double)(s->n - (size_t)s->m);
+}
+
+double smooth_spline_reml_fixed(const smooth_spline *s, double sigma2) {
+  double q = s->rss + s->p * s->penalty;
+  double nm = (double)(s->n - (size_t)s->m),
+         ncm = (double)(s->nc - (size_t)s->m);
+  return nm * log(sigma2) + s->logdet_sigma + s->logdet_g - ncm * log(s->p) +
+         q / sigma2;
+}
+
+double smooth_spline_reml(const smooth_spline *s) {
+  double q = s->rss + s->p * s->penalty;
+  double nm = (double)(s->n - (size_t)s->m),
+         ncm = (double)(s->nc - (size_t)s->m);
+  return nm * log(q) + s->logdet_sigma + s->logdet_g - ncm * log(s->p);
+}
+
 /* ---- choosing p ---------------------------------------------------------- */
 
 typedef struct {
@@ -373,7 +601,10 @@ typedef struct {
 static double spline_criterion(double logp, void *vp) {
   spline_crit *c = vp;
   int robust = c->rule == SMOOTH_SPLINE_GCV && c->arg < 1.0;
-  if (smooth_spline_fit(c->s, pow(10.0, logp), robust)) {
+  int st = c->rule == SMOOTH_SPLINE_REML
+               ? smooth_spline_fit_reml(c->s, pow(10.0, logp))
+               : smooth_spline_fit(c->s, pow(10.0, logp), robust);
+  if (st) {
     c->failed = 1;
     return HUGE_VAL;
   }
@@ -382,13 +613,24 @@ static double spline_criterion(double logp, void *vp) {
     return robust ? smooth_spline_rgcv(c->s, c->arg) : smooth_spline_gcv(c->s);
   case SMOOTH_SPLINE_SIGMA: return smooth_spline_mse(c->s, c->arg);
   case SMOOTH_SPLINE_EDF: return c->s->trace - c->arg;
+  case SMOOTH_SPLINE_REML:
+    return c->arg > 0.0 ? smooth_spline_reml_fixed(c->s, c->arg)
+                        : smooth_spline_reml(c->s);
   }
   return HUGE_VAL;
 }
 
+/* The range of log10 p for unit weights, moved by the errors' mean
+ * weight (s->log_p_shift, smooth_spline_set_errors): a weighted
+ * criterion's p is the unweighted one's over the mean variance (spline.h),
+ * and so are the interpolating end and the conditioning cap. */
+static double spline_log_p_min(const smooth_spline *s) {
+  return SPLINE_LOG_P_MIN + s->log_p_shift;
+}
+
 static double spline_log_p_max(const smooth_spline *s) {
   double hi = 2.0 * s->m * log10((double)s->n / M_PI) + 1.0;
-  return hi < SPLINE_LOG_P_CAP ? hi : SPLINE_LOG_P_CAP;
+  return (hi < SPLINE_LOG_P_CAP ? hi : SPLINE_LOG_P_CAP) + s->log_p_shift;
 }
 
 /* GCV and the MSE criterion can have several local minima (the quintic
@@ -397,7 +639,7 @@ static double spline_log_p_max(const smooth_spline *s) {
  * point: a local search from a guess is what gives GCV its reputation for
  * occasional wild undersmoothing. */
 static int spline_minimize(spline_crit *c, double *logp, int *at_bound) {
-  double lo = SPLINE_LOG_P_MIN, hi = spline_log_p_max(c->s);
+  double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
   size_t ng = (size_t)ceil((hi - lo) / SPLINE_GRID_STEP) + 1;
   double step = (hi - lo) / (double)(ng - 1);
   size_t ibest = 0;
@@ -422,7 +664,7 @@ static int spline_minimize(spline_crit *c, double *logp, int *at_bound) {
 
 /* The trace falls monotonically from n to m as p grows. */
 static int spline_match_edf(spline_crit *c, double *logp) {
-  double lo = SPLINE_LOG_P_MIN, hi = spline_log_p_max(c->s);
+  double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
   double flo = spline_criterion(lo, c), fhi = spline_criterion(hi, c);
   if (c->failed)
     return kip_error(KIP_ENUMERIC, "smoothing spline: fit failed");
@@ -461,6 +703,274 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
   return smooth_spline_fit(s, pow(10.0, logp), 1);
 }
 
+/* ---- REML, and the errors' correlation ----------------------------------
+ * The restricted likelihood is smooth in log p and, unlike GCV, has no
+ * spurious dip near interpolation, so a coarse scan of log p brackets its
+ * minimum, found by walking downhill in steps of REML_P_STEP and polished
+ * by Brent.
+ *
+ * rho.  With sigma profiled out, REML over p and rho has a ridge on a
+ * take: a motion with sharp events (the joint stops and torque switches of
+ * the kip-up) is explained almost as well by a smoother curve plus
+ * strongly correlated noise that carries the events.  Measured on the
+ * kip-up at 62.1 frames/s with AR(1) noise of lag-one correlation 0.5 and
+ * its true sd claimed: rho 0.9 against 0.35 at nearly equal likelihood;
+ * for independent noise, rho 0.2-0.26 and sigma 1.2-1.55 times the true
+ * one, and +-1 sd covering values and rates at 0.79 and 0.76
+ * (tests/test_smooth_sd.c).  The claimed sd resolves it: the claim is the
+ * errors' sd, and the residuals' level against it tells how much of the
+ * claimed noise is slow enough to pass through the smoother.  So:
+ *
+ *   1. p by REML with rho = 0 and sigma profiled;
+ *   2. the claim checked against the residuals (reml_check_claim): sigma0,
+ *      their excess over a white claim; the claim is widened by it when it
+ *      exceeds 1 by more than three standard errors of a chi-square over
+ *      its degrees of freedom (3 sqrt(2 / dof)), never narrowed;
+ *   3. rho and p by REML with sigma fixed at that scale (rho at 0.2, 0.5,
+ *      0.8, then parabolas, each rho with its p): a residual level below
+ *      the (widened) claim is correlated noise that the smoother lets
+ *      through.
+ *
+ * A claim too small and correlated noise together cannot be told apart
+ * from a claim widened to white noise of the residuals' level: the second
+ * is what 2 takes, and the values' bars are then too narrow (measured in
+ * tests/test_smooth_sd.c: half the true sd claimed, rho 0.5). */
+#define REML_SCAN_STEP 2.0   /* decades of p: the first, coarse scan */
+#define REML_P_STEP 0.25     /* decades of p: walking downhill */
+#define REML_P_TOL 0.01      /* Brent's final bracket, decades */
+#define REML_P_NEAR 0.1      /* decades: a warm start's parabola */
+#define REML_RHO_TOL 0.005   /* Brent's final bracket in rho */
+#define REML_CHECK_DOF 0.25  /* residual dof, over n, for REML's check */
+#define REML_CHECK_GAMMA 0.3 /* robust GCV's factor (spline.h) */
+#define REML_RHO_DOF 0.1     /* residual dof, over n, to estimate rho */
+
+/* The minimum over log p from x, walking downhill in steps of
+ * REML_P_STEP until the criterion rises on both sides, then Brent; *x and
+ * *fx the minimum and its criterion. */
+static void reml_min_p(spline_crit *c, double *x, double *fx) {
+  const double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
+  double xc = *x, fc = spline_criterion(xc, c);
+  double xl = fmax(lo, xc - REML_P_STEP), fl = spline_criterion(xl, c);
+  double xr = fmin(hi, xc + REML_P_STEP), fr = spline_criterion(xr, c);
+  for (int walk = 0; walk < 80; walk++) {
+    if (fl < fc && xl < xc) {
+      xr = xc, fr = fc, xc = xl, fc = fl;
+      xl = fmax(lo, xc - REML_P_STEP);
+      fl = xl < xc ? spline_criterion(xl, c) : fc;
+    } else if (fr < fc && xr > xc) {
+      xl = xc, fl = fc, xc = xr, fc = fr;
+      xr = fmin(hi, xc + REML_P_STEP);
+      fr = xr > xc ? spline_criterion(xr, c) : fc;
+    } else {
+      break;
+    }
+  }
+  if (xl < xc && xr > xc)
+    xc = smooth_brent_fx(spline_criterion, c, xl, fl, xc, fc, xr, fr,
+                         REML_P_TOL, &fc);
+  *x = xc;
+  *fx = fc;
+}
+
+/* Near a known minimum (a warm start from a neighbouring rho): the
+ * parabola through x and x +- REML_P_NEAR, its vertex evaluated; the walk
+ * of reml_min_p where the parabola does not open upwards or its vertex
+ * lies outside. */
+static void reml_near_p(spline_crit *c, double *x, double *fx) {
+  const double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
+  const double h = REML_P_NEAR, x0 = *x;
+  if (x0 - h < lo || x0 + h > hi) {
+    reml_min_p(c, x, fx);
+    return;
+  }
+  double f0 = spline_criterion(x0, c), fm = spline_criterion(x0 - h, c);
+  double fp = spline_criterion(x0 + h, c), curv = fp - 2.0 * f0 + fm;
+  double v = curv > 0.0 ? x0 - 0.5 * h * (fp - fm) / curv : NAN;
+  if (!(fabs(v - x0) <= 2.0 * h)) {
+    reml_min_p(c, x, fx);
+    return;
+  }
+  double fv = spline_criterion(v, c);
+  double best = fmin(fmin(f0, fm), fmin(fp, fv));
+  *x = best == fv ? v : best == f0 ? x0 : best == fm ? x0 - h : x0 + h;
+  *fx = best;
+}
+
+typedef struct {
+  spline_crit *c;
+  const double *sd;
+  double logp; /* where the search in p starts; its optimum on return */
+  int failed;
+} reml_rho;
+
+/* The criterion at rho, minimized over p from the last optimum. */
+static double reml_profile_rho(double rho, void *vp) {
+  reml_rho *r = vp;
+  if (smooth_spline_set_errors(r->c->s, r->sd, rho)) {
+    r->failed = 1;
+    return HUGE_VAL;
+  }
+  double f;
+  reml_near_p(r->c, &r->logp, &f);
+  return f;
+}
+
+/* rho (and p, in r->logp) minimizing the criterion of r->c over
+ * [0, SMOOTH_RHO_MAX]: the profile at 0.2, 0.5 and 0.8, then successive
+ * parabolic interpolation through the best three (REML_RHO_STEPS steps,
+ * each warm-started from the p of the nearest rho tried), or the end
+ * beyond the best where the parabola does not open upwards.  The profile
+ * has been smooth and unimodal wherever it was looked at (the kip-up with
+ * AR(1) noise of rho 0-0.7, tests/test_smooth_sd.c), and an error of 0.01
+ * in rho changes the sd by well under 1 %. */
+#define REML_RHO_STEPS 3
+static int reml_choose_rho(reml_rho *r, double *rho, int *at_bound) {
+  enum { NP = 3 + REML_RHO_STEPS };
+  double x[NP], f[NP], lp[NP];
+  int np = 0;
+  const double start[3] = {0.2, 0.5, 0.8};
+  for (; np < 3; np++) {
+    x[np] = start[np];
+    f[np] = reml_profile_rho(x[np], r);
+    lp[np] = r->logp;
+  }
+  for (int step = 0; step < REML_RHO_STEPS; step++) {
+    /* the best three so far, in order of rho */
+    int idx[NP];
+    for (int i = 0; i < np; i++)
+      idx[i] = i;
+    for (int i = 0; i < np; i++) /* by criterion */
+      for (int j = i + 1; j < np; j++)
+        if (f[idx[j]] < f[idx[i]]) {
+          int t = idx[i];
+          idx[i] = idx[j];
+          idx[j] = t;
+        }
+    int a = idx[0], b = idx[1], c = idx[2];
+    double num = (x[a] - x[b]) * (x[a] - x[b]) * (f[a] - f[c]) -
+                 (x[a] - x[c]) * (x[a] - x[c]) * (f[a] - f[b]);
+    double den = (x[a] - x[b]) * (f[a] - f[c]) - (x[a] - x[c]) * (f[a] - f[b]);
+    double v;
+    if (den != 0.0 &&
+        (f[b] - f[a]) * (x[c] - x[a]) - (f[c] - f[a]) * (x[b] - x[a]) != 0.0) {
+      v = x[a] - 0.5 * num / den;
+      /* a parabola opening downwards points away from its vertex */
+      double curv =
+          ((f[b] - f[a]) / (x[b] - x[a]) - (f[c] - f[a]) / (x[c] - x[a])) /
+          (x[b] - x[c]);
+      if (!(curv > 0.0))
+        v = x[a] + (x[a] < 0.5 ? -0.3 : 0.3);
+    } else {
+      v = x[a];
+    }
+    v = fmin(SMOOTH_RHO_MAX, fmax(0.0, v));
+    int near = -1; /* the rho tried nearest to v */
+    for (int i = 0; i < np; i++)
+      if (near < 0 || fabs(x[i] - v) < fabs(x[near] - v))
+        near = i;
+    if (fabs(x[near] - v) < REML_RHO_TOL)
+      break;
+    r->logp = lp[near];
+    x[np] = v;
+    f[np] = reml_profile_rho(v, r);
+    lp[np] = r->logp;
+    np++;
+  }
+  int ib = 0;
+  for (int i = 1; i < np; i++)
+    if (f[i] < f[ib])
+      ib = i;
+  *rho = x[ib];
+  r->logp = lp[ib];
+  *at_bound = x[ib] <= 0.0 ? -1 : x[ib] >= SMOOTH_RHO_MAX ? 1 : 0;
+  if (r->failed || r->c->failed)
+    return kip_error(KIP_ENUMERIC, "smoothing spline: REML criterion failed");
+  return KIP_OK;
+}
+
+/* The claim's check: sigma0 = the residuals over the claim, and its
+ * degrees of freedom; from REML's Q / (n - m) where its fit leaves enough
+ * residual degrees of freedom (n - 2 tr A + tr A^2 >= REML_CHECK_DOF n),
+ * else from robust GCV's fit, RSS / (n - 2 tr A + tr A^2).  REML follows
+ * a rough motion closely, and there Q understates the noise (the shipped
+ * kip-up's psi under the rods' 0.04 degrees: REML 0.05 times the claim at
+ * 135 of 139 degrees of freedom, GCV 2.5, the truth 2.6). */
+static int reml_check_claim(smooth_spline *s, spline_crit *c, double logp,
+                            double *sigma0, double *dof, int *by_gcv,
+                            double *rho_dof) {
+  int st = smooth_spline_fit(s, pow(10.0, logp), 1);
+  if (st)
+    return st;
+  double q = smooth_spline_reml_sigma2(s);
+  double rdof = (double)s->n - 2.0 * s->trace + s->trace2;
+  *by_gcv = rdof < REML_CHECK_DOF * (double)s->n;
+  *rho_dof = rdof / (double)s->n;
+  if (!*by_gcv) {
+    *sigma0 = sqrt(q);
+    *dof = (double)(s->n - (size_t)s->m);
+    return KIP_OK;
+  }
+  int ab;
+  if ((st = smooth_spline_choose(s, SMOOTH_SPLINE_GCV, REML_CHECK_GAMMA, &ab)))
+    return st;
+  rdof = (double)s->n - 2.0 * s->trace + s->trace2;
+  *sigma0 = rdof > 0.0 ? sqrt(s->rss / rdof) : NAN;
+  *dof = rdof;
+  (void)c;
+  return KIP_OK;
+}
+
+int smooth_spline_choose_reml(smooth_spline *s, const double *sd,
+                              double rho_given, smooth_reml_info *info) {
+  spline_crit c = {s, SMOOTH_SPLINE_REML, 0.0, 0};
+  memset(info, 0, sizeof *info);
+  int st = smooth_spline_set_errors(s, sd, 0.0);
+  if (st)
+    return st;
+  /* 1. rho = 0, sigma profiled: the whole range of p, coarsely */
+  const double lo = spline_log_p_min(s), hi = spline_log_p_max(s);
+  double best = HUGE_VAL, logp = lo;
+  for (double x = lo; x <= hi + 1e-9; x += REML_SCAN_STEP) {
+    double f = spline_criterion(x, &c);
+    if (f < best) {
+      best = f;
+      logp = x;
+    }
+  }
+  if (c.failed || !isfinite(best))
+    return kip_error(KIP_ENUMERIC, "smoothing spline: REML criterion failed");
+  reml_min_p(&c, &logp, &best);
+  /* 2. the claim against the residuals */
+  double dof, rdof;
+  if ((st = reml_check_claim(s, &c, logp, &info->sigma0, &dof,
+                             &info->checked_by_gcv, &rdof)))
+    return st;
+  const double rthr = REML_RHO_DOF;
+  info->scale = info->sigma0 * info->sigma0 > 1.0 + 3.0 * sqrt(2.0 / dof)
+                    ? info->sigma0
+                    : 1.0;
+  /* 3. rho and p by REML with the errors' sd the claim times scale */
+  c.arg = info->scale * info->scale;
+  if (!isnan(rho_given)) {
+    if ((st = smooth_spline_set_errors(s, sd, rho_given)))
+      return st;
+    reml_min_p(&c, &logp, &best);
+  } else if (s->correlated && rdof >= rthr) {
+    reml_rho r = {&c, sd, logp, 0};
+    double rho;
+    if ((st = reml_choose_rho(&r, &rho, &info->rho_at_bound)) ||
+        (st = smooth_spline_set_errors(s, sd, rho)))
+      return st;
+    logp = r.logp;
+  } else {
+    reml_min_p(&c, &logp, &best);
+  }
+  info->at_bound = logp <= lo + REML_P_TOL   ? -1
+                   : logp >= hi - REML_P_TOL ? 1
+                                             : 0;
+  return smooth_spline_fit(s, pow(10.0, logp), 1);
+}
+
 /* ---- units --------------------------------------------------------------- */
 
 /* sum (y - s)^2 + P int (s^(m)(t))^2 dt with t = h tau gives
@@ -494,26 +1004,39 @@ static double spline_factorial(int j) {
  * the polynomial of degree m-1 matching the derivatives 0..m-1 at the end
  * (all higher ones vanish there), so its row is a Taylor combination of the
  * rows at the end. */
-static int spline_tau_row(smooth_spline *s, double tau, int d, double *row,
-                          size_t *start) {
+static int spline_tau_rows(smooth_spline *s, double tau, int d0, int nd,
+                           double rows[][SMOOTH_SPLINE_KMAX], size_t *start) {
   double ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
   double a = s->tau[0], b = s->tau[s->n - 1];
   double te = tau < a ? a : tau > b ? b : tau, delta = tau - te;
-  int top = delta == 0.0 ? d : (d > s->m - 1 ? d : s->m - 1);
-  if (d < 0 || top >= s->k)
-    return kip_error(KIP_EUSAGE, "derivative %d of a spline of order %d", d,
+  int dmax = d0 + nd - 1;
+  int top = delta == 0.0 ? dmax : (dmax > s->m - 1 ? dmax : s->m - 1);
+  if (d0 < 0 || top >= s->k)
+    return kip_error(KIP_EUSAGE, "derivative %d of a spline of order %d", dmax,
                      s->k);
   size_t iv = smooth_spline_interval(s, te);
   smooth_spline_basis(s, iv, te, top, ders);
   *start = iv;
-  for (int c = 0; c < s->k; c++)
-    row[c] = delta == 0.0 ? ders[d][c] : 0.0;
-  for (int j = d; delta != 0.0 && j < s->m; j++) {
-    double f = pow(delta, j - d) / spline_factorial(j - d);
+  for (int q = 0; q < nd; q++) {
+    int d = d0 + q;
+    double *row = rows[q];
     for (int c = 0; c < s->k; c++)
-      row[c] += f * ders[j][c];
+      row[c] = delta == 0.0 ? ders[d][c] : 0.0;
+    for (int j = d; delta != 0.0 && j < s->m; j++) {
+      double f = pow(delta, j - d) / spline_factorial(j - d);
+      for (int c = 0; c < s->k; c++)
+        row[c] += f * ders[j][c];
+    }
   }
   return KIP_OK;
+}
+
+static int spline_tau_row(smooth_spline *s, double tau, int d, double *row,
+                          size_t *start) {
+  double rows[1][SMOOTH_SPLINE_KMAX];
+  int st = spline_tau_rows(s, tau, d, 1, rows, start);
+  memcpy(row, rows[0], (size_t)s->k * sizeof *row);
+  return st;
 }
 
 int smooth_spline_row(smooth_spline *s, double t, int d, double *row,
@@ -545,6 +1068,26 @@ static double spline_row_var(const smooth_spline *s, const smooth_band *M,
     return NAN;
   double q = smooth_band_quad(M, start, row, (size_t)s->k);
   return q > 0.0 ? q : 0.0;
+}
+
+int smooth_spline_eval3(smooth_spline *s, double t, double val[3],
+                        double var_op[3], double var_bayes[3]) {
+  double rows[3][SMOOTH_SPLINE_KMAX];
+  size_t start;
+  int st = spline_tau_rows(s, (t - s->t0) / s->h, 0, 3, rows, &start);
+  if (st)
+    return st;
+  for (int d = 0; d < 3; d++) {
+    double scale = pow(s->h, -d), f = spline_poly_deriv(s, t, d);
+    for (int c = 0; c < s->k; c++) {
+      rows[d][c] *= scale;
+      f += rows[d][c] * s->coef[start + (size_t)c];
+    }
+    val[d] = f;
+    var_op[d] = spline_row_var(s, &s->C, start, rows[d]);
+    var_bayes[d] = spline_row_var(s, &s->S, start, rows[d]);
+  }
+  return KIP_OK;
 }
 
 int smooth_spline_eval(smooth_spline *s, double t, int d, double *val,

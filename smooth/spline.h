@@ -33,7 +33,43 @@
  * that matrix is all that the variance of s(t), s'(t) or s''(t) at any t
  * needs (each is a B-spline row with 2m non-zeros), and it comes from
  * differentiating the factorization and the band-inverse recursion with
- * respect to p (band.c): O(n) for every sample, ends and gaps included. */
+ * respect to p (band.c): O(n) for every sample, ends and gaps included.
+ *
+ * Weighted and correlated errors (smooth_spline_set_errors).  When each
+ * sample has its own sd d_i and consecutive errors are correlated, the
+ * criterion becomes Woltring's weighted form in generalized least squares,
+ *
+ *     (y - s)^T Sigma^-1 (y - s)  +  p * integral (s^(m))^2 dt,
+ *
+ * with Sigma = D R D, D = diag(d_i) and R the correlation of an AR(1)
+ * (Ornstein-Uhlenbeck) error: corr(e_i, e_j) = rho^|tau_i - tau_j|, rho
+ * the correlation one mean spacing apart, so gaps and uneven time are
+ * handled.  Its precision is tridiagonal: Sigma^-1 = W^T W with W lower
+ * bidiagonal (the whitening z_i = alpha_i e_i + beta_i e_(i-1)), so
+ * H = B^T Sigma^-1 B = (W B)^T (W B) has one more band than B^T B, and
+ * everything above -- the O(n) band solves, the trace, the covariance
+ * d(p G^-1)/dp -- holds with this H: the coefficients' covariance for
+ * errors of covariance sigma^2 Sigma is sigma^2 G^-1 H G^-1 (operator) and
+ * their posterior covariance sigma^2 G^-1 (bayes).  With d_i = 1 and
+ * rho = 0 it is the unweighted spline.
+ *
+ * Choosing p and rho: generalized cross-validation assumes independent
+ * errors and undersmooths when they are positively correlated (it fits the
+ * slow part of the noise; Opsomer, Wang & Yang 2001, Stat. Sci. 16:134),
+ * so with a claimed sd the parameters are chosen by restricted maximum
+ * likelihood (REML, Wahba's GML), the likelihood of the data under the
+ * spline's own Bayesian model with the polynomials of degree < m as fixed
+ * effects (Wahba 1985, Ann. Stat. 13:1378; with correlated errors Wang
+ * 1998, JASA 93:341; Krivobokova & Kauermann 2007, JASA 102:1328: REML
+ * keeps its p under a misspecified correlation where GCV fails):
+ *
+ *     -2 log L_R = (n - m) log sigma^2 + log det Sigma + log det G
+ *                  - (nc - m) log p + Q / sigma^2 + const,
+ *     Q = (y - s)^T Sigma^-1 (y - s) + p a^T Omega a,
+ *
+ * profiled over sigma^2 (sigma^2 = Q / (n - m): the factor by which the
+ * errors exceed the claimed sd, squared).  log det G is the sum of the
+ * logarithms of the LDL^T pivots, log det Sigma = -2 sum log alpha_i. */
 #ifndef SMOOTH_SPLINE_H
 #define SMOOTH_SPLINE_H
 
@@ -65,10 +101,32 @@ typedef struct smooth_spline {
   double trace;  /* tr A: effective number of parameters */
   double trace2; /* tr A^2 (only after a fit with covariance) */
   int have_cov;
+  /* The errors' model: whitening z_i = alpha_i e_i + beta_i e_(i-1) of the
+   * knots' errors (alpha_i = 1, beta_i = 0 unweighted; see the top). */
+  double *alpha, *beta; /* n each; beta[0] = 0 */
+  double rho;           /* lag-one correlation (one mean spacing) */
+  int correlated;       /* bands have room for rho != 0 (half-band k) */
+  double logdet_sigma;  /* log det Sigma, per unit variance */
+  double logdet_g;      /* log det G of the current fit */
+  double penalty;       /* a^T Omega a of the current fit */
+  double *rhs;          /* nc: B^T Sigma^-1 r (see spline.c) */
+  double log_p_shift;   /* log10 of the mean weight 1 / d_i^2: where the
+                           search range of p lies (spline.c) */
 } smooth_spline;
 
-/* Knots at the n increasing times t; m = 2 or 3; n >= 2m. */
+/* Knots at the n increasing times t; m = 2 or 3; n >= 2m.  With
+ * correlated the bands have room for correlated errors
+ * (smooth_spline_set_errors with rho != 0).  The errors start independent
+ * with unit sd. */
 int smooth_spline_init(smooth_spline *s, int m, const double *t, size_t n);
+int smooth_spline_init_errors(smooth_spline *s, int m, const double *t,
+                              size_t n, int correlated);
+
+/* The errors' model: sd[i] > 0 per knot (NULL: all 1) relative to the
+ * common sigma, and the correlation rho (|rho| < 1; 0 unless the spline
+ * was made with correlated) of errors one mean spacing apart.  Rebuilds
+ * H; a fit must follow. */
+int smooth_spline_set_errors(smooth_spline *s, const double *sd, double rho);
 void smooth_spline_free(smooth_spline *s);
 
 /* Data for the knots (finite values). */
@@ -77,6 +135,9 @@ int smooth_spline_set_data(smooth_spline *s, const double *y);
 /* Fit with scaled parameter p >= 0; with want_cov the coefficient
  * covariance band (per unit variance) is formed too. */
 int smooth_spline_fit(smooth_spline *s, double p, int want_cov);
+/* The same without the band of G^-1, so without traces: all that REML
+ * needs (coefficients, RSS, log det G, penalty). */
+int smooth_spline_fit_reml(smooth_spline *s, double p);
 
 /* The criteria of Woltring's GCVSPL modes, for the current fit:
  * generalized cross-validation V = n RSS / (n - tr A)^2 (Craven & Wahba
@@ -94,6 +155,11 @@ int smooth_spline_fit(smooth_spline *s, double p, int want_cov);
 double smooth_spline_gcv(const smooth_spline *s);
 double smooth_spline_rgcv(const smooth_spline *s, double gamma);
 double smooth_spline_mse(const smooth_spline *s, double sigma);
+/* -2 log L_R profiled over sigma^2, less its constant (see the top), and
+ * the sigma^2 that maximizes it, Q / (n - m). */
+double smooth_spline_reml(const smooth_spline *s);
+double smooth_spline_reml_sigma2(const smooth_spline *s);
+double smooth_spline_reml_fixed(const smooth_spline *s, double sigma2);
 
 /* Choose p (scaled) by (robust) GCV with arg = gamma, by the known sigma
  * arg, or to reach arg effective degrees of freedom, then fit with
@@ -102,10 +168,26 @@ double smooth_spline_mse(const smooth_spline *s, double sigma);
 typedef enum {
   SMOOTH_SPLINE_GCV,
   SMOOTH_SPLINE_SIGMA,
-  SMOOTH_SPLINE_EDF
+  SMOOTH_SPLINE_EDF,
+  SMOOTH_SPLINE_REML
 } smooth_spline_rule;
 int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
                          int *at_bound);
+
+/* REML over p for the errors' sd (NULL: 1), the claim checked against
+ * the residuals and, unless rho_given is a number, rho over
+ * [0, SMOOTH_RHO_MAX] when the spline was made with correlated, 0
+ * otherwise (spline.c says how); then fit with covariance. */
+#define SMOOTH_RHO_MAX 0.95
+typedef struct {
+  double sigma0;      /* the residuals over a white claim */
+  int checked_by_gcv; /* 1: sigma0 from robust GCV's fit, 0: REML's */
+  double scale;       /* the claim's widening: sigma0, or 1 */
+  int at_bound;       /* p: -1/+1 at an end of the search */
+  int rho_at_bound;   /* rho: -1 at 0, +1 at SMOOTH_RHO_MAX */
+} smooth_reml_info;
+int smooth_spline_choose_reml(smooth_spline *s, const double *sd,
+                              double rho_given, smooth_reml_info *info);
 
 /* Physical <-> scaled smoothing parameter, and the equivalent cutoff (Hz)
  * of the spline seen as a zero-lag Butterworth filter of order m for
@@ -127,6 +209,9 @@ double smooth_spline_cutoff_hz(const smooth_spline *s, double p_scaled);
  * Here e is the B-spline row of s^(d)(t). */
 int smooth_spline_eval(smooth_spline *s, double t, int d, double *val,
                        double *var_op, double *var_bayes);
+/* Value, rate and acceleration at once, after a fit with covariance. */
+int smooth_spline_eval3(smooth_spline *s, double t, double val[3],
+                        double var_op[3], double var_bayes[3]);
 
 /* The B-spline row of s^(d)(t): *start and k values; exposed for tests. */
 int smooth_spline_row(smooth_spline *s, double t, int d, double *row,

@@ -1,6 +1,10 @@
 #!/bin/sh
 # Timing of kip-smooth: a 3-column, 150-sample series with GCV selection,
 # and one of 2,000 samples; the time should grow linearly with the length.
+# The series with X_sd columns (a claimed sd per sample, as kip-digitize
+# writes them: the default path, REML with the claim checked and AR(1)
+# errors) is the one the target is set for: 3 columns x 2000 samples
+# under 20 ms a run.
 #
 #   KIP_BIN=build/rel/bin sh tests/bench_smooth.sh
 #
@@ -18,21 +22,34 @@ reps=${REPS:-5}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-make_series() { # n out
-  awk -v n="$1" 'BEGIN {
-    srand(1); pi = 3.14159265358979; s = pi / 180
-    print "bench"; print "version=1"; print "nRows=" n; print "nColumns=4"
-    print "inDegrees=no"; print "endheader"; print "time\tphi\ttheta\tpsi"
+make_series() { # n out [sd]: with sd, X_sd columns and AR(1) noise
+  awk -v n="$1" -v withsd="${3:-}" 'BEGIN {
+    srand(1); pi = 3.14159265358979; s = pi / 180; rho = 0.4
+    print "bench"; print "version=1"; print "nRows=" n
+    print "nColumns=" (withsd ? 7 : 4)
+    print "inDegrees=no"; print "endheader"
+    print "time\tphi\ttheta\tpsi" (withsd ? "\tphi_sd\ttheta_sd\tpsi_sd" : "")
+    u1 = u2 = u3 = 0
     for (i = 0; i < n; i++) {
       t = i / 62.1
       # Box-Muller noise of 1 degree
       g1 = sqrt(-2 * log(1 - rand())) * cos(2 * pi * rand())
       g2 = sqrt(-2 * log(1 - rand())) * cos(2 * pi * rand())
       g3 = sqrt(-2 * log(1 - rand())) * cos(2 * pi * rand())
-      printf "%.6f\t%.6f\t%.6f\t%.6f\n", t,
-        -1.5 * (1 - cos(pi * t / 2.2)) + 0.3 * sin(10 * t) + s * g1,
-        0.3 + 1.3 * (1 - cos(pi * t / 2.2)) + 0.3 * sin(12 * t) + s * g2,
-        0.55 * sin(14.5 * t + 0.3) + s * g3
+      sd = s
+      if (withsd) { # 0.5-1.5 degrees, AR(1) of lag-one correlation 0.4
+        sd = s * (1 + 0.5 * sin(0.7 * t))
+        g1 = u1 = rho * u1 + sqrt(1 - rho * rho) * g1
+        g2 = u2 = rho * u2 + sqrt(1 - rho * rho) * g2
+        g3 = u3 = rho * u3 + sqrt(1 - rho * rho) * g3
+      }
+      printf "%.6f\t%.6f\t%.6f\t%.6f", t,
+        -1.5 * (1 - cos(pi * t / 2.2)) + 0.3 * sin(10 * t) + sd * g1,
+        0.3 + 1.3 * (1 - cos(pi * t / 2.2)) + 0.3 * sin(12 * t) + sd * g2,
+        0.55 * sin(14.5 * t + 0.3) + sd * g3
+      if (withsd)
+        printf "\t%.6g\t%.6g\t%.6g", sd, sd, sd
+      printf "\n"
     }
   }' >"$2"
 }
@@ -57,12 +74,16 @@ best_time() { # file args... -> seconds (best of reps)
 make_series 150 "$work/s150.sto"
 make_series 2000 "$work/s2000.sto"
 make_series 8000 "$work/s8000.sto"
+make_series 150 "$work/d150.sto" sd
+make_series 2000 "$work/d2000.sto" sd
+make_series 8000 "$work/d8000.sto" sd
 
 report() { # label args...
   label=$1
   shift
-  a=$(best_time "$work/s150.sto" "$@")
-  b=$(best_time "$work/s2000.sto" "$@")
+  pre=${PRE:-s}
+  a=$(best_time "$work/${pre}150.sto" "$@")
+  b=$(best_time "$work/${pre}2000.sto" "$@")
   awk -v l="$label" -v a="$a" -v b="$b" 'BEGIN {
     printf "%-34s 150 samples %7.4f s (%6.1f us/sample)   2000 samples %7.4f s (%6.1f us/sample)   ratio %.1f (linear: 13.3)\n",
       l, a, 1e6 * a / 450, b, 1e6 * b / 6000, b / a
@@ -75,6 +96,8 @@ t0=$(now)
 t1=$(now)
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "program start-up alone (--version): %.4f s\n", b - a }'
 
+PRE=d report "spline quintic, X_sd columns (REML)" --method spline
+PRE=d report "  the same, --rho 0" --method spline --rho 0
 report "spline quintic, robust GCV" --method spline
 report "spline quintic, plain GCV" --method spline --gcv-gamma 1
 report "spline cubic, robust GCV" --method spline --order cubic
@@ -89,4 +112,9 @@ a=$(best_time "$work/s2000.sto")
 b=$(best_time "$work/s8000.sto")
 awk -v a="$a" -v b="$b" 'BEGIN {
   printf "spline quintic, robust GCV: 2000 -> 8000 samples %.4f -> %.4f s, ratio %.2f (linear: 4)\n", a, b, b / a
+}'
+a=$(best_time "$work/d2000.sto")
+b=$(best_time "$work/d8000.sto")
+awk -v a="$a" -v b="$b" 'BEGIN {
+  printf "spline quintic, X_sd columns (REML): 2000 -> 8000 samples %.4f -> %.4f s, ratio %.2f (linear: 4); target 3 x 2000 under 0.020 s\n", a, b, b / a
 }'

@@ -1,7 +1,8 @@
 # kip-smooth --calibration: the angle sd kip-digitize calibrate measures on
-# a clip of static rods (kip-synth --rods) is the sigma of the angle
-# columns; a calibration file without a usable angle_sd is refused with a
-# line naming the file.
+# a clip of static rods (kip-synth --rods) is the floor of the angle
+# columns' claimed sd, and their claim where they have no X_sd column; a
+# calibration file without a usable angle_sd is refused with a line naming
+# the file.
 . tests/cli/lib.sh
 d=$KIP_TMP/smooth_calibration
 rm -rf "$d"
@@ -31,30 +32,38 @@ else
   fail calib_ini_from_rods "$(cat "$d/err")"
 fi
 
-# The angle columns take it as their sigma (the same fit as --sigma with
-# that number); u1, not an angle, is smoothed as without a sigma.
+# The angle columns take it as their claimed sd (checked against the
+# residuals and widened where they show more: the same fit as X_sd columns
+# holding that number); u1, not an angle, is smoothed as without a sigma.
 out=$d/smoothed.sto
 if [ -f "$d/calib.ini" ] &&
   "$K" data/kipup.sto --columns phi,theta,psi,u1 --calibration "$d/calib.ini" \
     -o "$out" 2>"$d/err"; then
   bad=""
   for c in phi theta psi; do
-    [ "$(meta "$out" "$c.sigma")" = "$sd" ] || bad="$bad $c.sigma=$(meta "$out" "$c.sigma")"
-    [ "$(meta "$out" "$c.sigma_from")" = calibration ] || bad="$bad $c.sigma_from"
-    [ "$(meta "$out" "$c.chosen_by")" = sigma ] || bad="$bad $c.chosen_by"
+    [ "$(meta "$out" "$c.sigma_from")" = claim ] || bad="$bad $c.sigma_from=$(meta "$out" "$c.sigma_from")"
+    [ "$(meta "$out" "$c.chosen_by")" = reml ] || bad="$bad $c.chosen_by=$(meta "$out" "$c.chosen_by")"
+    [ "$(meta "$out" "$c.sd_claim")" = calibration ] || bad="$bad $c.sd_claim"
   done
   [ "$(meta "$out" u1.sigma_from)" = residual ] || bad="$bad u1.sigma_from"
   [ "$(meta "$out" u1.chosen_by)" = gcv ] || bad="$bad u1.chosen_by"
   [ "$(meta "$out" calibration)" = "$d/calib.ini" ] || bad="$bad calibration"
   meta "$out" calibration_angle_sd | grep -q "^$sd rad" || bad="$bad calibration_angle_sd"
   if [ -z "$bad" ]; then pass smooth_calibration_header; else fail smooth_calibration_header "$bad"; fi
+  awk -F'\t' -v sd="$sd" 'BEGIN { OFS = "\t" }
+    /^nColumns=/ { print "nColumns=7"; next }
+    h && !c { print "time", "phi", "theta", "psi", "phi_sd", "theta_sd", "psi_sd"; c = 1
+              for (j = 1; j <= NF; j++) col[$j] = j; next }
+    c { print $1, $col["phi"], $col["theta"], $col["psi"], sd, sd, sd; next }
+    $0 == "endheader" { h = 1 }
+    { print }' data/kipup.sto >"$d/claimed.sto"
   "$K" data/kipup.sto --columns phi,theta,psi --calibration "$d/calib.ini" \
     -o "$d/a.sto" 2>"$d/err" &&
-    "$K" data/kipup.sto --columns phi,theta,psi --sigma "$sd" -o "$d/b.sto" 2>>"$d/err"
+    "$K" "$d/claimed.sto" --columns phi,theta,psi -o "$d/b.sto" 2>>"$d/err"
   if [ -s "$d/a.sto" ] && [ "$(rows "$d/a.sto")" = "$(rows "$d/b.sto")" ]; then
-    pass smooth_calibration_is_sigma
+    pass smooth_calibration_is_claim
   else
-    fail smooth_calibration_is_sigma "rows differ from --sigma $sd $(cat "$d/err")"
+    fail smooth_calibration_is_claim "rows differ from X_sd columns of $sd $(cat "$d/err")"
   fi
 else
   fail smooth_calibration_header "$(cat "$d/err" 2>/dev/null)"
