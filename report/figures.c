@@ -110,9 +110,13 @@ static int draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
   }
   kip_range yr = range_of(m, s->nrows);
   kip_range_add(&yr, c1, one->nrows);
-  int nseg = 0;
-  for (size_t j = 0; j < s->ncols; j++)
-    nseg += strncmp(s->colnames[j], "phi_c", 5) == 0;
+  int nseg = 0; /* the phi_cK columns: "phi_c" and digits only (not
+                   phi_computed_sdK) */
+  for (size_t j = 0; j < s->ncols; j++) {
+    const char *nm = s->colnames[j];
+    nseg += strncmp(nm, "phi_c", 5) == 0 && nm[5] &&
+            strspn(nm + 5, "0123456789") == strlen(nm + 5);
+  }
   double h1 = 0.6 * h, h2 = h - h1 - 45;
   kip_style grey = kip_style_series(3);
   grey.r = grey.g = grey.b = 0.65;

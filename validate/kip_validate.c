@@ -3,9 +3,12 @@
  * prescribed from the smoothed film, phi is computed and compared with the
  * measured phi, restarting from the measurement at chosen points. */
 #include "agreement.h"
+#include "judge.h"
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_units.h"
+#include "propagate.h"
+#include "uncertainty.h"
 #include "verification.h"
 
 #include <math.h>
@@ -13,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 static const char *prog = "kip-validate";
 
@@ -27,14 +31,28 @@ typedef struct options {
   int run_to_end;
   kip_ode_opts ode;
   double max_lag; /* s */
+  int draws;      /* Monte Carlo draws; 0: no propagation */
+  unsigned long seed;
+  int threads;   /* 0: one per CPU */
+  int propagate; /* PROPAGATE_* */
   int argc;
   char **argv;
 } options;
+
+enum { PROPAGATE_MC, PROPAGATE_SENSITIVITY, PROPAGATE_NONE };
+
+/* The sd columns the propagation needs (kip-smooth writes them). */
+static const char *const sd_names[6] = {
+    "phi_sd", "phi_dot_sd", "theta_sd", "theta_dot_sd", "psi_sd", "psi_dot_sd"};
 
 typedef struct series {
   size_t n;
   double *t, *phi, *phi_dot, *theta, *theta_dot, *psi, *psi_dot;
   int have_phi_dot;
+  double *sd[6]; /* sd_names' columns, when all are there */
+  int have_sd;
+  const char *missing_sd; /* the first sd column missing, if any */
+  int half_order;         /* the smoother's m (header half_order), 3 */
 } series;
 
 static void usage(FILE *fp) {
@@ -64,9 +82,26 @@ static void usage(FILE *fp) {
       "                      2/F at F frames/s)\n"
       "  --max-lag L         search the phase shift within +-L s (default "
       "0.2)\n"
-      "  -o, --out FILE      output: time, phi (measured), phi_c1..phi_cK\n"
-      "                      (one per segment), phi_err; statistics per\n"
-      "                      segment in the header\n"
+      "\n"
+      "The measurement's uncertainty (with the sd columns kip-smooth writes:\n"
+      "phi_sd, phi_dot_sd, theta_sd, theta_dot_sd, psi_sd, psi_dot_sd):\n"
+      "the smoothed series' error, a smooth random process per angle with\n"
+      "the spline's posterior spectrum and the series' own sds, carried into\n"
+      "the computed phi (restart values, rates and the prescribed angles);\n"
+      "columns phi_computed_sdK per segment and phi_err_sd; header: the\n"
+      "fraction within 2 combined sd, a chi-square per segment with its\n"
+      "p-value, and the verdict\n"
+      "  --propagate P       mc (default): Monte Carlo over the posterior |\n"
+      "                      sensitivity: CVODES forward sensitivities,\n"
+      "                      linearized (no chi-square) | none\n"
+      "  --draws N           Monte Carlo draws (default 200)\n"
+      "  --seed S            their seed (default 1)\n"
+      "  --threads N         threads for the draws (default: one per CPU;\n"
+      "                      the output does not depend on N)\n"
+      "  -o, --out FILE      output: time, phi (measured), phi_sd, per\n"
+      "                      segment phi_cK and phi_computed_sdK, phi_err,\n"
+      "                      phi_err_sd; statistics per segment and the\n"
+      "                      verdict in the header\n"
       "  -v, --verbose       progress on stderr\n"
       "  -h, --help          this text;  --version  the version\n",
       fp);
@@ -83,7 +118,11 @@ enum {
   OPT_ATOL,
   OPT_MAX_STEP,
   OPT_MAX_LAG,
-  OPT_OUT
+  OPT_OUT,
+  OPT_PROPAGATE,
+  OPT_DRAWS,
+  OPT_SEED,
+  OPT_THREADS
 };
 static const kip_cli_opt cli_options[] = {
     {"--model", 0, 1, OPT_MODEL},
@@ -97,6 +136,10 @@ static const kip_cli_opt cli_options[] = {
     {"--max-step", 0, 1, OPT_MAX_STEP},
     {"--max-lag", 0, 1, OPT_MAX_LAG},
     {"--out", 'o', 1, OPT_OUT},
+    {"--propagate", 0, 1, OPT_PROPAGATE},
+    {"--draws", 0, 1, OPT_DRAWS},
+    {"--seed", 0, 1, OPT_SEED},
+    {"--threads", 0, 1, OPT_THREADS},
     {NULL, 0, 0, 0}};
 
 /* friction: 0 none, 1 the thesis's 1 ft-lb, 2 --coulomb's value. */
@@ -116,6 +159,18 @@ static int parse_one(const kip_cli *c, int id, options *o, int *friction) {
   case OPT_MAX_STEP: return kip_cli_double(opt, v, &o->ode.max_step);
   case OPT_MAX_LAG: return kip_cli_double(opt, v, &o->max_lag);
   case OPT_OUT: o->out = v; return KIP_OK;
+  case OPT_PROPAGATE: {
+    static const char *const ways[] = {"mc", "sensitivity", "none", NULL};
+    return kip_cli_choice(opt, v, ways, &o->propagate);
+  }
+  case OPT_DRAWS: return kip_cli_int(opt, v, 10, 1000000, &o->draws);
+  case OPT_SEED: {
+    long sd = 0;
+    int st = kip_cli_long(opt, v, 0, 2147483647L, &sd);
+    o->seed = (unsigned long)sd;
+    return st;
+  }
+  case OPT_THREADS: return kip_cli_int(opt, v, 1, 64, &o->threads);
   case KIP_CLI_OPERAND:
     if (o->in)
       return kip_cli_extra_operand(c, v);
@@ -129,6 +184,8 @@ static int parse_args(int argc, char **argv, options *o) {
   *o = (options){.model = kip_cli_data("subject.ini"),
                  .ode = {KIP_ODE_ADAMS, 1e-8, 1e-8, 0, 500000},
                  .max_lag = 0.2,
+                 .draws = 200,
+                 .seed = 1,
                  .argc = argc,
                  .argv = argv};
   int st = KIP_OK, friction = 0;
@@ -183,6 +240,8 @@ static void series_free(series *d) {
   free(d->theta_dot);
   free(d->psi);
   free(d->psi_dot);
+  for (int q = 0; q < 6; q++)
+    free(d->sd[q]);
 }
 
 /* phi' by central differences (one-sided at the ends): only to start p when
@@ -192,6 +251,37 @@ static void difference_phi(series *d) {
     size_t a = i ? i - 1 : 0, b = i + 1 < d->n ? i + 1 : i;
     d->phi_dot[i] = (d->phi[b] - d->phi[a]) / (d->t[b] - d->t[a]);
   }
+}
+
+/* The sd columns, all six or none (which one is missing is recorded for
+ * the header); each sd positive and finite.  The smoother's half order
+ * from the header (kip-smooth's half_order=), 3 when absent. */
+static int read_sd(const kip_sto *s, const char *path, series *d) {
+  d->have_sd = 1;
+  for (int q = 0; q < 6 && d->have_sd; q++)
+    if (kip_sto_col(s, sd_names[q]) < 0) {
+      d->have_sd = 0;
+      d->missing_sd = sd_names[q];
+    }
+  for (int q = 0; q < 6 && d->have_sd; q++) {
+    int st = column(s, path, sd_names[q], &d->sd[q]);
+    if (st)
+      return st;
+    for (size_t i = 0; i < d->n; i++)
+      if (!(d->sd[q][i] > 0.0 && isfinite(d->sd[q][i])))
+        return kip_error(KIP_EINPUT,
+                         "%s: row %zu (t = %.4f s): column '%s' is %g: an sd "
+                         "must be positive",
+                         path, i + 1, d->t[i], sd_names[q], d->sd[q][i]);
+  }
+  const char *m = kip_sto_meta(s, "half_order");
+  d->half_order = m ? atoi(m) : 3;
+  if (d->half_order < 2 || d->half_order > 3)
+    return kip_error(KIP_EINPUT,
+                     "%s: half_order=%s: the error model knows the cubic (2) "
+                     "and quintic (3) splines",
+                     path, m);
+  return KIP_OK;
 }
 
 static int read_series(const char *path, series *d) {
@@ -218,6 +308,8 @@ static int read_series(const char *path, series *d) {
     else
       difference_phi(d);
   }
+  if (!st)
+    st = read_sd(&s, path, d);
   kip_sto_free(&s);
   return st;
 }
@@ -261,6 +353,14 @@ typedef struct result {
   agreement agree[MAX_SEGMENTS];
   double rms_all, max_all;
   long steps;
+  /* the measurement's uncertainty, when propagated */
+  int propagated;
+  double omega[3]; /* the error processes' cutoffs, rad/s */
+  propagate_output prop;
+  judgement judge[MAX_SEGMENTS];
+  double within2_all; /* over phi_err's samples, restarts left out */
+  size_t n_judged;
+  int threads;
 } result;
 
 static int run_segments(const options *o, series *d, const kip_consts *c,
@@ -297,12 +397,83 @@ static int run_segments(const options *o, series *d, const kip_consts *c,
   return KIP_OK;
 }
 
+/* The smoothed series' error carried into the computed phi
+ * (propagate.h), then judged per segment (judge.h). */
+static int run_uncertainty(const options *o, const series *d,
+                           const kip_consts *c, result *r) {
+  unc_process proc[3];
+  memset(proc, 0, sizeof proc);
+  const double *val[3] = {d->phi, d->theta, d->psi};
+  const double *rate[3] = {d->phi_dot, d->theta_dot, d->psi_dot};
+  const double *sv[3] = {d->sd[0], d->sd[2], d->sd[4]};
+  const double *sr[3] = {d->sd[1], d->sd[3], d->sd[5]};
+  static const char *const angle[3] = {"phi", "theta", "psi"};
+  int st = KIP_OK;
+  for (int a = 0; a < 3 && !st; a++) {
+    r->omega[a] = unc_omega_from_sd(d->half_order, sv[a], sr[a], d->n, 10);
+    if (!(r->omega[a] > 0.0))
+      st = kip_error(KIP_EINPUT,
+                     "%s: the sds of %s and its rate give no time scale for "
+                     "the error",
+                     o->in, angle[a]);
+    else
+      st = unc_process_init(&proc[a], d->half_order, r->omega[a], d->t, d->n);
+  }
+  propagate_input in = {.n = d->n,
+                        .t = d->t,
+                        .c = c,
+                        .coulomb = o->coulomb,
+                        .friction_rate_eps = 0.01,
+                        .ode = &o->ode,
+                        .nseg = r->nseg,
+                        .start = r->start,
+                        .end = r->end,
+                        .proc = proc};
+  for (int a = 0; a < 3; a++) {
+    in.val[a] = val[a];
+    in.rate[a] = rate[a];
+    in.sd_val[a] = sv[a];
+    in.sd_rate[a] = sr[a];
+  }
+  if (!st)
+    st = propagate_output_alloc(&r->prop, r->nseg, d->n);
+  long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  r->threads = o->threads > 0 ? o->threads : (int)(cpus > 0 ? cpus : 1);
+  if (!st && o->propagate == PROPAGATE_MC)
+    st =
+        propagate_mc(&in, o->draws, o->seed, r->threads, r->computed, &r->prop);
+  else if (!st)
+    st = propagate_sensitivity(&in, &r->prop);
+  for (int k = 0; k < r->nseg && !st; k++) {
+    size_t i0 = r->start[k], L = r->end[k] - i0 + 1;
+    double *err = malloc(L * sizeof *err);
+    if (!err) {
+      st = kip_error(KIP_ESYSTEM, "out of memory");
+      break;
+    }
+    for (size_t i = 0; i < L; i++)
+      err[i] = r->computed[k][i0 + i] - d->phi[i0 + i];
+    st = judge_segment(err, r->prop.err_sd[k] + i0,
+                       o->propagate == PROPAGATE_MC ? r->prop.err_draws[k]
+                                                    : NULL,
+                       r->prop.draws, L, &r->judge[k]);
+    free(err);
+  }
+  for (int a = 0; a < 3; a++)
+    unc_process_free(&proc[a]);
+  if (st)
+    return kip_error(st, "%s: propagating the uncertainty: %s", o->in,
+                     kip_error_message());
+  r->propagated = 1;
+  return KIP_OK;
+}
+
 /* The computed phi that applies at sample i: the latest restart before it. */
-static double current_computed(const result *r, size_t i) {
+static int current_segment(const result *r, size_t i) {
   int k = r->nseg - 1;
   while (k > 0 && r->start[k] > i)
     k--;
-  return r->computed[k][i];
+  return k;
 }
 
 static int write_header(kip_sto *s, const options *o, const series *d,
@@ -360,44 +531,181 @@ static int write_header(kip_sto *s, const options *o, const series *d,
   return st;
 }
 
+/* The verdict line: whether the model agrees with the film within the
+ * measurement's uncertainty (judge.h). */
+static void verdict_text(const series *d, const result *r, char *buf,
+                         size_t len) {
+  if (!r->propagated) {
+    snprintf(buf, len,
+             "not judged: %s (kip-smooth's sd columns carry the "
+             "measurement's uncertainty)",
+             !d->have_sd ? "the series has no measurement sd"
+                         : "--propagate none");
+    return;
+  }
+  int worst = -1, chi = 0;
+  double alpha = JUDGE_ALPHA / r->nseg;
+  for (int k = 0; k < r->nseg; k++) {
+    if (isnan(r->judge[k].p))
+      continue;
+    chi = 1;
+    if (worst < 0 || r->judge[k].p < r->judge[worst].p)
+      worst = k;
+  }
+  if (!chi) {
+    snprintf(buf, len,
+             "%s (%.0f %% of the samples within 2 combined sd; no "
+             "chi-square without the Monte Carlo draws)",
+             r->within2_all >= 0.9 ? "the model agrees with the film within "
+                                     "the measurement's uncertainty by the "
+                                     "2 sd test alone"
+                                   : "the model does not agree with the "
+                                     "film within the measurement's "
+                                     "uncertainty (2 sd test)",
+             100 * r->within2_all);
+    return;
+  }
+  const judgement *w = &r->judge[worst];
+  if (w->p >= alpha)
+    snprintf(buf, len,
+             "the model agrees with the film within the measurement's "
+             "uncertainty: every segment's chi-square p >= %.3g (the lowest "
+             "%.3g, segment %d), %.0f %% of the samples within 2 combined sd",
+             alpha, w->p, worst + 1, 100 * r->within2_all);
+  else
+    snprintf(buf, len,
+             "the model does not agree with the film within the "
+             "measurement's uncertainty: segment %d chi-square %.4g on %d "
+             "dof, p = %.3g < %.3g; %.0f %% of the samples within 2 combined "
+             "sd",
+             worst + 1, w->chi2, w->dof, w->p, alpha, 100 * r->within2_all);
+}
+
+static int write_uncertainty_header(kip_sto *s, const options *o,
+                                    const series *d, const result *r) {
+  int st;
+  if (!r->propagated) {
+    st = kip_sto_set_meta(
+        s, "uncertainty", "none: %s",
+        !d->have_sd ? "no sd columns in the series (kip-smooth writes them)"
+                    : "--propagate none");
+    if (!st && !d->have_sd)
+      st = kip_sto_set_meta(s, "uncertainty_missing", "%s", d->missing_sd);
+  } else {
+    st = kip_sto_set_meta(
+        s, "uncertainty",
+        "the smoothed series' error carried into the computed phi: per angle "
+        "a stationary Gaussian process of the spline's posterior spectrum "
+        "1/(1+(f/fc)^%d) scaled sample by sample to the series' value and "
+        "rate sd (angles independent), perturbing the restarts' phi and "
+        "momentum and the prescribed theta, psi and rates",
+        2 * d->half_order);
+    if (!st)
+      st = kip_sto_set_meta(s, "error_cutoff_hz",
+                            "phi %.4g theta %.4g psi %.4g (from each angle's "
+                            "median rate/value sd ratio)",
+                            r->omega[0] / (2 * M_PI), r->omega[1] / (2 * M_PI),
+                            r->omega[2] / (2 * M_PI));
+    if (!st && o->propagate == PROPAGATE_MC)
+      st = kip_sto_set_meta(s, "propagation",
+                            "monte carlo: %d draws, seed %lu (each draw its "
+                            "own generator; the output does not depend on "
+                            "the threads)",
+                            o->draws, o->seed);
+    else if (!st)
+      st = kip_sto_set_meta(s, "propagation",
+                            "CVODES forward sensitivities to the "
+                            "perturbations at every sample of a segment "
+                            "(linearized)");
+    if (!st)
+      st = kip_sto_set_meta(
+          s, "judged",
+          "within_2sd: samples where |phi_err| <= 2 phi_err_sd (restarts "
+          "left out); chi2 of the differences against their Monte Carlo "
+          "covariance at up to %d samples, on its principal components above "
+          "%g of the largest and at most one per %d draws (dof); p from "
+          "Hotelling's T^2 for a covariance estimated from the draws (a "
+          "chi-square for many); agreement: every segment's p >= %g / "
+          "segments",
+          JUDGE_POINTS, JUDGE_EIG_REL, JUDGE_DRAWS_PER_DOF, JUDGE_ALPHA);
+    for (int k = 0; k < r->nseg && !st; k++) {
+      char key[32];
+      const judgement *j = &r->judge[k];
+      snprintf(key, sizeof key, "seg%d_judged", k + 1);
+      st = kip_sto_set_meta(s, key,
+                            "chi2=%.6g dof=%d p=%.4g within_2sd=%.4f n=%zu",
+                            j->chi2, j->dof, j->p, j->within2, j->n);
+    }
+    if (!st)
+      st = kip_sto_set_meta(s, "within_2sd", "%.4f of %zu samples",
+                            r->within2_all, r->n_judged);
+  }
+  char v[1024];
+  verdict_text(d, r, v, sizeof v);
+  if (!st)
+    st = kip_sto_set_meta(s, "verdict", "%s", v);
+  return st;
+}
+
 static int write_output(const options *o, const series *d, result *r,
                         const kip_consts *c) {
-  size_t ncols = 3 + r->nseg;
+  size_t ncols = 5 + 2 * (size_t)r->nseg;
   char **names = calloc(ncols, sizeof *names);
   double *row = malloc(sizeof(double) * ncols);
   kip_sto s = {0};
   int st = (!names || !row) ? kip_error(KIP_ESYSTEM, "out of memory") : 0;
   for (size_t j = 0; !st && j < ncols; j++) {
-    char buf[32];
+    char buf[48];
     if (j == 0)
       strcpy(buf, "time");
     else if (j == 1)
       strcpy(buf, "phi");
-    else if (j + 1 == ncols)
+    else if (j == 2)
+      strcpy(buf, "phi_sd");
+    else if (j + 2 == ncols)
       strcpy(buf, "phi_err");
+    else if (j + 1 == ncols)
+      strcpy(buf, "phi_err_sd");
+    else if ((j - 3) % 2 == 0)
+      snprintf(buf, sizeof buf, "phi_c%zu", (j - 3) / 2 + 1);
     else
-      snprintf(buf, sizeof buf, "phi_c%zu", j - 1);
+      snprintf(buf, sizeof buf, "phi_computed_sd%zu", (j - 3) / 2 + 1);
     if (!(names[j] = strdup(buf)))
       st = kip_error(KIP_ESYSTEM, "out of memory");
   }
   if (!st)
     st = kip_sto_init(&s, "validate", ncols, (const char *const *)names);
   double sum = 0;
+  size_t in2 = 0;
   r->max_all = 0;
+  r->n_judged = 0;
   for (size_t i = 0; !st && i < d->n; i++) {
+    int k = current_segment(r, i);
     row[0] = d->t[i];
     row[1] = d->phi[i];
-    for (int k = 0; k < r->nseg; k++)
-      row[2 + k] = r->computed[k][i];
-    double e = current_computed(r, i) - d->phi[i];
-    row[ncols - 1] = e;
+    row[2] = d->have_sd ? d->sd[0][i] : NAN;
+    for (int q = 0; q < r->nseg; q++) {
+      row[3 + 2 * q] = r->computed[q][i];
+      row[4 + 2 * q] = r->propagated ? r->prop.comp_sd[q][i] : NAN;
+    }
+    double e = r->computed[k][i] - d->phi[i];
+    double esd = r->propagated ? r->prop.err_sd[k][i] : NAN;
+    row[ncols - 2] = e;
+    row[ncols - 1] = esd;
     sum += e * e;
     r->max_all = fmax(r->max_all, fabs(e));
+    if (r->propagated && i != r->start[k] && esd > 0.0) {
+      r->n_judged++;
+      in2 += fabs(e) <= 2.0 * esd;
+    }
     st = kip_sto_append_row(&s, row);
   }
   r->rms_all = sqrt(sum / d->n);
+  r->within2_all = r->n_judged ? (double)in2 / (double)r->n_judged : NAN;
   if (!st)
     st = write_header(&s, o, d, r, c);
+  if (!st)
+    st = write_uncertainty_header(&s, o, d, r);
   if (!st)
     st = kip_sto_write(o->out, &s);
   for (size_t j = 0; names && j < ncols; j++)
@@ -422,8 +730,11 @@ int main(int argc, char **argv) {
   clock_t t0 = clock();
   result r = {0};
   st = run_segments(&o, &d, &m.c, &r);
+  if (!st && d.have_sd && o.propagate != PROPAGATE_NONE)
+    st = run_uncertainty(&o, &d, &m.c, &r);
   if (!st)
     st = write_output(&o, &d, &r, &m.c);
+  propagate_output_free(&r.prop, r.nseg);
   for (int k = 0; k < r.nseg; k++)
     free(r.computed[k]);
   series_free(&d);

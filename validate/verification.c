@@ -20,8 +20,7 @@ static configuration at(verification *v, double t) {
   return q;
 }
 
-double verification_phi_rate(verification *v, double t, double phi,
-                             double p) {
+double verification_phi_rate(verification *v, double t, double phi, double p) {
   configuration q = at(v, t);
   return (p - q.a2 * q.thd - q.a3 * q.psd) / q.a1;
 }

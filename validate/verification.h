@@ -22,8 +22,7 @@ typedef struct verification {
 } verification;
 
 /* phi' and the prescribed angles at t, given phi and p. */
-double verification_phi_rate(verification *v, double t, double phi,
-                             double p);
+double verification_phi_rate(verification *v, double t, double phi, double p);
 
 /* Integrate one segment from (t[i0], phi0, p0) and store computed phi at
  * t[i0..i1] (inclusive) in phi_out[i0..i1]. */
