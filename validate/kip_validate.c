@@ -9,6 +9,7 @@
 #include "kip_units.h"
 #include "propagate.h"
 #include "uncertainty.h"
+#include "validate_cmds.h"
 #include "verification.h"
 
 #include <math.h>
@@ -58,6 +59,8 @@ typedef struct series {
 static void usage(FILE *fp) {
   fputs(
       "Usage: kip-validate SMOOTHED.sto -o VALIDATE.sto [options]\n"
+      "       kip-validate torques SERIES.sto -o TORQUES.sto [options]\n"
+      "       (inverse dynamics; see kip-validate torques --help)\n"
       "\n"
       "Integrate the verification model (Hamilton's equations for phi and its\n"
       "momentum p, with theta, psi and their rates prescribed from the\n"
@@ -717,6 +720,8 @@ static int write_output(const options *o, const series *d, result *r,
 }
 
 int main(int argc, char **argv) {
+  if (argc > 1 && strcmp(argv[1], "torques") == 0)
+    return validate_torques_main(argc, argv);
   options o;
   int st = parse_args(argc, argv, &o);
   if (st)
