@@ -203,19 +203,51 @@ $(OUT)/rods.calib.ini: $(OUT)/rods.calib.json $(BIN)/kip-digitize
 	@$(BIN)/kip-digitize calibrate $< --rods $(RODS_DEG) -o $@ \
 	    >$(OUT)/rods.calib.txt
 
-# The spline is weighted by the rods' angle sd (kip-smooth reads it from
-# the calibration file and records it in its header).
+# The spline is weighted by the rods' angle sd as the floor of the claimed
+# sd (kip-smooth reads it from the calibration file, checks it against the
+# residuals and widens it where they show more; its header says how much).
 $(OUT)/kipup.smoothed.sto: $(OUT)/kipup.angles.sto $(OUT)/rods.calib.ini \
                            $(BIN)/kip-smooth
-	@echo "kip-smooth    quintic spline, sigma from the rods, with error bars"
+	@echo "kip-smooth    quintic spline, the rods' sd as the floor of the claim, with error bars"
 	@$(BIN)/kip-smooth $< --columns phi,theta,psi \
 	    --calibration $(OUT)/rods.calib.ini -o $@
 
+# The verdict is judged against the smoothed series' own uncertainty (200
+# seeded Monte Carlo draws: the same bytes on every run).
 $(OUT)/kipup.film.validate.sto: $(OUT)/kipup.smoothed.sto $(MODEL_FILES) \
                                 $(BIN)/kip-validate
-	@echo "kip-validate  the film's kip-up, restarted at 0.6, 1.2, 1.8 s"
+	@echo "kip-validate  the film's kip-up, restarted at 0.6, 1.2, 1.8 s, within its uncertainty"
 	@$(BIN)/kip-validate $< --model data/subject.ini \
 	    --restart 0.6,1.2,1.8 -o $@
+
+# Inverse dynamics: the shoulder and hip torques the film's motion needs.
+$(OUT)/kipup.film.torques.sto: $(OUT)/kipup.smoothed.sto $(MODEL_FILES) \
+                               data/limits.ini $(BIN)/kip-validate
+	@echo "kip-validate  torques: the film's kip-up by inverse dynamics"
+	@$(BIN)/kip-validate torques $< --model data/subject.ini -o $@
+
+# The swing's film (32 frames/s; its lamp is in the take, which times
+# itself), reduced as the kip-up's and judged in one integration (the
+# thesis's Figure 6).
+$(OUT)/swing.take.json: data/swing.take.avi $(BIN)/kip-ingest
+	@mkdir -p $(@D)
+	@echo "kip-ingest    swing take, timed by its own flashes"
+	@$(BIN)/kip-ingest $< --strobe-hz $(STROBE_HZ) -o $@
+
+$(OUT)/swing.angles.sto: $(OUT)/swing.take.json $(BIN)/kip-digitize
+	@echo "kip-digitize  swing: tapes to angles"
+	@$(BIN)/kip-digitize $< -o $@
+
+$(OUT)/swing.smoothed.sto: $(OUT)/swing.angles.sto $(OUT)/rods.calib.ini \
+                           $(BIN)/kip-smooth
+	@echo "kip-smooth    swing: quintic spline, the rods' sd as the floor of the claim"
+	@$(BIN)/kip-smooth $< --columns phi,theta,psi \
+	    --calibration $(OUT)/rods.calib.ini -o $@
+
+$(OUT)/swing.film.validate.sto: $(OUT)/swing.smoothed.sto $(MODEL_FILES) \
+                                $(BIN)/kip-validate
+	@echo "kip-validate  the film's swing, one integration, within its uncertainty"
+	@$(BIN)/kip-validate $< --model data/subject.ini -o $@
 
 # Regenerates the shipped takes (kip-synth; a few seconds).
 takes: $(BIN)/kip-synth
@@ -322,7 +354,8 @@ $(OUT)/report.pdf: $(DEMO_INPUTS) $(FILM_INPUTS) data/kipup.sto \
 	@echo "kip-report    $@ (PNGs in $(OUT)/figures)"
 	@$(BIN)/kip-report --dir $(OUT) --png-dir $(OUT)/figures -o $@
 
-demo: $(OUT)/report.pdf
+demo: $(OUT)/report.pdf $(OUT)/kipup.film.torques.sto \
+      $(OUT)/swing.film.validate.sto
 	@sh scripts/headline.sh $(OUT)/swing.validate.sto \
 	    $(OUT)/kipup.validate.sto $(OUT)/kipup.restarts.validate.sto
 

@@ -13,13 +13,18 @@ if [ -f "$d/kipup.take.json" ]; then
     END { printf "  frame rate (strobe clip): %.4f +- %.4f frames/s\n", r, s }' "$d/kipup.take.json"
 fi
 if [ -f "$d/rods.calib.ini" ]; then
-  echo "  digitizing sigma (static rods): $(sed -n 's/^angle_sd_deg *= *\([^ ]*\).*/\1/p' "$d/rods.calib.ini") deg (kip-smooth weighs the angles by it)"
+  echo "  digitizing sigma (static rods): $(sed -n 's/^angle_sd_deg *= *\([^ ]*\).*/\1/p' "$d/rods.calib.ini") deg (kip-smooth's floor for the claimed sd, widened where the residuals show more)"
 fi
 if [ -f "$d/kipup.film.validate.sto" ]; then
   segs=$(sed -n 's/^seg[0-9]*=.* rms=\([^ ]*\) .*/\1/p' "$d/kipup.film.validate.sto" |
     awk '{ printf "%s%.2f", (NR > 1 ? ", " : ""), $1 * 57.2958 }')
   echo "  validation RMS, the film's kip-up (smoothed): $(deg "$(meta "$d/kipup.film.validate.sto" rms_all)"); per segment $segs deg"
   echo "    (the last segment runs past the frames where the torso tape is hidden)"
+  echo "    verdict: $(meta "$d/kipup.film.validate.sto" verdict)"
+fi
+if [ -f "$d/swing.film.validate.sto" ]; then
+  echo "  validation, the film's swing (one integration): RMS $(deg "$(meta "$d/swing.film.validate.sto" rms_all)")"
+  echo "    verdict: $(meta "$d/swing.film.validate.sto" verdict)"
 fi
 echo "  validation RMS, swing (one integration):       $(deg "$(meta "$1" rms_all)")"
 echo "  validation RMS, kip-up (one integration):      $(deg "$(meta "$2" rms_all)")"

@@ -40,6 +40,30 @@ awk 'NR==40 {$5="nan"} {print}' OFS='\t' data/kipup.sto >"$d/nan.sto"
 expect_refusal nan_angle 1 "nan.sto: row .*theta is nan" "$out" -- \
   "$V" "$d/nan.sto" -o "$out"
 
+# A smoothed series with its sd columns (kip-smooth of the sample
+# kip-up), one sd spoiled: refused naming the row and the column.
+sm=$d/smoothed.sto
+"$KIP_BIN/kip-smooth" data/kipup.sto --columns phi,theta,psi --p 1e-9 -o "$sm" 2>/dev/null
+awk -F'\t' -v OFS='\t' 'f && NR == h + 21 { for (i = 1; i <= NF; i++) if (c[i] == "theta_dot_sd") $i = -0.1 }
+  f && NR == h + 1 { for (i = 1; i <= NF; i++) c[i] = $i }
+  { print } $0 == "endheader" { f = 1; h = NR }' "$sm" >"$d/negsd.sto"
+expect_refusal negative_sd 1 \
+  "negsd.sto: row 20 \(t = 0.0380 s\): column 'theta_dot_sd' is -0.1: an sd must be positive" \
+  "$out" -- "$V" "$d/negsd.sto" -o "$out"
+awk -F'\t' -v OFS='\t' 'f && NR == h + 31 { for (i = 1; i <= NF; i++) if (c[i] == "psi_sd") $i = "nan" }
+  f && NR == h + 1 { for (i = 1; i <= NF; i++) c[i] = $i }
+  { print } $0 == "endheader" { f = 1; h = NR }' "$sm" >"$d/nansd.sto"
+expect_refusal nan_sd 1 "nansd.sto: row 30 .*psi_sd is nan" "$out" -- \
+  "$V" "$d/nansd.sto" -o "$out"
+expect_refusal torques_no_ddot 1 \
+  "nocol.sto: no column 'theta_dot' \(kip-validate torques needs" "$out" -- \
+  "$V" torques "$d/nocol.sto" -o "$out"
+expect_refusal torques_negative_sd 1 \
+  "negsd.sto: row 20 .*column 'theta_dot_sd' is -0.1: an sd must not be negative" \
+  "$out" -- "$V" torques "$d/negsd.sto" -o "$out"
+expect_refusal torques_usage 2 "^kip-validate torques: unknown option '--bogus'" \
+  "$out" -- "$V" torques "$sm" --bogus -o "$out"
+
 expect_refusal bad_model 1 "limits.ini: missing key 'links.l1'" "$out" -- \
   "$V" data/kipup.sto --model data/limits.ini -o "$out"
 
