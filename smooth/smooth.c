@@ -175,6 +175,8 @@ static int spline_claim_fit(const smooth_opts *o, smooth_spline *s,
   }
   f->rho = isnan(o->rho) ? 0.0 : o->rho;
   int st = smooth_spline_set_errors(s, d, f->rho);
+  if (!st && o->select == SMOOTH_SELECT_SIGMA) /* the claim is the sigma */
+    return smooth_spline_choose(s, SMOOTH_SPLINE_SIGMA, 1.0, &f->at_bound);
   return st ? st : smooth_spline_select(o, s, f);
 }
 

@@ -506,7 +506,9 @@ static int spline_fit_core(smooth_spline *s, double p, int tangent) {
   const size_t nc = s->nc, w = s->H.b + 1;
   double *restrict L = s->L.a;
   const double *restrict H = s->H.a, *restrict Om = s->Om.a;
-  for (size_t i = 0; i < nc * w; i++)
+  const size_t len = nc * w;
+#pragma GCC ivdep
+  for (size_t i = 0; i < len; i++)
     L[i] = H[i] + p * Om[i];
   if (tangent)
     smooth_band_copy(&s->dL, &s->Om);
@@ -772,8 +774,8 @@ static void reml_min_p(spline_crit *c, double *x, double *fx) {
   *fx = fc;
 }
 
-/* Near a known minimum (a warm start from a neighbouring rho): the
- * parabola through x and x +- REML_P_NEAR, its vertex evaluated; the walk
+/* Near a known minimum (a warm start from a neighbouring rho): the vertex
+ * of the parabola through x and x +- REML_P_NEAR, and its value; the walk
  * of reml_min_p where the parabola does not open upwards or its vertex
  * lies outside. */
 static void reml_near_p(spline_crit *c, double *x, double *fx) {
@@ -790,10 +792,10 @@ static void reml_near_p(spline_crit *c, double *x, double *fx) {
     reml_min_p(c, x, fx);
     return;
   }
-  double fv = spline_criterion(v, c);
-  double best = fmin(fmin(f0, fm), fmin(fp, fv));
-  *x = best == fv ? v : best == f0 ? x0 : best == fm ? x0 - h : x0 + h;
-  *fx = best;
+  /* the vertex's value from the parabola itself: near a minimum of a
+   * smooth criterion it is within rounding of the evaluated one */
+  *x = v;
+  *fx = f0 - 0.125 * (fp - fm) * (fp - fm) / curv;
 }
 
 typedef struct {
@@ -898,11 +900,18 @@ static int reml_choose_rho(reml_rho *r, double *rho, int *at_bound) {
 static int reml_check_claim(smooth_spline *s, spline_crit *c, double logp,
                             double *sigma0, double *dof, int *by_gcv,
                             double *rho_dof) {
-  int st = smooth_spline_fit(s, pow(10.0, logp), 1);
+  /* n - 2 tr A <= n - 2 tr A + tr A^2 (A's eigenvalues lie in [0, 1]): the
+   * trace alone, without the covariance's tangent, settles most cases */
+  int st = smooth_spline_fit(s, pow(10.0, logp), 0);
   if (st)
     return st;
   double q = smooth_spline_reml_sigma2(s);
-  double rdof = (double)s->n - 2.0 * s->trace + s->trace2;
+  double rdof = (double)s->n - 2.0 * s->trace;
+  if (rdof < REML_CHECK_DOF * (double)s->n) {
+    if ((st = smooth_spline_fit(s, pow(10.0, logp), 1)))
+      return st;
+    rdof += s->trace2;
+  }
   *by_gcv = rdof < REML_CHECK_DOF * (double)s->n;
   *rho_dof = rdof / (double)s->n;
   if (!*by_gcv) {
