@@ -727,7 +727,8 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
  *   2. the claim checked against the residuals (reml_check_claim): sigma0,
  *      their excess over a white claim; the claim is widened by it when it
  *      exceeds 1 by more than three standard errors of a chi-square over
- *      its degrees of freedom (3 sqrt(2 / dof)), never narrowed;
+ *      its degrees of freedom (3 sqrt(2 / dof)), or at all where fewer than
+ *      REML_TEST_DOF are left for the test; never narrowed;
  *   3. rho and p by REML with sigma fixed at that scale (rho at 0.2, 0.5,
  *      0.8, then parabolas, each rho with its p): a residual level below
  *      the (widened) claim is correlated noise that the smoother lets
@@ -745,6 +746,7 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
 #define REML_CHECK_DOF 0.25  /* residual dof, over n, for REML's check */
 #define REML_CHECK_GAMMA 0.3 /* robust GCV's factor (spline.h) */
 #define REML_RHO_DOF 0.1     /* residual dof, over n, to estimate rho */
+#define REML_TEST_DOF 5.0    /* residual dof for the claim's chi-square test */
 
 /* The minimum over log p from x, walking downhill in steps of
  * REML_P_STEP until the criterion rises on both sides, then Brent; *x and
@@ -955,9 +957,14 @@ int smooth_spline_choose_reml(smooth_spline *s, const double *sd,
                              &info->checked_by_gcv, &rdof)))
     return st;
   const double rthr = REML_RHO_DOF;
-  info->scale = info->sigma0 * info->sigma0 > 1.0 + 3.0 * sqrt(2.0 / dof)
-                    ? info->sigma0
-                    : 1.0;
+  /* widened when significantly above 1; with too few residual degrees of
+   * freedom for a test (the fit all but interpolates), by any excess: a
+   * claim the residuals cannot check is not taken on trust when what
+   * they show is more */
+  double s2 = info->sigma0 * info->sigma0;
+  int excess =
+      dof >= REML_TEST_DOF ? s2 > 1.0 + 3.0 * sqrt(2.0 / dof) : s2 > 1.0;
+  info->scale = isfinite(info->sigma0) && excess ? info->sigma0 : 1.0;
   /* 3. rho and p by REML with the errors' sd the claim times scale */
   c.arg = info->scale * info->scale;
   if (!isnan(rho_given)) {
