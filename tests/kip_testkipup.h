@@ -1,8 +1,9 @@
 /* The simulated kip-up as a truth for the smoothing tests: data/kipup.sto
  * (the sample motion integrated by CVODES) resampled to 62.1 frames/s with
  * its values, rates and accelerations, or an analytic stand-in of similar
- * shape and pace when the file cannot be read.  Included by the test
- * files that need it (each is one translation unit). */
+ * shape and pace when the file cannot be read (or when KIP_TEST_ANALYTIC
+ * is set, to see a figure on a smooth truth).  Included by the test files
+ * that need it (each is one translation unit). */
 #ifndef KIP_TESTKIPUP_H
 #define KIP_TESTKIPUP_H
 
