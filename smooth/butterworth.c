@@ -27,14 +27,17 @@
  * residual at the full noise level, while at the mean-squared-error optimum
  * it is below it (E RSS = sigma^2 (n - 2 tr S + tr S^T S) + |bias|^2), so
  * it oversmooths.  On the simulated kip-up (62.1 frames/s, 1 degree of
- * noise, 200 replicates) it picks 5.7/7.3/8.4 Hz on average (phi/theta/
- * psi) and gives rate errors of 8.3/7.5/7.0 %, where robust GCV picks
- * 7.0/9.1/10.6 Hz and gives 7.0/6.3/5.7 % (accelerations 38.7/23.6/17.7 %
- * against 42.4/25.9/19.6 %); and the rate bias it leaves is larger than
- * the posterior sd allows for: +-1 sd covers the rate at 0.57-0.62 with
- * Winter's cutoff, 0.64-0.65 with GCV's.  The posterior sd is calibrated
- * for a smoothing parameter near the MSE optimum, which is what GCV
- * estimates (Nychka 1988).
+ * noise, 200 replicates; tests/test_smooth_truth.c) Winter's cutoff gives
+ * rate errors of 7.6/10.0/8.7 % (phi/theta/psi) where robust GCV's gives
+ * 6.4/8.4/7.3 % (accelerations 48.1/39.5/38.2 % against 45.1/37.4/35.5 %);
+ * and the rate bias it leaves is larger than the posterior sd allows for:
+ * +-1 sd covers the rate at 0.54-0.56 with Winter's cutoff, 0.61-0.68 with
+ * GCV's (and 0.58-0.60 under 0.4 degrees of noise tripled mid-take,
+ * tests/test_smooth_sd.c: one cutoff for the whole take leaves a rate bias
+ * at the control switches that the sd does not allow for; the weighted
+ * spline covers 0.68 there).  The posterior sd is calibrated for a
+ * smoothing parameter near the MSE optimum, which is what GCV estimates
+ * (Nychka 1988).
  *
  * Each step is linear in the data, so the whole operator is: its columns
  * are obtained by passing a unit impulse at every valid sample through the
@@ -316,13 +319,15 @@ static void butter_propagate(butter_work *w, const double *t, const double *y,
     size_t len = hi - lo + 1;
     butter_diff(b->x + lo, len, w->dt, b->d1x + lo, b->d2x + lo);
     butter_diff(w->sm + lo, len, w->dt, b->d1 + lo, b->d2 + lo);
+    /* a claimed sd weights sample j's column by its variance (smooth.h) */
+    double vj = f->claimed ? f->claimed_sd[j] * f->claimed_sd[j] : 1.0;
     for (size_t i = lo; i <= hi; i++) {
-      f->var_op[0][i] += w->sm[i] * w->sm[i];
-      f->var_op[1][i] += b->d1[i] * b->d1[i];
-      f->var_op[2][i] += b->d2[i] * b->d2[i];
-      f->var_bayes[0][i] += w->sm[i] * b->x[i];
-      f->var_bayes[1][i] += b->d1[i] * b->d1x[i];
-      f->var_bayes[2][i] += b->d2[i] * b->d2x[i];
+      f->var_op[0][i] += vj * w->sm[i] * w->sm[i];
+      f->var_op[1][i] += vj * b->d1[i] * b->d1[i];
+      f->var_op[2][i] += vj * b->d2[i] * b->d2[i];
+      f->var_bayes[0][i] += vj * w->sm[i] * b->x[i];
+      f->var_bayes[1][i] += vj * b->d1[i] * b->d1x[i];
+      f->var_bayes[2][i] += vj * b->d2[i] * b->d2x[i];
       if (!isnan(y[i]))
         f->edf2 += w->sm[i] * w->sm[i];
     }
@@ -485,7 +490,8 @@ static int butter_check_opts(const smooth_opts *o, double fs) {
                                    "sigma > 0");
     return KIP_OK;
   case SMOOTH_SELECT_RESIDUAL: return KIP_OK;
-  case SMOOTH_SELECT_EDF: break;
+  case SMOOTH_SELECT_EDF:
+  case SMOOTH_SELECT_REML: break;
   }
   return kip_error(KIP_EUSAGE, "butterworth chooses its cutoff by gcv, "
                                "sigma, residual or a given cutoff");
