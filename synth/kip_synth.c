@@ -24,7 +24,7 @@ typedef struct args {
   const char *motion, *scene, *out, *truth, *subject;
   double frame_rate, start, duration;
   long seed;
-  int lamp_only, no_strobe;
+  int lamp_only, no_strobe, visibility;
   double rods[32];
   int nrods;
   int hide_tape, hide_first, hide_count;
@@ -52,6 +52,9 @@ static void usage(FILE *fp) {
       "--hide TAPE,FIRST,COUNT  cover a tape (lower_arm, upper_arm, torso,\n"
       "                    legs) in COUNT frames from FIRST\n"
       "--no-strobe         the lamp never flashes\n"
+      "--visibility        the truth file gets each tape's visible fraction\n"
+      "                    per frame (vis_lower_arm vis_upper_arm vis_torso\n"
+      "                    vis_legs), for scoring a digitizer\n"
       "--lamp-only         a strobe calibration clip: the lamp and the wall\n"
       "--rods DEG,...      static rods from the bar at these angles from the\n"
       "                    downward vertical (counterclockwise), for\n"
@@ -92,6 +95,7 @@ enum {
   OPT_DURATION,
   OPT_HIDE,
   OPT_NO_STROBE,
+  OPT_VISIBILITY,
   OPT_LAMP_ONLY,
   OPT_RODS
 };
@@ -105,6 +109,7 @@ static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--duration", 0, 1, OPT_DURATION},
                                       {"--hide", 0, 1, OPT_HIDE},
                                       {"--no-strobe", 0, 0, OPT_NO_STROBE},
+                                      {"--visibility", 0, 0, OPT_VISIBILITY},
                                       {"--lamp-only", 0, 0, OPT_LAMP_ONLY},
                                       {"--rods", 0, 1, OPT_RODS},
                                       {NULL, 0, 0, 0}};
@@ -122,6 +127,7 @@ static int parse_one(kip_cli *c, int id, args *a) {
   case OPT_DURATION: return kip_cli_positive(o, v, &a->duration);
   case OPT_HIDE: return parse_hide(v, a);
   case OPT_NO_STROBE: a->no_strobe = 1; return KIP_OK;
+  case OPT_VISIBILITY: a->visibility = 1; return KIP_OK;
   case OPT_LAMP_ONLY: a->lamp_only = 1; return KIP_OK;
   case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
   case KIP_CLI_OPERAND:
@@ -159,6 +165,8 @@ static int parse_args(int argc, char **argv, args *a) {
     return kip_error(KIP_EUSAGE, "-o VIDEO is required");
   if (!a->motion && isnan(a->duration))
     return kip_error(KIP_EUSAGE, "--duration is required without a MOTION");
+  if (!a->motion && a->visibility)
+    return kip_error(KIP_EUSAGE, "--visibility needs a MOTION (tapes)");
   return KIP_OK;
 }
 
@@ -233,11 +241,14 @@ static int setup(film *f, int argc, char **argv) {
   f->truth_file = a->truth ? strdup(a->truth) : truth_path(a->out);
   if (!f->truth_file)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  static const char *const cols_m[] = {"time",  "phi",    "theta", "psi",
-                                       "frame", "t_open", "flash"};
+  static const char *const cols_m[] = {
+      "time",          "phi",       "theta",   "psi",
+      "frame",         "t_open",    "flash",   "vis_lower_arm",
+      "vis_upper_arm", "vis_torso", "vis_legs"};
   static const char *const cols_s[] = {"time", "frame", "t_open", "flash"};
-  st = f->have_motion ? kip_sto_init(&f->truth, "truth", 7, cols_m)
-                      : kip_sto_init(&f->truth, "truth", 4, cols_s);
+  st = f->have_motion
+           ? kip_sto_init(&f->truth, "truth", a->visibility ? 11 : 7, cols_m)
+           : kip_sto_init(&f->truth, "truth", 4, cols_s);
   if (st)
     return st;
   kip_sto *t = &f->truth;
@@ -326,6 +337,7 @@ static int film_frames(film *f, kip_vwriter *wr) {
         j < f->a.hide_first + f->a.hide_count)
       shot.hidden[f->a.hide_tape] = 1;
     shot.noise_seed = sc->seed * 0x9E3779B97F4A7C15ULL + (unsigned)j;
+    shot.gain = synth_flicker_gain(sc, j);
     st = synth_render(&r, &shot, &fr);
     /* The scene's JPEG quality for both outputs; the AVI's own MJPEG
      * encoding comes on top, as a scanned film compressed again would. */
@@ -337,8 +349,11 @@ static int film_frames(film *f, kip_vwriter *wr) {
     if (!st && f->have_motion) {
       synth_pose p;
       synth_motion_pose(&f->motion, tm, &p);
-      double row[7] = {tm, p.phi, p.theta, p.psi, j, shot.t_open, shot.lamp};
-      st = kip_sto_append_row(&f->truth, row);
+      double row[11] = {tm, p.phi, p.theta, p.psi, j, shot.t_open, shot.lamp};
+      if (f->a.visibility)
+        st = synth_visibility(&r, &p, shot.hidden, row + 7);
+      if (!st)
+        st = kip_sto_append_row(&f->truth, row);
     } else if (!st) {
       double row[4] = {tm, j, shot.t_open, shot.lamp};
       st = kip_sto_append_row(&f->truth, row);

@@ -43,7 +43,49 @@ static const scene_key keys[] = {
     {"strobe.hz", OFF(strobe_hz), 0.01, 1e5, 1, 0},
     {"strobe.flash", OFF(flash), 1e-7, 1, 1, 0},
     {"strobe.phase", OFF(phase), -1e5, 1e5, 0, NAN},
+    /* variety: optional, the defaults leave the scene as it was */
+    {"camera.flicker", OFF(flicker), 0, 0.5, 0, 0},
+    {"background.texture", OFF(texture), 0, 255, 0, 0},
+    {"background.texture_scale", OFF(texture_scale), 1, 1e4, 0, 6},
+    {"background.gradient_x", OFF(gradient_x), -255, 255, 0, 0},
+    {"background.gradient_y", OFF(gradient_y), -255, 255, 0, 0},
+    {"body.width_scale", OFF(width_scale), 0.2, 5, 0, 1},
+    {"body.arm_grey", OFF(arm_grey), 0, 255, 0, NAN},
+    {"body.arm_tape_width", OFF(tape_w[0]), 0.001, 1, 0, NAN},
+    {"body.torso_tape_width", OFF(tape_w[2]), 0.001, 1, 0, NAN},
+    {"body.legs_tape_width", OFF(tape_w[3]), 0.001, 1, 0, NAN},
 };
+
+/* A tape's ends along its link, "lo, hi" as fractions (0 <= lo < hi). */
+static int span_key(kip_ini *ini, const char *key, const double def[2],
+                    double out[2]) {
+  out[0] = def[0], out[1] = def[1];
+  const kip_ini_entry *e = kip_ini_find(ini, key);
+  if (!e)
+    return KIP_OK;
+  size_t n = 2;
+  int st = kip_ini_doubles(ini, key, out, &n);
+  if (!st && (n != 2 || !(out[0] >= 0 && out[0] < out[1] && out[1] <= 1.5)))
+    st = kip_error(KIP_EINPUT,
+                   "%s:%d: %s: want two fractions of the link, 0 <= lo < hi "
+                   "<= 1.5",
+                   ini->path, e->line, key);
+  return st;
+}
+
+/* body.tape_caps = butt (the default) or round. */
+static int caps_key(kip_ini *ini, int *round) {
+  const kip_ini_entry *e = kip_ini_find(ini, "body.tape_caps");
+  *round = 0;
+  if (!e || strcmp(e->value, "butt") == 0)
+    return KIP_OK;
+  if (strcmp(e->value, "round") == 0) {
+    *round = 1;
+    return KIP_OK;
+  }
+  return kip_error(KIP_EINPUT, "%s:%d: body.tape_caps: butt or round",
+                   ini->path, e->line);
+}
 
 static int int_key(kip_ini *ini, const char *key, int lo, int hi, int def,
                    int *out) {
@@ -89,9 +131,26 @@ int synth_scene_read(const char *path, synth_scene *sc) {
   if (!st)
     st = int_key(&ini, "camera.seed", 0, 2147483647, 1, &seed);
   if (!st)
+    st = int_key(&ini, "body.arm_tapes", 1, 2, 2, &sc->arm_tapes);
+  static const char *const spans[SYNTH_NTAPES] = {
+      "body.lower_arm_span", "body.upper_arm_span", "body.torso_span",
+      "body.legs_span"};
+  for (int k = 0; k < SYNTH_NTAPES && !st; k++)
+    st = span_key(&ini, spans[k], synth_tape_span[k], sc->span[k]);
+  if (!st)
+    st = caps_key(&ini, &sc->round_caps);
+  if (!st)
     st = kip_ini_check_unused(&ini);
   kip_ini_free(&ini);
   sc->seed = (unsigned long long)seed;
   sc->roll *= M_PI / 180;
+  if (isnan(sc->arm_grey))
+    sc->arm_grey = sc->body_grey * 0.9;
+  if (isnan(sc->tape_w[0]))
+    sc->tape_w[0] = sc->tape_width;
+  sc->tape_w[1] = sc->tape_w[0];
+  for (int k = 2; k < SYNTH_NTAPES; k++)
+    if (isnan(sc->tape_w[k]))
+      sc->tape_w[k] = sc->tape_width;
   return st;
 }

@@ -30,9 +30,22 @@ typedef struct synth_scene {
   double torso_tape_offset;                /* m: the torso tape's line from the
                                               shoulder-hip line, across the torso,
                                               positive toward the back (default 0) */
-  double lamp_x, lamp_y, lamp_r;           /* pixels */
-  double lamp_off, lamp_on;                /* grey levels */
-  double strobe_hz, flash, phase;          /* Hz, s, s (first flash) */
+  /* Variety for testing the digitizer on film unlike the sample takes
+   * (each optional; the defaults draw the sample scene unchanged). */
+  double flicker;                /* sd of the frame's light level, fraction */
+  double texture;                /* background texture, grey levels (0: flat) */
+  double texture_scale;          /* its feature size, px */
+  double gradient_x;             /* grey levels added across the image width */
+  double gradient_y;             /* ... and down its height */
+  int arm_tapes;                 /* 2: lower and upper arm tapes; 1: one tape */
+  double tape_w[4];              /* m, per tape (synth_tape order) */
+  double width_scale;            /* factor on the body's widths */
+  double arm_grey;               /* grey of the near arm */
+  double span[4][2];             /* each tape's ends, fractions of its link */
+  int round_caps;                /* tapes with round ends */
+  double lamp_x, lamp_y, lamp_r; /* pixels */
+  double lamp_off, lamp_on;      /* grey levels */
+  double strobe_hz, flash, phase; /* Hz, s, s (first flash) */
 } synth_scene;
 
 int synth_scene_read(const char *path, synth_scene *sc);
@@ -64,12 +77,27 @@ enum {
   SYNTH_NTAPES
 };
 extern const char *const synth_tape_names[SYNTH_NTAPES];
+/* Where the tapes sit by default, fractions of their link (scene keys
+ * body.*_span move them). */
+extern const double synth_tape_span[SYNTH_NTAPES][2];
 
 /* Draw the body in world metres (cr already maps the bar to the origin,
  * y up); hidden[k] leaves tape k covered. */
 void synth_body_draw(cairo_t *cr, const synth_body *b, const synth_scene *sc,
                      const synth_pose *p, const int hidden[SYNTH_NTAPES]);
 /* Static rods at angles (rad from the downward vertical), for calibration. */
+/* The same drawing in black with tape k alone in white: what of it the
+ * body in front leaves visible. */
+void synth_body_mask(cairo_t *cr, const synth_body *b, const synth_scene *sc,
+                     const synth_pose *p, const int hidden[SYNTH_NTAPES],
+                     int k);
+/* Tape k alone at pose p, in white on nothing (its visible area is what
+ * the same tape covers once the body is drawn over it in black: see
+ * synth_body_draw's paint). */
+void synth_tape_draw(cairo_t *cr, const synth_body *b, const synth_scene *sc,
+                     const synth_pose *p, int k);
+/* The area of tape k in px^2 at the scene's scale (its ends included). */
+double synth_tape_area(const synth_body *b, const synth_scene *sc, int k);
 void synth_rods_draw(cairo_t *cr, const synth_body *b, const synth_scene *sc,
                      const double *angles, int n);
 
@@ -96,7 +124,9 @@ typedef struct synth_renderer {
   const synth_scene *sc;
   const synth_body *body;
   cairo_surface_t *surf;
-  float *acc; /* w*h accumulator */
+  cairo_surface_t *bg;   /* a textured or graded background, or NULL */
+  cairo_surface_t *mask; /* A8: visibility masks (synth_visibility) */
+  float *acc;            /* w*h accumulator */
 } synth_renderer;
 
 int synth_renderer_init(synth_renderer *r, const synth_scene *sc,
@@ -112,8 +142,15 @@ typedef struct synth_shot {
   double lamp;             /* fraction of a flash captured (0: dark) */
   int hidden[SYNTH_NTAPES];
   unsigned long long noise_seed;
+  double gain; /* the frame's light level (flicker), 1: steady */
 } synth_shot;
 
 int synth_render(synth_renderer *r, const synth_shot *shot, kip_frame *out);
+/* The visible fraction of each tape at pose p (the body in front and the
+ * image's edges hide parts of it): vis[k] in [0, 1]. */
+int synth_visibility(synth_renderer *r, const synth_pose *p,
+                     const int hidden[SYNTH_NTAPES], double vis[SYNTH_NTAPES]);
+/* The light level of frame j under the scene's flicker (1 without). */
+double synth_flicker_gain(const synth_scene *sc, int j);
 
 #endif
