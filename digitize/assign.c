@@ -23,16 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct chain_scales {
-  double r_lower, r_arm; /* far ends of the lower and upper arm tapes */
-  double r_shoulder;     /* shoulder's distance from the bar */
-  double t_off;          /* torso tape's line from the shoulder, across the
-                            torso (side_dist; 0: on the shoulder-hip line) */
-  double t_near;         /* torso tape's near end from the shoulder */
-  double r_hip;          /* hip's distance from the shoulder */
-  double t_len;          /* torso tape length */
-  double arm_resid;      /* widest fused arm line that is only the arm */
-} chain_scales;
+typedef dig_scales chain_scales;
 
 static int cmp_double(const void *a, const void *b) {
   double x = *(const double *)a, y = *(const double *)b;
@@ -95,13 +86,13 @@ static int arm_group(const dig_frame *f, const dig_refs *R, double pred,
     const dig_seg *s = &f->segs[i];
     double dn, df;
     end_dists(s, R->bx, R->by, &dn, &df);
-    if (line_dist(s, R->bx, R->by) > 1.5 + 0.02 * df)
+    if (line_dist(s, R->bx, R->by) > 1.5 * R->unit + 0.02 * df)
       continue;
     double score = dn;
     if (!isnan(pred)) {
       double d =
           remainder(atan2(s->cy - R->by, s->cx - R->bx) - pred, 2 * M_PI);
-      score += 40 * fabs(d); /* px per radian off the track */
+      score += 40 * R->size * fabs(d); /* px per radian off the track */
     }
     if (score < best) {
       best = score;
@@ -118,12 +109,13 @@ static int arm_group(const dig_frame *f, const dig_refs *R, double pred,
     const dig_seg *s = &f->segs[i];
     double dn, df;
     end_dists(s, R->bx, R->by, &dn, &df);
-    if (line_dist(s, R->bx, R->by) > 1.5 + 0.02 * df)
+    if (line_dist(s, R->bx, R->by) > 1.5 * R->unit + 0.02 * df)
       continue;
     double sx = s->cx - R->bx, sy = s->cy - R->by;
     double c = (sx * ax + sy * ay) / (hypot(sx, sy) * al);
     double off = fabs(sx * ay - sy * ax) / al; /* from the first's ray */
-    if (i == first || (c > cos(6 * M_PI / 180) && off < 1.5 + 0.02 * df))
+    if (i == first ||
+        (c > cos(6 * M_PI / 180) && off < 1.5 * R->unit + 0.02 * df))
       g[n++] = i;
   }
   /* nearest the bar first */
@@ -205,7 +197,7 @@ static int next_link(dig_frame *f, const dig_refs *R, double jx, double jy,
     double score = dn;
     if (!isnan(pred)) {
       double d = remainder(atan2(o.uy, o.ux) - pred, 2 * M_PI);
-      score += 20 * fabs(d); /* px per radian off the track */
+      score += 20 * R->size * fabs(d); /* px per radian off the track */
     }
     if (score < bscore) {
       sscore = bscore, second = best;
@@ -219,7 +211,7 @@ static int next_link(dig_frame *f, const dig_refs *R, double jx, double jy,
   dig_seg *b = &f->segs[best];
   /* Two strokes that fit the chain about equally well and point different
    * ways: either could be the link. */
-  if (second >= 0 && sscore < bscore + 3 &&
+  if (second >= 0 && sscore < bscore + 3 * R->unit &&
       fabs(b->ux * f->segs[second].ux + b->uy * f->segs[second].uy) <
           cos(10 * M_PI / 180))
     return DIG_AMBIGUOUS;
@@ -235,7 +227,7 @@ static int next_link(dig_frame *f, const dig_refs *R, double jx, double jy,
     if (i == best || used(s) || s->resid > R->max_resid)
       continue;
     double c = fabs(s->ux * o.ux + s->uy * o.uy);
-    if (c < cos(4 * M_PI / 180) || line_dist(&o, s->cx, s->cy) > 2.0)
+    if (c < cos(4 * M_PI / 180) || line_dist(&o, s->cx, s->cy) > 2.0 * R->unit)
       continue;
     int trial[16];
     memcpy(trial, use, sizeof use);
@@ -364,7 +356,7 @@ static int learn_arm(dig_frame *fr, int n, const dig_refs *R, chain_scales *C) {
  * When the angles do not vary enough to tell r from off, off = 0 (the
  * tape on the link line) and r the median of the crossings. */
 static void fit_shoulder(const double *x, const double *y, int n, double *tmp,
-                         chain_scales *C) {
+                         double unit, chain_scales *C) {
   double sx = 0, sxx = 0;
   for (int i = 0; i < n; i++)
     sx += x[i], sxx += x[i] * x[i];
@@ -391,7 +383,7 @@ static void fit_shoulder(const double *x, const double *y, int n, double *tmp,
     b = (s3 - r * s2) / s1;
     for (int i = 0; i < n; i++)
       tmp[i] = fabs(y[i] - r * x[i] - b);
-    cut = fmax(1.0, 3 * 1.4826 * median_of(tmp, n));
+    cut = fmax(unit, 3 * 1.4826 * median_of(tmp, n));
     C->r_shoulder = r;
     C->t_off = b;
   }
@@ -438,7 +430,7 @@ static int learn_joints(dig_frame *fr, int n, const dig_refs *R,
     }
   }
   if (ns >= 3)
-    fit_shoulder(vx, vs, ns, tmp, C);
+    fit_shoulder(vx, vs, ns, tmp, R->unit, C);
   if (nt >= 3) {
     qsort(vt, (size_t)nt, sizeof *vt, cmp_double);
     C->t_len = vt[(int)(0.9 * (nt - 1))];
@@ -562,8 +554,9 @@ static void unwrap(dig_frame *fr, int n) {
   }
 }
 
-int dig_assign(dig_frame *fr, int n, const dig_refs *R) {
+int dig_assign(dig_frame *fr, int n, const dig_refs *R, dig_scales *out) {
   chain_scales C;
+  memset(&C, 0, sizeof C);
   int st = learn_arm(fr, n, R, &C);
   if (st)
     return st;
@@ -583,5 +576,6 @@ int dig_assign(dig_frame *fr, int n, const dig_refs *R) {
     return st;
   pass(fr, n, R, &C);
   unwrap(fr, n);
+  *out = C;
   return KIP_OK;
 }

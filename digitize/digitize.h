@@ -5,6 +5,9 @@
 
 #include "video/kip_video.h"
 
+#include <stddef.h>
+#include <stdint.h>
+
 /* ---- tapes.c: bright strokes in one frame ------------------------------ */
 /* Weighted moments of a stroke's pixels (image coordinates, y down), so
  * that strokes can be fused into one line (the two arm tapes). */
@@ -23,27 +26,51 @@ typedef struct dig_seg {
 
 typedef struct dig_tapes_cfg {
   int tophat;       /* element size, px (odd) */
-  double frac;      /* threshold as a fraction of the frame's tape level */
-  double floor;     /* lowest threshold, grey levels */
-  int min_px;       /* smallest stroke */
+  double frac;      /* strong threshold as a fraction of the tapes' level */
+  double floor;     /* lowest strong threshold, grey levels */
+  int min_px;       /* smallest stroke (strong pixels) */
   double min_elong; /* length / width of a stroke */
+  double trim;      /* px cut off a stroke's ends for its line */
   int mask_roi[4];  /* region to ignore (the lamp); w = 0: none */
 } dig_tapes_cfg;
+
+/* A pixel of a frame's tape evidence: position and top-hat value. */
+typedef struct dig_px {
+  uint16_t x, y;
+  uint8_t v;
+} dig_px;
+
+/* One frame's evidence: pixels [px, px + n) of the take's pool, and the
+ * frame's thresholds and tape level (top-hat grey levels). */
+typedef struct dig_evidence {
+  size_t px;
+  int n;
+  float weak, strong, level;
+} dig_evidence;
 
 typedef struct dig_tapes {
   int w, h;
   unsigned char *th, *mask;
-  int *labels, *stamp;
-  float *pts; /* scratch: x, y, weight of one stroke's pixels */
-  int gen;    /* stamp of the stroke being collected */
-  int box[4]; /* x0, y0, x1, y1 (exclusive) labelled last */
+  int *labels;
+  dig_px *cand; /* pixels above the weak threshold */
+  float *pts;   /* strokes' pixels: x, y, weight */
+  int cap;
+  int *run_y, *run_x0, *run_x1, *run_first, *parent, *comp;
+  int run_cap, nruns;
 } dig_tapes;
 
 int dig_tapes_init(dig_tapes *t, int w, int h);
 void dig_tapes_free(dig_tapes *t);
-/* The strokes of frame f, at most cap, into segs; *n their number. */
+/* The strokes of frame f, at most cap, into segs (*nseg their number),
+ * and its evidence, appended to the pool (*pool, *pool_n of *pool_cap,
+ * grown as needed). */
 int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
-                   dig_seg *segs, int cap, int *n);
+                   dig_seg *segs, int cap, int *nseg, dig_evidence *ev,
+                   dig_px **pool, size_t *pool_n, size_t *pool_cap);
+/* The top-hat element for the take's tapes (odd, px) and their width
+ * (px; NaN when frame f shows no long stroke). */
+int dig_tape_scale(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
+                   int *k, double *width);
 /* Line of a set of moments (fills centroid, direction, resid). */
 void dig_seg_fit(dig_seg *s);
 /* The line through several strokes; extents from theirs. */
@@ -64,45 +91,153 @@ int dig_common_point(const double *px, const double *py, const double *ux,
                      const double *uy, int n, double tol, double *bx,
                      double *by, int *inliers);
 
-#endif
-
-/* ---- assign.c: tapes to links ------------------------------------------ */
+/* ---- the links and why a value is missing -------------------------------- */
 enum { DIG_ARM, DIG_TORSO, DIG_LEGS, DIG_NLINKS };
 
 /* Why a value is missing (angles.sto's reason columns). */
 enum {
   DIG_OK = 0,
   DIG_HIDDEN = 1,    /* the link's tape is not seen (or too little of it) */
-  DIG_MERGED = 2,    /* its stroke runs into another: not one straight tape */
-  DIG_AMBIGUOUS = 3, /* two strokes could be it, or it jumped */
+  DIG_MERGED = 2,    /* its tape runs into another: not one straight tape */
+  DIG_AMBIGUOUS = 3, /* two lines could be it, or it left its track */
   DIG_FLAGGED = 4,   /* kip-ingest flagged the frame */
-  DIG_DEPENDS = 5    /* a link it is measured from is missing */
+  DIG_DEPENDS = 5,   /* a link it is measured from is missing */
+  DIG_MANUAL = 6     /* digitized by hand (a corrections file) */
 };
 #define DIG_REASONS                                                            \
-  "0 ok; 1 tape hidden; 2 merged blobs; 3 ambiguous assignment; 4 frame "      \
-  "flagged by kip-ingest; 5 a link it is measured from is missing"
+  "0 ok; 1 tape hidden (or too little of it); 2 merged with another tape, "    \
+  "or its cross-sections not on a line; 3 ambiguous (two lines could be "      \
+  "it, or off its track or its joint); 4 frame flagged by kip-ingest; 5 a "    \
+  "link it is measured from is missing; 6 manual, from a corrections file"
 
+/* ---- chain.c: the chain fit -----------------------------------------------
+ */
+typedef struct dig_line {
+  double cx, cy; /* a point of the line */
+  double ux, uy; /* unit direction, along the chain away from its joint */
+} dig_line;
+
+/* The take's chain in the image, learned from the take (learn.c). */
+typedef struct dig_geom {
+  double bx, by;       /* the bar */
+  double rs;           /* the shoulder: px from the bar along the arm line */
+  double off;          /* the torso tape's line: px beside the shoulder, along
+                          the torso line's normal (-uy, ux) */
+  double rh;           /* the hip: px from the shoulder down the torso */
+  double off3;         /* the legs tape's line beside the hip */
+  double e0[3], e1[3]; /* each tape's ends along its line, px from its
+                          anchor (bar, shoulder, hip) */
+  double width[3];     /* px: each tape's width (its window) */
+  double lat[3];       /* px: lateral sd of a whole cross-section */
+  double wfull[3];     /* weight of a whole cross-section at level */
+  double nfull[3];     /* typical number of whole cross-sections */
+  double resid[3];     /* typical scatter of their centres, px */
+  double level;        /* the take's median tape level */
+  double tol_joint[3]; /* px: how far a line may lie from its joint */
+  double max_jump;     /* rad: largest change from the track */
+} dig_geom;
+
+/* One link's line in one frame. */
+typedef struct dig_link_fit {
+  dig_line line;
+  double angle;      /* image angle atan2(uy, ux), rad */
+  double var;        /* rad^2: the direction's variance from the fit */
+  double resid;      /* px: RMS of the cross-sections' centres about it */
+  double lat;        /* px: their mean lateral sd */
+  double weight;     /* their total weight */
+  double s_lo, s_hi; /* anchor coordinates of the first and last */
+  double end[4];     /* x0, y0, x1, y1: the line from the first to the last
+                        (image px) */
+  double ac1;        /* lag-1 autocorrelation of the centres' residuals */
+  double joint_dev;  /* px: the line's distance from where its joint is */
+  int npx;           /* pixels in the cross-sections used */
+  int nfull, ncont, npart, nrej, nbins; /* cross-sections: used, contested
+                                           by another tape, partial,
+                                           rejected, all */
+  int reason;
+  int judged; /* what judge() said (debugging) */
+} dig_link_fit;
+
+typedef struct dig_chain dig_chain;
+int dig_chain_new(dig_chain **c);
+void dig_chain_free(dig_chain *c);
+/* Fit the chain of one frame to its evidence (px: the frame's pixels).
+ * pred: each link's predicted image angle (NaN: none); smear: px of blur
+ * across each tape's far end.  fits[k].reason says what was found. */
+int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
+                    const dig_geom *G, const double *pred, const double *smear,
+                    dig_link_fit *fits);
+
+/* ---- the frames ------------------------------------------------------------
+ */
 typedef struct dig_frame {
   dig_seg *segs;
   int nseg;
   int flagged;
-  /* results */
+  dig_evidence ev;
+  /* the strokes assigned to the links (assign.c: the first guess) */
   dig_seg link[DIG_NLINKS]; /* oriented along the chain */
   int reason[DIG_NLINKS];   /* per link tape */
-  double angle[3];          /* phi theta psi (NaN where missing) */
+  /* the chain fit (chain.c), and the angles measured from it */
+  dig_link_fit fit[DIG_NLINKS];
+  double link_sd[DIG_NLINKS]; /* rad, of each link's direction */
+  double angle[3];            /* phi theta psi (NaN where missing) */
+  double sd[3];               /* their sd, rad (NaN where missing) */
   int angle_reason[3];
 } dig_frame;
 
 typedef struct dig_refs {
   double bx, by;    /* bar (image coordinates) */
   double vx, vy;    /* unit vector up the window edge (image coords) */
+  double vsd;       /* rad: sd of the edge's direction */
   double max_resid; /* a stroke wider than this is merged */
   double max_jump;  /* rad: largest change from the prediction */
   double frame_rate;
+  double shutter; /* open fraction of the frame period */
+  double width;   /* px: the tapes' width */
+  double unit;    /* px tolerances of a 2 px tape, scaled to the take's */
+  double size;    /* distances of a 320x240 frame, scaled to the take's */
 } dig_refs;
 
-/* Assign every frame's strokes to the links and measure the angles. */
-int dig_assign(dig_frame *fr, int n, const dig_refs *refs);
+/* ---- assign.c: strokes to links (the first guess) -------------------------
+ */
+/* The chain's scales as the strokes show them. */
+typedef struct dig_scales {
+  double r_lower, r_arm; /* far ends of the lower and upper arm tapes */
+  double r_shoulder;     /* shoulder's distance from the bar */
+  double t_off;          /* torso tape's line from the shoulder, across the
+                            torso (side_dist; 0: on the shoulder-hip line) */
+  double t_near;         /* torso tape's near end from the shoulder */
+  double r_hip;          /* hip's distance from the shoulder */
+  double t_len;          /* torso tape length */
+  double arm_resid;      /* widest fused arm line that is only the arm */
+} dig_scales;
+
+/* Assign every frame's strokes to the links (fr[j].link, .reason) and
+ * measure the angles from them; *C the scales learned. */
+int dig_assign(dig_frame *fr, int n, const dig_refs *refs, dig_scales *C);
+
+/* ---- learn.c: the take's chain, and the passes of the fit -----------------
+ */
+/* The chain from the strokes' assignment. */
+int dig_geom_from_strokes(const dig_frame *fr, int n, const dig_refs *R,
+                          const dig_scales *C, dig_geom *G);
+/* Fit every frame (tracking each link from frame to frame), then learn
+ * the chain again from the fits; pool holds the frames' evidence. */
+int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
+                   const dig_refs *R);
+int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
+                       dig_geom *G);
+/* The angles of every frame from its fits, continuous through the take,
+ * with their reasons. */
+void dig_angles(dig_frame *fr, int n, const dig_refs *R);
+
+/* ---- uncert.c: each angle's own sd -----------------------------------------
+ */
+/* Each valid link's sd from its fit, its blur and its visibility, and
+ * the angles' sd from the links'. */
+void dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
+                     double floor_sd);
 
 /* ---- overlay.c: the tracking, drawn for a person to check --------------- */
 typedef struct dig_overlay_page {
@@ -111,8 +246,8 @@ typedef struct dig_overlay_page {
 } dig_overlay_page;
 
 int dig_overlay_write(const char *path, const dig_overlay_page *pages, int n,
-                      const dig_frame *fr, const dig_refs *R, double edge_x,
-                      int height);
+                      const dig_frame *fr, const dig_refs *R, const dig_geom *G,
+                      double edge_x, int height);
 
 /* ---- calibrate.c: static rods at known angles ---------------------------- */
 typedef struct dig_calib {
@@ -125,3 +260,5 @@ typedef struct dig_calib {
 
 int dig_calibrate(dig_frame *fr, int n, const dig_refs *R, const double *known,
                   int nknown, dig_calib *c);
+
+#endif

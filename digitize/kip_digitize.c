@@ -34,6 +34,7 @@ typedef struct dargs {
   int nrods;
   int tophat;
   double max_jump_deg;
+  const char *calibration; /* rods' calibration: the sd's floor */
 } dargs;
 
 static void usage(FILE *fp) {
@@ -144,7 +145,7 @@ static int parse_one(const kip_cli *c, int id, dargs *a) {
 static int parse_args(int argc, char **argv, dargs *a, kip_cli *c) {
   memset(a, 0, sizeof *a);
   a->every = 10;
-  a->tophat = 5;
+  a->tophat = 0;
   a->max_jump_deg = 35;
   a->calibrate = argc > 1 && strcmp(argv[1], "calibrate") == 0;
   kip_cli_init(c, a->calibrate ? PROG " calibrate" : PROG, options, usage, argc,
@@ -174,6 +175,10 @@ typedef struct take_data {
   char *video;
   dig_frame *fr;
   dig_seg *segs; /* MAX_SEGS per frame */
+  dig_px *pool;  /* every frame's evidence (dig_evidence) */
+  size_t pool_n, pool_cap;
+  int tophat;   /* the element used */
+  double width; /* the tapes' width, px */
   kip_frame *still[MEDIAN_FRAMES];
   int nstill;
   dig_overlay_page *pages;
@@ -190,6 +195,7 @@ static void take_data_free(take_data *d) {
   free(d->pages);
   free(d->fr);
   free(d->segs);
+  free(d->pool);
   free(d->video);
   kip_take_free(&d->t);
 }
@@ -199,6 +205,27 @@ static int keep_copy(const kip_frame *f, kip_frame *dst) {
   if (!st)
     memcpy(dst->px, f->px, (size_t)f->w * f->h);
   return st;
+}
+
+/* The element and the tapes' width from the take's first frames (the
+ * first that shows long strokes), unless --tophat fixed the element. */
+static int tape_scale(const dargs *a, dig_tapes *tp, dig_tapes_cfg *cfg,
+                      const kip_frame *f, take_data *d) {
+  if (!isnan(d->width))
+    return KIP_OK;
+  int k;
+  double w;
+  int st = dig_tape_scale(tp, cfg, f, &k, &w);
+  if (st || isnan(w))
+    return st;
+  d->width = w;
+  if (!a->tophat)
+    cfg->tophat = k;
+  d->tophat = cfg->tophat;
+  /* strokes smaller than a square of the tape's width are specks */
+  cfg->min_px = (int)fmax(6, 1.5 * w * w);
+  cfg->trim = fmax(1.5, 0.5 * w);
+  return KIP_OK;
 }
 
 static int decode_pass(const dargs *a, take_data *d) {
@@ -211,7 +238,10 @@ static int decode_pass(const dargs *a, take_data *d) {
   memset(&tp, 0, sizeof tp);
   if (!a->decode_only)
     st = dig_tapes_init(&tp, t->width, t->height);
-  dig_tapes_cfg cfg = {a->tophat, 0.3, 12, 6, 3.0, {0, 0, 0, 0}};
+  dig_tapes_cfg cfg = {
+      a->tophat ? a->tophat : 5, 0.3, 12, 6, 3.0, 1.5, {0, 0, 0, 0}};
+  d->tophat = cfg.tophat;
+  d->width = NAN;
   if (t->roi_in_take)
     memcpy(cfg.mask_roi, t->strobe_roi, sizeof cfg.mask_roi);
   kip_frame f = {0, 0, NULL};
@@ -235,7 +265,11 @@ static int decode_pass(const dargs *a, take_data *d) {
       continue;
     dig_frame *fr = &d->fr[j];
     fr->segs = d->segs + (size_t)j * MAX_SEGS;
-    st = dig_tapes_find(&tp, &cfg, &f, fr->segs, MAX_SEGS, &fr->nseg);
+    if (j < 10)
+      st = tape_scale(a, &tp, &cfg, &f, d);
+    if (!st)
+      st = dig_tapes_find(&tp, &cfg, &f, fr->segs, MAX_SEGS, &fr->nseg, &fr->ev,
+                          &d->pool, &d->pool_n, &d->pool_cap);
     if (!st && j == next_still && d->nstill < MEDIAN_FRAMES) {
       d->still[d->nstill] = calloc(1, sizeof(kip_frame));
       st = d->still[d->nstill] ? keep_copy(&f, d->still[d->nstill])
@@ -299,11 +333,16 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
                       double *edge_resid, int *bar_lines) {
   memset(R, 0, sizeof *R);
   R->frame_rate = d->t.frame_rate;
+  R->shutter = d->t.shutter;
   R->max_jump = a->max_jump_deg * M_PI / 180;
+  R->size = fmax(1, fmin(d->t.width, d->t.height) / 240.0);
   int st = dig_vertical(d->video, d->still, d->nstill, &R->vx, &R->vy, edge_x,
                         edge_resid);
   if (st)
     return st;
+  /* the edge's direction from its scatter over the frame's height */
+  double hgt = d->t.height;
+  R->vsd = *edge_resid * sqrt(12.0) / (hgt * sqrt(hgt));
   /* Strokes are one tape wide: a much wider one is two run together. */
   size_t total = 0;
   for (int j = 0; j < d->t.frames; j++)
@@ -319,22 +358,29 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
   }
   int m = 0, nl = 0;
   for (int j = 0; j < d->t.frames; j++)
+    for (int i = 0; i < d->fr[j].nseg; i++)
+      res[m++] = d->fr[j].segs[i].resid;
+  qsort(res, (size_t)m, sizeof *res, cmp_double);
+  double med = m ? res[m / 2] : 0.65;
+  R->max_resid = fmax(1.0, 2.2 * med);
+  R->width = isnan(d->width) ? sqrt(12.0) * med : d->width;
+  /* pixel tolerances tuned on 2 px tapes, in proportion to wider ones */
+  R->unit = fmax(1, R->width / 2.25);
+  for (int j = 0; j < d->t.frames; j++)
     for (int i = 0; i < d->fr[j].nseg; i++) {
       const dig_seg *s = &d->fr[j].segs[i];
-      res[m++] = s->resid;
-      if (s->s1 - s->s0 >= 8 && s->resid < 1.5) {
+      if (s->s1 - s->s0 >= 8 * R->unit && s->resid < 1.5 * R->unit) {
         px[nl] = s->cx, py[nl] = s->cy, ux[nl] = s->ux, uy[nl] = s->uy;
         nl++;
       }
     }
-  qsort(res, (size_t)m, sizeof *res, cmp_double);
-  R->max_resid = m ? fmax(1.0, 2.2 * res[m / 2]) : 1.5;
   if (a->have_bar) {
     R->bx = a->bar[0];
     R->by = a->bar[1];
     *bar_lines = 0;
   } else {
-    st = dig_common_point(px, py, ux, uy, nl, 1.5, &R->bx, &R->by, bar_lines);
+    st = dig_common_point(px, py, ux, uy, nl, 1.5 * R->unit, &R->bx, &R->by,
+                          bar_lines);
     if (st)
       st = with_file(st, d->video);
   }
@@ -344,26 +390,30 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
 
 /* ---- outputs ------------------------------------------------------------- */
 static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
-                        double edge_resid, int bar_lines, int argc,
-                        char **argv) {
+                        const dig_geom *G, double edge_resid, int bar_lines,
+                        int argc, char **argv) {
   static const char *const cols[] = {
-      "time",       "phi",          "theta",       "psi",    "phi_px",
-      "phi_resid",  "theta_px",     "theta_resid", "psi_px", "psi_resid",
-      "phi_reason", "theta_reason", "psi_reason"};
+      "time",      "phi",        "theta",        "psi",
+      "phi_sd",    "theta_sd",   "psi_sd",       "phi_px",
+      "phi_resid", "theta_px",   "theta_resid",  "psi_px",
+      "psi_resid", "phi_reason", "theta_reason", "psi_reason"};
+  enum { NCOLS = 16 };
   kip_sto s;
-  int st = kip_sto_init(&s, "angles", 13, cols);
+  int st = kip_sto_init(&s, "angles", NCOLS, cols);
   if (st)
     return st;
   const kip_take *t = &d->t;
   int valid = 0;
   for (int j = 0; j < t->frames && !st; j++) {
     const dig_frame *f = &d->fr[j];
-    double row[13] = {j / t->frame_rate, f->angle[0], f->angle[1], f->angle[2]};
+    double row[NCOLS] = {j / t->frame_rate, f->angle[0], f->angle[1],
+                         f->angle[2],       f->sd[0],    f->sd[1],
+                         f->sd[2]};
     for (int k = 0; k < DIG_NLINKS; k++) {
-      int ok = f->reason[k] == DIG_OK;
-      row[4 + 2 * k] = ok ? abs(f->link[k].npx) : NAN;
-      row[5 + 2 * k] = ok ? f->link[k].resid : NAN;
-      row[10 + k] = f->angle_reason[k];
+      int ok = f->fit[k].reason == DIG_OK;
+      row[7 + 2 * k] = ok ? f->fit[k].npx : NAN;
+      row[8 + 2 * k] = ok ? f->fit[k].resid : NAN;
+      row[13 + k] = f->angle_reason[k];
     }
     valid += !isnan(f->angle[0]) && !isnan(f->angle[1]) && !isnan(f->angle[2]);
     st = kip_sto_append_row(&s, row);
@@ -384,13 +434,30 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
        a->have_bar ? " (given)" : " (common point of the arm lines)");
   if (bar_lines)
     META("bar_lines", "%d", bar_lines);
+  META("tapes", "width %.2f px, top-hat element %d px%s", R->width, d->tophat,
+       a->tophat ? " (given)" : "");
+  META("chain",
+       "shoulder %.2f px from the bar along the arm; torso tape %.2f px "
+       "beside the shoulder; hip %.2f px down the torso; tape ends (px "
+       "from bar, shoulder, hip) arm %.1f..%.1f torso %.1f..%.1f legs "
+       "%.1f..%.1f",
+       G->rs, G->off, G->rh, G->e0[0], G->e1[0], G->e0[1], G->e1[1], G->e0[2],
+       G->e1[2]);
   META("valid_frames", "%d of %d", valid, t->frames);
   META("conventions", "counterclockwise positive, image y up, from the window "
                       "edge's downward vertical; phi arm line, theta torso "
                       "from arm, psi legs from torso");
-  META("quality", "X_px: pixels of the link's tape(s), X_resid: rms distance "
-                  "of its pixels from the fitted line (px); phi = arm tapes, "
-                  "theta = torso tape, psi = legs tape");
+  META("sd",
+       "X_sd: the measurement's own sd (rad): each link direction's "
+       "from its fit, blur and visibility, summed over the links the "
+       "angle is measured from%s",
+       a->calibration ? "; floor from the calibration" : "");
+  if (a->calibration)
+    META("calibration", "%s", a->calibration);
+  META("quality", "X_px: pixels of the cross-sections of the link's tape(s) "
+                  "the fit used; X_resid: rms distance of their centres from "
+                  "the fitted line (px); phi = arm tapes, theta = torso tape, "
+                  "psi = legs tape");
   META("reason_codes", "%s", DIG_REASONS);
 #undef META
   if (!st)
@@ -439,8 +506,31 @@ static double seconds(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* The strokes' assignment for a first chain, two passes of the chain
+ * fit (the chain learned again between them), the angles and their sd. */
+static int measure_take(const dargs *a, take_data *d, const dig_refs *R,
+                        dig_geom *G) {
+  dig_scales C;
+  int n = d->t.frames;
+  int st = dig_assign(d->fr, n, R, &C);
+  if (!st)
+    st = dig_geom_from_strokes(d->fr, n, R, &C, G);
+  if (!st)
+    st = dig_chain_pass(d->fr, n, d->pool, G, R);
+  if (!st)
+    st = dig_geom_from_fits(d->fr, n, R, G);
+  if (!st)
+    st = dig_chain_pass(d->fr, n, d->pool, G, R);
+  if (st)
+    return with_file(st, d->video);
+  dig_angles(d->fr, n, R);
+  dig_uncertainty(d->fr, n, G, R, 0);
+  return KIP_OK;
+}
+
 static int run(const dargs *a, int argc, char **argv) {
   take_data d;
+  dig_geom G;
   double t0 = seconds();
   int st = load(a, &d);
   if (!st && a->decode_only) {
@@ -469,17 +559,15 @@ static int run(const dargs *a, int argc, char **argv) {
     if (!st)
       st = write_calib(a, &c, &d);
   } else if (!st) {
-    st = dig_assign(d.fr, d.t.frames, &R);
-    if (st)
-      st = with_file(st, d.video);
+    st = measure_take(a, &d, &R, &G);
     if (!st && a->overlay)
-      st = dig_overlay_write(a->overlay, d.pages, d.npages, d.fr, &R, edge_x,
-                             d.t.height);
+      st = dig_overlay_write(a->overlay, d.pages, d.npages, d.fr, &R, &G,
+                             edge_x, d.t.height);
     if (!st && a->overlay_png)
-      st = dig_overlay_write(a->overlay_png, d.pages, d.npages, d.fr, &R,
+      st = dig_overlay_write(a->overlay_png, d.pages, d.npages, d.fr, &R, &G,
                              edge_x, d.t.height);
     if (!st)
-      st = write_angles(a, &d, &R, edge_resid, bar_lines, argc, argv);
+      st = write_angles(a, &d, &R, &G, edge_resid, bar_lines, argc, argv);
   }
   if (!st) {
     double dt = seconds() - t0;

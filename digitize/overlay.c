@@ -45,16 +45,22 @@ static void draw_image(cairo_t *cr, const kip_frame *img) {
   cairo_surface_destroy(s);
 }
 
-static void line(cairo_t *cr, const dig_seg *s, double r, double g, double b) {
+/* A fitted line from its first to its last cross-section, a little
+ * beyond both. */
+static void line(cairo_t *cr, const dig_link_fit *f, double r, double g,
+                 double b) {
+  const double *e = f->end;
   cairo_set_source_rgba(cr, r, g, b, 0.9);
   cairo_set_line_width(cr, 0.6);
-  cairo_move_to(cr, s->cx + (s->s0 - 4) * s->ux, s->cy + (s->s0 - 4) * s->uy);
-  cairo_line_to(cr, s->cx + (s->s1 + 4) * s->ux, s->cy + (s->s1 + 4) * s->uy);
+  cairo_move_to(cr, e[0] - 4 * f->line.ux, e[1] - 4 * f->line.uy);
+  cairo_line_to(cr, e[2] + 4 * f->line.ux, e[3] + 4 * f->line.uy);
   cairo_stroke(cr);
 }
 
 static void page(cairo_t *cr, const dig_overlay_page *p, const dig_frame *f,
-                 const dig_refs *R, double edge_x, int height) {
+                 const dig_refs *R, const dig_geom *G, double edge_x,
+                 int height) {
+  (void)G;
   draw_image(cr, &p->img);
   /* vertical reference through the edge */
   double ym = 0.5 * height;
@@ -66,8 +72,8 @@ static void page(cairo_t *cr, const dig_overlay_page *p, const dig_frame *f,
   cairo_stroke(cr);
   static const double col[3][3] = {{1, 0.2, 0.2}, {0.2, 1, 0.2}, {0.3, 0.5, 1}};
   for (int k = 0; k < DIG_NLINKS; k++)
-    if (f->reason[k] == DIG_OK)
-      line(cr, &f->link[k], col[k][0], col[k][1], col[k][2]);
+    if (f->fit[k].reason == DIG_OK || f->fit[k].reason == DIG_MANUAL)
+      line(cr, &f->fit[k], col[k][0], col[k][1], col[k][2]);
   cairo_set_source_rgba(cr, 1, 0, 1, 0.9);
   cairo_arc(cr, R->bx, R->by, 2.5, 0, 2 * M_PI);
   cairo_stroke(cr);
@@ -94,8 +100,8 @@ enum { SHEET_COLS = 2, SHEET_ROWS = 2 };
 #define SHEET_SCALE 1.5
 
 static int write_sheet(const char *path, const dig_overlay_page *pages, int n,
-                       const dig_frame *fr, const dig_refs *R, double edge_x,
-                       int height) {
+                       const dig_frame *fr, const dig_refs *R,
+                       const dig_geom *G, double edge_x, int height) {
   if (n == 0)
     return kip_error(KIP_EINPUT, "%s: no frames to draw", path);
   int cells = SHEET_COLS * SHEET_ROWS, show = n < cells ? n : cells;
@@ -113,7 +119,7 @@ static int write_sheet(const char *path, const dig_overlay_page *pages, int n,
     cairo_translate(cr, (k % SHEET_COLS) * (cw + 1),
                     (k / SHEET_COLS) * (ch + 1));
     cairo_scale(cr, SHEET_SCALE, SHEET_SCALE);
-    page(cr, &pages[i], &fr[pages[i].frame], R, edge_x, height);
+    page(cr, &pages[i], &fr[pages[i].frame], R, G, edge_x, height);
     cairo_restore(cr);
   }
   cairo_destroy(cr);
@@ -126,10 +132,10 @@ static int write_sheet(const char *path, const dig_overlay_page *pages, int n,
 }
 
 int dig_overlay_write(const char *path, const dig_overlay_page *pages, int n,
-                      const dig_frame *fr, const dig_refs *R, double edge_x,
-                      int height) {
+                      const dig_frame *fr, const dig_refs *R, const dig_geom *G,
+                      double edge_x, int height) {
   if (ends_with(path, ".png"))
-    return write_sheet(path, pages, n, fr, R, edge_x, height);
+    return write_sheet(path, pages, n, fr, R, G, edge_x, height);
   kip_outfile out;
   int st = kip_outfile_open(&out, path);
   if (st)
@@ -141,7 +147,7 @@ int dig_overlay_write(const char *path, const dig_overlay_page *pages, int n,
   cairo_t *cr = cairo_create(s);
   cairo_scale(cr, 2, 2);
   for (int i = 0; i < n; i++) {
-    page(cr, &pages[i], &fr[pages[i].frame], R, edge_x, height);
+    page(cr, &pages[i], &fr[pages[i].frame], R, G, edge_x, height);
     cairo_show_page(cr);
   }
   cairo_destroy(cr);

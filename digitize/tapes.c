@@ -4,10 +4,20 @@
  * is brighter than its surroundings and narrower than the element, so the
  * tapes stand out whatever the exposure, the vignetting or the grey of the
  * wall behind, and the wall's broad areas and its window edge vanish.  The
- * threshold is a fraction of this frame's own tape level.  Each stroke's
- * line is the principal axis of its pixels weighted by their top-hat value
- * (the anti-aliased and blurred edge pixels included), which places it to
- * a small fraction of a pixel. */
+ * element follows the tapes' width, measured on the take itself
+ * (dig_tape_scale), so a take at four times the resolution is seen the
+ * same way.
+ *
+ * Two thresholds come from this frame's own top-hat: a weak one just
+ * above its noise (the top-hat of the wall, sensor noise and compression)
+ * and a strong one, a fraction of the tapes' own level.  Every pixel above
+ * the weak one that lies within two pixels of a strong one is kept as the
+ * frame's evidence (dig_evidence), weighted by its excess over the weak
+ * threshold: the soft, blurred edges of a tape carry as much of where its
+ * centre line lies as its core.  The chain fit (chain.c) works on these
+ * pixels.  The strokes (connected strong pixels with their weak rims) and
+ * their lines are what the take's references and the first assignment of
+ * tapes to links are learned from. */
 #include "digitize.h"
 
 #include "kip_error.h"
@@ -22,11 +32,12 @@ int dig_tapes_init(dig_tapes *t, int w, int h) {
   t->w = w;
   t->h = h;
   t->th = malloc(n);
-  t->mask = malloc(n);
+  t->mask = calloc(n, 1);
   t->labels = calloc(n, sizeof *t->labels);
-  t->stamp = calloc(n, sizeof *t->stamp);
-  t->pts = malloc(3 * n * sizeof *t->pts);
-  if (!t->th || !t->mask || !t->labels || !t->stamp || !t->pts) {
+  t->cap = 4096;
+  t->cand = malloc(sizeof *t->cand * t->cap);
+  t->pts = malloc(3 * sizeof *t->pts * t->cap);
+  if (!t->th || !t->mask || !t->labels || !t->cand || !t->pts) {
     dig_tapes_free(t);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
@@ -37,8 +48,14 @@ void dig_tapes_free(dig_tapes *t) {
   free(t->th);
   free(t->mask);
   free(t->labels);
-  free(t->stamp);
+  free(t->cand);
   free(t->pts);
+  free(t->run_y);
+  free(t->run_x0);
+  free(t->run_x1);
+  free(t->run_first);
+  free(t->parent);
+  free(t->comp);
   memset(t, 0, sizeof *t);
 }
 
@@ -85,24 +102,39 @@ void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out) {
   }
 }
 
-/* The frame's tape level: the top-hat value exceeded by its brightest
- * few hundred pixels (about the area of the tapes). */
-static int tape_level(const dig_tapes *t, const dig_tapes_cfg *cfg) {
-  int hist[256] = {0};
-  size_t n = (size_t)t->w * (size_t)t->h;
-  /* every other row: a percentile needs no more */
+/* ---- this frame's levels ------------------------------------------------ */
+/* From the histogram of the top-hat (every other row): the tapes' level,
+ * the value exceeded by the brightest few hundred pixels of a 320x240
+ * frame (about the area of its tapes; in proportion to the frame), and the
+ * noise: the median and the 90th percentile, the top-hat of the wall. */
+static void levels(const dig_tapes *t, double *level, double *m50,
+                   double *m90) {
+  int hist[256] = {0}, total = 0;
   for (int y = 0; y < t->h; y += 2) {
     const unsigned char *row = t->th + (size_t)y * t->w;
     for (int x = 0; x < t->w; x++)
       hist[row[x]]++;
+    total += t->w;
   }
-  int want = (int)(n / 4000) + 10, sum = 0;
-  for (int v = 255; v > 0; v--) {
+  int want = total / 2000 + 5, sum = 0, v;
+  for (v = 255; v > 0; v--) {
     sum += hist[v];
     if (sum >= want)
-      return v;
+      break;
   }
-  return 0;
+  *level = v;
+  sum = 0;
+  *m50 = *m90 = 0;
+  int got50 = 0;
+  for (v = 0; v < 256; v++) {
+    sum += hist[v];
+    if (!got50 && sum >= total / 2)
+      *m50 = v, got50 = 1;
+    if (sum >= total - total / 10) {
+      *m90 = v;
+      break;
+    }
+  }
 }
 
 static void mask_roi(dig_tapes *t, const int *roi) {
@@ -115,6 +147,175 @@ static void mask_roi(dig_tapes *t, const int *roi) {
         t->th[(size_t)y * t->w + x] = 0;
 }
 
+static int grow(dig_tapes *t, int need) {
+  if (need <= t->cap)
+    return KIP_OK;
+  int cap = t->cap;
+  while (cap < need)
+    cap *= 2;
+  dig_px *c = realloc(t->cand, sizeof *c * (size_t)cap);
+  if (c)
+    t->cand = c;
+  float *p = realloc(t->pts, 3 * sizeof *p * (size_t)cap);
+  if (p)
+    t->pts = p;
+  if (!c || !p)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  t->cap = cap;
+  return KIP_OK;
+}
+
+/* Does any byte of row[0..w) reach thr?  Blocks of 32 bytes, so the
+ * compiler can test them with vector compares; most rows of a frame hold
+ * no tape at all. */
+static int row_any(const unsigned char *row, int w, unsigned char thr) {
+  int x = 0;
+  for (; x + 32 <= w; x += 32) {
+    unsigned char m = 0;
+    for (int i = 0; i < 32; i++)
+      m |= row[x + i] >= thr;
+    if (m)
+      return 1;
+  }
+  for (; x < w; x++)
+    if (row[x] >= thr)
+      return 1;
+  return 0;
+}
+
+/* Every pixel at or above the weak threshold, in row order; the strong
+ * ones marked in t->mask (1). */
+static int candidates(dig_tapes *t, unsigned char weak, unsigned char strong,
+                      int *n) {
+  *n = 0;
+  for (int y = 0; y < t->h; y++) {
+    const unsigned char *row = t->th + (size_t)y * t->w;
+    if (!row_any(row, t->w, weak))
+      continue;
+    for (int x = 0; x < t->w; x++) {
+      if (row[x] < weak)
+        continue;
+      if (*n >= t->cap && grow(t, *n + 1))
+        return KIP_ESYSTEM;
+      t->cand[(*n)++] = (dig_px){(uint16_t)x, (uint16_t)y, row[x]};
+      if (row[x] >= strong)
+        t->mask[(size_t)y * t->w + x] = 1;
+    }
+  }
+  return KIP_OK;
+}
+
+/* A weak pixel is kept only within two pixels of a strong one: the rim of
+ * a tape, not the speckle of the wall. */
+static int near_strong(const dig_tapes *t, int x, int y) {
+  int x0 = x > 2 ? x - 2 : 0, x1 = x + 2 < t->w ? x + 2 : t->w - 1;
+  int y0 = y > 2 ? y - 2 : 0, y1 = y + 2 < t->h ? y + 2 : t->h - 1;
+  for (int yy = y0; yy <= y1; yy++) {
+    const unsigned char *m = t->mask + (size_t)yy * t->w;
+    for (int xx = x0; xx <= x1; xx++)
+      if (m[xx])
+        return 1;
+  }
+  return 0;
+}
+
+/* ---- strokes: connected strong pixels ------------------------------------ */
+/* Runs of strong pixels in a row, joined to the runs of the row above
+ * that touch them (8-connected) by union-find. */
+static int find_root(int *parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+static int runs_grow(dig_tapes *t, int need) {
+  if (need <= t->run_cap)
+    return KIP_OK;
+  int cap = t->run_cap ? t->run_cap : 256;
+  while (cap < need)
+    cap *= 2;
+  int *a = realloc(t->run_y, sizeof *a * (size_t)cap);
+  if (a)
+    t->run_y = a;
+  int *b = realloc(t->run_x0, sizeof *b * (size_t)cap);
+  if (b)
+    t->run_x0 = b;
+  int *c = realloc(t->run_x1, sizeof *c * (size_t)cap);
+  if (c)
+    t->run_x1 = c;
+  int *d = realloc(t->run_first, sizeof *d * (size_t)cap);
+  if (d)
+    t->run_first = d;
+  int *e = realloc(t->parent, sizeof *e * (size_t)cap);
+  if (e)
+    t->parent = e;
+  int *f = realloc(t->comp, sizeof *f * (size_t)cap);
+  if (f)
+    t->comp = f;
+  if (!a || !b || !c || !d || !e || !f)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  t->run_cap = cap;
+  return KIP_OK;
+}
+
+/* Label the strong pixels of cand[0..n) (row order): t->labels holds
+ * 1..*ncomp at each strong pixel.  Returns a status. */
+static int label_strong(dig_tapes *t, int n, int *ncomp) {
+  int nr = 0, prev_lo = 0, prev_hi = 0, cur_lo = 0, last_y = -2;
+  for (int i = 0; i < n;) {
+    const dig_px *p = &t->cand[i];
+    if (!t->mask[(size_t)p->y * t->w + p->x]) {
+      i++;
+      continue;
+    }
+    int j = i + 1;
+    while (j < n && t->cand[j].y == p->y &&
+           t->cand[j].x == t->cand[j - 1].x + 1 &&
+           t->mask[(size_t)p->y * t->w + t->cand[j].x])
+      j++;
+    if (runs_grow(t, nr + 1))
+      return KIP_ESYSTEM;
+    if (p->y != last_y) {
+      /* a new row: the runs of the row above are [cur_lo, nr) if it was
+       * the row just above */
+      if (p->y == last_y + 1)
+        prev_lo = cur_lo, prev_hi = nr;
+      else
+        prev_lo = prev_hi = nr;
+      cur_lo = nr;
+      last_y = p->y;
+    }
+    t->run_y[nr] = p->y;
+    t->run_x0[nr] = p->x;
+    t->run_x1[nr] = t->cand[j - 1].x;
+    t->run_first[nr] = i;
+    t->parent[nr] = nr;
+    for (int r = prev_lo; r < prev_hi; r++)
+      if (t->run_x1[r] >= t->run_x0[nr] - 1 &&
+          t->run_x0[r] <= t->run_x1[nr] + 1) {
+        int a = find_root(t->parent, r), b = find_root(t->parent, nr);
+        if (a != b)
+          t->parent[a > b ? a : b] = a < b ? a : b;
+      }
+    nr++;
+    i = j;
+  }
+  int nc = 0;
+  for (int r = 0; r < nr; r++) {
+    int root = find_root(t->parent, r);
+    t->comp[r] = root == r ? ++nc : t->comp[root];
+    int first = t->run_first[r];
+    for (int x = t->run_x0[r]; x <= t->run_x1[r]; x++)
+      t->labels[(size_t)t->run_y[r] * t->w + x] = t->comp[r];
+    (void)first;
+  }
+  t->nruns = nr;
+  *ncomp = nc;
+  return KIP_OK;
+}
+
 static void add_px(dig_moments *m, double x, double y, double w) {
   m->w += w;
   m->x += w * x;
@@ -122,40 +323,6 @@ static void add_px(dig_moments *m, double x, double y, double w) {
   m->xx += w * x * x;
   m->xy += w * x * y;
   m->yy += w * y * y;
-}
-
-/* Pixels of stroke k: its own and their unlabelled neighbours (the soft
- * edges below the threshold), each once, weighted by top-hat value.
- * Returns their number; t->pts holds x, y, w triples. */
-static int stroke_pixels(dig_tapes *t, const kip_blob *b, int k, double floor_,
-                         int *npx) {
-  int w = t->w, h = t->h, m = 0, gen = ++t->gen;
-  *npx = 0;
-  for (int y = b->y; y < b->y + b->h; y++)
-    for (int x = b->x; x < b->x + b->w; x++) {
-      if (t->labels[(size_t)y * w + x] != k)
-        continue;
-      (*npx)++;
-      for (int dy = -1; dy <= 1; dy++)
-        for (int dx = -1; dx <= 1; dx++) {
-          int xx = x + dx, yy = y + dy;
-          if (xx < 0 || yy < 0 || xx >= w || yy >= h)
-            continue;
-          size_t i = (size_t)yy * w + xx;
-          int lab = t->labels[i];
-          if ((lab != k && lab != 0) || t->stamp[i] == gen)
-            continue;
-          t->stamp[i] = gen;
-          double v = t->th[i] - floor_;
-          if (v > 0) {
-            t->pts[3 * m] = (float)(xx + 0.5);
-            t->pts[3 * m + 1] = (float)(yy + 0.5);
-            t->pts[3 * m + 2] = (float)v;
-            m++;
-          }
-        }
-    }
-  return m;
 }
 
 /* The line of the pixels, then again without the ends: a tape's ends are
@@ -201,70 +368,197 @@ static void fit_pixels(const float *p, int m, double trim, dig_seg *s) {
   }
 }
 
-int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
-                   dig_seg *segs, int cap, int *n) {
-  *n = 0;
-  int st = kip_video_tophat(f, cfg->tophat, t->th);
+/* The component a kept weak pixel belongs to: a labelled 8-neighbour's. */
+static int rim_label(const dig_tapes *t, int x, int y) {
+  for (int dy = -1; dy <= 1; dy++)
+    for (int dx = -1; dx <= 1; dx++) {
+      int xx = x + dx, yy = y + dy;
+      if (xx < 0 || yy < 0 || xx >= t->w || yy >= t->h)
+        continue;
+      int l = t->labels[(size_t)yy * t->w + xx];
+      if (l > 0)
+        return l;
+    }
+  return 0;
+}
 
+/* Each component's pixels (strong and rim) in t->pts, grouped by label:
+ * start[l] .. start[l + 1]. */
+static int group_strokes(dig_tapes *t, const dig_px *ev, const int *lab, int m,
+                         int nc, int *start, double weak) {
+  for (int l = 0; l <= nc + 1; l++)
+    start[l] = 0;
+  for (int i = 0; i < m; i++)
+    if (lab[i] > 0)
+      start[lab[i] + 1]++;
+  for (int l = 1; l <= nc + 1; l++)
+    start[l] += start[l - 1];
+  int *fill = malloc(sizeof *fill * (size_t)(nc + 1));
+  if (!fill)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  memcpy(fill, start, sizeof *fill * (size_t)(nc + 1));
+  for (int i = 0; i < m; i++) {
+    if (lab[i] <= 0)
+      continue;
+    int k = fill[lab[i]]++;
+    t->pts[3 * k] = (float)(ev[i].x + 0.5);
+    t->pts[3 * k + 1] = (float)(ev[i].y + 0.5);
+    t->pts[3 * k + 2] = (float)(ev[i].v - weak);
+  }
+  free(fill);
+  return KIP_OK;
+}
+
+int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
+                   dig_seg *segs, int cap, int *nseg, dig_evidence *ev,
+                   dig_px **pool, size_t *pool_n, size_t *pool_cap) {
+  *nseg = 0;
+  int st = kip_video_tophat(f, cfg->tophat, t->th);
   if (st)
     return st;
   mask_roi(t, cfg->mask_roi);
-  double T = fmax(cfg->floor, cfg->frac * tape_level(t, cfg));
-  size_t np = (size_t)t->w * (size_t)t->h;
-  /* Label only the box around the strokes, one pixel wider so the soft
-   * edges read below see labels; clear what the last frame labelled. */
-  int x0 = t->w, y0 = t->h, x1 = -1, y1 = -1;
-  const unsigned char thr = (unsigned char)fmin(255, ceil(T));
-  for (int y = 0; y < t->h; y++) {
-    const unsigned char *row = t->th + (size_t)y * t->w;
-    unsigned char *mrow = t->mask + (size_t)y * t->w;
-    for (int x = 0; x < t->w; x++) {
-      mrow[x] = row[x] >= thr;
-      if (mrow[x]) {
-        x0 = x < x0 ? x : x0, x1 = x > x1 ? x : x1;
-        y0 = y < y0 ? y : y0, y1 = y;
-      }
-    }
-  }
-  for (int y = t->box[1]; y < t->box[3]; y++)
-    memset(t->labels + (size_t)y * t->w + t->box[0], 0,
-           sizeof *t->labels * (size_t)(t->box[2] - t->box[0]));
-  if (x1 < 0)
-    x0 = y0 = 0, x1 = y1 = -1;
-  else {
-    x0 = x0 > 0 ? x0 - 1 : 0, y0 = y0 > 0 ? y0 - 1 : 0;
-    x1 = x1 + 2 < t->w ? x1 + 2 : t->w, y1 = y1 + 2 < t->h ? y1 + 2 : t->h;
-  }
-  t->box[0] = x0, t->box[1] = y0, t->box[2] = x1 > 0 ? x1 : 0,
-  t->box[3] = y1 > 0 ? y1 : 0;
-  kip_blob *b = NULL;
-  int nb = 0;
-  st = kip_video_components_roi(t->mask, t->w, t->h, t->box[0], t->box[1],
-                                t->box[2] - t->box[0], t->box[3] - t->box[1],
-                                t->labels, &b, &nb);
-  if (st)
+  double level, m50, m90;
+  levels(t, &level, &m50, &m90);
+  /* weak: clear of the wall's top-hat by twice its spread; strong: a
+   * fraction of the tapes' level, and clear of the weak */
+  double weak = fmax(cfg->floor * 0.5, m90 + 2 * fmax(1, m90 - m50));
+  double strong = fmax(fmax(cfg->floor, cfg->frac * level), weak + 4);
+  if (strong > 255)
+    strong = 255;
+  if (weak > strong - 2)
+    weak = strong - 2;
+  ev->level = (float)level;
+  ev->weak = (float)weak;
+  ev->strong = (float)strong;
+  int n;
+  if ((st = candidates(t, (unsigned char)ceil(weak),
+                       (unsigned char)ceil(strong), &n)))
     return st;
-
-  if (t->gen > 2000000000) { /* a fresh start long before it wraps */
-    memset(t->stamp, 0, np * sizeof *t->stamp);
-    t->gen = 0;
+  /* the kept pixels, appended to the take's pool */
+  if (*pool_n + (size_t)n > *pool_cap) {
+    size_t c = *pool_cap ? *pool_cap : 65536;
+    while (c < *pool_n + (size_t)n)
+      c *= 2;
+    dig_px *p = realloc(*pool, sizeof *p * c);
+    if (!p)
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    *pool = p;
+    *pool_cap = c;
   }
-  for (int k = 0; k < nb && *n < cap; k++) {
-    if (b[k].area < cfg->min_px)
+  int ncomp;
+  if ((st = label_strong(t, n, &ncomp)))
+    return st;
+  dig_px *out = *pool + *pool_n;
+  int *lab = malloc(sizeof *lab * (size_t)(n + 1));
+  int *start = malloc(sizeof *start * (size_t)(ncomp + 2));
+  if (!lab || !start) {
+    free(lab), free(start);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    const dig_px *p = &t->cand[i];
+    size_t at = (size_t)p->y * t->w + p->x;
+    int l = t->labels[at];
+    if (!t->mask[at]) {
+      if (!near_strong(t, p->x, p->y))
+        continue;
+      l = -rim_label(t, p->x, p->y); /* rim: negative until counted */
+    }
+    out[m] = *p;
+    lab[m++] = l < 0 ? -l : l;
+  }
+  ev->px = *pool_n;
+  ev->n = m;
+  *pool_n += (size_t)m;
+  /* the strokes */
+  st = group_strokes(t, out, lab, m, ncomp, start, weak);
+  for (int l = 1; !st && l <= ncomp && *nseg < cap; l++) {
+    int k0 = start[l], k1 = start[l + 1], npx = 0;
+    for (int k = k0; k < k1; k++)
+      npx += t->pts[3 * k + 2] >= strong - weak;
+    if (npx < cfg->min_px || k1 - k0 < 3)
       continue;
-    dig_seg *s = &segs[*n];
+    dig_seg *s = &segs[*nseg];
     memset(s, 0, sizeof *s);
-    int m = stroke_pixels(t, &b[k], k + 1, 0.25 * T, &s->npx);
-    if (m < 3)
-      continue;
-    fit_pixels(t->pts, m, 1.5, s);
+    s->npx = npx;
+    fit_pixels(t->pts + 3 * k0, k1 - k0, cfg->trim, s);
     if (s->m.w <= 0)
       continue;
     double len = s->s1 - s->s0;
     if (len < cfg->min_elong * fmax(1.0, 2 * s->resid))
       continue;
-    (*n)++;
+    (*nseg)++;
   }
-  free(b);
+  /* clear what this frame marked */
+  for (int i = 0; i < n; i++) {
+    size_t at = (size_t)t->cand[i].y * t->w + t->cand[i].x;
+    t->mask[at] = 0;
+    t->labels[at] = 0;
+  }
+  free(lab);
+  free(start);
+  return st;
+}
+
+/* ---- the tapes' width, from the first frames ------------------------------
+ */
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* The median width of the long, straight strokes of frame f seen with an
+ * element of k: sqrt(12) times their RMS spread across the line (exact for
+ * a sharp-edged tape), or NaN when there are none. */
+static double stroke_width(dig_tapes *t, const dig_tapes_cfg *cfg,
+                           const kip_frame *f, int k) {
+  dig_tapes_cfg c = *cfg;
+  c.tophat = k;
+  dig_seg segs[64];
+  int n;
+  dig_evidence ev;
+  dig_px *pool = NULL;
+  size_t pn = 0, pc = 0;
+  int st = dig_tapes_find(t, &c, f, segs, 64, &n, &ev, &pool, &pn, &pc);
+  free(pool);
+  if (st)
+    return NAN;
+  double w[64];
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    double len = segs[i].s1 - segs[i].s0;
+    if (len >= 8 * segs[i].resid && len >= 10)
+      w[m++] = sqrt(12.0) * segs[i].resid;
+  }
+  if (m == 0)
+    return NAN;
+  qsort(w, (size_t)m, sizeof *w, cmp_double);
+  return w[m / 2];
+}
+
+static int odd_at_least(double x, int lo, int hi) {
+  int k = 2 * (int)floor(x / 2) + 1;
+  return k < lo ? lo : k > hi ? hi : k;
+}
+
+int dig_tape_scale(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
+                   int *k, double *width) {
+  /* A generous element first, so that a wide tape is seen whole; then the
+   * element that just holds a tape and its blurred edges, seen again. */
+  int kk = odd_at_least(fmax(5, fmin(f->w, f->h) / 24.0), 5, 99);
+  double w = NAN;
+  for (int it = 0; it < 3; it++) {
+    double wi = stroke_width(t, cfg, f, kk);
+    if (isnan(wi))
+      break;
+    w = wi;
+    int next = odd_at_least(2 * w + 1.5, 5, 99);
+    if (next == kk)
+      break;
+    kk = next;
+  }
+  *k = kk;
+  *width = w;
   return KIP_OK;
 }

@@ -1,0 +1,758 @@
+/* The chain fit: phi, theta, psi of one frame from the pixels of its tapes.
+ *
+ * The take's chain (dig_geom: the bar, where the shoulder and the hip lie,
+ * how far beside its link line each tape runs, where along it each tape
+ * starts and ends, how wide it is) predicts, for any three link angles,
+ * the segments the tapes must cover.  Each link's line is fitted to the
+ * pixels inside its predicted segment (its window): the pixels are cut
+ * into cross-sections one pixel apart along the tape, the centre of each
+ * cross-section is its pixels' weighted mean distance from the line, and
+ * a robust straight-line fit through the centres moves the line; the
+ * window moves with it, a few times over.
+ *
+ * Only whole cross-sections count.  One whose window another link's
+ * window crosses (a tape crossing or lying along another: the merged
+ * blobs of a stroke finder) is left out whole, on both tapes, so that
+ * neither is pulled toward the other; one with too little weight (a tape
+ * cut lengthwise or at a slant by a limb in front, or its ends) or too
+ * wide a spread (something else in it) is left out too.  What is left is
+ * unbiased, and its scatter about the line says how well the line is
+ * placed: the fit's variance of the direction, the first part of the
+ * frame's sd (uncert.c).
+ *
+ * Where the link should be comes from its track (the previous frames)
+ * and from a scan of the pixels around its joint by direction (every
+ * strong ridge through the joint is a candidate), so a lost link is found
+ * again and a second, equally good candidate is seen: the frame is then
+ * ambiguous, NaN, never a choice between two answers. */
+#include "digitize.h"
+
+#include "kip_error.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { SCAN_BINS = 720, MAX_CAND = 5 };
+
+static double envd(const char *n, double d) {
+  const char *v = getenv(n);
+  return v ? atof(v) : d;
+}
+
+/* ---- geometry of one link's window ----------------------------------- */
+typedef struct window {
+  dig_line L;
+  double nx, ny; /* normal (-uy, ux) */
+  double ax, ay; /* anchor: bar, shoulder or hip */
+  double t0;     /* anchor coordinate of the line's point: u . (c - A) */
+  double lo, hi; /* anchor coordinates of the window's ends */
+  double half;   /* half-width, px */
+  int active;
+} window;
+
+static void window_set(window *w, const dig_line *L, double ax, double ay,
+                       double lo, double hi, double half) {
+  w->L = *L;
+  w->nx = -L->uy;
+  w->ny = L->ux;
+  w->ax = ax;
+  w->ay = ay;
+  w->t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
+  w->lo = lo;
+  w->hi = hi;
+  w->half = half;
+  w->active = 1;
+}
+
+/* Is the cross-section of window a at anchor coordinate s (its full width)
+ * touched by window b? */
+static int contested(const window *a, double s, const window *b) {
+  double t = s - a->t0;
+  double qx = a->L.cx + t * a->L.ux, qy = a->L.cy + t * a->L.uy;
+  double d = b->nx * (qx - b->L.cx) + b->ny * (qy - b->L.cy);
+  double tilt = fabs(a->nx * b->nx + a->ny * b->ny);
+  if (fabs(d) - a->half * tilt > b->half)
+    return 0;
+  double sb = b->L.ux * (qx - b->ax) + b->L.uy * (qy - b->ay);
+  double reach = a->half * sqrt(fmax(0, 1 - tilt * tilt));
+  return sb >= b->lo - reach && sb <= b->hi + reach;
+}
+
+/* ---- the fit of one link ---------------------------------------------- */
+typedef struct bin {
+  double w, wd, wdd, ws;
+  double wf; /* weight just beside the window: another tape's edge */
+  int n;
+  int contested;
+} bin;
+
+typedef struct fit_work {
+  bin *bins;
+  char *use;
+  double *tmp;
+  int cap;
+} fit_work;
+
+static int work_bins(fit_work *fw, int n) {
+  if (n <= fw->cap)
+    return KIP_OK;
+  bin *b = realloc(fw->bins, sizeof *b * (size_t)n);
+  if (b)
+    fw->bins = b;
+  char *u = realloc(fw->use, (size_t)n);
+  if (u)
+    fw->use = u;
+  double *t = realloc(fw->tmp, sizeof *t * (size_t)n);
+  if (t)
+    fw->tmp = t;
+  if (!b || !u || !t)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  fw->cap = n;
+  return KIP_OK;
+}
+
+static int cmp_double(const void *x, const void *y) {
+  double a = *(const double *)x, b = *(const double *)y;
+  return (a > b) - (a < b);
+}
+
+/* The pixels of window w (every other active window in others[0..no)
+ * contests cross-sections) binned along it. */
+static void bin_pixels(const dig_px *px, int n, float weak, const window *w,
+                       double flank, const window *others, int no, bin *b,
+                       int nb) {
+  memset(b, 0, sizeof *b * (size_t)nb);
+  for (int k = 0; k < nb; k++) {
+    double s = w->lo + k + 0.5;
+    for (int o = 0; o < no && !b[k].contested; o++)
+      if (others[o].active && contested(w, s, &others[o]))
+        b[k].contested = 1;
+  }
+  double ux = w->L.ux, uy = w->L.uy;
+  for (int i = 0; i < n; i++) {
+    double x = px[i].x + 0.5 - w->L.cx, y = px[i].y + 0.5 - w->L.cy;
+    double d = w->nx * x + w->ny * y;
+    if (fabs(d) > w->half + flank)
+      continue;
+    double s = ux * x + uy * y + w->t0;
+    if (s < w->lo || s >= w->hi)
+      continue;
+    int k = (int)(s - w->lo);
+    if (k >= nb)
+      continue;
+    double v = px[i].v - weak;
+    if (v <= 0)
+      continue;
+    bin *q = &b[k];
+    if (fabs(d) > w->half) {
+      q->wf += v;
+      continue;
+    }
+    q->w += v;
+    q->wd += v * d;
+    q->wdd += v * d * d;
+    q->ws += v * s;
+    q->n++;
+  }
+}
+
+typedef struct fit_opts {
+  double wref;  /* weight of a whole cross-section (0: from this frame) */
+  double lat;   /* typical lateral sd of one (0: not known yet) */
+  double wide;  /* ... and as wide as the blur may make it */
+  double wfrac; /* least weight of a whole one, fraction of wref */
+} fit_opts;
+
+/* One step: whole cross-sections, a robust weighted line through their
+ * centres; the line moved to it.  Returns the number of cross-sections
+ * used, and fills f. */
+static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
+                    dig_link_fit *f, int final) {
+  /* the reference weight: the take's whole cross-section at this frame's
+   * level, or before that is known this frame's upper quartile */
+  double wref = o->wref;
+  double *tmp = fw->tmp;
+  if (!(wref > 0)) {
+    int nt = 0;
+    for (int k = 0; k < nb; k++)
+      if (!b[k].contested && b[k].w > 0)
+        tmp[nt++] = b[k].w;
+    if (nt == 0)
+      return 0;
+    qsort(tmp, (size_t)nt, sizeof *tmp, cmp_double);
+    wref = tmp[(3 * nt) / 4];
+  }
+  f->ncont = f->npart = f->nrej = 0;
+  f->nbins = nb;
+  char *use = fw->use;
+  int m = 0;
+  for (int k = 0; k < nb; k++) {
+    use[k] = 0;
+    if (b[k].w <= 0)
+      continue;
+    /* another tape's edge beside it, or a window crossing it */
+    if (b[k].contested ||
+        (final && b[k].wf > envd("DIG_FLANKR", 0.2) * b[k].w)) {
+      f->ncont++;
+      continue;
+    }
+    double mean = b[k].wd / b[k].w;
+    double sd = sqrt(fmax(0, b[k].wdd / b[k].w - mean * mean));
+    /* too little weight, or too narrow: the tape cut by a limb in front */
+    if (b[k].w < o->wfrac * wref ||
+        (final && o->lat > 0 && sd < envd("DIG_NARROW", 0.8) * o->lat)) {
+      f->npart++;
+      continue;
+    }
+    if (final && o->lat > 0 && sd > 1.5 * o->wide + 0.5) {
+      f->nrej++;
+      continue; /* something beside the tape in it */
+    }
+    use[k] = 1;
+    m++;
+  }
+  double beta = 0, alpha = 0, sig2 = 0, sxx = 0, tbar = 0;
+  for (int round = 0; round < 3 && m >= 3; round++) {
+    double W = 0, St = 0, Sd = 0;
+    for (int k = 0; k < nb; k++)
+      if (use[k]) {
+        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
+        W += b[k].w, St += b[k].w * t, Sd += b[k].w * d;
+      }
+    tbar = St / W;
+    double dbar = Sd / W, Stt = 0, Std = 0;
+    for (int k = 0; k < nb; k++)
+      if (use[k]) {
+        double t = b[k].ws / b[k].w - w->t0 - tbar, d = b[k].wd / b[k].w;
+        Stt += b[k].w * t * t, Std += b[k].w * t * (d - dbar);
+      }
+    if (!(Stt > 0))
+      break;
+    beta = Std / Stt;
+    alpha = dbar - beta * tbar;
+    sxx = Stt;
+    /* residuals; robust scale; the outliers out */
+    int nr = 0;
+    double ss = 0;
+    for (int k = 0; k < nb; k++)
+      if (use[k]) {
+        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
+        double r = d - alpha - beta * t;
+        tmp[nr++] = fabs(r);
+        ss += b[k].w * r * r;
+      }
+    sig2 = ss / W * m / fmax(1, m - 2);
+    qsort(tmp, (size_t)nr, sizeof *tmp, cmp_double);
+    double scale = 1.4826 * tmp[nr / 2];
+    double cut = fmax(3.5 * scale, 0.35);
+    int dropped = 0;
+    for (int k = 0; k < nb; k++)
+      if (use[k]) {
+        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
+        if (fabs(d - alpha - beta * t) > cut) {
+          use[k] = 0, m--, f->nrej++, dropped++;
+        }
+      }
+    if (!dropped)
+      break;
+  }
+  if (m < 3 || !(sxx > 0)) {
+    f->nfull = m;
+    return m < 0 ? 0 : m;
+  }
+  /* the statistics of what was used */
+  double W = 0, L = 0, lo = INFINITY, hi = -INFINITY, acn = 0, acd = 0;
+  double prev_r = NAN;
+  int npx = 0, prev_k = -10;
+  for (int k = 0; k < nb; k++)
+    if (use[k]) {
+      double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
+      double r = d - alpha - beta * t;
+      double mean = d, sd = sqrt(fmax(0, b[k].wdd / b[k].w - mean * mean));
+      W += b[k].w;
+      L += b[k].w * sd;
+      npx += b[k].n;
+      double s = b[k].ws / b[k].w;
+      lo = fmin(lo, s), hi = fmax(hi, s);
+      acd += r * r;
+      if (k == prev_k + 1)
+        acn += r * prev_r;
+      prev_r = r, prev_k = k;
+    }
+  f->nfull = m;
+  f->npx = npx;
+  f->weight = W;
+  f->lat = L / W;
+  f->s_lo = lo;
+  f->s_hi = hi;
+  f->resid = sqrt(sig2 * (m - 2) / m);
+  f->ac1 = acd > 0 ? acn / acd : 0;
+  f->var = sig2 * (W / m) / sxx; /* per-bin weights normalised to mean 1 */
+  /* move the line */
+  double nx = w->nx, ny = w->ny;
+  dig_line *Ln = &f->line;
+  Ln->cx = w->L.cx + alpha * nx;
+  Ln->cy = w->L.cy + alpha * ny;
+  double ux = w->L.ux + beta * nx, uy = w->L.uy + beta * ny, un = hypot(ux, uy);
+  Ln->ux = ux / un;
+  Ln->uy = uy / un;
+  f->angle = atan2(Ln->uy, Ln->ux);
+  for (int e = 0; e < 2; e++) {
+    double t = (e ? hi : lo) - w->t0;
+    f->end[2 * e] = Ln->cx + t * Ln->ux;
+    f->end[2 * e + 1] = Ln->cy + t * Ln->uy;
+  }
+  return m;
+}
+
+/* ---- the chain -------------------------------------------------------- */
+/* The anchor of link k and the line the chain predicts for it at image
+ * angle a, given the links before it (fits[0..k)). */
+static void chain_anchor(const dig_geom *G, const dig_link_fit *fits, int k,
+                         double *ax, double *ay) {
+  if (k == DIG_ARM) {
+    *ax = G->bx, *ay = G->by;
+    return;
+  }
+  const dig_line *A = &fits[DIG_ARM].line;
+  /* the shoulder: on the arm line, rs from the bar's foot on it */
+  double t = A->ux * (G->bx - A->cx) + A->uy * (G->by - A->cy);
+  double sx = A->cx + (t + G->rs) * A->ux, sy = A->cy + (t + G->rs) * A->uy;
+  if (k == DIG_TORSO) {
+    *ax = sx, *ay = sy;
+    return;
+  }
+  /* the hip: rh down the shoulder-hip line, which runs beside the torso
+   * tape's (fitted) line by the tape's offset */
+  const dig_line *T = &fits[DIG_TORSO].line;
+  double ts = T->ux * (sx - T->cx) + T->uy * (sy - T->cy);
+  double nx = -T->uy, ny = T->ux;
+  *ax = T->cx + (ts + G->rh) * T->ux - G->off * nx;
+  *ay = T->cy + (ts + G->rh) * T->uy - G->off * ny;
+}
+
+static double link_offset(const dig_geom *G, int k) {
+  return k == DIG_TORSO ? G->off : k == DIG_LEGS ? G->off3 : 0;
+}
+
+static void predicted_line(const dig_geom *G, int k, double ax, double ay,
+                           double a, dig_line *L) {
+  double o = link_offset(G, k);
+  L->ux = cos(a);
+  L->uy = sin(a);
+  L->cx = ax - o * L->uy;
+  L->cy = ay + o * L->ux;
+}
+
+/* How far the fitted line lies from where the chain puts it, px. */
+static double joint_dev(const dig_geom *G, int k, double ax, double ay,
+                        const dig_line *L) {
+  double d = -L->uy * (ax - L->cx) + L->ux * (ay - L->cy);
+  return fabs(d + link_offset(G, k));
+}
+
+static double half_width(const dig_geom *G, int k, double smear) {
+  return 0.5 * G->width[k] + envd("DIG_HALF", 0.5) + 0.5 * smear;
+}
+
+/* Where across a wide band about the line L the tape lies: the peak of
+ * its pixels' weight by distance from the line (half-pixel bins, smoothed
+ * over a pixel), the one nearest the line among those at least half as
+ * high as the highest.  The chain puts a line only to within its joint's
+ * tolerance; the window that follows is a tape wide. */
+static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
+                    double ay, double lo, double hi, double band) {
+  enum { NB = 256 };
+  double h[NB], sm[NB];
+  double step = 0.5;
+  int nb = (int)ceil(2 * band / step);
+  if (nb > NB)
+    nb = NB, step = 2 * band / NB;
+  memset(h, 0, sizeof h);
+  double nx = -L->uy, ny = L->ux;
+  double t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
+  for (int i = 0; i < n; i++) {
+    double x = px[i].x + 0.5 - L->cx, y = px[i].y + 0.5 - L->cy;
+    double d = nx * x + ny * y;
+    if (fabs(d) >= band)
+      continue;
+    double s = L->ux * x + L->uy * y + t0;
+    if (s < lo || s >= hi)
+      continue;
+    int b = (int)((d + band) / step);
+    if (b >= 0 && b < nb)
+      h[b] += px[i].v - weak;
+  }
+  double top = 0;
+  for (int b = 0; b < nb; b++) {
+    sm[b] = h[b] + 0.5 * ((b > 0 ? h[b - 1] : 0) + (b + 1 < nb ? h[b + 1] : 0));
+    top = fmax(top, sm[b]);
+  }
+  if (!(top > 0))
+    return;
+  int best = -1;
+  double bd = INFINITY;
+  for (int b = 0; b < nb; b++) {
+    if (sm[b] < 0.5 * top || (b > 0 && sm[b - 1] > sm[b]) ||
+        (b + 1 < nb && sm[b + 1] > sm[b]))
+      continue;
+    double d = (b + 0.5) * step - band;
+    if (fabs(d) < fabs(bd))
+      bd = d, best = b;
+  }
+  if (best < 0)
+    return;
+  L->cx += bd * nx;
+  L->cy += bd * ny;
+}
+
+/* Fit link k from the line L0 (its window's ends from the geometry),
+ * with the other windows contesting.  The first steps use every
+ * cross-section that has weight in a doubled window (the start may be a
+ * few pixels off at the far end); the last ones the whole cross-sections
+ * only. */
+static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
+                    const dig_geom *G, int k, const dig_line *L0, double ax,
+                    double ay, const window *others, int no, double wref,
+                    double smear, dig_link_fit *f) {
+  double margin = 0.5 * G->width[k] + 2;
+  double lo = G->e0[k] - margin, hi = G->e1[k] + margin;
+  int nb = (int)ceil(hi - lo);
+  if (nb < 3)
+    return 0;
+  if (work_bins(fw, nb))
+    return -1;
+  dig_line L = *L0;
+  capture(px, n, weak, &L, ax, ay, lo, hi,
+          G->tol_joint[k] + half_width(G, k, smear));
+  fit_opts o = {wref, G->lat[k], G->lat[k], envd("DIG_WFRAC", 0.6)};
+  int m = 0;
+  memset(f, 0, sizeof *f);
+  for (int it = 0; it < 7; it++) {
+    int final = it >= 3;
+    window w;
+    double half = half_width(G, k, smear);
+    window_set(&w, &L, ax, ay, lo, hi, final ? half : 1.25 * half);
+    bin_pixels(px, n, weak, &w,
+               final ? envd("DIG_FLANK", 1.5) +
+                           envd("DIG_FLANKW", 0) * G->width[k]
+                     : 0,
+               others, no, fw->bins, nb);
+    fit_opts oo = o;
+    if (!final)
+      oo.wfrac = 0.05, oo.lat = 0;
+    dig_link_fit g = *f;
+    m = fit_step(fw, &w, fw->bins, nb, &oo, &g, final);
+    if (m < 3) {
+      f->nfull = m;
+      f->ncont = g.ncont, f->npart = g.npart, f->nrej = g.nrej, f->nbins = nb;
+      return m;
+    }
+    double da = fabs(remainder(g.angle - atan2(L.uy, L.ux), 2 * M_PI));
+    double dd = fabs(-L.uy * (g.line.cx - L.cx) + L.ux * (g.line.cy - L.cy));
+    *f = g;
+    L = g.line;
+    if (final && da < 1e-6 && dd < 1e-3)
+      break;
+  }
+  f->line = L;
+  f->joint_dev = joint_dev(G, k, ax, ay, &L);
+  return m;
+}
+
+/* ---- candidates by direction ------------------------------------------ */
+/* Fast atan2 (max error about 1e-4 rad): the scan only bins directions. */
+static double fast_atan2(double y, double x) {
+  double ax = fabs(x), ay = fabs(y);
+  double mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;
+  if (mx == 0)
+    return 0;
+  double a = mn / mx, s = a * a;
+  double r = ((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s * a + a;
+  if (ay > ax)
+    r = M_PI / 2 - r;
+  if (x < 0)
+    r = M_PI - r;
+  return y < 0 ? -r : r;
+}
+
+/* The directions from the joint (ax, ay) along which lines at the link's
+ * offset carry the most tape weight within the link's reach, outside the
+ * windows of the links already placed: at most MAX_CAND, strongest
+ * first. */
+static int scan(const dig_px *px, int n, float weak, const dig_geom *G, int k,
+                double ax, double ay, const window *placed, int np,
+                double *cand) {
+  double hist[SCAN_BINS], sm[SCAN_BINS];
+  memset(hist, 0, sizeof hist);
+  double o = link_offset(G, k);
+  double margin = 0.5 * G->width[k] + 2;
+  double lo = fmax(0, G->e0[k] - margin), hi = G->e1[k] + margin;
+  double r2lo = lo * lo + o * o, r2hi = hi * hi + o * o;
+  for (int i = 0; i < n; i++) {
+    double x = px[i].x + 0.5, y = px[i].y + 0.5;
+    double qx = x - ax, qy = y - ay, r2 = qx * qx + qy * qy;
+    if (r2 < r2lo || r2 > r2hi || r2 <= o * o)
+      continue;
+    int mine = 1;
+    for (int p = 0; p < np && mine; p++) {
+      const window *w = &placed[p];
+      double dx = x - w->L.cx, dy = y - w->L.cy;
+      double d = w->nx * dx + w->ny * dy;
+      double s = w->L.ux * dx + w->L.uy * dy + w->t0;
+      if (fabs(d) <= w->half && s >= w->lo && s <= w->hi)
+        mine = 0;
+    }
+    if (!mine)
+      continue;
+    double r = sqrt(r2);
+    double a = fast_atan2(qy, qx) - (o != 0 ? asin(o / r) : 0);
+    int b = (int)floor(a / (2 * M_PI) * SCAN_BINS);
+    b %= SCAN_BINS;
+    if (b < 0)
+      b += SCAN_BINS;
+    hist[b] += (px[i].v - weak) * r; /* far pixels point more sharply */
+  }
+  /* smooth over about two degrees */
+  const int hw = 4;
+  for (int b = 0; b < SCAN_BINS; b++) {
+    double s = 0;
+    for (int d = -hw; d <= hw; d++)
+      s += hist[(b + d + SCAN_BINS) % SCAN_BINS];
+    sm[b] = s;
+  }
+  double top = 0;
+  for (int b = 0; b < SCAN_BINS; b++)
+    top = fmax(top, sm[b]);
+  if (!(top > 0))
+    return 0;
+  int nc = 0;
+  double val[MAX_CAND];
+  const int nbhd = 12; /* a peak is the highest within six degrees */
+  for (int b = 0; b < SCAN_BINS; b++) {
+    if (sm[b] < 0.15 * top)
+      continue;
+    int peak = 1;
+    for (int d = 1; d <= nbhd && peak; d++)
+      if (sm[(b + d) % SCAN_BINS] > sm[b] ||
+          sm[(b - d + SCAN_BINS) % SCAN_BINS] >= sm[b])
+        peak = 0;
+    if (!peak)
+      continue;
+    /* keep the strongest MAX_CAND, sorted */
+    double a = (b + 0.5) * 2 * M_PI / SCAN_BINS;
+    int pos = nc < MAX_CAND ? nc : MAX_CAND;
+    while (pos > 0 && val[pos - 1] < sm[b])
+      pos--;
+    if (pos >= MAX_CAND)
+      continue;
+    for (int q = (nc < MAX_CAND ? nc : MAX_CAND - 1); q > pos; q--)
+      cand[q] = cand[q - 1], val[q] = val[q - 1];
+    cand[pos] = a;
+    val[pos] = sm[b];
+    if (nc < MAX_CAND)
+      nc++;
+  }
+  return nc;
+}
+
+/* ---- one frame -------------------------------------------------------- */
+struct dig_chain {
+  fit_work fw;
+};
+
+int dig_chain_new(dig_chain **c) {
+  *c = calloc(1, sizeof **c);
+  return *c ? KIP_OK : kip_error(KIP_ESYSTEM, "out of memory");
+}
+
+void dig_chain_free(dig_chain *c) {
+  if (!c)
+    return;
+  free(c->fw.bins);
+  free(c->fw.use);
+  free(c->fw.tmp);
+  free(c);
+}
+
+static double wref_of(const dig_geom *G, const dig_evidence *ev, int k) {
+  if (!(G->wfull[k] > 0) || !(G->level > 0))
+    return 0;
+  return G->wfull[k] * ev->level / G->level;
+}
+
+/* Is a candidate's fit one the chain allows: enough of the tape, and
+ * where the joint puts it? */
+static int plausible(const dig_geom *G, int k, const dig_link_fit *f) {
+  double need = G->nfull[k] > 0 ? 0.3 * G->nfull[k] : 6;
+  return f->nfull >= need && f->joint_dev <= G->tol_joint[k];
+}
+
+/* Choose link k's line among the candidates (the track's prediction and
+ * the scan's directions): the best supported one the track allows; a
+ * second about as good and clearly different makes the link ambiguous. */
+static int place_link(dig_chain *c, const dig_px *px, int n,
+                      const dig_evidence *ev, const dig_geom *G, int k,
+                      double pred, double smear, dig_link_fit *fits,
+                      window *placed, int np) {
+  double ax, ay;
+  chain_anchor(G, fits, k, &ax, &ay);
+  double cand[MAX_CAND + 1];
+  int nc = scan(px, n, ev->weak, G, k, ax, ay, placed, np, cand);
+  if (!isnan(pred)) {
+    /* the track's own direction first, unless the scan has it */
+    int have = 0;
+    for (int i = 0; i < nc; i++)
+      if (fabs(remainder(cand[i] - pred, 2 * M_PI)) < 2 * M_PI / 180)
+        have = 1;
+    if (!have) {
+      memmove(cand + 1, cand, sizeof *cand * (size_t)nc);
+      cand[0] = pred;
+      nc++;
+    }
+  }
+  dig_link_fit best, second, f;
+  int nbest = 0, nsecond = 0;
+  memset(&best, 0, sizeof best);
+  memset(&second, 0, sizeof second);
+  int any_plausible_far = 0, contested = 0;
+  for (int i = 0; i < nc; i++) {
+    dig_line L0;
+    predicted_line(G, k, ax, ay, cand[i], &L0);
+    int m = fit_link(&c->fw, px, n, ev->weak, G, k, &L0, ax, ay, placed, np,
+                     wref_of(G, ev, k), smear, &f);
+    if (m < 0)
+      return -1;
+    if (getenv("DIGCAND"))
+      fprintf(stderr,
+              "CAND k%d a%.4f pred%.4f m%d nf%d nc%d np%d nr%d jd%.2f tol%.2f "
+              "w%.0f need%.1f\n",
+              k, cand[i], pred, m, f.nfull, f.ncont, f.npart, f.nrej,
+              f.joint_dev, G->tol_joint[k], f.weight, G->nfull[k] * 0.3);
+    if (f.ncont > f.nfull)
+      contested = 1;
+    if (m < 3 || !plausible(G, k, &f))
+      continue;
+    if (!isnan(pred) &&
+        fabs(remainder(f.angle - pred, 2 * M_PI)) > G->max_jump) {
+      any_plausible_far = 1;
+      continue;
+    }
+    /* the same line found from two starts is one candidate */
+    if (nbest && fabs(remainder(f.angle - best.angle, 2 * M_PI)) < 0.02)
+      continue;
+    if (nsecond && fabs(remainder(f.angle - second.angle, 2 * M_PI)) < 0.02)
+      continue;
+    if (!nbest || f.weight > best.weight) {
+      second = best, nsecond = nbest;
+      best = f, nbest = 1;
+    } else if (!nsecond || f.weight > second.weight) {
+      second = f, nsecond = 1;
+    }
+  }
+  if (!nbest) {
+    fits[k].reason = any_plausible_far ? DIG_AMBIGUOUS
+                     : contested       ? DIG_MERGED
+                                       : DIG_HIDDEN;
+    return 0;
+  }
+  fits[k] = best;
+  fits[k].reason = DIG_OK;
+  if (nsecond && second.weight >= 0.5 * best.weight &&
+      fabs(remainder(second.angle - best.angle, 2 * M_PI)) > 4 * M_PI / 180)
+    fits[k].reason = DIG_AMBIGUOUS;
+  return 1;
+}
+
+/* The three windows of a placed chain (inactive where a link is not). */
+static void windows_of(const dig_geom *G, const dig_link_fit *fits,
+                       const double *smear, window *w) {
+  for (int k = 0; k < DIG_NLINKS; k++) {
+    w[k].active = 0;
+    if (fits[k].reason != DIG_OK && fits[k].reason != DIG_AMBIGUOUS)
+      continue;
+    if (fits[k].nfull < 3)
+      continue;
+    double ax, ay;
+    chain_anchor(G, fits, k, &ax, &ay);
+    double margin = 0.5 * G->width[k] + 2;
+    window_set(&w[k], &fits[k].line, ax, ay, G->e0[k] - margin,
+               G->e1[k] + margin, half_width(G, k, smear[k]));
+  }
+}
+
+/* Is this fit good enough to report?  A reason, or DIG_OK. */
+static int judge(const dig_geom *G, int k, const dig_link_fit *f) {
+  double typ = G->nfull[k] > 0 ? G->nfull[k] : 0;
+  if (f->nfull < 3)
+    return f->ncont > f->npart ? DIG_MERGED : DIG_HIDDEN;
+  if (typ > 0 && f->nfull < 0.4 * typ)
+    return f->ncont + f->nrej > f->npart ? DIG_MERGED : DIG_HIDDEN;
+  double span = f->s_hi - f->s_lo, tspan = G->e1[k] - G->e0[k];
+  if (span < 0.35 * tspan)
+    return f->ncont + f->nrej > f->npart ? DIG_MERGED : DIG_HIDDEN;
+  /* structure: cross-sections that do not lie on a line */
+  if (f->nrej > 0.25 * (f->nfull + f->nrej))
+    return DIG_MERGED;
+  if (G->resid[k] > 0 && f->resid > 3 * G->resid[k] + 0.15)
+    return DIG_MERGED;
+  if (f->joint_dev > G->tol_joint[k])
+    return DIG_AMBIGUOUS;
+  return DIG_OK;
+}
+
+int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
+                    const dig_geom *G, const double *pred, const double *smear,
+                    dig_link_fit *fits) {
+  window placed[DIG_NLINKS];
+  int np = 0;
+  for (int k = 0; k < DIG_NLINKS; k++) {
+    memset(&fits[k], 0, sizeof fits[k]);
+    fits[k].reason = DIG_DEPENDS;
+  }
+  for (int k = 0; k < DIG_NLINKS; k++) {
+    int ok = place_link(c, px + 0, ev->n, ev, G, k, pred[k], smear[k], fits,
+                        placed, np);
+    if (ok < 0)
+      return KIP_ESYSTEM;
+    if (!ok || fits[k].reason != DIG_OK)
+      break;
+    double ax, ay;
+    chain_anchor(G, fits, k, &ax, &ay);
+    double margin = 0.5 * G->width[k] + 2;
+    window_set(&placed[np++], &fits[k].line, ax, ay, G->e0[k] - margin,
+               G->e1[k] + margin, half_width(G, k, smear[k]));
+  }
+  /* together: every cross-section another link's window touches is out */
+  for (int round = 0; round < 2; round++) {
+    window w[DIG_NLINKS];
+    windows_of(G, fits, smear, w);
+    for (int k = 0; k < DIG_NLINKS; k++) {
+      if (!w[k].active || fits[k].reason != DIG_OK)
+        continue;
+      window others[DIG_NLINKS - 1];
+      int no = 0;
+      for (int j = 0; j < DIG_NLINKS; j++)
+        if (j != k)
+          others[no++] = w[j];
+      dig_link_fit f;
+      int m =
+          fit_link(&c->fw, px, ev->n, ev->weak, G, k, &fits[k].line, w[k].ax,
+                   w[k].ay, others, no, wref_of(G, ev, k), smear[k], &f);
+      if (m < 0)
+        return KIP_ESYSTEM;
+      f.reason = DIG_OK;
+      fits[k] = f;
+    }
+  }
+  for (int k = 0; k < DIG_NLINKS; k++) {
+    if (fits[k].reason != DIG_OK)
+      continue;
+    fits[k].judged = judge(G, k, &fits[k]);
+    if (!getenv("DIGNOJUDGE"))
+      fits[k].reason = fits[k].judged;
+  }
+  return KIP_OK;
+}

@@ -1,0 +1,362 @@
+/* The take's chain and the passes of the chain fit over the take.
+ *
+ * Where the shoulder and the hip lie, how far beside its link line each
+ * tape runs, where along it each tape starts and ends and how wide it is
+ * are the take's own: nothing is assumed of the renderer, the body or the
+ * scale of the image.  A first guess comes from the strokes assigned to
+ * the links (assign.c); every frame is then fitted with it (chain.c),
+ * tracking each link from frame to frame, and the chain is learned again
+ * from those fits, each figure a robust statistic over the frames
+ * (medians and quantiles), before the final pass. */
+#include "digitize.h"
+
+#include "kip_error.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* The q-quantile of v[0..n) (sorted in place); NaN when n == 0. */
+static double quantile(double *v, int n, double q) {
+  if (n <= 0)
+    return NAN;
+  qsort(v, (size_t)n, sizeof *v, cmp_double);
+  double x = q * (n - 1);
+  int i = (int)floor(x);
+  if (i >= n - 1)
+    return v[n - 1];
+  return v[i] + (x - i) * (v[i + 1] - v[i]);
+}
+
+static double take_level(const dig_frame *fr, int n, double *tmp) {
+  int m = 0;
+  for (int j = 0; j < n; j++)
+    if (fr[j].ev.level > 0)
+      tmp[m++] = fr[j].ev.level;
+  return m ? quantile(tmp, m, 0.5) : 0;
+}
+
+/* Tolerances that follow the take's scale: a line may lie from its joint
+ * by a few tape widths, and by a fraction of the arm's length for where
+ * the joint itself is uncertain (the torso flexes, the shoulder moves). */
+static void tolerances(dig_geom *G, const dig_refs *R) {
+  double arm = G->e1[DIG_ARM];
+  G->tol_joint[DIG_ARM] = fmax(1.5, 0.5 * G->width[DIG_ARM]) + 1.0;
+  G->tol_joint[DIG_TORSO] = fmax(3 * R->unit, 0.1 * arm);
+  G->tol_joint[DIG_LEGS] = fmax(3 * R->unit, 0.15 * arm);
+  G->max_jump = R->max_jump;
+}
+
+int dig_geom_from_strokes(const dig_frame *fr, int n, const dig_refs *R,
+                          const dig_scales *C, dig_geom *G) {
+  memset(G, 0, sizeof *G);
+  double *v0 = malloc(sizeof *v0 * (size_t)(n + 1)),
+         *v1 = malloc(sizeof *v1 * (size_t)(n + 1));
+  if (!v0 || !v1) {
+    free(v0), free(v1);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
+  G->bx = R->bx;
+  G->by = R->by;
+  G->rs = C->r_shoulder;
+  G->off = C->t_off; /* side_dist(t, bar) = rs x + off, as here */
+  G->rh = C->r_hip;
+  for (int k = 0; k < DIG_NLINKS; k++)
+    G->width[k] = R->width;
+  /* the arm tapes' ends from the bar */
+  int m = 0;
+  for (int j = 0; j < n; j++) {
+    const dig_seg *a = &fr[j].link[DIG_ARM];
+    if (fr[j].reason[DIG_ARM] != DIG_OK)
+      continue;
+    double t = a->ux * (R->bx - a->cx) + a->uy * (R->by - a->cy);
+    v0[m] = a->s0 - t;
+    v1[m++] = a->s1 - t;
+  }
+  G->e0[DIG_ARM] = m ? fmax(0, quantile(v0, m, 0.1)) : 0;
+  G->e1[DIG_ARM] = m ? quantile(v1, m, 0.9) : C->r_arm;
+  G->e0[DIG_TORSO] = C->t_near;
+  G->e1[DIG_TORSO] = C->t_near + C->t_len;
+  /* the legs tape's ends from the hip: generous, learned from the fits */
+  G->e0[DIG_LEGS] = 0;
+  G->e1[DIG_LEGS] = 2.2 * C->t_len;
+  G->level = take_level(fr, n, v0);
+  tolerances(G, R);
+  free(v0), free(v1);
+  if (!(G->e1[DIG_ARM] > G->e0[DIG_ARM] + 3) ||
+      !(G->e1[DIG_TORSO] > G->e0[DIG_TORSO] + 3))
+    return kip_error(KIP_EINPUT, "the tapes' extents could not be learned");
+  return KIP_OK;
+}
+
+/* ---- tracking -------------------------------------------------------------
+ */
+typedef struct track {
+  double a[2];         /* last two image angles, unwrapped */
+  double fx[2], fy[2]; /* the tape's far end then */
+  int j[2];
+  int n;
+} track;
+
+/* Where the link should point in frame j; NaN when the track is too old
+ * to say (then the scan alone finds it again). */
+static double predict(const track *t, int j) {
+  if (t->n == 0 || j - t->j[1] > 3)
+    return NAN;
+  if (t->n == 1 || t->j[1] - t->j[0] > 3)
+    return t->a[1];
+  double rate = (t->a[1] - t->a[0]) / (t->j[1] - t->j[0]);
+  return t->a[1] + rate * (j - t->j[1]);
+}
+
+/* How far the far end moves across the tape while the shutter is open:
+ * from its motion between the last two frames. */
+static double smear(const track *t, int j, double shutter) {
+  if (t->n < 2 || j - t->j[1] > 2 || t->j[1] - t->j[0] > 2)
+    return 0;
+  double d = hypot(t->fx[1] - t->fx[0], t->fy[1] - t->fy[0]);
+  return shutter * d / (t->j[1] - t->j[0]);
+}
+
+static void track_add(track *t, double a, double fx, double fy, int j) {
+  if (t->n) {
+    a = t->a[1] + remainder(a - t->a[1], 2 * M_PI);
+    t->a[0] = t->a[1], t->j[0] = t->j[1];
+    t->fx[0] = t->fx[1], t->fy[0] = t->fy[1];
+  }
+  t->a[1] = a, t->j[1] = j, t->fx[1] = fx, t->fy[1] = fy;
+  if (t->n < 2)
+    t->n++;
+  if (t->n == 1)
+    t->a[0] = a, t->j[0] = j, t->fx[0] = fx, t->fy[0] = fy;
+}
+
+int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
+                   const dig_refs *R) {
+  dig_chain *c;
+  int st = dig_chain_new(&c);
+  if (st)
+    return st;
+  track tr[DIG_NLINKS];
+  memset(tr, 0, sizeof tr);
+  for (int j = 0; j < n && !st; j++) {
+    dig_frame *f = &fr[j];
+    if (f->flagged) {
+      for (int k = 0; k < DIG_NLINKS; k++) {
+        memset(&f->fit[k], 0, sizeof f->fit[k]);
+        f->fit[k].reason = DIG_FLAGGED;
+      }
+      continue;
+    }
+    double pred[DIG_NLINKS], sm[DIG_NLINKS];
+    for (int k = 0; k < DIG_NLINKS; k++) {
+      pred[k] = predict(&tr[k], j);
+      sm[k] = smear(&tr[k], j, R->shutter);
+    }
+    st = dig_chain_frame(c, pool + f->ev.px, &f->ev, G, pred, sm, f->fit);
+    if (getenv("DIGDBG"))
+      fprintf(stderr, "EV %d n%d weak%.1f strong%.1f level%.1f\n", j, f->ev.n,
+              f->ev.weak, f->ev.strong, f->ev.level);
+    if (getenv("DIGDBG"))
+      for (int k = 0; k < DIG_NLINKS; k++) {
+        const dig_link_fit *g = &f->fit[k];
+        fprintf(
+            stderr,
+            "DBG %d %d r%d jg%d a%.4f pred%.4f sm%.2f nf%d nc%d np%d nr%d nb%d "
+            "res%.3f lat%.3f w%.0f sd%.5f jd%.2f ac%.2f lo%.1f hi%.1f\n",
+            j, k, g->reason, g->judged, g->angle, pred[k], sm[k], g->nfull,
+            g->ncont, g->npart, g->nrej, g->nbins, g->resid, g->lat, g->weight,
+            sqrt(g->var), g->joint_dev, g->ac1, g->s_lo, g->s_hi);
+      }
+    for (int k = 0; k < DIG_NLINKS && !st; k++) {
+      const dig_link_fit *g = &f->fit[k];
+      if (g->reason != DIG_OK)
+        continue;
+      double t = g->s_hi;
+      track_add(&tr[k], g->angle, g->line.cx + t * g->line.ux,
+                g->line.cy + t * g->line.uy, j);
+    }
+  }
+  dig_chain_free(c);
+  return st;
+}
+
+/* ---- the chain again, from the fits ---------------------------------------
+ */
+/* The torso tape's line against the arm's: its signed distance from the
+ * bar is -rs x - off, x the sine of the angle between the links (the
+ * shoulder rs along the arm, the tape off beside the shoulder), fitted
+ * over the frames where the links meet at a clear angle, robustly. */
+static void fit_shoulder(const double *x, const double *y, int m, double *tmp,
+                         double unit, dig_geom *G) {
+  double r = G->rs, b = G->off, cut = INFINITY;
+  for (int it = 0; it < 4; it++) {
+    double s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
+    for (int i = 0; i < m; i++) {
+      if (fabs(y[i] + r * x[i] + b) > cut)
+        continue;
+      s1 += 1, s2 += x[i], s3 += y[i], s4 += x[i] * x[i], s5 += x[i] * y[i];
+    }
+    double det = s1 * s4 - s2 * s2;
+    if (s1 < 5 || !(fabs(det) > 0.02 * s1 * s1))
+      return; /* the angles do not vary enough to tell rs from off */
+    double slope = (s1 * s5 - s2 * s3) / det;
+    double icpt = (s3 - slope * s2) / s1;
+    r = -slope, b = -icpt;
+    for (int i = 0; i < m; i++)
+      tmp[i] = fabs(y[i] + r * x[i] + b);
+    cut = fmax(unit, 3 * 1.4826 * quantile(tmp, m, 0.5));
+  }
+  if (r > 0) {
+    G->rs = r;
+    G->off = b;
+  }
+}
+
+int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
+                       dig_geom *G) {
+  size_t sz = sizeof(double) * (size_t)(n + 1);
+  double *a = malloc(sz), *b = malloc(sz), *c = malloc(sz), *d = malloc(sz);
+  if (!a || !b || !c || !d) {
+    free(a), free(b), free(c), free(d);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
+  G->level = take_level(fr, n, a);
+  for (int k = 0; k < DIG_NLINKS; k++) {
+    int m = 0;
+    for (int j = 0; j < n; j++) {
+      const dig_link_fit *f = &fr[j].fit[k];
+      if (f->reason != DIG_OK || f->nfull < 3 || !(fr[j].ev.level > 0))
+        continue;
+      a[m] = f->s_lo;
+      b[m] = f->s_hi;
+      c[m] = f->lat;
+      d[m++] = f->weight / f->nfull * G->level / fr[j].ev.level;
+    }
+    if (m < 5)
+      continue;
+    G->e0[k] = quantile(a, m, 0.1) - 1;
+    G->e1[k] = quantile(b, m, 0.9) + 1;
+    G->lat[k] = quantile(c, m, 0.5);
+    G->wfull[k] = quantile(d, m, 0.5);
+    /* the window: sharp-edged tape of the same spread, clear of the
+     * take's blur by its own margin */
+    G->width[k] = fmax(1.5, sqrt(12.0) * G->lat[k]);
+    m = 0;
+    for (int j = 0; j < n; j++) {
+      const dig_link_fit *f = &fr[j].fit[k];
+      if (f->reason != DIG_OK || f->nfull < 3)
+        continue;
+      a[m] = f->nfull;
+      b[m] = f->resid;
+      c[m++] = f->joint_dev;
+    }
+    G->nfull[k] = quantile(a, m, 0.5);
+    G->resid[k] = quantile(b, m, 0.5);
+  }
+  /* the shoulder and the torso tape's offset */
+  int m = 0;
+  for (int j = 0; j < n; j++) {
+    const dig_link_fit *A = &fr[j].fit[DIG_ARM], *T = &fr[j].fit[DIG_TORSO];
+    if (A->reason != DIG_OK || T->reason != DIG_OK)
+      continue;
+    double cr = A->line.ux * T->line.uy - A->line.uy * T->line.ux;
+    if (fabs(cr) < sin(25 * M_PI / 180))
+      continue;
+    /* signed distance of the bar from the torso line, along its normal */
+    double nx = -T->line.uy, ny = T->line.ux;
+    a[m] = nx * A->line.ux + ny * A->line.uy;
+    b[m++] = nx * (R->bx - T->line.cx) + ny * (R->by - T->line.cy);
+  }
+  fit_shoulder(a, b, m, c, R->unit, G);
+  /* the hip: where the legs' line crosses the shoulder-hip line */
+  m = 0;
+  for (int j = 0; j < n; j++) {
+    const dig_link_fit *A = &fr[j].fit[DIG_ARM], *T = &fr[j].fit[DIG_TORSO],
+                       *L = &fr[j].fit[DIG_LEGS];
+    if (A->reason != DIG_OK || T->reason != DIG_OK || L->reason != DIG_OK)
+      continue;
+    double cr = T->line.ux * L->line.uy - T->line.uy * L->line.ux;
+    if (fabs(cr) < sin(25 * M_PI / 180))
+      continue;
+    double t =
+        A->line.ux * (R->bx - A->line.cx) + A->line.uy * (R->by - A->line.cy);
+    double sx = A->line.cx + (t + G->rs) * A->line.ux,
+           sy = A->line.cy + (t + G->rs) * A->line.uy;
+    /* the shoulder-hip line: through the shoulder along the torso tape */
+    double ux = T->line.ux, uy = T->line.uy;
+    double s =
+        ((L->line.cx - sx) * L->line.uy - (L->line.cy - sy) * L->line.ux) /
+        (ux * L->line.uy - uy * L->line.ux);
+    a[m++] = s;
+  }
+  if (m >= 5)
+    G->rh = quantile(a, m, 0.5);
+  tolerances(G, R);
+  /* the joints as far as the fits put them: a few times their spread */
+  for (int k = DIG_TORSO; k < DIG_NLINKS; k++) {
+    m = 0;
+    for (int j = 0; j < n; j++)
+      if (fr[j].fit[k].reason == DIG_OK)
+        a[m++] = fr[j].fit[k].joint_dev;
+    if (m >= 5)
+      G->tol_joint[k] =
+          fmin(G->tol_joint[k], fmax(3 * R->unit, 3 * quantile(a, m, 0.9)));
+  }
+  free(a), free(b), free(c), free(d);
+  return KIP_OK;
+}
+
+/* ---- angles ----------------------------------------------------------------
+ */
+/* Counterclockwise angle from a to b with image y pointing up. */
+static double angle_between(double ax, double ay, double bx, double by) {
+  double cr = ax * (-by) - (-ay) * bx, dt = ax * bx + ay * by;
+  return atan2(cr, dt);
+}
+
+void dig_angles(dig_frame *fr, int n, const dig_refs *R) {
+  for (int j = 0; j < n; j++) {
+    dig_frame *f = &fr[j];
+    const dig_link_fit *a = &f->fit[DIG_ARM], *t = &f->fit[DIG_TORSO],
+                       *l = &f->fit[DIG_LEGS];
+    int ra = a->reason, rt = t->reason, rl = l->reason;
+    int dep = f->flagged ? DIG_FLAGGED : DIG_DEPENDS;
+    f->angle_reason[0] = ra;
+    f->angle_reason[1] = ra != DIG_OK && ra != DIG_MANUAL ? dep : rt;
+    f->angle_reason[2] =
+        (ra != DIG_OK && ra != DIG_MANUAL) || (rt != DIG_OK && rt != DIG_MANUAL)
+            ? dep
+            : rl;
+    int ok[3];
+    for (int k = 0; k < 3; k++)
+      ok[k] = f->angle_reason[k] == DIG_OK || f->angle_reason[k] == DIG_MANUAL;
+    f->angle[0] =
+        ok[0] ? angle_between(-R->vx, -R->vy, a->line.ux, a->line.uy) : NAN;
+    f->angle[1] =
+        ok[1] ? angle_between(a->line.ux, a->line.uy, t->line.ux, t->line.uy)
+              : NAN;
+    f->angle[2] =
+        ok[2] ? angle_between(t->line.ux, t->line.uy, l->line.ux, l->line.uy)
+              : NAN;
+  }
+  /* continuous through the take: each on the 2 pi branch nearest the
+   * previous measured value (the first in (-pi, pi]) */
+  for (int k = 0; k < 3; k++) {
+    double prev = NAN;
+    for (int j = 0; j < n; j++) {
+      double v = fr[j].angle[k];
+      if (isnan(v))
+        continue;
+      if (!isnan(prev))
+        v = prev + remainder(v - prev, 2 * M_PI);
+      fr[j].angle[k] = prev = v;
+    }
+  }
+}

@@ -1,0 +1,142 @@
+#!/bin/sh
+# make bench, the digitizer on film it was not tuned on: every scene of
+# tests/scenes/ (t_*: used to tune the digitizer and to calibrate its error
+# model; h_*: held out of both) rendered by kip-synth with the tapes'
+# visibility, timed by kip-ingest, digitized, and scored against the truth:
+#
+#   rms_*     RMS error over the valid frames, degrees, per angle
+#   valid_*   valid frames among those whose tapes (the ones the angle is
+#             measured from) are at least 70 % visible, %
+#   wrong     frames with a valid angle more than 1 degree off, % of all
+#   zsd_*     sd of error / reported sd over the valid frames (when the
+#             angles carry phi_sd theta_sd psi_sd)
+#
+# The targets (the issue's): rms <= 0.3, valid >= 95, wrong <= 0.5, zsd
+# 0.9-1.1.  KIP_BENCH_SEEDS (default 2) seeds per scene;
+# KIP_BENCH_SCENES (default: all) a list of scene names; KIP_BENCH_KEEP=DIR
+# keeps each take's angles and truth there (the error model's calibration,
+# tests/calibrate_sd.sh, reads them).
+: "${KIP_BIN:?}"
+S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+N=${KIP_BENCH_SEEDS:-2}
+KEEP=${KIP_BENCH_KEEP:-}
+[ -n "$KEEP" ] && mkdir -p "$KEEP"
+scenes=${KIP_BENCH_SCENES:-$(for f in tests/scenes/*.ini; do
+  case $f in */subject_*) continue ;; esac
+  basename "$f" .ini
+done)}
+
+# frames ANGLES TRUTH TAKE: one line per frame and angle into $T/frames:
+# take, frame, angle, error (deg; nan where not measured), reported sd
+# (deg), the visible fraction of the tapes it is measured from, reason.
+frames() {
+  awk -F'\t' -v take="$3" '
+    BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
+    FNR == 1 { file++ }
+    /^endheader/ { hdr[file] = FNR + 1; next }
+    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      if (file == 1) {
+        rows = r + 1
+        for (k = 1; k <= 3; k++) {
+          m[r, k] = $(col[1, nm[k]])
+          sd[r, k] = col[1, nm[k] "_sd"] ? $(col[1, nm[k] "_sd"]) : "nan"
+          rs[r, k] = $(col[1, nm[k] "_reason"])
+        }
+      } else {
+        for (k = 1; k <= 3; k++) t[r, k] = $(col[2, nm[k]])
+        va = ($(col[2, "vis_lower_arm"]) + $(col[2, "vis_upper_arm"])) / 2
+        vt = $(col[2, "vis_torso"]); vl = $(col[2, "vis_legs"])
+        vis[r, 1] = va; vis[r, 2] = va < vt ? va : vt
+        vis[r, 3] = vis[r, 2] < vl ? vis[r, 2] : vl
+      }
+    }
+    END {
+      for (r = 0; r < rows; r++)
+        for (k = 1; k <= 3; k++) {
+          e = "nan"
+          if (m[r, k] != "nan") {
+            e = m[r, k] - t[r, k]
+            e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
+            e = sprintf("%.6f", e * 180 / pi)
+          }
+          s = sd[r, k] == "nan" ? "nan" : sprintf("%.6f", sd[r, k] * 180 / pi)
+          printf "%s\t%d\t%s\t%s\t%s\t%.4f\t%s\n", take, r, nm[k], e, s, vis[r, k], rs[r, k]
+        }
+    }' "$1" "$2" >>"$T/frames"
+}
+
+# table FRAMES: one row per scene (takes TAKE.sSEED pooled).
+table() {
+  awk -F'\t' '
+    { sc = $1; sub(/\.s[0-9]+$/, "", sc)
+      if (!(sc in seen)) { seen[sc] = 1; order[++ns] = sc }
+      k = $3 == "phi" ? 1 : $3 == "theta" ? 2 : 3
+      if (k == 1) fr[sc]++
+      ok = $4 != "nan"
+      if ($6 >= 0.7) { nv[sc, k]++; if (ok) vv[sc, k]++ }
+      if (!ok) next
+      e = $4 + 0; s2[sc, k] += e * e; n[sc, k]++
+      if (e > 1 || e < -1) bad[sc, $1, $2] = 1
+      if ($5 != "nan" && $5 > 0) { z = e / $5; z2[sc, k] += z * z; nz[sc, k]++ }
+    }
+    END {
+      for (key in bad) { split(key, p, SUBSEP); wrong[p[1]]++ }
+      for (i = 1; i <= ns; i++) {
+        sc = order[i]
+        printf "  %-13s %5d", sc, fr[sc]
+        for (k = 1; k <= 3; k++) printf " %6.3f", n[sc, k] ? sqrt(s2[sc, k] / n[sc, k]) : 99
+        printf " "
+        for (k = 1; k <= 3; k++) printf " %6.1f", nv[sc, k] ? 100 * vv[sc, k] / nv[sc, k] : 100
+        printf "  %6.2f ", 100 * wrong[sc] / fr[sc]
+        for (k = 1; k <= 3; k++) printf " %6s", nz[sc, k] ? sprintf("%.2f", sqrt(z2[sc, k] / nz[sc, k])) : "-"
+        printf "\n"
+      }
+    }' "$1"
+}
+
+echo "kip-digitize on the bench scenes (tests/scenes; t_ tuning and calibration, h_ held out), $N seeds each:"
+printf '  %-13s %5s %6s %6s %6s  %6s %6s %6s  %6s  %6s %6s %6s\n' scene frames \
+  rms_ph rms_th rms_ps val_ph val_th val_ps wrong zsd_ph zsd_th zsd_ps
+: >"$T/frames"
+: >"$T/times"
+for sc in $scenes; do
+  f=tests/scenes/$sc.ini
+  [ -f "$f" ] || { echo "  $sc: no $f"; continue; }
+  seed0=$(sed -n 's/^seed = \([0-9]*\).*/\1/p' "$f")
+  i=0
+  : >"$T/one"
+  while [ $i -lt "$N" ]; do
+    seed=$((seed0 + 1000 * i))
+    take=$sc.s$seed
+    i=$((i + 1))
+    if ! "$S" data/kipup.sto --scene "$f" --seed $seed --visibility \
+      -o "$T/$take.avi" 2>"$T/err"; then
+      echo "  $take: kip-synth: $(cat "$T/err")"
+      continue
+    fi
+    if ! "$I" "$T/$take.avi" --strobe-hz 13.44 -o "$T/$take.json" 2>"$T/err"; then
+      echo "  $take: kip-ingest: $(cat "$T/err")"
+    elif "$D" "$T/$take.json" -o "$T/$take.sto" 2>"$T/err"; then
+      frames "$T/$take.sto" "$T/$take.truth.sto" "$take"
+      grep "^$take	" "$T/frames" >>"$T/one"
+      [ -n "$KEEP" ] && cp "$T/$take.sto" "$T/$take.truth.sto" "$KEEP/"
+    else
+      echo "  $take: kip-digitize: $(cat "$T/err")"
+    fi
+    rm -f "$T/$take.avi"
+  done
+  [ -s "$T/one" ] && table "$T/one"
+done
+echo "  all t_ scenes:"
+pool() { awk -F'\t' -v p="$1" -v OFS='\t' 'index($1, p) == 1 { $2 = $1 "/" $2; $1 = p "all.s0"; print }' "$T/frames"; }
+pool t_ >"$T/pool"
+[ -s "$T/pool" ] && table "$T/pool"
+echo "  all h_ scenes:"
+pool h_ >"$T/pool"
+[ -s "$T/pool" ] && table "$T/pool"
+[ -n "$KEEP" ] && cp "$T/frames" "$KEEP/frames.tsv"
+exit 0
