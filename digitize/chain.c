@@ -34,11 +34,22 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { SCAN_BINS = 720, MAX_CAND = 5 };
+enum { SCAN_BINS = 360, MAX_CAND = 5 };
 
+/* Tuning knobs, read once (to be fixed in the code). */
 static double envd(const char *n, double d) {
+  enum { NK = 16 };
+  static const char *names[NK];
+  static double vals[NK];
+  static int nk;
+  for (int i = 0; i < nk; i++)
+    if (names[i] == n)
+      return vals[i];
   const char *v = getenv(n);
-  return v ? atof(v) : d;
+  double x = v ? atof(v) : d;
+  if (nk < NK)
+    names[nk] = n, vals[nk++] = x;
+  return x;
 }
 
 /* ---- geometry of one link's window ----------------------------------- */
@@ -93,7 +104,48 @@ typedef struct fit_work {
   char *use;
   double *tmp;
   int cap;
+  dig_px *sub; /* the pixels near the window being fitted */
+  int sub_cap;
 } fit_work;
+
+static int work_sub(fit_work *fw, int n) {
+  if (n <= fw->sub_cap)
+    return KIP_OK;
+  dig_px *p = realloc(fw->sub, sizeof *p * (size_t)n);
+  if (!p)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  fw->sub = p;
+  fw->sub_cap = n;
+  return KIP_OK;
+}
+
+/* The k-th smallest of v[0..n) (v is reordered): Hoare's selection, in
+ * place of a sort for a median or a quartile. */
+static double kth(double *v, int n, int k) {
+  int lo = 0, hi = n - 1;
+  while (lo < hi) {
+    double pivot = v[(lo + hi) / 2];
+    int i = lo, j = hi;
+    while (i <= j) {
+      while (v[i] < pivot)
+        i++;
+      while (v[j] > pivot)
+        j--;
+      if (i <= j) {
+        double t = v[i];
+        v[i] = v[j], v[j] = t;
+        i++, j--;
+      }
+    }
+    if (k <= j)
+      hi = j;
+    else if (k >= i)
+      lo = i;
+    else
+      break;
+  }
+  return v[k];
+}
 
 static int work_bins(fit_work *fw, int n) {
   if (n <= fw->cap)
@@ -111,11 +163,6 @@ static int work_bins(fit_work *fw, int n) {
     return kip_error(KIP_ESYSTEM, "out of memory");
   fw->cap = n;
   return KIP_OK;
-}
-
-static int cmp_double(const void *x, const void *y) {
-  double a = *(const double *)x, b = *(const double *)y;
-  return (a > b) - (a < b);
 }
 
 /* The pixels of window w (every other active window in others[0..no)
@@ -174,15 +221,16 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
    * level, or before that is known this frame's upper quartile */
   double wref = o->wref;
   double *tmp = fw->tmp;
-  if (!(wref > 0)) {
+  double own = envd("DIG_OWN", 0.5);
+  if (!(wref > 0) || own > 0) {
     int nt = 0;
     for (int k = 0; k < nb; k++)
       if (!b[k].contested && b[k].w > 0)
         tmp[nt++] = b[k].w;
     if (nt == 0)
       return 0;
-    qsort(tmp, (size_t)nt, sizeof *tmp, cmp_double);
-    wref = tmp[(3 * nt) / 4];
+    double q = kth(tmp, nt, (3 * nt) / 4);
+    wref = own > 0 && wref > 0 ? fmax(q, own * wref) : q;
   }
   f->ncont = f->npart = f->nrej = 0;
   f->nbins = nb;
@@ -206,7 +254,8 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
       f->npart++;
       continue;
     }
-    if (final && o->lat > 0 && sd > 1.5 * o->wide + 0.5) {
+    if (final && o->lat > 0 &&
+        sd > envd("DIG_WIDEF", 1.5) * o->wide + envd("DIG_WIDEA", 0.5)) {
       f->nrej++;
       continue; /* something beside the tape in it */
     }
@@ -244,8 +293,7 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
         ss += b[k].w * r * r;
       }
     sig2 = ss / W * m / fmax(1, m - 2);
-    qsort(tmp, (size_t)nr, sizeof *tmp, cmp_double);
-    double scale = 1.4826 * tmp[nr / 2];
+    double scale = 1.4826 * kth(tmp, nr, nr / 2);
     double cut = fmax(3.5 * scale, 0.35);
     int dropped = 0;
     for (int k = 0; k < nb; k++)
@@ -408,6 +456,61 @@ static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
   L->cy += bd * ny;
 }
 
+/* The pixels of px[0..n) within band of the line L and between anchor
+ * coordinates lo and hi, into out (which may be px). */
+static int near_line(const dig_px *px, int n, const dig_line *L, double ax,
+                     double ay, double lo, double hi, double band,
+                     dig_px *out) {
+  double nx = -L->uy, ny = L->ux;
+  double t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    double x = px[i].x + 0.5 - L->cx, y = px[i].y + 0.5 - L->cy;
+    if (fabs(nx * x + ny * y) > band)
+      continue;
+    double s = L->ux * x + L->uy * y + t0;
+    if (s < lo || s > hi)
+      continue;
+    out[m++] = px[i];
+  }
+  return m;
+}
+
+/* Distance from point p to the segment a-b. */
+static double seg_dist(double px, double py, double ax, double ay, double bx,
+                       double by) {
+  double dx = bx - ax, dy = by - ay, l2 = dx * dx + dy * dy;
+  double t = l2 > 0 ? ((px - ax) * dx + (py - ay) * dy) / l2 : 0;
+  t = t < 0 ? 0 : t > 1 ? 1 : t;
+  return hypot(px - ax - t * dx, py - ay - t * dy);
+}
+
+/* Can window w come within band of the segment of line L between anchor
+ * coordinates lo and hi?  (Segments that do not cross are nearest at an
+ * end of one of them.) */
+static int may_touch(const window *w, const dig_line *L, double ax, double ay,
+                     double lo, double hi, double band) {
+  double t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
+  double p0x = L->cx + (lo - t0) * L->ux, p0y = L->cy + (lo - t0) * L->uy;
+  double p1x = L->cx + (hi - t0) * L->ux, p1y = L->cy + (hi - t0) * L->uy;
+  double q0x = w->L.cx + (w->lo - w->t0) * w->L.ux,
+         q0y = w->L.cy + (w->lo - w->t0) * w->L.uy;
+  double q1x = w->L.cx + (w->hi - w->t0) * w->L.ux,
+         q1y = w->L.cy + (w->hi - w->t0) * w->L.uy;
+  /* do they cross? */
+  double d1 = (p1x - p0x) * (q0y - p0y) - (p1y - p0y) * (q0x - p0x);
+  double d2 = (p1x - p0x) * (q1y - p0y) - (p1y - p0y) * (q1x - p0x);
+  double d3 = (q1x - q0x) * (p0y - q0y) - (q1y - q0y) * (p0x - q0x);
+  double d4 = (q1x - q0x) * (p1y - q0y) - (q1y - q0y) * (p1x - q0x);
+  if (d1 * d2 <= 0 && d3 * d4 <= 0)
+    return 1;
+  double d = fmin(fmin(seg_dist(p0x, p0y, q0x, q0y, q1x, q1y),
+                       seg_dist(p1x, p1y, q0x, q0y, q1x, q1y)),
+                  fmin(seg_dist(q0x, q0y, p0x, p0y, p1x, p1y),
+                       seg_dist(q1x, q1y, p0x, p0y, p1x, p1y)));
+  return d <= band + w->half + 2;
+}
+
 /* Fit link k from the line L0 (its window's ends from the geometry),
  * with the other windows contesting.  The first steps use every
  * cross-section that has weight in a doubled window (the start may be a
@@ -416,7 +519,7 @@ static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
 static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
                     const dig_geom *G, int k, const dig_line *L0, double ax,
                     double ay, const window *others, int no, double wref,
-                    double smear, dig_link_fit *f) {
+                    double smear, int from_fit, dig_link_fit *f) {
   double margin = 0.5 * G->width[k] + 2;
   double lo = G->e0[k] - margin, hi = G->e1[k] + margin;
   int nb = (int)ceil(hi - lo);
@@ -425,13 +528,31 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
   if (work_bins(fw, nb))
     return -1;
   dig_line L = *L0;
-  capture(px, n, weak, &L, ax, ay, lo, hi,
-          G->tol_joint[k] + half_width(G, k, smear));
+  /* the pixels the window can reach: a band about the start, as wide as
+   * the capture needs, then about the captured line as the steps need */
+  double cband = from_fit ? 0 : G->tol_joint[k] + half_width(G, k, smear);
+  double band = 1.25 * half_width(G, k, smear) + 1.5 + 2 + 0.03 * fabs(hi);
+  if (work_sub(fw, n))
+    return -1;
+  n = near_line(px, n, &L, ax, ay, lo - 2, hi + 2, cband + band, fw->sub);
+  px = fw->sub;
+  if (!from_fit) {
+    capture(px, n, weak, &L, ax, ay, lo, hi, cband);
+    n = near_line(px, n, &L, ax, ay, lo - 2, hi + 2, band, fw->sub);
+  }
+  /* the other windows that can reach this one at all */
+  window near[DIG_NLINKS];
+  int nn = 0;
+  for (int o = 0; o < no; o++)
+    if (others[o].active && may_touch(&others[o], &L, ax, ay, lo, hi, band))
+      near[nn++] = others[o];
+  others = near;
+  no = nn;
   fit_opts o = {wref, G->lat[k], G->lat[k], envd("DIG_WFRAC", 0.6)};
   int m = 0;
   memset(f, 0, sizeof *f);
-  for (int it = 0; it < 7; it++) {
-    int final = it >= 3;
+  for (int it = from_fit ? 2 : 0; it < 5; it++) {
+    int final = it >= 2;
     window w;
     double half = half_width(G, k, smear);
     window_set(&w, &L, ax, ay, lo, hi, final ? half : 1.25 * half);
@@ -454,8 +575,11 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
     double dd = fabs(-L.uy * (g.line.cx - L.cx) + L.ux * (g.line.cy - L.cy));
     *f = g;
     L = g.line;
-    if (final && da < 1e-6 && dd < 1e-3)
-      break;
+    if (da < 1e-4 && dd < 0.02) {
+      if (final)
+        break;
+      it = 1; /* settled already: the whole cross-sections next */
+    }
   }
   f->line = L;
   f->joint_dev = joint_dev(G, k, ax, ay, &L);
@@ -482,9 +606,9 @@ static double fast_atan2(double y, double x) {
  * offset carry the most tape weight within the link's reach, outside the
  * windows of the links already placed: at most MAX_CAND, strongest
  * first. */
-static int scan(const dig_px *px, int n, float weak, const dig_geom *G, int k,
-                double ax, double ay, const window *placed, int np,
-                double *cand) {
+static int scan(const dig_px *px, int n, float weak, float strong,
+                const dig_geom *G, int k, double ax, double ay,
+                const window *placed, int np, double *cand) {
   double hist[SCAN_BINS], sm[SCAN_BINS];
   memset(hist, 0, sizeof hist);
   double o = link_offset(G, k);
@@ -492,6 +616,8 @@ static int scan(const dig_px *px, int n, float weak, const dig_geom *G, int k,
   double lo = fmax(0, G->e0[k] - margin), hi = G->e1[k] + margin;
   double r2lo = lo * lo + o * o, r2hi = hi * hi + o * o;
   for (int i = 0; i < n; i++) {
+    if (px[i].v < strong)
+      continue; /* the ridges' cores are enough to find them */
     double x = px[i].x + 0.5, y = px[i].y + 0.5;
     double qx = x - ax, qy = y - ay, r2 = qx * qx + qy * qy;
     if (r2 < r2lo || r2 > r2hi || r2 <= o * o)
@@ -515,13 +641,15 @@ static int scan(const dig_px *px, int n, float weak, const dig_geom *G, int k,
       b += SCAN_BINS;
     hist[b] += (px[i].v - weak) * r; /* far pixels point more sharply */
   }
-  /* smooth over about two degrees */
-  const int hw = 4;
+  /* smooth over about two degrees: a running sum round the circle */
+  const int hw = 2;
+  double run = 0;
+  for (int d = -hw; d <= hw; d++)
+    run += hist[(d + SCAN_BINS) % SCAN_BINS];
   for (int b = 0; b < SCAN_BINS; b++) {
-    double s = 0;
-    for (int d = -hw; d <= hw; d++)
-      s += hist[(b + d + SCAN_BINS) % SCAN_BINS];
-    sm[b] = s;
+    sm[b] = run;
+    run +=
+        hist[(b + hw + 1) % SCAN_BINS] - hist[(b - hw + SCAN_BINS) % SCAN_BINS];
   }
   double top = 0;
   for (int b = 0; b < SCAN_BINS; b++)
@@ -530,9 +658,11 @@ static int scan(const dig_px *px, int n, float weak, const dig_geom *G, int k,
     return 0;
   int nc = 0;
   double val[MAX_CAND];
-  const int nbhd = 12; /* a peak is the highest within six degrees */
+  const int nbhd = 6; /* a peak is the highest within six degrees */
   for (int b = 0; b < SCAN_BINS; b++) {
-    if (sm[b] < 0.15 * top)
+    /* a ridge much weaker than the strongest cannot carry a line as well
+     * supported (place_link's second candidate): not worth a fit */
+    if (sm[b] < 0.5 * top)
       continue;
     int peak = 1;
     for (int d = 1; d <= nbhd && peak; d++)
@@ -574,6 +704,7 @@ void dig_chain_free(dig_chain *c) {
   free(c->fw.bins);
   free(c->fw.use);
   free(c->fw.tmp);
+  free(c->fw.sub);
   free(c);
 }
 
@@ -600,7 +731,7 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
   double ax, ay;
   chain_anchor(G, fits, k, &ax, &ay);
   double cand[MAX_CAND + 1];
-  int nc = scan(px, n, ev->weak, G, k, ax, ay, placed, np, cand);
+  int nc = scan(px, n, ev->weak, ev->strong, G, k, ax, ay, placed, np, cand);
   if (!isnan(pred)) {
     /* the track's own direction first, unless the scan has it */
     int have = 0;
@@ -622,7 +753,7 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
     dig_line L0;
     predicted_line(G, k, ax, ay, cand[i], &L0);
     int m = fit_link(&c->fw, px, n, ev->weak, G, k, &L0, ax, ay, placed, np,
-                     wref_of(G, ev, k), smear, &f);
+                     wref_of(G, ev, k), smear, 0, &f);
     if (m < 0)
       return -1;
     if (getenv("DIGCAND"))
@@ -664,6 +795,17 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
       fabs(remainder(second.angle - best.angle, 2 * M_PI)) > 4 * M_PI / 180)
     fits[k].reason = DIG_AMBIGUOUS;
   return 1;
+}
+
+/* Does window b cross any cross-section of window a (tested every pixel
+ * along a)? */
+static int touches(const window *a, const window *b) {
+  if (!a->active || !b->active)
+    return 0;
+  for (double s = a->lo + 0.5; s < a->hi; s += 1)
+    if (contested(a, s, b))
+      return 1;
+  return 0;
 }
 
 /* The three windows of a placed chain (inactive where a link is not). */
@@ -725,27 +867,30 @@ int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
     window_set(&placed[np++], &fits[k].line, ax, ay, G->e0[k] - margin,
                G->e1[k] + margin, half_width(G, k, smear[k]));
   }
-  /* together: every cross-section another link's window touches is out */
-  for (int round = 0; round < 2; round++) {
-    window w[DIG_NLINKS];
-    windows_of(G, fits, smear, w);
-    for (int k = 0; k < DIG_NLINKS; k++) {
-      if (!w[k].active || fits[k].reason != DIG_OK)
-        continue;
-      window others[DIG_NLINKS - 1];
-      int no = 0;
-      for (int j = 0; j < DIG_NLINKS; j++)
-        if (j != k)
-          others[no++] = w[j];
-      dig_link_fit f;
-      int m =
-          fit_link(&c->fw, px, ev->n, ev->weak, G, k, &fits[k].line, w[k].ax,
-                   w[k].ay, others, no, wref_of(G, ev, k), smear[k], &f);
-      if (m < 0)
-        return KIP_ESYSTEM;
-      f.reason = DIG_OK;
-      fits[k] = f;
-    }
+  /* together: every cross-section another link's window touches is out;
+   * a link placed before a later one's window was known is fitted again
+   * where that window crosses it */
+  window w[DIG_NLINKS];
+  windows_of(G, fits, smear, w);
+  for (int k = 0; k < DIG_NLINKS; k++) {
+    if (!w[k].active || fits[k].reason != DIG_OK)
+      continue;
+    window others[DIG_NLINKS - 1];
+    int no = 0, crossed = 0;
+    for (int j = 0; j < DIG_NLINKS; j++)
+      if (j != k) {
+        others[no++] = w[j];
+        crossed |= j > k && touches(&w[k], &w[j]);
+      }
+    if (!crossed)
+      continue;
+    dig_link_fit f;
+    int m = fit_link(&c->fw, px, ev->n, ev->weak, G, k, &fits[k].line, w[k].ax,
+                     w[k].ay, others, no, wref_of(G, ev, k), smear[k], 1, &f);
+    if (m < 0)
+      return KIP_ESYSTEM;
+    f.reason = DIG_OK;
+    fits[k] = f;
   }
   for (int k = 0; k < DIG_NLINKS; k++) {
     if (fits[k].reason != DIG_OK)

@@ -222,10 +222,10 @@ int dig_assign(dig_frame *fr, int n, const dig_refs *refs, dig_scales *C);
 /* The chain from the strokes' assignment. */
 int dig_geom_from_strokes(const dig_frame *fr, int n, const dig_refs *R,
                           const dig_scales *C, dig_geom *G);
-/* Fit every frame (tracking each link from frame to frame), then learn
- * the chain again from the fits; pool holds the frames' evidence. */
+/* Fit every stride-th frame (tracking each link from frame to frame);
+ * pool holds the frames' evidence.  Then the chain again, from the fits. */
 int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
-                   const dig_refs *R);
+                   const dig_refs *R, int stride);
 int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
                        dig_geom *G);
 /* The angles of every frame from its fits, continuous through the take,

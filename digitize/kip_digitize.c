@@ -18,6 +18,7 @@
 #include "kip_take.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -228,27 +229,133 @@ static int tape_scale(const dargs *a, dig_tapes *tp, dig_tapes_cfg *cfg,
   return KIP_OK;
 }
 
-static int decode_pass(const dargs *a, take_data *d) {
-  kip_take *t = &d->t;
-  kip_vreader *r;
-  int st = kip_vreader_open(d->video, &r);
-  if (st)
-    return st;
+/* ---- the one decoding pass, in two threads --------------------------------
+ * The main thread decodes; a worker finds each frame's tapes as soon as it
+ * is decoded, so that finding them costs no time beside the decoding (on a
+ * machine with a second core).  Frames pass through a small ring of slots,
+ * in order; the results do not depend on the timing. */
+enum { NSLOT = 4 };
+
+typedef struct frame_slot {
+  kip_frame f;
+  int j, full;
+} frame_slot;
+
+typedef struct frame_pipe {
+  pthread_mutex_t mu;
+  pthread_cond_t cv;
+  frame_slot slot[NSLOT];
+  int put, get; /* frames handed over, frames taken */
+  int done;     /* the decoder has no more */
+  int stop;     /* either side failed */
+  int st;       /* the worker's status */
+  const dargs *a;
+  take_data *d;
   dig_tapes tp;
-  memset(&tp, 0, sizeof tp);
-  if (!a->decode_only)
-    st = dig_tapes_init(&tp, t->width, t->height);
-  dig_tapes_cfg cfg = {
-      a->tophat ? a->tophat : 5, 0.3, 12, 6, 3.0, 1.5, {0, 0, 0, 0}};
-  d->tophat = cfg.tophat;
-  d->width = NAN;
-  if (t->roi_in_take)
-    memcpy(cfg.mask_roi, t->strobe_roi, sizeof cfg.mask_roi);
-  kip_frame f = {0, 0, NULL};
-  int j = 0, next_still = 0;
-  for (; !st; j++) {
+  dig_tapes_cfg cfg;
+  int next_still;
+} frame_pipe;
+
+/* What the worker does with frame j. */
+static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
+  const dargs *a = p->a;
+  take_data *d = p->d;
+  const kip_take *t = &d->t;
+  dig_frame *fr = &d->fr[j];
+  fr->segs = d->segs + (size_t)j * MAX_SEGS;
+  int st = KIP_OK;
+  if (j < 10)
+    st = tape_scale(a, &p->tp, &p->cfg, f, d);
+  if (!st)
+    st = dig_tapes_find(&p->tp, &p->cfg, f, fr->segs, MAX_SEGS, &fr->nseg,
+                        &fr->ev, &d->pool, &d->pool_n, &d->pool_cap);
+  if (!st && j == p->next_still && d->nstill < MEDIAN_FRAMES) {
+    d->still[d->nstill] = calloc(1, sizeof(kip_frame));
+    st = d->still[d->nstill] ? keep_copy(f, d->still[d->nstill])
+                             : kip_error(KIP_ESYSTEM, "out of memory");
+    d->nstill++;
+    p->next_still =
+        (int)((long)d->nstill * (t->frames - 1) / (MEDIAN_FRAMES - 1));
+    if (p->next_still <= j)
+      p->next_still = j + 1;
+  }
+  if (!st && (a->overlay || a->overlay_png) && j % a->every == 0) {
+    d->pages[d->npages].frame = j;
+    st = keep_copy(f, &d->pages[d->npages].img);
+    if (!st)
+      d->npages++;
+  }
+  return st;
+}
+
+static void *worker(void *arg) {
+  frame_pipe *p = arg;
+  for (;;) {
+    pthread_mutex_lock(&p->mu);
+    frame_slot *s = &p->slot[p->get % NSLOT];
+    while (!s->full && !p->done && !p->stop)
+      pthread_cond_wait(&p->cv, &p->mu);
+    int go = s->full && !p->stop;
+    pthread_mutex_unlock(&p->mu);
+    if (!go)
+      break;
+    int st = use_frame(p, &s->f, s->j);
+    pthread_mutex_lock(&p->mu);
+    s->full = 0;
+    p->get++;
+    if (st) {
+      p->st = st;
+      p->stop = 1;
+    }
+    pthread_cond_broadcast(&p->cv);
+    pthread_mutex_unlock(&p->mu);
+  }
+  return NULL;
+}
+
+/* The decoder's side: the next free slot (NULL once the worker failed). */
+static frame_slot *free_slot(frame_pipe *p) {
+  pthread_mutex_lock(&p->mu);
+  frame_slot *s = &p->slot[p->put % NSLOT];
+  while (s->full && !p->stop)
+    pthread_cond_wait(&p->cv, &p->mu);
+  if (p->stop)
+    s = NULL;
+  pthread_mutex_unlock(&p->mu);
+  return s;
+}
+
+static void hand_over(frame_pipe *p, frame_slot *s, int j) {
+  pthread_mutex_lock(&p->mu);
+  s->j = j;
+  s->full = 1;
+  p->put++;
+  pthread_cond_broadcast(&p->cv);
+  pthread_mutex_unlock(&p->mu);
+}
+
+static void finish(frame_pipe *p, int failed) {
+  pthread_mutex_lock(&p->mu);
+  p->done = 1;
+  if (failed)
+    p->stop = 1;
+  pthread_cond_broadcast(&p->cv);
+  pthread_mutex_unlock(&p->mu);
+}
+
+/* Decode every frame into the pipe (or, for --decode-only, nowhere). */
+static int decode_frames(const dargs *a, take_data *d, kip_vreader *r,
+                         frame_pipe *p) {
+  const kip_take *t = &d->t;
+  kip_frame scratch = {0, 0, NULL};
+  int j = 0, st = KIP_OK;
+  for (;; j++) {
+    frame_slot *s = p ? free_slot(p) : NULL;
+    if (p && !s)
+      break; /* the worker failed: its status says why */
+    kip_frame *f = s ? &s->f : &scratch;
     int got;
-    st = kip_vreader_next(r, &f, &got);
+    st = kip_vreader_next(r, f, &got);
     if (st || !got)
       break;
     if (j >= t->frames) {
@@ -256,44 +363,68 @@ static int decode_pass(const dargs *a, take_data *d) {
                      d->video, t->frames);
       break;
     }
-    if (f.w != t->width || f.h != t->height) {
+    if (f->w != t->width || f->h != t->height) {
       st = kip_error(KIP_EINPUT, "%s: frame %d is %dx%d, the manifest %dx%d",
-                     d->video, j, f.w, f.h, t->width, t->height);
+                     d->video, j, f->w, f->h, t->width, t->height);
       break;
     }
-    if (a->decode_only)
-      continue;
-    dig_frame *fr = &d->fr[j];
-    fr->segs = d->segs + (size_t)j * MAX_SEGS;
-    if (j < 10)
-      st = tape_scale(a, &tp, &cfg, &f, d);
-    if (!st)
-      st = dig_tapes_find(&tp, &cfg, &f, fr->segs, MAX_SEGS, &fr->nseg, &fr->ev,
-                          &d->pool, &d->pool_n, &d->pool_cap);
-    if (!st && j == next_still && d->nstill < MEDIAN_FRAMES) {
-      d->still[d->nstill] = calloc(1, sizeof(kip_frame));
-      st = d->still[d->nstill] ? keep_copy(&f, d->still[d->nstill])
-                               : kip_error(KIP_ESYSTEM, "out of memory");
-      d->nstill++;
-      next_still =
-          (int)((long)d->nstill * (t->frames - 1) / (MEDIAN_FRAMES - 1));
-      if (next_still <= j)
-        next_still = j + 1;
-    }
-    if (!st && (a->overlay || a->overlay_png) && j % a->every == 0) {
-      d->pages[d->npages].frame = j;
-      st = keep_copy(&f, &d->pages[d->npages].img);
-      if (!st)
-        d->npages++;
-    }
+    if (s)
+      hand_over(p, s, j);
     if (j % 100 == 0)
       kip_progress(PROG ": frame %d of %d", j, t->frames);
   }
-  if (!st && j != t->frames)
+  if (!st && !(p && p->stop) && j != t->frames)
     st = kip_error(KIP_EINPUT, "%s: %d frames, the manifest says %d", d->video,
                    j, t->frames);
-  kip_frame_free(&f);
-  dig_tapes_free(&tp);
+  kip_frame_free(&scratch);
+  (void)a;
+  return st;
+}
+
+static int decode_pass(const dargs *a, take_data *d) {
+  kip_take *t = &d->t;
+  kip_vreader *r;
+  int st = kip_vreader_open(d->video, &r);
+  if (st)
+    return st;
+  d->tophat = a->tophat ? a->tophat : 5;
+  d->width = NAN;
+  if (a->decode_only) {
+    st = decode_frames(a, d, r, NULL);
+    kip_vreader_close(r);
+    return st;
+  }
+  frame_pipe p;
+  memset(&p, 0, sizeof p);
+  p.a = a;
+  p.d = d;
+  p.cfg = (dig_tapes_cfg){d->tophat, 0.3, 12, 6, 3.0, 1.5, {0, 0, 0, 0}};
+  if (t->roi_in_take)
+    memcpy(p.cfg.mask_roi, t->strobe_roi, sizeof p.cfg.mask_roi);
+  st = dig_tapes_init(&p.tp, t->width, t->height);
+  pthread_t th;
+  int started = 0;
+  if (!st) {
+    pthread_mutex_init(&p.mu, NULL);
+    pthread_cond_init(&p.cv, NULL);
+    if (pthread_create(&th, NULL, worker, &p) != 0)
+      st = kip_error(KIP_ESYSTEM, "cannot start a thread");
+    else
+      started = 1;
+  }
+  if (!st)
+    st = decode_frames(a, d, r, &p);
+  if (started) {
+    finish(&p, st != KIP_OK);
+    pthread_join(th, NULL);
+    pthread_mutex_destroy(&p.mu);
+    pthread_cond_destroy(&p.cv);
+    if (!st)
+      st = p.st; /* the worker's failure, recorded by kip_error */
+  }
+  for (int i = 0; i < NSLOT; i++)
+    kip_frame_free(&p.slot[i].f);
+  dig_tapes_free(&p.tp);
   kip_vreader_close(r);
   return st;
 }
@@ -515,12 +646,13 @@ static int measure_take(const dargs *a, take_data *d, const dig_refs *R,
   int st = dig_assign(d->fr, n, R, &C);
   if (!st)
     st = dig_geom_from_strokes(d->fr, n, R, &C, G);
+  /* a quarter of the frames are plenty to learn the chain from */
   if (!st)
-    st = dig_chain_pass(d->fr, n, d->pool, G, R);
+    st = dig_chain_pass(d->fr, n, d->pool, G, R, 4);
   if (!st)
     st = dig_geom_from_fits(d->fr, n, R, G);
   if (!st)
-    st = dig_chain_pass(d->fr, n, d->pool, G, R);
+    st = dig_chain_pass(d->fr, n, d->pool, G, R, 1);
   if (st)
     return with_file(st, d->video);
   dig_angles(d->fr, n, R);

@@ -106,10 +106,11 @@ typedef struct track {
 
 /* Where the link should point in frame j; NaN when the track is too old
  * to say (then the scan alone finds it again). */
-static double predict(const track *t, int j) {
-  if (t->n == 0 || j - t->j[1] > 3)
+static double predict(const track *t, int j, int stride) {
+  int gap = 3 * stride;
+  if (t->n == 0 || j - t->j[1] > gap)
     return NAN;
-  if (t->n == 1 || t->j[1] - t->j[0] > 3)
+  if (t->n == 1 || t->j[1] - t->j[0] > gap)
     return t->a[1];
   double rate = (t->a[1] - t->a[0]) / (t->j[1] - t->j[0]);
   return t->a[1] + rate * (j - t->j[1]);
@@ -117,8 +118,8 @@ static double predict(const track *t, int j) {
 
 /* How far the far end moves across the tape while the shutter is open:
  * from its motion between the last two frames. */
-static double smear(const track *t, int j, double shutter) {
-  if (t->n < 2 || j - t->j[1] > 2 || t->j[1] - t->j[0] > 2)
+static double smear(const track *t, int j, double shutter, int stride) {
+  if (t->n < 2 || j - t->j[1] > 2 * stride || t->j[1] - t->j[0] > 2 * stride)
     return 0;
   double d = hypot(t->fx[1] - t->fx[0], t->fy[1] - t->fy[0]);
   return shutter * d / (t->j[1] - t->j[0]);
@@ -138,7 +139,7 @@ static void track_add(track *t, double a, double fx, double fy, int j) {
 }
 
 int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
-                   const dig_refs *R) {
+                   const dig_refs *R, int stride) {
   dig_chain *c;
   int st = dig_chain_new(&c);
   if (st)
@@ -147,6 +148,14 @@ int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
   memset(tr, 0, sizeof tr);
   for (int j = 0; j < n && !st; j++) {
     dig_frame *f = &fr[j];
+    if (j % stride) {
+      /* not fitted in this pass (a learning pass fits every stride-th) */
+      for (int k = 0; k < DIG_NLINKS; k++) {
+        memset(&f->fit[k], 0, sizeof f->fit[k]);
+        f->fit[k].reason = DIG_DEPENDS;
+      }
+      continue;
+    }
     if (f->flagged) {
       for (int k = 0; k < DIG_NLINKS; k++) {
         memset(&f->fit[k], 0, sizeof f->fit[k]);
@@ -156,8 +165,8 @@ int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
     }
     double pred[DIG_NLINKS], sm[DIG_NLINKS];
     for (int k = 0; k < DIG_NLINKS; k++) {
-      pred[k] = predict(&tr[k], j);
-      sm[k] = smear(&tr[k], j, R->shutter);
+      pred[k] = predict(&tr[k], j, stride);
+      sm[k] = smear(&tr[k], j, R->shutter, stride);
     }
     st = dig_chain_frame(c, pool + f->ev.px, &f->ev, G, pred, sm, f->fit);
     if (getenv("DIGDBG"))

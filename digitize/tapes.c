@@ -110,13 +110,14 @@ void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out) {
 static void levels(const dig_tapes *t, double *level, double *m50,
                    double *m90) {
   int hist[256] = {0}, total = 0;
-  for (int y = 0; y < t->h; y += 2) {
+  /* every fourth row, every other column: the quantiles need no more */
+  for (int y = 0; y < t->h; y += 4) {
     const unsigned char *row = t->th + (size_t)y * t->w;
-    for (int x = 0; x < t->w; x++)
+    for (int x = 0; x < t->w; x += 2)
       hist[row[x]]++;
-    total += t->w;
+    total += (t->w + 1) / 2;
   }
-  int want = total / 2000 + 5, sum = 0, v;
+  int want = total / 2000 + 3, sum = 0, v;
   for (v = 255; v > 0; v--) {
     sum += hist[v];
     if (sum >= want)
@@ -192,14 +193,19 @@ static int candidates(dig_tapes *t, unsigned char weak, unsigned char strong,
     const unsigned char *row = t->th + (size_t)y * t->w;
     if (!row_any(row, t->w, weak))
       continue;
-    for (int x = 0; x < t->w; x++) {
-      if (row[x] < weak)
+    for (int x0 = 0; x0 < t->w; x0 += 32) {
+      int x1 = x0 + 32 < t->w ? x0 + 32 : t->w;
+      if (x1 - x0 == 32 && !row_any(row + x0, 32, weak))
         continue;
-      if (*n >= t->cap && grow(t, *n + 1))
-        return KIP_ESYSTEM;
-      t->cand[(*n)++] = (dig_px){(uint16_t)x, (uint16_t)y, row[x]};
-      if (row[x] >= strong)
-        t->mask[(size_t)y * t->w + x] = 1;
+      for (int x = x0; x < x1; x++) {
+        if (row[x] < weak)
+          continue;
+        if (*n >= t->cap && grow(t, *n + 1))
+          return KIP_ESYSTEM;
+        t->cand[(*n)++] = (dig_px){(uint16_t)x, (uint16_t)y, row[x]};
+        if (row[x] >= strong)
+          t->mask[(size_t)y * t->w + x] = 1;
+      }
     }
   }
   return KIP_OK;
@@ -416,6 +422,7 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
   int st = kip_video_tophat(f, cfg->tophat, t->th);
   if (st)
     return st;
+
   mask_roi(t, cfg->mask_roi);
   double level, m50, m90;
   levels(t, &level, &m50, &m90);
@@ -553,7 +560,7 @@ int dig_tape_scale(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
     if (isnan(wi))
       break;
     w = wi;
-    int next = odd_at_least(2 * w + 1.5, 5, 99);
+    int next = odd_at_least(2 * w, 5, 99);
     if (next == kk)
       break;
     kk = next;

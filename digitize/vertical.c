@@ -17,24 +17,38 @@
 
 enum { CANDS = 4 }; /* gradient peaks kept per row */
 
-/* Per-pixel median of n frames (n <= 64); an insertion sort of a handful
- * of bytes beats a general sort here by far. */
+/* Per-pixel median of n frames (n <= 64), LANES pixels at a time: an
+ * odd-even transposition sort of the n values, each compare-exchange done
+ * for all the lanes at once (min and max of byte arrays, which the
+ * compiler turns into vector instructions). */
+enum { LANES = 64 };
+static void compare_exchange(unsigned char *restrict a,
+                             unsigned char *restrict b) {
+  for (int l = 0; l < LANES; l++) {
+    unsigned char x = a[l], y = b[l];
+    a[l] = x < y ? x : y;
+    b[l] = x < y ? y : x;
+  }
+}
+
 static void median_image(kip_frame *const *frames, int n, float *med, int w,
                          int h) {
-  unsigned char v[64];
+  unsigned char v[64][LANES];
   if (n > 64)
     n = 64;
-  for (size_t i = 0; i < (size_t)w * h; i++) {
+  size_t total = (size_t)w * h;
+  for (size_t i0 = 0; i0 < total; i0 += LANES) {
+    size_t m = total - i0 < LANES ? total - i0 : LANES;
     for (int k = 0; k < n; k++) {
-      unsigned char x = frames[k]->px[i];
-      int p = k;
-      while (p > 0 && v[p - 1] > x) {
-        v[p] = v[p - 1];
-        p--;
-      }
-      v[p] = x;
+      memcpy(v[k], frames[k]->px + i0, m);
+      memset(v[k] + m, 0, LANES - m);
     }
-    med[i] = n % 2 ? v[n / 2] : 0.5f * (v[n / 2 - 1] + v[n / 2]);
+    for (int r = 0; r < n; r++)
+      for (int k = r & 1; k + 1 < n; k += 2)
+        compare_exchange(v[k], v[k + 1]);
+    for (size_t l = 0; l < m; l++)
+      med[i0 + l] =
+          n % 2 ? v[n / 2][l] : 0.5f * (v[n / 2 - 1][l] + v[n / 2][l]);
   }
 }
 
