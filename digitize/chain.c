@@ -30,27 +30,32 @@
 #include "kip_error.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 enum { SCAN_BINS = 360, MAX_CAND = 5 };
 
-/* Tuning knobs, read once (to be fixed in the code). */
-static double envd(const char *n, double d) {
-  enum { NK = 16 };
-  static const char *names[NK];
-  static double vals[NK];
-  static int nk;
-  for (int i = 0; i < nk; i++)
-    if (names[i] == n)
-      return vals[i];
-  const char *v = getenv(n);
-  double x = v ? atof(v) : d;
-  if (nk < NK)
-    names[nk] = n, vals[nk++] = x;
-  return x;
-}
+/* The fit's thresholds, tuned on the tuning scenes (tests/scenes/t_*):
+ * every one is a fraction of the tape's own measure or a pixel or two. */
+/* A whole cross-section carries at least this share of the reference
+ * weight ... */
+static const double WHOLE = 0.6;
+/* ... the reference being this frame's own upper quartile, but no less
+ * than this share of the take's usual weight (at this frame's level) */
+static const double OWN_SHARE = 0.5;
+/* another tape's edge: more than this share of a cross-section's weight
+ * within FLANK_PX beside its window */
+static const double FLANK_PX = 1.5, FLANK_SHARE = 0.2;
+/* cut along its length: narrower than NARROW of the take's usual spread
+ * (GRID_NARROW along the pixel grid, which alone makes a tape lying along
+ * it look narrower: fewer pixels share its edges) */
+static const double NARROW = 0.8, GRID_NARROW = 0.6;
+/* something beside it: wider than WIDE_F x the usual spread + WIDE_PX */
+static const double WIDE_F = 1.5, WIDE_PX = 0.5;
+/* the window: half the tape's width and this margin each side */
+static const double HALF_MARGIN = 0.5;
+/* too short: fewer whole cross-sections than this share of the tape */
+static const double MIN_LEN = 0.35;
 
 /* ---- geometry of one link's window ----------------------------------- */
 typedef struct window {
@@ -94,7 +99,8 @@ static int contested(const window *a, double s, const window *b) {
 /* ---- the fit of one link ---------------------------------------------- */
 typedef struct bin {
   double w, wd, wdd, ws;
-  double wf; /* weight just beside the window: another tape's edge */
+  double d1, d2; /* unweighted sums of d and d^2: the noise's lever */
+  double wf;     /* weight just beside the window: another tape's edge */
   int n;
   int contested;
 } bin;
@@ -201,6 +207,8 @@ static void bin_pixels(const dig_px *px, int n, float weak, const window *w,
     q->wd += v * d;
     q->wdd += v * d * d;
     q->ws += v * s;
+    q->d1 += d;
+    q->d2 += d * d;
     q->n++;
   }
 }
@@ -221,7 +229,7 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
    * level, or before that is known this frame's upper quartile */
   double wref = o->wref;
   double *tmp = fw->tmp;
-  double own = envd("DIG_OWN", 0.5);
+  double own = OWN_SHARE;
   if (!(wref > 0) || own > 0) {
     int nt = 0;
     for (int k = 0; k < nb; k++)
@@ -232,6 +240,9 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
     double q = kth(tmp, nt, (3 * nt) / 4);
     wref = own > 0 && wref > 0 ? fmax(q, own * wref) : q;
   }
+  /* within ten degrees of a pixel axis the grid narrows a tape */
+  double s2 = fabs(2 * w->L.ux * w->L.uy);
+  double narrow = o->lat * (s2 < sin(20 * M_PI / 180) ? GRID_NARROW : NARROW);
   f->ncont = f->npart = f->nrej = 0;
   f->nbins = nb;
   char *use = fw->use;
@@ -241,21 +252,18 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
     if (b[k].w <= 0)
       continue;
     /* another tape's edge beside it, or a window crossing it */
-    if (b[k].contested ||
-        (final && b[k].wf > envd("DIG_FLANKR", 0.2) * b[k].w)) {
+    if (b[k].contested || (final && b[k].wf > FLANK_SHARE * b[k].w)) {
       f->ncont++;
       continue;
     }
     double mean = b[k].wd / b[k].w;
     double sd = sqrt(fmax(0, b[k].wdd / b[k].w - mean * mean));
     /* too little weight, or too narrow: the tape cut by a limb in front */
-    if (b[k].w < o->wfrac * wref ||
-        (final && o->lat > 0 && sd < envd("DIG_NARROW", 0.8) * o->lat)) {
+    if (b[k].w < o->wfrac * wref || (final && o->lat > 0 && sd < narrow)) {
       f->npart++;
       continue;
     }
-    if (final && o->lat > 0 &&
-        sd > envd("DIG_WIDEF", 1.5) * o->wide + envd("DIG_WIDEA", 0.5)) {
+    if (final && o->lat > 0 && sd > WIDE_F * o->wide + WIDE_PX) {
       f->nrej++;
       continue; /* something beside the tape in it */
     }
@@ -310,6 +318,18 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
     f->nfull = m;
     return m < 0 ? 0 : m;
   }
+  /* the noise's share: a pixel's weight off by one grey level moves its
+   * cross-section's centre by (d - m) / W, so the centre's variance per
+   * unit noise variance is sum (d - m)^2 / W^2, and the slope's the
+   * weighted sum of those over the cross-sections (dig_link_fit.var_noise) */
+  double vn = 0;
+  for (int k = 0; k < nb; k++)
+    if (use[k]) {
+      double t = b[k].ws / b[k].w - w->t0 - tbar, mk = b[k].wd / b[k].w;
+      double lever = b[k].d2 - 2 * mk * b[k].d1 + b[k].n * mk * mk;
+      vn += b[k].w * b[k].w * t * t * lever / (b[k].w * b[k].w);
+    }
+  f->var_noise = vn / (sxx * sxx);
   /* the statistics of what was used */
   double W = 0, L = 0, lo = INFINITY, hi = -INFINITY, acn = 0, acd = 0;
   double prev_r = NAN;
@@ -402,7 +422,7 @@ static double joint_dev(const dig_geom *G, int k, double ax, double ay,
 }
 
 static double half_width(const dig_geom *G, int k, double smear) {
-  return 0.5 * G->width[k] + envd("DIG_HALF", 0.5) + 0.5 * smear;
+  return 0.5 * G->width[k] + HALF_MARGIN + 0.5 * smear;
 }
 
 /* Where across a wide band about the line L the tape lies: the peak of
@@ -548,7 +568,7 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
       near[nn++] = others[o];
   others = near;
   no = nn;
-  fit_opts o = {wref, G->lat[k], G->lat[k], envd("DIG_WFRAC", 0.6)};
+  fit_opts o = {wref, G->lat[k], G->lat[k], WHOLE};
   int m = 0;
   memset(f, 0, sizeof *f);
   for (int it = from_fit ? 2 : 0; it < 5; it++) {
@@ -556,11 +576,7 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
     window w;
     double half = half_width(G, k, smear);
     window_set(&w, &L, ax, ay, lo, hi, final ? half : 1.25 * half);
-    bin_pixels(px, n, weak, &w,
-               final ? envd("DIG_FLANK", 1.5) +
-                           envd("DIG_FLANKW", 0) * G->width[k]
-                     : 0,
-               others, no, fw->bins, nb);
+    bin_pixels(px, n, weak, &w, final ? FLANK_PX : 0, others, no, fw->bins, nb);
     fit_opts oo = o;
     if (!final)
       oo.wfrac = 0.05, oo.lat = 0;
@@ -736,7 +752,7 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
     /* the track's own direction first, unless the scan has it */
     int have = 0;
     for (int i = 0; i < nc; i++)
-      if (fabs(remainder(cand[i] - pred, 2 * M_PI)) < 2 * M_PI / 180)
+      if (fabs(remainder(cand[i] - pred, 2 * M_PI)) < 0.5 * M_PI / 180)
         have = 1;
     if (!have) {
       memmove(cand + 1, cand, sizeof *cand * (size_t)nc);
@@ -756,12 +772,6 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
                      wref_of(G, ev, k), smear, 0, &f);
     if (m < 0)
       return -1;
-    if (getenv("DIGCAND"))
-      fprintf(stderr,
-              "CAND k%d a%.4f pred%.4f m%d nf%d nc%d np%d nr%d jd%.2f tol%.2f "
-              "w%.0f need%.1f\n",
-              k, cand[i], pred, m, f.nfull, f.ncont, f.npart, f.nrej,
-              f.joint_dev, G->tol_joint[k], f.weight, G->nfull[k] * 0.3);
     if (f.ncont > f.nfull)
       contested = 1;
     if (m < 3 || !plausible(G, k, &f))
@@ -813,7 +823,8 @@ static void windows_of(const dig_geom *G, const dig_link_fit *fits,
                        const double *smear, window *w) {
   for (int k = 0; k < DIG_NLINKS; k++) {
     w[k].active = 0;
-    if (fits[k].reason != DIG_OK && fits[k].reason != DIG_AMBIGUOUS)
+    if (fits[k].reason != DIG_OK && fits[k].reason != DIG_AMBIGUOUS &&
+        !dig_usable(&fits[k]))
       continue;
     if (fits[k].nfull < 3)
       continue;
@@ -830,7 +841,10 @@ static int judge(const dig_geom *G, int k, const dig_link_fit *f) {
   double typ = G->nfull[k] > 0 ? G->nfull[k] : 0;
   if (f->nfull < 3)
     return f->ncont > f->npart ? DIG_MERGED : DIG_HIDDEN;
-  if (typ > 0 && f->nfull < 0.4 * typ)
+  /* too little of the tape: against the take's usual, and against the
+   * tape's own length (a blurred take's usual is short itself) */
+  double tlen = G->e1[k] - G->e0[k];
+  if ((typ > 0 && f->nfull < 0.4 * typ) || f->nfull < MIN_LEN * tlen)
     return f->ncont + f->nrej > f->npart ? DIG_MERGED : DIG_HIDDEN;
   double span = f->s_hi - f->s_lo, tspan = G->e1[k] - G->e0[k];
   if (span < 0.35 * tspan)
@@ -847,6 +861,7 @@ static int judge(const dig_geom *G, int k, const dig_link_fit *f) {
 
 int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
                     const dig_geom *G, const double *pred, const double *smear,
+                    const dig_correction *const *manual, double click_sd,
                     dig_link_fit *fits) {
   window placed[DIG_NLINKS];
   int np = 0;
@@ -855,13 +870,19 @@ int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
     fits[k].reason = DIG_DEPENDS;
   }
   for (int k = 0; k < DIG_NLINKS; k++) {
-    int ok = place_link(c, px + 0, ev->n, ev, G, k, pred[k], smear[k], fits,
-                        placed, np);
-    if (ok < 0)
-      return KIP_ESYSTEM;
-    if (!ok || fits[k].reason != DIG_OK)
-      break;
     double ax, ay;
+    if (manual && manual[k]) {
+      chain_anchor(G, fits, k, &ax, &ay);
+      if (!dig_manual_fit(manual[k], ax, ay, click_sd, &fits[k]))
+        break; /* rejected by hand: nothing to hang the rest on */
+    } else {
+      int ok = place_link(c, px, ev->n, ev, G, k, pred[k], smear[k], fits,
+                          placed, np);
+      if (ok < 0)
+        return KIP_ESYSTEM;
+      if (!ok || fits[k].reason != DIG_OK)
+        break;
+    }
     chain_anchor(G, fits, k, &ax, &ay);
     double margin = 0.5 * G->width[k] + 2;
     window_set(&placed[np++], &fits[k].line, ax, ay, G->e0[k] - margin,
@@ -895,9 +916,7 @@ int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
   for (int k = 0; k < DIG_NLINKS; k++) {
     if (fits[k].reason != DIG_OK)
       continue;
-    fits[k].judged = judge(G, k, &fits[k]);
-    if (!getenv("DIGNOJUDGE"))
-      fits[k].reason = fits[k].judged;
+    fits[k].reason = judge(G, k, &fits[k]);
   }
   return KIP_OK;
 }

@@ -46,6 +46,8 @@ typedef struct dig_evidence {
   size_t px;
   int n;
   float weak, strong, level;
+  float noise; /* the top-hat's spread over the wall: 90th percentile minus
+                  median (grey levels) */
 } dig_evidence;
 
 typedef struct dig_tapes {
@@ -141,7 +143,10 @@ typedef struct dig_geom {
 typedef struct dig_link_fit {
   dig_line line;
   double angle;      /* image angle atan2(uy, ux), rad */
-  double var;        /* rad^2: the direction's variance from the fit */
+  double var;        /* rad^2: the direction's variance from the fit's
+                        residuals */
+  double var_noise;  /* rad^2: the same from the pixels' noise alone, per
+                        unit noise (grey level^2) */
   double resid;      /* px: RMS of the cross-sections' centres about it */
   double lat;        /* px: their mean lateral sd */
   double weight;     /* their total weight */
@@ -155,17 +160,55 @@ typedef struct dig_link_fit {
                                            by another tape, partial,
                                            rejected, all */
   int reason;
-  int judged; /* what judge() said (debugging) */
+  int manual;       /* DIG_MANUAL_*: from the corrections file */
+  double manual_sd; /* rad: a hand-digitized line's, from the clicks */
 } dig_link_fit;
+
+enum { DIG_MANUAL_NONE, DIG_MANUAL_VALUE, DIG_MANUAL_REJECTED };
+
+/* A link usable as measured: fitted, or given by hand. */
+static inline int dig_usable(const dig_link_fit *f) {
+  return f->reason == DIG_OK ||
+         (f->reason == DIG_MANUAL && f->manual == DIG_MANUAL_VALUE);
+}
+
+/* ---- corrections.c: tapes digitized by hand --------------------------------
+ */
+typedef struct dig_correction {
+  int frame, link;
+  double x1, y1, x2, y2; /* the tape's ends, px; nan: the fit rejected */
+} dig_correction;
+
+typedef struct dig_corrections {
+  dig_correction *c;
+  int n, cap;
+} dig_corrections;
+
+const char *dig_link_name(int k); /* arm, torso, legs */
+int dig_corrections_read(const char *path, int frames, dig_corrections *C);
+/* The whole file anew, atomically (sorted by frame and link). */
+int dig_corrections_write(const char *path, dig_corrections *C,
+                          const char *take);
+void dig_corrections_free(dig_corrections *C);
+/* Index of frame's link correction, or -1. */
+int dig_corrections_find(const dig_corrections *C, int frame, int link);
+int dig_corrections_set(dig_corrections *C, const dig_correction *c);
+void dig_corrections_remove(dig_corrections *C, int frame, int link);
+/* The link's line from a correction, oriented away from its joint at
+ * (ax, ay); returns 1 with a value, 0 for a rejected fit. */
+int dig_manual_fit(const dig_correction *c, double ax, double ay,
+                   double click_sd, dig_link_fit *f);
 
 typedef struct dig_chain dig_chain;
 int dig_chain_new(dig_chain **c);
 void dig_chain_free(dig_chain *c);
 /* Fit the chain of one frame to its evidence (px: the frame's pixels).
  * pred: each link's predicted image angle (NaN: none); smear: px of blur
- * across each tape's far end.  fits[k].reason says what was found. */
+ * across each tape's far end; manual[k] (NULL: none) a link digitized by
+ * hand, taken as it is.  fits[k].reason says what was found. */
 int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
                     const dig_geom *G, const double *pred, const double *smear,
+                    const dig_correction *const *manual, double click_sd,
                     dig_link_fit *fits);
 
 /* ---- the frames ------------------------------------------------------------
@@ -223,21 +266,30 @@ int dig_assign(dig_frame *fr, int n, const dig_refs *refs, dig_scales *C);
 int dig_geom_from_strokes(const dig_frame *fr, int n, const dig_refs *R,
                           const dig_scales *C, dig_geom *G);
 /* Fit every stride-th frame (tracking each link from frame to frame);
- * pool holds the frames' evidence.  Then the chain again, from the fits. */
+ * pool holds the frames' evidence; the links of C (may be NULL) are taken
+ * as corrected by hand.  Then the chain again, from the fits. */
 int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
-                   const dig_refs *R, int stride);
+                   const dig_refs *R, int stride, const dig_corrections *C,
+                   double click_sd);
 int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
                        dig_geom *G);
+/* Frame j fitted again (after a correction), its track from the frames
+ * before it; then every angle and sd again. */
+int dig_refit_frame(dig_frame *fr, int n, int j, const dig_px *pool,
+                    const dig_geom *G, const dig_refs *R,
+                    const dig_corrections *C, double click_sd);
 /* The angles of every frame from its fits, continuous through the take,
  * with their reasons. */
 void dig_angles(dig_frame *fr, int n, const dig_refs *R);
 
 /* ---- uncert.c: each angle's own sd -----------------------------------------
  */
-/* Each valid link's sd from its fit, its blur and its visibility, and
- * the angles' sd from the links'. */
-void dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
-                     double floor_sd);
+/* Each valid link's sd from its fit, its blur and its visibility (no
+ * less than floor_sd), and the angles' sd from the links'; a link whose
+ * sd exceeds max_sd (rad) is dropped (reason 1) and the angles measured
+ * again.  Returns the number dropped. */
+int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
+                    double floor_sd, double max_sd);
 
 /* ---- overlay.c: the tracking, drawn for a person to check --------------- */
 typedef struct dig_overlay_page {
@@ -248,6 +300,26 @@ typedef struct dig_overlay_page {
 int dig_overlay_write(const char *path, const dig_overlay_page *pages, int n,
                       const dig_frame *fr, const dig_refs *R, const dig_geom *G,
                       double edge_x, int height);
+
+/* ---- review.c: the window for what the digitizer could not measure ----- */
+typedef struct dig_review_ctx {
+  const char *take_path, *corrections_path;
+  dig_frame *fr;
+  int n;
+  const dig_px *pool;
+  const dig_geom *G;
+  const dig_refs *R;
+  dig_corrections *C; /* the corrections so far, saved at every change */
+  double click_sd;
+  const int *flagged; /* the frames to show */
+  int nflagged;
+  const dig_overlay_page *pages; /* their images */
+  int npages;
+  int zoom;  /* 0: to fit */
+  int saved; /* corrections written */
+} dig_review_ctx;
+
+int dig_review(dig_review_ctx *x);
 
 /* ---- calibrate.c: static rods at known angles ---------------------------- */
 typedef struct dig_calib {

@@ -23,33 +23,50 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #define PROG "kip-digitize"
 enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 };
 
 typedef struct dargs {
   const char *take, *out, *overlay, *overlay_png;
-  int every, calibrate, decode_only, have_bar;
+  int every, calibrate, review, decode_only, have_bar;
   double bar[2];
   double rods[32];
   int nrods;
   int tophat;
   double max_jump_deg;
   const char *calibration; /* rods' calibration: the sd's floor */
+  double floor_sd;         /* rad, from it */
+  double max_sd_deg;
+  const char *corrections; /* hand-digitized tapes */
+  double click_sd;         /* px */
+  const char *angles;      /* review: the angles whose flagged frames */
+  int zoom;                /* review: display scale (0: fit the screen) */
 } dargs;
 
 static void usage(FILE *fp) {
   fputs(
       "Usage: " PROG " TAKE.json [-o angles.sto] [options]\n"
       "       " PROG " calibrate TAKE.json --rods DEG,... [-o calib.ini]\n"
+      "       " PROG " review TAKE.json ANGLES.sto [--corrections FILE]\n"
       "       " PROG " --decode-only TAKE.json\n"
       "\n"
-      "Segment the white tapes of every frame of the take (kip-ingest's\n"
-      "manifest), fit their lines, assign them to the links from the bar\n"
-      "outwards, and write phi, theta, psi per frame with quality columns\n"
-      "(tape pixels, line-fit residual in px, reason code; NaN where a link\n"
-      "cannot be measured).  Angles are counterclockwise with image y up,\n"
-      "from the window edge's vertical.\n"
+      "Find the white tapes of every frame of the take (kip-ingest's\n"
+      "manifest) and fit the chain of the three links to their pixels, from\n"
+      "the bar outwards; write phi, theta, psi per frame, each with its own\n"
+      "sd (from the fit, the motion blur and the tape's visibility), quality\n"
+      "columns and a reason code (NaN where a link cannot be measured, never\n"
+      "a guess).  Angles are counterclockwise with image y up, from the\n"
+      "window edge's vertical.\n"
+      "\n"
+      "review opens a window on each frame ANGLES.sto flags (a link hidden,\n"
+      "merged or ambiguous), with the fitted lines drawn: click the two ends\n"
+      "of a tape to digitize it by hand (1, 2, 3 choose the arm, torso or\n"
+      "legs), a accepts the drawn fit, r rejects it, u undoes; n or space,\n"
+      "p: next, previous flagged frame; + and -: zoom; q: quit.  Each\n"
+      "correction is saved at once to the corrections file (default:\n"
+      "ANGLES.sto with .corrections.tsv), which --corrections applies.\n"
       "\n"
       "-o, --out FILE      angles.sto (default angles.sto); calibrate: an INI\n"
       "                    with angle_sd (default: print only)\n"
@@ -60,11 +77,18 @@ static void usage(FILE *fp) {
       "--every N           overlay every N-th frame (default 10)\n"
       "--bar X,Y           the bar in pixels from the top-left (default: the\n"
       "                    common point of the arm lines over the take)\n"
-      "--tophat N          top-hat element, px, odd (default 5: a little\n"
-      "                    wider than a blurred tape, so that a tape near a\n"
-      "                    brighter background keeps its weight)\n"
+      "--tophat N          top-hat element, px, odd (default: twice the\n"
+      "                    tapes' width, measured on the take)\n"
       "--max-jump DEG      refuse a link turning this far from its track in\n"
       "                    one frame (default 35)\n"
+      "--max-sd DEG        leave out a link measured no better than this\n"
+      "                    (its own sd; default 0.5)\n"
+      "--calibration FILE  kip-digitize calibrate's INI: its angle_sd is the\n"
+      "                    floor of every sd\n"
+      "--corrections FILE  tapes digitized by hand (review writes it): those\n"
+      "                    links are measured from the clicks (reason 6)\n"
+      "--click-sd PX       the clicks' precision (default 1 px)\n"
+      "--zoom N            review: display scale 1-8 (default: to fit)\n"
       "--rods DEG,...      calibrate: the rods' known angles from the\n"
       "                    downward vertical\n"
       "--decode-only       only decode the take's frames (for make bench)\n"
@@ -82,6 +106,11 @@ enum {
   OPT_BAR,
   OPT_TOPHAT,
   OPT_MAX_JUMP,
+  OPT_MAX_SD,
+  OPT_CALIBRATION,
+  OPT_CORRECTIONS,
+  OPT_CLICK_SD,
+  OPT_ZOOM,
   OPT_RODS,
   OPT_DECODE_ONLY
 };
@@ -92,6 +121,11 @@ static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--bar", 0, 1, OPT_BAR},
                                       {"--tophat", 0, 1, OPT_TOPHAT},
                                       {"--max-jump", 0, 1, OPT_MAX_JUMP},
+                                      {"--max-sd", 0, 1, OPT_MAX_SD},
+                                      {"--calibration", 0, 1, OPT_CALIBRATION},
+                                      {"--corrections", 0, 1, OPT_CORRECTIONS},
+                                      {"--click-sd", 0, 1, OPT_CLICK_SD},
+                                      {"--zoom", 0, 1, OPT_ZOOM},
                                       {"--rods", 0, 1, OPT_RODS},
                                       {"--decode-only", 0, 0, OPT_DECODE_ONLY},
                                       {NULL, 0, 0, 0}};
@@ -120,6 +154,19 @@ static int parse_bar(const char *o, const char *v, dargs *a) {
   return st;
 }
 
+static int operand(const kip_cli *c, const char *v, dargs *a) {
+  if (!a->take) {
+    a->take = v;
+    return KIP_OK;
+  }
+  if (a->review && !a->angles) {
+    a->angles = v;
+    return KIP_OK;
+  }
+  return kip_error(KIP_EUSAGE, "one operand too many ('%s'; try '%s --help')",
+                   v, c->prog);
+}
+
 static int parse_one(const kip_cli *c, int id, dargs *a) {
   const char *o = c->opt, *v = c->value;
   switch (id) {
@@ -130,27 +177,61 @@ static int parse_one(const kip_cli *c, int id, dargs *a) {
   case OPT_BAR: return parse_bar(o, v, a);
   case OPT_TOPHAT: return parse_tophat(o, v, a);
   case OPT_MAX_JUMP: return kip_cli_positive(o, v, &a->max_jump_deg);
+  case OPT_MAX_SD: return kip_cli_positive(o, v, &a->max_sd_deg);
+  case OPT_CALIBRATION: a->calibration = v; return KIP_OK;
+  case OPT_CORRECTIONS: a->corrections = v; return KIP_OK;
+  case OPT_CLICK_SD: return kip_cli_positive(o, v, &a->click_sd);
+  case OPT_ZOOM: return kip_cli_int(o, v, 1, 8, &a->zoom);
   case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
   case OPT_DECODE_ONLY: a->decode_only = 1; return KIP_OK;
-  case KIP_CLI_OPERAND:
-    if (a->take)
-      return kip_error(KIP_EUSAGE, "more than one TAKE ('%s', '%s')", a->take,
-                       v);
-    a->take = v;
-    return KIP_OK;
+  case KIP_CLI_OPERAND: return operand(c, v, a);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
 }
 
-/* kip-digitize [calibrate] ...: c->prog names the subcommand, for messages. */
+/* review's default corrections file: ANGLES.sto -> ANGLES.corrections.tsv */
+static char default_corrections[4096];
+static const char *corrections_beside(const char *angles) {
+  size_t n = strlen(angles);
+  if (n > 4 && strcmp(angles + n - 4, ".sto") == 0)
+    n -= 4;
+  snprintf(default_corrections, sizeof default_corrections,
+           "%.*s.corrections.tsv", (int)n, angles);
+  return default_corrections;
+}
+
+/* The options that belong to one mode only. */
+static int check_modes(const kip_cli *c, dargs *a) {
+  if (a->calibrate && a->nrods == 0)
+    return kip_error(KIP_EUSAGE, "calibrate needs --rods DEG,...");
+  if (!a->calibrate && a->nrods)
+    return kip_error(KIP_EUSAGE, "--rods is for calibrate");
+  if (a->review && !a->angles)
+    return kip_error(KIP_EUSAGE, "missing ANGLES.sto (try '%s --help')",
+                     c->prog);
+  if (!a->review && a->zoom)
+    return kip_error(KIP_EUSAGE, "--zoom is for review");
+  if (a->review && (a->out || a->overlay || a->overlay_png))
+    return kip_error(KIP_EUSAGE, "review writes only its corrections file");
+  return KIP_OK;
+}
+
+/* kip-digitize [calibrate|review] ...: c->prog names the subcommand. */
 static int parse_args(int argc, char **argv, dargs *a, kip_cli *c) {
   memset(a, 0, sizeof *a);
   a->every = 10;
   a->tophat = 0;
   a->max_jump_deg = 35;
+  a->max_sd_deg = 0.5;
+  a->click_sd = 1.0;
   a->calibrate = argc > 1 && strcmp(argv[1], "calibrate") == 0;
-  kip_cli_init(c, a->calibrate ? PROG " calibrate" : PROG, options, usage, argc,
-               argv, 1 + a->calibrate);
+  a->review = argc > 1 && strcmp(argv[1], "review") == 0;
+  int sub = a->calibrate || a->review;
+  kip_cli_init(c,
+               a->calibrate ? PROG " calibrate"
+               : a->review  ? PROG " review"
+                            : PROG,
+               options, usage, argc, argv, 1 + sub);
   for (int id; (id = kip_cli_next(c)) != KIP_CLI_END;) {
     int st = parse_one(c, id, a);
     if (st)
@@ -159,11 +240,12 @@ static int parse_args(int argc, char **argv, dargs *a, kip_cli *c) {
   if (!a->take)
     return kip_error(KIP_EUSAGE, "missing TAKE.json (try '%s --help')",
                      c->prog);
-  if (a->calibrate && a->nrods == 0)
-    return kip_error(KIP_EUSAGE, "calibrate needs --rods DEG,...");
-  if (!a->calibrate && a->nrods)
-    return kip_error(KIP_EUSAGE, "--rods is for calibrate");
-  if (!a->calibrate && !a->out)
+  int st = check_modes(c, a);
+  if (st)
+    return st;
+  if (a->review && !a->corrections)
+    a->corrections = corrections_beside(a->angles);
+  if (!a->calibrate && !a->review && !a->out)
     a->out = "angles.sto";
   if (a->out && !*a->out)
     return kip_error(KIP_EUSAGE, "empty output file name");
@@ -182,8 +264,10 @@ typedef struct take_data {
   double width; /* the tapes' width, px */
   kip_frame *still[MEDIAN_FRAMES];
   int nstill;
-  dig_overlay_page *pages;
+  dig_overlay_page *pages; /* frames kept: the overlay's, the review's */
   int npages;
+  unsigned char *review; /* frames the review shows */
+  dig_corrections corr;  /* the hand-digitized tapes */
 } take_data;
 
 static void take_data_free(take_data *d) {
@@ -194,6 +278,8 @@ static void take_data_free(take_data *d) {
   for (int i = 0; i < d->npages; i++)
     kip_frame_free(&d->pages[i].img);
   free(d->pages);
+  free(d->review);
+  dig_corrections_free(&d->corr);
   free(d->fr);
   free(d->segs);
   free(d->pool);
@@ -279,7 +365,8 @@ static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
     if (p->next_still <= j)
       p->next_still = j + 1;
   }
-  if (!st && (a->overlay || a->overlay_png) && j % a->every == 0) {
+  if (!st && (((a->overlay || a->overlay_png) && j % a->every == 0) ||
+              (d->review && d->review[j]))) {
     d->pages[d->npages].frame = j;
     st = keep_copy(f, &d->pages[d->npages].img);
     if (!st)
@@ -429,6 +516,37 @@ static int decode_pass(const dargs *a, take_data *d) {
   return st;
 }
 
+/* review: the frames ANGLES.sto does not measure wholly (a link hidden,
+ * merged, ambiguous, flagged, or corrected by hand already). */
+static int flagged_frames(const dargs *a, take_data *d) {
+  kip_sto s;
+  int st = kip_sto_read(a->angles, &s);
+  if (st)
+    return st;
+  int col[3];
+  static const char *const names[3] = {"phi_reason", "theta_reason",
+                                       "psi_reason"};
+  for (int k = 0; k < 3 && !st; k++)
+    if ((col[k] = kip_sto_col(&s, names[k])) < 0)
+      st = kip_error(KIP_EINPUT,
+                     "%s: no column '%s' (not kip-digitize's "
+                     "angles?)",
+                     a->angles, names[k]);
+  if (!st && (int)s.nrows != d->t.frames)
+    st = kip_error(KIP_EINPUT, "%s: %zu rows, but the take %s has %d frames",
+                   a->angles, s.nrows, a->take, d->t.frames);
+  if (!st && !(d->review = calloc((size_t)d->t.frames, 1)))
+    st = kip_error(KIP_ESYSTEM, "out of memory");
+  for (size_t j = 0; !st && j < s.nrows; j++)
+    for (int k = 0; k < 3; k++) {
+      double r = kip_sto_at(&s, j, (size_t)col[k]);
+      if ((r >= DIG_HIDDEN && r <= DIG_FLAGGED) || r == DIG_MANUAL)
+        d->review[j] = 1;
+    }
+  kip_sto_free(&s);
+  return st;
+}
+
 static int load(const dargs *a, take_data *d) {
   memset(d, 0, sizeof *d);
   int st = kip_take_read(a->take, &d->t);
@@ -438,11 +556,16 @@ static int load(const dargs *a, take_data *d) {
   size_t n = (size_t)d->t.frames;
   d->fr = calloc(n, sizeof *d->fr);
   d->segs = malloc(n * MAX_SEGS * sizeof *d->segs);
-  d->pages = calloc(n / (size_t)a->every + 2, sizeof *d->pages);
+  d->pages = calloc(n + 2, sizeof *d->pages);
   if (!d->video || !d->fr || !d->segs || !d->pages)
     return kip_error(KIP_ESYSTEM, "out of memory");
   for (int i = 0; i < d->t.n_flagged; i++)
     d->fr[d->t.flagged_frames[i]].flagged = 1;
+  if (a->review && (st = flagged_frames(a, d)))
+    return st;
+  if (a->corrections && (!a->review || access(a->corrections, F_OK) == 0) &&
+      (st = dig_corrections_read(a->corrections, d->t.frames, &d->corr)))
+    return st;
   return decode_pass(a, d);
 }
 
@@ -646,18 +769,40 @@ static int measure_take(const dargs *a, take_data *d, const dig_refs *R,
   int st = dig_assign(d->fr, n, R, &C);
   if (!st)
     st = dig_geom_from_strokes(d->fr, n, R, &C, G);
-  /* a quarter of the frames are plenty to learn the chain from */
+  /* some 60 frames are plenty to learn the chain from (at most every
+   * fourth, so the tracking still holds) */
+  int stride = n / 60 < 1 ? 1 : n / 60 > 4 ? 4 : n / 60;
   if (!st)
-    st = dig_chain_pass(d->fr, n, d->pool, G, R, 4);
+    st = dig_chain_pass(d->fr, n, d->pool, G, R, stride, NULL, 0);
   if (!st)
     st = dig_geom_from_fits(d->fr, n, R, G);
   if (!st)
-    st = dig_chain_pass(d->fr, n, d->pool, G, R, 1);
+    st = dig_chain_pass(d->fr, n, d->pool, G, R, 1, &d->corr, a->click_sd);
   if (st)
     return with_file(st, d->video);
   dig_angles(d->fr, n, R);
-  dig_uncertainty(d->fr, n, G, R, 0);
+  dig_uncertainty(d->fr, n, G, R, a->floor_sd, a->max_sd_deg * M_PI / 180);
   return KIP_OK;
+}
+
+static int review(const dargs *a, take_data *d, const dig_refs *R,
+                  const dig_geom *G) {
+  int n = d->t.frames, *list = malloc(sizeof *list * (size_t)(n + 1)), m = 0;
+  if (!list)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  for (int j = 0; j < n; j++)
+    if (d->review[j])
+      list[m++] = j;
+  dig_review_ctx x = {
+      a->take,  a->corrections, d->fr, n, d->pool,  G,         R,
+      &d->corr, a->click_sd,    list,  m, d->pages, d->npages, a->zoom,
+      0};
+  int st = dig_review(&x);
+  free(list);
+  if (!st)
+    printf(PROG " review: %d flagged frames; %d corrections in %s\n", m,
+           d->corr.n, a->corrections);
+  return st;
 }
 
 static int run(const dargs *a, int argc, char **argv) {
@@ -690,6 +835,10 @@ static int run(const dargs *a, int argc, char **argv) {
       st = with_file(st, a->take);
     if (!st)
       st = write_calib(a, &c, &d);
+  } else if (!st && a->review) {
+    st = measure_take(a, &d, &R, &G);
+    if (!st)
+      st = review(a, &d, &R, &G);
   } else if (!st) {
     st = measure_take(a, &d, &R, &G);
     if (!st && a->overlay)

@@ -13,7 +13,6 @@
 #include "kip_error.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -88,6 +87,10 @@ int dig_geom_from_strokes(const dig_frame *fr, int n, const dig_refs *R,
   G->e1[DIG_LEGS] = 2.2 * C->t_len;
   G->level = take_level(fr, n, v0);
   tolerances(G, R);
+  /* the strokes' chain is rough: its joints are trusted to a quarter of
+   * the arm (the fits learn them better) */
+  for (int k = DIG_TORSO; k < DIG_NLINKS; k++)
+    G->tol_joint[k] = fmax(G->tol_joint[k], 0.25 * G->e1[DIG_ARM]);
   free(v0), free(v1);
   if (!(G->e1[DIG_ARM] > G->e0[DIG_ARM] + 3) ||
       !(G->e1[DIG_TORSO] > G->e0[DIG_TORSO] + 3))
@@ -139,7 +142,8 @@ static void track_add(track *t, double a, double fx, double fy, int j) {
 }
 
 int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
-                   const dig_refs *R, int stride) {
+                   const dig_refs *R, int stride, const dig_corrections *C,
+                   double click_sd) {
   dig_chain *c;
   int st = dig_chain_new(&c);
   if (st)
@@ -168,31 +172,52 @@ int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
       pred[k] = predict(&tr[k], j, stride);
       sm[k] = smear(&tr[k], j, R->shutter, stride);
     }
-    st = dig_chain_frame(c, pool + f->ev.px, &f->ev, G, pred, sm, f->fit);
-    if (getenv("DIGDBG"))
-      fprintf(stderr, "EV %d n%d weak%.1f strong%.1f level%.1f\n", j, f->ev.n,
-              f->ev.weak, f->ev.strong, f->ev.level);
-    if (getenv("DIGDBG"))
-      for (int k = 0; k < DIG_NLINKS; k++) {
-        const dig_link_fit *g = &f->fit[k];
-        fprintf(
-            stderr,
-            "DBG %d %d r%d jg%d a%.4f pred%.4f sm%.2f nf%d nc%d np%d nr%d nb%d "
-            "res%.3f lat%.3f w%.0f sd%.5f jd%.2f ac%.2f lo%.1f hi%.1f\n",
-            j, k, g->reason, g->judged, g->angle, pred[k], sm[k], g->nfull,
-            g->ncont, g->npart, g->nrej, g->nbins, g->resid, g->lat, g->weight,
-            sqrt(g->var), g->joint_dev, g->ac1, g->s_lo, g->s_hi);
-      }
+    const dig_correction *man[DIG_NLINKS] = {NULL, NULL, NULL};
+    for (int k = 0; C && k < DIG_NLINKS; k++) {
+      int i = dig_corrections_find(C, j, k);
+      man[k] = i >= 0 ? &C->c[i] : NULL;
+    }
+    st = dig_chain_frame(c, pool + f->ev.px, &f->ev, G, pred, sm, man, click_sd,
+                         f->fit);
     for (int k = 0; k < DIG_NLINKS && !st; k++) {
       const dig_link_fit *g = &f->fit[k];
-      if (g->reason != DIG_OK)
+      if (!dig_usable(g))
         continue;
-      double t = g->s_hi;
-      track_add(&tr[k], g->angle, g->line.cx + t * g->line.ux,
-                g->line.cy + t * g->line.uy, j);
+      track_add(&tr[k], g->angle, g->end[2], g->end[3], j);
     }
   }
   dig_chain_free(c);
+  return st;
+}
+
+int dig_refit_frame(dig_frame *fr, int n, int j, const dig_px *pool,
+                    const dig_geom *G, const dig_refs *R,
+                    const dig_corrections *C, double click_sd) {
+  dig_chain *c;
+  int st = dig_chain_new(&c);
+  if (st)
+    return st;
+  track tr[DIG_NLINKS];
+  memset(tr, 0, sizeof tr);
+  for (int i = j - 3 > 0 ? j - 3 : 0; i < j; i++)
+    for (int k = 0; k < DIG_NLINKS; k++)
+      if (dig_usable(&fr[i].fit[k]))
+        track_add(&tr[k], fr[i].fit[k].angle, fr[i].fit[k].end[2],
+                  fr[i].fit[k].end[3], i);
+  double pred[DIG_NLINKS], sm[DIG_NLINKS];
+  const dig_correction *man[DIG_NLINKS];
+  for (int k = 0; k < DIG_NLINKS; k++) {
+    pred[k] = predict(&tr[k], j, 1);
+    sm[k] = smear(&tr[k], j, R->shutter, 1);
+    int i = C ? dig_corrections_find(C, j, k) : -1;
+    man[k] = i >= 0 ? &C->c[i] : NULL;
+  }
+  dig_frame *f = &fr[j];
+  if (!f->flagged)
+    st = dig_chain_frame(c, pool + f->ev.px, &f->ev, G, pred, sm, man, click_sd,
+                         f->fit);
+  dig_chain_free(c);
+  (void)n;
   return st;
 }
 
@@ -213,8 +238,17 @@ static void fit_shoulder(const double *x, const double *y, int m, double *tmp,
       s1 += 1, s2 += x[i], s3 += y[i], s4 += x[i] * x[i], s5 += x[i] * y[i];
     }
     double det = s1 * s4 - s2 * s2;
-    if (s1 < 5 || !(fabs(det) > 0.02 * s1 * s1))
-      return; /* the angles do not vary enough to tell rs from off */
+    if (s1 < 5 || !(fabs(det) > 0.02 * s1 * s1)) {
+      /* The angles do not vary enough to tell rs from off (a swing, the
+       * torso always near the arm's line): keep rs, and the offset is the
+       * tape line's own distance, which then hardly depends on rs. */
+      if (it == 0 && m >= 3) {
+        for (int i = 0; i < m; i++)
+          tmp[i] = -(y[i] + r * x[i]);
+        G->off = quantile(tmp, m, 0.5);
+      }
+      return;
+    }
     double slope = (s1 * s5 - s2 * s3) / det;
     double icpt = (s3 - slope * s2) / s1;
     r = -slope, b = -icpt;
@@ -275,9 +309,6 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
     const dig_link_fit *A = &fr[j].fit[DIG_ARM], *T = &fr[j].fit[DIG_TORSO];
     if (A->reason != DIG_OK || T->reason != DIG_OK)
       continue;
-    double cr = A->line.ux * T->line.uy - A->line.uy * T->line.ux;
-    if (fabs(cr) < sin(25 * M_PI / 180))
-      continue;
     /* signed distance of the bar from the torso line, along its normal */
     double nx = -T->line.uy, ny = T->line.ux;
     a[m] = nx * A->line.ux + ny * A->line.uy;
@@ -337,23 +368,18 @@ void dig_angles(dig_frame *fr, int n, const dig_refs *R) {
                        *l = &f->fit[DIG_LEGS];
     int ra = a->reason, rt = t->reason, rl = l->reason;
     int dep = f->flagged ? DIG_FLAGGED : DIG_DEPENDS;
+    int ua = dig_usable(a), ut = dig_usable(t), ul = dig_usable(l);
     f->angle_reason[0] = ra;
-    f->angle_reason[1] = ra != DIG_OK && ra != DIG_MANUAL ? dep : rt;
-    f->angle_reason[2] =
-        (ra != DIG_OK && ra != DIG_MANUAL) || (rt != DIG_OK && rt != DIG_MANUAL)
-            ? dep
-            : rl;
-    int ok[3];
-    for (int k = 0; k < 3; k++)
-      ok[k] = f->angle_reason[k] == DIG_OK || f->angle_reason[k] == DIG_MANUAL;
+    f->angle_reason[1] = ua ? rt : dep;
+    f->angle_reason[2] = ua && ut ? rl : dep;
     f->angle[0] =
-        ok[0] ? angle_between(-R->vx, -R->vy, a->line.ux, a->line.uy) : NAN;
+        ua ? angle_between(-R->vx, -R->vy, a->line.ux, a->line.uy) : NAN;
     f->angle[1] =
-        ok[1] ? angle_between(a->line.ux, a->line.uy, t->line.ux, t->line.uy)
-              : NAN;
-    f->angle[2] =
-        ok[2] ? angle_between(t->line.ux, t->line.uy, l->line.ux, l->line.uy)
-              : NAN;
+        ua && ut ? angle_between(a->line.ux, a->line.uy, t->line.ux, t->line.uy)
+                 : NAN;
+    f->angle[2] = ua && ut && ul ? angle_between(t->line.ux, t->line.uy,
+                                                 l->line.ux, l->line.uy)
+                                 : NAN;
   }
   /* continuous through the take: each on the 2 pi branch nearest the
    * previous measured value (the first in (-pi, pi]) */

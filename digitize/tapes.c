@@ -435,6 +435,7 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
   if (weak > strong - 2)
     weak = strong - 2;
   ev->level = (float)level;
+  ev->noise = (float)fmax(0.5, m90 - m50);
   ev->weak = (float)weak;
   ev->strong = (float)strong;
   int n;

@@ -7,10 +7,13 @@ set -eu
 # clang is 14, whose compiler-rt is libclang-rt-14-dev.  inih and jansson
 # parse the INI files and take.json (lib/kip_ini.c, lib/kip_json.c).
 # help2man makes the man pages from --help (make install); man-db's man
-# renders them in the install test.
+# renders them in the install test.  xvfb and xdotool: the test of
+# kip-digitize review drives its window (OpenCV's highgui, the Qt 5 build
+# libopencv-dev brings) on a virtual display with clicks and keys.
 PACKAGES="build-essential pkg-config libsundials-dev libgsl-dev libcairo2-dev
 libopencv-dev coinor-libipopt-dev poppler-utils valgrind clang-format
-clang libclang-rt-14-dev libinih-dev libjansson-dev help2man man-db"
+clang libclang-rt-14-dev libinih-dev libjansson-dev help2man man-db xvfb
+xdotool"
 
 missing=""
 for p in $PACKAGES; do

@@ -13,6 +13,7 @@ extern "C" {
 
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
+#include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -23,6 +24,7 @@ extern "C" {
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <string>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -530,6 +532,94 @@ int kip_video_components_roi(const unsigned char *mask, int w, int h, int x0,
     b->area = stats.at<int>(i, cv::CC_STAT_AREA);
   }
   return KIP_OK;
+}
+
+struct kip_window {
+  std::string name;
+  std::deque<cv::Point> clicks;
+  bool shown = false;
+};
+
+static void on_mouse(int event, int x, int y, int, void *arg) {
+  kip_window *w = static_cast<kip_window *>(arg);
+  if (event == cv::EVENT_LBUTTONDOWN)
+    w->clicks.push_back(cv::Point(x, y));
+}
+
+int kip_window_open(const char *title, kip_window **out) {
+  *out = nullptr;
+  // Qt would abort the process without a display: refuse first.
+  const char *d = getenv("DISPLAY");
+  if (!d || !*d)
+    return kip_error(KIP_EUSAGE, "no display (DISPLAY is not set): the "
+                                 "review window needs one");
+  kip_window *w = new (std::nothrow) kip_window;
+  if (!w)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  w->name = title;
+  try {
+    cv::namedWindow(w->name, cv::WINDOW_AUTOSIZE | cv::WINDOW_GUI_NORMAL);
+    cv::setMouseCallback(w->name, on_mouse, w);
+  } catch (const cv::Exception &e) {
+    delete w;
+    return kip_error(KIP_ESYSTEM, "cannot open a window: %s", e.err.c_str());
+  }
+  *out = w;
+  return KIP_OK;
+}
+
+int kip_window_show(kip_window *win, const unsigned char *px, int w, int h,
+                    int stride) {
+  try {
+    cv::Mat bgra(h, w, CV_8UC4, const_cast<unsigned char *>(px),
+                 (size_t)stride);
+    cv::Mat bgr;
+    cv::cvtColor(bgra, bgr, cv::COLOR_BGRA2BGR);
+    cv::imshow(win->name, bgr);
+    win->shown = true;
+  } catch (const cv::Exception &e) {
+    return kip_error(KIP_ESYSTEM, "cannot show the frame: %s", e.err.c_str());
+  }
+  return KIP_OK;
+}
+
+int kip_window_wait(kip_window *win, int ms, int *kind, int *key, int *x,
+                    int *y) {
+  *kind = KIP_WIN_NONE;
+  try {
+    if (win->clicks.empty()) {
+      int k = cv::waitKey(ms < 1 ? 1 : ms);
+      if (k >= 0) {
+        *kind = KIP_WIN_KEY;
+        *key = k & 0xffff;
+        return KIP_OK;
+      }
+    }
+    if (!win->clicks.empty()) {
+      *kind = KIP_WIN_CLICK;
+      *x = win->clicks.front().x;
+      *y = win->clicks.front().y;
+      win->clicks.pop_front();
+      return KIP_OK;
+    }
+    if (win->shown &&
+        cv::getWindowProperty(win->name, cv::WND_PROP_VISIBLE) < 1)
+      *kind = KIP_WIN_CLOSED;
+  } catch (const cv::Exception &e) {
+    *kind = KIP_WIN_CLOSED;
+  }
+  return KIP_OK;
+}
+
+void kip_window_close(kip_window *win) {
+  if (!win)
+    return;
+  try {
+    cv::destroyWindow(win->name);
+    cv::waitKey(1);
+  } catch (const cv::Exception &) {
+  }
+  delete win;
 }
 
 } // extern "C"

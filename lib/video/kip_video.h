@@ -100,6 +100,24 @@ int kip_video_components_roi(const unsigned char *mask, int w, int h, int x0,
                              int y0, int rw, int rh, int *labels,
                              kip_blob **blobs, int *n);
 
+/* ---- a window (kip-digitize review) ----------------------------------- */
+typedef struct kip_window kip_window;
+
+/* Open a window named title on the display (OpenCV's highgui).  Errors:
+ * no display (DISPLAY unset). */
+int kip_window_open(const char *title, kip_window **w);
+/* Show an image: h rows of w pixels, 4 bytes each (blue, green, red, and
+ * one unused: cairo's RGB24), stride bytes apart. */
+int kip_window_show(kip_window *win, const unsigned char *px, int w, int h,
+                    int stride);
+/* The next event within ms milliseconds: *kind 0 none, 1 a key (*key its
+ * code), 2 a left click at (*x, *y) in the shown image's pixels, 3 the
+ * window was closed. */
+enum { KIP_WIN_NONE, KIP_WIN_KEY, KIP_WIN_CLICK, KIP_WIN_CLOSED };
+int kip_window_wait(kip_window *win, int ms, int *kind, int *key, int *x,
+                    int *y);
+void kip_window_close(kip_window *win);
+
 #ifdef __cplusplus
 }
 #endif

@@ -85,7 +85,7 @@ if "$D" "$d/kipup.json" -o "$d/kipup.angles.sto" --overlay "$d/kipup.pdf" \
   fi
   if head -c 4 "$d/kipup.pdf" | grep -q '%PDF' &&
     grep -q '^reason_codes=0 ok; 1 tape hidden' "$d/kipup.angles.sto" &&
-    head -30 "$d/kipup.angles.sto" | grep -q "^time	phi	theta	psi	phi_px	phi_resid"; then
+    head -30 "$d/kipup.angles.sto" | grep -q "^time	phi	theta	psi	phi_sd	theta_sd	psi_sd	phi_px	phi_resid"; then
     pass kipup_overlay_and_columns
   else
     fail kipup_overlay_and_columns "no PDF overlay or missing columns"
@@ -138,7 +138,7 @@ if "$S" data/kipup.sto --scene data/scene.ini --duration 1.2 \
   "$D" "$d/hide.json" -o "$d/hide.angles.sto" 2>>"$d/err"; then
   bad=$(awk -F'\t' '/^endheader/ { h = NR + 1; next }
     h && NR > h { j = NR - h - 1
-      if (j >= 20 && j < 30 && !($3 == "nan" && $12 == 1 && $13 == 5)) print j
+      if (j >= 20 && j < 30 && !($3 == "nan" && $15 == 1 && $16 == 5)) print j
       if ((j < 20 || j >= 30) && $3 == "nan") print j }' "$d/hide.angles.sto")
   set -- $(angle_stats "$d/hide.angles.sto" "$d/hide.truth.sto")
   if [ -z "$bad" ] && awk -v b="$2" -v c="$3" 'BEGIN { exit !(b <= 0.3 && c <= 0.3) }'; then
@@ -200,7 +200,7 @@ fi
 if [ -f "$d/swing.json" ] &&
   sed 's/"flagged_frames": \[\]/"flagged_frames": [10]/' "$d/swing.json" >"$d/flag.json" &&
   "$D" "$d/flag.json" -o "$d/flag.angles.sto" 2>"$d/err"; then
-  row=$(awk -F'\t' '/^endheader/ { h = NR + 1; next } h && NR == h + 11 { print $2, $11, $12, $13 }' \
+  row=$(awk -F'\t' '/^endheader/ { h = NR + 1; next } h && NR == h + 11 { print $2, $14, $15, $16 }' \
     "$d/flag.angles.sto")
   if [ "$row" = "nan 4 4 4" ]; then
     pass flagged_frame_not_measured
