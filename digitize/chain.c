@@ -173,12 +173,34 @@ static int work_bins(fit_work *fw, int n) {
 
 /* The pixels of window w (every other active window in others[0..no)
  * contests cross-sections) binned along it. */
+/* The cross-sections are the image's columns (a tape nearer the
+ * horizontal) or rows (nearer the vertical) the window crosses: each then
+ * holds exactly the pixels of one slice of the tape, whatever its angle,
+ * where slices cut square to it would hold one or two diagonal rows of
+ * pixels by turns.  The column or row of cross-section k is origin + k. */
+static int slice_axis(const window *w, int *origin, int *nb, int cap) {
+  int ax = fabs(w->L.ux) >= fabs(w->L.uy) ? 0 : 1;
+  double u = ax ? w->L.uy : w->L.ux, c = ax ? w->L.cy : w->L.cx;
+  double p0 = c + (w->lo - w->t0) * u, p1 = c + (w->hi - w->t0) * u;
+  *origin = (int)floor(fmin(p0, p1));
+  *nb = (int)ceil(fmax(p0, p1)) - *origin + 1;
+  if (*nb > cap)
+    *nb = cap;
+  return ax;
+}
+
+/* The pixels of window w (every other active window in others[0..no)
+ * contests cross-sections) binned into its slices; *nb their number. */
 static void bin_pixels(const dig_px *px, int n, float weak, const window *w,
                        double flank, const window *others, int no, bin *b,
-                       int nb) {
+                       int cap, int *nbp) {
+  int origin, nb;
+  int ax = slice_axis(w, &origin, &nb, cap);
+  *nbp = nb;
   memset(b, 0, sizeof *b * (size_t)nb);
+  double u = ax ? w->L.uy : w->L.ux, c = ax ? w->L.cy : w->L.cx;
   for (int k = 0; k < nb; k++) {
-    double s = w->lo + k + 0.5;
+    double s = w->t0 + (origin + k + 0.5 - c) / u; /* the slice's centre */
     for (int o = 0; o < no && !b[k].contested; o++)
       if (others[o].active && contested(w, s, &others[o]))
         b[k].contested = 1;
@@ -192,8 +214,8 @@ static void bin_pixels(const dig_px *px, int n, float weak, const window *w,
     double s = ux * x + uy * y + w->t0;
     if (s < w->lo || s >= w->hi)
       continue;
-    int k = (int)(s - w->lo);
-    if (k >= nb)
+    int k = (ax ? px[i].y : px[i].x) - origin;
+    if (k < 0 || k >= nb)
       continue;
     double v = px[i].v - weak;
     if (v <= 0)
@@ -542,7 +564,7 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
                     double smear, int from_fit, dig_link_fit *f) {
   double margin = 0.5 * G->width[k] + 2;
   double lo = G->e0[k] - margin, hi = G->e1[k] + margin;
-  int nb = (int)ceil(hi - lo);
+  int nb = (int)ceil(hi - lo) + 4; /* room for the slices */
   if (nb < 3)
     return 0;
   if (work_bins(fw, nb))
@@ -576,12 +598,14 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
     window w;
     double half = half_width(G, k, smear);
     window_set(&w, &L, ax, ay, lo, hi, final ? half : 1.25 * half);
-    bin_pixels(px, n, weak, &w, final ? FLANK_PX : 0, others, no, fw->bins, nb);
+    int nbw;
+    bin_pixels(px, n, weak, &w, final ? FLANK_PX : 0, others, no, fw->bins, nb,
+               &nbw);
     fit_opts oo = o;
     if (!final)
       oo.wfrac = 0.05, oo.lat = 0;
     dig_link_fit g = *f;
-    m = fit_step(fw, &w, fw->bins, nb, &oo, &g, final);
+    m = fit_step(fw, &w, fw->bins, nbw, &oo, &g, final);
     if (m < 3) {
       f->nfull = m;
       f->ncont = g.ncont, f->npart = g.npart, f->nrej = g.nrej, f->nbins = nb;

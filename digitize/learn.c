@@ -347,7 +347,7 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
         a[m++] = fr[j].fit[k].joint_dev;
     if (m >= 5)
       G->tol_joint[k] =
-          fmin(G->tol_joint[k], fmax(3 * R->unit, 3 * quantile(a, m, 0.9)));
+          fmin(G->tol_joint[k], fmax(0.5 * R->unit, 3 * quantile(a, m, 0.9)));
   }
   free(a), free(b), free(c), free(d);
   return KIP_OK;

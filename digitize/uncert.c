@@ -21,19 +21,17 @@
 /* The error model's weights, fitted by maximum likelihood to the link
  * direction errors of the tuning scenes (tests/scenes/t_*, two seeds
  * each; tests/calibrate_sd.sh): the weight on the noise's share of the
- * fit; per link, the weight on the fit's residual scatter (which the
- * pixel grid inflates: a tape's sampled edges wander about its line in
- * a pattern that averages out along it) and a floor (the arm's tapes are
- * never covered, the torso's often in part by the arm in front, the legs'
- * is the longest); shared again, the weights on the angle turned while
- * the shutter is open, on the share of the tape not seen, and on the
+ * fit; per link, the weight on the fit's residual scatter and a floor (the
+ * arm's tapes are never covered, the torso's often in part by the arm in front,
+ * the legs' is the longest); shared again, the weights on the angle turned
+ * while the shutter is open, on the share of the tape not seen, and on the
  * line's distance from its joint per cross-section. */
-static const double K_NOISE = 1.666;
-static const double K_RESID[DIG_NLINKS] = {0.4683, 0.8798, 0.4505};
-static const double FLOOR[DIG_NLINKS] = {2.039e-4, 5.368e-4, 1.664e-4};
-static const double K_BLUR = 4.946e-3;
-static const double K_VIS = 7.572e-4;
-static const double K_JOINT = 2.092e-3;
+static const double K_NOISE = 0.7679;
+static const double K_RESID[DIG_NLINKS] = {1.103, 1.642, 1.237};
+static const double FLOOR[DIG_NLINKS] = {1.156e-4, 4.345e-4, 1.831e-4};
+static const double K_BLUR = 1.713e-3;
+static const double K_VIS = 1.462e-3;
+static const double K_JOINT = 6.313e-3;
 
 /* The link's direction turned per frame, from its neighbours' fits. */
 static double turn_rate(const dig_frame *fr, int n, int j, int k) {
