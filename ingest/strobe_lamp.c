@@ -164,6 +164,24 @@ static int from_roi(const ingest_clip *c, const int *roi, ingest_lamp *l) {
   return classify(c, l, &L);
 }
 
+/* The rise (max - mean) most pixels' noise reaches over the clip, and its
+ * spread: median + 8 MADs, sampled on every fourth pixel. */
+static double noise_rise(const ingest_clip *c) {
+  size_t n = (size_t)c->width * (size_t)c->height, m = 0;
+  double *v = malloc(sizeof *v * (n / 4 + 1));
+  if (!v)
+    return MIN_JUMP;
+  for (size_t i = 0; i < n; i += 4)
+    v[m++] = c->max[i] - c->mean[i];
+  double med = median(v, (int)m);
+  for (size_t i = 0; i < m; i++)
+    v[i] = fabs(v[i] - med);
+  double mad = median(v, (int)m);
+  free(v);
+  double bar = med + 8 * 1.4826 * mad;
+  return bar > MIN_JUMP ? bar : MIN_JUMP;
+}
+
 /* Compact regions of large (max - mean): where something bright came and
  * went.  Returns the labels of up to MAX_CANDIDATES lamp-sized ones. */
 static int candidates(const ingest_clip *c, int *lab, int *nlab,
@@ -176,8 +194,15 @@ static int candidates(const ingest_clip *c, int *lab, int *nlab,
     free(all);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
+  /* A pixel's largest rise above its mean over the clip: a flash's, or
+   * only its own noise's (the noise's largest excursion over the clip,
+   * which a noisy film makes larger than a dim lamp's flash in some
+   * frames: every pixel of the frame would be a candidate, in one blob).
+   * So the bar is the frame's usual rise, well clear of its spread, and
+   * never below MIN_JUMP. */
+  double bar = noise_rise(c);
   for (size_t i = 0; i < n; i++)
-    mask[i] = c->max[i] - c->mean[i] > MIN_JUMP;
+    mask[i] = c->max[i] - c->mean[i] > bar;
   kip_blob *b = NULL;
   int nb = 0;
   int st = kip_video_components(mask, c->width, c->height, all, &b, &nb);

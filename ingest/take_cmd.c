@@ -136,9 +136,11 @@ static int check_nominal(const take_args *a, const ingest_clip *c,
     return KIP_OK;
   return kip_error(KIP_EINPUT,
                    "%s: a %g Hz strobe times it at %.4f frames/s but the file "
-                   "says %.4g (%.0f %% apart): is --strobe-hz right? "
-                   "(--nominal-tolerance to accept)",
-                   c->path, a->strobe_hz, r->rate, c->nominal_fps, 100 * rel);
+                   "says %.4g (%.0f %% apart): is --strobe-hz right?  A "
+                   "telecined or retimed film, whose file runs at another rate "
+                   "than the camera did, needs --nominal-tolerance %.0f",
+                   c->path, a->strobe_hz, r->rate, c->nominal_fps, 100 * rel,
+                   ceil(100 * rel + 1));
 }
 
 static int ingest(const take_args *a, int argc, char **argv) {

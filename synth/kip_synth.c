@@ -22,7 +22,7 @@
 
 typedef struct args {
   const char *motion, *scene, *out, *truth, *subject;
-  double frame_rate, start, duration;
+  double frame_rate, container_rate, start, duration;
   long seed;
   int lamp_only, no_strobe, visibility;
   double rods[32];
@@ -46,6 +46,8 @@ static void usage(FILE *fp) {
       "--truth FILE        truth series (default: VIDEO with .truth.sto)\n"
       "--subject FILE      body sizes and links (default data/subject.ini)\n"
       "--frame-rate F      frames/s, overrides the scene (any real number)\n"
+      "--container-rate F  the rate the AVI's header claims (default: the\n"
+      "                    frame rate), as a telecined or retimed film's does\n"
       "--seed N            noise and strobe phase seed, overrides the scene\n"
       "--start S           motion time of the first frame's opening (s)\n"
       "--duration S        film only this long (required without MOTION)\n"
@@ -90,6 +92,7 @@ enum {
   OPT_TRUTH,
   OPT_SUBJECT,
   OPT_FRAME_RATE,
+  OPT_CONTAINER_RATE,
   OPT_SEED,
   OPT_START,
   OPT_DURATION,
@@ -99,20 +102,22 @@ enum {
   OPT_LAMP_ONLY,
   OPT_RODS
 };
-static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
-                                      {"--scene", 0, 1, OPT_SCENE},
-                                      {"--truth", 0, 1, OPT_TRUTH},
-                                      {"--subject", 0, 1, OPT_SUBJECT},
-                                      {"--frame-rate", 0, 1, OPT_FRAME_RATE},
-                                      {"--seed", 0, 1, OPT_SEED},
-                                      {"--start", 0, 1, OPT_START},
-                                      {"--duration", 0, 1, OPT_DURATION},
-                                      {"--hide", 0, 1, OPT_HIDE},
-                                      {"--no-strobe", 0, 0, OPT_NO_STROBE},
-                                      {"--visibility", 0, 0, OPT_VISIBILITY},
-                                      {"--lamp-only", 0, 0, OPT_LAMP_ONLY},
-                                      {"--rods", 0, 1, OPT_RODS},
-                                      {NULL, 0, 0, 0}};
+static const kip_cli_opt options[] = {
+    {"--out", 'o', 1, OPT_OUT},
+    {"--scene", 0, 1, OPT_SCENE},
+    {"--truth", 0, 1, OPT_TRUTH},
+    {"--subject", 0, 1, OPT_SUBJECT},
+    {"--frame-rate", 0, 1, OPT_FRAME_RATE},
+    {"--container-rate", 0, 1, OPT_CONTAINER_RATE},
+    {"--seed", 0, 1, OPT_SEED},
+    {"--start", 0, 1, OPT_START},
+    {"--duration", 0, 1, OPT_DURATION},
+    {"--hide", 0, 1, OPT_HIDE},
+    {"--no-strobe", 0, 0, OPT_NO_STROBE},
+    {"--visibility", 0, 0, OPT_VISIBILITY},
+    {"--lamp-only", 0, 0, OPT_LAMP_ONLY},
+    {"--rods", 0, 1, OPT_RODS},
+    {NULL, 0, 0, 0}};
 
 static int parse_one(kip_cli *c, int id, args *a) {
   const char *o = c->opt, *v = c->value;
@@ -122,6 +127,7 @@ static int parse_one(kip_cli *c, int id, args *a) {
   case OPT_TRUTH: a->truth = v; return KIP_OK;
   case OPT_SUBJECT: a->subject = v; return KIP_OK;
   case OPT_FRAME_RATE: return kip_cli_positive(o, v, &a->frame_rate);
+  case OPT_CONTAINER_RATE: return kip_cli_positive(o, v, &a->container_rate);
   case OPT_SEED: return kip_cli_long(o, v, 0, 2147483647L, &a->seed);
   case OPT_START: return kip_cli_double(o, v, &a->start);
   case OPT_DURATION: return kip_cli_positive(o, v, &a->duration);
@@ -144,6 +150,7 @@ static int parse_args(int argc, char **argv, args *a) {
   memset(a, 0, sizeof *a);
   a->subject = kip_cli_data("subject.ini");
   a->frame_rate = NAN;
+  a->container_rate = NAN;
   a->start = NAN;
   a->duration = NAN;
   a->seed = -1;
@@ -400,7 +407,9 @@ int main(int argc, char **argv) {
     st = setup(&f, argc, argv);
   kip_vwriter *wr = NULL;
   if (!st)
-    st = kip_vwriter_open(f.a.out, f.sc.width, f.sc.height, f.sc.frame_rate,
+    st = kip_vwriter_open(f.a.out, f.sc.width, f.sc.height,
+                          isnan(f.a.container_rate) ? f.sc.frame_rate
+                                                    : f.a.container_rate,
                           f.sc.quality, &wr);
   if (!st)
     st = film_frames(&f, wr);
