@@ -13,6 +13,7 @@
 
 #include "kip_cli.h"
 #include "kip_error.h"
+#include "kip_ini.h"
 #include "kip_outfile.h"
 #include "kip_sto.h"
 #include "kip_take.h"
@@ -760,6 +761,50 @@ static double seconds(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* --calibration: kip-digitize calibrate's INI ([digitize] angle_sd, rad,
+ * required, > 0 and < pi; angle_sd_deg, when there, must agree; the other
+ * keys it writes are known; any other is an error).  Its angle_sd, the
+ * static rods' error, is the floor of every link's sd. */
+static int read_calibration(dargs *a) {
+  kip_ini ini;
+  int st = kip_ini_read(a->calibration, &ini);
+  if (st)
+    return st;
+  double sd = NAN, deg = NAN, other = NAN;
+  const kip_ini_entry *e = kip_ini_find(&ini, "digitize.angle_sd");
+  if (!e)
+    st = kip_error(KIP_EINPUT,
+                   "%s: missing key 'angle_sd' in section [digitize] (the "
+                   "INI kip-digitize calibrate -o writes)",
+                   a->calibration);
+  if (!st)
+    st = kip_ini_double(&ini, "digitize.angle_sd", &sd);
+  if (!st && !(sd > 0 && sd < M_PI))
+    st = kip_error(KIP_EINPUT,
+                   "%s:%d: digitize.angle_sd = %g: want an angle sd in "
+                   "radians, > 0 and < pi",
+                   a->calibration, e->line, sd);
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.angle_sd_deg", &deg);
+  if (!st && !isnan(deg) && fabs(deg - sd * 180 / M_PI) > 1e-4 * deg) {
+    const kip_ini_entry *g = kip_ini_find(&ini, "digitize.angle_sd_deg");
+    st = kip_error(KIP_EINPUT,
+                   "%s:%d: digitize.angle_sd_deg = %g disagrees with "
+                   "angle_sd = %g rad",
+                   a->calibration, g->line, deg, sd);
+  }
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.repeat_sd_deg", &other);
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.bias_deg", &other);
+  if (!st)
+    st = kip_ini_check_unused(&ini);
+  kip_ini_free(&ini);
+  if (!st)
+    a->floor_sd = sd;
+  return st;
+}
+
 /* The strokes' assignment for a first chain, two passes of the chain
  * fit (the chain learned again between them), the angles and their sd. */
 static int measure_take(const dargs *a, take_data *d, const dig_refs *R,
@@ -863,6 +908,12 @@ int main(int argc, char **argv) {
   dargs a;
   kip_cli c;
   int st = parse_args(argc, argv, &a, &c);
+  if (!st && a.calibration)
+    st = read_calibration(&a);
+  /* the review's window needs a display: said before anything is read */
+  if (!st && a.review && !(getenv("DISPLAY") && *getenv("DISPLAY")))
+    st = kip_error(KIP_ESYSTEM, "DISPLAY is not set: the review window needs "
+                                "a display (X11)");
   if (!st)
     st = run(&a, argc, argv);
   if (st)

@@ -15,6 +15,7 @@
  * hip) and drawn anew. */
 #include "digitize.h"
 
+#include "kip_cli.h"
 #include "kip_error.h"
 
 #include <cairo.h>
@@ -221,6 +222,7 @@ static void go_to(view *v, int i) {
 
 /* One key; returns 1 to quit. */
 static int key(view *v, int k, int *st) {
+  kip_progress("kip-digitize review: frame %d: key %d", frame_of(v), k);
   const dig_link_fit *g = &v->x->fr[frame_of(v)].fit[v->link];
   v->status[0] = '\0';
   switch (k) {
@@ -272,6 +274,8 @@ static int key(view *v, int k, int *st) {
 
 static void click(view *v, int x, int y, int *st) {
   double ix = v->ox + (x + 0.5) / v->zoom, iy = v->oy + (y + 0.5) / v->zoom;
+  kip_progress("kip-digitize review: frame %d, %s: click at %.2f,%.2f",
+               frame_of(v), dig_link_name(v->link), ix, iy);
   if (!v->have_first) {
     v->have_first = 1;
     v->fx = ix, v->fy = iy;

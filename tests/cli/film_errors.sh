@@ -94,3 +94,58 @@ expect_refusal synth_needs_scene 2 "--scene FILE is required" "$vid" -- \
   "$S" data/swing.sto -o "$vid"
 expect_refusal synth_bad_hide 2 "--hide: unknown tape 'head'" "$vid" -- \
   "$S" data/swing.sto --scene data/scene.ini --hide head,1,2 -o "$vid"
+
+# kip-synth: the variety keys are checked like the others.
+sed 's/^torso_tape_offset = 0.068.*/torso_tape_offset = 0.068\ntape_caps = square/' data/scene.ini >"$d/caps.ini"
+expect_refusal synth_bad_tape_caps 1 "caps.ini:[0-9]+: body.tape_caps: butt or round" "$vid" -- \
+  "$S" data/swing.sto --scene "$d/caps.ini" -o "$vid"
+sed 's/^torso_tape_offset = 0.068.*/torso_tape_offset = 0.068\ntorso_span = 0.9, 0.1/' data/scene.ini >"$d/span.ini"
+expect_refusal synth_bad_span 1 "span.ini:[0-9]+: body.torso_span: want two fractions" "$vid" -- \
+  "$S" data/swing.sto --scene "$d/span.ini" -o "$vid"
+
+# kip-ingest: a telecined film (the file says 30 frames/s, the strobe
+# times it at 62.1) is refused, the message naming the way to take it.
+"$S" data/swing.sto --scene data/scene.ini --frame-rate 62.1 --duration 2 \
+  --container-rate 30 -o "$d/tele.avi" 2>/dev/null
+expect_refusal telecined_needs_tolerance 1 \
+  "tele.avi: .* but the file says 30 .*telecined .*needs --nominal-tolerance [0-9]+" \
+  "$out" -- "$I" "$d/tele.avi" --strobe-hz $HZ -o "$out"
+
+# kip-digitize --corrections: the file is read strictly (FILE:LINE).
+"$D" "$d/swing.json" -o "$d/swing.angles.sto" 2>/dev/null
+hdr='frame	link	x1	y1	x2	y2'
+printf '%s\n3\tarm\t1\t2\t3\n' "$hdr" >"$d/c_fields.tsv"
+expect_refusal corrections_fields 1 "c_fields.tsv:2: want 6 tab-separated fields" "$ang" -- \
+  "$D" "$d/swing.json" --corrections "$d/c_fields.tsv" -o "$ang"
+printf '%s\n3\thead\t1\t2\t30\t40\n' "$hdr" >"$d/c_link.tsv"
+expect_refusal corrections_link 1 "c_link.tsv:2: link 'head': one of arm, torso, legs" "$ang" -- \
+  "$D" "$d/swing.json" --corrections "$d/c_link.tsv" -o "$ang"
+printf '%s\n999\tarm\t1\t2\t30\t40\n' "$hdr" >"$d/c_frame.tsv"
+expect_refusal corrections_frame 1 "c_frame.tsv:2: frame '999': not a frame of the take \(0 to 191\)" \
+  "$ang" -- "$D" "$d/swing.json" --corrections "$d/c_frame.tsv" -o "$ang"
+printf '%s\n3\tarm\t1\t2\t30\t40\n3\tarm\t1\t2\t31\t40\n' "$hdr" >"$d/c_twice.tsv"
+expect_refusal corrections_twice 1 "c_twice.tsv:3: frame 3, arm: corrected twice" "$ang" -- \
+  "$D" "$d/swing.json" --corrections "$d/c_twice.tsv" -o "$ang"
+printf '%s\n3\tarm\t1\tnan\t30\t40\n' "$hdr" >"$d/c_nan.tsv"
+expect_refusal corrections_half_nan 1 "c_nan.tsv:2: give both ends, or four nan" "$ang" -- \
+  "$D" "$d/swing.json" --corrections "$d/c_nan.tsv" -o "$ang"
+expect_refusal corrections_missing 1 "none.tsv: cannot open" "$ang" -- \
+  "$D" "$d/swing.json" --corrections "$d/none.tsv" -o "$ang"
+
+# kip-digitize --calibration: the rods' INI, strictly.
+printf '[digitize]\nangle_sd_deg = 0.04\n' >"$d/calib_nosd.ini"
+expect_refusal digitize_calibration_no_sd 1 "calib_nosd.ini: missing key 'angle_sd'" "$ang" -- \
+  "$D" "$d/swing.json" --calibration "$d/calib_nosd.ini" -o "$ang"
+
+# kip-digitize review: a display is needed, the angles must be the take's,
+# and its operands are two; nothing is written when it cannot start.
+rc=$d/review.corrections.tsv
+cp "$d/swing.angles.sto" "$d/review.sto"
+expect_refusal review_no_display 1 "DISPLAY is not set" "$rc" -- \
+  env -u DISPLAY "$D" review "$d/swing.json" "$d/review.sto" --corrections "$rc"
+awk '/^endheader/ { h = NR + 1 } !h || NR <= h + 12' "$d/swing.angles.sto" |
+  sed 's/^nRows=.*/nRows=12/' >"$d/short.sto"
+expect_refusal review_wrong_angles 1 "short.sto: 12 rows, but the take .*swing.json has 192 frames" \
+  "$rc" -- env DISPLAY=:0 "$D" review "$d/swing.json" "$d/short.sto" --corrections "$rc"
+expect_refusal review_needs_angles 2 "kip-digitize review: missing ANGLES.sto" "$rc" -- \
+  "$D" review "$d/swing.json"

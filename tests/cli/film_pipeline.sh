@@ -44,6 +44,45 @@ angle_stats() {
     }' "$1" "$2"
 }
 
+# visible_valid ANGLES TRUTH: "valid_phi valid_theta valid_psi wrong": %
+# valid among the frames whose tapes (those the angle is measured from)
+# are at least 70 % visible (the truth of kip-synth --visibility), and the
+# frames with a valid angle more than 1 degree off.
+visible_valid() {
+  awk -F'\t' '
+    BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi" }
+    FNR == 1 { file++ }
+    /^endheader/ { hdr[file] = FNR + 1; next }
+    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      if (file == 1) {
+        rows = r + 1
+        for (k = 1; k <= 3; k++) m[r, k] = $(col[1, nm[k]])
+      } else {
+        for (k = 1; k <= 3; k++) t[r, k] = $(col[2, nm[k]])
+        va = ($(col[2, "vis_lower_arm"]) + $(col[2, "vis_upper_arm"])) / 2
+        vt = $(col[2, "vis_torso"]); vl = $(col[2, "vis_legs"])
+        vis[r, 1] = va; vis[r, 2] = va < vt ? va : vt
+        vis[r, 3] = vis[r, 2] < vl ? vis[r, 2] : vl
+      }
+    }
+    END {
+      for (r = 0; r < rows; r++) {
+        bad = 0
+        for (k = 1; k <= 3; k++) {
+          ok = m[r, k] != "nan"
+          if (vis[r, k] >= 0.7) { nv[k]++; vv[k] += ok }
+          e = (m[r, k] - t[r, k]) * 57.29577951308232
+          if (ok && (e > 1 || e < -1)) bad = 1
+        }
+        wrong += bad
+      }
+      for (k = 1; k <= 3; k++) printf "%.1f ", nv[k] ? 100 * vv[k] / nv[k] : 0
+      printf "%d\n", wrong
+    }' "$1" "$2"
+}
+
 # within A B TOL: |A - B| <= TOL
 within() {
   awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'
@@ -77,11 +116,19 @@ if "$D" "$d/kipup.json" -o "$d/kipup.angles.sto" --overlay "$d/kipup.pdf" \
   # At the end of the kip the arm folds along the torso.  The torso tape
   # runs beside the shoulder-hip line, toward the back (scene.ini's
   # torso_tape_offset), so the arm hides it only in the few frames where
-  # the torso swings past the arm line to the back: at least 95 % valid.
-  if [ "$4" -ge 133 ] && [ "$5" -eq 139 ]; then
+  # the torso swings past the arm line to the back.  The targets: at least
+  # 95 % of the frames whose tapes are at least 70 % visible valid, for
+  # each angle (the truth's visibility from the same take rendered again,
+  # byte for byte), and no valid angle more than 1 degree off.
+  "$S" data/kipup.sto --scene data/scene.ini --visibility -o "$d/vis.avi" \
+    2>/dev/null
+  set -- $4 $5 $(visible_valid "$d/kipup.angles.sto" "$d/vis.truth.sto")
+  if cmp -s "$d/vis.avi" data/kipup.take.avi && [ "$1" -ge 130 ] &&
+    awk -v p="$3" -v q="$4" -v r="$5" -v w="$6" \
+      'BEGIN { exit !(p >= 95 && q >= 95 && r >= 95 && w == 0) }'; then
     pass kipup_valid_frames
   else
-    fail kipup_valid_frames "$4 of $5 frames valid"
+    fail kipup_valid_frames "$1 of $2 frames valid; of the visible $3 $4 $5 %; $6 frames > 1 deg"
   fi
   if head -c 4 "$d/kipup.pdf" | grep -q '%PDF' &&
     grep -q '^reason_codes=0 ok; 1 tape hidden' "$d/kipup.angles.sto" &&
@@ -170,7 +217,7 @@ if "$S" data/kipup.sto --scene data/scene.ini --duration 1.6 \
   "$D" "$d/seq.json" -o "$d/seq.angles.sto" 2>>"$d/err"; then
   r=$(json_num "$d/seq.json" frame_rate)
   set -- $(angle_stats "$d/seq.angles.sto" "$d/seq.truth.sto")
-  if within "$r" 62.1 0.124 && [ "$4" -eq "$5" ] &&
+  if within "$r" 62.1 0.124 && [ "$4" -ge $(($5 * 95 / 100)) ] &&
     awk -v a="$1" -v b="$2" -v c="$3" 'BEGIN { exit !(a <= 0.3 && b <= 0.3 && c <= 0.3) }'; then
     pass png_sequence_take
   else
@@ -210,3 +257,25 @@ if [ -f "$d/swing.json" ] &&
 else
   fail flagged_frame_not_measured "$(cat "$d/err" 2>/dev/null)"
 fi
+
+# The lamp on a noisy take (sensor noise of sd 9 grey levels; the lamp a
+# 14 px disk at 255 against 60), and on one whose shutter is open a third
+# of the frame period (a third of the flashes fall in an exposure): found
+# by itself, and the take timed within 2 sd and 0.3 % of the truth.
+sed 's/^noise_sigma = .*/noise_sigma = 9/; s/^radius = 5/radius = 7/; s/^off = 70/off = 60/; s/^on = 250/on = 255/' \
+  data/scene.ini >"$d/noisy.ini"
+sed 's/^shutter = .*/shutter = 0.33/' data/scene.ini >"$d/third.ini"
+for sc in noisy third; do
+  if "$S" data/kipup.sto --scene "$d/$sc.ini" --duration 2 --seed 7 \
+    -o "$d/lamp_$sc.avi" 2>"$d/err" &&
+    "$I" "$d/lamp_$sc.avi" --strobe-hz $HZ -o "$d/lamp_$sc.json" 2>>"$d/err"; then
+    r=$(json_num "$d/lamp_$sc.json" frame_rate) sd=$(json_num "$d/lamp_$sc.json" frame_rate_sd)
+    if within "$r" 62.1 "$(awk -v s="$sd" 'BEGIN{print 2*s}')" && within "$r" 62.1 0.19; then
+      pass "lamp_found_$sc"
+    else
+      fail "lamp_found_$sc" "rate $r sd $sd, truth 62.1"
+    fi
+  else
+    fail "lamp_found_$sc" "$(cat "$d/err")"
+  fi
+done

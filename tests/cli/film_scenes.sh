@@ -1,0 +1,122 @@
+# kip-digitize on film unlike the sample takes (a few of tests/scenes/, in
+# short takes; make bench sweeps them all): against kip-synth's truth, with
+# each tape's visible fraction, the issue's targets per take: rms over the
+# valid frames at most 0.3 degrees per angle; at least 95 % valid among the
+# frames whose tapes are at least 70 % visible; no valid angle more than 1
+# degree off.  Also the sd columns (NaN exactly where the angle is, and
+# errors in proportion to them), and the sample scene rendering as before.
+. tests/cli/lib.sh
+d=$KIP_TMP/film_scenes
+rm -rf "$d"
+mkdir -p "$d"
+S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
+HZ=13.44
+
+# score ANGLES TRUTH: "rms_phi rms_theta rms_psi valid_phi valid_theta
+# valid_psi wrong zsd rows sd_nan_mismatch" (degrees, %; valid among the
+# frames whose tapes are at least 70 % visible; wrong: frames with a valid
+# angle more than 1 degree off; zsd: sd of error / reported sd over every
+# valid angle).
+score() {
+  awk -F'\t' '
+    BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
+    FNR == 1 { file++ }
+    /^endheader/ { hdr[file] = FNR + 1; next }
+    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      if (file == 1) {
+        rows = r + 1
+        for (k = 1; k <= 3; k++) { m[r, k] = $(col[1, nm[k]]); s[r, k] = $(col[1, nm[k] "_sd"]) }
+      } else {
+        for (k = 1; k <= 3; k++) t[r, k] = $(col[2, nm[k]])
+        va = ($(col[2, "vis_lower_arm"]) + $(col[2, "vis_upper_arm"])) / 2
+        vt = $(col[2, "vis_torso"]); vl = $(col[2, "vis_legs"])
+        vis[r, 1] = va; vis[r, 2] = va < vt ? va : vt
+        vis[r, 3] = vis[r, 2] < vl ? vis[r, 2] : vl
+      }
+    }
+    END {
+      for (r = 0; r < rows; r++) {
+        bad = 0
+        for (k = 1; k <= 3; k++) {
+          ok = m[r, k] != "nan"
+          if ((s[r, k] == "nan") != !ok) mismatch++
+          if (vis[r, k] >= 0.7) { nv[k]++; vv[k] += ok }
+          if (!ok) continue
+          e = m[r, k] - t[r, k]
+          e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
+          s2[k] += e * e; n[k]++
+          if (e * 180 / pi > 1 || e * 180 / pi < -1) bad = 1
+          z = e / s[r, k]; zz += z * z; nz++
+        }
+        wrong += bad
+      }
+      for (k = 1; k <= 3; k++) printf "%.4f ", n[k] ? sqrt(s2[k] / n[k]) * 180 / pi : 99
+      for (k = 1; k <= 3; k++) printf "%.1f ", nv[k] ? 100 * vv[k] / nv[k] : 0
+      printf "%d %.3f %d %d\n", wrong, nz ? sqrt(zz / nz) : 99, rows, mismatch
+    }' "$1" "$2"
+}
+
+# scene NAME OPTIONS...: render, time and digitize a short take of
+# tests/scenes/NAME.ini; the figures of score() in $d/NAME.score
+scene() {
+  name=$1
+  shift
+  "$S" data/kipup.sto --scene "tests/scenes/$name.ini" --visibility "$@" \
+    -o "$d/$name.avi" 2>"$d/err" &&
+    "$I" "$d/$name.avi" --strobe-hz $HZ -o "$d/$name.json" 2>>"$d/err" &&
+    "$D" "$d/$name.json" -o "$d/$name.sto" 2>>"$d/err" &&
+    score "$d/$name.sto" "$d/$name.truth.sto" >"$d/$name.score"
+}
+
+targets() { # NAME: the issue's targets on the scene's score
+  if [ ! -s "$d/$1.score" ]; then
+    fail "scene_$1" "$(cat "$d/err")"
+    return
+  fi
+  set -- "$1" $(cat "$d/$1.score")
+  if awk -v a="$2" -v b="$3" -v c="$4" -v p="$5" -v q="$6" -v r="$7" -v w="$8" \
+    'BEGIN { exit !(a <= 0.3 && b <= 0.3 && c <= 0.3 && p >= 95 && q >= 95 && r >= 95 && w == 0) }'; then
+    pass "scene_$1"
+  else
+    fail "scene_$1" "rms $2 $3 $4 deg, valid $5 $6 $7 % of the visible, $8 frames > 1 deg"
+  fi
+}
+
+# 1280x720 at 250 px/m (7 px tapes), the bar high in the frame; the start
+# of the kip-up.
+scene t_hd --duration 1.0
+targets t_hd
+# one arm tape, 6 px wide, 100 frames/s: the end of the kip-up, where the
+# torso folds along the arm.
+scene t_wide640 --start 0.8 --duration 1.4
+targets t_wide640
+# held out of the tuning: other tape spans, a graded wall, flicker, roll -5.
+scene h_grad640 --start 0.6 --duration 1.0
+targets h_grad640
+
+# The sd columns: NaN exactly where the angle is, and the errors in
+# proportion to them over the three takes (the z-scores' sd near 1).
+mism=0 zs=""
+for n in t_hd t_wide640 h_grad640; do
+  [ -s "$d/$n.score" ] || continue
+  set -- $(cat "$d/$n.score")
+  mism=$((mism + ${10}))
+  zs="$zs $8"
+done
+if [ "$mism" -eq 0 ] && [ -n "$zs" ] &&
+  echo "$zs" | awk '{ for (i = 1; i <= NF; i++) if ($i < 0.4 || $i > 2.0) exit 1 }'; then
+  pass angles_sd_columns
+else
+  fail angles_sd_columns "sd NaN mismatches $mism; z-score sd per take:$zs"
+fi
+
+# The sample scene renders as before, byte for byte: the shipped take is
+# kip-synth's on data/scene.ini (make takes) with no new key.
+if "$S" data/kipup.sto --scene data/scene.ini -o "$d/sample.avi" 2>"$d/err" &&
+  cmp -s "$d/sample.avi" data/kipup.take.avi; then
+  pass synth_sample_scene_unchanged
+else
+  fail synth_sample_scene_unchanged "kip-synth data/kipup.sto differs from data/kipup.take.avi $(cat "$d/err")"
+fi
