@@ -709,6 +709,9 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
        a->calibration ? "; floor from the calibration" : "");
   if (a->calibration)
     META("calibration", "%s", a->calibration);
+  if (a->corrections)
+    META("corrections", "%s (%d links digitized by hand or rejected)",
+         a->corrections, d->corr.n);
   META("quality", "X_px: pixels of the cross-sections of the link's tape(s) "
                   "the fit used; X_resid: rms distance of their centres from "
                   "the fitted line (px); phi = arm tapes, theta = torso tape, "

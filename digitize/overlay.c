@@ -72,8 +72,10 @@ static void page(cairo_t *cr, const dig_overlay_page *p, const dig_frame *f,
   cairo_stroke(cr);
   static const double col[3][3] = {{1, 0.2, 0.2}, {0.2, 1, 0.2}, {0.3, 0.5, 1}};
   for (int k = 0; k < DIG_NLINKS; k++)
-    if (f->fit[k].reason == DIG_OK || f->fit[k].reason == DIG_MANUAL)
+    if (f->fit[k].reason == DIG_OK)
       line(cr, &f->fit[k], col[k][0], col[k][1], col[k][2]);
+    else if (dig_usable(&f->fit[k])) /* by hand */
+      line(cr, &f->fit[k], 1, 1, 1);
   cairo_set_source_rgba(cr, 1, 0, 1, 0.9);
   cairo_arc(cr, R->bx, R->by, 2.5, 0, 2 * M_PI);
   cairo_stroke(cr);

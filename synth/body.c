@@ -18,12 +18,6 @@
 const char *const synth_tape_names[SYNTH_NTAPES] = {"lower_arm", "upper_arm",
                                                     "torso", "legs"};
 
-/* Where the tapes sit, as fractions of their link from its proximal joint
- * (the bar for the arm): between the joint centres, clear of the joints.
- * The scene may move them (body.*_span); these are its defaults. */
-const double synth_tape_span[SYNTH_NTAPES][2] = {
-    {0.12, 0.42}, {0.52, 0.86}, {0.10, 0.90}, {0.08, 0.80}};
-
 int synth_body_from_subject(const char *path, synth_body *b) {
   kip_subject s;
   kip_links L;

@@ -10,6 +10,12 @@
 #include <math.h>
 #include <string.h>
 
+/* Where the tapes sit, as fractions of their link from its proximal joint
+ * (the bar for the arm): between the joint centres, clear of the joints.
+ * The scene may move them (body.*_span); these are its defaults. */
+const double synth_tape_span[SYNTH_NTAPES][2] = {
+    {0.12, 0.42}, {0.52, 0.86}, {0.10, 0.90}, {0.08, 0.80}};
+
 typedef struct scene_key {
   const char *key;
   size_t off;

@@ -1,0 +1,154 @@
+#!/bin/sh
+# The error model of kip-digitize's sd columns (digitize/uncert.c),
+# calibrated on takes that know the truth: every tuning scene of
+# tests/scenes (t_*), KIP_CALIB_SEEDS seeds each (default 2), rendered by
+# kip-synth, timed by kip-ingest, digitized with KIP_DIGITIZE_TRACE (every
+# link's fit and the model's terms) and --max-sd 90 (nothing left out for
+# its sd), the link directions' errors taken from the truth.  The weights
+# are fitted by maximum likelihood (Nelder-Mead on their logarithms):
+#
+#   var = K_NOISE^2 var_noise + K_RESID[k]^2 var_fit + FLOOR[k]^2
+#         + K_BLUR^2 blur^2 + K_VIS^2 vis^2 + K_JOINT^2 (joint / nfull)^2
+#
+# and printed as uncert.c spells them; then the z-scores (error / sd) per
+# link on these takes and on the held-out scenes (h_*), which take no part
+# in the fit.  Slow (a few minutes): not part of make check or make bench.
+#   KIP_BIN=build/rel/bin sh tests/calibrate_sd.sh
+: "${KIP_BIN:?}"
+S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+N=${KIP_CALIB_SEEDS:-2}
+
+# links TRACE ANGLES TRUTH TAKE: one line per fitted link: take k var_fit
+# var_noise blur vis joint nfull error(rad)
+links() {
+  awk -v take="$4" '
+    BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
+    FNR == 1 { file++ }
+    file == 1 && FNR > 1 { j = $1; k = $2
+      if ($3 == 0) { ok[j, k] = 1; vf[j, k] = $13; vn[j, k] = $14; bl[j, k] = $15
+        vi[j, k] = $16; jd[j, k] = $12; nf[j, k] = $4 }
+      next }
+    file > 1 && /^endheader/ { hdr[file] = FNR + 1; FS = "\t"; next }
+    file > 1 && hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    file > 1 && hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      for (a = 1; a <= 3; a++) v[file, r, a] = $(col[file, nm[a]])
+      if (file == 3 && r + 1 > rows) rows = r + 1
+    }
+    END {
+      for (j = 0; j < rows; j++) {
+        e = 0
+        for (k = 0; k < 3; k++) {
+          if (v[2, j, k + 1] == "nan") break
+          d = v[2, j, k + 1] - v[3, j, k + 1]
+          d -= 2 * pi * int(d / (2 * pi) + (d > 0 ? 0.5 : -0.5))
+          e += d /* the link direction: the sum of the angles up to it */
+          if (ok[j, k])
+            printf "%s %d %s %s %s %s %s %s %.9g\n", take, k, vf[j, k], vn[j, k],
+              bl[j, k], vi[j, k], jd[j, k], nf[j, k], e
+        }
+      }
+    }' "$1" "$2" "$3"
+}
+
+collect() { # PREFIX OUT: render, digitize and trace every scene PREFIX*
+  : >"$2"
+  for f in tests/scenes/"$1"*.ini; do
+    sc=$(basename "$f" .ini)
+    seed0=$(sed -n 's/^seed = \([0-9]*\).*/\1/p' "$f")
+    i=0
+    while [ $i -lt "$N" ]; do
+      seed=$((seed0 + 1000 * i))
+      i=$((i + 1))
+      t=$T/$sc.s$seed
+      "$S" data/kipup.sto --scene "$f" --seed $seed -o "$t.avi" 2>/dev/null &&
+        "$I" "$t.avi" --strobe-hz 13.44 -o "$t.json" 2>/dev/null &&
+        KIP_DIGITIZE_TRACE=$t.trace "$D" "$t.json" --max-sd 90 -o "$t.sto" \
+          2>/dev/null &&
+        links "$t.trace" "$t.sto" "$t.truth.sto" "$sc" >>"$2" ||
+        echo "  $sc seed $seed: not digitized" >&2
+      rm -f "$t.avi"
+    done
+  done
+}
+
+echo "calibrating kip-digitize's error model on tests/scenes/t_* ($N seeds each):"
+collect t_ "$T/cal"
+collect h_ "$T/held"
+
+# fit CAL: Nelder-Mead on the weights' logarithms; prints the weights
+fit() {
+  awk '
+    { n++; k[n] = $2; vf[n] = $3; vn[n] = $4; bl[n] = $5; vi[n] = $6
+      jn[n] = $7 / ($8 > 1 ? $8 : 1); e[n] = $9 }
+    function var(p, i) {
+      return exp(2 * p[1]) * vn[i] + exp(2 * p[2 + k[i]]) * vf[i] + \
+        exp(2 * p[5 + k[i]]) + exp(2 * p[8]) * bl[i] ^ 2 + \
+        exp(2 * p[9]) * vi[i] ^ 2 + exp(2 * p[10]) * jn[i] ^ 2 }
+    function nll(p,   i, s, v) {
+      s = 0
+      for (i = 1; i <= n; i++) { v = var(p, i); s += log(v) + e[i] ^ 2 / v }
+      return s }
+    function setp(j,   i) { for (i = 1; i <= D; i++) q[i] = P[j, i] }
+    END {
+      D = 10
+      split("0 0 0 0 -8.5 -7.8 -8.6 -6 -6.5 -5", x0, " ")
+      for (round = 0; round < 3; round++) {
+        for (j = 0; j <= D; j++) {
+          for (i = 1; i <= D; i++) P[j, i] = x0[i] + (j == i ? 0.5 : 0)
+          setp(j); F[j] = nll(q)
+        }
+        for (it = 0; it < 600; it++) {
+          # order: best first
+          for (a = 0; a <= D; a++) for (b = a + 1; b <= D; b++) if (F[b] < F[a]) {
+            t = F[a]; F[a] = F[b]; F[b] = t
+            for (i = 1; i <= D; i++) { t = P[a, i]; P[a, i] = P[b, i]; P[b, i] = t } }
+          for (i = 1; i <= D; i++) { c[i] = 0; for (j = 0; j < D; j++) c[i] += P[j, i] / D }
+          for (i = 1; i <= D; i++) q[i] = c[i] + (c[i] - P[D, i]); fr = nll(q)
+          for (i = 1; i <= D; i++) r[i] = q[i]
+          if (fr < F[0]) {
+            for (i = 1; i <= D; i++) q[i] = c[i] + 2 * (c[i] - P[D, i]); fe = nll(q)
+            if (fe < fr) { for (i = 1; i <= D; i++) P[D, i] = q[i]; F[D] = fe }
+            else { for (i = 1; i <= D; i++) P[D, i] = r[i]; F[D] = fr }
+          } else if (fr < F[D - 1]) {
+            for (i = 1; i <= D; i++) P[D, i] = r[i]; F[D] = fr
+          } else {
+            for (i = 1; i <= D; i++) q[i] = c[i] + 0.5 * (P[D, i] - c[i]); fc = nll(q)
+            if (fc < F[D]) { for (i = 1; i <= D; i++) P[D, i] = q[i]; F[D] = fc }
+            else for (j = 1; j <= D; j++) {
+              for (i = 1; i <= D; i++) P[j, i] = P[0, i] + 0.5 * (P[j, i] - P[0, i])
+              setp(j); F[j] = nll(q) }
+          }
+        }
+        for (i = 1; i <= D; i++) x0[i] = P[0, i]
+      }
+      for (i = 1; i <= D; i++) printf "%.4g ", exp(x0[i])
+      printf "\n" }' "$1"
+}
+w=$(fit "$T/cal")
+set -- $w
+cat <<EOF
+  (digitize/uncert.c)
+  static const double K_NOISE = $1;
+  static const double K_RESID[DIG_NLINKS] = {$2, $3, $4};
+  static const double FLOOR[DIG_NLINKS] = {$5, $6, $7};
+  static const double K_BLUR = $8;
+  static const double K_VIS = $9;
+  static const double K_JOINT = ${10};
+EOF
+
+zsd() { # FILE LABEL: the z-scores' sd per link with the weights $w
+  awk -v w="$w" -v label="$2" '
+    BEGIN { split(w, p, " "); split("arm torso legs", nm, " ") }
+    { kk = $2; v = p[1] * p[1] * $4 + p[2 + kk] ^ 2 * $3 + p[5 + kk] ^ 2 + \
+        p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / ($8 > 1 ? $8 : 1)) ^ 2
+      z = $9 / sqrt(v); s[kk] += z * z; c[kk]++ }
+    END { printf "  %s:", label
+      for (kk = 0; kk < 3; kk++) printf "  %s %.2f (%d)", nm[kk + 1], sqrt(s[kk] / c[kk]), c[kk]
+      printf "\n" }' "$1"
+}
+echo "z-scores' sd per link (link directions; n in brackets):"
+zsd "$T/cal" "calibration takes (t_*)"
+zsd "$T/held" "held-out takes (h_*) "
