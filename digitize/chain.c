@@ -593,8 +593,8 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
   fit_opts o = {wref, G->lat[k], G->lat[k], WHOLE};
   int m = 0;
   memset(f, 0, sizeof *f);
-  for (int it = from_fit ? 2 : 0; it < 5; it++) {
-    int final = it >= 2;
+  for (int it = from_fit ? 1 : 0; it < 4; it++) {
+    int final = it >= 1;
     window w;
     double half = half_width(G, k, smear);
     window_set(&w, &L, ax, ay, lo, hi, final ? half : 1.25 * half);
@@ -618,7 +618,7 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
     if (da < 1e-4 && dd < 0.02) {
       if (final)
         break;
-      it = 1; /* settled already: the whole cross-sections next */
+      it = 0; /* settled already: the whole cross-sections next */
     }
   }
   f->line = L;
@@ -773,16 +773,16 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
   double cand[MAX_CAND + 1];
   int nc = scan(px, n, ev->weak, ev->strong, G, k, ax, ay, placed, np, cand);
   if (!isnan(pred)) {
-    /* the track's own direction first, unless the scan has it */
-    int have = 0;
+    /* the track's own direction first; a scan's ridge within a few
+     * degrees of it is the same line, started less well (the scan bins
+     * directions by the degree) */
+    int m = 0;
     for (int i = 0; i < nc; i++)
-      if (fabs(remainder(cand[i] - pred, 2 * M_PI)) < 0.5 * M_PI / 180)
-        have = 1;
-    if (!have) {
-      memmove(cand + 1, cand, sizeof *cand * (size_t)nc);
-      cand[0] = pred;
-      nc++;
-    }
+      if (fabs(remainder(cand[i] - pred, 2 * M_PI)) >= 3 * M_PI / 180)
+        cand[m++] = cand[i];
+    memmove(cand + 1, cand, sizeof *cand * (size_t)m);
+    cand[0] = pred;
+    nc = m + 1;
   }
   dig_link_fit best, second, f;
   int nbest = 0, nsecond = 0;

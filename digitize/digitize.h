@@ -63,9 +63,9 @@ typedef struct dig_tapes {
 
 int dig_tapes_init(dig_tapes *t, int w, int h);
 void dig_tapes_free(dig_tapes *t);
-/* The strokes of frame f, at most cap, into segs (*nseg their number),
- * and its evidence, appended to the pool (*pool, *pool_n of *pool_cap,
- * grown as needed). */
+/* The strokes of frame f, at most cap (0: none sought), into segs (*nseg
+ * their number), and its evidence, appended to the pool (*pool, *pool_n
+ * of *pool_cap, grown as needed). */
 int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
                    dig_seg *segs, int cap, int *nseg, dig_evidence *ev,
                    dig_px **pool, size_t *pool_n, size_t *pool_cap);

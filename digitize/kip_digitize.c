@@ -321,7 +321,7 @@ static int tape_scale(const dargs *a, dig_tapes *tp, dig_tapes_cfg *cfg,
  * is decoded, so that finding them costs no time beside the decoding (on a
  * machine with a second core).  Frames pass through a small ring of slots,
  * in order; the results do not depend on the timing. */
-enum { NSLOT = 4 };
+enum { NSLOT = 8 };
 
 typedef struct frame_slot {
   kip_frame f;
@@ -353,9 +353,13 @@ static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
   int st = KIP_OK;
   if (j < 10)
     st = tape_scale(a, &p->tp, &p->cfg, f, d);
+  /* Every frame's evidence; the strokes (the bar's lines, the first
+   * assignment) from every other frame, which is plenty for them, but
+   * from all the rods' */
+  int cap = a->calibrate || j % 2 == 0 ? MAX_SEGS : 0;
   if (!st)
-    st = dig_tapes_find(&p->tp, &p->cfg, f, fr->segs, MAX_SEGS, &fr->nseg,
-                        &fr->ev, &d->pool, &d->pool_n, &d->pool_cap);
+    st = dig_tapes_find(&p->tp, &p->cfg, f, fr->segs, cap, &fr->nseg, &fr->ev,
+                        &d->pool, &d->pool_n, &d->pool_cap);
   if (!st && j == p->next_still && d->nstill < MEDIAN_FRAMES) {
     d->still[d->nstill] = calloc(1, sizeof(kip_frame));
     st = d->still[d->nstill] ? keep_copy(f, d->still[d->nstill])
@@ -817,9 +821,9 @@ static int measure_take(const dargs *a, take_data *d, const dig_refs *R,
   int st = dig_assign(d->fr, n, R, &C);
   if (!st)
     st = dig_geom_from_strokes(d->fr, n, R, &C, G);
-  /* some 60 frames are plenty to learn the chain from (at most every
+  /* some 40 frames are plenty to learn the chain from (at most every
    * fourth, so the tracking still holds) */
-  int stride = n / 60 < 1 ? 1 : n / 60 > 4 ? 4 : n / 60;
+  int stride = n / 40 < 1 ? 1 : n / 40 > 4 ? 4 : n / 40;
   if (!st)
     st = dig_chain_pass(d->fr, n, d->pool, G, R, stride, NULL, 0);
   if (!st)

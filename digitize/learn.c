@@ -13,6 +13,7 @@
 #include "kip_error.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -141,16 +142,28 @@ static void track_add(track *t, double a, double fx, double fy, int j) {
     t->a[0] = a, t->j[0] = j, t->fx[0] = fx, t->fy[0] = fy;
 }
 
-int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
-                   const dig_refs *R, int stride, const dig_corrections *C,
-                   double click_sd) {
+/* One stretch of the take, frames [j0, j1), tracked from its start. */
+typedef struct stretch {
+  dig_frame *fr;
+  int j0, j1, stride;
+  const dig_px *pool;
+  const dig_geom *G;
+  const dig_refs *R;
+  const dig_corrections *C;
+  double click_sd;
+  int st;
+} stretch;
+
+static int fit_stretch(dig_frame *fr, int j0, int j1, const dig_px *pool,
+                       const dig_geom *G, const dig_refs *R, int stride,
+                       const dig_corrections *C, double click_sd) {
   dig_chain *c;
   int st = dig_chain_new(&c);
   if (st)
     return st;
   track tr[DIG_NLINKS];
   memset(tr, 0, sizeof tr);
-  for (int j = 0; j < n && !st; j++) {
+  for (int j = j0; j < j1 && !st; j++) {
     dig_frame *f = &fr[j];
     if (j % stride) {
       /* not fitted in this pass (a learning pass fits every stride-th) */
@@ -187,6 +200,35 @@ int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
     }
   }
   dig_chain_free(c);
+  return st;
+}
+
+static void *stretch_thread(void *arg) {
+  stretch *s = arg;
+  s->st = fit_stretch(s->fr, s->j0, s->j1, s->pool, s->G, s->R, s->stride, s->C,
+                      s->click_sd);
+  return NULL;
+}
+
+/* The take in two stretches, each tracked from its own start, the second
+ * in a thread of its own: always two (a take long enough), so that the
+ * result does not depend on how many cores there are. */
+int dig_chain_pass(dig_frame *fr, int n, const dig_px *pool, const dig_geom *G,
+                   const dig_refs *R, int stride, const dig_corrections *C,
+                   double click_sd) {
+  int h = n >= 40 ? (n / 2) / stride * stride : n;
+  stretch b = {fr, h, n, stride, pool, G, R, C, click_sd, KIP_OK};
+  pthread_t th;
+  int threaded = h < n && pthread_create(&th, NULL, stretch_thread, &b) == 0;
+  int st = fit_stretch(fr, 0, h, pool, G, R, stride, C, click_sd);
+  if (h < n) {
+    if (threaded)
+      pthread_join(th, NULL);
+    else
+      stretch_thread(&b);
+    if (!st)
+      st = b.st;
+  }
   return st;
 }
 

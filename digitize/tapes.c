@@ -453,8 +453,9 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
     *pool = p;
     *pool_cap = c;
   }
-  int ncomp;
-  if ((st = label_strong(t, n, &ncomp)))
+  /* the strokes only when they are wanted (cap > 0) */
+  int ncomp = 0;
+  if (cap > 0 && (st = label_strong(t, n, &ncomp)))
     return st;
   dig_px *out = *pool + *pool_n;
   int *lab = malloc(sizeof *lab * (size_t)(n + 1));
@@ -471,7 +472,7 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
     if (!t->mask[at]) {
       if (!near_strong(t, p->x, p->y))
         continue;
-      l = -rim_label(t, p->x, p->y); /* rim: negative until counted */
+      l = cap > 0 ? -rim_label(t, p->x, p->y) : 0; /* a stroke's rim */
     }
     out[m] = *p;
     lab[m++] = l < 0 ? -l : l;

@@ -52,13 +52,22 @@ done
 best() { # best of 5: the smallest frames/s figure is the noisiest
   sort -g | tail -1
 }
-"$I" data/kipup.take.avi --strobe-hz $HZ -o "$T/k.json" 2>/dev/null
-dig=$(for i in 1 2 3 4 5; do "$D" "$T/k.json" -o "$T/k.sto" -v 2>&1 |
-  sed -n 's/.*digitized in .*: \([0-9.]*\) frames\/s/\1/p'; done | best)
-dec=$(for i in 1 2 3 4 5; do "$D" --decode-only "$T/k.json" |
-  sed -n 's/.*: \([0-9.]*\) frames\/s/\1/p'; done | best)
-echo "kip-digitize, sample kip-up (139 frames at 62.1 frames/s, 320x240 MJPG):"
-echo "  digitize:     $dig frames/s (decode, tapes, references, assignment, output)"
-echo "  decode only:  $dec frames/s"
-awk -v a="$dig" -v b="$dec" 'BEGIN { printf "  digitize costs %.2f x decode (target: at most 3)\n", b / a }'
+# ratio TAKE.json LABEL: kip-digitize's time, chain fit and all, over the
+# time it takes only to decode the same take (best of 5 each)
+ratio() {
+  dig=$(for i in 1 2 3 4 5; do "$D" "$1" -o "$T/k.sto" -v 2>&1 |
+    sed -n 's/.*digitized in .*: \([0-9.]*\) frames\/s/\1/p'; done | best)
+  dec=$(for i in 1 2 3 4 5; do "$D" --decode-only "$1" |
+    sed -n 's/.*: \([0-9.]*\) frames\/s/\1/p'; done | best)
+  echo "kip-digitize, $2:"
+  echo "  digitize:     $dig frames/s (decode, tapes, references, chain fit, sd, output)"
+  echo "  decode only:  $dec frames/s"
+  awk -v a="$dig" -v b="$dec" 'BEGIN { printf "  digitize costs %.2f x decode (target: at most 1.5)\n", b / a }'
+}
+"$I" data/kipup.take.avi --strobe-hz $HZ --calibration data/strobe.calib.avi \
+  -o "$T/k.json" 2>/dev/null
+ratio "$T/k.json" "sample kip-up (139 frames at 62.1 frames/s, 320x240 MJPG)"
+"$S" data/kipup.sto --scene tests/scenes/t_hd.ini -o "$T/hd.avi" 2>/dev/null &&
+  "$I" "$T/hd.avi" --strobe-hz $HZ -o "$T/hd.json" 2>/dev/null &&
+  ratio "$T/hd.json" "the kip-up at 1280x720 (tests/scenes/t_hd.ini, 250 px/m)"
 exit 0
