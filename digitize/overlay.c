@@ -18,12 +18,14 @@
 
 /* Under LeakSanitizer (make SANITIZE=1): fontconfig, which cairo's text
  * calls load, loses a few hundred bytes of its own pattern cache at exit
- * (libfontconfig 2.14).  That leak is suppressed by name here, as the
- * sanitizer's documented default hook, so that ours stay visible; the
- * same line is in tests/lsan.supp for runs with LSAN_OPTIONS. */
+ * (libfontconfig 2.14), and D-Bus, which Qt opens under the review's
+ * highgui window, keeps a buffer of its connection.  Those leaks are
+ * suppressed by name here, as the sanitizer's documented default hook, so
+ * that ours stay visible; the same lines are in tests/lsan.supp for runs
+ * with LSAN_OPTIONS. */
 const char *__lsan_default_suppressions(void);
 const char *__lsan_default_suppressions(void) {
-  return "leak:libfontconfig.so\n";
+  return "leak:libfontconfig.so\nleak:libdbus-1.so\n";
 }
 
 static void draw_image(cairo_t *cr, const kip_frame *img) {
