@@ -269,9 +269,17 @@ typedef struct take_data {
   int npages;
   unsigned char *review; /* frames the review shows */
   dig_corrections corr;  /* the hand-digitized tapes */
+  /* the window edge, found in a thread of its own while the chain is
+   * fitted (only the angles need it) */
+  pthread_t vertical;
+  int vertical_started, vertical_st;
+  double vx, vy, edge_x, edge_resid;
+  char vertical_msg[900];
 } take_data;
 
 static void take_data_free(take_data *d) {
+  if (d->vertical_started)
+    pthread_join(d->vertical, NULL);
   for (int i = 0; i < d->nstill; i++) {
     kip_frame_free(d->still[i]);
     free(d->still[i]);
@@ -588,6 +596,37 @@ static int cmp_double(const void *x, const void *y) {
   return (a > b) - (a < b);
 }
 
+static int references_bar(const dargs *a, take_data *d, dig_refs *R,
+                          int *bar_lines);
+
+static void *vertical_thread(void *arg) {
+  take_data *d = arg;
+  d->vertical_st = dig_vertical(d->video, d->still, d->nstill, &d->vx, &d->vy,
+                                &d->edge_x, &d->edge_resid);
+  if (d->vertical_st)
+    snprintf(d->vertical_msg, sizeof d->vertical_msg, "%s",
+             kip_error_message());
+  return NULL;
+}
+
+/* The window edge's direction into R, once its thread is done. */
+static int vertical_done(take_data *d, dig_refs *R, double *edge_x,
+                         double *edge_resid) {
+  if (d->vertical_started) {
+    pthread_join(d->vertical, NULL);
+    d->vertical_started = 0;
+  } else if (!d->vertical_msg[0] && !d->vertical_st)
+    vertical_thread(d); /* no thread: found here */
+  if (d->vertical_st)
+    return kip_error(d->vertical_st, "%s", d->vertical_msg);
+  R->vx = d->vx, R->vy = d->vy;
+  *edge_x = d->edge_x, *edge_resid = d->edge_resid;
+  /* the edge's direction from its scatter over the frame's height */
+  double hgt = d->t.height;
+  R->vsd = d->edge_resid * sqrt(12.0) / (hgt * sqrt(hgt));
+  return KIP_OK;
+}
+
 static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
                       double *edge_resid, int *bar_lines) {
   memset(R, 0, sizeof *R);
@@ -595,13 +634,19 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
   R->shutter = d->t.shutter;
   R->max_jump = a->max_jump_deg * M_PI / 180;
   R->size = fmax(1, fmin(d->t.width, d->t.height) / 240.0);
-  int st = dig_vertical(d->video, d->still, d->nstill, &R->vx, &R->vy, edge_x,
-                        edge_resid);
-  if (st)
-    return st;
-  /* the edge's direction from its scatter over the frame's height */
-  double hgt = d->t.height;
-  R->vsd = *edge_resid * sqrt(12.0) / (hgt * sqrt(hgt));
+  d->vertical_started =
+      pthread_create(&d->vertical, NULL, vertical_thread, d) == 0;
+  int st = references_bar(a, d, R, bar_lines);
+  /* a take without its edge says so first, as it always has */
+  if (st && vertical_done(d, R, edge_x, edge_resid))
+    return KIP_EINPUT;
+  return st;
+}
+
+/* The bar, and the tapes' width and scale, from the strokes. */
+static int references_bar(const dargs *a, take_data *d, dig_refs *R,
+                          int *bar_lines) {
+  int st = KIP_OK;
   /* Strokes are one tape wide: a much wider one is two run together. */
   size_t total = 0;
   for (int j = 0; j < d->t.frames; j++)
@@ -814,8 +859,8 @@ static int read_calibration(dargs *a) {
 
 /* The strokes' assignment for a first chain, two passes of the chain
  * fit (the chain learned again between them), the angles and their sd. */
-static int measure_take(const dargs *a, take_data *d, const dig_refs *R,
-                        dig_geom *G) {
+static int measure_take(const dargs *a, take_data *d, dig_refs *R, dig_geom *G,
+                        double *edge_x, double *edge_resid) {
   dig_scales C;
   int n = d->t.frames;
   int st = dig_assign(d->fr, n, R, &C);
@@ -832,6 +877,8 @@ static int measure_take(const dargs *a, take_data *d, const dig_refs *R,
     st = dig_chain_pass(d->fr, n, d->pool, G, R, 1, &d->corr, a->click_sd);
   if (st)
     return with_file(st, d->video);
+  if ((st = vertical_done(d, R, edge_x, edge_resid)))
+    return st;
   dig_angles(d->fr, n, R);
   dig_uncertainty(d->fr, n, G, R, a->floor_sd, a->max_sd_deg * M_PI / 180);
   return KIP_OK;
@@ -882,17 +929,19 @@ static int run(const dargs *a, int argc, char **argv) {
     for (int k = 0; k < a->nrods; k++)
       known[k] = a->rods[k] * M_PI / 180;
     dig_calib c;
-    st = dig_calibrate(d.fr, d.t.frames, &R, known, a->nrods, &c);
+    st = vertical_done(&d, &R, &edge_x, &edge_resid);
+    if (!st)
+      st = dig_calibrate(d.fr, d.t.frames, &R, known, a->nrods, &c);
     if (st)
       st = with_file(st, a->take);
     if (!st)
       st = write_calib(a, &c, &d);
   } else if (!st && a->review) {
-    st = measure_take(a, &d, &R, &G);
+    st = measure_take(a, &d, &R, &G, &edge_x, &edge_resid);
     if (!st)
       st = review(a, &d, &R, &G);
   } else if (!st) {
-    st = measure_take(a, &d, &R, &G);
+    st = measure_take(a, &d, &R, &G, &edge_x, &edge_resid);
     if (!st && a->overlay)
       st = dig_overlay_write(a->overlay, d.pages, d.npages, d.fr, &R, &G,
                              edge_x, d.t.height);
