@@ -26,12 +26,12 @@
  * the legs' is the longest); shared again, the weights on the angle turned
  * while the shutter is open, on the share of the tape not seen, and on the
  * line's distance from its joint per cross-section. */
-static const double K_NOISE = 0.7679;
-static const double K_RESID[DIG_NLINKS] = {1.103, 1.642, 1.237};
-static const double FLOOR[DIG_NLINKS] = {1.156e-4, 4.345e-4, 1.831e-4};
-static const double K_BLUR = 1.713e-3;
-static const double K_VIS = 1.462e-3;
-static const double K_JOINT = 6.313e-3;
+static const double K_NOISE = 0.5138;
+static const double K_RESID[DIG_NLINKS] = {1.138, 1.673, 1.327};
+static const double FLOOR[DIG_NLINKS] = {1.214e-4, 4.333e-4, 1.955e-4};
+static const double K_BLUR = 1.983e-3;
+static const double K_VIS = 2.167e-3;
+static const double K_JOINT = 4.188e-3;
 
 /* The link's direction turned per frame, from its neighbours' fits. */
 static double turn_rate(const dig_frame *fr, int n, int j, int k) {

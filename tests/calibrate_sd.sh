@@ -44,7 +44,7 @@ links() {
           if (v[2, j, k + 1] == "nan") break
           d = v[2, j, k + 1] - v[3, j, k + 1]
           d -= 2 * pi * int(d / (2 * pi) + (d > 0 ? 0.5 : -0.5))
-          e += d /* the link direction: the sum of the angles up to it */
+          e += d # the link direction: the sum of the angles up to it
           if (ok[j, k])
             printf "%s %d %s %s %s %s %s %s %.9g\n", take, k, vf[j, k], vn[j, k],
               bl[j, k], vi[j, k], jd[j, k], nf[j, k], e
