@@ -139,13 +139,13 @@ expect_refusal digitize_calibration_no_sd 1 "calib_nosd.ini: missing key 'angle_
 
 # kip-digitize review: a display is needed, the angles must be the take's,
 # and its operands are two; nothing is written when it cannot start.
-rc=$d/review.corrections.tsv
+rvc=$d/review.corrections.tsv
 cp "$d/swing.angles.sto" "$d/review.sto"
-expect_refusal review_no_display 1 "DISPLAY is not set" "$rc" -- \
-  env -u DISPLAY "$D" review "$d/swing.json" "$d/review.sto" --corrections "$rc"
+expect_refusal review_no_display 1 "DISPLAY is not set" "$rvc" -- \
+  env -u DISPLAY "$D" review "$d/swing.json" "$d/review.sto" --corrections "$rvc"
 awk '/^endheader/ { h = NR + 1 } !h || NR <= h + 12' "$d/swing.angles.sto" |
   sed 's/^nRows=.*/nRows=12/' >"$d/short.sto"
 expect_refusal review_wrong_angles 1 "short.sto: 12 rows, but the take .*swing.json has 192 frames" \
-  "$rc" -- env DISPLAY=:0 "$D" review "$d/swing.json" "$d/short.sto" --corrections "$rc"
-expect_refusal review_needs_angles 2 "kip-digitize review: missing ANGLES.sto" "$rc" -- \
+  "$rvc" -- env DISPLAY=:0 "$D" review "$d/swing.json" "$d/short.sto" --corrections "$rvc"
+expect_refusal review_needs_angles 2 "kip-digitize review: missing ANGLES.sto" "$rvc" -- \
   "$D" review "$d/swing.json"
