@@ -13,41 +13,61 @@
 
 #include "kip_cli.h"
 #include "kip_error.h"
+#include "kip_ini.h"
 #include "kip_outfile.h"
 #include "kip_sto.h"
 #include "kip_take.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #define PROG "kip-digitize"
 enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 };
 
 typedef struct dargs {
   const char *take, *out, *overlay, *overlay_png;
-  int every, calibrate, decode_only, have_bar;
+  int every, calibrate, review, decode_only, have_bar;
   double bar[2];
   double rods[32];
   int nrods;
   int tophat;
   double max_jump_deg;
+  const char *calibration; /* rods' calibration: the sd's floor */
+  double floor_sd;         /* rad, from it */
+  double max_sd_deg;
+  const char *corrections; /* hand-digitized tapes */
+  double click_sd;         /* px */
+  const char *angles;      /* review: the angles whose flagged frames */
+  int zoom;                /* review: display scale (0: fit the screen) */
 } dargs;
 
 static void usage(FILE *fp) {
   fputs(
       "Usage: " PROG " TAKE.json [-o angles.sto] [options]\n"
       "       " PROG " calibrate TAKE.json --rods DEG,... [-o calib.ini]\n"
+      "       " PROG " review TAKE.json ANGLES.sto [--corrections FILE]\n"
       "       " PROG " --decode-only TAKE.json\n"
       "\n"
-      "Segment the white tapes of every frame of the take (kip-ingest's\n"
-      "manifest), fit their lines, assign them to the links from the bar\n"
-      "outwards, and write phi, theta, psi per frame with quality columns\n"
-      "(tape pixels, line-fit residual in px, reason code; NaN where a link\n"
-      "cannot be measured).  Angles are counterclockwise with image y up,\n"
-      "from the window edge's vertical.\n"
+      "Find the white tapes of every frame of the take (kip-ingest's\n"
+      "manifest) and fit the chain of the three links to their pixels, from\n"
+      "the bar outwards; write phi, theta, psi per frame, each with its own\n"
+      "sd (from the fit, the motion blur and the tape's visibility), quality\n"
+      "columns and a reason code (NaN where a link cannot be measured, never\n"
+      "a guess).  Angles are counterclockwise with image y up, from the\n"
+      "window edge's vertical.\n"
+      "\n"
+      "review opens a window on each frame ANGLES.sto flags (a link hidden,\n"
+      "merged or ambiguous), with the fitted lines drawn: click the two ends\n"
+      "of a tape to digitize it by hand (1, 2, 3 choose the arm, torso or\n"
+      "legs), a accepts the drawn fit, r rejects it, u undoes; n or space,\n"
+      "p: next, previous flagged frame; + and -: zoom; q: quit.  Each\n"
+      "correction is saved at once to the corrections file (default:\n"
+      "ANGLES.sto with .corrections.tsv), which --corrections applies.\n"
       "\n"
       "-o, --out FILE      angles.sto (default angles.sto); calibrate: an INI\n"
       "                    with angle_sd (default: print only)\n"
@@ -58,11 +78,18 @@ static void usage(FILE *fp) {
       "--every N           overlay every N-th frame (default 10)\n"
       "--bar X,Y           the bar in pixels from the top-left (default: the\n"
       "                    common point of the arm lines over the take)\n"
-      "--tophat N          top-hat element, px, odd (default 5: a little\n"
-      "                    wider than a blurred tape, so that a tape near a\n"
-      "                    brighter background keeps its weight)\n"
+      "--tophat N          top-hat element, px, odd (default: twice the\n"
+      "                    tapes' width, measured on the take)\n"
       "--max-jump DEG      refuse a link turning this far from its track in\n"
       "                    one frame (default 35)\n"
+      "--max-sd DEG        leave out a link measured no better than this\n"
+      "                    (its own sd; default 0.5)\n"
+      "--calibration FILE  kip-digitize calibrate's INI: its angle_sd is the\n"
+      "                    floor of every sd\n"
+      "--corrections FILE  tapes digitized by hand (review writes it): those\n"
+      "                    links are measured from the clicks (reason 6)\n"
+      "--click-sd PX       the clicks' precision (default 1 px)\n"
+      "--zoom N            review: display scale 1-8 (default: to fit)\n"
       "--rods DEG,...      calibrate: the rods' known angles from the\n"
       "                    downward vertical\n"
       "--decode-only       only decode the take's frames (for make bench)\n"
@@ -80,6 +107,11 @@ enum {
   OPT_BAR,
   OPT_TOPHAT,
   OPT_MAX_JUMP,
+  OPT_MAX_SD,
+  OPT_CALIBRATION,
+  OPT_CORRECTIONS,
+  OPT_CLICK_SD,
+  OPT_ZOOM,
   OPT_RODS,
   OPT_DECODE_ONLY
 };
@@ -90,6 +122,11 @@ static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--bar", 0, 1, OPT_BAR},
                                       {"--tophat", 0, 1, OPT_TOPHAT},
                                       {"--max-jump", 0, 1, OPT_MAX_JUMP},
+                                      {"--max-sd", 0, 1, OPT_MAX_SD},
+                                      {"--calibration", 0, 1, OPT_CALIBRATION},
+                                      {"--corrections", 0, 1, OPT_CORRECTIONS},
+                                      {"--click-sd", 0, 1, OPT_CLICK_SD},
+                                      {"--zoom", 0, 1, OPT_ZOOM},
                                       {"--rods", 0, 1, OPT_RODS},
                                       {"--decode-only", 0, 0, OPT_DECODE_ONLY},
                                       {NULL, 0, 0, 0}};
@@ -118,6 +155,19 @@ static int parse_bar(const char *o, const char *v, dargs *a) {
   return st;
 }
 
+static int operand(const kip_cli *c, const char *v, dargs *a) {
+  if (!a->take) {
+    a->take = v;
+    return KIP_OK;
+  }
+  if (a->review && !a->angles) {
+    a->angles = v;
+    return KIP_OK;
+  }
+  return kip_error(KIP_EUSAGE, "one operand too many ('%s'; try '%s --help')",
+                   v, c->prog);
+}
+
 static int parse_one(const kip_cli *c, int id, dargs *a) {
   const char *o = c->opt, *v = c->value;
   switch (id) {
@@ -128,27 +178,61 @@ static int parse_one(const kip_cli *c, int id, dargs *a) {
   case OPT_BAR: return parse_bar(o, v, a);
   case OPT_TOPHAT: return parse_tophat(o, v, a);
   case OPT_MAX_JUMP: return kip_cli_positive(o, v, &a->max_jump_deg);
+  case OPT_MAX_SD: return kip_cli_positive(o, v, &a->max_sd_deg);
+  case OPT_CALIBRATION: a->calibration = v; return KIP_OK;
+  case OPT_CORRECTIONS: a->corrections = v; return KIP_OK;
+  case OPT_CLICK_SD: return kip_cli_positive(o, v, &a->click_sd);
+  case OPT_ZOOM: return kip_cli_int(o, v, 1, 8, &a->zoom);
   case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
   case OPT_DECODE_ONLY: a->decode_only = 1; return KIP_OK;
-  case KIP_CLI_OPERAND:
-    if (a->take)
-      return kip_error(KIP_EUSAGE, "more than one TAKE ('%s', '%s')", a->take,
-                       v);
-    a->take = v;
-    return KIP_OK;
+  case KIP_CLI_OPERAND: return operand(c, v, a);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
 }
 
-/* kip-digitize [calibrate] ...: c->prog names the subcommand, for messages. */
+/* review's default corrections file: ANGLES.sto -> ANGLES.corrections.tsv */
+static char default_corrections[4096];
+static const char *corrections_beside(const char *angles) {
+  size_t n = strlen(angles);
+  if (n > 4 && strcmp(angles + n - 4, ".sto") == 0)
+    n -= 4;
+  snprintf(default_corrections, sizeof default_corrections,
+           "%.*s.corrections.tsv", (int)n, angles);
+  return default_corrections;
+}
+
+/* The options that belong to one mode only. */
+static int check_modes(const kip_cli *c, dargs *a) {
+  if (a->calibrate && a->nrods == 0)
+    return kip_error(KIP_EUSAGE, "calibrate needs --rods DEG,...");
+  if (!a->calibrate && a->nrods)
+    return kip_error(KIP_EUSAGE, "--rods is for calibrate");
+  if (a->review && !a->angles)
+    return kip_error(KIP_EUSAGE, "missing ANGLES.sto (try '%s --help')",
+                     c->prog);
+  if (!a->review && a->zoom)
+    return kip_error(KIP_EUSAGE, "--zoom is for review");
+  if (a->review && (a->out || a->overlay || a->overlay_png))
+    return kip_error(KIP_EUSAGE, "review writes only its corrections file");
+  return KIP_OK;
+}
+
+/* kip-digitize [calibrate|review] ...: c->prog names the subcommand. */
 static int parse_args(int argc, char **argv, dargs *a, kip_cli *c) {
   memset(a, 0, sizeof *a);
   a->every = 10;
-  a->tophat = 5;
+  a->tophat = 0;
   a->max_jump_deg = 35;
+  a->max_sd_deg = 0.5;
+  a->click_sd = 1.0;
   a->calibrate = argc > 1 && strcmp(argv[1], "calibrate") == 0;
-  kip_cli_init(c, a->calibrate ? PROG " calibrate" : PROG, options, usage, argc,
-               argv, 1 + a->calibrate);
+  a->review = argc > 1 && strcmp(argv[1], "review") == 0;
+  int sub = a->calibrate || a->review;
+  kip_cli_init(c,
+               a->calibrate ? PROG " calibrate"
+               : a->review  ? PROG " review"
+                            : PROG,
+               options, usage, argc, argv, 1 + sub);
   for (int id; (id = kip_cli_next(c)) != KIP_CLI_END;) {
     int st = parse_one(c, id, a);
     if (st)
@@ -157,11 +241,12 @@ static int parse_args(int argc, char **argv, dargs *a, kip_cli *c) {
   if (!a->take)
     return kip_error(KIP_EUSAGE, "missing TAKE.json (try '%s --help')",
                      c->prog);
-  if (a->calibrate && a->nrods == 0)
-    return kip_error(KIP_EUSAGE, "calibrate needs --rods DEG,...");
-  if (!a->calibrate && a->nrods)
-    return kip_error(KIP_EUSAGE, "--rods is for calibrate");
-  if (!a->calibrate && !a->out)
+  int st = check_modes(c, a);
+  if (st)
+    return st;
+  if (a->review && !a->corrections)
+    a->corrections = corrections_beside(a->angles);
+  if (!a->calibrate && !a->review && !a->out)
     a->out = "angles.sto";
   if (a->out && !*a->out)
     return kip_error(KIP_EUSAGE, "empty output file name");
@@ -174,13 +259,27 @@ typedef struct take_data {
   char *video;
   dig_frame *fr;
   dig_seg *segs; /* MAX_SEGS per frame */
+  dig_px *pool;  /* every frame's evidence (dig_evidence) */
+  size_t pool_n, pool_cap;
+  int tophat;   /* the element used */
+  double width; /* the tapes' width, px */
   kip_frame *still[MEDIAN_FRAMES];
   int nstill;
-  dig_overlay_page *pages;
+  dig_overlay_page *pages; /* frames kept: the overlay's, the review's */
   int npages;
+  unsigned char *review; /* frames the review shows */
+  dig_corrections corr;  /* the hand-digitized tapes */
+  /* the window edge, found in a thread of its own while the chain is
+   * fitted (only the angles need it) */
+  pthread_t vertical;
+  int vertical_started, vertical_st;
+  double vx, vy, edge_x, edge_resid;
+  char vertical_msg[900];
 } take_data;
 
 static void take_data_free(take_data *d) {
+  if (d->vertical_started)
+    pthread_join(d->vertical, NULL);
   for (int i = 0; i < d->nstill; i++) {
     kip_frame_free(d->still[i]);
     free(d->still[i]);
@@ -188,8 +287,11 @@ static void take_data_free(take_data *d) {
   for (int i = 0; i < d->npages; i++)
     kip_frame_free(&d->pages[i].img);
   free(d->pages);
+  free(d->review);
+  dig_corrections_free(&d->corr);
   free(d->fr);
   free(d->segs);
+  free(d->pool);
   free(d->video);
   kip_take_free(&d->t);
 }
@@ -201,24 +303,159 @@ static int keep_copy(const kip_frame *f, kip_frame *dst) {
   return st;
 }
 
-static int decode_pass(const dargs *a, take_data *d) {
-  kip_take *t = &d->t;
-  kip_vreader *r;
-  int st = kip_vreader_open(d->video, &r);
-  if (st)
+/* The element and the tapes' width from the take's first frames (the
+ * first that shows long strokes), unless --tophat fixed the element. */
+static int tape_scale(const dargs *a, dig_tapes *tp, dig_tapes_cfg *cfg,
+                      const kip_frame *f, take_data *d) {
+  if (!isnan(d->width))
+    return KIP_OK;
+  int k;
+  double w;
+  int st = dig_tape_scale(tp, cfg, f, &k, &w);
+  if (st || isnan(w))
     return st;
+  d->width = w;
+  if (!a->tophat)
+    cfg->tophat = k;
+  d->tophat = cfg->tophat;
+  /* strokes smaller than a square of the tape's width are specks */
+  cfg->min_px = (int)fmax(6, 1.5 * w * w);
+  cfg->trim = fmax(1.5, 0.5 * w);
+  return KIP_OK;
+}
+
+/* ---- the one decoding pass, in two threads --------------------------------
+ * The main thread decodes; a worker finds each frame's tapes as soon as it
+ * is decoded, so that finding them costs no time beside the decoding (on a
+ * machine with a second core).  Frames pass through a small ring of slots,
+ * in order; the results do not depend on the timing. */
+enum { NSLOT = 8 };
+
+typedef struct frame_slot {
+  kip_frame f;
+  int j, full;
+} frame_slot;
+
+typedef struct frame_pipe {
+  pthread_mutex_t mu;
+  pthread_cond_t cv;
+  frame_slot slot[NSLOT];
+  int put, get; /* frames handed over, frames taken */
+  int done;     /* the decoder has no more */
+  int stop;     /* either side failed */
+  int st;       /* the worker's status */
+  const dargs *a;
+  take_data *d;
   dig_tapes tp;
-  memset(&tp, 0, sizeof tp);
-  if (!a->decode_only)
-    st = dig_tapes_init(&tp, t->width, t->height);
-  dig_tapes_cfg cfg = {a->tophat, 0.3, 12, 6, 3.0, {0, 0, 0, 0}};
-  if (t->roi_in_take)
-    memcpy(cfg.mask_roi, t->strobe_roi, sizeof cfg.mask_roi);
-  kip_frame f = {0, 0, NULL};
-  int j = 0, next_still = 0;
-  for (; !st; j++) {
+  dig_tapes_cfg cfg;
+  int next_still;
+} frame_pipe;
+
+/* What the worker does with frame j. */
+static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
+  const dargs *a = p->a;
+  take_data *d = p->d;
+  const kip_take *t = &d->t;
+  dig_frame *fr = &d->fr[j];
+  fr->segs = d->segs + (size_t)j * MAX_SEGS;
+  int st = KIP_OK;
+  if (j < 10)
+    st = tape_scale(a, &p->tp, &p->cfg, f, d);
+  /* Every frame's evidence; the strokes (the bar's lines, the first
+   * assignment) from every other frame, which is plenty for them, but
+   * from all the rods' */
+  int cap = a->calibrate || j % 2 == 0 ? MAX_SEGS : 0;
+  if (!st)
+    st = dig_tapes_find(&p->tp, &p->cfg, f, fr->segs, cap, &fr->nseg, &fr->ev,
+                        &d->pool, &d->pool_n, &d->pool_cap);
+  if (!st && j == p->next_still && d->nstill < MEDIAN_FRAMES) {
+    d->still[d->nstill] = calloc(1, sizeof(kip_frame));
+    st = d->still[d->nstill] ? keep_copy(f, d->still[d->nstill])
+                             : kip_error(KIP_ESYSTEM, "out of memory");
+    d->nstill++;
+    p->next_still =
+        (int)((long)d->nstill * (t->frames - 1) / (MEDIAN_FRAMES - 1));
+    if (p->next_still <= j)
+      p->next_still = j + 1;
+  }
+  if (!st && (((a->overlay || a->overlay_png) && j % a->every == 0) ||
+              (d->review && d->review[j]))) {
+    d->pages[d->npages].frame = j;
+    st = keep_copy(f, &d->pages[d->npages].img);
+    if (!st)
+      d->npages++;
+  }
+  return st;
+}
+
+static void *worker(void *arg) {
+  frame_pipe *p = arg;
+  for (;;) {
+    pthread_mutex_lock(&p->mu);
+    frame_slot *s = &p->slot[p->get % NSLOT];
+    while (!s->full && !p->done && !p->stop)
+      pthread_cond_wait(&p->cv, &p->mu);
+    int go = s->full && !p->stop;
+    pthread_mutex_unlock(&p->mu);
+    if (!go)
+      break;
+    int st = use_frame(p, &s->f, s->j);
+    pthread_mutex_lock(&p->mu);
+    s->full = 0;
+    p->get++;
+    if (st) {
+      p->st = st;
+      p->stop = 1;
+    }
+    pthread_cond_broadcast(&p->cv);
+    pthread_mutex_unlock(&p->mu);
+  }
+  return NULL;
+}
+
+/* The decoder's side: the next free slot (NULL once the worker failed). */
+static frame_slot *free_slot(frame_pipe *p) {
+  pthread_mutex_lock(&p->mu);
+  frame_slot *s = &p->slot[p->put % NSLOT];
+  while (s->full && !p->stop)
+    pthread_cond_wait(&p->cv, &p->mu);
+  if (p->stop)
+    s = NULL;
+  pthread_mutex_unlock(&p->mu);
+  return s;
+}
+
+static void hand_over(frame_pipe *p, frame_slot *s, int j) {
+  pthread_mutex_lock(&p->mu);
+  s->j = j;
+  s->full = 1;
+  p->put++;
+  pthread_cond_broadcast(&p->cv);
+  pthread_mutex_unlock(&p->mu);
+}
+
+static void finish(frame_pipe *p, int failed) {
+  pthread_mutex_lock(&p->mu);
+  p->done = 1;
+  if (failed)
+    p->stop = 1;
+  pthread_cond_broadcast(&p->cv);
+  pthread_mutex_unlock(&p->mu);
+}
+
+/* Decode every frame into the pipe (or, for --decode-only, nowhere). */
+static int decode_frames(const dargs *a, take_data *d, kip_vreader *r,
+                         frame_pipe *p) {
+  const kip_take *t = &d->t;
+  kip_frame scratch = {0, 0, NULL};
+  int j = 0, st = KIP_OK;
+  for (;; j++) {
+    frame_slot *s = p ? free_slot(p) : NULL;
+    if (p && !s)
+      break; /* the worker failed: its status says why */
+    kip_frame *f = s ? &s->f : &scratch;
     int got;
-    st = kip_vreader_next(r, &f, &got);
+    st = kip_vreader_next(r, f, &got);
     if (st || !got)
       break;
     if (j >= t->frames) {
@@ -226,41 +463,100 @@ static int decode_pass(const dargs *a, take_data *d) {
                      d->video, t->frames);
       break;
     }
-    if (f.w != t->width || f.h != t->height) {
+    if (f->w != t->width || f->h != t->height) {
       st = kip_error(KIP_EINPUT, "%s: frame %d is %dx%d, the manifest %dx%d",
-                     d->video, j, f.w, f.h, t->width, t->height);
+                     d->video, j, f->w, f->h, t->width, t->height);
       break;
     }
-    if (a->decode_only)
-      continue;
-    dig_frame *fr = &d->fr[j];
-    fr->segs = d->segs + (size_t)j * MAX_SEGS;
-    st = dig_tapes_find(&tp, &cfg, &f, fr->segs, MAX_SEGS, &fr->nseg);
-    if (!st && j == next_still && d->nstill < MEDIAN_FRAMES) {
-      d->still[d->nstill] = calloc(1, sizeof(kip_frame));
-      st = d->still[d->nstill] ? keep_copy(&f, d->still[d->nstill])
-                               : kip_error(KIP_ESYSTEM, "out of memory");
-      d->nstill++;
-      next_still =
-          (int)((long)d->nstill * (t->frames - 1) / (MEDIAN_FRAMES - 1));
-      if (next_still <= j)
-        next_still = j + 1;
-    }
-    if (!st && (a->overlay || a->overlay_png) && j % a->every == 0) {
-      d->pages[d->npages].frame = j;
-      st = keep_copy(&f, &d->pages[d->npages].img);
-      if (!st)
-        d->npages++;
-    }
+    if (s)
+      hand_over(p, s, j);
     if (j % 100 == 0)
       kip_progress(PROG ": frame %d of %d", j, t->frames);
   }
-  if (!st && j != t->frames)
+  if (!st && !(p && p->stop) && j != t->frames)
     st = kip_error(KIP_EINPUT, "%s: %d frames, the manifest says %d", d->video,
                    j, t->frames);
-  kip_frame_free(&f);
-  dig_tapes_free(&tp);
+  kip_frame_free(&scratch);
+  (void)a;
+  return st;
+}
+
+static int decode_pass(const dargs *a, take_data *d) {
+  kip_take *t = &d->t;
+  kip_vreader *r;
+  int st = kip_vreader_open(d->video, &r);
+  if (st)
+    return st;
+  d->tophat = a->tophat ? a->tophat : 5;
+  d->width = NAN;
+  if (a->decode_only) {
+    st = decode_frames(a, d, r, NULL);
+    kip_vreader_close(r);
+    return st;
+  }
+  frame_pipe p;
+  memset(&p, 0, sizeof p);
+  p.a = a;
+  p.d = d;
+  p.cfg = (dig_tapes_cfg){d->tophat, 0.3, 12, 6, 3.0, 1.5, {0, 0, 0, 0}};
+  if (t->roi_in_take)
+    memcpy(p.cfg.mask_roi, t->strobe_roi, sizeof p.cfg.mask_roi);
+  st = dig_tapes_init(&p.tp, t->width, t->height);
+  pthread_t th;
+  int started = 0;
+  if (!st) {
+    pthread_mutex_init(&p.mu, NULL);
+    pthread_cond_init(&p.cv, NULL);
+    if (pthread_create(&th, NULL, worker, &p) != 0)
+      st = kip_error(KIP_ESYSTEM, "cannot start a thread");
+    else
+      started = 1;
+  }
+  if (!st)
+    st = decode_frames(a, d, r, &p);
+  if (started) {
+    finish(&p, st != KIP_OK);
+    pthread_join(th, NULL);
+    pthread_mutex_destroy(&p.mu);
+    pthread_cond_destroy(&p.cv);
+    if (!st)
+      st = p.st; /* the worker's failure, recorded by kip_error */
+  }
+  for (int i = 0; i < NSLOT; i++)
+    kip_frame_free(&p.slot[i].f);
+  dig_tapes_free(&p.tp);
   kip_vreader_close(r);
+  return st;
+}
+
+/* review: the frames ANGLES.sto does not measure wholly (a link hidden,
+ * merged, ambiguous, flagged, or corrected by hand already). */
+static int flagged_frames(const dargs *a, take_data *d) {
+  kip_sto s;
+  int st = kip_sto_read(a->angles, &s);
+  if (st)
+    return st;
+  int col[3];
+  static const char *const names[3] = {"phi_reason", "theta_reason",
+                                       "psi_reason"};
+  for (int k = 0; k < 3 && !st; k++)
+    if ((col[k] = kip_sto_col(&s, names[k])) < 0)
+      st = kip_error(KIP_EINPUT,
+                     "%s: no column '%s' (not kip-digitize's "
+                     "angles?)",
+                     a->angles, names[k]);
+  if (!st && (int)s.nrows != d->t.frames)
+    st = kip_error(KIP_EINPUT, "%s: %zu rows, but the take %s has %d frames",
+                   a->angles, s.nrows, a->take, d->t.frames);
+  if (!st && !(d->review = calloc((size_t)d->t.frames, 1)))
+    st = kip_error(KIP_ESYSTEM, "out of memory");
+  for (size_t j = 0; !st && j < s.nrows; j++)
+    for (int k = 0; k < 3; k++) {
+      double r = kip_sto_at(&s, j, (size_t)col[k]);
+      if ((r >= DIG_HIDDEN && r <= DIG_FLAGGED) || r == DIG_MANUAL)
+        d->review[j] = 1;
+    }
+  kip_sto_free(&s);
   return st;
 }
 
@@ -273,11 +569,16 @@ static int load(const dargs *a, take_data *d) {
   size_t n = (size_t)d->t.frames;
   d->fr = calloc(n, sizeof *d->fr);
   d->segs = malloc(n * MAX_SEGS * sizeof *d->segs);
-  d->pages = calloc(n / (size_t)a->every + 2, sizeof *d->pages);
+  d->pages = calloc(n + 2, sizeof *d->pages);
   if (!d->video || !d->fr || !d->segs || !d->pages)
     return kip_error(KIP_ESYSTEM, "out of memory");
   for (int i = 0; i < d->t.n_flagged; i++)
     d->fr[d->t.flagged_frames[i]].flagged = 1;
+  if (a->review && (st = flagged_frames(a, d)))
+    return st;
+  if (a->corrections && (!a->review || access(a->corrections, F_OK) == 0) &&
+      (st = dig_corrections_read(a->corrections, d->t.frames, &d->corr)))
+    return st;
   return decode_pass(a, d);
 }
 
@@ -295,15 +596,57 @@ static int cmp_double(const void *x, const void *y) {
   return (a > b) - (a < b);
 }
 
+static int references_bar(const dargs *a, take_data *d, dig_refs *R,
+                          int *bar_lines);
+
+static void *vertical_thread(void *arg) {
+  take_data *d = arg;
+  d->vertical_st = dig_vertical(d->video, d->still, d->nstill, &d->vx, &d->vy,
+                                &d->edge_x, &d->edge_resid);
+  if (d->vertical_st)
+    snprintf(d->vertical_msg, sizeof d->vertical_msg, "%s",
+             kip_error_message());
+  return NULL;
+}
+
+/* The window edge's direction into R, once its thread is done. */
+static int vertical_done(take_data *d, dig_refs *R, double *edge_x,
+                         double *edge_resid) {
+  if (d->vertical_started) {
+    pthread_join(d->vertical, NULL);
+    d->vertical_started = 0;
+  } else if (!d->vertical_msg[0] && !d->vertical_st)
+    vertical_thread(d); /* no thread: found here */
+  if (d->vertical_st)
+    return kip_error(d->vertical_st, "%s", d->vertical_msg);
+  R->vx = d->vx, R->vy = d->vy;
+  *edge_x = d->edge_x, *edge_resid = d->edge_resid;
+  /* the edge's direction from its scatter over the frame's height */
+  double hgt = d->t.height;
+  R->vsd = d->edge_resid * sqrt(12.0) / (hgt * sqrt(hgt));
+  return KIP_OK;
+}
+
 static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
                       double *edge_resid, int *bar_lines) {
   memset(R, 0, sizeof *R);
   R->frame_rate = d->t.frame_rate;
+  R->shutter = d->t.shutter;
   R->max_jump = a->max_jump_deg * M_PI / 180;
-  int st = dig_vertical(d->video, d->still, d->nstill, &R->vx, &R->vy, edge_x,
-                        edge_resid);
-  if (st)
-    return st;
+  R->size = fmax(1, fmin(d->t.width, d->t.height) / 240.0);
+  d->vertical_started =
+      pthread_create(&d->vertical, NULL, vertical_thread, d) == 0;
+  int st = references_bar(a, d, R, bar_lines);
+  /* a take without its edge says so first, as it always has */
+  if (st && vertical_done(d, R, edge_x, edge_resid))
+    return KIP_EINPUT;
+  return st;
+}
+
+/* The bar, and the tapes' width and scale, from the strokes. */
+static int references_bar(const dargs *a, take_data *d, dig_refs *R,
+                          int *bar_lines) {
+  int st = KIP_OK;
   /* Strokes are one tape wide: a much wider one is two run together. */
   size_t total = 0;
   for (int j = 0; j < d->t.frames; j++)
@@ -319,22 +662,29 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
   }
   int m = 0, nl = 0;
   for (int j = 0; j < d->t.frames; j++)
+    for (int i = 0; i < d->fr[j].nseg; i++)
+      res[m++] = d->fr[j].segs[i].resid;
+  qsort(res, (size_t)m, sizeof *res, cmp_double);
+  double med = m ? res[m / 2] : 0.65;
+  R->max_resid = fmax(1.0, 2.2 * med);
+  R->width = isnan(d->width) ? sqrt(12.0) * med : d->width;
+  /* pixel tolerances tuned on 2 px tapes, in proportion to wider ones */
+  R->unit = fmax(1, R->width / 2.25);
+  for (int j = 0; j < d->t.frames; j++)
     for (int i = 0; i < d->fr[j].nseg; i++) {
       const dig_seg *s = &d->fr[j].segs[i];
-      res[m++] = s->resid;
-      if (s->s1 - s->s0 >= 8 && s->resid < 1.5) {
+      if (s->s1 - s->s0 >= 8 * R->unit && s->resid < 1.5 * R->unit) {
         px[nl] = s->cx, py[nl] = s->cy, ux[nl] = s->ux, uy[nl] = s->uy;
         nl++;
       }
     }
-  qsort(res, (size_t)m, sizeof *res, cmp_double);
-  R->max_resid = m ? fmax(1.0, 2.2 * res[m / 2]) : 1.5;
   if (a->have_bar) {
     R->bx = a->bar[0];
     R->by = a->bar[1];
     *bar_lines = 0;
   } else {
-    st = dig_common_point(px, py, ux, uy, nl, 1.5, &R->bx, &R->by, bar_lines);
+    st = dig_common_point(px, py, ux, uy, nl, 1.5 * R->unit, &R->bx, &R->by,
+                          bar_lines);
     if (st)
       st = with_file(st, d->video);
   }
@@ -344,26 +694,30 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
 
 /* ---- outputs ------------------------------------------------------------- */
 static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
-                        double edge_resid, int bar_lines, int argc,
-                        char **argv) {
+                        const dig_geom *G, double edge_resid, int bar_lines,
+                        int argc, char **argv) {
   static const char *const cols[] = {
-      "time",       "phi",          "theta",       "psi",    "phi_px",
-      "phi_resid",  "theta_px",     "theta_resid", "psi_px", "psi_resid",
-      "phi_reason", "theta_reason", "psi_reason"};
+      "time",      "phi",        "theta",        "psi",
+      "phi_sd",    "theta_sd",   "psi_sd",       "phi_px",
+      "phi_resid", "theta_px",   "theta_resid",  "psi_px",
+      "psi_resid", "phi_reason", "theta_reason", "psi_reason"};
+  enum { NCOLS = 16 };
   kip_sto s;
-  int st = kip_sto_init(&s, "angles", 13, cols);
+  int st = kip_sto_init(&s, "angles", NCOLS, cols);
   if (st)
     return st;
   const kip_take *t = &d->t;
   int valid = 0;
   for (int j = 0; j < t->frames && !st; j++) {
     const dig_frame *f = &d->fr[j];
-    double row[13] = {j / t->frame_rate, f->angle[0], f->angle[1], f->angle[2]};
+    double row[NCOLS] = {j / t->frame_rate, f->angle[0], f->angle[1],
+                         f->angle[2],       f->sd[0],    f->sd[1],
+                         f->sd[2]};
     for (int k = 0; k < DIG_NLINKS; k++) {
-      int ok = f->reason[k] == DIG_OK;
-      row[4 + 2 * k] = ok ? abs(f->link[k].npx) : NAN;
-      row[5 + 2 * k] = ok ? f->link[k].resid : NAN;
-      row[10 + k] = f->angle_reason[k];
+      int ok = f->fit[k].reason == DIG_OK;
+      row[7 + 2 * k] = ok ? f->fit[k].npx : NAN;
+      row[8 + 2 * k] = ok ? f->fit[k].resid : NAN;
+      row[13 + k] = f->angle_reason[k];
     }
     valid += !isnan(f->angle[0]) && !isnan(f->angle[1]) && !isnan(f->angle[2]);
     st = kip_sto_append_row(&s, row);
@@ -384,13 +738,33 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
        a->have_bar ? " (given)" : " (common point of the arm lines)");
   if (bar_lines)
     META("bar_lines", "%d", bar_lines);
+  META("tapes", "width %.2f px, top-hat element %d px%s", R->width, d->tophat,
+       a->tophat ? " (given)" : "");
+  META("chain",
+       "shoulder %.2f px from the bar along the arm; torso tape %.2f px "
+       "beside the shoulder; hip %.2f px down the torso; tape ends (px "
+       "from bar, shoulder, hip) arm %.1f..%.1f torso %.1f..%.1f legs "
+       "%.1f..%.1f",
+       G->rs, G->off, G->rh, G->e0[0], G->e1[0], G->e0[1], G->e1[1], G->e0[2],
+       G->e1[2]);
   META("valid_frames", "%d of %d", valid, t->frames);
   META("conventions", "counterclockwise positive, image y up, from the window "
                       "edge's downward vertical; phi arm line, theta torso "
                       "from arm, psi legs from torso");
-  META("quality", "X_px: pixels of the link's tape(s), X_resid: rms distance "
-                  "of its pixels from the fitted line (px); phi = arm tapes, "
-                  "theta = torso tape, psi = legs tape");
+  META("sd",
+       "X_sd: the measurement's own sd (rad): each link direction's "
+       "from its fit, blur and visibility, summed over the links the "
+       "angle is measured from%s",
+       a->calibration ? "; floor from the calibration" : "");
+  if (a->calibration)
+    META("calibration", "%s", a->calibration);
+  if (a->corrections)
+    META("corrections", "%s (%d links digitized by hand or rejected)",
+         a->corrections, d->corr.n);
+  META("quality", "X_px: pixels of the cross-sections of the link's tape(s) "
+                  "the fit used; X_resid: rms distance of their centres from "
+                  "the fitted line (px); phi = arm tapes, theta = torso tape, "
+                  "psi = legs tape");
   META("reason_codes", "%s", DIG_REASONS);
 #undef META
   if (!st)
@@ -439,8 +813,100 @@ static double seconds(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* --calibration: kip-digitize calibrate's INI ([digitize] angle_sd, rad,
+ * required, > 0 and < pi; angle_sd_deg, when there, must agree; the other
+ * keys it writes are known; any other is an error).  Its angle_sd, the
+ * static rods' error, is the floor of every link's sd. */
+static int read_calibration(dargs *a) {
+  kip_ini ini;
+  int st = kip_ini_read(a->calibration, &ini);
+  if (st)
+    return st;
+  double sd = NAN, deg = NAN, other = NAN;
+  const kip_ini_entry *e = kip_ini_find(&ini, "digitize.angle_sd");
+  if (!e)
+    st = kip_error(KIP_EINPUT,
+                   "%s: missing key 'angle_sd' in section [digitize] (the "
+                   "INI kip-digitize calibrate -o writes)",
+                   a->calibration);
+  if (!st)
+    st = kip_ini_double(&ini, "digitize.angle_sd", &sd);
+  if (!st && !(sd > 0 && sd < M_PI))
+    st = kip_error(KIP_EINPUT,
+                   "%s:%d: digitize.angle_sd = %g: want an angle sd in "
+                   "radians, > 0 and < pi",
+                   a->calibration, e->line, sd);
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.angle_sd_deg", &deg);
+  if (!st && !isnan(deg) && fabs(deg - sd * 180 / M_PI) > 1e-4 * deg) {
+    const kip_ini_entry *g = kip_ini_find(&ini, "digitize.angle_sd_deg");
+    st = kip_error(KIP_EINPUT,
+                   "%s:%d: digitize.angle_sd_deg = %g disagrees with "
+                   "angle_sd = %g rad",
+                   a->calibration, g->line, deg, sd);
+  }
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.repeat_sd_deg", &other);
+  if (!st)
+    st = kip_ini_double_opt(&ini, "digitize.bias_deg", &other);
+  if (!st)
+    st = kip_ini_check_unused(&ini);
+  kip_ini_free(&ini);
+  if (!st)
+    a->floor_sd = sd;
+  return st;
+}
+
+/* The strokes' assignment for a first chain, two passes of the chain
+ * fit (the chain learned again between them), the angles and their sd. */
+static int measure_take(const dargs *a, take_data *d, dig_refs *R, dig_geom *G,
+                        double *edge_x, double *edge_resid) {
+  dig_scales C;
+  int n = d->t.frames;
+  int st = dig_assign(d->fr, n, R, &C);
+  if (!st)
+    st = dig_geom_from_strokes(d->fr, n, R, &C, G);
+  /* some 40 frames are plenty to learn the chain from (at most every
+   * fourth, so the tracking still holds) */
+  int stride = n / 40 < 1 ? 1 : n / 40 > 4 ? 4 : n / 40;
+  if (!st)
+    st = dig_chain_pass(d->fr, n, d->pool, G, R, stride, NULL, 0);
+  if (!st)
+    st = dig_geom_from_fits(d->fr, n, R, G);
+  if (!st)
+    st = dig_chain_pass(d->fr, n, d->pool, G, R, 1, &d->corr, a->click_sd);
+  if (st)
+    return with_file(st, d->video);
+  if ((st = vertical_done(d, R, edge_x, edge_resid)))
+    return st;
+  dig_angles(d->fr, n, R);
+  dig_uncertainty(d->fr, n, G, R, a->floor_sd, a->max_sd_deg * M_PI / 180);
+  return KIP_OK;
+}
+
+static int review(const dargs *a, take_data *d, const dig_refs *R,
+                  const dig_geom *G) {
+  int n = d->t.frames, *list = malloc(sizeof *list * (size_t)(n + 1)), m = 0;
+  if (!list)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  for (int j = 0; j < n; j++)
+    if (d->review[j])
+      list[m++] = j;
+  dig_review_ctx x = {
+      a->take,  a->corrections, d->fr, n, d->pool,  G,         R,
+      &d->corr, a->click_sd,    list,  m, d->pages, d->npages, a->zoom,
+      0};
+  int st = dig_review(&x);
+  free(list);
+  if (!st)
+    printf(PROG " review: %d flagged frames; %d corrections in %s\n", m,
+           d->corr.n, a->corrections);
+  return st;
+}
+
 static int run(const dargs *a, int argc, char **argv) {
   take_data d;
+  dig_geom G;
   double t0 = seconds();
   int st = load(a, &d);
   if (!st && a->decode_only) {
@@ -463,23 +929,27 @@ static int run(const dargs *a, int argc, char **argv) {
     for (int k = 0; k < a->nrods; k++)
       known[k] = a->rods[k] * M_PI / 180;
     dig_calib c;
-    st = dig_calibrate(d.fr, d.t.frames, &R, known, a->nrods, &c);
+    st = vertical_done(&d, &R, &edge_x, &edge_resid);
+    if (!st)
+      st = dig_calibrate(d.fr, d.t.frames, &R, known, a->nrods, &c);
     if (st)
       st = with_file(st, a->take);
     if (!st)
       st = write_calib(a, &c, &d);
+  } else if (!st && a->review) {
+    st = measure_take(a, &d, &R, &G, &edge_x, &edge_resid);
+    if (!st)
+      st = review(a, &d, &R, &G);
   } else if (!st) {
-    st = dig_assign(d.fr, d.t.frames, &R);
-    if (st)
-      st = with_file(st, d.video);
+    st = measure_take(a, &d, &R, &G, &edge_x, &edge_resid);
     if (!st && a->overlay)
-      st = dig_overlay_write(a->overlay, d.pages, d.npages, d.fr, &R, edge_x,
-                             d.t.height);
+      st = dig_overlay_write(a->overlay, d.pages, d.npages, d.fr, &R, &G,
+                             edge_x, d.t.height);
     if (!st && a->overlay_png)
-      st = dig_overlay_write(a->overlay_png, d.pages, d.npages, d.fr, &R,
+      st = dig_overlay_write(a->overlay_png, d.pages, d.npages, d.fr, &R, &G,
                              edge_x, d.t.height);
     if (!st)
-      st = write_angles(a, &d, &R, edge_resid, bar_lines, argc, argv);
+      st = write_angles(a, &d, &R, &G, edge_resid, bar_lines, argc, argv);
   }
   if (!st) {
     double dt = seconds() - t0;
@@ -494,6 +964,12 @@ int main(int argc, char **argv) {
   dargs a;
   kip_cli c;
   int st = parse_args(argc, argv, &a, &c);
+  if (!st && a.calibration)
+    st = read_calibration(&a);
+  /* the review's window needs a display: said before anything is read */
+  if (!st && a.review && !(getenv("DISPLAY") && *getenv("DISPLAY")))
+    st = kip_error(KIP_ESYSTEM, "DISPLAY is not set: the review window needs "
+                                "a display (X11)");
   if (!st)
     st = run(&a, argc, argv);
   if (st)

@@ -22,9 +22,9 @@
 
 typedef struct args {
   const char *motion, *scene, *out, *truth, *subject;
-  double frame_rate, start, duration;
+  double frame_rate, container_rate, start, duration;
   long seed;
-  int lamp_only, no_strobe;
+  int lamp_only, no_strobe, visibility;
   double rods[32];
   int nrods;
   int hide_tape, hide_first, hide_count;
@@ -46,12 +46,17 @@ static void usage(FILE *fp) {
       "--truth FILE        truth series (default: VIDEO with .truth.sto)\n"
       "--subject FILE      body sizes and links (default data/subject.ini)\n"
       "--frame-rate F      frames/s, overrides the scene (any real number)\n"
+      "--container-rate F  the rate the AVI's header claims (default: the\n"
+      "                    frame rate), as a telecined or retimed film's does\n"
       "--seed N            noise and strobe phase seed, overrides the scene\n"
       "--start S           motion time of the first frame's opening (s)\n"
       "--duration S        film only this long (required without MOTION)\n"
       "--hide TAPE,FIRST,COUNT  cover a tape (lower_arm, upper_arm, torso,\n"
       "                    legs) in COUNT frames from FIRST\n"
       "--no-strobe         the lamp never flashes\n"
+      "--visibility        the truth file gets each tape's visible fraction\n"
+      "                    per frame (vis_lower_arm vis_upper_arm vis_torso\n"
+      "                    vis_legs), for scoring a digitizer\n"
       "--lamp-only         a strobe calibration clip: the lamp and the wall\n"
       "--rods DEG,...      static rods from the bar at these angles from the\n"
       "                    downward vertical (counterclockwise), for\n"
@@ -87,27 +92,32 @@ enum {
   OPT_TRUTH,
   OPT_SUBJECT,
   OPT_FRAME_RATE,
+  OPT_CONTAINER_RATE,
   OPT_SEED,
   OPT_START,
   OPT_DURATION,
   OPT_HIDE,
   OPT_NO_STROBE,
+  OPT_VISIBILITY,
   OPT_LAMP_ONLY,
   OPT_RODS
 };
-static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
-                                      {"--scene", 0, 1, OPT_SCENE},
-                                      {"--truth", 0, 1, OPT_TRUTH},
-                                      {"--subject", 0, 1, OPT_SUBJECT},
-                                      {"--frame-rate", 0, 1, OPT_FRAME_RATE},
-                                      {"--seed", 0, 1, OPT_SEED},
-                                      {"--start", 0, 1, OPT_START},
-                                      {"--duration", 0, 1, OPT_DURATION},
-                                      {"--hide", 0, 1, OPT_HIDE},
-                                      {"--no-strobe", 0, 0, OPT_NO_STROBE},
-                                      {"--lamp-only", 0, 0, OPT_LAMP_ONLY},
-                                      {"--rods", 0, 1, OPT_RODS},
-                                      {NULL, 0, 0, 0}};
+static const kip_cli_opt options[] = {
+    {"--out", 'o', 1, OPT_OUT},
+    {"--scene", 0, 1, OPT_SCENE},
+    {"--truth", 0, 1, OPT_TRUTH},
+    {"--subject", 0, 1, OPT_SUBJECT},
+    {"--frame-rate", 0, 1, OPT_FRAME_RATE},
+    {"--container-rate", 0, 1, OPT_CONTAINER_RATE},
+    {"--seed", 0, 1, OPT_SEED},
+    {"--start", 0, 1, OPT_START},
+    {"--duration", 0, 1, OPT_DURATION},
+    {"--hide", 0, 1, OPT_HIDE},
+    {"--no-strobe", 0, 0, OPT_NO_STROBE},
+    {"--visibility", 0, 0, OPT_VISIBILITY},
+    {"--lamp-only", 0, 0, OPT_LAMP_ONLY},
+    {"--rods", 0, 1, OPT_RODS},
+    {NULL, 0, 0, 0}};
 
 static int parse_one(kip_cli *c, int id, args *a) {
   const char *o = c->opt, *v = c->value;
@@ -117,11 +127,13 @@ static int parse_one(kip_cli *c, int id, args *a) {
   case OPT_TRUTH: a->truth = v; return KIP_OK;
   case OPT_SUBJECT: a->subject = v; return KIP_OK;
   case OPT_FRAME_RATE: return kip_cli_positive(o, v, &a->frame_rate);
+  case OPT_CONTAINER_RATE: return kip_cli_positive(o, v, &a->container_rate);
   case OPT_SEED: return kip_cli_long(o, v, 0, 2147483647L, &a->seed);
   case OPT_START: return kip_cli_double(o, v, &a->start);
   case OPT_DURATION: return kip_cli_positive(o, v, &a->duration);
   case OPT_HIDE: return parse_hide(v, a);
   case OPT_NO_STROBE: a->no_strobe = 1; return KIP_OK;
+  case OPT_VISIBILITY: a->visibility = 1; return KIP_OK;
   case OPT_LAMP_ONLY: a->lamp_only = 1; return KIP_OK;
   case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
   case KIP_CLI_OPERAND:
@@ -138,6 +150,7 @@ static int parse_args(int argc, char **argv, args *a) {
   memset(a, 0, sizeof *a);
   a->subject = kip_cli_data("subject.ini");
   a->frame_rate = NAN;
+  a->container_rate = NAN;
   a->start = NAN;
   a->duration = NAN;
   a->seed = -1;
@@ -159,6 +172,8 @@ static int parse_args(int argc, char **argv, args *a) {
     return kip_error(KIP_EUSAGE, "-o VIDEO is required");
   if (!a->motion && isnan(a->duration))
     return kip_error(KIP_EUSAGE, "--duration is required without a MOTION");
+  if (!a->motion && a->visibility)
+    return kip_error(KIP_EUSAGE, "--visibility needs a MOTION (tapes)");
   return KIP_OK;
 }
 
@@ -233,11 +248,14 @@ static int setup(film *f, int argc, char **argv) {
   f->truth_file = a->truth ? strdup(a->truth) : truth_path(a->out);
   if (!f->truth_file)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  static const char *const cols_m[] = {"time",  "phi",    "theta", "psi",
-                                       "frame", "t_open", "flash"};
+  static const char *const cols_m[] = {
+      "time",          "phi",       "theta",   "psi",
+      "frame",         "t_open",    "flash",   "vis_lower_arm",
+      "vis_upper_arm", "vis_torso", "vis_legs"};
   static const char *const cols_s[] = {"time", "frame", "t_open", "flash"};
-  st = f->have_motion ? kip_sto_init(&f->truth, "truth", 7, cols_m)
-                      : kip_sto_init(&f->truth, "truth", 4, cols_s);
+  st = f->have_motion
+           ? kip_sto_init(&f->truth, "truth", a->visibility ? 11 : 7, cols_m)
+           : kip_sto_init(&f->truth, "truth", 4, cols_s);
   if (st)
     return st;
   kip_sto *t = &f->truth;
@@ -326,6 +344,7 @@ static int film_frames(film *f, kip_vwriter *wr) {
         j < f->a.hide_first + f->a.hide_count)
       shot.hidden[f->a.hide_tape] = 1;
     shot.noise_seed = sc->seed * 0x9E3779B97F4A7C15ULL + (unsigned)j;
+    shot.gain = synth_flicker_gain(sc, j);
     st = synth_render(&r, &shot, &fr);
     /* The scene's JPEG quality for both outputs; the AVI's own MJPEG
      * encoding comes on top, as a scanned film compressed again would. */
@@ -337,8 +356,11 @@ static int film_frames(film *f, kip_vwriter *wr) {
     if (!st && f->have_motion) {
       synth_pose p;
       synth_motion_pose(&f->motion, tm, &p);
-      double row[7] = {tm, p.phi, p.theta, p.psi, j, shot.t_open, shot.lamp};
-      st = kip_sto_append_row(&f->truth, row);
+      double row[11] = {tm, p.phi, p.theta, p.psi, j, shot.t_open, shot.lamp};
+      if (f->a.visibility)
+        st = synth_visibility(&r, &p, shot.hidden, row + 7);
+      if (!st)
+        st = kip_sto_append_row(&f->truth, row);
     } else if (!st) {
       double row[4] = {tm, j, shot.t_open, shot.lamp};
       st = kip_sto_append_row(&f->truth, row);
@@ -385,7 +407,9 @@ int main(int argc, char **argv) {
     st = setup(&f, argc, argv);
   kip_vwriter *wr = NULL;
   if (!st)
-    st = kip_vwriter_open(f.a.out, f.sc.width, f.sc.height, f.sc.frame_rate,
+    st = kip_vwriter_open(f.a.out, f.sc.width, f.sc.height,
+                          isnan(f.a.container_rate) ? f.sc.frame_rate
+                                                    : f.a.container_rate,
                           f.sc.quality, &wr);
   if (!st)
     st = film_frames(&f, wr);
