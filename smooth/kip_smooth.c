@@ -18,9 +18,11 @@
 
 #include <malloc.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define PROG "kip-smooth"
 #define MAX_COLS 256
@@ -1080,6 +1082,93 @@ static int smooth_one(const smooth_args *a, const kip_sto *in, int col,
   return st;
 }
 
+/* ---- the columns, on every CPU ---------------------------------------------
+ * The columns are smoothed independently, so they are shared among up to
+ * one thread per CPU (column k to thread k mod nthreads): three 2000-sample
+ * columns in two threads take two columns' time instead of three.  Each
+ * column's result depends on its own data alone, so the output is the same
+ * bytes for any number of threads.  kip_error's message is one buffer for
+ * the process: a failing column is smoothed again on the main thread, the
+ * first in column order, so that the message is that column's and the
+ * same on every run. */
+#define SMOOTH_MAX_THREADS 8
+
+typedef struct {
+  const smooth_args *a;
+  const kip_sto *in;
+  const int *cols;
+  int nc, first, stride;
+  const double *t;
+  column_result *res;
+  int *status; /* per column */
+} column_work;
+
+static void *smooth_columns_worker(void *vp) {
+  column_work *w = vp;
+  const size_t n = w->in->nrows + 1;
+  double *y = malloc(n * sizeof *y), *ysd = malloc(n * sizeof *ysd);
+  for (int k = w->first; k < w->nc; k += w->stride)
+    w->status[k] = y && ysd ? smooth_one(w->a, w->in, w->cols[k],
+                                         (double *)w->t, y, ysd, &w->res[k])
+                            : KIP_ESYSTEM;
+  free(y);
+  free(ysd);
+  if (w->first > 0) /* a thread of its own, ending here */
+    smooth_spline_memo_release();
+  return NULL;
+}
+
+static int smooth_threads(int nc) {
+  long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  int nt = cpus > 0 ? (int)cpus : 1;
+  if (nt > SMOOTH_MAX_THREADS)
+    nt = SMOOTH_MAX_THREADS;
+  return nt < nc ? nt : nc;
+}
+
+static int smooth_columns(const smooth_args *a, const kip_sto *in,
+                          const int *cols, int nc, double *t, double *y,
+                          double *ysd, column_result *res) {
+  int *status = calloc((size_t)nc, sizeof *status);
+  if (!status)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  for (int k = 0; k < nc; k++)
+    kip_progress(PROG ": %s: smoothing '%s' (%zu samples, %s)", a->in,
+                 in->colnames[cols[k]], in->nrows,
+                 smooth_method_name(a->o.method));
+  const int nt = smooth_threads(nc);
+  column_work w[SMOOTH_MAX_THREADS];
+  pthread_t tid[SMOOTH_MAX_THREADS];
+  int started[SMOOTH_MAX_THREADS] = {0};
+  for (int i = 0; i < nt; i++) {
+    w[i] = (column_work){a, in, cols, nc, i, nt, t, res, status};
+    /* the first share on this thread, the others on their own */
+    if (i > 0)
+      started[i] = !pthread_create(&tid[i], NULL, smooth_columns_worker, &w[i]);
+  }
+  for (int i = 1; i < nt; i++)
+    if (!started[i]) /* no thread to be had: the main one does its share */
+      smooth_columns_worker(&w[i]);
+  smooth_columns_worker(&w[0]);
+  for (int i = 1; i < nt; i++)
+    if (started[i])
+      pthread_join(tid[i], NULL);
+  int st = KIP_OK;
+  for (int k = 0; k < nc && !st; k++)
+    if (status[k]) {
+      smooth_fit_free(&res[k].fit);
+      for (int d = 0; d < 3; d++) {
+        free(res[k].mc_sd[d]);
+        res[k].mc_sd[d] = NULL;
+      }
+      st = smooth_one(a, in, cols[k], t, y, ysd, &res[k]);
+      if (!st) /* it failed in a thread only: out of memory there */
+        st = kip_error(KIP_ESYSTEM, "out of memory");
+    }
+  free(status);
+  return st;
+}
+
 static int run(const smooth_args *a, int argc, char **argv) {
   kip_sto in, out = {0};
   int st = kip_sto_read(a->in, &in);
@@ -1102,12 +1191,8 @@ static int run(const smooth_args *a, int argc, char **argv) {
     st = kip_error(KIP_ESYSTEM, "out of memory");
   for (size_t i = 0; !st && i < in.nrows; i++)
     t[i] = kip_sto_at(&in, i, 0);
-  for (int k = 0; !st && k < nc; k++) {
-    kip_progress(PROG ": %s: smoothing '%s' (%zu samples, %s)", a->in,
-                 in.colnames[cols[k]], in.nrows,
-                 smooth_method_name(a->o.method));
-    st = smooth_one(a, &in, cols[k], t, y, ysd, &res[k]);
-  }
+  if (!st)
+    st = smooth_columns(a, &in, cols, nc, t, y, ysd, res);
   if (!st)
     st = make_output(&out, a->in, &in, cols, nc, res, a->mc > 0);
   if (!st)

@@ -211,6 +211,12 @@ static void spline_penalty_memo_put(const smooth_spline *s) {
   penalty_memo.len = len;
 }
 
+void smooth_spline_memo_release(void) {
+  free(penalty_memo.tau);
+  free(penalty_memo.om);
+  memset(&penalty_memo, 0, sizeof penalty_memo);
+}
+
 static int spline_penalty(smooth_spline *s) {
   if (spline_penalty_memo_get(s))
     return KIP_OK;

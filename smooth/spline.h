@@ -225,4 +225,8 @@ void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
 /* The knot interval holding scaled time x (clamped to the ends). */
 size_t smooth_spline_interval(const smooth_spline *s, double x);
 
+/* Frees this thread's memo of the last penalty matrix (spline.c keeps
+ * one per thread): a thread that fits splines calls it before it ends. */
+void smooth_spline_memo_release(void);
+
 #endif

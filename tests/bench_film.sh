@@ -66,7 +66,7 @@ ratio() {
 }
 "$I" data/kipup.take.avi --strobe-hz $HZ --calibration data/strobe.calib.avi \
   -o "$T/k.json" 2>/dev/null
-ratio "$T/k.json" "sample kip-up (139 frames at 62.1 frames/s, 320x240 MJPG)"
+ratio "$T/k.json" "sample kip-up ($(num "$T/k.json" frames) frames at 62.1 frames/s, 320x240 MJPG)"
 "$S" data/kipup.sto --scene tests/scenes/t_hd.ini -o "$T/hd.avi" 2>/dev/null &&
   "$I" "$T/hd.avi" --strobe-hz $HZ -o "$T/hd.json" 2>/dev/null &&
   ratio "$T/hd.json" "the kip-up at 1280x720 (tests/scenes/t_hd.ini, 250 px/m)"
