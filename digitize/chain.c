@@ -436,11 +436,12 @@ static void predicted_line(const dig_geom *G, int k, double ax, double ay,
   L->cy = ay + o * L->ux;
 }
 
-/* How far the fitted line lies from where the chain puts it, px. */
-static double joint_dev(const dig_geom *G, int k, double ax, double ay,
-                        const dig_line *L) {
+/* How far the fitted line lies from where the chain puts it, px, signed
+ * (to the left of the line's direction positive). */
+static double joint_miss(const dig_geom *G, int k, double ax, double ay,
+                         const dig_line *L) {
   double d = -L->uy * (ax - L->cx) + L->ux * (ay - L->cy);
-  return fabs(d + link_offset(G, k));
+  return d + link_offset(G, k);
 }
 
 static double half_width(const dig_geom *G, int k, double smear) {
@@ -622,7 +623,8 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
     }
   }
   f->line = L;
-  f->joint_dev = joint_dev(G, k, ax, ay, &L);
+  f->joint_miss = joint_miss(G, k, ax, ay, &L);
+  f->joint_dev = fabs(f->joint_miss);
   return m;
 }
 

@@ -155,6 +155,7 @@ typedef struct dig_link_fit {
                         (image px) */
   double ac1;        /* lag-1 autocorrelation of the centres' residuals */
   double joint_dev;  /* px: the line's distance from where its joint is */
+  double joint_miss; /* px: the same, signed (left of the line positive) */
   int npx;           /* pixels in the cross-sections used */
   int nfull, ncont, npart, nrej, nbins; /* cross-sections: used, contested
                                            by another tape, partial,

@@ -54,6 +54,69 @@ static double turn_rate(const dig_frame *fr, int n, int j, int k) {
   return fabs(da) / (b - a);
 }
 
+/* The direction error a line's miss of its joint implies, rad: a line
+ * turned by d about the middle of the tape seen passes the joint d times
+ * that lever off; the miss is taken from the take's usual one
+ * (typical_miss).  Not a term of the sd: mostly the miss is the joint's
+ * own position error (from the link before), and maximum likelihood over
+ * the tuning scenes gives such a term a weight of 0.001.  But where the
+ * arm's body covers the torso tape at a slant, the cross-sections left
+ * all lean one way and the fit turns by a degree with little scatter
+ * about itself; only the joint it misses shows it (the 1280x720, 200
+ * frames/s bench scene: torso lines 1.4-1.7 px off their shoulder where
+ * the take's spread is 0.1 px, 1.1-1.3 degrees off the truth, at a fitted
+ * sd of 0.07 degrees; above 0.6 degrees implied, implied and true errors
+ * agreed within a third on the textured, blurred and 1280x720 scenes).
+ * So dig_uncertainty leaves out an arm or torso line whose miss implies
+ * more than twice --max-sd (an error two sd wide at the largest sd it
+ * reports; at --max-sd itself the sample take's last torso lines went
+ * too, 0.5-0.7 degrees implied, 0.25-0.45 true) and is out of the take's
+ * run (the swing's torso misses by up to 1.4 degrees' worth, smoothly in
+ * step with the swing, at errors under 0.2).  Not the legs': the hip the
+ * chain learns is where the legs turn only roughly, and their lines miss
+ * it by 1-3.5 degrees' worth in a third of the frames at errors under 0.2
+ * degrees (the sample scene, the textured and the 1280x720 ones alike). */
+static double joint_angle(const dig_link_fit *f, double typical_miss) {
+  double lever = 0.5 * (f->s_lo + f->s_hi);
+  return lever > 1 ? fabs(f->joint_miss - typical_miss) / lever : 0;
+}
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* The take's usual signed miss of link k's joint and its spread, px: the
+ * median over its fitted frames and 1.4826 times their median absolute
+ * deviation.  A tape's offset from its joint line learned a little off is
+ * the same miss in every frame, and a chain whose joint the fits place
+ * only roughly misses it smoothly with the pose (the swing's torso at 32
+ * frames/s: up to 1.4 degrees' worth over its short lever, in step with
+ * the swing, at errors under 0.2 degrees); neither says anything of one
+ * frame.  A miss out of the take's own run does (the 1280x720 scene's
+ * torso: 1.7 px where the take's spread is 0.1). */
+#define JOINT_OUTLIER 5.0 /* spreads: a miss out of the take's run */
+
+static void typical_miss(const dig_frame *fr, int n, int k, double *med,
+                         double *spread) {
+  double *a = malloc((size_t)(n > 0 ? n : 1) * sizeof *a);
+  int m = 0;
+  for (int j = 0; a && j < n; j++)
+    if (fr[j].fit[k].reason == DIG_OK)
+      a[m++] = fr[j].fit[k].joint_miss;
+  *med = 0;
+  *spread = INFINITY; /* too few frames to tell an outlier */
+  if (m >= 5) {
+    qsort(a, (size_t)m, sizeof *a, cmp_double);
+    *med = m % 2 ? a[m / 2] : 0.5 * (a[m / 2 - 1] + a[m / 2]);
+    for (int i = 0; i < m; i++)
+      a[i] = fabs(a[i] - *med);
+    qsort(a, (size_t)m, sizeof *a, cmp_double);
+    *spread = 1.4826 * (m % 2 ? a[m / 2] : 0.5 * (a[m / 2 - 1] + a[m / 2]));
+  }
+  free(a);
+}
+
 static double link_var(const dig_frame *fr, int n, int j, int k,
                        const dig_geom *G, const dig_refs *R, double floor_sd) {
   const dig_link_fit *f = &fr[j].fit[k];
@@ -97,13 +160,14 @@ static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
  * error model's terms, one line each (tests/calibrate_sd.sh fits the
  * model's weights to them; a person debugging reads them). */
 static void trace(const dig_frame *fr, int n, const dig_geom *G,
-                  const dig_refs *R) {
+                  const dig_refs *R, const double *typ) {
   const char *path = getenv("KIP_DIGITIZE_TRACE");
   FILE *fp = path ? fopen(path, "w") : NULL;
   if (!fp)
     return;
-  fprintf(fp, "frame link reason nfull ncont npart nrej nbins resid_px lat_px "
-              "weight joint_px var_fit var_noise blur vis angle sd\n");
+  fprintf(fp,
+          "frame link reason nfull ncont npart nrej nbins resid_px lat_px "
+          "weight joint_px var_fit var_noise blur vis angle sd joint_rad\n");
   for (int j = 0; j < n; j++)
     for (int k = 0; k < DIG_NLINKS; k++) {
       const dig_link_fit *f = &fr[j].fit[k];
@@ -112,12 +176,12 @@ static void trace(const dig_frame *fr, int n, const dig_geom *G,
       double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
       fprintf(fp,
               "%d %d %d %d %d %d %d %d %.4g %.4g %.6g %.4g %.6g %.6g %.6g "
-              "%.4g %.8g %.6g\n",
+              "%.4g %.8g %.6g %.6g\n",
               j, k, f->reason, f->nfull, f->ncont, f->npart, f->nrej, f->nbins,
               f->resid, f->lat, f->weight, f->joint_dev,
               f->var * (1 + rho) / (1 - rho), f->var_noise * noise * noise,
               turn_rate(fr, n, j, k) * R->shutter, vis, f->angle,
-              fr[j].link_sd[k]);
+              fr[j].link_sd[k], joint_angle(f, typ[k]));
     }
   fclose(fp);
 }
@@ -128,16 +192,28 @@ int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
   /* A link measured no better than max_sd is not reported: a gap that
    * says why, not a value that poisons the later stages. */
   int dropped = 0;
+  double typ[DIG_NLINKS], spread[DIG_NLINKS];
+  for (int k = 0; k < DIG_NLINKS; k++)
+    typical_miss(fr, n, k, &typ[k], &spread[k]);
   for (int j = 0; j < n; j++)
-    for (int k = 0; k < DIG_NLINKS; k++)
-      if (fr[j].fit[k].reason == DIG_OK && fr[j].link_sd[k] > max_sd) {
-        fr[j].fit[k].reason = DIG_HIDDEN;
+    for (int k = 0; k < DIG_NLINKS; k++) {
+      dig_link_fit *f = &fr[j].fit[k];
+      if (f->reason != DIG_OK)
+        continue;
+      if (k != DIG_LEGS && joint_angle(f, typ[k]) > 2 * max_sd &&
+          fabs(f->joint_miss - typ[k]) > JOINT_OUTLIER * spread[k]) {
+        /* off its joint, as the take's other frames are not */
+        f->reason = DIG_AMBIGUOUS;
+        dropped++;
+      } else if (fr[j].link_sd[k] > max_sd) {
+        f->reason = DIG_HIDDEN;
         dropped++;
       }
+    }
   if (dropped) {
     dig_angles(fr, n, R);
     angle_sds(fr, n, G, R, floor_sd);
   }
-  trace(fr, n, G, R);
+  trace(fr, n, G, R, typ);
   return dropped;
 }

@@ -95,7 +95,7 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.h_max = 2e-3;
   c.max_meshes = 12;
   c.max_nodes = 12000;
-  c.shooting = direct_smooth_applies(p) && !getenv("KIP_NO_SHOOT");
+  c.shooting = direct_smooth_applies(p);
   /* Intervals integrated at the replay's rtol, 1e-10; the defects then
    * carry ~1e-9 of integration noise, so 1e-8 is the tightest feasibility
    * IPOPT can certify, and its overall (scaled) tolerance cannot be below

@@ -95,6 +95,15 @@ targets t_wide640
 # held out of the tuning: other tape spans, a graded wall, flicker, roll -5.
 scene h_grad640 --start 0.6 --duration 1.0
 targets h_grad640
+# held out too, the whole take (a short one learns its chain too roughly
+# to tell one frame's miss of its joint from the others'): 1280x720 at
+# 200 frames/s, where the arm's body covers the torso tape at a slant
+# before hiding it and the torso lines that are left lean by 1.1-1.3
+# degrees at a fitted sd of 0.07; their miss of the shoulder, out of the
+# take's run, leaves them out (uncert.c's joint_angle; three such frames
+# were valid before).
+scene h_hd200
+targets h_hd200
 
 # The sd columns: NaN exactly where the angle is, and the errors in
 # proportion to them over the three takes (the z-scores' sd near 1).
