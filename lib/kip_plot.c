@@ -153,10 +153,31 @@ static void draw_ticks(kip_axes *ax) {
   }
 }
 
+static struct {
+  cairo_surface_t *surface;
+  kip_plot_text_fn fn;
+  void *ctx;
+} text_log;
+
+void kip_plot_log_text(cairo_surface_t *s, kip_plot_text_fn fn, void *ctx) {
+  text_log.surface = s;
+  text_log.fn = fn;
+  text_log.ctx = ctx;
+}
+
+static void log_text(cairo_t *cr, const char *role, const char *text) {
+  if (text && text_log.fn && text_log.surface &&
+      cairo_get_target(cr) == text_log.surface)
+    text_log.fn(text_log.ctx, role, text);
+}
+
 void kip_axes_begin(kip_axes *ax, cairo_t *cr, double x, double y, double w,
                     double h, kip_range xr, kip_range yr, int nice,
                     const char *xlabel, const char *ylabel, const char *title) {
   memset(ax, 0, sizeof *ax);
+  log_text(cr, "title", title);
+  log_text(cr, "xlabel", xlabel);
+  log_text(cr, "ylabel", ylabel);
   fix_range(&xr, nice, 6);
   fix_range(&yr, nice, 5);
   ax->cr = cr;
@@ -216,6 +237,7 @@ static void remember(kip_axes *ax, double px, double py, size_t i, size_t n) {
 static void add_legend(kip_axes *ax, const char *label, kip_style s, int band) {
   if (!label || ax->nlegend == KIP_LEGEND_MAX)
     return;
+  log_text(ax->cr, "legend", label);
   snprintf(ax->legend_text[ax->nlegend], sizeof ax->legend_text[0], "%s",
            label);
   ax->legend_style[ax->nlegend] = s;
@@ -321,6 +343,7 @@ void kip_axes_vline(kip_axes *ax, double x, kip_style s, const char *label) {
 }
 
 void kip_axes_text(kip_axes *ax, double x, double y, const char *text) {
+  log_text(ax->cr, "text", text);
   cairo_save(ax->cr);
   set_font(ax->cr, TICK_FONT_SIZE, 0);
   cairo_set_source_rgb(ax->cr, 0, 0, 0);
@@ -433,6 +456,7 @@ void kip_axes_end(kip_axes *ax) {
 
 double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
                       int bold, const char *text) {
+  log_text(cr, "text", text);
   cairo_save(cr);
   set_font(cr, size, bold);
   cairo_set_source_rgb(cr, 0, 0, 0);

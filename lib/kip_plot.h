@@ -95,6 +95,14 @@ void kip_axes_end(kip_axes *ax);
 double kip_axes_px(const kip_axes *ax, double x);
 double kip_axes_py(const kip_axes *ax, double y);
 
+/* Every text drawn on one surface, passed to fn as it is drawn (role:
+ * "title", "xlabel", "ylabel", "legend", "text"), so that a program can
+ * list its labels for a reader or a test without parsing the PDF; text
+ * measured on other surfaces (scratch surfaces for layout) is not passed.
+ * NULL surface: none.  One surface at a time: the report draws one. */
+typedef void (*kip_plot_text_fn)(void *ctx, const char *role, const char *text);
+void kip_plot_log_text(cairo_surface_t *s, kip_plot_text_fn fn, void *ctx);
+
 /* Wrapped text in a box of width w starting at (x, y); returns the height
  * used.  size in pt. */
 double kip_text_block(cairo_t *cr, double x, double y, double w, double size,

@@ -129,7 +129,7 @@ static int load_rods(const report_inputs *in, report_table *t) {
   }
   kip_ini_free(&ini);
   t->head.rods_sd_deg = sd_deg;
-  row(t, "calibrate", "static rods: rms of measured - known angle",
+  row(t, "calibrate", "static rods: rms of digitized - known angle",
       base(in->rods_calib), "%.4f deg (bias %.4f, repeat sd %.4f deg)", sd_deg,
       bias, repeat);
   return KIP_OK;
@@ -181,17 +181,6 @@ static void vs_truth(const kip_sto *s, const kip_sto *truth,
   }
 }
 
-/* The truth file a synthetic take comes with: kip-synth writes it beside
- * the video (take.avi -> take.truth.sto).  A real film has none. */
-static void truth_beside(const char *video, char *out, size_t cap) {
-  snprintf(out, cap, "%s", video);
-  char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
-  if (dot && (!slash || dot > slash))
-    *dot = '\0';
-  size_t n = strlen(out);
-  snprintf(out + n, cap - n, ".truth.sto");
-}
-
 static int load_film(const report_inputs *in, figure_data *d, const char *video,
                      char *truth_used, size_t cap) {
   report_table *t = d->table;
@@ -211,20 +200,13 @@ static int load_film(const report_inputs *in, figure_data *d, const char *video,
              !isnan(kip_sto_at(ang, i, j[1])) &&
              !isnan(kip_sto_at(ang, i, j[2]));
   t->head.valid = valid;
-  row(t, "digitize", "frames with all three angles measured", base(in->angles),
+  row(t, "digitize", "frames with all three angles digitized", base(in->angles),
       "%d of %zu (%.1f %%)", valid, ang->nrows,
       ang->nrows ? 100.0 * valid / ang->nrows : 0.0);
 
-  /* The truth: given, or beside the take's video when it is there. */
-  const char *truth = in->truth;
-  char beside[600];
-  if (!*truth) {
-    truth_beside(video, beside, sizeof beside);
-    FILE *fp = fopen(beside, "r");
-    truth = fp ? beside : NULL;
-    if (fp)
-      fclose(fp);
-  }
+  /* The truth: given, or beside the take's video when it is there
+   * (report_find_provenance looked). */
+  const char *truth = *in->truth ? in->truth : NULL;
   for (int k = 0; k < 3; k++)
     t->head.truth_rms_deg[k] = NAN;
   snprintf(truth_used, cap, "%s", truth ? truth : "");
@@ -285,7 +267,7 @@ static int load_film(const report_inputs *in, figure_data *d, const char *video,
     int n[3];
     vs_truth(sm, tr, ang, MEASURED, rms, mx, n);
     row(t, "smooth",
-        "RMS of smoothed - truth where measured: phi, theta, psi (computed "
+        "RMS of smoothed - truth where digitized: phi, theta, psi (computed "
         "here)",
         base(truth), "%.3f, %.3f, %.3f deg", rms[0], rms[1], rms[2]);
     vs_truth(sm, tr, ang, GAPS, rms, mx, n);
@@ -301,21 +283,24 @@ static int load_film(const report_inputs *in, figure_data *d, const char *video,
 
 static int load_validations(const report_inputs *in, figure_data *d) {
   const struct {
-    const char *path, *what;
+    const char *path, *what, *how;
   } v[] = {
-      {in->swing_validate, "sample swing, one integration"},
-      {in->kipup_validate, "sample kip-up, one integration"},
-      {in->kipup_restarts, "sample kip-up, restarted"},
-      {in->film_validate, "the film's kip-up (smoothed), restarted"},
+      {in->swing_validate, "swing", "one integration"},
+      {in->kipup_validate, "kip-up", "one integration"},
+      {in->kipup_restarts, "kip-up", "restarted"},
+      {in->film_validate, "kip-up", "smoothed, restarted"},
   };
   for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) {
     int st = report_load_sto(d, v[k].path, FIG);
     if (st)
       return st;
     const kip_sto *s = &d->sto[d->nsto - 1];
-    char measure[160];
-    snprintf(measure, sizeof measure, "phi computed - measured, RMS / max: %s",
-             v[k].what);
+    /* What was validated, from the series' own header: a simulation or
+     * the take's smoothed angles (synthetic or film). */
+    char what[200], measure[400];
+    report_validated_words(in, s, v[k].what, what, sizeof what);
+    snprintf(measure, sizeof measure, "phi computed - given, RMS / max: %s, %s",
+             what, v[k].how);
     row(d->table, "validate", measure, base(v[k].path), "%.2f / %.2f deg",
         meta_deg(s, "rms_all"), meta_deg(s, "max_all"));
     if (v[k].path == in->film_validate) {

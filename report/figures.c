@@ -31,15 +31,19 @@ static int load_fig06(const report_inputs *in, figure_data *d) {
     return st;
   char src[700];
   report_source(src, sizeof src, &d->sto[0], in->swing_validate);
+  /* What curve 1 is: the simulation the swing take was rendered from, not
+   * a measurement (the validation's source= says which file). */
+  report_validated_words(in, &d->sto[0], "swing", d->label[0],
+                         sizeof d->label[0]);
   const char *rms = kip_sto_meta(&d->sto[0], "rms_all");
   snprintf(d->caption, sizeof d->caption,
-           "Figure 6 analog. Swinging motion: measured phi (curve 1) and phi "
-           "computed by the verification model from the measured theta and "
-           "psi in one continuous integration (curve 2). RMS difference %.2f "
-           "deg. The performer's inertias differ from the model's by up to "
+           "Figure 6 analog. Swinging motion: curve 1, phi of the %s; curve "
+           "2, phi computed by the verification model from its theta and psi "
+           "in one continuous integration. RMS difference %.2f deg. The "
+           "simulated performer's inertias differ from the model's by up to "
            "8 %%, which shows as a slow drift in amplitude and phase.\n"
            "Input: %s.",
-           rms ? atof(rms) * DEG : NAN, src);
+           d->label[0], rms ? atof(rms) * DEG : NAN, src);
   return KIP_OK;
 }
 
@@ -54,10 +58,12 @@ static int draw_fig06(cairo_t *cr, const figure_data *d, double x, double y,
   }
   kip_range yr = range_of(m, s->nrows);
   kip_range_add(&yr, c, s->nrows);
+  char l1[200];
+  snprintf(l1, sizeof l1, "1  %s", d->label[0]);
   kip_axes ax;
   kip_axes_begin(&ax, cr, x, y, w, h, range_of(t, s->nrows), yr, 1, "time (s)",
-                 "phi (deg)", "Swing: measured and computed phi");
-  kip_axes_line(&ax, t, m, s->nrows, kip_style_series(0), "1  measured");
+                 "phi (deg)", "Swing: the given and the computed phi");
+  kip_axes_line(&ax, t, m, s->nrows, kip_style_series(0), l1);
   kip_axes_line(&ax, t, c, s->nrows, kip_style_series(1),
                 "2  computed, one integration");
   kip_axes_end(&ax);
@@ -79,15 +85,18 @@ static int load_fig07(const report_inputs *in, figure_data *d) {
   report_source(src2, sizeof src2, &d->sto[1], in->kipup_validate);
   const char *r1 = kip_sto_meta(&d->sto[0], "rms_all");
   const char *r2 = kip_sto_meta(&d->sto[1], "rms_all");
+  report_validated_words(in, &d->sto[0], "kip-up", d->label[0],
+                         sizeof d->label[0]);
   snprintf(d->caption, sizeof d->caption,
-           "Figure 7 analog. Kip-up: measured phi (curve 1) and phi computed "
-           "by the verification model, restarted from the measurement at "
-           "several points (curves 2, 3, ..., one style each), with the "
-           "single continuous integration in grey. RMS difference %.2f deg "
-           "with restarts, %.2f deg without: each restart removes the error "
+           "Figure 7 analog. Kip-up: curve 1, phi of the %s; curves 2, 3, "
+           "..., one style each, phi computed by the verification model, "
+           "restarted from curve 1 at several points; in grey the single "
+           "continuous integration. RMS difference %.2f deg with "
+           "restarts, %.2f deg without: each restart removes the error "
            "accumulated before it, as in the thesis.\n"
            "Inputs: %s; %s.",
-           r1 ? atof(r1) * DEG : NAN, r2 ? atof(r2) * DEG : NAN, src1, src2);
+           d->label[0], r1 ? atof(r1) * DEG : NAN, r2 ? atof(r2) * DEG : NAN,
+           src1, src2);
   return KIP_OK;
 }
 
@@ -120,11 +129,13 @@ static int draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
   double h1 = 0.6 * h, h2 = h - h1 - 45;
   kip_style grey = kip_style_series(3);
   grey.r = grey.g = grey.b = 0.65;
+  char l1[200];
+  snprintf(l1, sizeof l1, "1  %s", d->label[0]);
   kip_axes ax;
   kip_axes_begin(&ax, cr, x, y, w, h1, range_of(t, s->nrows), yr, 1, NULL,
-                 "phi (deg)", "Kip-up: measured and computed phi");
+                 "phi (deg)", "Kip-up: the given and the computed phi");
   kip_axes_line(&ax, t1, c1, one->nrows, grey, "computed, no restart");
-  kip_axes_line(&ax, t, m, s->nrows, kip_style_series(0), "1  measured");
+  kip_axes_line(&ax, t, m, s->nrows, kip_style_series(0), l1);
   kip_range er;
   kip_range_init(&er);
   double *err[64] = {0};
@@ -151,7 +162,7 @@ static int draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
     c1[i] -= m1[i];
   kip_range_add(&er, c1, one->nrows);
   kip_axes_begin(&ax, cr, x, y + h1 + 45, w, h2, range_of(t, s->nrows), er, 1,
-                 "time (s)", "computed - measured (deg)", "Difference");
+                 "time (s)", "computed - curve 1 (deg)", "Difference");
   kip_axes_hline(&ax, 0, kip_style_band(3), NULL);
   kip_axes_line(&ax, t1, c1, one->nrows, grey, NULL);
   for (int k = 1; k <= nseg && k < 64; k++) {
@@ -302,33 +313,178 @@ static int draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
   return KIP_OK;
 }
 
-/* ---- Figure 18: measured minus model angle
- * -------------------------------------- */
+/* ---- Figure 18: the torso deformation -------------------------------------
+ * The sample motion's theta and psi are the tapes' angles, the torso flex
+ * added to the links' (theta_link, psi_link).  Plotting the one minus the
+ * other shows only what was injected; what the film tells is the smoothed
+ * digitized angle minus the link angle, at the instant each frame was
+ * exposed (the truth file's time of that frame).  Only a synthetic take
+ * has the link angles to subtract. */
+
+static int fig18_columns(const kip_sto *s, const char *path, const char *a,
+                         const char *b) {
+  if (kip_sto_col(s, a) < 0 || kip_sto_col(s, b) < 0)
+    return kip_error(KIP_EINPUT, "%s: Figure 18 needs columns %s and %s", path,
+                     a, b);
+  return KIP_OK;
+}
+
+/* The film's side, when the take is synthetic: the smoothed series and the
+ * truth (sto[1], sto[2]). */
+static int load_fig18_film(const report_inputs *in, figure_data *d) {
+  int st = report_load_sto(d, in->smoothed, "Figure 18");
+  if (!st)
+    st = report_load_sto(d, in->truth, "Figure 18");
+  if (!st)
+    st = fig18_columns(&d->sto[1], in->smoothed, "theta", "theta_sd");
+  if (!st)
+    st = fig18_columns(&d->sto[1], in->smoothed, "psi", "psi_sd");
+  if (!st)
+    st = fig18_columns(&d->sto[2], in->truth, "theta", "frame");
+  return st;
+}
 
 static int load_fig18(const report_inputs *in, figure_data *d) {
+  if (!in->prov.synthetic && in->skip_missing)
+    return kip_error(REPORT_SKIP,
+                     "Figure 18 needs the link angles a synthetic take's "
+                     "truth carries; %s has no truth file beside it (film), "
+                     "and its torso deformation cannot be told from the "
+                     "link angle without one",
+                     *in->prov.video ? in->prov.video : in->take);
   int st = report_load_sto(d, in->kipup_motion, "Figure 18");
+  if (!st)
+    st = fig18_columns(&d->sto[0], in->kipup_motion, "theta_link", "psi_link");
+  if (!st && in->prov.synthetic)
+    st = load_fig18_film(in, d);
   if (st)
     return st;
   const kip_sto *s = &d->sto[0];
-  if (kip_sto_col(s, "theta_link") < 0 || kip_sto_col(s, "psi_link") < 0)
-    return kip_error(KIP_EINPUT,
-                     "%s: Figure 18 needs columns theta_link and psi_link "
-                     "(a motion from kip-optimize simulate)",
-                     in->kipup_motion);
-  char src[700];
+  char src[700], what[200];
   report_source(src, sizeof src, s, in->kipup_motion);
-  snprintf(d->caption, sizeof d->caption,
-           "Figure 18 analog. Difference between the measured angle (the "
-           "torso tape's line) and the model's angle (the shoulder-hip line) "
-           "over the kip-up, caused by the performer's torso flexing. "
-           "%s.\nInput: %s.",
-           kip_sto_meta(s, "performer") ? kip_sto_meta(s, "performer") : "",
-           src);
+  report_series_words(in, in->kipup_motion, "kip-up", what, sizeof what);
+  const char *perf = kip_sto_meta(s, "performer");
+  if (in->prov.synthetic) {
+    char src2[700];
+    report_source(src2, sizeof src2, &d->sto[1], in->smoothed);
+    snprintf(d->title, sizeof d->title,
+             "Figure 18: the torso deformation recovered beside the one "
+             "injected");
+    snprintf(d->caption, sizeof d->caption,
+             "Figure 18 analog. The torso tape's angle minus the model's "
+             "link angle (the shoulder-hip line), for theta and psi. Lines "
+             "with a +-1 sd band: recovered from the synthetic take, the "
+             "smoothed digitized angle minus the link angle of the %s at "
+             "each frame's mid-exposure (from the truth file); thick grey: "
+             "the flex the take carries, injected into the simulation (%s). "
+             "Their difference is the digitizing and smoothing error.\n"
+             "Inputs: %s; %s; %s.",
+             what, perf ? perf : "?", src2, in->truth, src);
+  } else {
+    snprintf(d->title, sizeof d->title,
+             "Figure 18: the torso deformation the simulated kip-up carries "
+             "(not recovered from this take)");
+    snprintf(d->caption, sizeof d->caption,
+             "Figure 18 analog. The torso tape's angle minus the model's "
+             "link angle (the shoulder-hip line) in the %s, where it was "
+             "injected (%s). The take of this report is film, without the "
+             "link angles a synthetic take's truth carries, so its own "
+             "deformation is not shown.\nInput: %s.",
+             what, perf ? perf : "?", src);
+  }
   return KIP_OK;
+}
+
+/* theta or psi minus its link angle of the motion m, at times t (NaN
+ * outside the motion). */
+static void minus_link(const kip_sto *m, const char *name, const double *t,
+                       double *v, size_t n) {
+  char link[32];
+  snprintf(link, sizeof link, "%s_link", name);
+  int jl = kip_sto_col(m, link);
+  for (size_t i = 0; i < n; i++)
+    v[i] = remainder(v[i] - report_at_time(m, jl, t[i]), 2 * M_PI) * DEG;
+}
+
+/* The film's curves of one angle: per truth row r (frame f), the motion
+ * clock's time, the smoothed value of frame f minus the link angle, its
+ * band, and the truth minus the link angle (the injected flex). */
+static int fig18_film_curves(const figure_data *d, const char *name, double *t,
+                             double *rec, double *lo, double *hi, double *inj) {
+  const kip_sto *m = &d->sto[0], *sm = &d->sto[1], *tr = &d->sto[2];
+  char sdname[32];
+  snprintf(sdname, sizeof sdname, "%s_sd", name);
+  int jf = kip_sto_col(tr, "frame"), jt = kip_sto_col(tr, name);
+  int js = kip_sto_col(sm, name), jsd = kip_sto_col(sm, sdname);
+  for (size_t r = 0; r < tr->nrows; r++) {
+    double f = kip_sto_at(tr, r, (size_t)jf);
+    t[r] = kip_sto_at(tr, r, 0);
+    inj[r] = kip_sto_at(tr, r, (size_t)jt);
+    int ok = f >= 0 && f < (double)sm->nrows;
+    rec[r] = ok ? kip_sto_at(sm, (size_t)f, (size_t)js) : NAN;
+    lo[r] = ok ? kip_sto_at(sm, (size_t)f, (size_t)jsd) * DEG : NAN;
+  }
+  minus_link(m, name, t, rec, tr->nrows);
+  minus_link(m, name, t, inj, tr->nrows);
+  for (size_t r = 0; r < tr->nrows; r++) {
+    hi[r] = rec[r] + lo[r];
+    lo[r] = rec[r] - lo[r];
+  }
+  return KIP_OK;
+}
+
+static int draw_fig18_film(cairo_t *cr, const figure_data *d, double x,
+                           double y, double w, double h) {
+  const kip_sto *tr = &d->sto[2];
+  size_t n = tr->nrows ? tr->nrows : 1;
+  double *v[2][5] = {{0}};
+  int bad = 0;
+  for (int a = 0; a < 2; a++)
+    for (int k = 0; k < 5; k++)
+      bad |= !(v[a][k] = malloc(sizeof(double) * n));
+  static const char *const names[2] = {"theta", "psi"};
+  kip_range xr, yr;
+  kip_range_init(&xr);
+  kip_range_init(&yr);
+  for (int a = 0; !bad && a < 2; a++) {
+    fig18_film_curves(d, names[a], v[a][0], v[a][1], v[a][2], v[a][3], v[a][4]);
+    kip_range_add(&xr, v[a][0], tr->nrows);
+    for (int k = 1; k < 5; k++)
+      kip_range_add(&yr, v[a][k], tr->nrows);
+  }
+  if (!bad) {
+    kip_axes ax;
+    kip_axes_begin(&ax, cr, x, y, w, h, xr, yr, 1, "time (s)",
+                   "tape - link angle (deg)",
+                   "Torso deformation: recovered and injected");
+    kip_style grey = kip_style_series(3);
+    grey.r = grey.g = grey.b = 0.6;
+    grey.width = 3;
+    grey.ndash = 0;
+    for (int a = 0; a < 2; a++) {
+      char l[96];
+      snprintf(l, sizeof l, "%s, injected (the take's truth)", names[a]);
+      kip_axes_line(&ax, v[a][0], v[a][4], tr->nrows, grey, a ? NULL : l);
+    }
+    for (int a = 0; a < 2; a++) {
+      char l[96];
+      snprintf(l, sizeof l, "%s, recovered from the take, +-1 sd", names[a]);
+      kip_axes_band(&ax, v[a][0], v[a][2], v[a][3], tr->nrows,
+                    kip_style_band(a), NULL);
+      kip_axes_line(&ax, v[a][0], v[a][1], tr->nrows, kip_style_series(a), l);
+    }
+    kip_axes_end(&ax);
+  }
+  for (int a = 0; a < 2; a++)
+    for (int k = 0; k < 5; k++)
+      free(v[a][k]);
+  return bad ? kip_error(KIP_ESYSTEM, "out of memory") : KIP_OK;
 }
 
 static int draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
                       double w, double h) {
+  if (d->nsto == 3)
+    return draw_fig18_film(cr, d, x, y, w, h);
   const kip_sto *s = &d->sto[0];
   double *t = report_column(s, "time");
   double *th = report_column(s, "theta"), *tl = report_column(s, "theta_link");
@@ -345,10 +501,10 @@ static int draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
   kip_range_add(&yr, ps, s->nrows);
   kip_axes ax;
   kip_axes_begin(&ax, cr, x, y, w, h, range_of(t, s->nrows), yr, 1, "time (s)",
-                 "measured - model (deg)",
-                 "Torso deformation seen in the joint angles");
-  kip_axes_line(&ax, t, th, s->nrows, kip_style_series(0), "theta");
-  kip_axes_line(&ax, t, ps, s->nrows, kip_style_series(1), "psi");
+                 "tape - link angle (deg)",
+                 "Torso deformation injected into the simulation");
+  kip_axes_line(&ax, t, th, s->nrows, kip_style_series(0), "theta, injected");
+  kip_axes_line(&ax, t, ps, s->nrows, kip_style_series(1), "psi, injected");
   kip_axes_end(&ax);
   free(t), free(th), free(tl), free(ps), free(pl);
   return KIP_OK;
@@ -359,7 +515,7 @@ static int draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
 const figure report_figures[] = {
     {"overlay", "The digitizing: a sample of kip-digitize's overlay",
      load_fig_overlay, draw_fig_overlay},
-    {"fig05", "Figure 5: measured and smoothed angles of the kip-up",
+    {"fig05", "Figure 5: digitized and smoothed angles of the kip-up",
      load_fig05, draw_fig05},
     {"fig06", "Figure 6: swinging motion", load_fig06, draw_fig06},
     {"fig07", "Figure 7: kip-up with restarts", load_fig07, draw_fig07},
@@ -376,10 +532,10 @@ const figure report_figures[] = {
      load_fig_controls, draw_fig_controls},
     {"fig17", "Figure 17: angle histories of the minimum-time kip-up",
      load_fig_angles, draw_fig_angles},
-    {"fig18", "Figure 18: measured vs model angle", load_fig18, draw_fig18},
+    {"fig18", "Figure 18: the torso deformation", load_fig18, draw_fig18},
     {"stops", "The minimum time against the joint stops' torque bound",
      load_fig_stops, draw_fig_stops},
-    {"sticks", "Stick figures: the film's kip-up and the minimum-time one",
+    {"sticks", "Stick figures: the sample kip-up and the minimum-time one",
      load_fig_sticks, draw_fig_sticks},
     {"convergence", "Convergence of the minimum-time methods",
      load_fig_convergence, draw_fig_convergence},

@@ -1,5 +1,5 @@
 /* The film's figures: a sample of kip-digitize's overlay (what the
- * digitizing saw) and Figure 5 (the measured and the smoothed angles with
+ * digitizing saw) and Figure 5 (the digitized and the smoothed angles with
  * the smoothing's +-1 sd band). */
 #include "kip_error.h"
 #include "report.h"
@@ -67,7 +67,7 @@ int draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
   return KIP_OK;
 }
 
-/* ---- Figure 5: measured and smoothed angles
+/* ---- Figure 5: digitized and smoothed angles
  * ---------------------------------- */
 
 static const char *const fig05_angles[2] = {"theta", "psi"};
@@ -108,18 +108,19 @@ int load_fig05(const report_inputs *in, figure_data *d) {
   char sdkind[32];
   snprintf(sdkind, sizeof sdkind, "%s", report_meta(s, "sd"));
   sdkind[strcspn(sdkind, " (:")] = '\0';
+  /* "digitized from the synthetic take" or "film": what the points are */
+  snprintf(d->label[0], sizeof d->label[0], "%s", report_film_words(in));
   snprintf(d->caption, sizeof d->caption,
-           "Figure 5 analog. The film's kip-up: measured theta and psi "
-           "(points; %d and %d of %zu frames, gaps where the torso tape is "
-           "hidden) and the smoothed curves (lines) with their +-1 sd band "
-           "(shaded). The band's median width is %.3f (theta) and %.3f (psi) "
-           "deg, too narrow to see beside a 200 deg motion, so the bottom "
-           "panel draws measured - "
-           "smoothed with the band about zero; over the gaps the spline is "
-           "unconstrained and the band widens. Smoothing: %s %s, parameter "
-           "chosen by %s, sigma %.4f deg (%s), sd = %s.\n"
+           "Figure 5 analog. The kip-up, theta and psi %s (points; %d and %d "
+           "of %zu frames, gaps where the torso tape is hidden) and the "
+           "smoothed curves (lines) with their +-1 sd band (shaded). The "
+           "band's median width is %.3f (theta) and %.3f (psi) deg, too "
+           "narrow to see beside a 200 deg motion, so the bottom panel draws "
+           "digitized - smoothed with the band about zero; over the gaps the "
+           "spline is unconstrained and the band widens. Smoothing: %s %s, "
+           "parameter chosen by %s, sigma %.4f deg (%s), sd = %s.\n"
            "Inputs: %s; %s.",
-           nmeas[0], nmeas[1], m->nrows, band[0], band[1],
+           d->label[0], nmeas[0], nmeas[1], m->nrows, band[0], band[1],
            report_meta(s, "method"),
            kip_sto_meta(s, "order") ? kip_sto_meta(s, "order") : "",
            report_meta(s, "chosen_by"), sig ? atof(sig) * DEG : NAN,
@@ -133,6 +134,12 @@ static void fig05_free(double *tm, double *ts, double *res[2], double *lo[2],
   free(tm), free(ts);
   for (int a = 0; a < 2; a++)
     free(res[a]), free(lo[a]), free(hi[a]);
+}
+
+/* The points' legend: "digitized from the synthetic take" already says
+ * what they are; film's points are "digitized film". */
+static const char *in_words_noun(const figure_data *d) {
+  return strncmp(d->label[0], "digitized", 9) ? "digitized " : "";
 }
 
 int draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
@@ -190,7 +197,9 @@ int draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
                    title);
     kip_axes_band(&ax, ts, lo[a], hi[a], s->nrows, kip_style_band(1), "+-1 sd");
     kip_axes_line(&ax, ts, vs, s->nrows, kip_style_series(1), "smoothed");
-    kip_axes_points(&ax, tm, vm, m->nrows, kip_style_series(0), "measured");
+    char pl[200];
+    snprintf(pl, sizeof pl, "%s%s", in_words_noun(d), d->label[0]);
+    kip_axes_points(&ax, tm, vm, m->nrows, kip_style_series(0), pl);
     kip_axes_end(&ax);
     /* The residual panel's range: the residuals and the bands about 0
      * where there are measurements (over a gap the band leaves the panel:
@@ -211,7 +220,7 @@ int draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
   }
   kip_axes ax;
   kip_axes_begin(&ax, cr, x, y + 2 * (ph + gap), w, ph, xr, rr, 1, "time (s)",
-                 "meas. - smoothed (deg)", "Residuals");
+                 "digitized - smoothed (deg)", "Residuals");
   /* theta's band shaded, psi's drawn as its two edges, so that neither
    * hides the other. */
   kip_axes_band(&ax, ts, lo[0], hi[0], s->nrows, kip_style_band(1),

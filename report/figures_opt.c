@@ -1,6 +1,6 @@
 /* The optimizer's figures: controls with their limits (Figures 15, 16 and
  * the certified solution), angle histories (Figure 17), the stick-figure
- * sequence of the measured against the minimum-time kip-up, and the
+ * sequence of the sample against the minimum-time kip-up, and the
  * convergence histories. */
 #include "kip_error.h"
 #include "kip_links_io.h"
@@ -179,12 +179,16 @@ int load_fig_angles(const report_inputs *in, figure_data *d) {
     return st;
   method_list(methods, sizeof methods, d);
   source_list(sources, sizeof sources, srcs);
+  /* The sample kip-up is a simulation (the synthetic take's source), not
+   * film: its own header says so. */
+  report_series_words(in, in->kipup_motion, "kip-up", d->label[0],
+                      sizeof d->label[0]);
   snprintf(d->caption, sizeof d->caption,
            "Figure 17 analog. Angle histories of the minimum-time kip-up by "
-           "%s beside the sample kip-up the film shows (thick grey, %.3f s): "
+           "%s beside the sample kip-up (thick grey, %.3f s), the %s: "
            "phi falls by about 160 deg while theta rises to 165 deg.\n"
            "Inputs: %s; %s.",
-           methods, last_time(&d->sto[report_nmintime]), sources,
+           methods, last_time(&d->sto[report_nmintime]), d->label[0], sources,
            in->kipup_motion);
   return KIP_OK;
 }
@@ -193,7 +197,7 @@ int draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
                     double w, double h) {
   const char *names[3] = {"phi", "theta", "psi"};
   double ph = (h - 2 * 30) / 3;
-  int n = report_nmintime + 1; /* the solutions, then the film */
+  int n = report_nmintime + 1; /* the solutions, then the sample */
   for (int p = 0; p < 3; p++) {
     kip_range xr, yr;
     kip_range_init(&xr);
@@ -220,7 +224,7 @@ int draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
     grey.width = 2.5;
     grey.ndash = 0;
     kip_axes_line(&ax, t[n - 1], v[n - 1], d->sto[n - 1].nrows, grey,
-                  p ? NULL : "sample kip-up (film)");
+                  p ? NULL : d->label[0]);
     for (int k = n - 2; k >= 0; k--)
       kip_axes_line(&ax, t[k], v[k], d->sto[k].nrows, kip_style_series(k),
                     p ? NULL : report_mintime_methods[k]);
@@ -247,14 +251,16 @@ int load_fig_sticks(const report_inputs *in, figure_data *d) {
   d->l1 = L.l1;
   d->l2 = L.l2;
   d->l3 = 2 * L.r3; /* legs drawn to twice their CG distance */
+  report_series_words(in, in->kipup_motion, "kip-up", d->label[0],
+                      sizeof d->label[0]);
   snprintf(d->caption, sizeof d->caption,
            "Stick-figure sequence (chronophotograph) every 0.2 s: the sample "
-           "kip-up the film shows (grey, %.3f s) and the minimum-time kip-up "
+           "kip-up (grey, %.3f s), the %s, and the minimum-time kip-up "
            "by %s (black, t_f = %s s), drawn from the bar "
            "(dot) with the subject's link lengths, on the same time marks; "
            "the last figure of each motion is its final state. The "
            "performer faces right.\nInputs: %s; %s; %s.",
-           last_time(&d->sto[0]), report_mintime_methods[0],
+           last_time(&d->sto[0]), d->label[0], report_mintime_methods[0],
            meta(&d->sto[1], "tf"), in->kipup_motion, in->mintime[0],
            in->subject);
   return KIP_OK;
@@ -318,7 +324,9 @@ int draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
   char primary[64];
   snprintf(primary, sizeof primary, "Minimum-time kip-up (%s)",
            report_mintime_methods[0]);
-  const char *label[2] = {"Sample kip-up (film)", primary};
+  char sample[200];
+  snprintf(sample, sizeof sample, "Sample kip-up: the %s", d->label[0]);
+  const char *label[2] = {sample, primary};
   kip_style st[2] = {kip_style_series(3), kip_style_series(0)};
   double rh = (h - 30) / 4;
   for (int m = 0; m < 2; m++) {

@@ -2,7 +2,10 @@
  *
  * Every figure loads its inputs first; if any input is missing or
  * malformed the report names the file and the figure that needed it and
- * writes nothing. */
+ * writes nothing.  With --take-only (a take reduced without the
+ * optimizer's runs) a figure whose input file does not exist is left out
+ * instead, and a notes page names it and why; a malformed input still
+ * stops the report. */
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_links_io.h"
@@ -10,6 +13,7 @@
 #include "report.h"
 
 #include <cairo-pdf.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -106,7 +110,7 @@ int report_median_col(const kip_sto *s, int j, double *median) {
 }
 
 typedef struct options {
-  const char *out, *png_dir;
+  const char *out, *png_dir, *labels;
   double png_scale; /* PNG pixels per pt: dpi / 72 */
   report_inputs in;
   int argc;
@@ -130,9 +134,18 @@ static void usage(FILE *fp) {
       "  mintime.sd2.initial.sto  mintime.sd2.feasible.sto\n"
       "and the data files data/kipup.sto, data/limits.ini, data/subject.ini.\n"
       "A missing or malformed input is named with the figure that needed\n"
-      "it, and no report is written.\n"
+      "it, and no report is written.  The report says whether the take is\n"
+      "synthetic (it came with a truth file, as kip-synth writes one) or\n"
+      "film, from the files themselves.\n"
       "\n"
       "  --dir OUT        where the pipeline's outputs are (default out)\n"
+      "  --take-only      leave out the figures whose input files do not\n"
+      "                   exist (a take reduced without the optimizer's\n"
+      "                   runs), naming each on a notes page\n"
+      "  --take FILE, --angles FILE, --overlay-png FILE, --smoothed FILE,\n"
+      "  --film-validate FILE, --rods-calib FILE\n"
+      "                   the film's files, when not OUT/kipup.take.json,\n"
+      "                   OUT/kipup.angles.sto, ... (make reduce's names)\n"
       "  --truth FILE     the take's true angles (default: beside the take's\n"
       "                   video, VIDEO.truth.sto, when there is one)\n"
       "  --motion FILE    the kip-up motion (default data/kipup.sto)\n"
@@ -141,6 +154,8 @@ static void usage(FILE *fp) {
       "  -o, --out FILE   the PDF (default OUT/report.pdf)\n"
       "  --png-dir DIR    also write one PNG per figure into DIR\n"
       "  --png-dpi N      their resolution (default 144)\n"
+      "  --labels FILE    also write every text drawn (titles, axis labels,\n"
+      "                   legends, captions), one per line: PAGE ROLE TEXT\n"
       "  -v, --verbose    progress on stderr\n"
       "  -h, --help       this text;  --version  the version\n",
       fp);
@@ -188,20 +203,50 @@ enum {
   OPT_TRUTH,
   OPT_OUT,
   OPT_PNG_DIR,
-  OPT_PNG_DPI
+  OPT_PNG_DPI,
+  OPT_LABELS,
+  OPT_TAKE_ONLY,
+  OPT_TAKE,
+  OPT_ANGLES,
+  OPT_OVERLAY_PNG,
+  OPT_SMOOTHED,
+  OPT_FILM_VALIDATE,
+  OPT_RODS_CALIB
 };
-static const kip_cli_opt cli_options[] = {{"--dir", 0, 1, OPT_DIR},
-                                          {"--motion", 0, 1, OPT_MOTION},
-                                          {"--limits", 0, 1, OPT_LIMITS},
-                                          {"--subject", 0, 1, OPT_SUBJECT},
-                                          {"--truth", 0, 1, OPT_TRUTH},
-                                          {"--out", 'o', 1, OPT_OUT},
-                                          {"--png-dir", 0, 1, OPT_PNG_DIR},
-                                          {"--png-dpi", 0, 1, OPT_PNG_DPI},
-                                          {NULL, 0, 0, 0}};
+static const kip_cli_opt cli_options[] = {
+    {"--dir", 0, 1, OPT_DIR},
+    {"--motion", 0, 1, OPT_MOTION},
+    {"--limits", 0, 1, OPT_LIMITS},
+    {"--subject", 0, 1, OPT_SUBJECT},
+    {"--truth", 0, 1, OPT_TRUTH},
+    {"--out", 'o', 1, OPT_OUT},
+    {"--png-dir", 0, 1, OPT_PNG_DIR},
+    {"--png-dpi", 0, 1, OPT_PNG_DPI},
+    {"--labels", 0, 1, OPT_LABELS},
+    {"--take-only", 0, 0, OPT_TAKE_ONLY},
+    {"--take", 0, 1, OPT_TAKE},
+    {"--angles", 0, 1, OPT_ANGLES},
+    {"--overlay-png", 0, 1, OPT_OVERLAY_PNG},
+    {"--smoothed", 0, 1, OPT_SMOOTHED},
+    {"--film-validate", 0, 1, OPT_FILM_VALIDATE},
+    {"--rods-calib", 0, 1, OPT_RODS_CALIB},
+    {NULL, 0, 0, 0}};
+
+/* The film's files, given one by one (make reduce's names), else the
+ * demo's names in --dir. */
+enum {
+  FILM_TAKE,
+  FILM_ANGLES,
+  FILM_OVERLAY,
+  FILM_SMOOTHED,
+  FILM_VALIDATE,
+  FILM_RODS,
+  NFILM
+};
 
 typedef struct input_paths {
   const char *dir, *motion, *limits, *subject, *truth;
+  const char *film[NFILM];
 } input_paths;
 
 static int parse_dpi(const char *opt, const char *v, options *o) {
@@ -225,6 +270,14 @@ static int parse_one(const kip_cli *c, int id, options *o, input_paths *p) {
   case OPT_OUT: o->out = v; return KIP_OK;
   case OPT_PNG_DIR: o->png_dir = v; return KIP_OK;
   case OPT_PNG_DPI: return parse_dpi(c->opt, v, o);
+  case OPT_LABELS: o->labels = v; return KIP_OK;
+  case OPT_TAKE_ONLY: o->in.skip_missing = 1; return KIP_OK;
+  case OPT_TAKE: p->film[FILM_TAKE] = v; return KIP_OK;
+  case OPT_ANGLES: p->film[FILM_ANGLES] = v; return KIP_OK;
+  case OPT_OVERLAY_PNG: p->film[FILM_OVERLAY] = v; return KIP_OK;
+  case OPT_SMOOTHED: p->film[FILM_SMOOTHED] = v; return KIP_OK;
+  case OPT_FILM_VALIDATE: p->film[FILM_VALIDATE] = v; return KIP_OK;
+  case OPT_RODS_CALIB: p->film[FILM_RODS] = v; return KIP_OK;
   case KIP_CLI_OPERAND: return kip_cli_extra_operand(c, v);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
@@ -235,8 +288,12 @@ static int parse_args(int argc, char **argv, options *o) {
   o->png_scale = 2; /* 144 dpi */
   o->argc = argc;
   o->argv = argv;
-  input_paths p = {"out", kip_cli_data("kipup.sto"), kip_cli_data("limits.ini"),
-                   kip_cli_data("subject.ini"), ""};
+  input_paths p = {"out",
+                   kip_cli_data("kipup.sto"),
+                   kip_cli_data("limits.ini"),
+                   kip_cli_data("subject.ini"),
+                   "",
+                   {NULL}};
   kip_cli c;
   kip_cli_init(&c, "kip-report", cli_options, usage, argc, argv, 1);
   int st = KIP_OK;
@@ -247,6 +304,11 @@ static int parse_args(int argc, char **argv, options *o) {
   const char *dir = p.dir, *motion = p.motion, *limits = p.limits,
              *subject = p.subject, *truth = p.truth;
   set_inputs(&o->in, dir);
+  char *film[NFILM] = {o->in.take,     o->in.angles,        o->in.overlay_png,
+                       o->in.smoothed, o->in.film_validate, o->in.rods_calib};
+  for (int k = 0; k < NFILM; k++)
+    if (p.film[k])
+      snprintf(film[k], sizeof o->in.take, "%s", p.film[k]);
   snprintf(o->in.kipup_motion, sizeof o->in.kipup_motion, "%s", motion);
   snprintf(o->in.limits, sizeof o->in.limits, "%s", limits);
   snprintf(o->in.subject, sizeof o->in.subject, "%s", subject);
@@ -262,11 +324,33 @@ static int parse_args(int argc, char **argv, options *o) {
 /* ---- pages ----------------------------------------------------------------
  */
 
+/* A figure's title: its own, or the one its data chose (what they are). */
+static const char *figure_title(const figure *f, const figure_data *d) {
+  return *d->title ? d->title : f->title;
+}
+
+/* The labels sidecar (--labels): every text drawn on the PDF, one line
+ * each, "PAGE-ID<tab>ROLE<tab>TEXT", for a reader to search and for the
+ * tests to check what the labels call the data. */
+typedef struct label_log {
+  FILE *fp;
+  const char *page;
+} label_log;
+
+static void log_label(void *ctx, const char *role, const char *text) {
+  label_log *l = ctx;
+  fprintf(l->fp, "%s\t%s\t", l->page, role);
+  for (const char *c = text; *c; c++)
+    fputc(*c == '\n' || *c == '\t' ? ' ' : *c, l->fp);
+  fputc('\n', l->fp);
+}
+
 static int draw_figure_page(cairo_t *cr, const figure *f, const figure_data *d,
                             int page) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
-  kip_text_block(cr, MARGIN, MARGIN - 14, PAGE_W - 2 * MARGIN, 13, 1, f->title);
+  kip_text_block(cr, MARGIN, MARGIN - 14, PAGE_W - 2 * MARGIN, 13, 1,
+                 figure_title(f, d));
   double px = MARGIN + 44, py = MARGIN + 30, pw = PAGE_W - 2 * MARGIN - 50;
   double ph = 380;
   int st = f->draw(cr, d, px, py, pw, ph);
@@ -293,24 +377,70 @@ static void deg_list(char *buf, size_t cap, const double *v, int n) {
     k += snprintf(buf + k, cap - k, "%s%.2f", i ? ", " : "", v[i]);
 }
 
-/* The take and the headline figures, from the figures' loaded data (the
- * table of errors holds the film's); returns the height used. */
-static double headline(cairo_t *cr, double y0, const options *o,
-                       const figure_data *all) {
-  const report_headline *hd = &report_data_of(all, "errors")->table->head;
-  const kip_sto *swing = &report_data_of(all, "fig06")->sto[0];
-  const figure_data *f7 = report_data_of(all, "fig07");
-  const figure_data *f10 = report_data_of(all, "fig10");
-  const kip_sto *sd = &report_data_of(all, "fig12")->sto[0];
-  const figure_data *f15 = report_data_of(all, "fig15");
-  char segs[200], truth[200] = "";
-  double y = y0, w = PAGE_W - 2 * MARGIN - 10;
+/* The loaded data of figure id when it was made (not left out). */
+static const figure_data *made(const figure_data *all, const char *id) {
+  const figure_data *d = report_data_of(all, id);
+  return d && !d->skipped ? d : NULL;
+}
+
+/* The headline items of the film (the table of errors holds them). */
+static int headline_film(char it[][1200], const options *o,
+                         const figure_data *all) {
+  const figure_data *e = made(all, "errors");
+  if (!e)
+    return 0;
+  const report_headline *hd = &e->table->head;
+  char truth[200] = "", rods[600];
   if (!isnan(hd->truth_rms_deg[0]))
     snprintf(truth, sizeof truth,
              "; the digitized angles are %.2f, %.2f, %.2f deg RMS from the "
              "synthetic take's truth (phi, theta, psi)",
              hd->truth_rms_deg[0], hd->truth_rms_deg[1], hd->truth_rms_deg[2]);
-  deg_list(segs, sizeof segs, hd->film_seg_rms_deg, hd->film_nseg);
+  if (isnan(hd->rods_sd_deg))
+    snprintf(rods, sizeof rods, "no rods calibration (%s)", o->in.rods_calib);
+  else
+    snprintf(rods, sizeof rods, "%.3f deg (static rods at known angles, %s)",
+             hd->rods_sd_deg, o->in.rods_calib);
+  snprintf(it[0], 1200, "Frame rate: %.4f +- %.4f frames/s (strobe).", hd->fps,
+           hd->fps_sd);
+  snprintf(it[1], 1200,
+           "Digitizing sigma: %s%s; %d of %d frames have all three angles.",
+           rods, truth, hd->valid, hd->frames);
+  return 2;
+}
+
+static int headline_validation(char *it, const options *o,
+                               const figure_data *all) {
+  const figure_data *e = made(all, "errors");
+  const figure_data *f6 = made(all, "fig06"), *f7 = made(all, "fig07");
+  size_t n = 0;
+  it[0] = '\0';
+  if (e && !isnan(e->table->head.film_rms_deg)) {
+    const report_headline *hd = &e->table->head;
+    char segs[200];
+    deg_list(segs, sizeof segs, hd->film_seg_rms_deg, hd->film_nseg);
+    n += snprintf(it + n, 1200 - n,
+                  "Validation RMS: the take's kip-up (%s), smoothed, %.2f deg "
+                  "over %d restarted segments (%s deg each)",
+                  report_film_words(&o->in), hd->film_rms_deg, hd->film_nseg,
+                  segs);
+  }
+  if (f6 && f7 && n < 1200)
+    n += snprintf(it + n, 1200 - n,
+                  "%s the simulated sample motions: swing %.2f deg in one "
+                  "integration, kip-up %.2f deg in one, %.2f deg restarted",
+                  n ? ";" : "Validation RMS:", meta_deg(&f6->sto[0], "rms_all"),
+                  meta_deg(&f7->sto[1], "rms_all"),
+                  meta_deg(&f7->sto[0], "rms_all"));
+  if (n && n < 1199)
+    snprintf(it + n, 1200 - n, ".");
+  return n > 0;
+}
+
+static int headline_optimum(char *it, const figure_data *all) {
+  const figure_data *f15 = made(all, "fig15");
+  if (!f15)
+    return 0;
   const kip_sto *m0 = &f15->sto[0];
   double tf0 = atof(report_meta(m0, "tf"));
   char others[400] = "";
@@ -318,37 +448,124 @@ static double headline(cairo_t *cr, double y0, const options *o,
     n += snprintf(others + n, sizeof others - n, "; %.3f s by %s",
                   atof(report_meta(&f15->sto[k], "tf")),
                   report_mintime_methods[k]);
-  char it[5][700];
-  snprintf(it[0], sizeof it[0], "Frame rate: %.4f +- %.4f frames/s (strobe).",
-           hd->fps, hd->fps_sd);
-  snprintf(it[1], sizeof it[1],
-           "Digitizing sigma: %.3f deg (static rods at known angles, %s)%s; "
-           "%d of %d frames have all three angles.",
-           hd->rods_sd_deg, o->in.rods_calib, truth, hd->valid, hd->frames);
-  snprintf(it[2], sizeof it[2],
-           "Validation RMS: the film's kip-up, smoothed, %.2f deg over %d "
-           "restarted segments (%s deg each); the sample motions: swing %.2f "
-           "deg in one integration, kip-up %.2f deg in one, %.2f deg "
-           "restarted.",
-           hd->film_rms_deg, hd->film_nseg, segs, meta_deg(swing, "rms_all"),
-           meta_deg(&f7->sto[1], "rms_all"), meta_deg(&f7->sto[0], "rms_all"));
-  snprintf(it[3], sizeof it[3],
+  /* 2.16 s is the thesis's own number, from its 1974 film of a real
+   * gymnast, not from this report's data. */
+  snprintf(it, 1200,
            "Minimum time (Table 1): %.3f s by %s (terminal error %s, replayed "
-           "%s)%s, against 2.16 s measured, the subject's fastest kip-up "
-           "(%+.1f %%).",
+           "%s)%s, against 2.16 s, the thesis subject's fastest kip-up on "
+           "its 1974 film (%+.1f %%).",
            tf0, report_mintime_methods[0], report_meta(m0, "terminal_error"),
            report_meta(m0, "replay_terminal_error"), others,
            100 * (tf0 / 2.16 - 1));
-  snprintf(it[4], sizeof it[4],
+  return 1;
+}
+
+static int headline_example(char *it, const figure_data *all) {
+  const figure_data *f10 = made(all, "fig10"), *f12 = made(all, "fig12");
+  if (!f10 || !f12)
+    return 0;
+  snprintf(it, 1200,
            "Example problem (exact t_f = 2 s): quasilinearization solved at "
            "t_f = %s, %s, %s; steepest descent (sd2) reached t_f = %s s.",
            report_meta(&f10->sto[0], "tf"), report_meta(&f10->sto[1], "tf"),
-           report_meta(&f10->sto[2], "tf"), report_meta(sd, "tf"));
-  for (int k = 0; k < 5; k++) {
+           report_meta(&f10->sto[2], "tf"), report_meta(&f12->sto[0], "tf"));
+  return 1;
+}
+
+/* The take and the headline figures, from the figures' loaded data (the
+ * table of errors holds the film's), each item only when its figures
+ * were made; returns the height used. */
+static double headline(cairo_t *cr, double y0, const options *o,
+                       const figure_data *all) {
+  char it[5][1200];
+  int n = headline_film(it, o, all);
+  n += headline_validation(it[n], o, all);
+  n += headline_optimum(it[n], all);
+  n += headline_example(it[n], all);
+  double y = y0, w = PAGE_W - 2 * MARGIN - 10;
+  for (int k = 0; k < n; k++) {
     kip_text_block(cr, MARGIN, y, 10, 10, 0, "-");
     y += kip_text_block(cr, MARGIN + 10, y, w, 10, 0, it[k]) + 2;
   }
   return y - y0;
+}
+
+/* What the data are, first on the title page: a reader must not take a
+ * rendered take for film of a gymnast. */
+static double what_is_real(cairo_t *cr, double y, const options *o) {
+  const report_provenance *p = &o->in.prov;
+  char buf[4096];
+  if (p->synthetic)
+    snprintf(buf, sizeof buf,
+             "The data are synthetic: kip-synth rendered the take %s from a "
+             "simulated kip-up (%s), and the truth file beside it (%s) holds "
+             "the angles it was drawn with. Labels say 'simulated' for the "
+             "simulations and 'digitized from the synthetic take' for what "
+             "was recovered from its frames.",
+             *p->video ? p->video : o->in.take, *p->source ? p->source : "?",
+             o->in.truth);
+  else if (*p->video)
+    snprintf(buf, sizeof buf,
+             "The take %s is film: no truth file came with it (kip-synth "
+             "writes one beside every take it renders), so its digitizing is "
+             "judged by the rods' calibration and the smoothing's residuals "
+             "only. Motions drawn beside it that a simulation made are "
+             "labelled 'simulated'.",
+             p->video);
+  else
+    snprintf(buf, sizeof buf,
+             "No take: %s could not be read, so no figure of the film was "
+             "made. Motions that a simulation made are labelled 'simulated'.",
+             o->in.take);
+  return kip_text_block(cr, MARGIN, y, PAGE_W - 2 * MARGIN, 10, 1, buf);
+}
+
+/* The page figure k is on: after the title page and the notes page (when
+ * a figure was left out), counting the figures made. */
+static int any_skipped(const figure_data *all);
+
+static int page_of(const figure_data *all, int k) {
+  int page = 2 + any_skipped(all);
+  for (int j = 0; j < k; j++)
+    page += !all[j].skipped;
+  return page;
+}
+
+/* The list of figures in two columns at size pt; returns its height. */
+static double figure_list_at(cairo_t *cr, const figure_data *all, double y0,
+                             double size) {
+  int nmade = 0;
+  for (int k = 0; k < report_nfigures; k++)
+    nmade += !all[k].skipped;
+  int half = (nmade + 1) / 2;
+  double colw = (PAGE_W - 2 * MARGIN) / 2, yc[2] = {y0, y0};
+  for (int k = 0, i = 0; k < report_nfigures; k++) {
+    if (all[k].skipped)
+      continue;
+    int c = i++ >= half;
+    char page[16];
+    snprintf(page, sizeof page, "p. %d", page_of(all, k));
+    kip_text_block(cr, MARGIN + c * colw, yc[c], 30, size, 0, page);
+    yc[c] += kip_text_block(cr, MARGIN + c * colw + 30, yc[c], colw - 38, size,
+                            0, figure_title(&report_figures[k], &all[k])) +
+             1;
+  }
+  return fmax(yc[0], yc[1]) - y0;
+}
+
+/* Two columns, so that the list stays on the page as figures join; in a
+ * smaller type when the title page's text leaves it too little room
+ * (measured on a scratch surface first). */
+static void figure_list(cairo_t *cr, const figure_data *all, double y0) {
+  cairo_surface_t *probe =
+      cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, NULL);
+  cairo_t *pc = cairo_create(probe);
+  double size = 8.5;
+  while (size > 6 && y0 + figure_list_at(pc, all, y0, size) > PAGE_H - 30)
+    size -= 0.5;
+  cairo_destroy(pc);
+  cairo_surface_destroy(probe);
+  figure_list_at(cr, all, y0, size);
 }
 
 static void draw_title_page(cairo_t *cr, const options *o,
@@ -362,7 +579,8 @@ static void draw_title_page(cairo_t *cr, const options *o,
                       "A reduction by kipup, reproducing and extending T. K. "
                       "Ghosh, Dynamics and Optimization of a Human Motion "
                       "Problem (University of Florida, 1974).");
-  y += 14;
+  y += 6;
+  y += what_is_real(cr, y, o) + 2;
   kip_links L;
   char buf[2048];
   if (!kip_links_load(o->in.subject, &L)) {
@@ -380,31 +598,55 @@ static void draw_title_page(cairo_t *cr, const options *o,
              c.W, c.R);
     y += kip_text_block(cr, MARGIN, y, PAGE_W - 2 * MARGIN, 10, 0, buf);
   }
-  const report_headline *hd = &report_data_of(all, "errors")->table->head;
-  snprintf(buf, sizeof buf,
-           "Take: %s, %d frames, timed by the strobe lamp in %s: %.4f +- "
-           "%.4f frames/s (%s).",
-           hd->video, hd->frames, hd->timing_video, hd->fps, hd->fps_sd,
-           o->in.take);
-  y += 4 + kip_text_block(cr, MARGIN, y + 4, PAGE_W - 2 * MARGIN, 10, 0, buf);
+  const figure_data *e = made(all, "errors");
+  if (e) {
+    const report_headline *hd = &e->table->head;
+    snprintf(buf, sizeof buf,
+             "Take: %s (%s), %d frames, timed by the strobe lamp in %s: "
+             "%.4f +- %.4f frames/s (%s).",
+             hd->video, o->in.prov.synthetic ? "synthetic" : "film", hd->frames,
+             hd->timing_video, hd->fps, hd->fps_sd, o->in.take);
+    y += 4 + kip_text_block(cr, MARGIN, y + 4, PAGE_W - 2 * MARGIN, 10, 0, buf);
+  }
   y += 10;
   y += kip_text_block(cr, MARGIN, y, PAGE_W - 2 * MARGIN, 12, 1,
                       "Headline figures");
   y += headline(cr, y, o, all);
   y += 10;
   y += kip_text_block(cr, MARGIN, y, PAGE_W - 2 * MARGIN, 12, 1, "Figures");
-  /* Two columns, so that the list stays on the page as figures join. */
-  int half = (report_nfigures + 1) / 2;
-  double colw = (PAGE_W - 2 * MARGIN) / 2, y0 = y + 4, yc[2] = {y0, y0};
+  figure_list(cr, all, y + 4);
+}
+
+/* --take-only: the page that names every figure left out and why. */
+static void draw_notes_page(cairo_t *cr, const figure_data *all) {
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  double y = MARGIN, w = PAGE_W - 2 * MARGIN;
+  y += kip_text_block(cr, MARGIN, y, w, 14, 1, "Notes: what was not made");
+  y += 4 + kip_text_block(cr, MARGIN, y + 4, w, 9.5, 0,
+                          "This report was made with --take-only: each "
+                          "figure below was left out because an input it "
+                          "needs does not exist (the optimizer's and the "
+                          "sample motions' runs are not part of a take's "
+                          "reduction).");
+  y += 8;
   for (int k = 0; k < report_nfigures; k++) {
-    int c = k >= half;
-    char page[16];
-    snprintf(page, sizeof page, "p. %d", k + 2);
-    kip_text_block(cr, MARGIN + c * colw, yc[c], 30, 8.5, 0, page);
-    yc[c] += kip_text_block(cr, MARGIN + c * colw + 30, yc[c], colw - 38, 8.5,
-                            0, report_figures[k].title) +
-             1;
+    if (!all[k].skipped)
+      continue;
+    char line[1400];
+    snprintf(line, sizeof line, "%s (%s): not made: %s",
+             report_figures[k].title, report_figures[k].id, all[k].why);
+    y += 3 + kip_text_block(cr, MARGIN, y, w, 8.5, 0, line);
   }
+  kip_text_block(cr, MARGIN, PAGE_H - MARGIN + 10, 300, 8, 0,
+                 "kipup report, page 2");
+}
+
+static int any_skipped(const figure_data *all) {
+  for (int k = 0; k < report_nfigures; k++)
+    if (all[k].skipped)
+      return 1;
+  return 0;
 }
 
 /* ---- output ------------------------------------------------------------ */
@@ -413,16 +655,48 @@ static void draw_title_page(cairo_t *cr, const options *o,
  * together (kip_outfile_publish), so a failure while writing the PNGs
  * leaves the previous report whole instead of a new PDF beside old PNGs. */
 typedef struct report_outputs {
-  kip_outfile file[1 + REPORT_MAX_FIGURES];
-  kip_outfile_ready ready[1 + REPORT_MAX_FIGURES];
+  kip_outfile file[2 + REPORT_MAX_FIGURES];
+  kip_outfile_ready ready[2 + REPORT_MAX_FIGURES];
   int n;
 } report_outputs;
+
+/* The pages, with every text drawn on them passed to the labels log when
+ * there is one. */
+static int draw_pages(cairo_t *cr, const options *o, figure_data *data,
+                      label_log *log) {
+  if (log)
+    log->page = "title";
+  draw_title_page(cr, o, data);
+  cairo_show_page(cr);
+  if (any_skipped(data)) {
+    if (log)
+      log->page = "notes";
+    draw_notes_page(cr, data);
+    cairo_show_page(cr);
+  }
+  int st = KIP_OK;
+  for (int k = 0; !st && k < report_nfigures; k++) {
+    if (data[k].skipped)
+      continue;
+    if (log)
+      log->page = report_figures[k].id;
+    st = draw_figure_page(cr, &report_figures[k], &data[k], page_of(data, k));
+    cairo_show_page(cr);
+  }
+  return st;
+}
 
 static int write_pdf(const options *o, figure_data *data, report_outputs *r) {
   kip_outfile *out = &r->file[r->n];
   int st = kip_outfile_open(out, o->out);
   if (st)
     return st;
+  kip_outfile *lf = o->labels ? &r->file[r->n + 1] : NULL;
+  if (lf && (st = kip_outfile_open(lf, o->labels))) {
+    kip_outfile_abort(out);
+    return st;
+  }
+  label_log log = {lf ? lf->fp : NULL, ""};
   cairo_surface_t *s = cairo_pdf_surface_create_for_stream(
       kip_plot_to_file, out->fp, PAGE_W, PAGE_H);
   kip_plot_pdf_date(s);
@@ -431,33 +705,41 @@ static int write_pdf(const options *o, figure_data *data, report_outputs *r) {
   cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATOR,
                                  "kip-report (kipup) " KIP_VERSION);
   cairo_t *cr = cairo_create(s);
-  draw_title_page(cr, o, data);
-  cairo_show_page(cr);
-  for (int k = 0; !st && k < report_nfigures; k++) {
-    st = draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
-    cairo_show_page(cr);
-  }
+  if (lf)
+    kip_plot_log_text(s, log_label, &log);
+  st = draw_pages(cr, o, data, lf ? &log : NULL);
+  kip_plot_log_text(NULL, NULL, NULL);
   cairo_destroy(cr);
   cairo_surface_finish(s);
   int bad = cairo_surface_status(s) != CAIRO_STATUS_SUCCESS;
   cairo_surface_destroy(s);
+  if (!st && bad)
+    st = kip_error(KIP_ESYSTEM, "%s: cairo could not write the PDF", o->out);
   if (st) {
     kip_outfile_abort(out);
+    if (lf)
+      kip_outfile_abort(lf);
     return st;
   }
-  if (bad) {
-    kip_outfile_abort(out);
-    return kip_error(KIP_ESYSTEM, "%s: cairo could not write the PDF", o->out);
-  }
-  if ((st = kip_outfile_finish(out, &r->ready[r->n])))
+  if ((st = kip_outfile_finish(out, &r->ready[r->n]))) {
+    if (lf)
+      kip_outfile_abort(lf);
     return st;
+  }
   r->n++;
+  if (lf) {
+    if ((st = kip_outfile_finish(lf, &r->ready[r->n])))
+      return st;
+    r->n++;
+  }
   return KIP_OK;
 }
 
 static int write_pngs(const options *o, figure_data *data, report_outputs *r) {
   mkdir(o->png_dir, 0777);
   for (int k = 0; k < report_nfigures; k++) {
+    if (data[k].skipped)
+      continue;
     char path[1024];
     snprintf(path, sizeof path, "%s/%s.png", o->png_dir, report_figures[k].id);
     cairo_surface_t *s = cairo_image_surface_create(
@@ -465,7 +747,8 @@ static int write_pngs(const options *o, figure_data *data, report_outputs *r) {
         (int)(PAGE_H * o->png_scale));
     cairo_t *cr = cairo_create(s);
     cairo_scale(cr, o->png_scale, o->png_scale);
-    int st = draw_figure_page(cr, &report_figures[k], &data[k], k + 2);
+    int st =
+        draw_figure_page(cr, &report_figures[k], &data[k], page_of(data, k));
     cairo_destroy(cr);
     if (!st)
       st = kip_plot_finish_png(s, path, &r->file[r->n], &r->ready[r->n]);
@@ -494,6 +777,36 @@ static int write_outputs(const options *o, figure_data *data) {
   return st;
 }
 
+/* A load failed because a file it needs does not exist: the readers say
+ * "cannot open: " and strerror's words, the PNG reader "no such file". */
+static int missing_file(const char *msg) {
+  char enoent[128];
+  snprintf(enoent, sizeof enoent, ": cannot open: %s", strerror(ENOENT));
+  return strstr(msg, enoent) || strstr(msg, ": no such file");
+}
+
+/* Figure k's inputs; with --take-only a figure a missing file (or a take
+ * without what it shows) keeps from being made is marked skipped, its
+ * inputs freed, and the reason kept for the notes page. */
+static int load_figure(const report_inputs *in, int k, figure_data *d) {
+  int st = report_figures[k].load(in, d);
+  if (!st || !in->skip_missing ||
+      (st != REPORT_SKIP && !missing_file(kip_error_message())))
+    return st == REPORT_SKIP ? KIP_EINPUT : st;
+  for (int j = 0; j < d->nsto; j++)
+    kip_sto_free(&d->sto[j]);
+  d->nsto = 0;
+  if (d->image)
+    cairo_surface_destroy(d->image);
+  d->image = NULL;
+  free(d->table);
+  d->table = NULL;
+  d->skipped = 1;
+  snprintf(d->why, sizeof d->why, "%s", kip_error_message());
+  kip_progress("%s: %s left out: %s", prog, report_figures[k].id, d->why);
+  return KIP_OK;
+}
+
 int main(int argc, char **argv) {
   options o;
   int st = parse_args(argc, argv, &o);
@@ -502,10 +815,14 @@ int main(int argc, char **argv) {
   figure_data *data = calloc(report_nfigures, sizeof *data);
   if (!data)
     kip_die(prog, kip_error(KIP_ESYSTEM, "out of memory"));
+  report_find_provenance(&o.in);
   for (int k = 0; !st && k < report_nfigures; k++)
-    st = report_figures[k].load(&o.in, &data[k]);
+    st = load_figure(&o.in, k, &data[k]);
   if (!st)
     st = write_outputs(&o, data);
+  int nmade = 0;
+  for (int k = 0; k < report_nfigures; k++)
+    nmade += !data[k].skipped;
   for (int k = 0; k < report_nfigures; k++) {
     for (int j = 0; j < data[k].nsto; j++)
       kip_sto_free(&data[k].sto[j]);
@@ -519,6 +836,6 @@ int main(int argc, char **argv) {
   cairo_debug_reset_static_data();
   if (st)
     kip_die(prog, st);
-  kip_progress("%s: %d figures to %s", prog, report_nfigures, o.out);
+  kip_progress("%s: %d figures to %s", prog, nmade, o.out);
   return 0;
 }

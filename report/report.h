@@ -12,6 +12,13 @@
 #define PAGE_W 612.0 /* pt, US letter */
 #define PAGE_H 792.0
 
+/* What the take is (provenance.c): decided from its files, not a flag. */
+typedef struct report_provenance {
+  int synthetic;    /* it came with a truth file: kip-synth rendered it */
+  char video[512];  /* the take's video, from the manifest ("": none) */
+  char source[512]; /* the motion it was rendered from (truth's source=) */
+} report_provenance;
+
 /* Where a figure's inputs are: all paths, resolved from the options. */
 typedef struct report_inputs {
   const char *dir; /* the demo's output directory */
@@ -38,6 +45,10 @@ typedef struct report_inputs {
   char rods_calib[512];    /* kip-digitize calibrate */
   char truth[512];         /* "": beside the take's video, if any */
   char stop_study[512];    /* scripts/stop-study.sh's table */
+  report_provenance prov;
+  /* --take-only: a figure whose input file does not exist is left out
+   * (and named on the notes page) instead of stopping the report. */
+  int skip_missing;
 } report_inputs;
 
 /* The minimum-time solutions the report shows, the first one the primary
@@ -73,10 +84,14 @@ typedef struct report_table {
 typedef struct figure_data {
   kip_sto sto[16];
   int nsto;
-  char caption[4096];
+  char title[200]; /* "": the figure's own title */
+  char caption[8192];
+  char label[4][160];     /* what the data are, for legends (provenance.c) */
   double l1, l2, l3;      /* link lengths for stick figures (m) */
   cairo_surface_t *image; /* a picture to place (the overlay sample) */
   report_table *table;    /* the table of errors */
+  int skipped;            /* --take-only: not made; why says why */
+  char why[1024];
 } figure_data;
 
 typedef struct figure {
@@ -132,10 +147,30 @@ int load_fig_overlay(const report_inputs *in, figure_data *d);
 int draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
                      double w, double h);
 
+/* Provenance (provenance.c).  Find the take's truth file (in->truth, or
+ * beside its video) and from it whether the take is synthetic. */
+void report_find_provenance(report_inputs *in);
+/* "digitized from the synthetic take" or "film". */
+const char *report_film_words(const report_inputs *in);
+/* What the series in path is, as a label: "simulated WHAT (the synthetic
+ * take's source)", "simulated WHAT", "WHAT digitized from the synthetic
+ * take", "WHAT film"; from the file's own header. */
+void report_series_words(const report_inputs *in, const char *path,
+                         const char *what, char *buf, size_t cap);
+/* The same for the series a validation was run on (its source=). */
+void report_validated_words(const report_inputs *in, const kip_sto *validate,
+                            const char *what, char *buf, size_t cap);
+/* VIDEO.truth.sto for VIDEO.avi: where kip-synth writes the truth. */
+void report_truth_beside(const char *video, char *out, size_t cap);
+
 /* The table of errors per stage (errors_table.c). */
 int load_errors_table(const report_inputs *in, figure_data *d);
 int draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
                       double w, double h);
+
+/* A load's status in --take-only mode: the figure has nothing to show
+ * from this take (the message says why); it is named on the notes page. */
+enum { REPORT_SKIP = 64 };
 
 /* At most this many (kip-report holds a PNG temporary for each at once). */
 enum { REPORT_MAX_FIGURES = 48 };

@@ -210,7 +210,7 @@ static void test_captions_name_inputs(void) {
                         "frames/s",
                         "Digitizing sigma:",
                         "Validation RMS:",
-                        "against 2.16 s measured",
+                        "against 2.16 s, the thesis subject",
                         "Table of errors per stage"};
   for (size_t k = 0; k < sizeof head / sizeof head[0]; k++)
     CHECK(strstr(text, head[k]) != NULL, "the report has no '%s'", head[k]);

@@ -1,0 +1,112 @@
+# The report says what is real (issue 16, item 1): the sample take is
+# synthetic (kip-synth rendered it from a simulated kip-up, and its truth
+# file lies beside it), so the title page says "synthetic", no label,
+# legend or caption calls its data "measured", the simulation is labelled
+# "simulated" and the digitized angles "digitized from the synthetic take";
+# Figure 18 draws the deformation recovered from the take beside the
+# injected one.  A take without a truth file is film, and its report says
+# so.  kip-report --labels lists every text it draws, one per line
+# (PAGE ROLE TEXT); the title page is checked in the PDF too (pdftotext).
+. tests/cli/lib.sh
+d=$KIP_TMP/report_labels
+rm -rf "$d"
+mkdir -p "$d"
+unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
+B=$KIP_BIN
+build=$(cd "$KIP_BIN/.." && pwd)
+out=$d/out
+old=""
+for p in "$build"/bin/kip-*; do old="$old -o $p"; done
+
+# The demo's inputs to the report, but for the minimum-time runs (minutes):
+# the film and the validations by the demo's own rules, stand-ins for the
+# optimizer's solutions (any file of their format draws the figures).
+# shellcheck disable=SC2086
+if ! make -s -C "$KIP_TOP" $old BUILD="$build" OUT="$out" \
+  "$out/kipup.film.validate.sto" "$out/kipup.overlay.png" \
+  "$out/swing.validate.sto" "$out/kipup.validate.sto" \
+  "$out/kipup.restarts.validate.sto" "$out/quasi.example.2.25.sto" \
+  "$out/quasi.example.2.05.sto" "$out/quasi.example.2.005.sto" \
+  "$out/sd2.example.sto" >"$d/make.log" 2>&1; then
+  fail report_labels_inputs "$(tail -3 "$d/make.log")"
+  exit 0
+fi
+"$B/kip-optimize" --method quasi -o "$out/q.sto" >/dev/null 2>&1
+for m in sd2 sd3 direct stops200; do
+  for s in "" .history .initial .feasible; do
+    src=$out/q.best.sto
+    [ "$s" = .history ] && src=$out/q.history.sto
+    cp "$src" "$out/mintime.$m$s.sto"
+  done
+done
+printf 'T_ftlb\ttf_s\ttf_sd_s\tconverged\tstop_torque_max_ftlb\tshoulder_lo_rad\thip_lo_rad\thip_hi_rad\treplay_terminal_error\n196\t2.05\t0.03\tyes\t196\t0.196\t0.196\t0.196\t1e-4\n300\t1.98\t0.03\tyes\t300\t0.3\t0.3\t0.3\t1e-4\nnone\t1.85\t0.03\tyes\t1245\t0.2\t0.6\t1.245\t1e-4\n' \
+  >"$out/stop-study.tsv"
+
+(cd "$KIP_TOP" && "$B/kip-report" --dir "$out" --labels "$d/labels.txt" \
+  -o "$d/report.pdf") 2>"$d/err"
+rc=$?
+if [ $rc -ne 0 ] || [ ! -s "$d/labels.txt" ]; then
+  fail report_labels_written "exit $rc: $(cat "$d/err")"
+  exit 0
+fi
+pass report_labels_written
+
+# labels FILE PAGE ROLE: the texts of that role on that page.
+labels() { awk -F '\t' -v p="$2" -v r="$3" '$1 == p && $2 == r { print $3 }' "$1"; }
+has() { # name file page role text
+  if labels "$2" "$3" "$4" | grep -qF -- "$5"; then
+    pass "$1"
+  else
+    fail "$1" "no $4 on page $3 says '$5': $(labels "$2" "$3" "$4" | head -5 | tr '\n' '|')"
+  fi
+}
+
+L=$d/labels.txt
+has report_labels_title_synthetic "$L" title text "The data are synthetic"
+if pdftotext -f 1 -l 1 "$d/report.pdf" - 2>/dev/null | grep -q synthetic; then
+  pass report_labels_title_pdf
+else
+  fail report_labels_title_pdf "the PDF's title page has no 'synthetic'"
+fi
+measured=$(grep -i measured "$L" | head -3)
+if [ -z "$measured" ]; then
+  pass report_labels_no_measured
+else
+  fail report_labels_no_measured "$measured"
+fi
+has report_labels_fig05 "$L" fig05 legend "digitized from the synthetic take"
+has report_labels_fig06 "$L" fig06 legend "simulated swing"
+has report_labels_fig07 "$L" fig07 legend \
+  "simulated kip-up (the synthetic take's source)"
+has report_labels_fig17 "$L" fig17 legend \
+  "simulated kip-up (the synthetic take's source)"
+has report_labels_sticks "$L" sticks text \
+  "Sample kip-up: the simulated kip-up (the synthetic take's source)"
+has report_labels_fig18_title "$L" fig18 text \
+  "Figure 18: the torso deformation recovered beside the one injected"
+has report_labels_fig18_recovered "$L" fig18 legend "recovered from the take"
+has report_labels_fig18_injected "$L" fig18 legend "injected (the take's truth)"
+
+# The same take without its truth file is film: a copy of the video alone,
+# its manifest pointing at it.
+mkdir -p "$d/film"
+cp "$KIP_TOP/data/kipup.take.avi" "$d/film/kip.avi"
+sed "s|\"video\": *\"[^\"]*\"|\"video\": \"$d/film/kip.avi\"|" \
+  "$out/kipup.take.json" >"$d/film/take.json"
+(cd "$KIP_TOP" && "$B/kip-report" --dir "$out" --take "$d/film/take.json" \
+  --labels "$d/film/labels.txt" -o "$d/film/report.pdf") 2>"$d/err"
+rc=$?
+F=$d/film/labels.txt
+if [ $rc -ne 0 ]; then
+  fail report_labels_film "exit $rc: $(cat "$d/err")"
+else
+  has report_labels_film_title "$F" title text "is film: no truth file came"
+  has report_labels_film_fig05 "$F" fig05 legend "digitized film"
+  has report_labels_film_fig07 "$F" fig07 legend "1  simulated kip-up"
+  if labels "$F" title text | grep -q "The data are synthetic" ||
+    grep -q "synthetic take's source" "$F"; then
+    fail report_labels_film_not_synthetic "a film's report calls it synthetic"
+  else
+    pass report_labels_film_not_synthetic
+  fi
+fi
