@@ -10,6 +10,8 @@
 #
 #   make            build everything          make check   run every test
 #   make demo       the whole reduction       make bench   timings
+#   make reduce TAKE=film/kip03.avi STROBE_HZ=13.44   your own take, into
+#                   out/kip03/ (see "your own take" below)
 #   make SANITIZE=1 check   the suite under ASan + UBSan
 
 CC      ?= cc
@@ -173,28 +175,78 @@ DEMO_EPOCH := 1767225600
 $(OUT)/%: export SOURCE_DATE_EPOCH = $(DEMO_EPOCH)
 MODEL_FILES := data/subject.ini
 
+# ---- a take's reduction: one set of rules, for the demo and `make reduce` --
+# reduce_take: ingest, digitize, smooth, validate with restarts, torques.
+#   $(1) the prefix of the take's files (take.json, angles.sto, overlay.pdf,
+#        overlay.png, smoothed.sto)
+#   $(2) the prefix of its validation and torques (validate.sto, torques.sto)
+#   $(3) the video
+#   $(4) the strobe calibration clip that times it ("": the take's own
+#        flashes time it)
+#   $(5) the rods' calibration file ("": none; the spline's sigma from the
+#        data)
+#   $(6) the subject file
+#   $(7) the restart times of the validation
+# The verdict is judged against the smoothed series' own uncertainty (200
+# seeded Monte Carlo draws: the same bytes on every run); the spline is
+# weighted by the rods' angle sd as the floor of the claimed sd (kip-smooth
+# reads it from the calibration file, checks it against the residuals and
+# widens it where they show more; its header says how much).
+comma := ,
+define reduce_take
+$(1)take.json: $(3) $(4) $$(BIN)/kip-ingest
+	@mkdir -p $$(@D)
+	@echo "kip-ingest    $(3), timed by $(if $(4),the strobe calibration clip $(4),its own flashes)"
+	@$$(BIN)/kip-ingest $(3) --strobe-hz $$(STROBE_HZ) \
+	    $(if $(4),--calibration $(4)) -o $$@
+
+# One run writes the angles, the overlay PDF and the report's PNG sample
+# of it (grouped targets: make runs the recipe once for all three).
+$(1)angles.sto $(1)overlay.pdf $(1)overlay.png &: $(1)take.json \
+    $$(BIN)/kip-digitize
+	@echo "kip-digitize  tapes to angles (overlay: $(1)overlay.pdf)"
+	@$$(BIN)/kip-digitize $(1)take.json --overlay $(1)overlay.pdf \
+	    --overlay-png $(1)overlay.png -o $(1)angles.sto
+
+$(1)smoothed.sto: $(1)angles.sto $(5) $$(BIN)/kip-smooth
+	@echo "kip-smooth    quintic spline$(if $(5),$$(comma) the rods' sd as the floor of the claim), with error bars"
+	@$$(BIN)/kip-smooth $$< --columns phi,theta,psi \
+	    $(if $(5),--calibration $(5)) -o $$@
+
+$(2)validate.sto: $(1)smoothed.sto $(6) $$(BIN)/kip-validate
+	@echo "kip-validate  $(1)smoothed.sto, restarted at $(7) s, within its uncertainty"
+	@$$(BIN)/kip-validate $$< --model $(6) --restart $(7) -o $$@
+
+# Inverse dynamics: the shoulder and hip torques the take's motion needs.
+$(2)torques.sto: $(1)smoothed.sto $(6) data/limits.ini $$(BIN)/kip-validate
+	@echo "kip-validate  torques: $(1)smoothed.sto by inverse dynamics"
+	@$$(BIN)/kip-validate torques $$< --model $(6) -o $$@
+endef
+
+# rods_calib: the digitizing's angle sd, as the study measured it: static
+# rods fixed to the bar at known angles (degrees, $(3)), filmed and
+# digitized like the tapes; the clip ($(2)) is timed by its own flashes
+# (only the angles matter).  $(1): the prefix of its files (.json, .ini,
+# .txt: the table kip-digitize calibrate prints).
+define rods_calib
+$(1)json: $(2) $$(BIN)/kip-ingest
+	@mkdir -p $$(@D)
+	@$$(BIN)/kip-ingest $$< --strobe-hz $$(STROBE_HZ) -o $$@
+
+$(1)ini: $(1)json $$(BIN)/kip-digitize
+	@echo "kip-digitize  calibrate: the rods' angle sd ($(2), rods at $(3) deg)"
+	@$$(BIN)/kip-digitize calibrate $$< --rods $(3) -o $$@ >$(1)txt
+endef
+
 # Ch. 2.4: the film of the kip-up, timed by the strobe calibration clip,
-# digitized, smoothed, and validated like the thesis's Figure 7.
+# digitized, smoothed, and validated like the thesis's Figure 7: the same
+# rules as `make reduce`, under the demo's names (out/kipup.*).
 STROBE_HZ := 13.44
-$(OUT)/kipup.take.json: data/kipup.take.avi data/strobe.calib.avi \
-                        $(BIN)/kip-ingest
-	@mkdir -p $(@D)
-	@echo "kip-ingest    kip-up take, timed by the strobe calibration clip"
-	@$(BIN)/kip-ingest data/kipup.take.avi --strobe-hz $(STROBE_HZ) \
-	    --calibration data/strobe.calib.avi -o $@
+DEMO_RESTARTS := 0.6,1.2,1.8
+$(eval $(call reduce_take,$(OUT)/kipup.,$(OUT)/kipup.film.,data/kipup.take.avi,data/strobe.calib.avi,$(OUT)/rods.calib.ini,$(MODEL_FILES),$(DEMO_RESTARTS)))
 
-# One run writes the angles, the overlay PDF and the report's PNG sample of
-# it (grouped targets: make runs the recipe once for all three).
-$(OUT)/kipup.angles.sto $(OUT)/kipup.overlay.pdf $(OUT)/kipup.overlay.png &: \
-    $(OUT)/kipup.take.json $(BIN)/kip-digitize
-	@echo "kip-digitize  tapes to angles (overlay: $(OUT)/kipup.overlay.pdf)"
-	@$(BIN)/kip-digitize $< --overlay $(OUT)/kipup.overlay.pdf \
-	    --overlay-png $(OUT)/kipup.overlay.png -o $(OUT)/kipup.angles.sto
-
-# The digitizing's angle sd, as the study measured it: static rods fixed to
-# the bar at known angles, filmed and digitized like the tapes.  The 2 s
-# clip is rendered here (about a second; at 0.5 MB it is not worth
-# shipping), timed by its own flashes (only the angles matter).
+# The rods' 2 s clip is rendered here (about a second; at 0.5 MB it is not
+# worth shipping).
 RODS_DEG := 10,-35,60,-80
 $(OUT)/rods.calib.avi $(OUT)/rods.calib.truth.sto &: data/scene.ini \
     data/subject.ini $(BIN)/kip-synth
@@ -202,37 +254,7 @@ $(OUT)/rods.calib.avi $(OUT)/rods.calib.truth.sto &: data/scene.ini \
 	@echo "kip-synth     static rods at $(RODS_DEG) deg, 2 s"
 	@$(BIN)/kip-synth --rods $(RODS_DEG) --duration 2 --scene data/scene.ini \
 	    -o $(OUT)/rods.calib.avi
-
-$(OUT)/rods.calib.json: $(OUT)/rods.calib.avi $(BIN)/kip-ingest
-	@$(BIN)/kip-ingest $< --strobe-hz $(STROBE_HZ) -o $@
-
-$(OUT)/rods.calib.ini: $(OUT)/rods.calib.json $(BIN)/kip-digitize
-	@echo "kip-digitize  calibrate: the rods' angle sd"
-	@$(BIN)/kip-digitize calibrate $< --rods $(RODS_DEG) -o $@ \
-	    >$(OUT)/rods.calib.txt
-
-# The spline is weighted by the rods' angle sd as the floor of the claimed
-# sd (kip-smooth reads it from the calibration file, checks it against the
-# residuals and widens it where they show more; its header says how much).
-$(OUT)/kipup.smoothed.sto: $(OUT)/kipup.angles.sto $(OUT)/rods.calib.ini \
-                           $(BIN)/kip-smooth
-	@echo "kip-smooth    quintic spline, the rods' sd as the floor of the claim, with error bars"
-	@$(BIN)/kip-smooth $< --columns phi,theta,psi \
-	    --calibration $(OUT)/rods.calib.ini -o $@
-
-# The verdict is judged against the smoothed series' own uncertainty (200
-# seeded Monte Carlo draws: the same bytes on every run).
-$(OUT)/kipup.film.validate.sto: $(OUT)/kipup.smoothed.sto $(MODEL_FILES) \
-                                $(BIN)/kip-validate
-	@echo "kip-validate  the film's kip-up, restarted at 0.6, 1.2, 1.8 s, within its uncertainty"
-	@$(BIN)/kip-validate $< --model data/subject.ini \
-	    --restart 0.6,1.2,1.8 -o $@
-
-# Inverse dynamics: the shoulder and hip torques the film's motion needs.
-$(OUT)/kipup.film.torques.sto: $(OUT)/kipup.smoothed.sto $(MODEL_FILES) \
-                               data/limits.ini $(BIN)/kip-validate
-	@echo "kip-validate  torques: the film's kip-up by inverse dynamics"
-	@$(BIN)/kip-validate torques $< --model data/subject.ini -o $@
+$(eval $(call rods_calib,$(OUT)/rods.calib.,$(OUT)/rods.calib.avi,$(RODS_DEG)))
 
 # The swing's film (32 frames/s; its lamp is in the take, which times
 # itself), reduced as the kip-up's and judged in one integration (the
@@ -394,6 +416,48 @@ demo: $(OUT)/report.pdf $(OUT)/kipup.film.torques.sto \
       $(OUT)/swing.film.validate.sto
 	@sh scripts/headline.sh $(OUT)/swing.validate.sto \
 	    $(OUT)/kipup.validate.sto $(OUT)/kipup.restarts.validate.sto
+
+# ---- your own take: make reduce TAKE=... ------------------------------------
+#   make reduce TAKE=film/kip03.avi STROBE_HZ=13.44 [SUBJECT=data/subject.ini]
+#               [CALIB=film/strobe.avi] [RODS=film/rods.avi RODS_DEG=10,-35,60,-80]
+#               [RESTARTS=0.6,1.2,1.8] [OUT=out]
+# reduces one take by the demo's rules into $(OUT)/kip03/ (the video's
+# name without its extension): take.json, angles.sto, overlay.pdf,
+# overlay.png, smoothed.sto, validate.sto (with restarts), torques.sto
+# (kip-validate torques) and report.pdf (kip-report --take-only: the
+# figures of the take, and a notes page naming those it leaves out, the
+# optimizer's).  Without CALIB the take times itself from its own flashes;
+# with RODS a rods calibration take (rods at RODS_DEG degrees) is digitized
+# by kip-digitize calibrate and its angle sd weights the spline.  Each
+# output is a target with its inputs as prerequisites: a second run does
+# nothing.
+.PHONY: reduce
+SUBJECT  ?= $(MODEL_FILES)
+RESTARTS ?= $(DEMO_RESTARTS)
+ifdef TAKE
+REDUCE := $(OUT)/$(basename $(notdir $(TAKE)))
+REDUCE_RODS := $(if $(RODS),$(REDUCE)/rods.calib.ini)
+$(eval $(call reduce_take,$(REDUCE)/,$(REDUCE)/,$(TAKE),$(CALIB),$(REDUCE_RODS),$(SUBJECT),$(RESTARTS)))
+ifdef RODS
+$(eval $(call rods_calib,$(REDUCE)/rods.calib.,$(RODS),$(RODS_DEG)))
+endif
+REDUCE_INPUTS := $(addprefix $(REDUCE)/,take.json angles.sto overlay.png \
+                   smoothed.sto validate.sto torques.sto) $(REDUCE_RODS)
+$(REDUCE)/report.pdf: $(REDUCE_INPUTS) $(SUBJECT) data/kipup.sto \
+                      data/limits.ini $(BIN)/kip-report
+	@echo "kip-report    $@ (--take-only)"
+	@$(BIN)/kip-report --take-only --dir $(REDUCE) \
+	    --take $(REDUCE)/take.json --angles $(REDUCE)/angles.sto \
+	    --overlay-png $(REDUCE)/overlay.png \
+	    --smoothed $(REDUCE)/smoothed.sto \
+	    --film-validate $(REDUCE)/validate.sto \
+	    --rods-calib $(REDUCE)/rods.calib.ini --subject $(SUBJECT) -o $@
+reduce: $(REDUCE)/report.pdf
+else
+reduce:
+	@echo "make reduce: give the take: TAKE=path/to/take.avi STROBE_HZ=F" >&2
+	@exit 2
+endif
 
 # The README's figures (docs/figures, committed): three of the report's
 # pages at 96 dpi, drawn again from the demo's outputs.

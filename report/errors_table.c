@@ -76,6 +76,18 @@ static const char *sd_kind(const kip_sto *s) {
 
 /* ---- loading ------------------------------------------------------------ */
 
+/* --take-only: an input of the table that does not exist (the rods'
+ * calibration, the sample motions' validations, the optimizer's runs of a
+ * take reduced alone) leaves a row saying so instead of stopping the
+ * table; st is the load's status. */
+static int tolerate(const report_inputs *in, int st, report_table *t,
+                    const char *stage, const char *path) {
+  if (!st || !in->skip_missing || !report_missing_file(kip_error_message()))
+    return st;
+  row(t, stage, "not in this reduction", base(path), "no such file");
+  return KIP_OK;
+}
+
 static int load_take(const report_inputs *in, report_table *t, char *video,
                      size_t cap) {
   kip_take take;
@@ -291,9 +303,13 @@ static int load_validations(const report_inputs *in, figure_data *d) {
       {in->film_validate, "kip-up", "smoothed, restarted"},
   };
   for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) {
-    int st = report_load_sto(d, v[k].path, FIG);
+    int n0 = d->nsto;
+    int st = tolerate(in, report_load_sto(d, v[k].path, FIG), d->table,
+                      "validate", v[k].path);
     if (st)
       return st;
+    if (d->nsto == n0)
+      continue; /* not in this reduction */
     const kip_sto *s = &d->sto[d->nsto - 1];
     /* What was validated, from the series' own header: a simulation or
      * the take's smoothed angles (synthetic or film). */
@@ -322,16 +338,23 @@ static int load_validations(const report_inputs *in, figure_data *d) {
 
 static int load_optimizers(const report_inputs *in, figure_data *d) {
   report_table *t = d->table;
-  int st = report_load_sto(d, in->sd_example, FIG);
+  int n0 = d->nsto;
+  int st = tolerate(in, report_load_sto(d, in->sd_example, FIG), t, "optimize",
+                    in->sd_example);
   if (st)
     return st;
   const kip_sto *s = &d->sto[d->nsto - 1];
-  row(t, "optimize", "example, sd2: t_f (exact 2 s); terminal error",
-      base(in->sd_example), "%s s; %s", report_meta(s, "tf"),
-      report_meta(s, "terminal_error"));
+  if (d->nsto > n0)
+    row(t, "optimize", "example, sd2: t_f (exact 2 s); terminal error",
+        base(in->sd_example), "%s s; %s", report_meta(s, "tf"),
+        report_meta(s, "terminal_error"));
   for (int k = 0; k < report_nmintime; k++) {
-    if ((st = report_load_sto(d, in->mintime[k], FIG)))
+    n0 = d->nsto;
+    if ((st = tolerate(in, report_load_sto(d, in->mintime[k], FIG), t,
+                       "optimize", in->mintime[k])))
       return st;
+    if (d->nsto == n0)
+      continue;
     s = &d->sto[d->nsto - 1];
     char measure[160];
     snprintf(measure, sizeof measure,
@@ -360,9 +383,13 @@ int load_errors_table(const report_inputs *in, figure_data *d) {
   if (!d->table)
     return kip_error(KIP_ESYSTEM, "out of memory");
   char video[600], truth[600];
+  /* Not known until read (--take-only may leave them out). */
+  d->table->head.rods_sd_deg = NAN;
+  d->table->head.film_rms_deg = NAN;
   int st = load_take(in, d->table, video, sizeof video);
   if (!st)
-    st = load_rods(in, d->table);
+    st = tolerate(in, load_rods(in, d->table), d->table, "calibrate",
+                  in->rods_calib);
   if (!st)
     st = load_film(in, d, video, truth, sizeof truth);
   if (!st)

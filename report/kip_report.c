@@ -779,7 +779,7 @@ static int write_outputs(const options *o, figure_data *data) {
 
 /* A load failed because a file it needs does not exist: the readers say
  * "cannot open: " and strerror's words, the PNG reader "no such file". */
-static int missing_file(const char *msg) {
+int report_missing_file(const char *msg) {
   char enoent[128];
   snprintf(enoent, sizeof enoent, ": cannot open: %s", strerror(ENOENT));
   return strstr(msg, enoent) || strstr(msg, ": no such file");
@@ -791,7 +791,7 @@ static int missing_file(const char *msg) {
 static int load_figure(const report_inputs *in, int k, figure_data *d) {
   int st = report_figures[k].load(in, d);
   if (!st || !in->skip_missing ||
-      (st != REPORT_SKIP && !missing_file(kip_error_message())))
+      (st != REPORT_SKIP && !report_missing_file(kip_error_message())))
     return st == REPORT_SKIP ? KIP_EINPUT : st;
   for (int j = 0; j < d->nsto; j++)
     kip_sto_free(&d->sto[j]);

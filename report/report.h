@@ -172,6 +172,9 @@ int draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
  * from this take (the message says why); it is named on the notes page. */
 enum { REPORT_SKIP = 64 };
 
+/* Whether a load's error message says a file it needs does not exist. */
+int report_missing_file(const char *msg);
+
 /* At most this many (kip-report holds a PNG temporary for each at once). */
 enum { REPORT_MAX_FIGURES = 48 };
 extern const figure report_figures[];
