@@ -33,7 +33,7 @@ int load_fig_overlay(const report_inputs *in, figure_data *d) {
   char src[700];
   report_source(src, sizeof src, &d->sto[0], in->angles);
   snprintf(d->caption, sizeof d->caption,
-           "The digitizing, as kip-digitize saw it: four frames of the take "
+           "The digitizing, as kip-digitize saw it: four frames of the %s "
            "spread over the kip-up, with the fitted tape lines (red: arm, "
            "green: torso, blue: legs), the bar (magenta circle) and the "
            "vertical of the window edge (yellow); each frame's angles are "
@@ -41,6 +41,8 @@ int load_fig_overlay(const report_inputs *in, figure_data *d) {
            "drawn and the angle is NaN (%s frames with all three angles). "
            "The full overlay, every n-th frame, is the PDF beside it.\n"
            "Input: %s, written with %s by the run that made %s.",
+           in->prov.synthetic ? "synthetic take (rendered, not filmed)"
+                              : "film",
            report_meta(&d->sto[0], "valid_frames"), in->overlay_png, src,
            in->angles);
   return KIP_OK;

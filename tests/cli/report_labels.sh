@@ -39,8 +39,13 @@ for m in sd2 sd3 direct stops200; do
     cp "$src" "$out/mintime.$m$s.sto"
   done
 done
-printf 'T_ftlb\ttf_s\ttf_sd_s\tconverged\tstop_torque_max_ftlb\tshoulder_lo_rad\thip_lo_rad\thip_hi_rad\treplay_terminal_error\n196\t2.05\t0.03\tyes\t196\t0.196\t0.196\t0.196\t1e-4\n300\t1.98\t0.03\tyes\t300\t0.3\t0.3\t0.3\t1e-4\nnone\t1.85\t0.03\tyes\t1245\t0.2\t0.6\t1.245\t1e-4\n' \
-  >"$out/stop-study.tsv"
+{
+  printf 'T_ftlb\ttf_s\ttf_sd_s\tconverged\tstop_torque_max_ftlb\t'
+  printf 'shoulder_lo_rad\thip_lo_rad\thip_hi_rad\treplay_terminal_error\n'
+  printf '196\t2.05\t0.03\tyes\t196\t0.196\t0.196\t0.196\t1e-4\n'
+  printf '300\t1.98\t0.03\tyes\t300\t0.3\t0.3\t0.3\t1e-4\n'
+  printf 'none\t1.85\t0.03\tyes\t1245\t0.2\t0.6\t1.245\t1e-4\n'
+} >"$out/stop-study.tsv"
 
 (cd "$KIP_TOP" && "$B/kip-report" --dir "$out" --labels "$d/labels.txt" \
   -o "$d/report.pdf") 2>"$d/err"
@@ -74,6 +79,7 @@ if [ -z "$measured" ]; then
 else
   fail report_labels_no_measured "$measured"
 fi
+has report_labels_overlay "$L" overlay text "four frames of the synthetic take"
 has report_labels_fig05 "$L" fig05 legend "digitized from the synthetic take"
 has report_labels_fig06 "$L" fig06 legend "simulated swing"
 has report_labels_fig07 "$L" fig07 legend \
@@ -101,6 +107,7 @@ if [ $rc -ne 0 ]; then
   fail report_labels_film "exit $rc: $(cat "$d/err")"
 else
   has report_labels_film_title "$F" title text "is film: no truth file came"
+  has report_labels_film_overlay "$F" overlay text "four frames of the film"
   has report_labels_film_fig05 "$F" fig05 legend "digitized film"
   has report_labels_film_fig07 "$F" fig07 legend "1  simulated kip-up"
   if labels "$F" title text | grep -q "The data are synthetic" ||
