@@ -107,6 +107,7 @@ else
 fi
 
 # Without RODS, into another output root: the smoothing's own sigma.
+# shellcheck disable=SC2086
 if make -C "$KIP_TOP" $old BUILD="$build" OUT="$d/out2" reduce \
   TAKE="$d/film/kip03.avi" STROBE_HZ=13.44 >"$d/make4.log" 2>&1; then
   check_outputs reduce_without_rods "$d/out2/kip03"
@@ -115,6 +116,7 @@ else
 fi
 
 # No TAKE: a usage error, not the demo.
+# shellcheck disable=SC2086
 if make -C "$KIP_TOP" $old BUILD="$build" OUT="$d/out3" reduce \
   >"$d/make5.log" 2>&1; then
   fail reduce_needs_take "make reduce without TAKE succeeded"
