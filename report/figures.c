@@ -329,18 +329,22 @@ static int fig18_columns(const kip_sto *s, const char *path, const char *a,
   return KIP_OK;
 }
 
-/* The film's side, when the take is synthetic: the smoothed series and the
- * truth (sto[1], sto[2]). */
+/* The film's side, when the take is synthetic: the smoothed series, the
+ * truth and the digitized angles (sto[1], sto[2], sto[3]). */
 static int load_fig18_film(const report_inputs *in, figure_data *d) {
   int st = report_load_sto(d, in->smoothed, "Figure 18");
   if (!st)
     st = report_load_sto(d, in->truth, "Figure 18");
+  if (!st)
+    st = report_load_sto(d, in->angles, "Figure 18");
   if (!st)
     st = fig18_columns(&d->sto[1], in->smoothed, "theta", "theta_sd");
   if (!st)
     st = fig18_columns(&d->sto[1], in->smoothed, "psi", "psi_sd");
   if (!st)
     st = fig18_columns(&d->sto[2], in->truth, "theta", "frame");
+  if (!st)
+    st = fig18_columns(&d->sto[3], in->angles, "theta", "psi");
   return st;
 }
 
@@ -372,14 +376,16 @@ static int load_fig18(const report_inputs *in, figure_data *d) {
              "injected");
     snprintf(d->caption, sizeof d->caption,
              "Figure 18 analog. The torso tape's angle minus the model's "
-             "link angle (the shoulder-hip line), for theta and psi. Lines "
-             "with a +-1 sd band: recovered from the synthetic take, the "
-             "smoothed digitized angle minus the link angle of the %s at "
-             "each frame's mid-exposure (from the truth file); thick grey: "
-             "the flex the take carries, injected into the simulation (%s). "
-             "Their difference is the digitizing and smoothing error.\n"
-             "Inputs: %s; %s; %s.",
-             what, perf ? perf : "?", src2, in->truth, src);
+             "link angle (the shoulder-hip line), for theta and psi. Points: "
+             "the angles digitized from the synthetic take minus the link "
+             "angle of the %s at each frame's mid-exposure (from the truth "
+             "file); lines with a +-1 sd band: the same of the smoothed "
+             "angles; thick grey: the flex the take carries, injected into "
+             "the simulation (%s). Their difference is the digitizing and "
+             "smoothing error; where the torso tape is hidden there are no "
+             "points, and the smoothed curve bridges the gap with a wider "
+             "band.\nInputs: %s; %s; %s; %s.",
+             what, perf ? perf : "?", in->angles, src2, in->truth, src);
   } else {
     snprintf(d->title, sizeof d->title,
              "Figure 18: the torso deformation the simulated kip-up carries "
@@ -408,10 +414,14 @@ static void minus_link(const kip_sto *m, const char *name, const double *t,
 
 /* The film's curves of one angle: per truth row r (frame f), the motion
  * clock's time, the smoothed value of frame f minus the link angle, its
- * band, and the truth minus the link angle (the injected flex). */
+ * band, the truth minus the link angle (the injected flex) and the
+ * digitized value minus the link angle. */
 static int fig18_film_curves(const figure_data *d, const char *name, double *t,
-                             double *rec, double *lo, double *hi, double *inj) {
+                             double *rec, double *lo, double *hi, double *inj,
+                             double *dig) {
   const kip_sto *m = &d->sto[0], *sm = &d->sto[1], *tr = &d->sto[2];
+  const kip_sto *an = &d->sto[3];
+  int ja = kip_sto_col(an, name);
   char sdname[32];
   snprintf(sdname, sizeof sdname, "%s_sd", name);
   int jf = kip_sto_col(tr, "frame"), jt = kip_sto_col(tr, name);
@@ -423,7 +433,11 @@ static int fig18_film_curves(const figure_data *d, const char *name, double *t,
     int ok = f >= 0 && f < (double)sm->nrows;
     rec[r] = ok ? kip_sto_at(sm, (size_t)f, (size_t)js) : NAN;
     lo[r] = ok ? kip_sto_at(sm, (size_t)f, (size_t)jsd) * DEG : NAN;
+    dig[r] = f >= 0 && f < (double)an->nrows
+                 ? kip_sto_at(an, (size_t)f, (size_t)ja)
+                 : NAN;
   }
+  minus_link(m, name, t, dig, tr->nrows);
   minus_link(m, name, t, rec, tr->nrows);
   minus_link(m, name, t, inj, tr->nrows);
   for (size_t r = 0; r < tr->nrows; r++) {
@@ -437,19 +451,20 @@ static int draw_fig18_film(cairo_t *cr, const figure_data *d, double x,
                            double y, double w, double h) {
   const kip_sto *tr = &d->sto[2];
   size_t n = tr->nrows ? tr->nrows : 1;
-  double *v[2][5] = {{0}};
+  double *v[2][6] = {{0}};
   int bad = 0;
   for (int a = 0; a < 2; a++)
-    for (int k = 0; k < 5; k++)
+    for (int k = 0; k < 6; k++)
       bad |= !(v[a][k] = malloc(sizeof(double) * n));
   static const char *const names[2] = {"theta", "psi"};
   kip_range xr, yr;
   kip_range_init(&xr);
   kip_range_init(&yr);
   for (int a = 0; !bad && a < 2; a++) {
-    fig18_film_curves(d, names[a], v[a][0], v[a][1], v[a][2], v[a][3], v[a][4]);
+    fig18_film_curves(d, names[a], v[a][0], v[a][1], v[a][2], v[a][3], v[a][4],
+                      v[a][5]);
     kip_range_add(&xr, v[a][0], tr->nrows);
-    for (int k = 1; k < 5; k++)
+    for (int k = 1; k < 6; k++)
       kip_range_add(&yr, v[a][k], tr->nrows);
   }
   if (!bad) {
@@ -463,27 +478,31 @@ static int draw_fig18_film(cairo_t *cr, const figure_data *d, double x,
     grey.ndash = 0;
     for (int a = 0; a < 2; a++) {
       char l[96];
-      snprintf(l, sizeof l, "%s, injected (the take's truth)", names[a]);
+      snprintf(l, sizeof l, "injected (the take's truth)");
       kip_axes_line(&ax, v[a][0], v[a][4], tr->nrows, grey, a ? NULL : l);
     }
     for (int a = 0; a < 2; a++) {
       char l[96];
-      snprintf(l, sizeof l, "%s, recovered from the take, +-1 sd", names[a]);
+      snprintf(l, sizeof l, "%s recovered: smoothed +-1 sd", names[a]);
       kip_axes_band(&ax, v[a][0], v[a][2], v[a][3], tr->nrows,
                     kip_style_band(a), NULL);
       kip_axes_line(&ax, v[a][0], v[a][1], tr->nrows, kip_style_series(a), l);
+      kip_style pt = kip_style_series(a);
+      pt.marker = a ? 3 : 1;
+      snprintf(l, sizeof l, "%s recovered: digitized", names[a]);
+      kip_axes_points(&ax, v[a][0], v[a][5], tr->nrows, pt, l);
     }
     kip_axes_end(&ax);
   }
   for (int a = 0; a < 2; a++)
-    for (int k = 0; k < 5; k++)
+    for (int k = 0; k < 6; k++)
       free(v[a][k]);
   return bad ? kip_error(KIP_ESYSTEM, "out of memory") : KIP_OK;
 }
 
 static int draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
                       double w, double h) {
-  if (d->nsto == 3)
+  if (d->nsto == 4)
     return draw_fig18_film(cr, d, x, y, w, h);
   const kip_sto *s = &d->sto[0];
   double *t = report_column(s, "time");

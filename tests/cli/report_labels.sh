@@ -90,7 +90,7 @@ has report_labels_sticks "$L" sticks text \
   "Sample kip-up: the simulated kip-up (the synthetic take's source)"
 has report_labels_fig18_title "$L" fig18 text \
   "Figure 18: the torso deformation recovered beside the one injected"
-has report_labels_fig18_recovered "$L" fig18 legend "recovered from the take"
+has report_labels_fig18_recovered "$L" fig18 legend "theta recovered: digitized"
 has report_labels_fig18_injected "$L" fig18 legend "injected (the take's truth)"
 
 # The same take without its truth file is film: a copy of the video alone,
