@@ -186,7 +186,7 @@ MODEL_FILES := data/subject.ini
 #   $(5) the rods' calibration file ("": none; the spline's sigma from the
 #        data)
 #   $(6) the subject file
-#   $(7) the restart times of the validation
+#   $(7) the restart times of the validation ("": one integration)
 # The verdict is judged against the smoothed series' own uncertainty (200
 # seeded Monte Carlo draws: the same bytes on every run); the spline is
 # weighted by the rods' angle sd as the floor of the claimed sd (kip-smooth
@@ -214,8 +214,8 @@ $(1)smoothed.sto: $(1)angles.sto $(5) $$(BIN)/kip-smooth
 	    $(if $(5),--calibration $(5)) -o $$@
 
 $(2)validate.sto: $(1)smoothed.sto $(6) $$(BIN)/kip-validate
-	@echo "kip-validate  $(1)smoothed.sto, restarted at $(7) s, within its uncertainty"
-	@$$(BIN)/kip-validate $$< --model $(6) --restart $(7) -o $$@
+	@echo "kip-validate  $(1)smoothed.sto, $(if $(7),restarted at $(7) s,one integration), within its uncertainty"
+	@$$(BIN)/kip-validate $$< --model $(6) $(if $(7),--restart $(7)) -o $$@
 
 # Inverse dynamics: the shoulder and hip torques the take's motion needs.
 $(2)torques.sto: $(1)smoothed.sto $(6) data/limits.ini $$(BIN)/kip-validate
@@ -257,27 +257,9 @@ $(OUT)/rods.calib.avi $(OUT)/rods.calib.truth.sto &: data/scene.ini \
 $(eval $(call rods_calib,$(OUT)/rods.calib.,$(OUT)/rods.calib.avi,$(RODS_DEG)))
 
 # The swing's film (32 frames/s; its lamp is in the take, which times
-# itself), reduced as the kip-up's and judged in one integration (the
-# thesis's Figure 6).
-$(OUT)/swing.take.json: data/swing.take.avi $(BIN)/kip-ingest
-	@mkdir -p $(@D)
-	@echo "kip-ingest    swing take, timed by its own flashes"
-	@$(BIN)/kip-ingest $< --strobe-hz $(STROBE_HZ) -o $@
-
-$(OUT)/swing.angles.sto: $(OUT)/swing.take.json $(BIN)/kip-digitize
-	@echo "kip-digitize  swing: tapes to angles"
-	@$(BIN)/kip-digitize $< -o $@
-
-$(OUT)/swing.smoothed.sto: $(OUT)/swing.angles.sto $(OUT)/rods.calib.ini \
-                           $(BIN)/kip-smooth
-	@echo "kip-smooth    swing: quintic spline, the rods' sd as the floor of the claim"
-	@$(BIN)/kip-smooth $< --columns phi,theta,psi \
-	    --calibration $(OUT)/rods.calib.ini -o $@
-
-$(OUT)/swing.film.validate.sto: $(OUT)/swing.smoothed.sto $(MODEL_FILES) \
-                                $(BIN)/kip-validate
-	@echo "kip-validate  the film's swing, one integration, within its uncertainty"
-	@$(BIN)/kip-validate $< --model data/subject.ini -o $@
+# itself), reduced by the same rules and judged in one integration (no
+# restarts: the thesis's Figure 6).
+$(eval $(call reduce_take,$(OUT)/swing.,$(OUT)/swing.film.,data/swing.take.avi,,$(OUT)/rods.calib.ini,$(MODEL_FILES),))
 
 # Regenerates the shipped takes (kip-synth; a few seconds).
 takes: $(BIN)/kip-synth
