@@ -356,17 +356,30 @@ static int load_fig18(const report_inputs *in, figure_data *d) {
                      "and its torso deformation cannot be told from the "
                      "link angle without one",
                      *in->prov.video ? in->prov.video : in->take);
-  int st = report_load_sto(d, in->kipup_motion, "Figure 18");
-  if (!st)
-    st = fig18_columns(&d->sto[0], in->kipup_motion, "theta_link", "psi_link");
+  /* The link angles are those of the motion the take was rendered from
+   * (its truth's source=), when it is there; else the sample motion's. */
+  const char *motion = in->kipup_motion;
+  FILE *fp = in->prov.synthetic && *in->prov.source
+                 ? fopen(in->prov.source, "r")
+                 : NULL;
+  if (fp) {
+    fclose(fp);
+    motion = in->prov.source;
+  }
+  int st = report_load_sto(d, motion, "Figure 18");
+  if (!st) {
+    st = fig18_columns(&d->sto[0], motion, "theta_link", "psi_link");
+    if (st && in->skip_missing)
+      return kip_error(REPORT_SKIP, "%s", kip_error_message());
+  }
   if (!st && in->prov.synthetic)
     st = load_fig18_film(in, d);
   if (st)
     return st;
   const kip_sto *s = &d->sto[0];
   char src[700], what[200];
-  report_source(src, sizeof src, s, in->kipup_motion);
-  report_series_words(in, in->kipup_motion, "kip-up", what, sizeof what);
+  report_source(src, sizeof src, s, motion);
+  report_series_words(in, motion, "kip-up", what, sizeof what);
   const char *perf = kip_sto_meta(s, "performer");
   if (in->prov.synthetic) {
     char src2[700];
