@@ -144,3 +144,26 @@ expect_refusal reduce_report_take_only_malformed 1 \
   "smoothed.sto" "$d/malformed.pdf" -- \
   sh -c "cd '$KIP_TOP' && exec '$B/kip-report' --take-only $film_args -o '$d/malformed.pdf'"
 cp "$d/smoothed.good" "$r/smoothed.sto"
+
+# A take without a truth file beside it is film: its report says so, and
+# Figure 18 (which needs the link angles only a synthetic take's truth
+# carries) is left out with that reason.
+mkdir -p "$d/own"
+cp "$d/film/kip03.avi" "$d/own/kip04.avi"
+# shellcheck disable=SC2086
+if make -C "$KIP_TOP" $old BUILD="$build" OUT="$d/out4" reduce \
+  TAKE="$d/own/kip04.avi" STROBE_HZ=13.44 >"$d/make6.log" 2>&1; then
+  title=$(pdftotext -f 1 -l 1 "$d/out4/kip04/report.pdf" - 2>/dev/null | tr '\n' ' ')
+  notes=$(pdftotext -f 2 -l 2 "$d/out4/kip04/report.pdf" - 2>/dev/null | tr '\n' ' ')
+  case "$title" in
+  *"is film: no truth file"*)
+    case "$notes" in
+    *"Figure 18"*"no truth file beside it"*) pass reduce_film_take ;;
+    *) fail reduce_film_take "the notes page does not say why Figure 18 is left out" ;;
+    esac
+    ;;
+  *) fail reduce_film_take "the title page does not call the take film" ;;
+  esac
+else
+  fail reduce_film_take "$(tail -3 "$d/make6.log")"
+fi
