@@ -5,14 +5,17 @@
 # previous one's solution, and the table of what each gives.
 #
 # Usage: stop-study.sh KIP_OPTIMIZE OUTDIR T1,T2,...,none
-# Writes OUTDIR/stop-study.tsv (and OUTDIR/mintime.stopsT.sto for each T):
+# Writes OUTDIR/stop-study.tsv (and OUTDIR/stop-study/mintime.stopsT.sto
+# for each T: a folder of their own, since each run starts from the one
+# before and so is not the make target of the same name, which make demo
+# may be writing at the same time under -j):
 #   T_ftlb  tf_s  tf_sd_s  converged  stop_torque_max_ftlb  shoulder_lo_rad
 #   hip_lo_rad  hip_hi_rad  replay_terminal_error
 # A T below what the boundary states carry is refused by kip-optimize and
 # recorded as "refused".
 set -u
 opt=$1 dir=$2 list=$3
-mkdir -p "$dir"
+mkdir -p "$dir/stop-study"
 tmp=$dir/.stop-study.tsv.$$
 trap 'rm -f "$tmp"' EXIT
 meta() { sed -n "s/^$2=//p" "$1" | head -1; }
@@ -22,7 +25,7 @@ pen() { meta "$1" stop_penetration_rad | tr ',' '\n' |
 printf 'T_ftlb\ttf_s\ttf_sd_s\tconverged\tstop_torque_max_ftlb\tshoulder_lo_rad\thip_lo_rad\thip_hi_rad\treplay_terminal_error\n' >"$tmp"
 guess=""
 for T in $(echo "$list" | tr ',' ' '); do
-  out=$dir/mintime.stops$T.sto
+  out=$dir/stop-study/mintime.stops$T.sto
   if [ "$T" = none ]; then bound=""; else bound="--stop-torque-max $T"; fi
   # shellcheck disable=SC2086
   if "$opt" --method direct $bound ${guess:+--guess "$guess"} -o "$out" \
