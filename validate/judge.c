@@ -76,11 +76,30 @@ done:
   return st;
 }
 
+/* The share of the draws (with the measured difference among them, so
+ * that p is never 0) whose fraction within 2 sd is at most the measured
+ * one's. */
+static double judge_within2_p(const double *err_sd, const double *draws, int D,
+                              size_t L, double within2) {
+  int below = 1;
+  for (int d = 0; d < D; d++) {
+    size_t n = 0, in = 0;
+    for (size_t i = 1; i < L; i++) {
+      if (!(err_sd[i] > 0.0))
+        continue;
+      n++;
+      in += fabs(draws[(size_t)d * L + i]) <= 2.0 * err_sd[i];
+    }
+    below += n && (double)in / (double)n <= within2;
+  }
+  return (double)below / (D + 1.0);
+}
+
 int judge_segment(const double *err, const double *err_sd, const double *draws,
                   int D, size_t L, judgement *j) {
   j->n = 0;
   j->within2 = NAN;
-  j->chi2 = j->p = NAN;
+  j->chi2 = j->p = j->p_within2 = NAN;
   j->dof = 0;
   size_t in = 0;
   for (size_t i = 1; i < L; i++) {
@@ -91,7 +110,10 @@ int judge_segment(const double *err, const double *err_sd, const double *draws,
   }
   if (j->n)
     j->within2 = (double)in / (double)j->n;
-  if (draws && D >= 2 * JUDGE_DRAWS_PER_DOF && L >= 3)
+  if (draws && D >= 2 * JUDGE_DRAWS_PER_DOF && L >= 3) {
+    if (j->n)
+      j->p_within2 = judge_within2_p(err_sd, draws, D, L, j->within2);
     return judge_chi2(err, draws, D, L, j);
+  }
   return KIP_OK;
 }

@@ -15,8 +15,18 @@
  *     distribution (the covariance is estimated from the draws), which a
  *     chi-square approaches for many draws.
  *
+ *   - the within-2-sd fraction's own p: the share of the Monte Carlo
+ *     draws (each a difference the model's own motion could give) whose
+ *     fraction within 2 sd is no larger than the measured one's.  The
+ *     chi-square has little power where the covariance is estimated from
+ *     few draws (its dof are capped at one per JUDGE_DRAWS_PER_DOF
+ *     draws, and Hotelling's tail is wide): the sample swing, 200 draws,
+ *     chi-square 65.3 on 40 dof, p 0.12, with 11 % of the samples within
+ *     2 sd, as few as in one of the 200 draws (p 0.0100).
+ *
  * The verdict: the model agrees within the uncertainty when every
- * segment's p is at least JUDGE_ALPHA / K (K segments, Bonferroni). */
+ * segment's two p are at least JUDGE_ALPHA / (2 K) (K segments, two tests
+ * each, Bonferroni). */
 #ifndef VALIDATE_JUDGE_H
 #define VALIDATE_JUDGE_H
 
@@ -32,6 +42,7 @@ typedef struct judgement {
   double within2; /* fraction within 2 sd */
   double chi2, p; /* NaN without draws */
   int dof;
+  double p_within2; /* the draws' share at most as far within; NaN without */
 } judgement;
 
 /* err[0..L-1]: computed minus measured over the segment's L samples,

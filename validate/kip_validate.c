@@ -546,14 +546,18 @@ static void verdict_text(const series *d, const result *r, char *buf,
                          : "--propagate none");
     return;
   }
-  int worst = -1, chi = 0;
-  double alpha = JUDGE_ALPHA / r->nseg;
+  /* the lowest p of every segment's two tests, and which test */
+  int worst = -1, worst_within = 0, chi = 0;
+  double alpha = JUDGE_ALPHA / (2 * r->nseg), pmin = INFINITY;
   for (int k = 0; k < r->nseg; k++) {
-    if (isnan(r->judge[k].p))
+    const judgement *j = &r->judge[k];
+    if (isnan(j->p))
       continue;
     chi = 1;
-    if (worst < 0 || r->judge[k].p < r->judge[worst].p)
-      worst = k;
+    if (j->p < pmin)
+      pmin = j->p, worst = k, worst_within = 0;
+    if (j->p_within2 < pmin)
+      pmin = j->p_within2, worst = k, worst_within = 1;
   }
   if (!chi) {
     snprintf(buf, len,
@@ -569,12 +573,24 @@ static void verdict_text(const series *d, const result *r, char *buf,
     return;
   }
   const judgement *w = &r->judge[worst];
-  if (w->p >= alpha)
+  if (pmin >= alpha)
     snprintf(buf, len,
              "the model agrees with the film within the measurement's "
-             "uncertainty: every segment's chi-square p >= %.3g (the lowest "
-             "%.3g, segment %d), %.0f %% of the samples within 2 combined sd",
-             alpha, w->p, worst + 1, 100 * r->within2_all);
+             "uncertainty: every segment's chi-square p and within-2-sd p "
+             ">= %.3g (the lowest %.3g, segment %d's %s), %.0f %% of the "
+             "samples within 2 combined sd",
+             alpha, pmin, worst + 1,
+             worst_within ? "within-2-sd" : "chi-square", 100 * r->within2_all);
+  else if (worst_within)
+    snprintf(buf, len,
+             "the model does not agree with the film within the "
+             "measurement's uncertainty: segment %d has %.0f %% of its "
+             "samples within 2 combined sd, and of the Monte Carlo draws of "
+             "the model's own motion a share p = %.3g < %.3g has as few "
+             "(its chi-square %.4g on %d dof, p = %.3g); %.0f %% of all the "
+             "samples within 2 combined sd",
+             worst + 1, 100 * w->within2, w->p_within2, alpha, w->chi2, w->dof,
+             w->p, 100 * r->within2_all);
   else
     snprintf(buf, len,
              "the model does not agree with the film within the "
@@ -628,16 +644,20 @@ static int write_uncertainty_header(kip_sto *s, const options *o,
           "covariance at up to %d samples, on its principal components above "
           "%g of the largest and at most one per %d draws (dof); p from "
           "Hotelling's T^2 for a covariance estimated from the draws (a "
-          "chi-square for many); agreement: every segment's p >= %g / "
-          "segments",
+          "chi-square for many); p_within_2sd: the share of the draws "
+          "(the measured difference counted among them) at most as often "
+          "within 2 sd as the measured one; agreement: every segment's two "
+          "p >= %g / (2 segments)",
           JUDGE_POINTS, JUDGE_EIG_REL, JUDGE_DRAWS_PER_DOF, JUDGE_ALPHA);
     for (int k = 0; k < r->nseg && !st; k++) {
       char key[32];
       const judgement *j = &r->judge[k];
       snprintf(key, sizeof key, "seg%d_judged", k + 1);
       st = kip_sto_set_meta(s, key,
-                            "chi2=%.6g dof=%d p=%.4g within_2sd=%.4f n=%zu",
-                            j->chi2, j->dof, j->p, j->within2, j->n);
+                            "chi2=%.6g dof=%d p=%.4g within_2sd=%.4f "
+                            "p_within_2sd=%.4g n=%zu",
+                            j->chi2, j->dof, j->p, j->within2, j->p_within2,
+                            j->n);
     }
     if (!st)
       st = kip_sto_set_meta(s, "within_2sd", "%.4f of %zu samples",
