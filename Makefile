@@ -12,6 +12,8 @@
 #   make demo       the whole reduction       make bench   timings
 #   make reduce TAKE=film/kip03.avi STROBE_HZ=13.44   your own take, into
 #                   out/kip03/ (see "your own take" below)
+#   make -j2 study STUDY=study.ini   every take of a study file, and a
+#                   summary page (out/study/summary.pdf)
 #   make SANITIZE=1 check   the suite under ASan + UBSan
 
 CC      ?= cc
@@ -399,6 +401,22 @@ demo: $(OUT)/report.pdf $(OUT)/kipup.film.torques.sto \
 	@sh scripts/headline.sh $(OUT)/swing.validate.sto \
 	    $(OUT)/kipup.validate.sto $(OUT)/kipup.restarts.validate.sto
 
+# take_report: a reduced take's report, kip-report --take-only on its
+# files.  $(1) the take's directory, $(2) the subject file, $(3) the rods'
+# calibration file ("": none).
+define take_report
+$(1)/report.pdf: $(addprefix $(1)/,take.json angles.sto overlay.png \
+    smoothed.sto validate.sto torques.sto) $(3) $(2) data/kipup.sto \
+    data/limits.ini $$(BIN)/kip-report
+	@echo "kip-report    $$@ (--take-only)"
+	@$$(BIN)/kip-report --take-only --dir $(1) \
+	    --take $(1)/take.json --angles $(1)/angles.sto \
+	    --overlay-png $(1)/overlay.png \
+	    --smoothed $(1)/smoothed.sto \
+	    --film-validate $(1)/validate.sto \
+	    --rods-calib $(1)/rods.calib.ini --subject $(2) -o $$@
+endef
+
 # ---- your own take: make reduce TAKE=... ------------------------------------
 #   make reduce TAKE=film/kip03.avi STROBE_HZ=13.44 [SUBJECT=data/subject.ini]
 #               [CALIB=film/strobe.avi] [RODS=film/rods.avi RODS_DEG=10,-35,60,-80]
@@ -423,21 +441,54 @@ $(eval $(call reduce_take,$(REDUCE)/,$(REDUCE)/,$(TAKE),$(CALIB),$(REDUCE_RODS),
 ifdef RODS
 $(eval $(call rods_calib,$(REDUCE)/rods.calib.,$(RODS),$(RODS_DEG)))
 endif
-REDUCE_INPUTS := $(addprefix $(REDUCE)/,take.json angles.sto overlay.png \
-                   smoothed.sto validate.sto torques.sto) $(REDUCE_RODS)
-$(REDUCE)/report.pdf: $(REDUCE_INPUTS) $(SUBJECT) data/kipup.sto \
-                      data/limits.ini $(BIN)/kip-report
-	@echo "kip-report    $@ (--take-only)"
-	@$(BIN)/kip-report --take-only --dir $(REDUCE) \
-	    --take $(REDUCE)/take.json --angles $(REDUCE)/angles.sto \
-	    --overlay-png $(REDUCE)/overlay.png \
-	    --smoothed $(REDUCE)/smoothed.sto \
-	    --film-validate $(REDUCE)/validate.sto \
-	    --rods-calib $(REDUCE)/rods.calib.ini --subject $(SUBJECT) -o $@
+$(eval $(call take_report,$(REDUCE),$(SUBJECT),$(REDUCE_RODS)))
 reduce: $(REDUCE)/report.pdf
 else
 reduce:
 	@echo "make reduce: give the take: TAKE=path/to/take.avi STROBE_HZ=F" >&2
+	@exit 2
+endif
+
+# ---- a study: make study STUDY=study.ini ------------------------------------
+#   make -j2 study STUDY=study.ini [OUT=out]
+# reduces every take the study file lists ([take NAME] sections with the
+# keys of make reduce: video, strobe_hz, subject, calib, rods, rods_deg,
+# restarts) into $(OUT)/NAME/ by the rules of make reduce, in parallel under
+# -j and incrementally, then draws $(OUT)/study/summary.pdf comparing them.
+# kip-report study checks the study file and writes the takes into a
+# makefile fragment, $(OUT)/study/study.mk, which make includes (and makes
+# again, then restarts, when the study file changes); the rules are
+# instantiated from it here.  A take's strobe frequency is a target-specific
+# STROBE_HZ on its take.json (and its rods' clip), which the rules read
+# when they run.  The minimum time per subject is not part of it (a solve
+# takes about 20 s).
+.PHONY: study
+ifdef STUDY
+STUDY_MK := $(OUT)/study/study.mk
+$(STUDY_MK): $(STUDY) $(BIN)/kip-report
+	@$(BIN)/kip-report study $(STUDY) --dir $(OUT) -o $@
+include $(STUDY_MK)
+study_val = $(or $(STUDY_$(1)_$(2)),$(3))
+study_rods = $(if $(STUDY_$(1)_RODS),$(OUT)/$(1)/rods.calib.ini)
+define study_take
+$(OUT)/$(1)/take.json $(OUT)/$(1)/rods.calib.json: \
+    STROBE_HZ := $(STUDY_$(1)_STROBE_HZ)
+endef
+$(foreach t,$(STUDY_TAKES),\
+  $(eval $(call study_take,$(t)))\
+  $(eval $(call reduce_take,$(OUT)/$(t)/,$(OUT)/$(t)/,$(STUDY_$(t)_VIDEO),$(STUDY_$(t)_CALIB),$(call study_rods,$(t)),$(call study_val,$(t),SUBJECT,$(MODEL_FILES)),$(call study_val,$(t),RESTARTS,$(DEMO_RESTARTS)))) \
+  $(if $(STUDY_$(t)_RODS),$(eval $(call rods_calib,$(OUT)/$(t)/rods.calib.,$(STUDY_$(t)_RODS),$(call study_val,$(t),RODS_DEG,$(RODS_DEG))))) \
+  $(eval $(call take_report,$(OUT)/$(t),$(call study_val,$(t),SUBJECT,$(MODEL_FILES)),$(call study_rods,$(t)))))
+STUDY_REPORTS := $(STUDY_TAKES:%=$(OUT)/%/report.pdf)
+$(OUT)/study/summary.pdf: $(STUDY_MK) $(foreach t,$(STUDY_TAKES),\
+    $(addprefix $(OUT)/$(t)/,take.json angles.sto smoothed.sto validate.sto)) \
+    $(BIN)/kip-report
+	@echo "kip-report    $@ (the study's $(words $(STUDY_TAKES)) takes)"
+	@$(BIN)/kip-report summary $(STUDY) --dir $(OUT) -o $@
+study: $(STUDY_REPORTS) $(OUT)/study/summary.pdf
+else
+study:
+	@echo "make study: give the study file: STUDY=study.ini" >&2
 	@exit 2
 endif
 

@@ -161,7 +161,7 @@ static void usage(FILE *fp) {
       fp);
 }
 
-static void set_inputs(report_inputs *in, const char *dir) {
+void report_set_inputs(report_inputs *in, const char *dir) {
   in->dir = dir;
   snprintf(in->swing_validate, sizeof in->swing_validate,
            "%s/swing.validate.sto", dir);
@@ -303,7 +303,7 @@ static int parse_args(int argc, char **argv, options *o) {
     return st;
   const char *dir = p.dir, *motion = p.motion, *limits = p.limits,
              *subject = p.subject, *truth = p.truth;
-  set_inputs(&o->in, dir);
+  report_set_inputs(&o->in, dir);
   char *film[NFILM] = {o->in.take,     o->in.angles,        o->in.overlay_png,
                        o->in.smoothed, o->in.film_validate, o->in.rods_calib};
   for (int k = 0; k < NFILM; k++)
@@ -808,6 +808,9 @@ static int load_figure(const report_inputs *in, int k, figure_data *d) {
 }
 
 int main(int argc, char **argv) {
+  /* make study's two steps (study.c): the fragment, the summary page. */
+  if (argc > 1 && (!strcmp(argv[1], "study") || !strcmp(argv[1], "summary")))
+    return report_study_main(argc, argv);
   options o;
   int st = parse_args(argc, argv, &o);
   if (st)

@@ -163,6 +163,12 @@ void report_validated_words(const report_inputs *in, const kip_sto *validate,
 /* VIDEO.truth.sto for VIDEO.avi: where kip-synth writes the truth. */
 void report_truth_beside(const char *video, char *out, size_t cap);
 
+/* The demo's names for every input, in dir (kip_report.c). */
+void report_set_inputs(report_inputs *in, const char *dir);
+/* kip-report study | summary STUDY.ini ... (study.c): argv[1] is the
+ * subcommand; returns main's exit status (exits on an error). */
+int report_study_main(int argc, char **argv);
+
 /* The table of errors per stage (errors_table.c). */
 int load_errors_table(const report_inputs *in, figure_data *d);
 int draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
