@@ -142,8 +142,9 @@ $(BUILD)/tests/test_video_%: $(BUILD)/tests/test_video_%.o $(LIBKIPVIDEO) \
 	$(call say,LINK,$@)
 	$(Q)$(CXX) $(LDFLAGS) $^ $(LDLIBS) $(OPENCV_LIBS) -o $@
 
-# The man pages too: tests/cli/install.sh runs make install on this build.
-check: $(PROGRAMS) $(TEST_BINS) $(MANPAGES)
+# The man pages too: tests/cli/install.sh runs make install on this build;
+# tests/png_edges measures the figures' PNGs for tests/cli/report_labels.sh.
+check: $(PROGRAMS) $(TEST_BINS) $(MANPAGES) $(BUILD)/tests/png_edges
 	@KIP_BIN=$(BIN) KIP_TESTBIN=$(BUILD)/tests KIP_BUILD=$(BUILD) \
 	    KIP_SANITIZE=$(SANITIZE) sh tests/run.sh
 

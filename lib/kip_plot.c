@@ -97,13 +97,43 @@ static void set_font(cairo_t *cr, double size, int bold) {
   cairo_set_font_size(cr, size);
 }
 
+static struct {
+  cairo_surface_t *surface;
+  kip_plot_box *box;
+} box_log;
+
+void kip_plot_record_boxes(cairo_surface_t *s, kip_plot_box *box) {
+  box_log.surface = s;
+  box_log.box = box;
+}
+
+/* The four corners through the current transformation: a rotated label
+ * (the y axis's) is recorded as the box it covers on the page. */
+void kip_plot_note_box(cairo_t *cr, double x, double y, double w, double h) {
+  kip_plot_box *b = box_log.box;
+  if (!b || !box_log.surface || cairo_get_target(cr) != box_log.surface)
+    return;
+  for (int k = 0; k < 4; k++) {
+    double px = x + (k & 1 ? w : 0), py = y + (k & 2 ? h : 0);
+    cairo_user_to_device(cr, &px, &py);
+    if (!b->n++) {
+      b->x0 = b->x1 = px;
+      b->y0 = b->y1 = py;
+    }
+    b->x0 = fmin(b->x0, px), b->x1 = fmax(b->x1, px);
+    b->y0 = fmin(b->y0, py), b->y1 = fmax(b->y1, py);
+  }
+}
+
 /* Text anchored at (x, y): ax, ay in {0, 0.5, 1} of its width and height. */
 static void text_at(cairo_t *cr, double x, double y, double axf, double ayf,
                     const char *s) {
   cairo_text_extents_t e;
   cairo_text_extents(cr, s, &e);
-  cairo_move_to(cr, x - axf * e.width - e.x_bearing,
-                y + ayf * e.height - (e.height + e.y_bearing));
+  double ox = x - axf * e.width - e.x_bearing,
+         oy = y + ayf * e.height - (e.height + e.y_bearing);
+  kip_plot_note_box(cr, ox + e.x_bearing, oy + e.y_bearing, e.width, e.height);
+  cairo_move_to(cr, ox, oy);
   cairo_show_text(cr, s);
 }
 
@@ -191,6 +221,7 @@ void kip_axes_begin(kip_axes *ax, cairo_t *cr, double x, double y, double w,
   cairo_set_line_width(cr, 0.8);
   cairo_rectangle(cr, x, y, w, h);
   cairo_stroke(cr);
+  kip_plot_note_box(cr, x, y, w, h);
   set_font(cr, LABEL_FONT_SIZE, 0);
   if (xlabel)
     text_at(cr, x + w / 2, y + h + 19, 0.5, 1, xlabel);
@@ -438,6 +469,7 @@ void kip_axes_end(kip_axes *ax) {
       return;
     }
   }
+  kip_plot_note_box(cr, lx, ly, bw, bh);
   cairo_set_source_rgba(cr, 1, 1, 1, 0.92);
   cairo_rectangle(cr, lx, ly, bw, bh);
   cairo_fill_preserve(cr);
@@ -454,13 +486,19 @@ void kip_axes_end(kip_axes *ax) {
   cairo_restore(cr);
 }
 
+static double line_width(cairo_t *cr, const char *line) {
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, line, &e);
+  return e.x_advance;
+}
+
 double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
                       int bold, const char *text) {
   log_text(cr, "text", text);
   cairo_save(cr);
   set_font(cr, size, bold);
   cairo_set_source_rgb(cr, 0, 0, 0);
-  double lh = size * 1.3, yy = y + size;
+  double lh = size * 1.3, yy = y + size, widest = 0;
   char line[1400] = "", word[256];
   const char *p = text;
   while (*p) {
@@ -481,6 +519,7 @@ double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
     cairo_text_extents_t e;
     cairo_text_extents(cr, trial, &e);
     if (e.x_advance > w && *line) {
+      widest = fmax(widest, line_width(cr, line));
       cairo_move_to(cr, x, yy);
       cairo_show_text(cr, line);
       yy += lh;
@@ -489,6 +528,7 @@ double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
       snprintf(line, sizeof line, "%s", trial);
     }
     if (forced) {
+      widest = fmax(widest, line_width(cr, line));
       cairo_move_to(cr, x, yy);
       cairo_show_text(cr, line);
       yy += lh;
@@ -496,10 +536,14 @@ double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
     }
   }
   if (*line) {
+    widest = fmax(widest, line_width(cr, line));
     cairo_move_to(cr, x, yy);
     cairo_show_text(cr, line);
     yy += lh;
   }
+  /* From the first line's ascent to the last one's descent. */
+  if (widest > 0)
+    kip_plot_note_box(cr, x, y, widest, yy - y - size);
   cairo_restore(cr);
   return yy - y;
 }

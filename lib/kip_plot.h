@@ -103,6 +103,20 @@ double kip_axes_py(const kip_axes *ax, double y);
 typedef void (*kip_plot_text_fn)(void *ctx, const char *role, const char *text);
 void kip_plot_log_text(cairo_surface_t *s, kip_plot_text_fn fn, void *ctx);
 
+/* The boxes a figure draws (axes frames, tick and axis labels, titles,
+ * legends, text blocks, and what a figure notes itself), united in device
+ * coordinates of one surface, so that a PNG can be cropped to its figure.
+ * Recording draws nothing: a PDF is the same with or without it.  NULL
+ * surface: none.  One surface at a time. */
+typedef struct kip_plot_box {
+  double x0, y0, x1, y1; /* device units; empty while n == 0 */
+  int n;
+} kip_plot_box;
+void kip_plot_record_boxes(cairo_surface_t *s, kip_plot_box *box);
+/* A rectangle in cr's user space, added to the record when there is one
+ * for cr's surface (for what a figure draws without kip_plot). */
+void kip_plot_note_box(cairo_t *cr, double x, double y, double w, double h);
+
 /* Wrapped text in a box of width w starting at (x, y); returns the height
  * used.  size in pt. */
 double kip_text_block(cairo_t *cr, double x, double y, double w, double size,

@@ -502,6 +502,9 @@ int draw_errors_table(cairo_t *cr, const figure_data *d, double x, double y,
                      r < 0, cells[c]);
       cx += table_colw[c] * w;
     }
+    /* The row's shading and rules span the table's width: the figure's
+     * PNG is cropped to them. */
+    kip_plot_note_box(cr, x, yy, w, rh);
     yy += rh;
     if (r < 0 || r == t->nrows - 1) {
       cairo_set_source_rgb(cr, 0, 0, 0);

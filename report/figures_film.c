@@ -66,6 +66,7 @@ int draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
   cairo_set_line_width(cr, 0.5);
   cairo_rectangle(cr, x + (w - k * iw) / 2, y, k * iw, k * ih);
   cairo_stroke(cr);
+  kip_plot_note_box(cr, x + (w - k * iw) / 2, y, k * iw, k * ih);
   return KIP_OK;
 }
 

@@ -285,6 +285,12 @@ static void stick(cairo_t *cr, double cx, double cy, double scale,
   cairo_stroke(cr);
   cairo_arc(cr, cx, cy, 2, 0, 2 * M_PI);
   cairo_fill(cr);
+  /* The links' extent, with the line's width and the bar's dot. */
+  double lo_x = fmin(fmin(cx, x1), fmin(x2, x3)) - 2;
+  double hi_x = fmax(fmax(cx, x1), fmax(x2, x3)) + 2;
+  double lo_y = fmin(fmin(cy, y1), fmin(y2, y3)) - 2;
+  double hi_y = fmax(fmax(cy, y1), fmax(y2, y3)) + 2;
+  kip_plot_note_box(cr, lo_x, lo_y, hi_x - lo_x, hi_y - lo_y);
 }
 
 /* Figures at the time marks t0, t0 + 0.2, ... (up to n of them) in one

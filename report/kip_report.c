@@ -152,7 +152,8 @@ static void usage(FILE *fp) {
       "  --limits FILE    limits file (default data/limits.ini)\n"
       "  --subject FILE   subject or model file (default data/subject.ini)\n"
       "  -o, --out FILE   the PDF (default OUT/report.pdf)\n"
-      "  --png-dir DIR    also write one PNG per figure into DIR\n"
+      "  --png-dir DIR    also write one PNG per figure into DIR, cropped\n"
+      "                   to the figure (title, panels, legends; no caption)\n"
       "  --png-dpi N      their resolution (default 144)\n"
       "  --labels FILE    also write every text drawn (titles, axis labels,\n"
       "                   legends, captions), one per line: PAGE ROLE TEXT\n"
@@ -345,15 +346,22 @@ static void log_label(void *ctx, const char *role, const char *text) {
   fputc('\n', l->fp);
 }
 
+/* A figure's page; with box, the boxes its title and figure draw (not
+ * the caption, which is the page's text about it, nor the footer) are
+ * united in box, in the device units of cr's surface. */
 static int draw_figure_page(cairo_t *cr, const figure *f, const figure_data *d,
-                            int page) {
+                            int page, kip_plot_box *box) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
+  if (box)
+    kip_plot_record_boxes(cairo_get_target(cr), box);
   kip_text_block(cr, MARGIN, MARGIN - 14, PAGE_W - 2 * MARGIN, 13, 1,
                  figure_title(f, d));
   double px = MARGIN + 44, py = MARGIN + 30, pw = PAGE_W - 2 * MARGIN - 50;
   double ph = 380;
   int st = f->draw(cr, d, px, py, pw, ph);
+  if (box)
+    kip_plot_record_boxes(NULL, NULL);
   if (st)
     return kip_error(st, "%s: %s", f->id, kip_error_message());
   kip_text_block(cr, MARGIN, py + ph + 62, PAGE_W - 2 * MARGIN, 9.5, 0,
@@ -680,7 +688,8 @@ static int draw_pages(cairo_t *cr, const options *o, figure_data *data,
       continue;
     if (log)
       log->page = report_figures[k].id;
-    st = draw_figure_page(cr, &report_figures[k], &data[k], page_of(data, k));
+    st = draw_figure_page(cr, &report_figures[k], &data[k], page_of(data, k),
+                          NULL);
     cairo_show_page(cr);
   }
   return st;
@@ -735,6 +744,32 @@ static int write_pdf(const options *o, figure_data *data, report_outputs *r) {
   return KIP_OK;
 }
 
+/* The rectangle of the page (pt) a figure's PNG shows: the boxes its
+ * title and figure draw, found by drawing the page once on a recording
+ * surface (nothing is kept of it), with a small margin, inside the page. */
+#define PNG_CROP_MARGIN 8.0
+static int figure_crop(int k, const figure_data *d, int page, double r[4]) {
+  cairo_rectangle_t extent = {0, 0, PAGE_W, PAGE_H};
+  cairo_surface_t *rec =
+      cairo_recording_surface_create(CAIRO_CONTENT_COLOR, &extent);
+  cairo_t *cr = cairo_create(rec);
+  kip_plot_box box = {0, 0, 0, 0, 0};
+  int st = draw_figure_page(cr, &report_figures[k], d, page, &box);
+  cairo_destroy(cr);
+  cairo_surface_destroy(rec);
+  if (st)
+    return st;
+  if (!box.n) /* nothing recorded: the whole page */
+    box = (kip_plot_box){0, 0, PAGE_W, PAGE_H, 1};
+  r[0] = fmax(0, floor(box.x0 - PNG_CROP_MARGIN));
+  r[1] = fmax(0, floor(box.y0 - PNG_CROP_MARGIN));
+  r[2] = fmin(PAGE_W, ceil(box.x1 + PNG_CROP_MARGIN)) - r[0];
+  r[3] = fmin(PAGE_H, ceil(box.y1 + PNG_CROP_MARGIN)) - r[1];
+  return KIP_OK;
+}
+
+/* One PNG per figure, cropped to it: the page drawn into an image of the
+ * crop's size with its origin moved to the crop's corner. */
 static int write_pngs(const options *o, figure_data *data, report_outputs *r) {
   mkdir(o->png_dir, 0777);
   for (int k = 0; k < report_nfigures; k++) {
@@ -742,13 +777,18 @@ static int write_pngs(const options *o, figure_data *data, report_outputs *r) {
       continue;
     char path[1024];
     snprintf(path, sizeof path, "%s/%s.png", o->png_dir, report_figures[k].id);
+    double crop[4];
+    int st = figure_crop(k, &data[k], page_of(data, k), crop);
+    if (st)
+      return st;
     cairo_surface_t *s = cairo_image_surface_create(
-        CAIRO_FORMAT_RGB24, (int)(PAGE_W * o->png_scale),
-        (int)(PAGE_H * o->png_scale));
+        CAIRO_FORMAT_RGB24, (int)ceil(crop[2] * o->png_scale),
+        (int)ceil(crop[3] * o->png_scale));
     cairo_t *cr = cairo_create(s);
     cairo_scale(cr, o->png_scale, o->png_scale);
-    int st =
-        draw_figure_page(cr, &report_figures[k], &data[k], page_of(data, k));
+    cairo_translate(cr, -crop[0], -crop[1]);
+    st = draw_figure_page(cr, &report_figures[k], &data[k], page_of(data, k),
+                          NULL);
     cairo_destroy(cr);
     if (!st)
       st = kip_plot_finish_png(s, path, &r->file[r->n], &r->ready[r->n]);

@@ -117,3 +117,53 @@ else
     pass report_labels_film_not_synthetic
   fi
 fi
+
+# PNGs of the figures, not the pages (issue 16, item 5): each PNG is
+# cropped to the boxes its title and figure draw, with an 8 pt margin; the
+# PDF is not changed by it (the same bytes with and without --png-dir).
+# At 144 dpi a page is 1224 x 1584 px and the margin 16 px: every PNG must
+# be smaller than the page both ways, ink must come within 24 px of each of
+# its four edges (the crop is tight) and none lie in the outer 10 px (the
+# figure is whole).  tests/png_edges prints W H and each edge's distance
+# to the nearest non-white pixel.
+E=${KIP_TESTBIN:-$build/tests}/png_edges
+if [ ! -x "$E" ]; then
+  fail report_png_crop "no $E (make $build/tests/png_edges)"
+  exit 0
+fi
+(cd "$KIP_TOP" && SOURCE_DATE_EPOCH=1767225600 "$B/kip-report" --dir "$out" \
+  --png-dir "$d/png" -o "$d/png.pdf" &&
+  SOURCE_DATE_EPOCH=1767225600 "$B/kip-report" --dir "$out" \
+    -o "$d/nopng.pdf") 2>"$d/err"
+if [ $? -ne 0 ]; then
+  fail report_png_crop "$(cat "$d/err")"
+  exit 0
+fi
+if cmp -s "$d/png.pdf" "$d/nopng.pdf"; then
+  pass report_png_pdf_unchanged
+else
+  fail report_png_pdf_unchanged "the PDF differs with --png-dir"
+fi
+bad="" n=0
+for f in "$d"/png/*.png; do
+  n=$((n + 1))
+  # shellcheck disable=SC2046
+  set -- $("$E" "$f")
+  if [ $# -ne 6 ] || [ "$1" -ge 1224 ] || [ "$2" -ge 1584 ]; then
+    bad="$bad $(basename "$f"):size=$1x$2"
+  else
+    for e in "$3" "$4" "$5" "$6"; do
+      if [ "$e" -gt 24 ] || [ "$e" -lt 10 ]; then
+        bad="$bad $(basename "$f"):edges=$3,$4,$5,$6"
+        break
+      fi
+    done
+  fi
+done
+if [ "$n" -lt 10 ]; then
+  fail report_png_crop "only $n PNGs in $d/png"
+elif [ -n "$bad" ]; then
+  fail report_png_crop "$bad"
+else
+  pass "report_png_crop: $n PNGs, e.g. fig05 $("$E" "$d/png/fig05.png" | cut -d' ' -f1-2) px"
+fi
