@@ -458,8 +458,9 @@ endif
 # -j and incrementally, then draws $(OUT)/study/summary.pdf comparing them.
 # kip-report study checks the study file and writes the takes into a
 # makefile fragment, $(OUT)/study/study.mk, which make includes (and makes
-# again, then restarts, when the study file changes); the rules are
-# instantiated from it here.  A take's strobe frequency is a target-specific
+# again, then restarts, when the study file changes; a take whose settings
+# changed is reduced again, the others not); the rules are instantiated
+# from it here.  A take's strobe frequency is a target-specific
 # STROBE_HZ on its take.json (and its rods' clip), which the rules read
 # when they run.  The minimum time per subject is not part of it (a solve
 # takes about 20 s).
@@ -471,9 +472,12 @@ $(STUDY_MK): $(STUDY) $(BIN)/kip-report
 include $(STUDY_MK)
 study_val = $(or $(STUDY_$(1)_$(2)),$(3))
 study_rods = $(if $(STUDY_$(1)_RODS),$(OUT)/$(1)/rods.calib.ini)
+# A take's settings (kip-report study rewrites $(OUT)/study/NAME.settings
+# only when they change): a changed setting reruns that take alone.
 define study_take
 $(OUT)/$(1)/take.json $(OUT)/$(1)/rods.calib.json: \
     STROBE_HZ := $(STUDY_$(1)_STROBE_HZ)
+$(OUT)/$(1)/take.json $(OUT)/$(1)/rods.calib.json: $(OUT)/study/$(1).settings
 endef
 $(foreach t,$(STUDY_TAKES),\
   $(eval $(call study_take,$(t)))\

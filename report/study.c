@@ -186,7 +186,51 @@ static int study_read(const char *path, study *s) {
 /* ---- the makefile fragment ------------------------------------------------
  */
 
+/* A take's settings, one key=value a line: the file its reduction
+ * depends on, so that a changed setting (restarts, the subject, ...)
+ * reruns that take and no other. */
+static void settings_text(const study_take *t, char *buf, size_t cap) {
+  size_t n = 0;
+  for (int j = 0; j < NKEYS && n < cap; j++)
+    n += (size_t)snprintf(buf + n, cap - n, "%s=%s\n", key_names[j],
+                          t->value[j] ? t->value[j] : "");
+}
+
+/* Written only when its text changed: its time is when the settings last
+ * changed, not when the study file was last edited. */
+static int write_settings(const study_take *t, const char *dir) {
+  char path[1200], text[8192], old[8192];
+  snprintf(path, sizeof path, "%s/%s.settings", dir, t->name);
+  settings_text(t, text, sizeof text);
+  FILE *fp = fopen(path, "r");
+  if (fp) {
+    size_t got = fread(old, 1, sizeof old - 1, fp);
+    fclose(fp);
+    old[got] = 0;
+    if (!strcmp(old, text))
+      return KIP_OK;
+  }
+  kip_outfile f;
+  int st = kip_outfile_open(&f, path);
+  if (st)
+    return st;
+  fputs(text, f.fp);
+  return kip_outfile_commit(&f);
+}
+
 static int write_fragment(const study *s, const char *out) {
+  char dir[1024];
+  snprintf(dir, sizeof dir, "%s", out);
+  char *slash = strrchr(dir, '/');
+  if (slash)
+    *slash = 0;
+  else
+    snprintf(dir, sizeof dir, ".");
+  for (int k = 0; k < s->ntakes; k++) {
+    int st = write_settings(&s->take[k], dir);
+    if (st)
+      return st;
+  }
   kip_outfile f;
   int st = kip_outfile_open(&f, out);
   if (st)
@@ -194,7 +238,8 @@ static int write_fragment(const study *s, const char *out) {
   fprintf(f.fp,
           "# Made by kip-report study from %s: the takes of the study, for\n"
           "# the Makefile's study rules (reduce_take once per take).  Do not\n"
-          "# edit: make writes it again when the study file changes.\n",
+          "# edit: make writes it again when the study file changes, and\n"
+          "# each take's NAME.settings beside it when the take's changed.\n",
           s->ini.path);
   fprintf(f.fp, "STUDY_TAKES :=");
   for (int k = 0; k < s->ntakes; k++)

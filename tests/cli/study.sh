@@ -21,7 +21,9 @@ for p in "$build"/bin/kip-*; do old="$old -o $p"; done
 (cd "$KIP_TOP" && "$B/kip-synth" data/kipup.sto --scene data/scene.ini \
   --duration 1.2 --seed 3 -o "$d/film/kipa.avi" &&
   "$B/kip-synth" data/kipup.sto --scene data/scene.ini --duration 1.2 \
-    --start 0.3 --seed 11 -o "$d/film/kipb.avi") >"$d/synth.log" 2>&1 ||
+    --start 0.3 --seed 11 -o "$d/film/kipb.avi" &&
+  "$B/kip-synth" --rods 10,-35,60,-80 --duration 1 --scene data/scene.ini \
+    -o "$d/film/rods.avi") >"$d/synth.log" 2>&1 ||
   {
     fail study_synth "$(tail -2 "$d/synth.log")"
     exit 0
@@ -34,6 +36,8 @@ cat >"$d/study.ini" <<EOF
 [take kipa]
 video = $d/film/kipa.avi
 strobe_hz = 13.44
+rods = $d/film/rods.avi
+rods_deg = 10,-35,60,-80
 
 [take kipb]
 video = $d/own/kipb.avi
@@ -102,6 +106,32 @@ elif [ "$(ls -lR --time-style=+%s.%N "$d/out" | md5sum)" != "$stamp" ]; then
   fail study_second_run "files changed"
 else
   pass study_second_run
+fi
+
+# With rods, the take's spline is weighted by its rods' calibration (the
+# rods' clip timed with the take's own strobe_hz).
+if [ -s "$d/out/kipa/rods.calib.ini" ] &&
+  grep -q -- "--calibration $d/out/kipa/rods.calib.ini" \
+    "$d/out/kipa/smoothed.sto" && [ ! -e "$d/out/kipb/rods.calib.ini" ]; then
+  pass study_rods
+else
+  fail study_rods "kipa's spline not weighted by its rods, or kipb has rods"
+fi
+
+# A changed study file: the fragment is made again, and only what the
+# change touches reruns (kipb's restarts: its validation and report, and
+# the summary; nothing of kipa).
+sleep 1
+sed 's/^restarts = 0.6$/restarts = 0.5/' "$d/study.ini" >"$d/study.new" &&
+  mv "$d/study.new" "$d/study.ini"
+study "$d/make3.log" "$d/study.ini" "$d/out" -j2
+if grep -q "STUDY_kipb_RESTARTS := 0.5" "$d/out/study/study.mk" &&
+  grep -q "^kip-validate  $d/out/kipb/smoothed.sto, restarted at 0.5 s" \
+    "$d/make3.log" && grep -q "^kip-report    $d/out/study/summary.pdf" \
+    "$d/make3.log" && ! grep -q "out/kipa/" "$d/make3.log"; then
+  pass study_changed_file
+else
+  fail study_changed_file "$(grep '^kip-' "$d/make3.log" | tr '\n' '|')"
 fi
 
 # Bad study files: one line from kip-report naming FILE:LINE, make fails,
