@@ -301,6 +301,11 @@ typedef struct dig_overlay_page {
 int dig_overlay_write(const char *path, const dig_overlay_page *pages, int n,
                       const dig_frame *fr, const dig_refs *R, const dig_geom *G,
                       double edge_x, int height);
+/* The grey frame painted at the origin of cr (pixel for pixel, no
+ * smoothing: the reader judges the tapes' edges), for the overlay and the
+ * review window alike. */
+struct _cairo;
+void dig_draw_frame(struct _cairo *cr, const kip_frame *img);
 
 /* ---- review.c: the window for what the digitizer could not measure ----- */
 typedef struct dig_review_ctx {

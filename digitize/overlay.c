@@ -28,7 +28,7 @@ const char *__lsan_default_suppressions(void) {
   return "leak:libfontconfig.so\nleak:libdbus-1.so\n";
 }
 
-static void draw_image(cairo_t *cr, const kip_frame *img) {
+void dig_draw_frame(cairo_t *cr, const kip_frame *img) {
   cairo_surface_t *s =
       cairo_image_surface_create(CAIRO_FORMAT_RGB24, img->w, img->h);
   unsigned char *d = cairo_image_surface_get_data(s);
@@ -63,7 +63,7 @@ static void page(cairo_t *cr, const dig_overlay_page *p, const dig_frame *f,
                  const dig_refs *R, const dig_geom *G, double edge_x,
                  int height) {
   (void)G;
-  draw_image(cr, &p->img);
+  dig_draw_frame(cr, &p->img);
   /* vertical reference through the edge */
   double ym = 0.5 * height;
   cairo_set_source_rgba(cr, 1, 0.8, 0, 0.8);

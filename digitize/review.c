@@ -97,25 +97,6 @@ static void draw_line(cairo_t *cr, const double *e, const double *rgb,
   cairo_set_dash(cr, d, 0, 0);
 }
 
-static void draw_frame(cairo_t *cr, const kip_frame *img) {
-  cairo_surface_t *s =
-      cairo_image_surface_create(CAIRO_FORMAT_RGB24, img->w, img->h);
-  unsigned char *d = cairo_image_surface_get_data(s);
-  int stride = cairo_image_surface_get_stride(s);
-  for (int y = 0; y < img->h; y++) {
-    uint32_t *row = (uint32_t *)(d + (size_t)y * stride);
-    for (int x = 0; x < img->w; x++) {
-      uint32_t g = img->px[(size_t)y * img->w + x];
-      row[x] = g << 16 | g << 8 | g;
-    }
-  }
-  cairo_surface_mark_dirty(s);
-  cairo_set_source_surface(cr, s, 0, 0);
-  cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_NEAREST);
-  cairo_paint(cr);
-  cairo_surface_destroy(s);
-}
-
 static void draw_text(cairo_t *cr, double x, double y, const char *t) {
   cairo_set_source_rgba(cr, 0, 0, 0, 0.6);
   cairo_text_extents_t te;
@@ -139,7 +120,7 @@ static int show(view *v, kip_window *win) {
   cairo_save(cr);
   cairo_scale(cr, v->zoom, v->zoom);
   cairo_translate(cr, -v->ox, -v->oy);
-  draw_frame(cr, img);
+  dig_draw_frame(cr, img);
   for (int k = 0; k < DIG_NLINKS; k++) {
     const dig_link_fit *g = &f->fit[k];
     static const double white[3] = {1, 1, 1};
