@@ -563,27 +563,29 @@ static void verdict_text(const series *d, const result *r, char *buf,
     snprintf(buf, len,
              "%s (%.0f %% of the samples within 2 combined sd; no "
              "chi-square without the Monte Carlo draws)",
-             r->within2_all >= 0.9 ? "the model agrees with the film within "
-                                     "the measurement's uncertainty by the "
-                                     "2 sd test alone"
-                                   : "the model does not agree with the "
-                                     "film within the measurement's "
-                                     "uncertainty (2 sd test)",
+             r->within2_all >= 0.9
+                 ? "the model agrees with the digitized motion within "
+                   "the measurement's uncertainty by the "
+                   "2 sd test alone"
+                 : "the model does not agree with the "
+                   "digitized motion within the measurement's "
+                   "uncertainty (2 sd test)",
              100 * r->within2_all);
     return;
   }
   const judgement *w = &r->judge[worst];
   if (pmin >= alpha)
-    snprintf(buf, len,
-             "the model agrees with the film within the measurement's "
-             "uncertainty: every segment's chi-square p and within-2-sd p "
-             ">= %.3g (the lowest %.3g, segment %d's %s), %.0f %% of the "
-             "samples within 2 combined sd",
-             alpha, pmin, worst + 1,
-             worst_within ? "within-2-sd" : "chi-square", 100 * r->within2_all);
+    snprintf(
+        buf, len,
+        "the model agrees with the digitized motion within the measurement's "
+        "uncertainty: every segment's chi-square p and within-2-sd p "
+        ">= %.3g (the lowest %.3g, segment %d's %s), %.0f %% of the "
+        "samples within 2 combined sd",
+        alpha, pmin, worst + 1, worst_within ? "within-2-sd" : "chi-square",
+        100 * r->within2_all);
   else if (worst_within)
     snprintf(buf, len,
-             "the model does not agree with the film within the "
+             "the model does not agree with the digitized motion within the "
              "measurement's uncertainty: segment %d has %.0f %% of its "
              "samples within 2 combined sd, and of the Monte Carlo draws of "
              "the model's own motion a share p = %.3g < %.3g has as few "
@@ -593,7 +595,7 @@ static void verdict_text(const series *d, const result *r, char *buf,
              w->p, 100 * r->within2_all);
   else
     snprintf(buf, len,
-             "the model does not agree with the film within the "
+             "the model does not agree with the digitized motion within the "
              "measurement's uncertainty: segment %d chi-square %.4g on %d "
              "dof, p = %.3g < %.3g; %.0f %% of the samples within 2 combined "
              "sd",
