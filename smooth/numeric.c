@@ -8,27 +8,8 @@
 
 double smooth_brent(double (*f)(double x, void *params), void *params, double a,
                     double x, double b, double fx, double tol) {
-  gsl_function F = {f, params};
-  gsl_min_fminimizer *mz = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
-  if (!mz)
-    return x;
-  double fa = f(a, params), fb = f(b, params);
-  if (gsl_min_fminimizer_set_with_values(mz, &F, x, fx, a, fa, b, fb) !=
-      GSL_SUCCESS) {
-    gsl_min_fminimizer_free(mz);
-    return x;
-  }
-  for (int it = 0; it < 100; it++) {
-    if (gsl_min_fminimizer_iterate(mz) != GSL_SUCCESS)
-      break;
-    if (gsl_min_test_interval(gsl_min_fminimizer_x_lower(mz),
-                              gsl_min_fminimizer_x_upper(mz), tol,
-                              0.0) == GSL_SUCCESS)
-      break;
-  }
-  double best = gsl_min_fminimizer_x_minimum(mz);
-  gsl_min_fminimizer_free(mz);
-  return best;
+  double fa = f(a, params), fb = f(b, params), fmin;
+  return smooth_brent_fx(f, params, a, fa, x, fx, b, fb, tol, &fmin);
 }
 
 double smooth_brent_fx(double (*f)(double x, void *params), void *params,
