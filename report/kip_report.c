@@ -55,6 +55,15 @@ void report_source(char *buf, size_t cap, const kip_sto *s, const char *path) {
     snprintf(buf, cap, "%s", path);
 }
 
+void report_add_input(figure_data *d, const kip_sto *s, const char *path,
+                      const char *note) {
+  size_t k = strlen(d->inputs);
+  const char *cmd = s ? kip_sto_meta(s, "command") : NULL;
+  snprintf(d->inputs + k, sizeof d->inputs - k, "%s%s%s%s%s%s", k ? "\n" : "",
+           path, cmd ? " (made by: " : "", cmd ? cmd : "", cmd ? ")" : "",
+           note ? note : "");
+}
+
 const figure_data *report_data_of(const figure_data *all, const char *id) {
   for (int k = 0; k < report_nfigures; k++)
     if (!strcmp(report_figures[k].id, id))
@@ -650,6 +659,56 @@ static void draw_notes_page(cairo_t *cr, const figure_data *all) {
                  "kipup report, page 2");
 }
 
+/* The appendix: each figure's inputs and the commands that made them,
+ * so that the captions can say what to see.  Pages as the text needs. */
+static void draw_appendix(cairo_t *cr, const figure_data *all, int page,
+                          label_log *log) {
+  double w = PAGE_W - 2 * MARGIN, y = MARGIN;
+  int first = 1;
+  for (int k = 0; k < report_nfigures; k++) {
+    const figure_data *d = &all[k];
+    if (d->skipped || !*d->inputs)
+      continue;
+    char head[256];
+    snprintf(head, sizeof head, "%s (p. %d)",
+             figure_title(&report_figures[k], d), page_of(all, k));
+    /* measure on a scratch surface: a block never splits across pages */
+    cairo_surface_t *sc =
+        cairo_recording_surface_create(CAIRO_CONTENT_COLOR, NULL);
+    cairo_t *m = cairo_create(sc);
+    double need = kip_text_block(m, 0, 0, w, 9.5, 1, head) +
+                  kip_text_block(m, 0, 0, w, 8, 0, d->inputs) + 10;
+    cairo_destroy(m);
+    cairo_surface_destroy(sc);
+    if (first || y + need > PAGE_H - MARGIN) {
+      if (!first) {
+        char foot[64];
+        snprintf(foot, sizeof foot, "kipup report, page %d", page++);
+        kip_text_block(cr, MARGIN, PAGE_H - MARGIN + 10, 300, 8, 0, foot);
+        cairo_show_page(cr);
+      }
+      cairo_set_source_rgb(cr, 1, 1, 1);
+      cairo_paint(cr);
+      y = MARGIN - 14;
+      y += kip_text_block(cr, MARGIN, y, w, 13, 1,
+                          first ? "Appendix: inputs and commands of each figure"
+                                : "Appendix (continued)") +
+           8;
+      first = 0;
+    }
+    if (log)
+      log->page = "appendix";
+    y += kip_text_block(cr, MARGIN, y, w, 9.5, 1, head);
+    y += kip_text_block(cr, MARGIN, y, w, 8, 0, d->inputs) + 10;
+  }
+  if (!first) {
+    char foot[64];
+    snprintf(foot, sizeof foot, "kipup report, page %d", page);
+    kip_text_block(cr, MARGIN, PAGE_H - MARGIN + 10, 300, 8, 0, foot);
+    cairo_show_page(cr);
+  }
+}
+
 static int any_skipped(const figure_data *all) {
   for (int k = 0; k < report_nfigures; k++)
     if (all[k].skipped)
@@ -692,6 +751,8 @@ static int draw_pages(cairo_t *cr, const options *o, figure_data *data,
                           NULL);
     cairo_show_page(cr);
   }
+  if (!st)
+    draw_appendix(cr, data, page_of(data, report_nfigures), log);
   return st;
 }
 

@@ -84,8 +84,11 @@ typedef struct report_table {
 typedef struct figure_data {
   kip_sto sto[16];
   int nsto;
-  char title[200]; /* "": the figure's own title */
-  char caption[8192];
+  char title[200];    /* "": the figure's own title */
+  char caption[8192]; /* what to see; the inputs go in `inputs` */
+  /* The files and commands the figure was drawn from, for the appendix
+   * page (report_add_input); the caption says what to see, not how. */
+  char inputs[4096];
   char label[4][160];     /* what the data are, for legends (provenance.c) */
   double l1, l2, l3;      /* link lengths for stick figures (m) */
   cairo_surface_t *image; /* a picture to place (the overlay sample) */
@@ -193,6 +196,10 @@ int report_load_sto(figure_data *d, const char *path, const char *figure_id);
 double *report_column(const kip_sto *s, const char *name);
 /* "file (command)" for captions. */
 void report_source(char *buf, size_t cap, const kip_sto *s, const char *path);
+/* Append "path (made by: command)" of series s (NULL: a file that is not
+ * a series, note says what) to the figure's inputs for the appendix. */
+void report_add_input(figure_data *d, const kip_sto *s, const char *path,
+                      const char *note);
 /* The loaded data of figure id, or NULL. */
 const figure_data *report_data_of(const figure_data *all, const char *id);
 /* A header value or "?" (for captions). */

@@ -7,13 +7,14 @@ set -eu
 # clang is 14, whose compiler-rt is libclang-rt-14-dev.  inih and jansson
 # parse the INI files and take.json (lib/kip_ini.c, lib/kip_json.c).
 # help2man makes the man pages from --help (make install); man-db's man
-# renders them in the install test.  xvfb and xdotool: the test of
+# renders them in the install test.  libpango1.0-dev: the plots set their
+# labels (symbols, subscripts, units) with Pango through pangocairo.  xvfb and xdotool: the test of
 # kip-digitize review drives its window (OpenCV's highgui, the Qt 5 build
 # libopencv-dev brings) on a virtual display with clicks and keys.
 PACKAGES="build-essential pkg-config libsundials-dev libgsl-dev libcairo2-dev
 libopencv-dev coinor-libipopt-dev poppler-utils valgrind clang-format
 clang libclang-rt-14-dev libinih-dev libjansson-dev help2man man-db xvfb
-xdotool"
+xdotool libpango1.0-dev"
 
 missing=""
 for p in $PACKAGES; do
