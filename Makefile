@@ -384,11 +384,13 @@ DEMO_INPUTS := $(OUT)/swing.validate.sto $(OUT)/kipup.validate.sto \
                $(OUT)/kipup.restarts.validate.sto $(QUASI_EXAMPLE) \
                $(OUT)/sd2.example.sto $(OUT)/sd2.example.history.sto \
                $(MINTIME) $(MINTIME_SIDES) $(OUT)/stop-study.tsv
-# The film's figures (5, the overlay sample, the table of errors); the
-# truth file is the synthetic take's, found beside its video.
+# The film's figures (5, 6, 7, the overlay sample, the table of errors):
+# the kip-up's and the swing's takes, digitized and validated; the truth
+# file is the synthetic take's, found beside its video.
 FILM_INPUTS := $(OUT)/kipup.take.json $(OUT)/kipup.angles.sto \
                $(OUT)/kipup.overlay.png $(OUT)/kipup.smoothed.sto \
                $(OUT)/kipup.film.validate.sto $(OUT)/rods.calib.ini \
+               $(OUT)/swing.angles.sto $(OUT)/swing.film.validate.sto \
                data/kipup.take.truth.sto
 
 # Ch. 2.5 and 3: the report.

@@ -23,157 +23,6 @@ static kip_range range_of(const double *v, size_t n) {
   return r;
 }
 
-/* ---- Figure 6: the swing ------------------------------------------------- */
-
-static int load_fig06(const report_inputs *in, figure_data *d) {
-  int st = report_load_sto(d, in->swing_validate, "Figure 6");
-  if (st)
-    return st;
-  char src[700];
-  report_source(src, sizeof src, &d->sto[0], in->swing_validate);
-  /* What curve 1 is: the simulation the swing take was rendered from, not
-   * a measurement (the validation's source= says which file). */
-  report_validated_words(in, &d->sto[0], "swing", d->label[0],
-                         sizeof d->label[0]);
-  const char *rms = kip_sto_meta(&d->sto[0], "rms_all");
-  snprintf(d->caption, sizeof d->caption,
-           "Figure 6 analog. Swinging motion: curve 1, phi of the %s; curve "
-           "2, phi computed by the verification model from its theta and psi "
-           "in one continuous integration. RMS difference %.2f deg. The "
-           "simulated performer's inertias differ from the model's by up to "
-           "8 %%, which shows as a slow drift in amplitude and phase.\n"
-           "Input: %s.",
-           d->label[0], rms ? atof(rms) * DEG : NAN, src);
-  return KIP_OK;
-}
-
-static int draw_fig06(cairo_t *cr, const figure_data *d, double x, double y,
-                      double w, double h) {
-  const kip_sto *s = &d->sto[0];
-  double *t = report_column(s, "time"), *m = scaled(s, "phi", DEG);
-  double *c = scaled(s, "phi_c1", DEG);
-  if (!t || !m || !c) {
-    free(t), free(m), free(c);
-    return kip_error(KIP_ESYSTEM, "out of memory");
-  }
-  kip_range yr = range_of(m, s->nrows);
-  kip_range_add(&yr, c, s->nrows);
-  char l1[200];
-  snprintf(l1, sizeof l1, "1  %s", d->label[0]);
-  kip_axes ax;
-  kip_axes_begin(&ax, cr, x, y, w, h, range_of(t, s->nrows), yr, 1, "time (s)",
-                 "phi (deg)", "Swing: the given and the computed phi");
-  kip_axes_line(&ax, t, m, s->nrows, kip_style_series(0), l1);
-  kip_axes_line(&ax, t, c, s->nrows, kip_style_series(1),
-                "2  computed, one integration");
-  kip_axes_end(&ax);
-  free(t), free(m), free(c);
-  return KIP_OK;
-}
-
-/* ---- Figure 7: the kip-up, restarted --------------------------------------
- */
-
-static int load_fig07(const report_inputs *in, figure_data *d) {
-  int st = report_load_sto(d, in->kipup_restarts, "Figure 7");
-  if (!st)
-    st = report_load_sto(d, in->kipup_validate, "Figure 7");
-  if (st)
-    return st;
-  char src1[700], src2[700];
-  report_source(src1, sizeof src1, &d->sto[0], in->kipup_restarts);
-  report_source(src2, sizeof src2, &d->sto[1], in->kipup_validate);
-  const char *r1 = kip_sto_meta(&d->sto[0], "rms_all");
-  const char *r2 = kip_sto_meta(&d->sto[1], "rms_all");
-  report_validated_words(in, &d->sto[0], "kip-up", d->label[0],
-                         sizeof d->label[0]);
-  snprintf(d->caption, sizeof d->caption,
-           "Figure 7 analog. Kip-up: curve 1, phi of the %s; curves 2, 3, "
-           "..., one style each, phi computed by the verification model, "
-           "restarted from curve 1 at several points; in grey the single "
-           "continuous integration. RMS difference %.2f deg with "
-           "restarts, %.2f deg without: each restart removes the error "
-           "accumulated before it, as in the thesis.\n"
-           "Inputs: %s; %s.",
-           d->label[0], r1 ? atof(r1) * DEG : NAN, r2 ? atof(r2) * DEG : NAN,
-           src1, src2);
-  return KIP_OK;
-}
-
-/* Styles for restart segments: the palette without its grey (index 3),
- * which marks the one-integration curve. */
-static kip_style segment_style(int k) {
-  static const int idx[] = {1, 2, 4, 5, 0};
-  return kip_style_series(idx[(k - 1) % 5]);
-}
-
-static int draw_fig07(cairo_t *cr, const figure_data *d, double x, double y,
-                      double w, double h) {
-  const kip_sto *s = &d->sto[0], *one = &d->sto[1];
-  double *t = report_column(s, "time"), *m = scaled(s, "phi", DEG);
-  double *t1 = report_column(one, "time"), *c1 = scaled(one, "phi_c1", DEG);
-  double *m1 = scaled(one, "phi", DEG);
-  if (!t || !m || !t1 || !c1 || !m1) {
-    free(t), free(m), free(t1), free(c1), free(m1);
-    return kip_error(KIP_ESYSTEM, "out of memory");
-  }
-  kip_range yr = range_of(m, s->nrows);
-  kip_range_add(&yr, c1, one->nrows);
-  int nseg = 0; /* the phi_cK columns: "phi_c" and digits only (not
-                   phi_computed_sdK) */
-  for (size_t j = 0; j < s->ncols; j++) {
-    const char *nm = s->colnames[j];
-    nseg += strncmp(nm, "phi_c", 5) == 0 && nm[5] &&
-            strspn(nm + 5, "0123456789") == strlen(nm + 5);
-  }
-  double h1 = 0.6 * h, h2 = h - h1 - 45;
-  kip_style grey = kip_style_series(3);
-  grey.r = grey.g = grey.b = 0.65;
-  char l1[200];
-  snprintf(l1, sizeof l1, "1  %s", d->label[0]);
-  kip_axes ax;
-  kip_axes_begin(&ax, cr, x, y, w, h1, range_of(t, s->nrows), yr, 1, NULL,
-                 "phi (deg)", "Kip-up: the given and the computed phi");
-  kip_axes_line(&ax, t1, c1, one->nrows, grey, "computed, no restart");
-  kip_axes_line(&ax, t, m, s->nrows, kip_style_series(0), l1);
-  kip_range er;
-  kip_range_init(&er);
-  double *err[64] = {0};
-  for (int k = 1; k <= nseg && k < 64; k++) {
-    char col[16], label[48];
-    snprintf(col, sizeof col, "phi_c%d", k);
-    double *c = scaled(s, col, DEG);
-    if (!c) {
-      kip_axes_end(&ax);
-      for (int j = 1; j < k; j++)
-        free(err[j]);
-      free(t), free(m), free(t1), free(c1), free(m1);
-      return kip_error(KIP_ESYSTEM, "out of memory");
-    }
-    snprintf(label, sizeof label, "%d  computed from restart %d", k + 1, k);
-    kip_axes_line(&ax, t, c, s->nrows, segment_style(k), label);
-    err[k] = c;
-    for (size_t i = 0; i < s->nrows; i++)
-      c[i] -= m[i];
-    kip_range_add(&er, c, s->nrows);
-  }
-  kip_axes_end(&ax);
-  for (size_t i = 0; i < one->nrows; i++)
-    c1[i] -= m1[i];
-  kip_range_add(&er, c1, one->nrows);
-  kip_axes_begin(&ax, cr, x, y + h1 + 45, w, h2, range_of(t, s->nrows), er, 1,
-                 "time (s)", "computed - curve 1 (deg)", "Difference");
-  kip_axes_hline(&ax, 0, kip_style_band(3), NULL);
-  kip_axes_line(&ax, t1, c1, one->nrows, grey, NULL);
-  for (int k = 1; k <= nseg && k < 64; k++) {
-    kip_axes_line(&ax, t, err[k], s->nrows, segment_style(k), NULL);
-    free(err[k]);
-  }
-  kip_axes_end(&ax);
-  free(t), free(m), free(t1), free(c1), free(m1);
-  return KIP_OK;
-}
-
 /* ---- Figure 8: the control limits ------------------------------------------
  */
 
@@ -549,8 +398,10 @@ const figure report_figures[] = {
      load_fig_overlay, draw_fig_overlay},
     {"fig05", "Figure 5: digitized and smoothed angles of the kip-up",
      load_fig05, draw_fig05},
-    {"fig06", "Figure 6: swinging motion", load_fig06, draw_fig06},
-    {"fig07", "Figure 7: kip-up with restarts", load_fig07, draw_fig07},
+    {"fig06", "Figure 6: the digitized swing against the model", load_fig06,
+     draw_fig06},
+    {"fig07", "Figure 7: the digitized kip-up against the model, restarted",
+     load_fig07, draw_fig07},
     {"fig08", "Figure 8: control limit functions", load_fig08, draw_fig08},
     {"fig10", "Figure 10: quasilinearization, example", load_fig10, draw_fig10},
     {"fig12", "Figure 12: steepest descent, example", load_fig12, draw_fig12},

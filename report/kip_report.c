@@ -136,6 +136,7 @@ static void usage(FILE *fp) {
       "directory OUT (default out/), as `make demo` writes them:\n"
       "  the film: kipup.take.json  kipup.angles.sto  kipup.overlay.png\n"
       "    kipup.smoothed.sto  kipup.film.validate.sto  rods.calib.ini\n"
+      "  the swing's take: swing.angles.sto  swing.film.validate.sto\n"
       "  swing.validate.sto  kipup.validate.sto  kipup.restarts.validate.sto\n"
       "  quasi.example.2.25.sto  quasi.example.2.05.sto\n"
       "  quasi.example.2.005.sto  sd2.example.sto (+ .history.sto)\n"
@@ -196,6 +197,8 @@ void report_set_inputs(report_inputs *in, const char *dir) {
   PATH(overlay_png, "%s/kipup.overlay.png", dir);
   PATH(smoothed, "%s/kipup.smoothed.sto", dir);
   PATH(film_validate, "%s/kipup.film.validate.sto", dir);
+  PATH(swing_film_validate, "%s/swing.film.validate.sto", dir);
+  PATH(swing_angles, "%s/swing.angles.sto", dir);
   PATH(rods_calib, "%s/rods.calib.ini", dir);
   PATH(stop_study, "%s/stop-study.tsv", dir);
 #undef PATH
@@ -442,13 +445,17 @@ static int headline_validation(char *it, const options *o,
                   report_film_words(&o->in), hd->film_rms_deg, hd->film_nseg,
                   segs);
   }
-  if (f6 && f7 && n < 1200)
+  /* The simulations' validations, when --take-only did not leave them
+   * out (report_phi_sim). */
+  const kip_sto *sw = f6 ? report_phi_sim(f6, 0) : NULL;
+  const kip_sto *kr = f7 ? report_phi_sim(f7, 0) : NULL;
+  const kip_sto *k1 = f7 ? report_phi_sim(f7, 1) : NULL;
+  if (sw && kr && k1 && n < 1200)
     n += snprintf(it + n, 1200 - n,
                   "%s the simulated sample motions: swing %.2f deg in one "
                   "integration, kip-up %.2f deg in one, %.2f deg restarted",
-                  n ? ";" : "Validation RMS:", meta_deg(&f6->sto[0], "rms_all"),
-                  meta_deg(&f7->sto[1], "rms_all"),
-                  meta_deg(&f7->sto[0], "rms_all"));
+                  n ? ";" : "Validation RMS:", meta_deg(sw, "rms_all"),
+                  meta_deg(k1, "rms_all"), meta_deg(kr, "rms_all"));
   if (n && n < 1199)
     snprintf(it + n, 1200 - n, ".");
   return n > 0;

@@ -21,8 +21,10 @@ typedef struct report_provenance {
 
 /* Where a figure's inputs are: all paths, resolved from the options. */
 typedef struct report_inputs {
-  const char *dir; /* the demo's output directory */
-  char swing_validate[512];
+  const char *dir;               /* the demo's output directory */
+  char swing_validate[512];      /* the simulated swing's validation */
+  char swing_film_validate[512]; /* the swing's take, digitized, validated */
+  char swing_angles[512];        /* its digitized angles */
   char kipup_validate[512];
   char kipup_restarts[512];
   char kipup_motion[512];
@@ -149,6 +151,18 @@ int draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
 int load_fig_overlay(const report_inputs *in, figure_data *d);
 int draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
                      double w, double h);
+
+/* Figures 6 and 7 (figures_validation.c): the model against the
+ * digitized swing and kip-up, with the simulation's validation below. */
+int load_fig06(const report_inputs *in, figure_data *d);
+int draw_fig06(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h);
+int load_fig07(const report_inputs *in, figure_data *d);
+int draw_fig07(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h);
+/* Their simulation's validation k (Figure 7: 0 restarted, 1 one
+ * integration), NULL when --take-only left it out. */
+const kip_sto *report_phi_sim(const figure_data *d, int k);
 
 /* Provenance (provenance.c).  Find the take's truth file (in->truth, or
  * beside its video) and from it whether the take is synthetic. */

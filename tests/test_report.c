@@ -89,15 +89,29 @@ static int make_inputs(void) {
   rc |= kip_test_run("kip-validate %s/kipup.smoothed.sto --restart "
                      "0.6,1.2,1.8 -o %s/kipup.film.validate.sto",
                      dir, dir);
+  /* The swing's take (Figure 6), timed by its own flashes, by the same
+   * rules. */
+  rc |= kip_test_run("kip-ingest data/swing.take.avi --strobe-hz 13.44 -o "
+                     "%s/swing.take.json",
+                     dir);
+  rc |= kip_test_run("kip-digitize %s/swing.take.json -o %s/swing.angles.sto",
+                     dir, dir);
+  rc |= kip_test_run("kip-smooth %s/swing.angles.sto --columns phi,theta,psi "
+                     "--calibration %s/rods.calib.ini -o %s/swing.smoothed.sto",
+                     dir, dir, dir);
+  rc |= kip_test_run("kip-validate %s/swing.smoothed.sto -o "
+                     "%s/swing.film.validate.sto",
+                     dir, dir);
   return rc;
 }
 
 /* The report's pages after the title page, in order; the overlay page is
- * a photograph, checked for an image rather than for sparse ink. */
+ * a photograph, checked for an image rather than for sparse ink; the
+ * appendix (each figure's inputs and commands) closes it. */
 static const char *const page_ids[] = {
-    "overlay", "fig05",  "fig06",       "fig07", "fig08", "fig10",
-    "fig12",   "fig13",  "fig14",       "fig15", "fig17", "fig18",
-    "stops",   "sticks", "convergence", "errors"};
+    "overlay", "fig05",  "fig06",       "fig07",  "fig08",   "fig10",
+    "fig12",   "fig13",  "fig14",       "fig15",  "fig17",   "fig18",
+    "stops",   "sticks", "convergence", "errors", "appendix"};
 enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {
@@ -169,7 +183,10 @@ static void test_pages_have_content(void) {
     const char *id = p - 2 < NPAGES - 1 ? page_ids[p - 2] : "?";
     printf("  page %d (%s): %.1f %% of the plot area inked, grey sd %.0f\n", p,
            id, 100 * frac, sd);
-    if (!strcmp(id, "overlay"))
+    if (!strcmp(id, "appendix"))
+      /* The inputs and commands of each figure: text. */
+      CHECK(frac > 0.001, "page %d (%s): no text (ink %.4f)", p, id, frac);
+    else if (!strcmp(id, "overlay"))
       /* The frames: mid-grey with dark bodies and white tapes. */
       CHECK(frac > 0.3 && sd > 10,
             "page %d (%s): no picture (ink %.3f, sd "
@@ -201,6 +218,7 @@ static void test_captions_name_inputs(void) {
       "sd2.example.history.sto", "mintime.sd2.initial.sto",
       "mintime.sd2.feasible.sto", "kipup.take.json", "rods.calib.ini",
       "data/kipup.take.truth.sto", "kipup.film.validate.sto",
+      "swing.film.validate.sto", "swing.angles.sto",
       /* the options that made them (command= lines) */
       "--calibration", "--problem example", "--overlay-png"};
   for (size_t k = 0; k < sizeof names / sizeof names[0]; k++)
@@ -360,7 +378,9 @@ static void test_missing_inputs(void) {
                  "the table of errors");
   expect_missing("rods.calib.ini", "[digitize]\nangle_sd = 1\n",
                  "the table of errors");
-  expect_missing("kipup.film.validate.sto", NULL, "the table of errors");
+  expect_missing("kipup.film.validate.sto", NULL, "Figure 7");
+  expect_missing("swing.film.validate.sto", NULL, "Figure 6");
+  expect_missing("swing.angles.sto", NULL, "Figure 6");
 }
 
 /* A missing or malformed input: one line naming the file and the figure,

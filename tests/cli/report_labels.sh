@@ -24,6 +24,7 @@ for p in "$build"/bin/kip-*; do old="$old -o $p"; done
 # shellcheck disable=SC2086
 if ! make -s -C "$KIP_TOP" $old BUILD="$build" OUT="$out" \
   "$out/kipup.film.validate.sto" "$out/kipup.overlay.png" \
+  "$out/swing.film.validate.sto" \
   "$out/swing.validate.sto" "$out/kipup.validate.sto" \
   "$out/kipup.restarts.validate.sto" "$out/quasi.example.2.25.sto" \
   "$out/quasi.example.2.05.sto" "$out/quasi.example.2.005.sto" \
@@ -81,9 +82,9 @@ else
 fi
 has report_labels_overlay "$L" overlay text "four frames of the synthetic take"
 has report_labels_fig05 "$L" fig05 legend "digitized from the synthetic take"
-has report_labels_fig06 "$L" fig06 legend "simulated swing"
-has report_labels_fig07 "$L" fig07 legend \
-  "simulated kip-up (the synthetic take's source)"
+has report_labels_fig06 "$L" fig06 title "computed - simulated swing"
+has report_labels_fig07 "$L" fig07 title \
+  "computed - simulated kip-up (the synthetic take's source)"
 has report_labels_fig17 "$L" fig17 legend \
   "simulated kip-up (the synthetic take's source)"
 has report_labels_sticks "$L" sticks text \
@@ -109,7 +110,8 @@ else
   has report_labels_film_title "$F" title text "is film: no truth file came"
   has report_labels_film_overlay "$F" overlay text "four frames of the film"
   has report_labels_film_fig05 "$F" fig05 legend "digitized film"
-  has report_labels_film_fig07 "$F" fig07 legend "1  simulated kip-up"
+  has report_labels_film_fig07 "$F" fig07 legend "1  phi digitized film"
+  has report_labels_film_fig07_sim "$F" fig07 title "computed - simulated kip-up"
   if labels "$F" title text | grep -q "The data are synthetic" ||
     grep -q "synthetic take's source" "$F"; then
     fail report_labels_film_not_synthetic "a film's report calls it synthetic"
