@@ -396,7 +396,7 @@ static int draw_fig18(cairo_t *cr, const figure_data *d, double x, double y,
 const figure report_figures[] = {
     {"overlay", "The digitizing: a sample of kip-digitize's overlay",
      load_fig_overlay, draw_fig_overlay},
-    {"fig05", "Figure 5: digitized and smoothed angles of the kip-up",
+    {"fig05", "Figure 5: the kip-up's angles, rates and accelerations",
      load_fig05, draw_fig05},
     {"fig06", "Figure 6: the digitized swing against the model", load_fig06,
      draw_fig06},

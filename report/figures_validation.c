@@ -307,16 +307,9 @@ int load_fig07(const report_inputs *in, figure_data *d) {
 
 /* ---- drawing ------------------------------------------------------------ */
 
-/* The columns a figure draws, in degrees, freed together. */
-enum { POOL_MAX = 48 };
-typedef struct col_pool {
-  double *v[POOL_MAX];
-  int n, oom;
-} col_pool;
-
-static double *pool_col(col_pool *p, const kip_sto *s, const char *name,
+double *report_pool_col(report_pool *p, const kip_sto *s, const char *name,
                         double k) {
-  double *v = p->n < POOL_MAX ? report_column(s, name) : NULL;
+  double *v = p->n < REPORT_POOL_MAX ? report_column(s, name) : NULL;
   if (!v) {
     p->oom = 1;
     return NULL;
@@ -326,8 +319,8 @@ static double *pool_col(col_pool *p, const kip_sto *s, const char *name,
   return p->v[p->n++] = v;
 }
 
-static double *pool_new(col_pool *p, size_t n) {
-  double *v = p->n < POOL_MAX ? malloc(sizeof *v * (n ? n : 1)) : NULL;
+double *report_pool_new(report_pool *p, size_t n) {
+  double *v = p->n < REPORT_POOL_MAX ? malloc(sizeof *v * (n ? n : 1)) : NULL;
   if (!v)
     p->oom = 1;
   else
@@ -335,7 +328,7 @@ static double *pool_new(col_pool *p, size_t n) {
   return v;
 }
 
-static void pool_free(col_pool *p) {
+void report_pool_free(report_pool *p) {
   for (int k = 0; k < p->n; k++)
     free(p->v[k]);
   p->n = 0;
@@ -395,11 +388,14 @@ static int phi_panel(cairo_t *cr, const figure_data *d, double x, double y,
   const kip_sto *v = &d->sto[PHI_FILM], *a = &d->sto[PHI_ANGLES];
   int nseg = count_segments(v);
   nseg = nseg < MAX_SEG ? nseg : MAX_SEG;
-  col_pool p = {{0}, 0, 0};
-  double *t = pool_col(&p, v, "time", 1), *m = pool_col(&p, v, "phi", DEG);
-  double *msd = pool_col(&p, v, "phi_sd", DEG);
-  double *ta = pool_col(&p, a, "time", 1), *ma = pool_col(&p, a, "phi", DEG);
-  double *mlo = pool_new(&p, v->nrows), *mhi = pool_new(&p, v->nrows);
+  report_pool p = {{0}, 0, 0};
+  double *t = report_pool_col(&p, v, "time", 1),
+         *m = report_pool_col(&p, v, "phi", DEG);
+  double *msd = report_pool_col(&p, v, "phi_sd", DEG);
+  double *ta = report_pool_col(&p, a, "time", 1),
+         *ma = report_pool_col(&p, a, "phi", DEG);
+  double *mlo = report_pool_new(&p, v->nrows),
+         *mhi = report_pool_new(&p, v->nrows);
   double *c[MAX_SEG], *lo[MAX_SEG], *hi[MAX_SEG];
   kip_range yr;
   kip_range_init(&yr);
@@ -407,9 +403,10 @@ static int phi_panel(cairo_t *cr, const figure_data *d, double x, double y,
     char col[32], sdc[32];
     snprintf(col, sizeof col, "phi_c%d", k + 1);
     snprintf(sdc, sizeof sdc, "phi_computed_sd%d", k + 1);
-    c[k] = pool_col(&p, v, col, DEG);
-    double *sd = pool_col(&p, v, sdc, DEG);
-    lo[k] = pool_new(&p, v->nrows), hi[k] = pool_new(&p, v->nrows);
+    c[k] = report_pool_col(&p, v, col, DEG);
+    double *sd = report_pool_col(&p, v, sdc, DEG);
+    lo[k] = report_pool_new(&p, v->nrows),
+    hi[k] = report_pool_new(&p, v->nrows);
     if (p.oom)
       break;
     band(c[k], sd, 1, lo[k], hi[k], v->nrows);
@@ -417,7 +414,7 @@ static int phi_panel(cairo_t *cr, const figure_data *d, double x, double y,
     kip_range_add(&yr, hi[k], v->nrows);
   }
   if (p.oom) {
-    pool_free(&p);
+    report_pool_free(&p);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
   band(m, msd, 1, mlo, mhi, v->nrows);
@@ -447,7 +444,7 @@ static int phi_panel(cairo_t *cr, const figure_data *d, double x, double y,
                   kip_style_series(segment_index(k + 1)), l);
   }
   kip_axes_end(&ax);
-  pool_free(&p);
+  report_pool_free(&p);
   return KIP_OK;
 }
 
@@ -456,12 +453,14 @@ static int phi_panel(cairo_t *cr, const figure_data *d, double x, double y,
 static int difference_panel(cairo_t *cr, const figure_data *d, double x,
                             double y, double w, double h, int xlabel) {
   const kip_sto *v = &d->sto[PHI_FILM];
-  col_pool p = {{0}, 0, 0};
-  double *t = pool_col(&p, v, "time", 1), *e = pool_col(&p, v, "phi_err", DEG);
-  double *esd = pool_col(&p, v, "phi_err_sd", DEG);
-  double *lo = pool_new(&p, v->nrows), *hi = pool_new(&p, v->nrows);
+  report_pool p = {{0}, 0, 0};
+  double *t = report_pool_col(&p, v, "time", 1),
+         *e = report_pool_col(&p, v, "phi_err", DEG);
+  double *esd = report_pool_col(&p, v, "phi_err_sd", DEG);
+  double *lo = report_pool_new(&p, v->nrows),
+         *hi = report_pool_new(&p, v->nrows);
   if (p.oom) {
-    pool_free(&p);
+    report_pool_free(&p);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
   band(e, esd, 2, lo, hi, v->nrows);
@@ -482,7 +481,7 @@ static int difference_panel(cairo_t *cr, const figure_data *d, double x,
   kip_axes_line(&ax, t, e, v->nrows, kip_style_series(0),
                 "computed - digitized");
   kip_axes_end(&ax);
-  pool_free(&p);
+  report_pool_free(&p);
   return KIP_OK;
 }
 
@@ -494,19 +493,20 @@ static int simulation_panel(cairo_t *cr, const figure_data *d, double x,
   const kip_sto *s = report_phi_sim(d, 0), *one = report_phi_sim(d, 1);
   int nseg = count_segments(s);
   nseg = nseg < MAX_SEG ? nseg : MAX_SEG;
-  col_pool p = {{0}, 0, 0};
-  double *t = pool_col(&p, s, "time", 1), *m = pool_col(&p, s, "phi", DEG);
+  report_pool p = {{0}, 0, 0};
+  double *t = report_pool_col(&p, s, "time", 1),
+         *m = report_pool_col(&p, s, "phi", DEG);
   double *c[MAX_SEG];
   for (int k = 0; k < nseg && !p.oom; k++) {
     char col[32];
     snprintf(col, sizeof col, "phi_c%d", k + 1);
-    c[k] = pool_col(&p, s, col, DEG);
+    c[k] = report_pool_col(&p, s, col, DEG);
   }
-  double *t1 = one ? pool_col(&p, one, "time", 1) : NULL;
-  double *c1 = one ? pool_col(&p, one, "phi_c1", DEG) : NULL;
-  double *m1 = one ? pool_col(&p, one, "phi", DEG) : NULL;
+  double *t1 = one ? report_pool_col(&p, one, "time", 1) : NULL;
+  double *c1 = one ? report_pool_col(&p, one, "phi_c1", DEG) : NULL;
+  double *m1 = one ? report_pool_col(&p, one, "phi", DEG) : NULL;
   if (p.oom) {
-    pool_free(&p);
+    report_pool_free(&p);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
   kip_range yr;
@@ -536,7 +536,7 @@ static int simulation_panel(cairo_t *cr, const figure_data *d, double x,
                   kip_style_series(segment_index(k + 1)), k == 0 ? l : NULL);
   }
   kip_axes_end(&ax);
-  pool_free(&p);
+  report_pool_free(&p);
   return KIP_OK;
 }
 

@@ -203,6 +203,19 @@ enum { REPORT_MAX_FIGURES = 48 };
 extern const figure report_figures[];
 extern const int report_nfigures;
 
+/* The columns a figure draws, freed together (figures_validation.c):
+ * report_pool_col is column name of s times k, report_pool_new n fresh
+ * values; either returns NULL and sets oom when there is no memory. */
+enum { REPORT_POOL_MAX = 64 };
+typedef struct report_pool {
+  double *v[REPORT_POOL_MAX];
+  int n, oom;
+} report_pool;
+double *report_pool_col(report_pool *p, const kip_sto *s, const char *name,
+                        double k);
+double *report_pool_new(report_pool *p, size_t n);
+void report_pool_free(report_pool *p);
+
 /* Read a series for a figure: errors name the file and the figure. */
 int report_load_sto(figure_data *d, const char *path, const char *figure_id);
 /* Column j of a series as a fresh array (caller frees), NaN-filled if the
