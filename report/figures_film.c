@@ -30,8 +30,10 @@ int load_fig_overlay(const report_inputs *in, figure_data *d) {
                                                        : "not a readable PNG");
   }
   d->image = img;
-  char src[700];
-  report_source(src, sizeof src, &d->sto[0], in->angles);
+  report_add_input(d, NULL, in->overlay_png,
+                   " (four frames of the overlay, written by the run below)");
+  report_add_input(d, &d->sto[0], in->angles,
+                   " (the angles of that run, printed under each frame)");
   snprintf(d->caption, sizeof d->caption,
            "The digitizing, as kip-digitize saw it: four frames of the %s "
            "spread over the kip-up, with the fitted tape lines (red: arm, "
@@ -39,12 +41,10 @@ int load_fig_overlay(const report_inputs *in, figure_data *d) {
            "vertical of the window edge (yellow); each frame's angles are "
            "printed under it. Where a tape is hidden or ambiguous no line is "
            "drawn and the angle is NaN (%s frames with all three angles). "
-           "The full overlay, every n-th frame, is the PDF beside it.\n"
-           "Input: %s, written with %s by the run that made %s.",
+           "The full overlay, every n-th frame, is the PDF beside it.",
            in->prov.synthetic ? "synthetic take (rendered, not filmed)"
                               : "film",
-           report_meta(&d->sto[0], "valid_frames"), in->overlay_png, src,
-           in->angles);
+           report_meta(&d->sto[0], "valid_frames"));
   return KIP_OK;
 }
 
