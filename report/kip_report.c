@@ -445,6 +445,11 @@ static int headline_validation(char *it, const options *o,
                   report_film_words(&o->in), hd->film_rms_deg, hd->film_nseg,
                   segs);
   }
+  if (f6 && n < 1200)
+    n +=
+        snprintf(it + n, 1200 - n,
+                 "%s the swing's take, smoothed, %.2f deg in one integration",
+                 n ? ";" : "Validation RMS:", meta_deg(&f6->sto[0], "rms_all"));
   /* The simulations' validations, when --take-only did not leave them
    * out (report_phi_sim). */
   const kip_sto *sw = f6 ? report_phi_sim(f6, 0) : NULL;
