@@ -259,8 +259,7 @@ int load_fig06(const report_inputs *in, figure_data *d) {
            "the %s. %s%s",
            atof(report_meta(&d->sto[PHI_ANGLES], "frame_rate")), d->label[0],
            film, sim);
-  static const char *sims[1];
-  sims[0] = in->swing_validate;
+  const char *sims[1] = {in->swing_validate};
   phi_inputs(d, in->swing_film_validate, in->swing_angles, sims, have);
   return KIP_OK;
 }
@@ -298,9 +297,7 @@ int load_fig07(const report_inputs *in, figure_data *d) {
   snprintf(d->caption, sizeof d->caption,
            "Figure 7 analog. The kip-up, the model against the %s. %s%s",
            d->label[0], film, sim);
-  static const char *sims[2];
-  sims[0] = in->kipup_restarts;
-  sims[1] = in->kipup_validate;
+  const char *sims[2] = {in->kipup_restarts, in->kipup_validate};
   phi_inputs(d, in->film_validate, in->angles, sims, have ? 2 : 0);
   return KIP_OK;
 }
