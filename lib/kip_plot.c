@@ -1,4 +1,5 @@
 #include "kip_plot.h"
+#include "kip_plot_rec.h"
 
 #include "kip_error.h"
 #include "kip_outfile.h"
@@ -127,12 +128,18 @@ void kip_plot_note_box(cairo_t *cr, double x, double y, double w, double h) {
 
 /* Text anchored at (x, y): ax, ay in {0, 0.5, 1} of its width and height. */
 static void text_at(cairo_t *cr, double x, double y, double axf, double ayf,
-                    const char *s) {
+                    const char *s, const char *role, int panel) {
   cairo_text_extents_t e;
   cairo_text_extents(cr, s, &e);
   double ox = x - axf * e.width - e.x_bearing,
          oy = y + ayf * e.height - (e.height + e.y_bearing);
   kip_plot_note_box(cr, ox + e.x_bearing, oy + e.y_bearing, e.width, e.height);
+  if (role)
+    kip_plot_rec_text(cr, panel, role,
+                      kip_plot_rec_device_rect(cr, ox + e.x_bearing,
+                                               oy + e.y_bearing, e.width,
+                                               e.height),
+                      s);
   cairo_move_to(cr, ox, oy);
   cairo_show_text(cr, s);
 }
@@ -164,7 +171,7 @@ static void draw_ticks(kip_axes *ax) {
     cairo_line_to(cr, px, ax->y + ax->h + 3);
     cairo_stroke(cr);
     format_tick(buf, sizeof buf, v, xs);
-    text_at(cr, px, ax->y + ax->h + 5, 0.5, 1, buf);
+    text_at(cr, px, ax->y + ax->h + 5, 0.5, 1, buf, "tick", ax->panel);
   }
   double ys = nice_step(ax->ymax - ax->ymin, 5);
   for (double v = ceil(ax->ymin / ys - 1e-9) * ys; v <= ax->ymax + 1e-9 * ys;
@@ -179,7 +186,7 @@ static void draw_ticks(kip_axes *ax) {
     cairo_line_to(cr, ax->x, py);
     cairo_stroke(cr);
     format_tick(buf, sizeof buf, v, ys);
-    text_at(cr, ax->x - 5, py, 1, 0.5, buf);
+    text_at(cr, ax->x - 5, py, 1, 0.5, buf, "tick", ax->panel);
   }
 }
 
@@ -213,6 +220,9 @@ void kip_axes_begin(kip_axes *ax, cairo_t *cr, double x, double y, double w,
   ax->cr = cr;
   ax->x = x, ax->y = y, ax->w = w, ax->h = h;
   ax->xmin = xr.lo, ax->xmax = xr.hi, ax->ymin = yr.lo, ax->ymax = yr.hi;
+  ax->panel = kip_plot_rec_panel(cr, kip_plot_rec_device_rect(cr, x, y, w, h),
+                                 nice_step(ax->xmax - ax->xmin, 6),
+                                 nice_step(ax->ymax - ax->ymin, 5));
   cairo_save(cr);
   cairo_set_line_width(cr, 0.5);
   cairo_set_dash(cr, NULL, 0, 0);
@@ -224,12 +234,12 @@ void kip_axes_begin(kip_axes *ax, cairo_t *cr, double x, double y, double w,
   kip_plot_note_box(cr, x, y, w, h);
   set_font(cr, LABEL_FONT_SIZE, 0);
   if (xlabel)
-    text_at(cr, x + w / 2, y + h + 19, 0.5, 1, xlabel);
+    text_at(cr, x + w / 2, y + h + 19, 0.5, 1, xlabel, "xlabel", ax->panel);
   if (ylabel) {
     cairo_save(cr);
     cairo_translate(cr, x - 38, y + h / 2);
     cairo_rotate(cr, -M_PI / 2);
-    text_at(cr, 0, 0, 0.5, 0.5, ylabel);
+    text_at(cr, 0, 0, 0.5, 0.5, ylabel, "ylabel", ax->panel);
     cairo_restore(cr);
   }
   if (title) {
@@ -237,9 +247,25 @@ void kip_axes_begin(kip_axes *ax, cairo_t *cr, double x, double y, double w,
     cairo_text_extents_t e;
     cairo_text_extents(cr, title, &e);
     ax->title_w = e.x_advance;
-    text_at(cr, x, y - 6, 0, 0, title);
+    text_at(cr, x, y - 6, 0, 0, title, "title", ax->panel);
   }
   cairo_restore(cr);
+}
+
+/* A primitive for the layout record: page points to device units. */
+static void rec_prim(kip_axes *ax, int kind, double x0, double y0, double x1,
+                     double y1, double b0, double b1, double r) {
+  cairo_t *cr = ax->cr;
+  if (!kip_plot_rec_for(cr))
+    return;
+  double bx0 = x0, bx1 = x1, dr = r, dz = 0;
+  cairo_user_to_device(cr, &x0, &y0);
+  cairo_user_to_device(cr, &x1, &y1);
+  cairo_user_to_device(cr, &bx0, &b0);
+  cairo_user_to_device(cr, &bx1, &b1);
+  cairo_user_to_device_distance(cr, &dr, &dz);
+  kip_plot_prim p = {kind, ax->panel, x0, y0, x1, y1, b0, b1, fabs(dr)};
+  kip_plot_rec_prim(cr, &p);
 }
 
 static void apply_style(cairo_t *cr, const kip_style *s) {
@@ -282,6 +308,7 @@ void kip_axes_line(kip_axes *ax, const double *x, const double *y, size_t n,
   clip_to_area(ax);
   apply_style(cr, &s);
   int pen = 0;
+  double lx = 0, ly = 0;
   for (size_t i = 0; i < n; i++) {
     if (!isfinite(x[i]) || !isfinite(y[i])) {
       pen = 0;
@@ -292,6 +319,10 @@ void kip_axes_line(kip_axes *ax, const double *x, const double *y, size_t n,
       cairo_line_to(cr, px, py);
     else
       cairo_move_to(cr, px, py);
+    if (pen || i + 1 == n || !isfinite(x[i + 1]) || !isfinite(y[i + 1]))
+      rec_prim(ax, ax->prim_kind, pen ? lx : px, pen ? ly : py, px, py, 0, 0,
+               s.width / 2);
+    lx = px, ly = py;
     pen = 1;
     remember(ax, px, py, i, n);
   }
@@ -329,6 +360,7 @@ void kip_axes_points(kip_axes *ax, const double *x, const double *y, size_t n,
     double px = kip_axes_px(ax, x[i]), py = kip_axes_py(ax, y[i]);
     cairo_new_sub_path(cr);
     marker(cr, s.marker, px, py, 1.6);
+    rec_prim(ax, KIP_PRIM_POINT, px, py, px, py, 0, 0, 1.6 + 0.35);
     remember(ax, px, py, i, n);
   }
   cairo_stroke(cr);
@@ -352,6 +384,10 @@ void kip_axes_band(kip_axes *ax, const double *x, const double *lo,
       i++;
     if (i - a < 2)
       continue;
+    for (size_t k = a; k + 1 < i; k++)
+      rec_prim(ax, KIP_PRIM_BAND, kip_axes_px(ax, x[k]), kip_axes_py(ax, hi[k]),
+               kip_axes_px(ax, x[k + 1]), kip_axes_py(ax, hi[k + 1]),
+               kip_axes_py(ax, lo[k]), kip_axes_py(ax, lo[k + 1]), 0);
     for (size_t k = a; k < i; k++)
       cairo_line_to(cr, kip_axes_px(ax, x[k]), kip_axes_py(ax, hi[k]));
     for (size_t k = i; k-- > a;)
@@ -365,12 +401,16 @@ void kip_axes_band(kip_axes *ax, const double *x, const double *lo,
 
 void kip_axes_hline(kip_axes *ax, double y, kip_style s, const char *label) {
   double x[2] = {ax->xmin, ax->xmax}, v[2] = {y, y};
+  ax->prim_kind = KIP_PRIM_REFERENCE;
   kip_axes_line(ax, x, v, 2, s, label);
+  ax->prim_kind = KIP_PRIM_LINE;
 }
 
 void kip_axes_vline(kip_axes *ax, double x, kip_style s, const char *label) {
   double v[2] = {x, x}, y[2] = {ax->ymin, ax->ymax};
+  ax->prim_kind = KIP_PRIM_REFERENCE;
   kip_axes_line(ax, v, y, 2, s, label);
+  ax->prim_kind = KIP_PRIM_LINE;
 }
 
 void kip_axes_text(kip_axes *ax, double x, double y, const char *text) {
@@ -378,7 +418,8 @@ void kip_axes_text(kip_axes *ax, double x, double y, const char *text) {
   cairo_save(ax->cr);
   set_font(ax->cr, TICK_FONT_SIZE, 0);
   cairo_set_source_rgb(ax->cr, 0, 0, 0);
-  text_at(ax->cr, kip_axes_px(ax, x), kip_axes_py(ax, y), 0, 0.5, text);
+  text_at(ax->cr, kip_axes_px(ax, x), kip_axes_py(ax, y), 0, 0.5, text, "text",
+          ax->panel);
   cairo_restore(ax->cr);
 }
 
@@ -422,7 +463,7 @@ static void legend_row(kip_axes *ax, double x, double yy, double swatch,
   for (int k = 0; k < ax->nlegend; k++) {
     legend_swatch(ax, k, x, yy, swatch);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text_at(cr, x + swatch + pad, yy, 0, 0.5, ax->legend_text[k]);
+    text_at(cr, x + swatch + pad, yy, 0, 0.5, ax->legend_text[k], NULL, 0);
     cairo_text_extents_t e;
     cairo_text_extents(cr, ax->legend_text[k], &e);
     x += swatch + 2 * pad + e.x_advance + pad;
@@ -464,12 +505,19 @@ void kip_axes_end(kip_axes *ax) {
       row += swatch + 2 * pad + e.x_advance + pad;
     }
     if (row < ax->w - ax->title_w - 12) {
+      kip_plot_rect lb = kip_plot_rec_device_rect(cr, ax->x + ax->w - row,
+                                                  ax->y - 19, row, 12);
+      kip_plot_rec_legend(cr, ax->panel, lb);
+      kip_plot_rec_text(cr, ax->panel, "legend", lb, ax->legend_text[0]);
       legend_row(ax, ax->x + ax->w - row, ax->y - 13, swatch, pad);
       cairo_restore(cr);
       return;
     }
   }
   kip_plot_note_box(cr, lx, ly, bw, bh);
+  kip_plot_rect lb = kip_plot_rec_device_rect(cr, lx, ly, bw, bh);
+  kip_plot_rec_legend(cr, ax->panel, lb);
+  kip_plot_rec_text(cr, ax->panel, "legend", lb, ax->legend_text[0]);
   cairo_set_source_rgba(cr, 1, 1, 1, 0.92);
   cairo_rectangle(cr, lx, ly, bw, bh);
   cairo_fill_preserve(cr);
@@ -481,7 +529,7 @@ void kip_axes_end(kip_axes *ax) {
     double yy = ly + pad + k * line + line / 2 - 1;
     legend_swatch(ax, k, lx + pad, yy, swatch);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text_at(cr, lx + 2 * pad + swatch, yy, 0, 0.5, ax->legend_text[k]);
+    text_at(cr, lx + 2 * pad + swatch, yy, 0, 0.5, ax->legend_text[k], NULL, 0);
   }
   cairo_restore(cr);
 }
@@ -542,8 +590,12 @@ double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
     yy += lh;
   }
   /* From the first line's ascent to the last one's descent. */
-  if (widest > 0)
+  if (widest > 0) {
     kip_plot_note_box(cr, x, y, widest, yy - y - size);
+    kip_plot_rec_text(cr, -1, "block",
+                      kip_plot_rec_device_rect(cr, x, y, widest, yy - y - size),
+                      text);
+  }
   cairo_restore(cr);
   return yy - y;
 }

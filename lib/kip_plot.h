@@ -43,6 +43,8 @@ typedef struct kip_axes {
   float sx[KIP_AXES_SAMPLES], sy[KIP_AXES_SAMPLES];
   size_t drawn_points; /* finite points drawn (for tests) */
   double title_w;      /* pt taken by the title above the panel */
+  int panel;           /* its index in the layout record (-1: none) */
+  int prim_kind;       /* what kip_axes_line records its segments as */
 } kip_axes;
 
 /* Data ranges: start with kip_range_init, grow with kip_range_add, then
@@ -121,5 +123,67 @@ void kip_plot_note_box(cairo_t *cr, double x, double y, double w, double h);
  * used.  size in pt. */
 double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
                       int bold, const char *text);
+
+/* ---- the layout record: what was drawn where, for tests and checks ----
+ * kip_plot_record_layout(s, l) keeps, for every panel drawn on surface s,
+ * its frame, tick steps and legend box, every data primitive (each line
+ * segment, point, band piece and reference line, with its half width),
+ * and every text's box (ink extents) with its role ("title", "xlabel",
+ * "ylabel", "tick", "legend" for a legend's whole box, "text" for
+ * kip_axes_text, "block" for kip_text_block), all in device units of s.
+ * Recording draws nothing.  NULL surface: stop.  One surface at a time.
+ * kip-report --check-layout and tests/test_plot_layout.c read it. */
+typedef struct kip_plot_rect {
+  double x0, y0, x1, y1;
+} kip_plot_rect;
+enum {
+  KIP_PRIM_LINE,     /* a segment (x0,y0)-(x1,y1) of a polyline */
+  KIP_PRIM_POINT,    /* a marker at (x0,y0) = (x1,y1) */
+  KIP_PRIM_BAND,     /* a band piece: edges (x0,y0)-(x1,y1), (x0,b0)-(x1,b1) */
+  KIP_PRIM_REFERENCE /* a reference line across the panel (hline, vline) */
+};
+typedef struct kip_plot_prim {
+  int kind, panel;
+  double x0, y0, x1, y1, b0, b1;
+  double r; /* half the stroke's width, or the marker's radius (device) */
+} kip_plot_prim;
+typedef struct kip_plot_panel {
+  kip_plot_rect frame, legend; /* legend: valid when has_legend */
+  int has_legend;
+  double xstep, ystep; /* the tick steps, data units */
+} kip_plot_panel;
+typedef struct kip_plot_textbox {
+  kip_plot_rect box;
+  int panel; /* -1: not a panel's (kip_text_block) */
+  char role[8];
+  char text[96]; /* plain text (markup stripped), cut */
+} kip_plot_textbox;
+typedef struct kip_plot_layout {
+  kip_plot_panel *panel;
+  kip_plot_prim *prim;
+  kip_plot_textbox *text;
+  int npanels;
+  size_t nprims, ntexts;
+  size_t cappanels, capprims, captexts;
+  int oom; /* a record was dropped for want of memory */
+} kip_plot_layout;
+/* Start with a zeroed layout; reset empties it (keeps its memory), free
+ * releases it. */
+void kip_plot_record_layout(cairo_surface_t *s, kip_plot_layout *l);
+void kip_plot_layout_reset(kip_plot_layout *l);
+void kip_plot_layout_free(kip_plot_layout *l);
+/* Whether primitive p touches rectangle r (a segment or point inflated by
+ * its half width; a band piece by its bounding box). */
+int kip_plot_prim_meets(const kip_plot_prim *p, kip_plot_rect r);
+/* The faults of a layout, each passed to fn as a sentence naming the two
+ * boxes (or the box and the primitive); returns how many.  what: */
+enum {
+  KIP_CHECK_LEGENDS = 1, /* a legend over any primitive of its panel */
+  KIP_CHECK_TEXTS = 2,   /* two text boxes overlapping */
+  KIP_CHECK_INSIDE = 4   /* a data point on or outside its frame */
+};
+typedef void (*kip_plot_fault_fn)(void *ctx, const char *fault);
+int kip_plot_layout_check(const kip_plot_layout *l, int what,
+                          kip_plot_fault_fn fn, void *ctx);
 
 #endif

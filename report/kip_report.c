@@ -121,6 +121,8 @@ int report_median_col(const kip_sto *s, int j, double *median) {
 typedef struct options {
   const char *out, *png_dir, *labels;
   double png_scale; /* PNG pixels per pt: dpi / 72 */
+  int check_layout; /* --check-layout: fail on legends over data, texts
+                       over texts, data on the frame */
   report_inputs in;
   int argc;
   char **argv;
@@ -166,6 +168,10 @@ static void usage(FILE *fp) {
       "  --png-dpi N      their resolution (default 144)\n"
       "  --labels FILE    also write every text drawn (titles, axis labels,\n"
       "                   legends, captions), one per line: PAGE ROLE TEXT\n"
+      "  --check-layout   check every page as it is drawn: exit 1, naming\n"
+      "                   the page and the two boxes, when a legend covers\n"
+      "                   data, two texts overlap or data reach a panel's\n"
+      "                   frame (the report is still written)\n"
       "  -v, --verbose    progress on stderr\n"
       "  -h, --help       this text;  --version  the version\n",
       fp);
@@ -221,7 +227,8 @@ enum {
   OPT_OVERLAY_PNG,
   OPT_SMOOTHED,
   OPT_FILM_VALIDATE,
-  OPT_RODS_CALIB
+  OPT_RODS_CALIB,
+  OPT_CHECK_LAYOUT
 };
 static const kip_cli_opt cli_options[] = {
     {"--dir", 0, 1, OPT_DIR},
@@ -240,6 +247,7 @@ static const kip_cli_opt cli_options[] = {
     {"--smoothed", 0, 1, OPT_SMOOTHED},
     {"--film-validate", 0, 1, OPT_FILM_VALIDATE},
     {"--rods-calib", 0, 1, OPT_RODS_CALIB},
+    {"--check-layout", 0, 0, OPT_CHECK_LAYOUT},
     {NULL, 0, 0, 0}};
 
 /* The film's files, given one by one (make reduce's names), else the
@@ -288,6 +296,7 @@ static int parse_one(const kip_cli *c, int id, options *o, input_paths *p) {
   case OPT_SMOOTHED: p->film[FILM_SMOOTHED] = v; return KIP_OK;
   case OPT_FILM_VALIDATE: p->film[FILM_VALIDATE] = v; return KIP_OK;
   case OPT_RODS_CALIB: p->film[FILM_RODS] = v; return KIP_OK;
+  case OPT_CHECK_LAYOUT: o->check_layout = 1; return KIP_OK;
   case KIP_CLI_OPERAND: return kip_cli_extra_operand(c, v);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
@@ -878,6 +887,54 @@ static int write_outputs(const options *o, figure_data *data) {
   return st;
 }
 
+/* ---- --check-layout ---------------------------------------------------- */
+
+typedef struct layout_faults {
+  const char *page;
+  int n;
+} layout_faults;
+
+static void print_fault(void *ctx, const char *what) {
+  layout_faults *f = ctx;
+  fprintf(stderr, "%s: layout: %s: %s\n", prog, f->page, what);
+  f->n++;
+}
+
+/* Each figure page (and the title page) drawn once more on a recording
+ * surface with kip_plot's layout record; every fault is printed, named
+ * by the page.  Returns how many. */
+static int check_layout(const options *o, const figure_data *data) {
+  kip_plot_layout l = {0};
+  layout_faults f = {"title", 0};
+  for (int k = -1; k < report_nfigures; k++) {
+    if (k >= 0 && data[k].skipped)
+      continue;
+    cairo_rectangle_t extent = {0, 0, PAGE_W, PAGE_H};
+    cairo_surface_t *rec =
+        cairo_recording_surface_create(CAIRO_CONTENT_COLOR, &extent);
+    cairo_t *cr = cairo_create(rec);
+    kip_plot_layout_reset(&l);
+    kip_plot_record_layout(rec, &l);
+    int st = KIP_OK;
+    if (k < 0)
+      draw_title_page(cr, o, data);
+    else
+      st = draw_figure_page(cr, &report_figures[k], &data[k], page_of(data, k),
+                            NULL);
+    kip_plot_record_layout(NULL, NULL);
+    cairo_destroy(cr);
+    cairo_surface_destroy(rec);
+    if (k >= 0)
+      f.page = report_figures[k].id;
+    if (!st)
+      kip_plot_layout_check(
+          &l, KIP_CHECK_LEGENDS | KIP_CHECK_TEXTS | KIP_CHECK_INSIDE,
+          print_fault, &f);
+  }
+  kip_plot_layout_free(&l);
+  return f.n;
+}
+
 /* A load failed because a file it needs does not exist: the readers say
  * "cannot open: " and strerror's words, the PNG reader "no such file". */
 int report_missing_file(const char *msg) {
@@ -924,6 +981,7 @@ int main(int argc, char **argv) {
     st = load_figure(&o.in, k, &data[k]);
   if (!st)
     st = write_outputs(&o, data);
+  int faults = !st && o.check_layout ? check_layout(&o, data) : 0;
   int nmade = 0;
   for (int k = 0; k < report_nfigures; k++)
     nmade += !data[k].skipped;
@@ -940,6 +998,11 @@ int main(int argc, char **argv) {
   cairo_debug_reset_static_data();
   if (st)
     kip_die(prog, st);
+  if (faults)
+    kip_die(prog, kip_error(KIP_EINPUT,
+                            "--check-layout: %d layout faults (above); the "
+                            "report was written to %s",
+                            faults, o.out));
   kip_progress("%s: %d figures to %s", prog, nmade, o.out);
   return 0;
 }

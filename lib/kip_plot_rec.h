@@ -1,0 +1,22 @@
+/* kip_plot_rec: how kip_plot.c feeds the layout record (kip_plot_layout.c);
+ * not for figures, which read the record through kip_plot.h. */
+#ifndef KIP_PLOT_REC_H
+#define KIP_PLOT_REC_H
+
+#include "kip_plot.h"
+
+/* The layout being recorded for cr's surface, or NULL. */
+kip_plot_layout *kip_plot_rec_for(cairo_t *cr);
+/* The device rectangle covering the user rectangle (x, y, w, h). */
+kip_plot_rect kip_plot_rec_device_rect(cairo_t *cr, double x, double y,
+                                       double w, double h);
+/* A panel's frame (device units) and tick steps; its index, -1 when
+ * nothing is recorded. */
+int kip_plot_rec_panel(cairo_t *cr, kip_plot_rect frame, double xstep,
+                       double ystep);
+void kip_plot_rec_legend(cairo_t *cr, int panel, kip_plot_rect box);
+void kip_plot_rec_prim(cairo_t *cr, const kip_plot_prim *p);
+void kip_plot_rec_text(cairo_t *cr, int panel, const char *role,
+                       kip_plot_rect box, const char *text);
+
+#endif
