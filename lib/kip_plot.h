@@ -1,11 +1,29 @@
-/* kip_plot: the figures of kipup, drawn with cairo.
+/* kip_plot: the figures of kipup, drawn with cairo, their text set by
+ * Pango.
  *
  * One visual style for every plot: a small palette that survives grey-scale
  * printing (colours differ in lightness and every series has its own dash
  * pattern too), readable fonts, ticks at 1-2-5 steps, axis labels with
- * units, and legends placed where they cover the least data.  A figure is
- * drawn by a function on a cairo context, so the same code makes a PDF page
- * and a PNG. */
+ * units, and legends placed where they cover no data.  A figure is drawn by
+ * a function on a cairo context, so the same code makes a PDF page and a
+ * PNG.
+ *
+ * Text: every string kip_plot draws (titles, axis, tick and legend labels,
+ * kip_axes_text, kip_text_block) may be Pango markup: "&#952;" or the
+ * UTF-8 "θ", "ψ<sub>1</sub>", "±", "°", "kg m²"; a string that is not
+ * valid markup (a plain "a < b & c") is drawn as it is.  The text log and
+ * the layout record get the plain text, markup stripped.  The font is
+ * DejaVu Sans (Debian's fonts-dejavu-core), or fontconfig's nearest.
+ *
+ * A panel is drawn whole by kip_axes_end: kip_axes_begin fixes its ranges,
+ * kip_axes_line, _points, _band, _hline, _vline and _text keep what to
+ * draw, and kip_axes_end chooses where the legend goes (where it covers no
+ * data, growing the y range at the top to make room when no place is
+ * free), then draws the grid, the frame, the labels, the data and the
+ * legend.  So every kip_axes_begin needs its kip_axes_end (which frees
+ * what was kept), and kip_axes_px/py give the final positions only after
+ * kip_axes_end: a figure that draws on a panel with cairo itself does so
+ * after it. */
 #ifndef KIP_PLOT_H
 #define KIP_PLOT_H
 
@@ -26,25 +44,33 @@ typedef struct kip_style {
 kip_style kip_style_series(int k);
 /* A light fill for +-sd bands of series k. */
 kip_style kip_style_band(int k);
+/* A limit, stop or reference line belonging to series k (k < 0: to none,
+ * a dark grey): series k's colour darkened, thinner, in short dashes no
+ * series uses, dark enough to read on paper; give it a label so that it
+ * appears in the legend. */
+kip_style kip_style_reference(int k);
 
-enum { KIP_LEGEND_MAX = 12, KIP_AXES_SAMPLES = 4000 };
+enum { KIP_LEGEND_MAX = 12 };
+
+struct kip_axes_op; /* what a panel will draw (kip_plot.c) */
 
 typedef struct kip_axes {
   cairo_t *cr;
   double x, y, w, h;             /* plot area on the page, pt */
-  double xmin, xmax, ymin, ymax; /* data range */
+  double xmin, xmax, ymin, ymax; /* data range (final after kip_axes_end) */
+  double xstep, ystep;           /* tick steps */
   int nlegend;
-  char legend_text[KIP_LEGEND_MAX][96];
+  char legend_text[KIP_LEGEND_MAX][160];
   kip_style legend_style[KIP_LEGEND_MAX];
   int legend_is_band[KIP_LEGEND_MAX];
-  /* A sample of the drawn points, in page coordinates, for placing the
-   * legend where it hides the least. */
-  int nsamples;
-  float sx[KIP_AXES_SAMPLES], sy[KIP_AXES_SAMPLES];
   size_t drawn_points; /* finite points drawn (for tests) */
   double title_w;      /* pt taken by the title above the panel */
   int panel;           /* its index in the layout record (-1: none) */
-  int prim_kind;       /* what kip_axes_line records its segments as */
+  int nice_y;          /* the y range may be rounded after growing */
+  char xlabel[200], ylabel[200], title[240];
+  /* What kip_axes_end draws, kept by the drawing calls. */
+  struct kip_axes_op *ops;
+  int nops, capops;
 } kip_axes;
 
 /* Data ranges: start with kip_range_init, grow with kip_range_add, then
@@ -71,11 +97,46 @@ void kip_range_init(kip_range *r);
 void kip_range_add(kip_range *r, const double *v, size_t n);
 void kip_range_add_value(kip_range *r, double v);
 
-/* Frame, ticks, grid and labels of a panel at (x, y, w, h) on the page.
- * nice: extend the ranges to tick marks. */
+/* A panel at (x, y, w, h) on the page: its frame, ticks, grid and labels
+ * (drawn by kip_axes_end).  nice: pad the ranges a little (2.5 %, at
+ * least 3 pt) so no data lie on the frame, then extend each end to a tick
+ * mark when that adds at most 8 % of the span, else to the next minor
+ * tick (a fifth of a step; a quarter of a 2-step); the x tick step is
+ * widened until its labels do not touch.  !nice: the ranges as given. */
 void kip_axes_begin(kip_axes *ax, cairo_t *cr, double x, double y, double w,
                     double h, kip_range xr, kip_range yr, int nice,
                     const char *xlabel, const char *ylabel, const char *title);
+/* Sibling panels (stacked ones sharing the time axis, or side by side
+ * sharing y): one range and one tick step for the shared axis, fixed from
+ * the union of every panel's data before the first panel is begun:
+ *
+ *   kip_range t = ...;  (every panel's times)
+ *   kip_axes_shared sh = kip_axes_share(t, w, KIP_SHARE_X);
+ *   for each panel p:
+ *     kip_axes_begin_shared(&ax, cr, x, y_p, w, h_p, &sh, NULL, t, yr_p,
+ *                           xlabel_p, ylabel_p, title_p);
+ *
+ * what = KIP_SHARE_X: r is the x data and len the panels' width (pt);
+ * KIP_SHARE_Y: r is the y data and len their height.  Use two shares for
+ * both axes.  The range is padded and rounded as kip_axes_begin's nice
+ * one.  A panel whose legend needs room grows its y range at the top even
+ * when y is shared; its y tick step stays the shared one. */
+enum { KIP_SHARE_X = 1, KIP_SHARE_Y = 2 };
+typedef struct kip_axes_shared {
+  int what;
+  kip_range r;
+  double step;
+} kip_axes_shared;
+kip_axes_shared kip_axes_share(kip_range r, double len, int what);
+/* kip_axes_begin with x and/or y taken from shares (NULL: none): xs must
+ * be a KIP_SHARE_X share, ys a KIP_SHARE_Y one; the other axis is xr or yr
+ * made nice as kip_axes_begin's. */
+void kip_axes_begin_shared(kip_axes *ax, cairo_t *cr, double x, double y,
+                           double w, double h, const kip_axes_shared *xs,
+                           const kip_axes_shared *ys, kip_range xr,
+                           kip_range yr, const char *xlabel, const char *ylabel,
+                           const char *title);
+
 /* A line through (x[i], y[i]); NaN breaks it.  label may be NULL. */
 void kip_axes_line(kip_axes *ax, const double *x, const double *y, size_t n,
                    kip_style s, const char *label);
@@ -85,12 +146,19 @@ void kip_axes_points(kip_axes *ax, const double *x, const double *y, size_t n,
 /* A filled band between lo and hi. */
 void kip_axes_band(kip_axes *ax, const double *x, const double *lo,
                    const double *hi, size_t n, kip_style s, const char *label);
-/* A horizontal or vertical reference line across the panel. */
+/* A horizontal or vertical reference line across the panel (recorded as
+ * KIP_PRIM_REFERENCE); with a label it has a legend entry. */
 void kip_axes_hline(kip_axes *ax, double y, kip_style s, const char *label);
 void kip_axes_vline(kip_axes *ax, double x, kip_style s, const char *label);
 /* Text at data coordinates. */
 void kip_axes_text(kip_axes *ax, double x, double y, const char *text);
-/* The legend, in the corner that hides the fewest drawn points. */
+/* Draws the panel and its legend: in the first of the four inner corners,
+ * the middles of the four edges, and a row along the top or bottom edge,
+ * where the legend's box (with a 2 pt clearance) meets no drawn segment,
+ * point, band piece, reference line or text of the panel; if none is
+ * free, the y range grows at the top by the legend's rows (laid out across
+ * the frame) and the legend goes there, above all data (vertical
+ * reference lines then stop below it).  Frees what the panel kept. */
 void kip_axes_end(kip_axes *ax);
 
 /* Data to page coordinates. */
@@ -119,8 +187,10 @@ void kip_plot_record_boxes(cairo_surface_t *s, kip_plot_box *box);
  * for cr's surface (for what a figure draws without kip_plot). */
 void kip_plot_note_box(cairo_t *cr, double x, double y, double w, double h);
 
-/* Wrapped text in a box of width w starting at (x, y); returns the height
- * used.  size in pt. */
+/* Wrapped text (Pango markup or plain, newlines kept) in a box of width w
+ * starting at (x, y), lines 1.3 size apart, the first baseline at
+ * y + size; returns the height used (size + lines * 1.3 size).  size in
+ * pt. */
 double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
                       int bold, const char *text);
 
@@ -185,5 +255,11 @@ enum {
 typedef void (*kip_plot_fault_fn)(void *ctx, const char *fault);
 int kip_plot_layout_check(const kip_plot_layout *l, int what,
                           kip_plot_fault_fn fn, void *ctx);
+
+/* Frees the caches of Pango, cairo and fontconfig that kip_plot's text
+ * filled, so that valgrind and LeakSanitizer see no leak: call once, at
+ * the end of a program that drew text, after every surface is destroyed.
+ * Text may be drawn again after it. */
+void kip_plot_release(void);
 
 #endif

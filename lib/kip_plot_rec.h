@@ -19,4 +19,24 @@ void kip_plot_rec_prim(cairo_t *cr, const kip_plot_prim *p);
 void kip_plot_rec_text(cairo_t *cr, int panel, const char *role,
                        kip_plot_rect box, const char *text);
 
+/* ---- text (kip_plot_text.c), through Pango ---- */
+/* The plain text of markup (or the text itself when it is not markup);
+ * free with kip_plot_plain_free. */
+char *kip_plot_plain(const char *text);
+void kip_plot_plain_free(char *plain);
+/* The advance width of text at size (pt). */
+double kip_plot_text_width(cairo_t *cr, const char *text, double size,
+                           int bold);
+/* Text anchored at (x, y): its ink's left at x - axf * its width, its
+ * capitals' top at y - (1 - ayf) * their height (ayf 0: the baseline at
+ * y, 1: the capitals' top at y, 0.5: centred).  Drawn when draw; returns
+ * its ink box in user space either way. */
+kip_plot_rect kip_plot_text_at(cairo_t *cr, double x, double y, double axf,
+                               double ayf, const char *text, double size,
+                               int bold, int draw);
+/* Wrapped lines of text in width w, baselines y + size + i * 1.3 size;
+ * returns how many, the widest's width in *widest. */
+int kip_plot_text_lines(cairo_t *cr, double x, double y, double w, double size,
+                        int bold, const char *text, double *widest);
+
 #endif

@@ -993,9 +993,9 @@ int main(int argc, char **argv) {
     free(data[k].table);
   }
   free(data);
-  /* cairo's caches (fonts, patterns) would otherwise outlive us in
-   * valgrind's and LeakSanitizer's eyes. */
-  cairo_debug_reset_static_data();
+  /* Pango's, cairo's and fontconfig's caches (fonts, patterns) would
+   * otherwise outlive us in valgrind's and LeakSanitizer's eyes. */
+  kip_plot_release();
   if (st)
     kip_die(prog, st);
   if (faults)

@@ -482,7 +482,7 @@ int report_study_main(int argc, char **argv) {
                            : write_summary(&s, dir, out);
   }
   kip_ini_free(&s.ini);
-  cairo_debug_reset_static_data();
+  kip_plot_release();
   if (st)
     kip_die(sub_name, st);
   return 0;

@@ -1,0 +1,134 @@
+/* kip_plot_text: kip_plot's text, set by Pango (pangocairo) so that labels
+ * can carry symbols, sub- and superscripts as markup; measured with the
+ * font's metrics unhinted, so a PDF, a PNG and a recording surface lay a
+ * page out the same way. */
+#include "kip_plot.h"
+#include "kip_plot_rec.h"
+
+#include <fontconfig/fontconfig.h>
+#include <math.h>
+#include <pango/pangocairo.h>
+#include <string.h>
+
+#define FONT "DejaVu Sans"
+/* DejaVu Sans's cap height, of the em: the box text is anchored by
+ * vertically, so a row of labels shares its baseline whatever glyphs
+ * (descenders, a minus sign) each has. */
+#define CAP_HEIGHT 0.729
+
+/* Text that is valid Pango markup is set as markup; any other (a plain
+ * "a < b & c") as it is. */
+static void set_content(PangoLayout *l, const char *text) {
+  PangoAttrList *attrs = NULL;
+  char *plain = NULL;
+  if (pango_parse_markup(text, -1, 0, &attrs, &plain, NULL, NULL)) {
+    pango_layout_set_text(l, plain, -1);
+    pango_layout_set_attributes(l, attrs);
+    pango_attr_list_unref(attrs);
+    g_free(plain);
+  } else {
+    pango_layout_set_text(l, text, -1);
+  }
+}
+
+static PangoLayout *make_layout(cairo_t *cr, const char *text, double size,
+                                int bold) {
+  PangoLayout *l = pango_cairo_create_layout(cr);
+  cairo_font_options_t *fo = cairo_font_options_create();
+  cairo_font_options_set_hint_metrics(fo, CAIRO_HINT_METRICS_OFF);
+  cairo_font_options_set_hint_style(fo, CAIRO_HINT_STYLE_NONE);
+  pango_cairo_context_set_font_options(pango_layout_get_context(l), fo);
+  cairo_font_options_destroy(fo);
+  pango_layout_context_changed(l);
+  PangoFontDescription *fd = pango_font_description_from_string(FONT);
+  pango_font_description_set_absolute_size(fd, size * PANGO_SCALE);
+  pango_font_description_set_weight(fd, bold ? PANGO_WEIGHT_BOLD
+                                             : PANGO_WEIGHT_NORMAL);
+  pango_layout_set_font_description(l, fd);
+  pango_font_description_free(fd);
+  set_content(l, text);
+  return l;
+}
+
+char *kip_plot_plain(const char *text) {
+  char *plain = NULL;
+  if (text && pango_parse_markup(text, -1, 0, NULL, &plain, NULL, NULL))
+    return plain;
+  return g_strdup(text ? text : "");
+}
+
+void kip_plot_plain_free(char *plain) {
+  g_free(plain);
+}
+
+double kip_plot_text_width(cairo_t *cr, const char *text, double size,
+                           int bold) {
+  PangoLayout *l = make_layout(cr, text, size, bold);
+  PangoRectangle logical;
+  pango_layout_get_extents(l, NULL, &logical);
+  g_object_unref(l);
+  return (double)logical.width / PANGO_SCALE;
+}
+
+kip_plot_rect kip_plot_text_at(cairo_t *cr, double x, double y, double axf,
+                               double ayf, const char *text, double size,
+                               int bold, int draw) {
+  PangoLayout *l = make_layout(cr, text, size, bold);
+  PangoRectangle ink;
+  pango_layout_get_extents(l, &ink, NULL);
+  double baseline = (double)pango_layout_get_baseline(l) / PANGO_SCALE;
+  double ix = (double)ink.x / PANGO_SCALE, iy = (double)ink.y / PANGO_SCALE;
+  double iw = (double)ink.width / PANGO_SCALE;
+  double ih = (double)ink.height / PANGO_SCALE;
+  /* The layout's origin: ink's left at x - axf * width, the cap box's top
+   * at y - (1 - ayf) * cap height. */
+  double ox = x - axf * iw - ix;
+  double oy = y + ayf * CAP_HEIGHT * size - baseline;
+  if (draw) {
+    cairo_move_to(cr, ox, oy);
+    pango_cairo_show_layout(cr, l);
+    cairo_new_path(cr);
+  }
+  g_object_unref(l);
+  return (kip_plot_rect){ox + ix, oy + iy, ox + ix + iw, oy + iy + ih};
+}
+
+/* The block's lines, each set at its own baseline lh apart (the height a
+ * caller lays a page out by), the widest line's width in *widest. */
+static int block_lines(cairo_t *cr, PangoLayout *l, double x, double y0,
+                       double lh, double *widest) {
+  int n = pango_layout_get_line_count(l);
+  *widest = 0;
+  /* A trailing newline adds no empty line. */
+  if (n > 1 && pango_layout_get_line_readonly(l, n - 1)->length == 0)
+    n--;
+  for (int i = 0; i < n; i++) {
+    PangoLayoutLine *line = pango_layout_get_line_readonly(l, i);
+    PangoRectangle logical;
+    pango_layout_line_get_extents(line, NULL, &logical);
+    *widest = fmax(*widest, (double)logical.width / PANGO_SCALE);
+    cairo_move_to(cr, x, y0 + i * lh);
+    pango_cairo_show_layout_line(cr, line);
+    cairo_new_path(cr);
+  }
+  return n;
+}
+
+int kip_plot_text_lines(cairo_t *cr, double x, double y, double w, double size,
+                        int bold, const char *text, double *widest) {
+  *widest = 0;
+  if (!*text)
+    return 0;
+  PangoLayout *l = make_layout(cr, text, size, bold);
+  pango_layout_set_width(l, (int)(w * PANGO_SCALE));
+  pango_layout_set_wrap(l, PANGO_WRAP_WORD_CHAR);
+  int n = block_lines(cr, l, x, y + size, 1.3 * size, widest);
+  g_object_unref(l);
+  return n;
+}
+
+void kip_plot_release(void) {
+  pango_cairo_font_map_set_default(NULL);
+  cairo_debug_reset_static_data();
+  FcFini();
+}
