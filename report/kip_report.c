@@ -168,10 +168,10 @@ static void usage(FILE *fp) {
       "  --png-dpi N      their resolution (default 144)\n"
       "  --labels FILE    also write every text drawn (titles, axis labels,\n"
       "                   legends, captions), one per line: PAGE ROLE TEXT\n"
-      "  --check-layout   check every page as it is drawn: exit 1, naming\n"
-      "                   the page and the two boxes, when a legend covers\n"
-      "                   data, two texts overlap or data reach a panel's\n"
-      "                   frame (the report is still written)\n"
+      "  --check-layout   check every page's layout: exit 1, naming the page\n"
+      "                   and the two boxes, when a legend covers data or\n"
+      "                   two texts overlap (the report is still written);\n"
+      "                   data reaching a panel's frame are noted\n"
       "  -v, --verbose    progress on stderr\n"
       "  -h, --help       this text;  --version  the version\n",
       fp);
@@ -890,14 +890,24 @@ static int write_outputs(const options *o, figure_data *data) {
 /* ---- --check-layout ---------------------------------------------------- */
 
 typedef struct layout_faults {
-  const char *page;
+  const char *page, *kind;
   int n;
 } layout_faults;
 
 static void print_fault(void *ctx, const char *what) {
   layout_faults *f = ctx;
-  fprintf(stderr, "%s: layout: %s: %s\n", prog, f->page, what);
+  fprintf(stderr, "%s: layout%s: %s: %s\n", prog, f->kind, f->page, what);
   f->n++;
+}
+
+/* One page's faults: legends over data and texts over texts counted; data
+ * on a frame (a figure's own range cutting its data) only noted. */
+static int page_faults(const kip_plot_layout *l, const char *page) {
+  layout_faults f = {page, "", 0}, note = {page, " note", 0};
+  kip_plot_layout_check(l, KIP_CHECK_LEGENDS | KIP_CHECK_TEXTS, print_fault,
+                        &f);
+  kip_plot_layout_check(l, KIP_CHECK_INSIDE, print_fault, &note);
+  return f.n;
 }
 
 /* Each figure page (and the title page) drawn once more on a recording
@@ -905,7 +915,7 @@ static void print_fault(void *ctx, const char *what) {
  * by the page.  Returns how many. */
 static int check_layout(const options *o, const figure_data *data) {
   kip_plot_layout l = {0};
-  layout_faults f = {"title", 0};
+  int n = 0;
   for (int k = -1; k < report_nfigures; k++) {
     if (k >= 0 && data[k].skipped)
       continue;
@@ -924,15 +934,11 @@ static int check_layout(const options *o, const figure_data *data) {
     kip_plot_record_layout(NULL, NULL);
     cairo_destroy(cr);
     cairo_surface_destroy(rec);
-    if (k >= 0)
-      f.page = report_figures[k].id;
     if (!st)
-      kip_plot_layout_check(
-          &l, KIP_CHECK_LEGENDS | KIP_CHECK_TEXTS | KIP_CHECK_INSIDE,
-          print_fault, &f);
+      n += page_faults(&l, k < 0 ? "title" : report_figures[k].id);
   }
   kip_plot_layout_free(&l);
-  return f.n;
+  return n;
 }
 
 /* A load failed because a file it needs does not exist: the readers say

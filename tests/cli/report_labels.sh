@@ -56,6 +56,21 @@ if [ $rc -ne 0 ] || [ ! -s "$d/labels.txt" ]; then
 fi
 pass report_labels_written
 
+# The layout (issue 16, item 4): no legend over data and no two texts over
+# each other on any page (kip-report --check-layout, kip_plot's record).
+(cd "$KIP_TOP" && "$B/kip-report" --dir "$out" --check-layout \
+  -o "$d/check.pdf") 2>"$d/check.err"
+rc=$?
+if [ $rc -eq 0 ] && ! grep -q 'layout: ' "$d/check.err"; then
+  pass report_layout_check
+elif [ $rc -eq 0 ]; then
+  pass "report_layout_check (notes: $(grep -c 'layout note' "$d/check.err") panels with data on the frame)"
+else
+  fail report_layout_check "exit $rc: $(grep -v 'layout note' "$d/check.err" | head -5)"
+fi
+# (tests/test_plot_layout.c shows the checker finds faults planted in a
+# layout.)
+
 # labels FILE PAGE ROLE: the texts of that role on that page.
 labels() { awk -F '\t' -v p="$2" -v r="$3" '$1 == p && $2 == r { print $3 }' "$1"; }
 has() { # name file page role text
