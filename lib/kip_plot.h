@@ -152,13 +152,14 @@ void kip_axes_hline(kip_axes *ax, double y, kip_style s, const char *label);
 void kip_axes_vline(kip_axes *ax, double x, kip_style s, const char *label);
 /* Text at data coordinates. */
 void kip_axes_text(kip_axes *ax, double x, double y, const char *text);
-/* Draws the panel and its legend: in the first of the four inner corners,
- * the middles of the four edges, and a row along the top or bottom edge,
- * where the legend's box (with a 2 pt clearance) meets no drawn segment,
- * point, band piece, reference line or text of the panel; if none is
- * free, the y range grows at the top by the legend's rows (laid out across
- * the frame) and the legend goes there, above all data (vertical
- * reference lines then stop below it).  Frees what the panel kept. */
+/* Draws the panel and its legend: at the first of the four inner corners
+ * and the middles of the four edges where the legend's box (with a 2 pt
+ * clearance) meets no segment, point, band piece, reference line or text
+ * of the panel, its entries in one column, else in as many columns as
+ * fit the frame's width; if no place is free, the y range grows at the
+ * top by the legend's rows and the legend goes there, above all data
+ * (vertical reference lines then stop below it).  Frees what the panel
+ * kept. */
 void kip_axes_end(kip_axes *ax);
 
 /* Data to page coordinates. */
