@@ -571,6 +571,13 @@ const figure report_figures[] = {
      load_fig_sticks, draw_fig_sticks},
     {"convergence", "Convergence of the minimum-time methods",
      load_fig_convergence, draw_fig_convergence},
+    {"torques", "Joint torques of the take and the optimum, with their limits",
+     load_fig_body_torques, draw_fig_body_torques},
+    {"power", "Joint power and mechanical energy", load_fig_body_power,
+     draw_fig_body_power},
+    {"com", "The centre of mass's path", load_fig_body_com, draw_fig_body_com},
+    {"chrono", "Chronophotograph of the take and the optimum",
+     load_fig_body_chrono, draw_fig_body_chrono},
     {"errors", "Table of errors per stage", load_errors_table,
      draw_errors_table},
 };

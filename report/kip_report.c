@@ -136,10 +136,11 @@ static void usage(FILE *fp) {
       "directory OUT (default out/), as `make demo` writes them:\n"
       "  the film: kipup.take.json  kipup.angles.sto  kipup.overlay.png\n"
       "    kipup.smoothed.sto  kipup.film.validate.sto  rods.calib.ini\n"
+      "    kipup.film.torques.sto\n"
       "  swing.validate.sto  kipup.validate.sto  kipup.restarts.validate.sto\n"
       "  quasi.example.2.25.sto  quasi.example.2.05.sto\n"
       "  quasi.example.2.005.sto  sd2.example.sto (+ .history.sto)\n"
-      "  mintime.M.sto (+ .history.sto) for M = sd2, sd3\n"
+      "  mintime.M.sto (+ .history.sto) for M = sd2, sd3, direct, stops200\n"
       "  mintime.sd2.initial.sto  mintime.sd2.feasible.sto\n"
       "and the data files data/kipup.sto, data/limits.ini, data/subject.ini.\n"
       "A missing or malformed input is named with the figure that needed\n"
@@ -152,7 +153,7 @@ static void usage(FILE *fp) {
       "                   exist (a take reduced without the optimizer's\n"
       "                   runs), naming each on a notes page\n"
       "  --take FILE, --angles FILE, --overlay-png FILE, --smoothed FILE,\n"
-      "  --film-validate FILE, --rods-calib FILE\n"
+      "  --film-validate FILE, --rods-calib FILE, --torques FILE\n"
       "                   the film's files, when not OUT/kipup.take.json,\n"
       "                   OUT/kipup.angles.sto, ... (make reduce's names)\n"
       "  --truth FILE     the take's true angles (default: beside the take's\n"
@@ -198,6 +199,7 @@ void report_set_inputs(report_inputs *in, const char *dir) {
   PATH(film_validate, "%s/kipup.film.validate.sto", dir);
   PATH(rods_calib, "%s/rods.calib.ini", dir);
   PATH(stop_study, "%s/stop-study.tsv", dir);
+  PATH(film_torques, "%s/kipup.film.torques.sto", dir);
 #undef PATH
   static const char *tf[3] = {"2.25", "2.05", "2.005"};
   for (int k = 0; k < 3; k++)
@@ -221,7 +223,8 @@ enum {
   OPT_OVERLAY_PNG,
   OPT_SMOOTHED,
   OPT_FILM_VALIDATE,
-  OPT_RODS_CALIB
+  OPT_RODS_CALIB,
+  OPT_TORQUES
 };
 static const kip_cli_opt cli_options[] = {
     {"--dir", 0, 1, OPT_DIR},
@@ -240,6 +243,7 @@ static const kip_cli_opt cli_options[] = {
     {"--smoothed", 0, 1, OPT_SMOOTHED},
     {"--film-validate", 0, 1, OPT_FILM_VALIDATE},
     {"--rods-calib", 0, 1, OPT_RODS_CALIB},
+    {"--torques", 0, 1, OPT_TORQUES},
     {NULL, 0, 0, 0}};
 
 /* The film's files, given one by one (make reduce's names), else the
@@ -251,6 +255,7 @@ enum {
   FILM_SMOOTHED,
   FILM_VALIDATE,
   FILM_RODS,
+  FILM_TORQUES,
   NFILM
 };
 
@@ -288,6 +293,7 @@ static int parse_one(const kip_cli *c, int id, options *o, input_paths *p) {
   case OPT_SMOOTHED: p->film[FILM_SMOOTHED] = v; return KIP_OK;
   case OPT_FILM_VALIDATE: p->film[FILM_VALIDATE] = v; return KIP_OK;
   case OPT_RODS_CALIB: p->film[FILM_RODS] = v; return KIP_OK;
+  case OPT_TORQUES: p->film[FILM_TORQUES] = v; return KIP_OK;
   case KIP_CLI_OPERAND: return kip_cli_extra_operand(c, v);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
@@ -314,13 +320,15 @@ static int parse_args(int argc, char **argv, options *o) {
   const char *dir = p.dir, *motion = p.motion, *limits = p.limits,
              *subject = p.subject, *truth = p.truth;
   report_set_inputs(&o->in, dir);
-  char *film[NFILM] = {o->in.take,     o->in.angles,        o->in.overlay_png,
-                       o->in.smoothed, o->in.film_validate, o->in.rods_calib};
+  char *film[NFILM] = {
+      o->in.take,          o->in.angles,     o->in.overlay_png, o->in.smoothed,
+      o->in.film_validate, o->in.rods_calib, o->in.film_torques};
   for (int k = 0; k < NFILM; k++)
     if (p.film[k])
       snprintf(film[k], sizeof o->in.take, "%s", p.film[k]);
   snprintf(o->in.kipup_motion, sizeof o->in.kipup_motion, "%s", motion);
   snprintf(o->in.limits, sizeof o->in.limits, "%s", limits);
+  snprintf(o->in.table1, sizeof o->in.table1, "%s", kip_cli_data("table1.ini"));
   snprintf(o->in.subject, sizeof o->in.subject, "%s", subject);
   snprintf(o->in.truth, sizeof o->in.truth, "%s", truth);
   static char def_out[600];

@@ -45,6 +45,8 @@ typedef struct report_inputs {
   char rods_calib[512];    /* kip-digitize calibrate */
   char truth[512];         /* "": beside the take's video, if any */
   char stop_study[512];    /* scripts/stop-study.sh's table */
+  char film_torques[512];  /* kip-validate torques on the smoothed film */
+  char table1[512];        /* the boundary values (data/table1.ini) */
   report_provenance prov;
   /* --take-only: a figure whose input file does not exist is left out
    * (and named on the notes page) instead of stopping the report. */
@@ -149,6 +151,23 @@ int draw_fig05(cairo_t *cr, const figure_data *d, double x, double y, double w,
 int load_fig_overlay(const report_inputs *in, figure_data *d);
 int draw_fig_overlay(cairo_t *cr, const figure_data *d, double x, double y,
                      double w, double h);
+
+/* What a biomechanist looks for (figures_body.c): the joint torques with
+ * their limits, the joints' power and the mechanical energy, the centre
+ * of mass's path, a chronophotograph, the three-link model with its
+ * angles, Table 1 beside each method's final state. */
+int load_fig_body_torques(const report_inputs *in, figure_data *d);
+int draw_fig_body_torques(cairo_t *cr, const figure_data *d, double x, double y,
+                          double w, double h);
+int load_fig_body_power(const report_inputs *in, figure_data *d);
+int draw_fig_body_power(cairo_t *cr, const figure_data *d, double x, double y,
+                        double w, double h);
+int load_fig_body_com(const report_inputs *in, figure_data *d);
+int draw_fig_body_com(cairo_t *cr, const figure_data *d, double x, double y,
+                      double w, double h);
+int load_fig_body_chrono(const report_inputs *in, figure_data *d);
+int draw_fig_body_chrono(cairo_t *cr, const figure_data *d, double x, double y,
+                         double w, double h);
 
 /* Provenance (provenance.c).  Find the take's truth file (in->truth, or
  * beside its video) and from it whether the take is synthetic. */
