@@ -392,7 +392,10 @@ FILM_INPUTS := $(OUT)/kipup.take.json $(OUT)/kipup.angles.sto \
                data/kipup.take.truth.sto
 
 # Ch. 2.5 and 3: the report.
+# The biomechanics pages (report/figures_body.c) add the take's torques
+# and Table 1.
 $(OUT)/report.pdf: $(DEMO_INPUTS) $(FILM_INPUTS) data/kipup.sto \
+                   $(OUT)/kipup.film.torques.sto data/table1.ini \
                    data/limits.ini data/subject.ini $(BIN)/kip-report
 	@echo "kip-report    $@ (PNGs in $(OUT)/figures)"
 	@$(BIN)/kip-report --dir $(OUT) --png-dir $(OUT)/figures -o $@
@@ -415,7 +418,8 @@ $(1)/report.pdf: $(addprefix $(1)/,take.json angles.sto overlay.png \
 	    --overlay-png $(1)/overlay.png \
 	    --smoothed $(1)/smoothed.sto \
 	    --film-validate $(1)/validate.sto \
-	    --rods-calib $(1)/rods.calib.ini --subject $(2) -o $$@
+	    --rods-calib $(1)/rods.calib.ini --torques $(1)/torques.sto \
+	    --subject $(2) -o $$@
 endef
 
 # ---- your own take: make reduce TAKE=... ------------------------------------
