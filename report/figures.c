@@ -578,6 +578,8 @@ const figure report_figures[] = {
     {"com", "The centre of mass's path", load_fig_body_com, draw_fig_body_com},
     {"chrono", "Chronophotograph of the take and the optimum",
      load_fig_body_chrono, draw_fig_body_chrono},
+    {"table1", "Table 1 beside the final state each method reached",
+     load_fig_body_table1, draw_fig_body_table1},
     {"errors", "Table of errors per stage", load_errors_table,
      draw_errors_table},
 };

@@ -404,6 +404,9 @@ int load_fig_body_torques(const report_inputs *in, figure_data *d) {
   int st = load_body(in, d, "the joint-torque page", &b, &alone);
   if (st)
     return st;
+  if (alone)
+    snprintf(d->title, sizeof d->title,
+             "Joint torques of the take, with their limits");
   const kip_sto *take = &d->sto[0];
   char opt[600] = "";
   for (int k = 1; k < d->nsto; k++) {
@@ -573,6 +576,9 @@ int load_fig_body_power(const report_inputs *in, figure_data *d) {
   int st = load_body(in, d, "the joint-power page", &b, &alone);
   if (st)
     return st;
+  if (alone)
+    snprintf(d->title, sizeof d->title,
+             "Joint power and mechanical energy of the take");
   char bal[3][400];
   for (int k = 0; k < 3; k++)
     bal[k][0] = '\0';
@@ -809,6 +815,8 @@ int load_fig_body_chrono(const report_inputs *in, figure_data *d) {
     st = body_optimum(path, "stops200", &b, d, fig);
   if (st)
     return st;
+  if (alone)
+    snprintf(d->title, sizeof d->title, "Chronophotograph of the take");
   char past[3][160];
   for (int k = 0; k < 3; k++)
     past[k][0] = '\0';
@@ -976,5 +984,146 @@ int draw_fig_body_chrono(cairo_t *cr, const figure_data *d, double x, double y,
   }
   chrono_key(cr, x, y + head + ph + 10);
   kip_plot_note_box(cr, x, y + head + ph + 10, w, 14);
+  return KIP_OK;
+}
+
+/* ---- Table 1 beside the final state each method reached --------------- */
+
+/* The methods' columns of the table, in the order they are shown. */
+static const char *const table1_methods[] = {"direct", "stops200", "sd2",
+                                             "sd3"};
+enum { NTABLE1 = 4 };
+
+/* data/table1.ini's final state as a one-row series named "table1". */
+static int read_table1(const report_inputs *in, figure_data *d) {
+  kip_ini ini;
+  int st = kip_ini_read(in->table1, &ini);
+  if (st)
+    return kip_error(st, "the Table 1 page needs %s: %s", in->table1,
+                     kip_error_message());
+  static const char *const cols[] = {"time",      "phi", "phi_dot", "theta",
+                                     "theta_dot", "psi", "psi_dot"};
+  double row[7] = {0};
+  for (int k = 0; !st && k < KIP_NX; k++) {
+    char key[32];
+    snprintf(key, sizeof key, "final.%s", state_cols[k]);
+    st = kip_ini_double(&ini, key, &row[k + 1]);
+  }
+  kip_ini_free(&ini);
+  if (st)
+    return kip_error(st, "the Table 1 page: %s", kip_error_message());
+  kip_sto *s = &d->sto[d->nsto];
+  if (kip_sto_init(s, "table1", 7, cols) || kip_sto_append_row(s, row)) {
+    kip_sto_free(s);
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  }
+  d->nsto++;
+  report_add_input(d, NULL, in->table1,
+                   " (Table 1 of the thesis: the boundary values)");
+  return KIP_OK;
+}
+
+/* The largest |x(t_f) - x_f| of series s's last row against Table 1. */
+static double table1_gap(const kip_sto *s, const kip_sto *t1) {
+  double gap = 0;
+  for (int k = 0; k < KIP_NX; k++) {
+    int j = kip_sto_col(s, state_cols[k]);
+    double v =
+        j >= 0 && s->nrows ? kip_sto_at(s, s->nrows - 1, (size_t)j) : NAN;
+    gap = fmax(gap, fabs(v - kip_sto_at(t1, 0, (size_t)k + 1)));
+  }
+  return gap;
+}
+
+int load_fig_body_table1(const report_inputs *in, figure_data *d) {
+  int st = read_table1(in, d);
+  for (int k = 0; !st && k < NTABLE1; k++) {
+    const char *path = mintime_path(in, table1_methods[k]);
+    st = report_load_sto(d, path, "the Table 1 page");
+    if (!st)
+      st = need_columns(&d->sto[d->nsto - 1], path, "the Table 1 page",
+                        state_cols, KIP_NX);
+    if (!st)
+      report_add_input(d, &d->sto[d->nsto - 1], path, NULL);
+  }
+  if (st)
+    return st;
+  char gaps[400] = "";
+  for (int k = 0; k < NTABLE1; k++) {
+    size_t n = strlen(gaps);
+    snprintf(gaps + n, sizeof gaps - n, "%s%s %.2g", k ? ", " : "",
+             table1_methods[k], table1_gap(&d->sto[k + 1], &d->sto[0]));
+  }
+  snprintf(d->caption, sizeof d->caption,
+           "Table 1 of the thesis, the boundary values of the minimum-time "
+           "kip-up (rad, rad/s), beside the final state each method reached: "
+           "the last row of its solution, at its t_f. The direct method fixes "
+           "x(t_f) = x_f as a variable of its problem, so its own last row "
+           "meets Table 1 exactly and its replay error (the controls "
+           "integrated again, independently) is what tells how well it "
+           "does; steepest descent reaches the final state only to its "
+           "tolerance. Largest |x(t_f) - x_f| of the last rows: %s.",
+           gaps);
+  return KIP_OK;
+}
+
+/* A number to 4 significant figures, or "-" where there is none. */
+static void cell_number(char *buf, size_t cap, double v) {
+  if (isfinite(v))
+    snprintf(buf, cap, "%.4g", v);
+  else
+    snprintf(buf, cap, "-");
+}
+
+static void table_cell(cairo_t *cr, double x, double y, double w, int bold,
+                       const char *text) {
+  kip_text_block(cr, x, y, w, 9, bold, text);
+}
+
+int draw_fig_body_table1(cairo_t *cr, const figure_data *d, double x, double y,
+                         double w, double h) {
+  x -= 44;
+  w += 44;
+  static const char *const rows[] = {
+      "phi (rad)",      "phi' (rad/s)", "theta (rad)", "theta' (rad/s)",
+      "psi (rad)",      "psi' (rad/s)", "t_f (s)",     "largest |x - x_f|",
+      "own terminal error", "replay terminal error"};
+  const int nrows = sizeof rows / sizeof rows[0], ncols = 1 + NTABLE1;
+  double c0 = 110, cw = (w - c0) / ncols, rh = 17;
+  table_cell(cr, x, y, c0, 1, "final state");
+  table_cell(cr, x + c0, y, cw, 1, "Table 1");
+  for (int k = 0; k < NTABLE1; k++)
+    table_cell(cr, x + c0 + (k + 1) * cw, y, cw, 1, table1_methods[k]);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 0.6);
+  cairo_new_path(cr);
+  cairo_move_to(cr, x, y + rh - 2);
+  cairo_line_to(cr, x + w, y + rh - 2);
+  cairo_stroke(cr);
+  const kip_sto *t1 = &d->sto[0];
+  for (int r = 0; r < nrows; r++) {
+    double yy = y + (r + 1) * rh + 2;
+    table_cell(cr, x, yy, c0, 0, rows[r]);
+    for (int c = 0; c < ncols; c++) {
+      const kip_sto *s = &d->sto[c];
+      double v = NAN;
+      if (r < KIP_NX) {
+        int j = kip_sto_col(s, state_cols[r]);
+        v = j >= 0 && s->nrows ? kip_sto_at(s, s->nrows - 1, (size_t)j) : NAN;
+      } else if (c > 0 && r == KIP_NX) {
+        v = atof(report_meta(s, "tf"));
+      } else if (c > 0 && r == KIP_NX + 1) {
+        v = table1_gap(s, t1);
+      } else if (c > 0) {
+        const char *m = kip_sto_meta(
+            s, r == KIP_NX + 2 ? "terminal_error" : "replay_terminal_error");
+        v = m ? atof(m) : NAN;
+      }
+      char buf[32];
+      cell_number(buf, sizeof buf, v);
+      table_cell(cr, x + c0 + c * cw, yy, cw, 0, buf);
+    }
+  }
+  kip_plot_note_box(cr, x, y, w, (nrows + 1) * rh + 4);
   return KIP_OK;
 }
