@@ -571,6 +571,8 @@ const figure report_figures[] = {
      load_fig_sticks, draw_fig_sticks},
     {"convergence", "Convergence of the minimum-time methods",
      load_fig_convergence, draw_fig_convergence},
+    {"model", "The three-link model and its angles", load_fig_body_model,
+     draw_fig_body_model},
     {"torques", "Joint torques of the take and the optimum, with their limits",
      load_fig_body_torques, draw_fig_body_torques},
     {"power", "Joint power and mechanical energy", load_fig_body_power,

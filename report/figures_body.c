@@ -1084,12 +1084,18 @@ int draw_fig_body_table1(cairo_t *cr, const figure_data *d, double x, double y,
                          double w, double h) {
   x -= 44;
   w += 44;
-  static const char *const rows[] = {
-      "phi (rad)",      "phi' (rad/s)", "theta (rad)", "theta' (rad/s)",
-      "psi (rad)",      "psi' (rad/s)", "t_f (s)",     "largest |x - x_f|",
-      "own terminal error", "replay terminal error"};
+  static const char *const rows[] = {"phi (rad)",
+                                     "phi' (rad/s)",
+                                     "theta (rad)",
+                                     "theta' (rad/s)",
+                                     "psi (rad)",
+                                     "psi' (rad/s)",
+                                     "t_f (s)",
+                                     "largest |x - x_f|",
+                                     "own terminal error",
+                                     "replay terminal error"};
   const int nrows = sizeof rows / sizeof rows[0], ncols = 1 + NTABLE1;
-  double c0 = 110, cw = (w - c0) / ncols, rh = 17;
+  double c0 = 130, cw = (w - c0) / ncols, rh = 17;
   table_cell(cr, x, y, c0, 1, "final state");
   table_cell(cr, x + c0, y, cw, 1, "Table 1");
   for (int k = 0; k < NTABLE1; k++)
@@ -1125,5 +1131,189 @@ int draw_fig_body_table1(cairo_t *cr, const figure_data *d, double x, double y,
     }
   }
   kip_plot_note_box(cr, x, y, w, (nrows + 1) * rh + 4);
+  return KIP_OK;
+}
+
+/* ---- the three-link model, drawn with its angles ------------------------ */
+
+/* The pose drawn: every angle positive, so each arc shows its positive
+ * sense (rad). */
+static const double model_pose[KIP_NX] = {0.5, 0, 0.9, 0, 0.7, 0};
+
+int load_fig_body_model(const report_inputs *in, figure_data *d) {
+  body_model b;
+  int st = body_model_load(in, "the model diagram", &b, d);
+  if (st)
+    return st;
+  kip_sto *s = new_series(d, "pose");
+  double u[2] = {0, 0}, row[BC_NCOLS];
+  body_row(&b, 0, model_pose, u, u, 0, row);
+  if (!s || kip_sto_append_row(s, row))
+    return kip_error(KIP_ESYSTEM, "the model diagram: out of memory");
+  snprintf(d->caption, sizeof d->caption,
+           "The three-link model (docs/model.md section 3), drawn by the "
+           "model's own kinematics (kip_body) in a pose with every angle "
+           "positive: phi = %.3g, theta = %.3g, psi = %.3g rad. Link 1, both "
+           "arms, from the bar O to the shoulder A (l1 = %.4g m); link 2, "
+           "head, neck and torso, from A to the hip B (l2 = %.4g m); link 3, "
+           "both legs, drawn to twice the distance of their centre of mass "
+           "from B (r3 = %.4g m). phi is link 1's angle from the downward "
+           "vertical, theta link 2's from the line of link 1, psi link 3's "
+           "from the line of link 2 (dashed), each counterclockwise positive "
+           "with y up and the performer facing +x; hanging straight down is "
+           "(0, 0, 0). The shoulder torque u1 and the hip torque u2 are "
+           "positive where they increase theta and psi. The cross in a circle "
+           "is the whole body's centre of mass.",
+           model_pose[KIP_PHI], model_pose[KIP_THETA], model_pose[KIP_PSI],
+           b.L.l1, b.L.l2, b.L.r3);
+  return KIP_OK;
+}
+
+/* A link's direction as an angle from the downward vertical, from its two
+ * points (direction (sin a, -cos a) with y up). */
+static double link_angle(double x0, double y0, double x1, double y1) {
+  return atan2(x1 - x0, -(y1 - y0));
+}
+
+/* An arc about the joint (jx, jy) from the absolute angle a0 by sweep,
+ * radius r (m), with an arrowhead at its end: the positive sense. */
+static void angle_arc(cairo_t *cr, const chrono_view *v, double jx, double jy,
+                      double a0, double sweep, double r, const char *name) {
+  cairo_set_source_rgb(cr, 0.75, 0.1, 0.1);
+  cairo_set_line_width(cr, 1.1);
+  cairo_set_dash(cr, NULL, 0, 0);
+  cairo_new_path(cr);
+  for (int k = 0; k <= 40; k++) {
+    double a = a0 + sweep * k / 40, px, py;
+    to_page(v, jx + r * sin(a), jy - r * cos(a), &px, &py);
+    if (k)
+      cairo_line_to(cr, px, py);
+    else
+      cairo_move_to(cr, px, py);
+  }
+  cairo_stroke(cr);
+  double a1 = a0 + sweep, ex, ey;
+  to_page(v, jx + r * sin(a1), jy - r * cos(a1), &ex, &ey);
+  /* the tangent of increasing a, (cos a, sin a) with y up */
+  double tx = cos(a1), ty = -sin(a1), nx = -ty, ny = tx;
+  cairo_new_path(cr);
+  cairo_move_to(cr, ex + 6 * tx, ey + 6 * ty);
+  cairo_line_to(cr, ex - 2 * tx + 3 * nx, ey - 2 * ty + 3 * ny);
+  cairo_line_to(cr, ex - 2 * tx - 3 * nx, ey - 2 * ty - 3 * ny);
+  cairo_close_path(cr);
+  cairo_fill(cr);
+  double am = a0 + 0.5 * sweep, lx, ly;
+  to_page(v, jx + (r + 0.09) * sin(am), jy - (r + 0.09) * cos(am), &lx, &ly);
+  kip_text_block(cr, lx - 12, ly - 6, 40, 10, 1, name);
+}
+
+/* A dashed reference line from (x, y) along absolute angle a, len m. */
+static void reference_line(cairo_t *cr, const chrono_view *v, double x,
+                           double y, double a, double len) {
+  double p0x, p0y, p1x, p1y;
+  static const double dash[2] = {3, 2};
+  to_page(v, x, y, &p0x, &p0y);
+  to_page(v, x + len * sin(a), y - len * cos(a), &p1x, &p1y);
+  cairo_set_source_rgb(cr, 0.4, 0.4, 0.4);
+  cairo_set_line_width(cr, 0.8);
+  cairo_set_dash(cr, dash, 2, 0);
+  cairo_new_path(cr);
+  cairo_move_to(cr, p0x, p0y);
+  cairo_line_to(cr, p1x, p1y);
+  cairo_stroke(cr);
+  cairo_set_dash(cr, NULL, 0, 0);
+}
+
+static void point_label(cairo_t *cr, const chrono_view *v, double x, double y,
+                        double dx, double dy, const char *text) {
+  double px, py;
+  to_page(v, x, y, &px, &py);
+  kip_text_block(cr, px + dx, py + dy, 150, 8.5, 0, text);
+}
+
+/* The axes' key: x the way the performer faces, y up. */
+static void model_axes_key(cairo_t *cr, double x, double y) {
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_new_path(cr);
+  cairo_move_to(cr, x, y + 40);
+  cairo_line_to(cr, x + 40, y + 40);
+  cairo_move_to(cr, x, y + 40);
+  cairo_line_to(cr, x, y);
+  cairo_stroke(cr);
+  kip_text_block(cr, x + 44, y + 34, 120, 8.5, 0, "x: the performer faces");
+  kip_text_block(cr, x + 4, y - 4, 60, 8.5, 0, "y up");
+}
+
+int draw_fig_body_model(cairo_t *cr, const figure_data *d, double x, double y,
+                        double w, double h) {
+  const kip_sto *s = &d->sto[0];
+  double P[4][2] = {
+      {0, 0},
+      {kip_sto_at(s, 0, BC_SHOULDER_X), kip_sto_at(s, 0, BC_SHOULDER_Y)},
+      {kip_sto_at(s, 0, BC_HIP_X), kip_sto_at(s, 0, BC_HIP_Y)},
+      {kip_sto_at(s, 0, BC_FEET_X), kip_sto_at(s, 0, BC_FEET_Y)}};
+  double ang[3] = {kip_sto_at(s, 0, BC_PHI), kip_sto_at(s, 0, BC_THETA),
+                   kip_sto_at(s, 0, BC_PSI)};
+  /* Each arc starts on its reference line and sweeps the model's angle;
+   * it must end on the link kip_body placed, or the diagram would show a
+   * convention the model does not use. */
+  double ref[3] = {0, link_angle(P[0][0], P[0][1], P[1][0], P[1][1]),
+                   link_angle(P[1][0], P[1][1], P[2][0], P[2][1])};
+  for (int k = 0; k < 3; k++) {
+    double to = link_angle(P[k][0], P[k][1], P[k + 1][0], P[k + 1][1]);
+    double miss = remainder(ref[k] + ang[k] - to, 2 * M_PI);
+    if (fabs(miss) > 1e-9)
+      return kip_error(KIP_EINPUT,
+                       "the model diagram: the arc of angle %d ends %g rad "
+                       "off its link",
+                       k + 1, miss);
+  }
+  kip_range xr, yr;
+  kip_range_init(&xr);
+  kip_range_init(&yr);
+  for (int k = 0; k < 4; k++)
+    kip_range_add_value(&xr, P[k][0]), kip_range_add_value(&yr, P[k][1]);
+  xr.lo -= 0.5, xr.hi += 0.6, yr.lo -= 0.7, yr.hi += 0.4;
+  double scale = fmin(w / (xr.hi - xr.lo), h / (yr.hi - yr.lo));
+  chrono_view v = {x + w / 2 - scale * 0.5 * (xr.lo + xr.hi),
+                   y + h / 2 + scale * 0.5 * (yr.lo + yr.hi), scale};
+  reference_line(cr, &v, 0, 0, 0, 0.55);
+  reference_line(cr, &v, P[1][0], P[1][1], ref[1], 0.4);
+  reference_line(cr, &v, P[2][0], P[2][1], ref[2], 0.4);
+  const double *rgb[3] = {chrono_arm, chrono_torso, chrono_legs};
+  cairo_set_line_width(cr, 3);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  for (int k = 0; k < 3; k++)
+    segment(cr, &v, P[k][0], P[k][1], P[k + 1][0], P[k + 1][1], rgb[k], 1);
+  double r[3] = {0.3, 0.25, 0.25};
+  const char *names[3] = {"phi", "theta", "psi"};
+  for (int k = 0; k < 3; k++)
+    angle_arc(cr, &v, P[k][0], P[k][1], ref[k], ang[k], r[k], names[k]);
+  double px, py;
+  to_page(&v, 0, 0, &px, &py);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_new_path(cr);
+  cairo_arc(cr, px, py, 4, 0, 2 * M_PI);
+  cairo_fill(cr);
+  to_page(&v, kip_sto_at(s, 0, BC_COM_X), kip_sto_at(s, 0, BC_COM_Y), &px, &py);
+  cairo_set_line_width(cr, 0.9);
+  cairo_new_path(cr);
+  cairo_arc(cr, px, py, 4, 0, 2 * M_PI);
+  cairo_move_to(cr, px - 4, py);
+  cairo_line_to(cr, px + 4, py);
+  cairo_move_to(cr, px, py - 4);
+  cairo_line_to(cr, px, py + 4);
+  cairo_stroke(cr);
+  point_label(cr, &v, 0, 0, -40, -14, "bar O");
+  point_label(cr, &v, P[1][0], P[1][1], -62, 4, "shoulder A");
+  point_label(cr, &v, P[2][0], P[2][1], -4, -16, "hip B");
+  point_label(cr, &v, 0.5 * P[1][0], 0.5 * P[1][1], 8, -8, "link 1: arms");
+  point_label(cr, &v, 0.5 * (P[1][0] + P[2][0]), 0.5 * (P[1][1] + P[2][1]), -4,
+              9, "link 2: torso and head");
+  point_label(cr, &v, 0.5 * (P[2][0] + P[3][0]), 0.5 * (P[2][1] + P[3][1]), 8,
+              4, "link 3: legs");
+  model_axes_key(cr, x - 30, y + 10);
+  kip_plot_note_box(cr, x - 44, y, w + 44, h);
   return KIP_OK;
 }

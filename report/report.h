@@ -171,6 +171,9 @@ int draw_fig_body_chrono(cairo_t *cr, const figure_data *d, double x, double y,
 int load_fig_body_table1(const report_inputs *in, figure_data *d);
 int draw_fig_body_table1(cairo_t *cr, const figure_data *d, double x, double y,
                          double w, double h);
+int load_fig_body_model(const report_inputs *in, figure_data *d);
+int draw_fig_body_model(cairo_t *cr, const figure_data *d, double x, double y,
+                        double w, double h);
 
 /* Provenance (provenance.c).  Find the take's truth file (in->truth, or
  * beside its video) and from it whether the take is synthetic. */
