@@ -849,6 +849,14 @@ static void to_page(const chrono_view *v, double x, double y, double *px,
   *py = v->cy - v->scale * y; /* y up */
 }
 
+/* The box of a stroke from (a, b) to (c, e) on the page, for the PNG's
+ * crop (kip_plot records what it draws itself, not these). */
+static void note_line(cairo_t *cr, double a, double b, double c, double e,
+                      double half_width) {
+  kip_plot_note_box(cr, fmin(a, c) - half_width, fmin(b, e) - half_width,
+                    fabs(c - a) + 2 * half_width, fabs(e - b) + 2 * half_width);
+}
+
 static void segment(cairo_t *cr, const chrono_view *v, double x0, double y0,
                     double x1, double y1, const double rgb[3], double alpha) {
   double a, b, c, e;
@@ -857,6 +865,7 @@ static void segment(cairo_t *cr, const chrono_view *v, double x0, double y0,
   cairo_set_source_rgba(cr, rgb[0], rgb[1], rgb[2], alpha);
   cairo_move_to(cr, a, b);
   cairo_line_to(cr, c, e);
+  note_line(cr, a, b, c, e, 0.5 * cairo_get_line_width(cr));
   cairo_stroke(cr);
 }
 
@@ -895,6 +904,7 @@ static void chrono_figure(cairo_t *cr, const chrono_view *v, const kip_sto *s,
     cairo_set_source_rgba(cr, 0.85, 0.0, 0.0, fmax(alpha, 0.5));
     cairo_new_sub_path(cr);
     cairo_arc(cr, px, py, 2.2, 0, 2 * M_PI);
+    note_line(cr, px, py, px, py, 2.2);
     cairo_fill(cr);
   }
 }
@@ -983,7 +993,6 @@ int draw_fig_body_chrono(cairo_t *cr, const figure_data *d, double x, double y,
     kip_plot_note_box(cr, px, y, pw, head + ph);
   }
   chrono_key(cr, x, y + head + ph + 10);
-  kip_plot_note_box(cr, x, y + head + ph + 10, w, 14);
   return KIP_OK;
 }
 
@@ -1130,7 +1139,7 @@ int draw_fig_body_table1(cairo_t *cr, const figure_data *d, double x, double y,
       table_cell(cr, x + c0 + c * cw, yy, cw, 0, buf);
     }
   }
-  kip_plot_note_box(cr, x, y, w, (nrows + 1) * rh + 4);
+  note_line(cr, x, y + rh - 2, x + w, y + rh - 2, 0.3);
   return KIP_OK;
 }
 
@@ -1186,6 +1195,7 @@ static void angle_arc(cairo_t *cr, const chrono_view *v, double jx, double jy,
   for (int k = 0; k <= 40; k++) {
     double a = a0 + sweep * k / 40, px, py;
     to_page(v, jx + r * sin(a), jy - r * cos(a), &px, &py);
+    note_line(cr, px, py, px, py, 6);
     if (k)
       cairo_line_to(cr, px, py);
     else
@@ -1220,6 +1230,7 @@ static void reference_line(cairo_t *cr, const chrono_view *v, double x,
   cairo_new_path(cr);
   cairo_move_to(cr, p0x, p0y);
   cairo_line_to(cr, p1x, p1y);
+  note_line(cr, p0x, p0y, p1x, p1y, 0.5);
   cairo_stroke(cr);
   cairo_set_dash(cr, NULL, 0, 0);
 }
@@ -1240,6 +1251,7 @@ static void model_axes_key(cairo_t *cr, double x, double y) {
   cairo_line_to(cr, x + 40, y + 40);
   cairo_move_to(cr, x, y + 40);
   cairo_line_to(cr, x, y);
+  note_line(cr, x, y, x + 40, y + 40, 0.5);
   cairo_stroke(cr);
   kip_text_block(cr, x + 44, y + 34, 120, 8.5, 0, "x: the performer faces");
   kip_text_block(cr, x + 4, y - 4, 60, 8.5, 0, "y up");
@@ -1295,6 +1307,7 @@ int draw_fig_body_model(cairo_t *cr, const figure_data *d, double x, double y,
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_new_path(cr);
   cairo_arc(cr, px, py, 4, 0, 2 * M_PI);
+  note_line(cr, px, py, px, py, 4);
   cairo_fill(cr);
   to_page(&v, kip_sto_at(s, 0, BC_COM_X), kip_sto_at(s, 0, BC_COM_Y), &px, &py);
   cairo_set_line_width(cr, 0.9);
@@ -1304,6 +1317,7 @@ int draw_fig_body_model(cairo_t *cr, const figure_data *d, double x, double y,
   cairo_line_to(cr, px + 4, py);
   cairo_move_to(cr, px, py - 4);
   cairo_line_to(cr, px, py + 4);
+  note_line(cr, px, py, px, py, 4.5);
   cairo_stroke(cr);
   point_label(cr, &v, 0, 0, -40, -14, "bar O");
   point_label(cr, &v, P[1][0], P[1][1], -62, 4, "shoulder A");
@@ -1314,6 +1328,5 @@ int draw_fig_body_model(cairo_t *cr, const figure_data *d, double x, double y,
   point_label(cr, &v, 0.5 * (P[2][0] + P[3][0]), 0.5 * (P[2][1] + P[3][1]), 8,
               4, "link 3: legs");
   model_axes_key(cr, x - 30, y + 10);
-  kip_plot_note_box(cr, x - 44, y, w + 44, h);
   return KIP_OK;
 }
