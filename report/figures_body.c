@@ -228,6 +228,10 @@ static int body_take(const report_inputs *in, const body_model *b,
   return st;
 }
 
+static double series_end(const kip_sto *s) {
+  return s->nrows ? kip_sto_at(s, s->nrows - 1, 0) : NAN;
+}
+
 /* The optimum must be of the subject the take is reduced with: its header
  * names the constants it was solved with. */
 static int same_constants(const kip_sto *s, const char *path,
@@ -289,11 +293,13 @@ static int body_optimum(const char *path, const char *method,
     st = kip_sto_append_row(out, row);
   }
   if (!st) {
-    kip_sto_set_meta(out, "tf", "%s", report_meta(&s, "tf"));
+    /* t_f is the header's; a motion without one ends at its last row */
+    const char *tf = kip_sto_meta(&s, "tf");
+    double tfv = tf ? atof(tf) : series_end(&s);
+    kip_sto_set_meta(out, "tf", "%.10g", tfv);
     report_add_input(d, &s, path, NULL);
     snprintf(d->label[d->nsto - 1], sizeof d->label[0],
-             "minimum-time kip-up (%s), t_f = %.4g s", method,
-             atof(report_meta(&s, "tf")));
+             "minimum-time kip-up (%s), t_f = %.4g s", method, tfv);
   }
   kip_sto_free(&s);
   return st;
@@ -333,10 +339,6 @@ static double *column_scaled(const kip_sto *s, int j, double k) {
   for (size_t i = 0; v && i < s->nrows; i++)
     v[i] = kip_sto_at(s, i, (size_t)j) * k;
   return v;
-}
-
-static double series_end(const kip_sto *s) {
-  return s->nrows ? kip_sto_at(s, s->nrows - 1, 0) : NAN;
 }
 
 /* Column j's extreme (largest |value|) over the series, scaled. */
@@ -565,9 +567,10 @@ static void balance_words(const figure_data *d, int k, char *buf, size_t cap) {
              dE, W, dE - W, work_of(s, BC_P_BAR, -1));
   else
     snprintf(buf, cap,
-             "%s: E changes by %.4g J, the joints' work is %.4g J (the "
-             "work-energy theorem, to %.2g J)",
-             s->name, dE, W, fabs(dE - W));
+             "%s: E goes from %.4g J to %.4g J, a change of %.4g J, and the "
+             "joints' work is %.4g J (the work-energy theorem, to %.2g J)",
+             s->name, kip_sto_at(s, 0, BC_E), kip_sto_at(s, s->nrows - 1, BC_E),
+             dE, W, fabs(dE - W));
 }
 
 int load_fig_body_power(const report_inputs *in, figure_data *d) {
