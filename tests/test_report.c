@@ -89,15 +89,19 @@ static int make_inputs(void) {
   rc |= kip_test_run("kip-validate %s/kipup.smoothed.sto --restart "
                      "0.6,1.2,1.8 -o %s/kipup.film.validate.sto",
                      dir, dir);
+  rc |= kip_test_run("kip-validate torques %s/kipup.smoothed.sto -o "
+                     "%s/kipup.film.torques.sto",
+                     dir, dir);
   return rc;
 }
 
 /* The report's pages after the title page, in order; the overlay page is
  * a photograph, checked for an image rather than for sparse ink. */
 static const char *const page_ids[] = {
-    "overlay", "fig05",  "fig06",       "fig07", "fig08", "fig10",
-    "fig12",   "fig13",  "fig14",       "fig15", "fig17", "fig18",
-    "stops",   "sticks", "convergence", "errors"};
+    "overlay", "fig05",  "fig06",       "fig07", "fig08",   "fig10",
+    "fig12",   "fig13",  "fig14",       "fig15", "fig17",   "fig18",
+    "stops",   "sticks", "convergence", "model", "torques", "power",
+    "com",     "chrono", "table1",      "errors"};
 enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {
@@ -138,7 +142,10 @@ static void test_pages_have_content(void) {
         "report");
   int pages = count_pages();
   printf("  %d pages\n", pages);
-  CHECK(pages == NPAGES, "title page + %d figures, got %d", NPAGES - 1, pages);
+  /* then the appendix: each figure's inputs and commands, a page or a few */
+  CHECK(pages > NPAGES && pages <= NPAGES + 4,
+        "title page + %d figures + the appendix, got %d pages", NPAGES - 1,
+        pages);
   char cmd[1400];
   snprintf(cmd, sizeof cmd, "pdftoppm -r 40 -gray %s %s/page", pdf, dir);
   CHECK(system(cmd) == 0, "pdftoppm");
@@ -166,7 +173,7 @@ static void test_pages_have_content(void) {
     free(px);
     double frac = (double)dark / total, mean = sum / total;
     double sd = sqrt(fmax(0, sum2 / total - mean * mean));
-    const char *id = p - 2 < NPAGES - 1 ? page_ids[p - 2] : "?";
+    const char *id = p - 2 < NPAGES - 1 ? page_ids[p - 2] : "appendix";
     printf("  page %d (%s): %.1f %% of the plot area inked, grey sd %.0f\n", p,
            id, 100 * frac, sd);
     if (!strcmp(id, "overlay"))

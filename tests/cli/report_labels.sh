@@ -23,7 +23,8 @@ for p in "$build"/bin/kip-*; do old="$old -o $p"; done
 # optimizer's solutions (any file of their format draws the figures).
 # shellcheck disable=SC2086
 if ! make -s -C "$KIP_TOP" $old BUILD="$build" OUT="$out" \
-  "$out/kipup.film.validate.sto" "$out/kipup.overlay.png" \
+  "$out/kipup.film.validate.sto" "$out/kipup.film.torques.sto" \
+  "$out/kipup.overlay.png" \
   "$out/swing.validate.sto" "$out/kipup.validate.sto" \
   "$out/kipup.restarts.validate.sto" "$out/quasi.example.2.25.sto" \
   "$out/quasi.example.2.05.sto" "$out/quasi.example.2.005.sto" \
