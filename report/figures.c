@@ -582,6 +582,8 @@ const figure report_figures[] = {
      load_fig_body_chrono, draw_fig_body_chrono},
     {"table1", "Table 1 beside the final state each method reached",
      load_fig_body_table1, draw_fig_body_table1},
+    {"summary", "The thesis's numbers beside ours", load_fig_body_summary,
+     draw_fig_body_summary},
     {"errors", "Table of errors per stage", load_errors_table,
      draw_errors_table},
 };

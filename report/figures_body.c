@@ -1333,3 +1333,309 @@ int draw_fig_body_model(cairo_t *cr, const figure_data *d, double x, double y,
   model_axes_key(cr, x - 30, y + 10);
   return KIP_OK;
 }
+
+/* ---- one page: the thesis's numbers beside ours ------------------------ */
+
+/* Our side of a summary row into buf; a file this reduction does not have
+ * (--take-only) is said so.  KIP_OK or an error naming the file. */
+typedef int (*summary_ours)(const report_inputs *in, char *buf, size_t cap);
+
+/* Read path for the summary; *have = 0 (and buf says so) when it does not
+ * exist and --take-only leaves such files out, or when it cannot be read:
+ * the summary repeats numbers other pages own, and the page that owns the
+ * file names it and stops the report (the table of errors, after the
+ * summary, reads them all). */
+static int summary_sto(const report_inputs *in, const char *path, kip_sto *s,
+                       int *have, char *buf, size_t cap) {
+  *have = 0;
+  if (in->skip_missing && !file_exists(path)) {
+    snprintf(buf, cap, "not part of this reduction (no %s)", path);
+    return KIP_OK;
+  }
+  if (kip_sto_read(path, s)) {
+    snprintf(buf, cap, "-: %s cannot be read", path);
+    return KIP_OK;
+  }
+  *have = 1;
+  return KIP_OK;
+}
+
+static int ours_frame_rate(const report_inputs *in, char *buf, size_t cap) {
+  kip_sto s;
+  int have, st = summary_sto(in, in->smoothed, &s, &have, buf, cap);
+  if (st || !have)
+    return st;
+  snprintf(buf, cap, "%.4g +- %.2g frames/s, timed by the strobe (%s)",
+           atof(report_meta(&s, "in.frame_rate")),
+           atof(report_meta(&s, "in.frame_rate_sd")),
+           in->prov.synthetic ? "the synthetic take" : "the film");
+  kip_sto_free(&s);
+  return KIP_OK;
+}
+
+static int ours_rods_sd(const report_inputs *in, char *buf, size_t cap) {
+  if (in->skip_missing && !file_exists(in->rods_calib)) {
+    snprintf(buf, cap, "no rods in this reduction (no %s)", in->rods_calib);
+    return KIP_OK;
+  }
+  kip_ini ini;
+  double sd = NAN;
+  int st = kip_ini_read(in->rods_calib, &ini);
+  if (!st) {
+    st = kip_ini_double(&ini, "digitize.angle_sd_deg", &sd);
+    kip_ini_free(&ini);
+  }
+  if (st) /* the table of errors names the file and stops the report */
+    snprintf(buf, cap, "-: %s cannot be read", in->rods_calib);
+  else
+    snprintf(buf, cap, "%.3g deg RMS (kip-digitize calibrate on rendered rods)",
+             sd);
+  return KIP_OK;
+}
+
+/* RMS of digitized - true angle (deg) over the frames both have. */
+static double truth_rms(const kip_sto *a, const kip_sto *t, const char *col) {
+  int ja = kip_sto_col(a, col), jt = kip_sto_col(t, col);
+  int jf = kip_sto_col(t, "frame");
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; ja >= 0 && jt >= 0 && jf >= 0 && i < t->nrows; i++) {
+    double f = kip_sto_at(t, i, (size_t)jf);
+    if (!(f >= 0 && f < (double)a->nrows))
+      continue;
+    double e = kip_sto_at(a, (size_t)f, (size_t)ja) - kip_sto_at(t, i, jt);
+    if (isfinite(e))
+      sum += e * e, n++;
+  }
+  return n ? sqrt(sum / n) * DEG : NAN;
+}
+
+static int ours_motion_error(const report_inputs *in, char *buf, size_t cap) {
+  if (!in->prov.synthetic) {
+    snprintf(buf, cap, "film: no truth file to measure it against");
+    return KIP_OK;
+  }
+  kip_sto a, t;
+  int have, st = summary_sto(in, in->angles, &a, &have, buf, cap);
+  if (st || !have)
+    return st;
+  if ((st = summary_sto(in, in->truth, &t, &have, buf, cap)) || !have) {
+    kip_sto_free(&a);
+    return st;
+  }
+  snprintf(buf, cap,
+           "phi %.2g, theta %.2g, psi %.2g deg RMS, digitized against the "
+           "synthetic take's truth",
+           truth_rms(&a, &t, "phi"), truth_rms(&a, &t, "theta"),
+           truth_rms(&a, &t, "psi"));
+  kip_sto_free(&a);
+  kip_sto_free(&t);
+  return KIP_OK;
+}
+
+/* The median of column sd over the RMS of column v, in percent. */
+static double sd_share(const kip_sto *s, const char *v, const char *sd) {
+  double med = NAN, sum = 0;
+  size_t n = 0;
+  int jv = kip_sto_col(s, v);
+  if (report_median_col(s, kip_sto_col(s, sd), &med))
+    return NAN;
+  for (size_t i = 0; jv >= 0 && i < s->nrows; i++) {
+    double x = kip_sto_at(s, i, (size_t)jv);
+    if (isfinite(x))
+      sum += x * x, n++;
+  }
+  return n && sum > 0 ? 100 * med / sqrt(sum / n) : NAN;
+}
+
+static int ours_rate_error(const report_inputs *in, char *buf, size_t cap) {
+  kip_sto s;
+  int have, st = summary_sto(in, in->smoothed, &s, &have, buf, cap);
+  if (st || !have)
+    return st;
+  snprintf(buf, cap,
+           "the smoothed rates' sd (median) is %.2g %% (theta') and %.2g %% "
+           "(psi') of their RMS, the accelerations' %.2g %% and %.2g %%",
+           sd_share(&s, "theta_dot", "theta_dot_sd"),
+           sd_share(&s, "psi_dot", "psi_dot_sd"),
+           sd_share(&s, "theta_ddot", "theta_ddot_sd"),
+           sd_share(&s, "psi_ddot", "psi_ddot_sd"));
+  kip_sto_free(&s);
+  return KIP_OK;
+}
+
+static int ours_validation(const report_inputs *in, char *buf, size_t cap) {
+  kip_sto s;
+  int have, st = summary_sto(in, in->film_validate, &s, &have, buf, cap);
+  if (st || !have)
+    return st;
+  char verdict[200];
+  snprintf(verdict, sizeof verdict, "%s", report_meta(&s, "verdict"));
+  verdict[strcspn(verdict, ":")] = '\0';
+  snprintf(buf, cap, "phi's RMS %.3g deg with restarts; %s",
+           atof(report_meta(&s, "rms_all")) * DEG, verdict);
+  kip_sto_free(&s);
+  return KIP_OK;
+}
+
+static int ours_kipup_time(const report_inputs *in, char *buf, size_t cap) {
+  kip_sto s;
+  int have, st = summary_sto(in, in->kipup_motion, &s, &have, buf, cap);
+  if (st || !have)
+    return st;
+  char what[200];
+  report_series_words(in, in->kipup_motion, "kip-up", what, sizeof what);
+  snprintf(buf, cap, "%.4g s, the %s", series_end(&s), what);
+  kip_sto_free(&s);
+  return KIP_OK;
+}
+
+static int ours_quasi_example(const report_inputs *in, char *buf, size_t cap) {
+  size_t n = 0;
+  buf[0] = '\0';
+  for (int k = 0; k < 3 && n < cap; k++) {
+    kip_sto s;
+    int have,
+        st = summary_sto(in, in->quasi_example[k], &s, &have, buf + n, cap - n);
+    if (st || !have)
+      return st;
+    n +=
+        snprintf(buf + n, cap - n, "%st_f = %s s: %s iterations", k ? "; " : "",
+                 report_meta(&s, "tf"), report_meta(&s, "iterations"));
+    kip_sto_free(&s);
+  }
+  return KIP_OK;
+}
+
+static int ours_tf_of(const report_inputs *in, const char *method, char *buf,
+                      size_t cap) {
+  kip_sto s;
+  int have, st = summary_sto(in, mintime_path(in, method), &s, &have, buf, cap);
+  if (st || !have)
+    return st;
+  const char *sd = kip_sto_meta(&s, "tf_sd");
+  snprintf(buf, cap, "%.4g s%s%.*s (%s)", atof(report_meta(&s, "tf")),
+           sd ? " +- " : "", sd ? (int)strcspn(sd, " ") : 0, sd ? sd : "",
+           method);
+  kip_sto_free(&s);
+  return KIP_OK;
+}
+
+static int ours_tf2(const report_inputs *in, char *buf, size_t cap) {
+  return ours_tf_of(in, "sd2", buf, cap);
+}
+
+static int ours_tf3(const report_inputs *in, char *buf, size_t cap) {
+  return ours_tf_of(in, "sd3", buf, cap);
+}
+
+static int ours_tf_certified(const report_inputs *in, char *buf, size_t cap) {
+  char a[300], b[300];
+  int st = ours_tf_of(in, "direct", a, sizeof a);
+  if (!st)
+    st = ours_tf_of(in, "stops200", b, sizeof b);
+  if (!st)
+    snprintf(buf, cap, "%s; with every stop spring within 200 ft-lb %s", a, b);
+  return st;
+}
+
+static const struct {
+  const char *key, *quantity;
+  summary_ours ours;
+} summary_rows[] = {
+    {"frame_rate", "frame rate", ours_frame_rate},
+    {"rods_sd", "digitizing: static rods", ours_rods_sd},
+    {"motion_error", "digitizing: the motion", ours_motion_error},
+    {"rate_error", "rates and accelerations", ours_rate_error},
+    {"validation", "validation of the model (phi)", ours_validation},
+    {"kipup_time", "duration of the kip-up", ours_kipup_time},
+    {"quasi_example", "quasilinearization, example", ours_quasi_example},
+    {"tf_formulation2", "minimum time, Formulation 2", ours_tf2},
+    {"tf_formulation3", "minimum time, Formulation 3", ours_tf3},
+    {"tf_certified", "minimum time, certified", ours_tf_certified},
+};
+enum { NSUMMARY = sizeof summary_rows / sizeof summary_rows[0] };
+
+/* The thesis's side of row k from the numbers file. */
+static int summary_thesis(kip_ini *ini, const char *path, int k,
+                          report_table *t) {
+  const char *parts[2] = {"thesis", "where"};
+  for (int p = 0; p < 2; p++) {
+    char key[96];
+    snprintf(key, sizeof key, "%s.%s", summary_rows[k].key, parts[p]);
+    const kip_ini_entry *e = kip_ini_find(ini, key);
+    if (!e)
+      return kip_error(KIP_EINPUT, "%s: missing key '%s'", path, key);
+    snprintf(t->cell[k][1 + p], sizeof t->cell[k][1 + p], "%s", e->value);
+  }
+  return KIP_OK;
+}
+
+int load_fig_body_summary(const report_inputs *in, figure_data *d) {
+  report_table *t = calloc(1, sizeof *t);
+  if (!t)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  d->table = t;
+  kip_ini ini;
+  int st = kip_ini_read(in->thesis_ini, &ini);
+  if (st)
+    return kip_error(st, "the summary page needs %s: %s", in->thesis_ini,
+                     kip_error_message());
+  for (int k = 0; !st && k < NSUMMARY; k++)
+    st = summary_thesis(&ini, in->thesis_ini, k, t);
+  if (!st)
+    st = kip_ini_check_unused(&ini);
+  kip_ini_free(&ini);
+  if (st)
+    return kip_error(st, "the summary page: %s", kip_error_message());
+  for (int k = 0; !st && k < NSUMMARY; k++) {
+    snprintf(t->cell[k][0], sizeof t->cell[k][0], "%s",
+             summary_rows[k].quantity);
+    st = summary_rows[k].ours(in, t->cell[k][3], sizeof t->cell[k][3]);
+  }
+  if (st)
+    return st;
+  t->nrows = NSUMMARY;
+  report_add_input(d, NULL, in->thesis_ini,
+                   " (the thesis's numbers, with their pages)");
+  snprintf(d->caption, sizeof d->caption,
+           "The thesis's numbers (%s, each with the page that states it) "
+           "beside this reduction's, taken from the pipeline's files. The "
+           "take is %s, so its digitizing can be scored against the truth; "
+           "the thesis's film could not. Where the surviving text of the "
+           "thesis gives no number, the row says so.",
+           in->thesis_ini,
+           in->prov.synthetic ? "synthetic (rendered from a simulated "
+                                "kip-up, with its truth file)"
+                              : "film (no truth file)");
+  return KIP_OK;
+}
+
+int draw_fig_body_summary(cairo_t *cr, const figure_data *d, double x, double y,
+                          double w, double h) {
+  x -= 44;
+  w += 44;
+  const report_table *t = d->table;
+  const double cx[4] = {0, 0.20, 0.47, 0.60}, cwf[4] = {0.19, 0.26, 0.12, 0.40};
+  const char *head[4] = {"", "the thesis", "where", "this reduction"};
+  double yy = y;
+  for (int c = 0; c < 4; c++)
+    kip_text_block(cr, x + cx[c] * w, yy, cwf[c] * w, 8.5, 1, head[c]);
+  yy += 14;
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 0.6);
+  cairo_new_path(cr);
+  cairo_move_to(cr, x, yy);
+  cairo_line_to(cr, x + w, yy);
+  note_line(cr, x, yy, x + w, yy, 0.3);
+  cairo_stroke(cr);
+  yy += 4;
+  for (int r = 0; r < t->nrows && yy < y + h + 40; r++) {
+    double rh = 0;
+    for (int c = 0; c < 4; c++)
+      rh = fmax(rh, kip_text_block(cr, x + cx[c] * w, yy, cwf[c] * w, 8, c == 0,
+                                   t->cell[r][c]));
+    yy += rh + 5;
+  }
+  return KIP_OK;
+}

@@ -329,6 +329,8 @@ static int parse_args(int argc, char **argv, options *o) {
   snprintf(o->in.kipup_motion, sizeof o->in.kipup_motion, "%s", motion);
   snprintf(o->in.limits, sizeof o->in.limits, "%s", limits);
   snprintf(o->in.table1, sizeof o->in.table1, "%s", kip_cli_data("table1.ini"));
+  snprintf(o->in.thesis_ini, sizeof o->in.thesis_ini, "%s",
+           kip_cli_data("thesis.numbers.ini"));
   snprintf(o->in.subject, sizeof o->in.subject, "%s", subject);
   snprintf(o->in.truth, sizeof o->in.truth, "%s", truth);
   static char def_out[600];

@@ -47,6 +47,7 @@ typedef struct report_inputs {
   char stop_study[512];    /* scripts/stop-study.sh's table */
   char film_torques[512];  /* kip-validate torques on the smoothed film */
   char table1[512];        /* the boundary values (data/table1.ini) */
+  char thesis_ini[512];    /* the thesis's numbers, with their pages */
   report_provenance prov;
   /* --take-only: a figure whose input file does not exist is left out
    * (and named on the notes page) instead of stopping the report. */
@@ -174,6 +175,9 @@ int draw_fig_body_table1(cairo_t *cr, const figure_data *d, double x, double y,
 int load_fig_body_model(const report_inputs *in, figure_data *d);
 int draw_fig_body_model(cairo_t *cr, const figure_data *d, double x, double y,
                         double w, double h);
+int load_fig_body_summary(const report_inputs *in, figure_data *d);
+int draw_fig_body_summary(cairo_t *cr, const figure_data *d, double x, double y,
+                          double w, double h);
 
 /* Provenance (provenance.c).  Find the take's truth file (in->truth, or
  * beside its video) and from it whether the take is synthetic. */

@@ -98,10 +98,10 @@ static int make_inputs(void) {
 /* The report's pages after the title page, in order; the overlay page is
  * a photograph, checked for an image rather than for sparse ink. */
 static const char *const page_ids[] = {
-    "overlay", "fig05",  "fig06",       "fig07", "fig08",   "fig10",
-    "fig12",   "fig13",  "fig14",       "fig15", "fig17",   "fig18",
-    "stops",   "sticks", "convergence", "model", "torques", "power",
-    "com",     "chrono", "table1",      "errors"};
+    "overlay", "fig05",  "fig06",       "fig07",   "fig08",   "fig10",
+    "fig12",   "fig13",  "fig14",       "fig15",   "fig17",   "fig18",
+    "stops",   "sticks", "convergence", "model",   "torques", "power",
+    "com",     "chrono", "table1",      "summary", "errors"};
 enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {
@@ -182,6 +182,10 @@ static void test_pages_have_content(void) {
             "page %d (%s): no picture (ink %.3f, sd "
             "%.1f)",
             p, id, frac, sd);
+    else if (!strcmp(id, "appendix"))
+      /* Text, as much as the figures' inputs need: the last page may hold
+       * a line or two. */
+      CHECK(frac > 0 && frac < 0.6, "page %d (%s) ink %.3f", p, id, frac);
     else
       CHECK(frac > 0.005 && frac < 0.6, "page %d (%s) ink %.3f", p, id, frac);
   }

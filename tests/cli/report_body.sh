@@ -61,6 +61,15 @@ else
   pass report_body_alone_table1
 fi
 
+# The summary sets the thesis's numbers (data/thesis.numbers.ini) beside
+# ours; the take alone has no optimum to give a minimum time.
+has report_body_alone_summary "$A" summary text "62.1 frames/s (and 32)"
+if labels "$A" summary text | grep -q "^not part of this reduction (no .*mintime.sd2.sto)"; then
+  pass report_body_alone_summary_tf
+else
+  fail report_body_alone_summary_tf "no row says the minimum time is not part of the reduction"
+fi
+
 # With stand-ins for the optimum's solutions: the default model's motion
 # under the sample kip-up's controls (a motion of the model itself, so the
 # work-energy theorem must hold on it) for direct, quasilinearization's
@@ -79,7 +88,7 @@ if ! report "$d/opt.txt" "$d/opt.pdf"; then
   exit 0
 fi
 L=$d/opt.txt
-for p in model torques power com chrono table1; do
+for p in model torques power com chrono table1 summary; do
   if grep -q "^$p	" "$L"; then pass "report_body_page_$p"; else
     fail "report_body_page_$p" "no page $p"
   fi
