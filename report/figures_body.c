@@ -1616,6 +1616,12 @@ int draw_fig_body_summary(cairo_t *cr, const figure_data *d, double x, double y,
   x -= 44;
   w += 44;
   const report_table *t = d->table;
+  /* Unhinted metrics: the lines then wrap alike on the PDF, the PNG and the
+   * recording surface the PNG's crop is measured on. */
+  cairo_font_options_t *fo = cairo_font_options_create();
+  cairo_font_options_set_hint_metrics(fo, CAIRO_HINT_METRICS_OFF);
+  cairo_save(cr);
+  cairo_set_font_options(cr, fo);
   const double cx[4] = {0, 0.20, 0.47, 0.60}, cwf[4] = {0.19, 0.26, 0.12, 0.40};
   const char *head[4] = {"", "the thesis", "where", "this reduction"};
   double yy = y;
@@ -1637,5 +1643,7 @@ int draw_fig_body_summary(cairo_t *cr, const figure_data *d, double x, double y,
                                    t->cell[r][c]));
     yy += rh + 5;
   }
+  cairo_restore(cr);
+  cairo_font_options_destroy(fo);
   return KIP_OK;
 }
