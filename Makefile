@@ -392,10 +392,11 @@ FILM_INPUTS := $(OUT)/kipup.take.json $(OUT)/kipup.angles.sto \
                data/kipup.take.truth.sto
 
 # Ch. 2.5 and 3: the report.
-# The biomechanics pages (report/figures_body.c) add the take's torques
-# and Table 1.
+# The biomechanics pages (report/figures_body.c) add the take's torques,
+# Table 1 and the thesis's numbers.
 $(OUT)/report.pdf: $(DEMO_INPUTS) $(FILM_INPUTS) data/kipup.sto \
                    $(OUT)/kipup.film.torques.sto data/table1.ini \
+                   data/thesis.numbers.ini \
                    data/limits.ini data/subject.ini $(BIN)/kip-report
 	@echo "kip-report    $@ (PNGs in $(OUT)/figures)"
 	@$(BIN)/kip-report --dir $(OUT) --png-dir $(OUT)/figures -o $@
@@ -411,7 +412,7 @@ demo: $(OUT)/report.pdf $(OUT)/kipup.film.torques.sto \
 define take_report
 $(1)/report.pdf: $(addprefix $(1)/,take.json angles.sto overlay.png \
     smoothed.sto validate.sto torques.sto) $(3) $(2) data/kipup.sto \
-    data/limits.ini $$(BIN)/kip-report
+    data/limits.ini data/thesis.numbers.ini $$(BIN)/kip-report
 	@echo "kip-report    $$@ (--take-only)"
 	@$$(BIN)/kip-report --take-only --dir $(1) \
 	    --take $(1)/take.json --angles $(1)/angles.sto \
