@@ -968,8 +968,8 @@ static void chrono_extent(const figure_data *d, kip_range *xr, kip_range *yr) {
       }
     }
   }
-  /* the head reaches 0.3 m beyond the shoulders */
-  xr->lo -= 0.3, xr->hi += 0.3, yr->lo -= 0.3, yr->hi += 0.3;
+  /* the head reaches 0.3 m beyond the shoulders, and a little room */
+  xr->lo -= 0.35, xr->hi += 0.35, yr->lo -= 0.35, yr->hi += 0.35;
 }
 
 int draw_fig_body_chrono(cairo_t *cr, const figure_data *d, double x, double y,
