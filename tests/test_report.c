@@ -102,6 +102,9 @@ static int make_inputs(void) {
   rc |= kip_test_run("kip-validate %s/swing.smoothed.sto -o "
                      "%s/swing.film.validate.sto",
                      dir, dir);
+  rc |= kip_test_run("kip-validate torques %s/kipup.smoothed.sto -o "
+                     "%s/kipup.film.torques.sto",
+                     dir, dir);
   return rc;
 }
 
@@ -109,9 +112,10 @@ static int make_inputs(void) {
  * a photograph, checked for an image rather than for sparse ink; the
  * appendix (each figure's inputs and commands) closes it. */
 static const char *const page_ids[] = {
-    "overlay", "fig05",  "fig06",       "fig07",  "fig08",   "fig10",
-    "fig12",   "fig13",  "fig14",       "fig15",  "fig17",   "fig18",
-    "stops",   "sticks", "convergence", "errors", "appendix"};
+    "overlay", "fig05",  "fig06",       "fig07",   "fig08",   "fig10",
+    "fig12",   "fig13",  "fig14",       "fig15",   "fig17",   "fig18",
+    "stops",   "sticks", "convergence", "model",   "torques", "power",
+    "com",     "chrono", "table1",      "summary", "errors",  "appendix"};
 enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {
@@ -152,7 +156,10 @@ static void test_pages_have_content(void) {
         "report");
   int pages = count_pages();
   printf("  %d pages\n", pages);
-  CHECK(pages == NPAGES, "title page + %d figures, got %d", NPAGES - 1, pages);
+  /* then the appendix: each figure's inputs and commands, a page or a few */
+  CHECK(pages > NPAGES && pages <= NPAGES + 4,
+        "title page + %d figures + the appendix, got %d pages", NPAGES - 1,
+        pages);
   char cmd[1400];
   snprintf(cmd, sizeof cmd, "pdftoppm -r 40 -gray %s %s/page", pdf, dir);
   CHECK(system(cmd) == 0, "pdftoppm");
@@ -180,7 +187,7 @@ static void test_pages_have_content(void) {
     free(px);
     double frac = (double)dark / total, mean = sum / total;
     double sd = sqrt(fmax(0, sum2 / total - mean * mean));
-    const char *id = p - 2 < NPAGES - 1 ? page_ids[p - 2] : "?";
+    const char *id = p - 2 < NPAGES - 1 ? page_ids[p - 2] : "appendix";
     printf("  page %d (%s): %.1f %% of the plot area inked, grey sd %.0f\n", p,
            id, 100 * frac, sd);
     if (!strcmp(id, "appendix"))
@@ -192,6 +199,10 @@ static void test_pages_have_content(void) {
             "page %d (%s): no picture (ink %.3f, sd "
             "%.1f)",
             p, id, frac, sd);
+    else if (!strcmp(id, "appendix"))
+      /* Text, as much as the figures' inputs need: the last page may hold
+       * a line or two. */
+      CHECK(frac > 0 && frac < 0.6, "page %d (%s) ink %.3f", p, id, frac);
     else
       CHECK(frac > 0.005 && frac < 0.6, "page %d (%s) ink %.3f", p, id, frac);
   }
