@@ -91,6 +91,8 @@ typedef struct figure_data {
   char inputs[4096];
   char label[4][160];     /* what the data are, for legends (provenance.c) */
   double l1, l2, l3;      /* link lengths for stick figures (m) */
+  double stop[4];         /* joint stops, KIP_STOP_* order (rad; inf: none) */
+  double stop_k;          /* their springs' stiffness (N m/rad) */
   cairo_surface_t *image; /* a picture to place (the overlay sample) */
   report_table *table;    /* the table of errors */
   int skipped;            /* --take-only: not made; why says why */
@@ -108,10 +110,19 @@ typedef struct figure {
               double h);
 } figure;
 
-/* The optimizer's figures (figures_opt.c). */
-int load_fig_controls(const report_inputs *in, figure_data *d);
-int draw_fig_controls(cairo_t *cr, const figure_data *d, double x, double y,
-                      double w, double h);
+/* The optimizer's figures (figures_opt.c): 15 Formulation 2's controls, 16
+ * Formulation 3's over it, the certified solutions (beyond the thesis), 17
+ * the angles against the joint stops, the stick figures, convergence and
+ * the stop-torque study. */
+int load_fig15(const report_inputs *in, figure_data *d);
+int draw_fig15(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h);
+int load_fig16(const report_inputs *in, figure_data *d);
+int draw_fig16(cairo_t *cr, const figure_data *d, double x, double y, double w,
+               double h);
+int load_fig_beyond(const report_inputs *in, figure_data *d);
+int draw_fig_beyond(cairo_t *cr, const figure_data *d, double x, double y,
+                    double w, double h);
 int load_fig_angles(const report_inputs *in, figure_data *d);
 int draw_fig_angles(cairo_t *cr, const figure_data *d, double x, double y,
                     double w, double h);
@@ -124,13 +135,16 @@ int draw_fig_stops(cairo_t *cr, const figure_data *d, double x, double y,
                    double w, double h);
 int draw_fig_convergence(cairo_t *cr, const figure_data *d, double x, double y,
                          double w, double h);
-/* The two control panels (u1, u2 in ft-lb, each with its limits along the
- * trajectory) of n solutions s[k] labelled label[k]; the time axis is
- * labelled under the second panel when time_label.  KIP_OK or KIP_ESYSTEM
- * (out of memory). */
+/* The two control panels (u1, u2 in ft-lb) of n solutions s[k] labelled
+ * label[k] in palette colour colour[k] (NULL: k).  One solution: its
+ * limits along the trajectory edge a pale band, the admissible range.
+ * Several: each one's limits as thin lines, the last solution drawn thin
+ * on top of the others' wide pale strokes, so that where they coincide
+ * both show.  The time axis is labelled under the second panel when
+ * time_label.  KIP_OK or KIP_ESYSTEM (out of memory). */
 int report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
-                         const char *const *label, double x, double y, double w,
-                         double h, int time_label);
+                         const char *const *label, const int *colour, double x,
+                         double y, double w, double h, int time_label);
 
 /* Steepest descent's figures (figures_sd.c): 12 the example problem, 13
  * the starting guess, 14 a non-optimal control meeting the conditions. */
