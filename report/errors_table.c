@@ -398,32 +398,32 @@ int load_errors_table(const report_inputs *in, figure_data *d) {
     st = load_optimizers(in, d);
   if (st)
     return st;
-  /* The caption: what the table is, then every input. */
-  size_t n = (size_t)snprintf(
-      d->caption, sizeof d->caption,
-      "Table of errors per stage: the measure of each stage's error and its "
-      "value, read from the stage's output (header keys, the take manifest, "
-      "the calibration file); the rows marked 'computed here' compare the "
-      "digitized and the smoothed angles frame by frame with the synthetic "
-      "take's truth%s. Each file's header records the command that made it "
-      "(see the figures' captions).\nInputs: %s; %s; %s; %s",
-      *truth ? "" : " (there is none for this take)", in->take, in->rods_calib,
-      in->angles, in->smoothed);
-  const char *more[16] = {truth,
-                          in->swing_validate,
-                          in->kipup_validate,
-                          in->kipup_restarts,
-                          in->film_validate,
-                          in->sd_example};
-  int nmore = 6;
+  /* The caption says what the table is; every input goes to the
+   * appendix. */
+  snprintf(d->caption, sizeof d->caption,
+           "Table of errors per stage: the measure of each stage's error and "
+           "its value, read from the stage's output (header keys, the take "
+           "manifest, the calibration file); the rows marked 'computed here' "
+           "compare the digitized and the smoothed angles frame by frame with "
+           "the synthetic take's truth%s. The appendix lists each file and "
+           "the command that made it.",
+           *truth ? "" : " (there is none for this take)");
+  const char *files[16] = {in->take,
+                           in->rods_calib,
+                           in->angles,
+                           in->smoothed,
+                           truth,
+                           in->swing_validate,
+                           in->kipup_validate,
+                           in->kipup_restarts,
+                           in->film_validate,
+                           in->sd_example};
+  int nfiles = 10;
   for (int k = 0; k < report_nmintime; k++)
-    more[nmore++] = in->mintime[k];
-  for (int k = 0; k < nmore && n < sizeof d->caption; k++)
-    if (*more[k])
-      n += (size_t)snprintf(d->caption + n, sizeof d->caption - n, "; %s",
-                            more[k]);
-  if (n < sizeof d->caption)
-    snprintf(d->caption + n, sizeof d->caption - n, ".");
+    files[nfiles++] = in->mintime[k];
+  for (int k = 0; k < nfiles; k++)
+    if (*files[k])
+      report_add_input(d, NULL, files[k], NULL);
   return KIP_OK;
 }
 

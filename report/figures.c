@@ -203,9 +203,8 @@ static int load_fig08(const report_inputs *in, figure_data *d) {
            "in ft-lb as the thesis drew them. Upper limits are clipped at "
            "zero from below and lower limits from above; flat pieces are the "
            "caps. The thesis's own figure is lost: these are the "
-           "reconstructed polynomials of docs/model.md section 5.3.\n"
-           "Input: %s.",
-           in->limits);
+           "reconstructed polynomials of docs/model.md section 5.3.");
+  report_add_input(d, NULL, in->limits, " (the limit polynomials)");
   return KIP_OK;
 }
 
@@ -242,75 +241,184 @@ static int draw_fig08(cairo_t *cr, const figure_data *d, double x, double y,
   return KIP_OK;
 }
 
-/* ---- Figure 10: quasilinearization on the example
- * ---------------------------- */
+/* ---- Figure 10: quasilinearization on the example -------------------------
+ * The thesis's Figure 10 shows the control, both states, the adjoints and
+ * the initial guess at three final times.  The solution files carry u, x1,
+ * x2 and lambda^T B, which for this problem (B = (0, 1)) is the adjoint
+ * lambda2 itself; lambda1 is not written, nor the guess's values (its
+ * header describes it).  The iterations come from each run's history. */
+
+/* FILE.history.sto beside FILE.sto, as kip-optimize writes it. */
+static void history_of(const char *path, char *out, size_t cap) {
+  size_t n = strlen(path);
+  if (n > 4 && !strcmp(path + n - 4, ".sto"))
+    snprintf(out, cap, "%.*s.history.sto", (int)(n - 4), path);
+  else
+    snprintf(out, cap, "%s.history.sto", path);
+}
 
 static int load_fig10(const report_inputs *in, figure_data *d) {
-  char srcs[3][700];
   for (int k = 0; k < 3; k++) {
+    char hist[600];
+    history_of(in->quasi_example[k], hist, sizeof hist);
     int st = report_load_sto(d, in->quasi_example[k], "Figure 10");
+    if (!st)
+      st = report_load_sto(d, hist, "Figure 10");
+    if (!st && kip_sto_col(&d->sto[2 * k], "u_switching") < 0)
+      st = kip_error(KIP_EINPUT, "%s: Figure 10 needs a column u_switching",
+                     in->quasi_example[k]);
     if (st)
       return st;
-    report_source(srcs[k], sizeof srcs[k], &d->sto[k], in->quasi_example[k]);
+    report_add_input(d, &d->sto[2 * k], in->quasi_example[k], NULL);
+    report_add_input(d, &d->sto[2 * k + 1], hist, NULL);
+  }
+  char run[3][160], guess[600];
+  report_sig4_text(guess, sizeof guess,
+                   report_meta(&d->sto[0], "initial_guess"));
+  for (int k = 0; k < 3; k++) {
+    const kip_sto *s = &d->sto[2 * k];
+    snprintf(run[k], sizeof run[k],
+             "t_f = %#.4g s: %s iterations, terminal error %.3g",
+             atof(report_meta(s, "tf")), report_meta(s, "iterations"),
+             atof(report_meta(s, "terminal_error")));
   }
   snprintf(d->caption, sizeof d->caption,
            "Figure 10 analog. Modified quasilinearization on the example "
-           "problem (x1' = x2, x2' = u, |u| <= 1, from (0,0) to (1,0)) with "
-           "25 intervals, solved at fixed t_f = %s, %s and %s s from a "
-           "deliberately poor guess; the exact minimum-time control (u = +1, "
-           "then -1 at t = 1, t_f = 2) in grey. As t_f approaches 2 the "
-           "saturation ramp steepens towards the bang-bang switch; at 2.00 "
-           "the matrix C is singular.\nInputs: %s; %s; %s.",
-           kip_sto_meta(&d->sto[0], "tf"), kip_sto_meta(&d->sto[1], "tf"),
-           kip_sto_meta(&d->sto[2], "tf"), srcs[0], srcs[1], srcs[2]);
+           "problem (x1' = x2, x2' = u, |u| <= 1, from (0,0) to (1,0)), 25 "
+           "intervals, at three fixed final times, each from the same "
+           "guess (its header: %s); thick grey: the exact minimum-time "
+           "solution (u = +1, then -1 at t = 1; t_f = 2 s). Top: the control "
+           "and the states x1 (rising to 1) and x2 (up and back to 0). "
+           "Bottom left: the adjoint lambda2, which here is u's switching "
+           "function lambda^T B (u = -1 where it is positive); lambda1 is "
+           "constant in this problem and not written. Bottom right: the "
+           "largest terminal error per iteration. %s; %s; %s. As t_f "
+           "approaches 2 the saturation ramp steepens towards the bang-bang "
+           "switch; at 2.00 the matrix C is singular.",
+           guess, run[0], run[1], run[2]);
   return KIP_OK;
+}
+
+/* The exact minimum-time solution of the example: u, x1, x2 at t. */
+static double fig10_exact(int c, double t) {
+  int after = t >= 1;
+  return c == 0   ? (after ? -1 : 1)
+         : c == 1 ? (after ? -1 + 2 * t - t * t / 2 : t * t / 2)
+                  : (after ? 2 - t : t);
+}
+
+static kip_style fig10_style(int k) {
+  return kip_style_series(k == 2 ? 0 : k + 1);
+}
+
+/* One panel of run columns cols (up to 2) against time, with the exact
+ * solution's columns exact[] (-1: none). */
+static int fig10_panel(cairo_t *cr, const figure_data *d, double x, double y,
+                       double w, double h, const char *const *cols,
+                       const int *exact, int ncol, const char *yl,
+                       const char *title) {
+  enum { NE = 401 };
+  double te[NE], ve[2][NE];
+  kip_range xr, yr;
+  kip_range_init(&xr);
+  kip_range_init(&yr);
+  kip_range_add_value(&xr, 0);
+  for (int c = 0; c < ncol; c++)
+    for (int i = 0; i < NE; i++) {
+      te[i] = 2.0 * i / (NE - 1);
+      ve[c][i] = exact[c] >= 0 ? fig10_exact(exact[c], te[i]) : NAN;
+      kip_range_add_value(&yr, ve[c][i]);
+    }
+  double *t[3] = {0}, *v[3][2] = {{0}};
+  int bad = 0;
+  for (int k = 0; k < 3; k++) {
+    const kip_sto *s = &d->sto[2 * k];
+    bad |= !(t[k] = report_column(s, "time"));
+    kip_range_add(&xr, t[k], t[k] ? s->nrows : 0);
+    for (int c = 0; c < ncol; c++) {
+      bad |= !(v[k][c] = report_column(s, cols[c]));
+      kip_range_add(&yr, v[k][c], v[k][c] ? s->nrows : 0);
+    }
+  }
+  if (!bad) {
+    kip_axes ax;
+    kip_axes_begin(&ax, cr, x, y, w, h, xr, yr, 1, "time (s)", yl, title);
+    kip_style grey = kip_style_series(3);
+    grey.r = grey.g = grey.b = 0.7;
+    grey.width = 3.5;
+    grey.ndash = 0;
+    for (int c = 0; c < ncol; c++)
+      if (exact[c] >= 0)
+        kip_axes_line(&ax, te, ve[c], NE, grey, c ? NULL : "exact, t_f = 2 s");
+    for (int k = 0; k < 3; k++)
+      for (int c = 0; c < ncol; c++) {
+        char label[64];
+        snprintf(label, sizeof label, "t_f = %#.4g s",
+                 atof(kip_sto_meta(&d->sto[2 * k], "tf")
+                          ? kip_sto_meta(&d->sto[2 * k], "tf")
+                          : "nan"));
+        kip_axes_line(&ax, t[k], v[k][c], d->sto[2 * k].nrows, fig10_style(k),
+                      c ? NULL : label);
+      }
+    kip_axes_end(&ax);
+  }
+  for (int k = 0; k < 3; k++)
+    free(t[k]), free(v[k][0]), free(v[k][1]);
+  return bad ? kip_error(KIP_ESYSTEM, "out of memory") : KIP_OK;
+}
+
+/* The largest terminal error of each iteration, log10, per run. */
+static int fig10_iterations(cairo_t *cr, const figure_data *d, double x,
+                            double y, double w, double h) {
+  double *it[3] = {0}, *e[3] = {0};
+  kip_range xr, yr;
+  kip_range_init(&xr);
+  kip_range_init(&yr);
+  int bad = 0;
+  for (int k = 0; k < 3; k++) {
+    const kip_sto *s = &d->sto[2 * k + 1];
+    bad |= !(it[k] = report_column(s, "time"));
+    bad |= !(e[k] = report_column(s, "error_norm"));
+    for (size_t i = 0; !bad && i < s->nrows; i++)
+      e[k][i] = e[k][i] > 0 ? log10(e[k][i]) : NAN;
+    if (!bad) {
+      kip_range_add(&xr, it[k], s->nrows);
+      kip_range_add(&yr, e[k], s->nrows);
+    }
+  }
+  if (!bad) {
+    kip_axes ax;
+    kip_axes_begin(&ax, cr, x, y, w, h, xr, yr, 1, "iteration",
+                   "log10 terminal error", "Iterations");
+    for (int k = 0; k < 3; k++) {
+      kip_style m = fig10_style(k);
+      m.marker = k + 1;
+      kip_axes_line(&ax, it[k], e[k], d->sto[2 * k + 1].nrows, m, NULL);
+      kip_axes_points(&ax, it[k], e[k], d->sto[2 * k + 1].nrows, m, NULL);
+    }
+    kip_axes_end(&ax);
+  }
+  for (int k = 0; k < 3; k++)
+    free(it[k]), free(e[k]);
+  return bad ? kip_error(KIP_ESYSTEM, "out of memory") : KIP_OK;
 }
 
 static int draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
                       double w, double h) {
-  double ph = (h - 50) / 2;
-  const char *cols[2] = {"u", "x1"};
-  const char *yl[2] = {"u", "x1"};
-  for (int p = 0; p < 2; p++) {
-    kip_range xr, yr;
-    kip_range_init(&xr);
-    kip_range_init(&yr);
-    kip_range_add_value(&xr, 0);
-    kip_range_add_value(&xr, 2.25);
-    kip_range_add_value(&yr, p == 0 ? -1.1 : 0);
-    kip_range_add_value(&yr, p == 0 ? 1.1 : 1);
-    kip_axes ax;
-    kip_axes_begin(&ax, cr, x, y + p * (ph + 50), w, ph, xr, yr, 1, "time (s)",
-                   yl[p], p == 0 ? "Control" : "Position x1");
-    /* the exact solution */
-    double te[201], ve[201];
-    for (int k = 0; k <= 200; k++) {
-      te[k] = 2.0 * k / 200;
-      ve[k] = p == 0 ? (te[k] < 1 ? 1 : -1)
-                     : (te[k] < 1 ? te[k] * te[k] / 2
-                                  : -1 + 2 * te[k] - te[k] * te[k] / 2);
-    }
-    kip_style grey = kip_style_series(3);
-    grey.r = grey.g = grey.b = 0.6;
-    grey.width = 3;
-    kip_axes_line(&ax, te, ve, 201, grey, "exact, t_f = 2");
-    for (int k = 0; k < 3; k++) {
-      const kip_sto *s = &d->sto[k];
-      double *t = report_column(s, "time"), *v = report_column(s, cols[p]);
-      if (!t || !v) {
-        free(t), free(v);
-        kip_axes_end(&ax);
-        return kip_error(KIP_ESYSTEM, "out of memory");
-      }
-      char label[48];
-      snprintf(label, sizeof label, "t_f = %s", kip_sto_meta(s, "tf"));
-      kip_axes_line(&ax, t, v, s->nrows, kip_style_series(k == 2 ? 0 : k + 1),
-                    label);
-      free(t), free(v);
-    }
-    kip_axes_end(&ax);
-  }
-  return KIP_OK;
+  double ph = (h - 50) / 2, pw = (w - 56) / 2;
+  static const char *const u[1] = {"u"}, *xs[2] = {"x1", "x2"},
+                           *lam[1] = {"u_switching"};
+  static const int eu[1] = {0}, ex[2] = {1, 2}, el[1] = {-1};
+  int st = fig10_panel(cr, d, x, y, pw, ph, u, eu, 1, "u", "Control");
+  if (!st)
+    st = fig10_panel(cr, d, x + pw + 56, y, pw, ph, xs, ex, 2, "x1, x2",
+                     "States");
+  if (!st)
+    st = fig10_panel(cr, d, x, y + ph + 50, pw, ph, lam, el, 1, "lambda2",
+                     "Adjoint lambda2 (= lambda^T B)");
+  if (!st)
+    st = fig10_iterations(cr, d, x + pw + 56, y + ph + 50, pw, ph);
+  return st;
 }
 
 /* ---- Figure 18: the torso deformation -------------------------------------
@@ -377,13 +485,10 @@ static int load_fig18(const report_inputs *in, figure_data *d) {
   if (st)
     return st;
   const kip_sto *s = &d->sto[0];
-  char src[700], what[200];
-  report_source(src, sizeof src, s, motion);
+  char what[200];
   report_series_words(in, motion, "kip-up", what, sizeof what);
   const char *perf = kip_sto_meta(s, "performer");
   if (in->prov.synthetic) {
-    char src2[700];
-    report_source(src2, sizeof src2, &d->sto[1], in->smoothed);
     snprintf(d->title, sizeof d->title,
              "Figure 18: the torso deformation recovered beside the one "
              "injected");
@@ -397,8 +502,11 @@ static int load_fig18(const report_inputs *in, figure_data *d) {
              "the simulation (%s). Their difference is the digitizing and "
              "smoothing error; where the torso tape is hidden there are no "
              "points, and the smoothed curve bridges the gap with a wider "
-             "band.\nInputs: %s; %s; %s; %s.",
-             what, perf ? perf : "?", in->angles, src2, in->truth, src);
+             "band.",
+             what, perf ? perf : "?");
+    report_add_input(d, &d->sto[3], in->angles, NULL);
+    report_add_input(d, &d->sto[1], in->smoothed, NULL);
+    report_add_input(d, &d->sto[2], in->truth, " (the take's truth)");
   } else {
     snprintf(d->title, sizeof d->title,
              "Figure 18: the torso deformation the simulated kip-up carries "
@@ -408,9 +516,10 @@ static int load_fig18(const report_inputs *in, figure_data *d) {
              "link angle (the shoulder-hip line) in the %s, where it was "
              "injected (%s). The take of this report is film, without the "
              "link angles a synthetic take's truth carries, so its own "
-             "deformation is not shown.\nInput: %s.",
-             what, perf ? perf : "?", src);
+             "deformation is not shown.",
+             what, perf ? perf : "?");
   }
+  report_add_input(d, s, motion, " (the link angles)");
   return KIP_OK;
 }
 

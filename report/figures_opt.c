@@ -9,6 +9,7 @@
 #include "kip_links_io.h"
 #include "report.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -100,8 +101,32 @@ static const char *sig4(char *buf, size_t cap, const kip_sto *s,
   if (!v)
     snprintf(buf, cap, "?");
   else
-    snprintf(buf, cap, "%.4g", atof(v));
+    snprintf(buf, cap, "%#.4g", atof(v));
   return buf;
+}
+
+void report_sig4_text(char *dst, size_t cap, const char *src) {
+  size_t n = 0;
+  for (const char *p = src; *p && n + 1 < cap;) {
+    int starts = isdigit((unsigned char)*p) &&
+                 (p == src || !(isalnum((unsigned char)p[-1]) || p[-1] == '_' ||
+                                p[-1] == '.'));
+    char *end = NULL;
+    double v = starts ? strtod(p, &end) : 0;
+    int sig = 0, dot = 0;
+    for (const char *q = p; starts && q < end && *q != 'e' && *q != 'E'; q++)
+      if (*q == '.')
+        dot = 1;
+      else
+        sig += sig || *q != '0';
+    if (starts && dot && sig > 4 && !isalpha((unsigned char)*end)) {
+      n += (size_t)snprintf(dst + n, cap - n, "%.4g", v);
+      p = end;
+    } else {
+      dst[n++] = *p++;
+    }
+  }
+  dst[n < cap ? n : cap - 1] = '\0';
 }
 
 /* The joint stops of the limits file into d->stop (rad, KIP_STOP_*
@@ -746,10 +771,14 @@ int draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
     k = fmin(k, fmin((cw - 8) / (box[c][1] - box[c][0]),
                      (ch - lab - 4) / (box[c][3] - box[c][2])));
   }
-  char text[200];
-  snprintf(text, sizeof text, "%s over the sample kip-up (pale, wide)",
+  char text[300];
+  snprintf(text, sizeof text,
+           "Minimum-time kip-up (%s), thin, over the sample kip-up, pale "
+           "and wide",
            report_mintime_methods[0]);
-  kip_text_block(cr, x, y, w, 9, 1, text);
+  kip_text_block(cr, x, y - 12, w, 9, 1, text);
+  snprintf(text, sizeof text, "Sample kip-up: the %s", d->label[0]);
+  kip_text_block(cr, x, y, w, 8, 0, text);
   sticks_key(cr, x, y + 14);
   for (int c = 0; c < n; c++) {
     double x0 = x + cw * (c % STICK_COLS), y0 = y + top + ch * (c / STICK_COLS);

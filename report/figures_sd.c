@@ -32,22 +32,23 @@ int load_fig12(const report_inputs *in, figure_data *d) {
   if (kip_sto_col(h, "tf") < 0)
     return kip_error(KIP_EINPUT, "%s: Figure 12 needs a column tf",
                      in->sd_example_history);
-  char src[700];
-  report_source(src, sizeof src, s, in->sd_example);
+  report_add_input(d, s, in->sd_example, NULL);
+  report_add_input(d, h, in->sd_example_history, NULL);
+  char tf[32], err[32], guess[600];
+  snprintf(tf, sizeof tf, "%#.4g", atof(report_meta(s, "tf")));
+  snprintf(err, sizeof err, "%.3g", atof(report_meta(s, "terminal_error")));
+  report_sig4_text(guess, sizeof guess, report_meta(s, "initial_guess"));
   snprintf(d->caption, sizeof d->caption,
            "Figure 12 analog. Steepest descent, Formulation 2 (time scaling), "
            "on the example problem (x1' = x2, x2' = u, |u| <= 1, from (0,0) "
            "to (1,0)): the control u (top) and the states x1, x2 (bottom "
            "left) of the last iterate, t_f = %s s with terminal error %s "
            "after %s iterations, beside the exact minimum-time solution "
-           "(thick grey: u = +1 until t = 1, then -1; t_f = 2); and t_f "
+           "(thick grey: u = +1 until t = 1, then -1; t_f = 2 s); and t_f "
            "against the iteration (bottom right) from the starting guess "
            "(%s). Near the switch the discretized control ramps over a few "
-           "nodes instead of jumping.\n"
-           "Inputs: %s; %s.",
-           report_meta(s, "tf"), report_meta(s, "terminal_error"),
-           report_meta(s, "iterations"), report_meta(s, "initial_guess"), src,
-           in->sd_example_history);
+           "nodes instead of jumping.",
+           tf, err, report_meta(s, "iterations"), guess);
   return KIP_OK;
 }
 
@@ -161,18 +162,23 @@ static int load_guess(const report_inputs *in, figure_data *d, const char *path,
     if (kip_sto_col(s, need[k]) < 0)
       return kip_error(KIP_EINPUT, "%s: %s needs a column %s (mintime.sto)",
                        path, fig, need[k]);
-  char src[700];
-  report_source(src, sizeof src, s, path);
+  report_add_input(d, s, path, NULL);
+  report_add_input(d, &d->sto[1], in->guess_solution,
+                   " (the solution, whose header describes the guess)");
+  char tf[32], err[32], guess[600];
+  snprintf(tf, sizeof tf, "%#.4g", atof(report_meta(s, "tf")));
+  snprintf(err, sizeof err, "%.3g", atof(report_meta(s, "terminal_error")));
+  report_sig4_text(guess, sizeof guess,
+                   report_meta(&d->sto[1], "initial_guess"));
   snprintf(d->caption, sizeof d->caption,
            "%s analog. %s of steepest descent (%s) for the minimum-time "
            "kip-up of Table 1: the shoulder and hip torques (ft-lb) with "
-           "their limits along the trajectory (thin lines), and the angle "
-           "histories it produces (bottom); t_f = %s s, terminal error %s "
-           "(largest component), iteration %s. %s The starting guess: %s.\n"
-           "Inputs: %s; %s (the solution, whose header describes the guess).",
-           fig, what, report_guess_method, report_meta(s, "tf"),
-           report_meta(s, "terminal_error"), report_meta(s, "iterations"), why,
-           report_meta(&d->sto[1], "initial_guess"), src, in->guess_solution);
+           "the admissible range between their limits along the trajectory "
+           "(pale band), and the angle histories it produces (bottom); t_f = "
+           "%s s, terminal error %s rad or rad/s (largest component), "
+           "iteration %s. %s The starting guess: %s.",
+           fig, what, report_guess_method, tf, err,
+           report_meta(s, "iterations"), why, guess);
   return KIP_OK;
 }
 

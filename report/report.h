@@ -214,6 +214,10 @@ void report_source(char *buf, size_t cap, const kip_sto *s, const char *path);
  * a series, note says what) to the figure's inputs for the appendix. */
 void report_add_input(figure_data *d, const kip_sto *s, const char *path,
                       const char *note);
+/* src with every decimal number of more than 4 significant figures
+ * rounded to 4 (a header's text quoted in a caption: the files keep 10
+ * digits, a reader needs 4); words such as "stops200" are left alone. */
+void report_sig4_text(char *dst, size_t cap, const char *src);
 /* The loaded data of figure id, or NULL. */
 const figure_data *report_data_of(const figure_data *all, const char *id);
 /* A header value or "?" (for captions). */
