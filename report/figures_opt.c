@@ -419,8 +419,7 @@ int draw_fig16(cairo_t *cr, const figure_data *d, double x, double y, double w,
 
 int draw_fig_beyond(cairo_t *cr, const figure_data *d, double x, double y,
                     double w, double h) {
-  static const char *const label[2] = {"direct, no bound",
-                                       "stops200, springs <= 200 ft-lb"};
+  static const char *const label[2] = {"direct", "stops200"};
   double pw = (w - 56) / 2;
   int st = KIP_OK;
   for (int k = 0; !st && k < 2; k++) {
@@ -791,7 +790,10 @@ int draw_fig_sticks(cairo_t *cr, const figure_data *d, double x, double y,
     }
     draw_bar(cr, cx, cy);
     cairo_restore(cr);
-    kip_plot_note_box(cr, x0, y0, cw, ch);
+    /* the poses' ink, with half the widest stroke (and the bar's dot) */
+    kip_plot_note_box(cr, cx + k * box[c][0] - 3.2, cy + k * box[c][2] - 3.2,
+                      k * (box[c][1] - box[c][0]) + 6.4,
+                      k * (box[c][3] - box[c][2]) + 6.4);
     if (c == n - 1)
       snprintf(text, sizeof text, "end: %.3g s and %.3g s (sample)",
                last_time(&d->sto[1]), last_time(&d->sto[0]));

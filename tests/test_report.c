@@ -95,9 +95,9 @@ static int make_inputs(void) {
 /* The report's pages after the title page, in order; the overlay page is
  * a photograph, checked for an image rather than for sparse ink. */
 static const char *const page_ids[] = {
-    "overlay", "fig05",  "fig06",       "fig07", "fig08", "fig10",
-    "fig12",   "fig13",  "fig14",       "fig15", "fig17", "fig18",
-    "stops",   "sticks", "convergence", "errors"};
+    "overlay", "fig05", "fig06",  "fig07",  "fig08",       "fig10",
+    "fig12",   "fig13", "fig14",  "fig15",  "fig16",       "fig17",
+    "fig18",   "stops", "beyond", "sticks", "convergence", "errors"};
 enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {
@@ -138,11 +138,14 @@ static void test_pages_have_content(void) {
         "report");
   int pages = count_pages();
   printf("  %d pages\n", pages);
-  CHECK(pages == NPAGES, "title page + %d figures, got %d", NPAGES - 1, pages);
+  /* then the appendix: each figure's inputs, a page or two */
+  CHECK(pages >= NPAGES + 1 && pages <= NPAGES + 3,
+        "title page + %d figures + the appendix, got %d pages", NPAGES - 1,
+        pages);
   char cmd[1400];
   snprintf(cmd, sizeof cmd, "pdftoppm -r 40 -gray %s %s/page", pdf, dir);
   CHECK(system(cmd) == 0, "pdftoppm");
-  for (int p = 2; p <= pages; p++) {
+  for (int p = 2; p <= pages && p <= NPAGES; p++) {
     char path[700];
     /* pdftoppm pads page numbers to the width of the page count. */
     snprintf(path, sizeof path, "%s/page-%0*d.pgm", dir, pages >= 10 ? 2 : 1,

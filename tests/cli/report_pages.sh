@@ -80,7 +80,7 @@ has report_pages_fig15_sd2 "$L" fig15 legend "sd2, Formulation 2"
 hasnt report_pages_fig15_no_sd3 "$L" fig15 legend "sd3"
 has report_pages_fig16_sd3 "$L" fig16 legend "sd3, Formulation 3"
 has report_pages_fig16_sd2_beneath "$L" fig16 legend "beneath: sd2"
-has report_pages_beyond "$L" beyond legend "stops200, springs <= 200 ft-lb"
+has report_pages_beyond "$L" beyond legend "stops200, t_f = "
 
 # Figure 17: the stop lines, in degrees, from the limits file itself.
 deg() { awk -v k="$1" -F '=' '$1 ~ "^"k" *$" { printf "%.3g", $2 * 45 / atan2(1, 1) }' "$2"; }
