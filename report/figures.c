@@ -248,19 +248,21 @@ static int draw_fig08(cairo_t *cr, const figure_data *d, double x, double y,
  * lambda2 itself; lambda1 is not written, nor the guess's values (its
  * header describes it).  The iterations come from each run's history. */
 
-/* FILE.history.sto beside FILE.sto, as kip-optimize writes it. */
-static void history_of(const char *path, char *out, size_t cap) {
+/* FILE.TAG.sto beside FILE.sto, as kip-optimize writes its history and
+ * its starting guess. */
+static void sibling_of(const char *path, const char *tag, char *out,
+                       size_t cap) {
   size_t n = strlen(path);
   if (n > 4 && !strcmp(path + n - 4, ".sto"))
-    snprintf(out, cap, "%.*s.history.sto", (int)(n - 4), path);
+    snprintf(out, cap, "%.*s.%s.sto", (int)(n - 4), path, tag);
   else
-    snprintf(out, cap, "%s.history.sto", path);
+    snprintf(out, cap, "%s.%s.sto", path, tag);
 }
 
 static int load_fig10(const report_inputs *in, figure_data *d) {
   for (int k = 0; k < 3; k++) {
     char hist[600];
-    history_of(in->quasi_example[k], hist, sizeof hist);
+    sibling_of(in->quasi_example[k], "history", hist, sizeof hist);
     int st = report_load_sto(d, in->quasi_example[k], "Figure 10");
     if (!st)
       st = report_load_sto(d, hist, "Figure 10");
@@ -272,6 +274,13 @@ static int load_fig10(const report_inputs *in, figure_data *d) {
     report_add_input(d, &d->sto[2 * k], in->quasi_example[k], NULL);
     report_add_input(d, &d->sto[2 * k + 1], hist, NULL);
   }
+  /* The guess of the first run (the others differ only in t_f). */
+  char init[600];
+  sibling_of(in->quasi_example[0], "initial", init, sizeof init);
+  int st = report_load_sto(d, init, "Figure 10");
+  if (st)
+    return st;
+  report_add_input(d, &d->sto[6], init, " (the starting guess)");
   char run[3][160], guess[600];
   report_sig4_text(guess, sizeof guess,
                    report_meta(&d->sto[0], "initial_guess"));
@@ -286,16 +295,17 @@ static int load_fig10(const report_inputs *in, figure_data *d) {
            "Figure 10 analog. Modified quasilinearization on the example "
            "problem (x1' = x2, x2' = u, |u| <= 1, from (0,0) to (1,0)), 25 "
            "intervals, at three fixed final times, each from the same "
-           "guess (its header: %s); thick grey: the exact minimum-time "
-           "solution (u = +1, then -1 at t = 1; t_f = 2 s). Top: the control "
-           "and the states x1 (rising to 1) and x2 (up and back to 0). "
+           "guess (its header: %s; grey dash-dot, that of t_f = %#.4g s); "
+           "thick grey: the exact minimum-time solution (u = +1, then -1 at "
+           "t = 1; t_f = 2 s). Top: the control and the states x1 (rising "
+           "to 1) and x2 (up and back to 0). "
            "Bottom left: the adjoint lambda2, which here is u's switching "
            "function lambda^T B (u = -1 where it is positive); lambda1 is "
            "constant in this problem and not written. Bottom right: the "
            "largest terminal error per iteration. %s; %s; %s. As t_f "
            "approaches 2 the saturation ramp steepens towards the bang-bang "
            "switch; at 2.00 the matrix C is singular.",
-           guess, run[0], run[1], run[2]);
+           guess, atof(report_meta(&d->sto[6], "tf")), run[0], run[1], run[2]);
   return KIP_OK;
 }
 
@@ -311,11 +321,26 @@ static kip_style fig10_style(int k) {
   return kip_style_series(k == 2 ? 0 : k + 1);
 }
 
+/* The starting guess's columns cols, grey dash-dot. */
+static void fig10_guess(kip_axes *ax, const kip_sto *g, const char *const *cols,
+                        int ncol) {
+  kip_style st = kip_style_series(3);
+  st.width = 1.0;
+  double *t = report_column(g, "time");
+  for (int c = 0; t && c < ncol; c++) {
+    double *v = report_column(g, cols[c]);
+    if (v)
+      kip_axes_line(ax, t, v, g->nrows, st, c ? NULL : "starting guess");
+    free(v);
+  }
+  free(t);
+}
+
 /* One panel of run columns cols (up to 2) against time, with the exact
  * solution's columns exact[] (-1: none). */
 static int fig10_panel(cairo_t *cr, const figure_data *d, double x, double y,
                        double w, double h, const char *const *cols,
-                       const int *exact, int ncol, const char *yl,
+                       const int *exact, int ncol, int guess, const char *yl,
                        const char *title) {
   enum { NE = 401 };
   double te[NE], ve[2][NE];
@@ -350,6 +375,8 @@ static int fig10_panel(cairo_t *cr, const figure_data *d, double x, double y,
     for (int c = 0; c < ncol; c++)
       if (exact[c] >= 0)
         kip_axes_line(&ax, te, ve[c], NE, grey, c ? NULL : "exact, t_f = 2 s");
+    if (guess)
+      fig10_guess(&ax, &d->sto[6], cols, ncol);
     for (int k = 0; k < 3; k++)
       for (int c = 0; c < ncol; c++) {
         char label[64];
@@ -409,12 +436,12 @@ static int draw_fig10(cairo_t *cr, const figure_data *d, double x, double y,
   static const char *const u[1] = {"u"}, *xs[2] = {"x1", "x2"},
                            *lam[1] = {"u_switching"};
   static const int eu[1] = {0}, ex[2] = {1, 2}, el[1] = {-1};
-  int st = fig10_panel(cr, d, x, y, pw, ph, u, eu, 1, "u", "Control");
+  int st = fig10_panel(cr, d, x, y, pw, ph, u, eu, 1, 0, "u", "Control");
   if (!st)
-    st = fig10_panel(cr, d, x + pw + 56, y, pw, ph, xs, ex, 2, "x1, x2",
+    st = fig10_panel(cr, d, x + pw + 56, y, pw, ph, xs, ex, 2, 1, "x1, x2",
                      "States");
   if (!st)
-    st = fig10_panel(cr, d, x, y + ph + 50, pw, ph, lam, el, 1, "lambda2",
+    st = fig10_panel(cr, d, x, y + ph + 50, pw, ph, lam, el, 1, 1, "lambda2",
                      "Adjoint lambda2 (= lambda^T B)");
   if (!st)
     st = fig10_iterations(cr, d, x + pw + 56, y + ph + 50, pw, ph);

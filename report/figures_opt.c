@@ -420,12 +420,17 @@ int draw_fig16(cairo_t *cr, const figure_data *d, double x, double y, double w,
 int draw_fig_beyond(cairo_t *cr, const figure_data *d, double x, double y,
                     double w, double h) {
   static const char *const label[2] = {"direct", "stops200"};
+  static const char *const heading[2] = {
+      "direct: the model as it stands",
+      "stops200: every stop spring within 200 ft-lb"};
   double pw = (w - 56) / 2;
   int st = KIP_OK;
   for (int k = 0; !st && k < 2; k++) {
     int colour = method_colour(2 + k);
+    kip_text_block(cr, x + k * (pw + 56) - 30, y - 8, pw + 30, 9, 1,
+                   heading[k]);
     st = report_draw_controls(cr, &d->sto[k], 1, &label[k], &colour,
-                              x + k * (pw + 56), y, pw, h, 1);
+                              x + k * (pw + 56), y + 22, pw, h - 22, 1);
   }
   return st;
 }
@@ -933,7 +938,11 @@ int load_fig_stops(const report_inputs *in, figure_data *d) {
   int st = read_stop_study(in->stop_study, d);
   if (st)
     return kip_error(st, "the stop-torque study: %s", kip_error_message());
-  const kip_sto *b = &d->sto[0], *u = &d->sto[1];
+  /* The certified solution, whose local minimum the study's unbounded
+   * run (continued from the largest bound's solution) need not find. */
+  if ((st = report_load_sto(d, in->mintime[2], "the stop-torque study")))
+    return st;
+  const kip_sto *b = &d->sto[0], *u = &d->sto[1], *best = &d->sto[2];
   size_t r200 = 0; /* the run nearest 200 ft-lb */
   for (size_t r = 0; r < b->nrows; r++)
     if (fabs(kip_sto_at(b, r, 0) - 200) < fabs(kip_sto_at(b, r200, 0) - 200))
@@ -949,9 +958,14 @@ int load_fig_stops(const report_inputs *in, figure_data *d) {
            "bound, which it rides wherever the bound is below the "
            "unbounded optimum's. T starts at what Table 1's initial state "
            "already carries (195 ft-lb, theta 0.305 rad inside the "
-           "shoulder's stop at 0.5 rad).",
+           "shoulder's stop at 0.5 rad). Each run starts from the one "
+           "before, so the unbounded run's is one local minimum; the "
+           "certified direct solution (the best of its starts) takes %#.4g s "
+           "with a spring of %.0f ft-lb.",
            kip_sto_at(b, r200, 0), kip_sto_at(b, r200, 1), kip_sto_at(u, 0, 1),
-           kip_sto_at(u, 0, 3));
+           kip_sto_at(u, 0, 3), atof(report_meta(best, "tf")),
+           stop_torque_of(best));
+  report_add_input(d, best, in->mintime[2], NULL);
   report_add_input(d, NULL, in->stop_study,
                    " (scripts/stop-study.sh's table; make stop-study)");
   return KIP_OK;

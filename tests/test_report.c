@@ -356,6 +356,8 @@ static void test_missing_inputs(void) {
   expect_missing("kipup.overlay.png", "not a png\n",
                  "the digitizing overlay page");
   expect_missing("kipup.smoothed.sto", NULL, "Figure 5");
+  expect_missing("quasi.example.2.25.initial.sto", NULL, "Figure 10");
+  expect_missing("quasi.example.2.25.history.sto", NULL, "Figure 10");
   expect_missing("sd2.example.history.sto", NULL, "Figure 12");
   expect_missing("mintime.sd2.initial.sto", NULL, "Figure 13");
   expect_missing("mintime.sd2.feasible.sto", NULL, "Figure 14");

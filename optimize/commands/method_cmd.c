@@ -77,10 +77,10 @@ void kip_method_usage(FILE *fp) {
         "                    sd_params line lists them with their values)\n"
         "  -o, --out FILE    output (default mintime.sto); the history goes\n"
         "                    to FILE with .history.sto, a failed run's best\n"
-        "                    iterate to .best.sto; sd2/sd3 also write the\n"
-        "                    starting guess (.initial.sto) and the first\n"
-        "                    iterate meeting the boundary conditions\n"
-        "                    (.feasible.sto)\n"
+        "                    iterate to .best.sto; quasi, sd2 and sd3 also\n"
+        "                    write the starting guess (.initial.sto), sd2\n"
+        "                    and sd3 the first iterate meeting the boundary\n"
+        "                    conditions (.feasible.sto)\n"
         "  -v, --verbose     progress on stderr\n"
         "\n"
         "other commands:\n"
@@ -101,7 +101,8 @@ static method_fn find_method(const char *name) {
 }
 
 /* FILE.initial.sto and FILE.feasible.sto beside the solution, where the
- * method kept them (steepest descent): the report's Figures 13 and 14. */
+ * method kept them (steepest descent: the report's Figures 13 and 14;
+ * quasilinearization its guess: Figure 10). */
 static int write_side_solutions(const char *out, const ocp *p,
                                 const ocp_solution *initial,
                                 const ocp_solution *feasible,

@@ -608,6 +608,11 @@ int method_quasi(const ocp *p, const method_opts *o, ocp_solution *sol,
     else
       st = kipup_guess(&q, kip_cli_data("kipup.sto"));
   }
+  /* The guess as the method starts from it (FILE.initial.sto: the
+   * report's Figure 10 draws it, as the thesis's Figure 10 does). */
+  quasi_result start = {0};
+  if (!st && o->initial)
+    st = export_solution(&q, &start, o->initial);
   ocp_note(notes, "formulation",
            "modified quasilinearization (3.7): "
            "saturation law AA=%g, %d central-difference "

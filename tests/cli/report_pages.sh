@@ -118,6 +118,22 @@ done
 has report_pages_fig10_states "$L" fig10 title "States"
 has report_pages_fig10_adjoint "$L" fig10 title "Adjoint lambda2"
 has report_pages_fig10_iterations "$L" fig10 title "Iterations"
+has report_pages_fig10_guess "$L" fig10 legend "starting guess"
+# The guess kip-optimize writes beside the run (FILE.initial.sto) is the
+# one its header describes, "x1 linear, x2 = 0", at the 26 nodes of its 25
+# intervals (t = 0.09 k; the rows between them are the writer's Hermite
+# interpolation): x1 = t / t_f, x2 = 0.
+g=$out/quasi.example.2.25.initial.sto
+if grep -q '^initial_guess=deliberately poor: x1 linear, x2 = 0' \
+  "$out/quasi.example.2.25.sto" &&
+  awk -F '\t' 'f && NF > 2 { k = $1 / 0.09; if (k - int(k + 0.5) > 1e-6 ||
+      int(k + 0.5) - k > 1e-6) next; n++; e = $2 - $1 / 2.25;
+      if (e < 0) e = -e; if (e > 1e-9 || $3 != 0) bad++ }
+    /^time\t/ { f = 1 } END { exit !(n == 26 && !bad) }' "$g"; then
+  pass report_pages_fig10_guess_file
+else
+  fail report_pages_fig10_guess_file "$g is not x1 = t / 2.25, x2 = 0"
+fi
 
 # Captions: at most 4 significant figures in any number, and no file or
 # command: those are on the appendix page.
