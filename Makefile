@@ -499,7 +499,7 @@ endif
 
 # The README's figures (docs/figures, committed): three of the report's
 # pages at 96 dpi, drawn again from the demo's outputs.
-DOC_FIGURES := fig05 fig15 sticks
+DOC_FIGURES := fig05 fig16 sticks
 .PHONY: docs-figures
 docs-figures: $(OUT)/report.pdf
 	@mkdir -p docs/figures
