@@ -120,7 +120,7 @@ void report_sig4_text(char *dst, size_t cap, const char *src) {
       else
         sig += sig || *q != '0';
     if (starts && dot && sig > 4 && !isalpha((unsigned char)*end)) {
-      n += (size_t)snprintf(dst + n, cap - n, "%.4g", v);
+      n += (size_t)snprintf(dst + n, cap - n, "%#.4g", v);
       p = end;
     } else {
       dst[n++] = *p++;
@@ -264,7 +264,8 @@ int load_fig16(const report_inputs *in, figure_data *d) {
            "Formulation 3 of steepest descent (sd3: Formulation 2's time "
            "scaling with Formulation 1's arc handling), t_f = %s s after %s "
            "iterations, terminal error %s rad or rad/s. sd3 is the thin "
-           "black line with its limits (thin grey lines); beneath it, wide "
+           "black line, its limits the thin grey lines (sd2's light blue); "
+           "beneath it, wide "
            "and pale blue, Formulation 2's solution of Figure 15 (t_f = %s "
            "s), from which it started: where the thin line runs inside the "
            "pale one the two coincide, elsewhere Formulation 3 moved the "

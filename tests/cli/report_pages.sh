@@ -111,6 +111,29 @@ for t in arms "torso, head" legs "joint past its stop"; do
   has "report_pages_sticks_key_$(echo "$t" | tr -c 'a-z\n' '_')" "$L" sticks text "$t"
 done
 
+# The red joints: Table 1's initial theta (0.305 rad) lies past the
+# shoulder's stop at 0.5 rad, so the page has red joints; with every stop
+# removed from the limits file only the key's red dot is left.  reds PDF
+# PAGE: its red pixels at 72 dpi.
+reds() {
+  pdftoppm -r 72 -f "$2" -l "$2" "$1" | od -An -v -tu1 | awk '
+    { for (i = 1; i <= NF; i++) v[n++] = $i }
+    END { nl = 0; for (i = 0; i < n && nl < 3; i++) # "P6", "W H", "255"
+            if (v[i] == 10) nl++
+          c = 0; for (j = i; j + 2 < n; j += 3)
+            c += v[j] > 180 && v[j + 1] < 60 && v[j + 2] < 60; print c }'
+}
+page=$(labels "$L" sticks text | sed -n 's/^kipup report, page //p')
+sed 's/^\(theta_lo\|psi_lo\|psi_hi\) *=.*/\1 = none/' "$lim" >"$d/nostops.ini"
+(cd "$KIP_TOP" && "$B/kip-report" --dir "$out" --limits "$d/nostops.ini" \
+  -o "$d/nostops.pdf") 2>"$d/err"
+r1=$(reds "$d/report.pdf" "$page") r0=$(reds "$d/nostops.pdf" "$page")
+if [ -n "$page" ] && [ "${r1:-0}" -gt $((${r0:-0} + 20)) ]; then
+  pass "report_pages_sticks_red_joints: $r1 red pixels, $r0 (the key) without stops"
+else
+  fail report_pages_sticks_red_joints "page '$page': $r1 red pixels with the stops, $r0 without"
+fi
+
 # Convergence: every method named; Figure 10's panels.
 for m in sd2 sd3 direct stops200; do
   has "report_pages_convergence_$m" "$L" convergence legend "$m"
