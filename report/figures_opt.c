@@ -204,21 +204,19 @@ static size_t stop_report(char *buf, size_t cap, const kip_sto *s,
 /* ---- controls with limits (Figures 15, 16, beyond the thesis) --------------
  */
 
-/* Every solution's inputs, for the appendix. */
-static void add_inputs(figure_data *d, const report_inputs *in, int from,
-                       const int *methods, int n) {
-  for (int k = 0; k < n; k++)
-    report_add_input(d, &d->sto[from + k], in->mintime[methods[k]], NULL);
-}
-
+/* The solutions methods[0..n) into d, the first ndrawn of them named on
+ * the appendix (the ones the figure draws). */
 static int load_methods(const report_inputs *in, figure_data *d,
-                        const char *fig, const int *methods, int n) {
+                        const char *fig, const int *methods, int n,
+                        int ndrawn) {
   for (int k = 0; k < n; k++) {
     int st = report_load_sto(d, in->mintime[methods[k]], fig);
     if (st)
       return st;
   }
-  add_inputs(d, in, d->nsto - n, methods, n);
+  for (int k = 0; k < ndrawn; k++)
+    report_add_input(d, &d->sto[d->nsto - n + k], in->mintime[methods[k]],
+                     NULL);
   return KIP_OK;
 }
 
@@ -227,7 +225,7 @@ static int load_methods(const report_inputs *in, figure_data *d,
  * headline quotes them all from this figure's data. */
 int load_fig15(const report_inputs *in, figure_data *d) {
   static const int all[] = {0, 1, 2, 3};
-  int st = load_methods(in, d, "Figure 15", all, report_nmintime);
+  int st = load_methods(in, d, "Figure 15", all, report_nmintime, 1);
   if (st)
     return st;
   const kip_sto *s = &d->sto[0];
@@ -252,7 +250,7 @@ int load_fig15(const report_inputs *in, figure_data *d) {
  * solution it started. */
 int load_fig16(const report_inputs *in, figure_data *d) {
   static const int m[] = {0, 1};
-  int st = load_methods(in, d, "Figure 16", m, 2);
+  int st = load_methods(in, d, "Figure 16", m, 2, 2);
   if (st)
     return st;
   const kip_sto *s2 = &d->sto[0], *s3 = &d->sto[1];
@@ -279,7 +277,7 @@ int load_fig16(const report_inputs *in, figure_data *d) {
  * unbounded one and the one whose stop springs stay within 200 ft-lb. */
 int load_fig_beyond(const report_inputs *in, figure_data *d) {
   static const int m[] = {2, 3};
-  int st = load_methods(in, d, "the certified solutions' page", m, 2);
+  int st = load_methods(in, d, "the certified solutions' page", m, 2, 2);
   if (!st)
     st = load_stops(in, d, "the certified solutions' page");
   if (st)
@@ -368,9 +366,12 @@ static int control_curve(kip_axes *ax, const kip_sto *s, int p, kip_style st,
   return bad ? kip_error(KIP_ESYSTEM, "out of memory") : KIP_OK;
 }
 
-int report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
-                         const char *const *label, const int *colour, double x,
-                         double y, double w, double h, int time_label) {
+/* report_draw_controls on a time axis of at least *t_range (NULL: the
+ * solutions' own), so that panels side by side compare. */
+static int draw_controls_on(cairo_t *cr, const kip_sto *s, int n,
+                            const char *const *label, const int *colour,
+                            double x, double y, double w, double h,
+                            int time_label, const kip_range *t_range) {
   const char *title[2] = {"Shoulder torque u1", "Hip torque u2"};
   double ph = (h - 45) / 2;
   int st = KIP_OK;
@@ -378,6 +379,8 @@ int report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
     kip_range xr, yr;
     kip_range_init(&xr);
     kip_range_init(&yr);
+    if (t_range)
+      xr = *t_range;
     if ((st = control_range(s, n, p, &xr, &yr)))
       break;
     kip_axes ax;
@@ -404,6 +407,13 @@ int report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
   return st;
 }
 
+int report_draw_controls(cairo_t *cr, const kip_sto *s, int n,
+                         const char *const *label, const int *colour, double x,
+                         double y, double w, double h, int time_label) {
+  return draw_controls_on(cr, s, n, label, colour, x, y, w, h, time_label,
+                          NULL);
+}
+
 int draw_fig15(cairo_t *cr, const figure_data *d, double x, double y, double w,
                double h) {
   const char *label[1] = {"sd2, Formulation 2"};
@@ -425,13 +435,19 @@ int draw_fig_beyond(cairo_t *cr, const figure_data *d, double x, double y,
       "direct: the model as it stands",
       "stops200: every stop spring within 200 ft-lb"};
   double pw = (w - 56) / 2;
+  kip_range tr;
+  kip_range_init(&tr);
+  for (int k = 0; k < 2; k++) {
+    kip_range_add_value(&tr, 0);
+    kip_range_add_value(&tr, last_time(&d->sto[k]));
+  }
   int st = KIP_OK;
   for (int k = 0; !st && k < 2; k++) {
     int colour = method_colour(2 + k);
     kip_text_block(cr, x + k * (pw + 56) - 30, y - 8, pw + 30, 9, 1,
                    heading[k]);
-    st = report_draw_controls(cr, &d->sto[k], 1, &label[k], &colour,
-                              x + k * (pw + 56), y + 22, pw, h - 22, 1);
+    st = draw_controls_on(cr, &d->sto[k], 1, &label[k], &colour,
+                          x + k * (pw + 56), y + 22, pw, h - 22, 1, &tr);
   }
   return st;
 }
@@ -441,7 +457,8 @@ int draw_fig_beyond(cairo_t *cr, const figure_data *d, double x, double y,
 
 int load_fig_angles(const report_inputs *in, figure_data *d) {
   static const int all[] = {0, 1, 2, 3};
-  int st = load_methods(in, d, "Figure 17", all, report_nmintime);
+  int st =
+      load_methods(in, d, "Figure 17", all, report_nmintime, report_nmintime);
   if (!st)
     st = report_load_sto(d, in->kipup_motion, "Figure 17");
   if (!st)

@@ -205,7 +205,8 @@ int draw_fig_guess(cairo_t *cr, const figure_data *d, double x, double y,
   snprintf(label, sizeof label, "%s, iteration %s", report_guess_method,
            report_meta(s, "iterations"));
   const char *labels[1] = {label};
-  int st = report_draw_controls(cr, s, 1, labels, NULL, x, y, w, hc, 0);
+  static const int blue[1] = {1}; /* the palette's sd2, as on Figure 15 */
+  int st = report_draw_controls(cr, s, 1, labels, blue, x, y, w, hc, 0);
   if (st)
     return st;
   static const char *const names[3] = {"phi", "theta", "psi"};
