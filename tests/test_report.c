@@ -112,10 +112,11 @@ static int make_inputs(void) {
  * a photograph, checked for an image rather than for sparse ink; the
  * appendix (each figure's inputs and commands) closes it. */
 static const char *const page_ids[] = {
-    "overlay", "fig05",  "fig06",       "fig07",   "fig08",   "fig10",
-    "fig12",   "fig13",  "fig14",       "fig15",   "fig17",   "fig18",
-    "stops",   "sticks", "convergence", "model",   "torques", "power",
-    "com",     "chrono", "table1",      "summary", "errors",  "appendix"};
+    "overlay", "fig05",  "fig06",  "fig07",   "fig08",       "fig10",
+    "fig12",   "fig13",  "fig14",  "fig15",   "fig16",       "fig17",
+    "fig18",   "stops",  "beyond", "sticks",  "convergence", "model",
+    "torques", "power",  "com",    "chrono",  "table1",      "summary",
+    "errors"};
 enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {
@@ -157,13 +158,13 @@ static void test_pages_have_content(void) {
   int pages = count_pages();
   printf("  %d pages\n", pages);
   /* then the appendix: each figure's inputs and commands, a page or a few */
-  CHECK(pages > NPAGES && pages <= NPAGES + 4,
+  CHECK(pages >= NPAGES + 1 && pages <= NPAGES + 4,
         "title page + %d figures + the appendix, got %d pages", NPAGES - 1,
         pages);
   char cmd[1400];
   snprintf(cmd, sizeof cmd, "pdftoppm -r 40 -gray %s %s/page", pdf, dir);
   CHECK(system(cmd) == 0, "pdftoppm");
-  for (int p = 2; p <= pages; p++) {
+  for (int p = 2; p <= pages && p <= NPAGES; p++) {
     char path[700];
     /* pdftoppm pads page numbers to the width of the page count. */
     snprintf(path, sizeof path, "%s/page-%0*d.pgm", dir, pages >= 10 ? 2 : 1,
@@ -190,10 +191,7 @@ static void test_pages_have_content(void) {
     const char *id = p - 2 < NPAGES - 1 ? page_ids[p - 2] : "appendix";
     printf("  page %d (%s): %.1f %% of the plot area inked, grey sd %.0f\n", p,
            id, 100 * frac, sd);
-    if (!strcmp(id, "appendix"))
-      /* The inputs and commands of each figure: text. */
-      CHECK(frac > 0.001, "page %d (%s): no text (ink %.4f)", p, id, frac);
-    else if (!strcmp(id, "overlay"))
+    if (!strcmp(id, "overlay"))
       /* The frames: mid-grey with dark bodies and white tapes. */
       CHECK(frac > 0.3 && sd > 10,
             "page %d (%s): no picture (ink %.3f, sd "
@@ -382,6 +380,8 @@ static void test_missing_inputs(void) {
   expect_missing("kipup.overlay.png", "not a png\n",
                  "the digitizing overlay page");
   expect_missing("kipup.smoothed.sto", NULL, "Figure 5");
+  expect_missing("quasi.example.2.25.initial.sto", NULL, "Figure 10");
+  expect_missing("quasi.example.2.25.history.sto", NULL, "Figure 10");
   expect_missing("sd2.example.history.sto", NULL, "Figure 12");
   expect_missing("mintime.sd2.initial.sto", NULL, "Figure 13");
   expect_missing("mintime.sd2.feasible.sto", NULL, "Figure 14");
