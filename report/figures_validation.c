@@ -64,7 +64,7 @@ static int segment_judged(const kip_sto *s, int k, seg_judged *j) {
 /* The verdict in a few words for the difference panel's title: agrees or
  * not, and the lowest of the segments' p values with its threshold (the
  * number after "< " or ">= " in kip-validate's verdict). */
-static void short_verdict(const kip_sto *s, char *buf, size_t cap) {
+void report_short_verdict(const kip_sto *s, char *buf, size_t cap) {
   const char *v = report_meta(s, "verdict");
   int agrees = !strncmp(v, "the model agrees", 16);
   int disagrees = !strncmp(v, "the model does not agree", 24);
@@ -467,7 +467,7 @@ static int difference_panel(cairo_t *cr, const figure_data *d, double x,
   kip_range_add(&yr, lo, v->nrows);
   kip_range_add(&yr, hi, v->nrows);
   char verdict[200], title[260];
-  short_verdict(v, verdict, sizeof verdict);
+  report_short_verdict(v, verdict, sizeof verdict);
   snprintf(title, sizeof title, "Verdict: %s", verdict);
   kip_axes ax;
   kip_axes_begin(&ax, cr, x, y, w, h, time_range(v), yr, 1,

@@ -433,15 +433,15 @@ static int headline_film(char it[][1200], const options *o,
   char truth[200] = "", rods[600];
   if (!isnan(hd->truth_rms_deg[0]))
     snprintf(truth, sizeof truth,
-             "; the digitized angles are %.2f, %.2f, %.2f deg RMS from the "
-             "synthetic take's truth (phi, theta, psi)",
+             "; the digitized angles are %.2f°, %.2f°, %.2f° RMS from the "
+             "synthetic take's truth (φ, θ, ψ)",
              hd->truth_rms_deg[0], hd->truth_rms_deg[1], hd->truth_rms_deg[2]);
   if (isnan(hd->rods_sd_deg))
     snprintf(rods, sizeof rods, "no rods calibration (%s)", o->in.rods_calib);
   else
-    snprintf(rods, sizeof rods, "%.3f deg (static rods at known angles, %s)",
+    snprintf(rods, sizeof rods, "%.3f° (static rods at known angles, %s)",
              hd->rods_sd_deg, o->in.rods_calib);
-  snprintf(it[0], 1200, "Frame rate: %.4f +- %.4f frames/s (strobe).", hd->fps,
+  snprintf(it[0], 1200, "Frame rate: %.2f ± %.2g frames/s (strobe).", hd->fps,
            hd->fps_sd);
   snprintf(it[1], 1200,
            "Digitizing sigma: %s%s; %d of %d frames have all three angles.",
@@ -460,16 +460,24 @@ static int headline_validation(char *it, const options *o,
     char segs[200];
     deg_list(segs, sizeof segs, hd->film_seg_rms_deg, hd->film_nseg);
     n += snprintf(it + n, 1200 - n,
-                  "Validation RMS: the take's kip-up (%s), smoothed, %.2f deg "
-                  "over %d restarted segments (%s deg each)",
+                  "Validation RMS: the take's kip-up (%s), smoothed, %.2f° "
+                  "over %d restarted segments (%s° each)",
                   report_film_words(&o->in), hd->film_rms_deg, hd->film_nseg,
                   segs);
   }
+  char v7[200] = "", v6[200] = "";
+  if (f7)
+    report_short_verdict(&f7->sto[0], v7, sizeof v7);
+  if (f6)
+    report_short_verdict(&f6->sto[0], v6, sizeof v6);
+  if (*v7 && n < 1200)
+    n += snprintf(it + n, 1200 - n, " (verdict: %s)", v7);
   if (f6 && n < 1200)
-    n +=
-        snprintf(it + n, 1200 - n,
-                 "%s the swing's take, smoothed, %.2f deg in one integration",
-                 n ? ";" : "Validation RMS:", meta_deg(&f6->sto[0], "rms_all"));
+    n += snprintf(it + n, 1200 - n,
+                  "%s the swing's take, smoothed, %.2f° in one integration "
+                  "(verdict: %s)",
+                  n ? ";" : "Validation RMS:", meta_deg(&f6->sto[0], "rms_all"),
+                  v6);
   /* The simulations' validations, when --take-only did not leave them
    * out (report_phi_sim). */
   const kip_sto *sw = f6 ? report_phi_sim(f6, 0) : NULL;
@@ -477,8 +485,8 @@ static int headline_validation(char *it, const options *o,
   const kip_sto *k1 = f7 ? report_phi_sim(f7, 1) : NULL;
   if (sw && kr && k1 && n < 1200)
     n += snprintf(it + n, 1200 - n,
-                  "%s the simulated sample motions: swing %.2f deg in one "
-                  "integration, kip-up %.2f deg in one, %.2f deg restarted",
+                  "%s the simulated sample motions: swing %.2f° in one "
+                  "integration, kip-up %.2f° in one, %.2f° restarted",
                   n ? ";" : "Validation RMS:", meta_deg(sw, "rms_all"),
                   meta_deg(k1, "rms_all"), meta_deg(kr, "rms_all"));
   if (n && n < 1199)
@@ -500,11 +508,13 @@ static int headline_optimum(char *it, const figure_data *all) {
   /* 2.16 s is the thesis's own number, from its 1974 film of a real
    * gymnast, not from this report's data. */
   snprintf(it, 1200,
-           "Minimum time (Table 1): %.3f s by %s (terminal error %s, replayed "
-           "%s)%s, against 2.16 s, the thesis subject's fastest kip-up on "
+           "Minimum time (Table 1): %.3f s by %s (terminal error %.2g, "
+           "replayed %.2g: the largest over the six final states, rad and "
+           "rad/s)%s, against 2.16 s, the thesis subject's fastest kip-up on "
            "its 1974 film (%+.1f %%).",
-           tf0, report_mintime_methods[0], report_meta(m0, "terminal_error"),
-           report_meta(m0, "replay_terminal_error"), others,
+           tf0, report_mintime_methods[0],
+           atof(report_meta(m0, "terminal_error")),
+           atof(report_meta(m0, "replay_terminal_error")), others,
            100 * (tf0 / 2.16 - 1));
   return 1;
 }
@@ -514,10 +524,14 @@ static int headline_example(char *it, const figure_data *all) {
   if (!f10 || !f12)
     return 0;
   snprintf(it, 1200,
-           "Example problem (exact t_f = 2 s): quasilinearization solved at "
-           "t_f = %s, %s, %s; steepest descent (sd2) reached t_f = %s s.",
-           report_meta(&f10->sto[0], "tf"), report_meta(&f10->sto[1], "tf"),
-           report_meta(&f10->sto[2], "tf"), report_meta(&f12->sto[0], "tf"));
+           "Example problem (exact t<sub>f</sub> = 2 s): quasilinearization "
+           "solved at t<sub>f</sub> = %#.4g, %#.4g and %#.4g s; steepest "
+           "descent (sd2) reached t<sub>f</sub> = %#.4g s.",
+           /* Figure 10 loads each run with its history: runs at 0, 2, 4 */
+           atof(report_meta(&f10->sto[0], "tf")),
+           atof(report_meta(&f10->sto[2], "tf")),
+           atof(report_meta(&f10->sto[4], "tf")),
+           atof(report_meta(&f12->sto[0], "tf")));
   return 1;
 }
 
@@ -637,11 +651,13 @@ static void draw_title_page(cairo_t *cr, const options *o,
     kip_consts_from_links(&L, &c);
     snprintf(buf, sizeof buf,
              "Subject (%s): arms %.2f kg, head-neck-torso %.2f kg, legs "
-             "%.2f kg; l1 = %.3f m, l2 = %.3f m; r1, r2, r3 = %.3f, %.3f, "
-             "%.3f m; I1, I2, I3 = %.3f, %.3f, %.3f kg m^2.\n"
+             "%.2f kg; l<sub>1</sub> = %.3f m, l<sub>2</sub> = %.3f m; "
+             "r<sub>1</sub>, r<sub>2</sub>, r<sub>3</sub> = %.3f, %.3f, %.3f "
+             "m; I<sub>1</sub>, I<sub>2</sub>, I<sub>3</sub> = %.3f, %.3f, "
+             "%.3f kg·m².\n"
              "Model constants (SI): A %.3f  B %.3f  C %.3f  D %.3f  E %.3f  "
-             "F %.3f  J %.3f kg m^2;  M %.2f  N %.2f  V %.2f  W %.2f  R %.2f "
-             "N m.",
+             "F %.3f  J %.3f kg·m²;  M %.2f  N %.2f  V %.2f  W %.2f  R %.2f "
+             "N·m.",
              o->in.subject, L.m1, L.m2, L.m3, L.l1, L.l2, L.r1, L.r2, L.r3,
              L.I1, L.I2, L.I3, c.A, c.B, c.C, c.D, c.E, c.F, c.J, c.M, c.N, c.V,
              c.W, c.R);
@@ -652,7 +668,7 @@ static void draw_title_page(cairo_t *cr, const options *o,
     const report_headline *hd = &e->table->head;
     snprintf(buf, sizeof buf,
              "Take: %s (%s), %d frames, timed by the strobe lamp in %s: "
-             "%.4f +- %.4f frames/s (%s).",
+             "%.2f ± %.2g frames/s (%s).",
              hd->video, o->in.prov.synthetic ? "synthetic" : "film", hd->frames,
              hd->timing_video, hd->fps, hd->fps_sd, o->in.take);
     y += 4 + kip_text_block(cr, MARGIN, y + 4, PAGE_W - 2 * MARGIN, 10, 0, buf);

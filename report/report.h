@@ -180,6 +180,9 @@ int draw_fig07(cairo_t *cr, const figure_data *d, double x, double y, double w,
 /* Their simulation's validation k (Figure 7: 0 restarted, 1 one
  * integration), NULL when --take-only left it out. */
 const kip_sto *report_phi_sim(const figure_data *d, int k);
+/* kip-validate's verdict of validation s in a few words: agrees or not,
+ * with the lowest segment p and its threshold (figures_validation.c). */
+void report_short_verdict(const kip_sto *s, char *buf, size_t cap);
 /* What a biomechanist looks for (figures_body.c): the joint torques with
  * their limits, the joints' power and the mechanical energy, the centre
  * of mass's path, a chronophotograph, the three-link model with its

@@ -218,6 +218,14 @@ static void test_captions_name_inputs(void) {
   text[n] = '\0';
   if (fp)
     fclose(fp);
+  /* Runs of blanks and line ends as one space: a phrase may wrap. */
+  size_t w = 0;
+  for (size_t r = 0; r < n; r++) {
+    int blank = text[r] == ' ' || text[r] == '\n' || text[r] == '\t';
+    if (!blank || (w > 0 && text[w - 1] != ' '))
+      text[w++] = blank ? ' ' : text[r];
+  }
+  text[w] = '\0';
   const char *names[] = {
       "swing.validate.sto", "kipup.restarts.validate.sto", "kipup.validate.sto",
       "limits.ini", "quasi.example.2.005.sto", "data/kipup.sto",
