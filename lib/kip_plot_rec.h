@@ -24,6 +24,10 @@ void kip_plot_rec_text(cairo_t *cr, int panel, const char *role,
  * free with kip_plot_plain_free. */
 char *kip_plot_plain(const char *text);
 void kip_plot_plain_free(char *plain);
+/* The markup a text is drawn with: its ASCII conventions ("theta (deg)",
+ * "+-", "t_f", "u1", "^2") set in symbols (kip_plot_text.c); free with
+ * kip_plot_plain_free. */
+char *kip_plot_typeset(const char *text);
 /* The advance width of text at size (pt). */
 double kip_plot_text_width(cairo_t *cr, const char *text, double size,
                            int bold);

@@ -16,19 +16,137 @@
  * (descenders, a minus sign) each has. */
 #define CAP_HEIGHT 0.729
 
-/* Text that is valid Pango markup is set as markup; any other (a plain
- * "a < b & c") as it is. */
-static void set_content(PangoLayout *l, const char *text) {
+/* ---- typesetting ---------------------------------------------------------
+ * The figures' texts are written as the files and the study name things,
+ * in ASCII: "theta (deg)", "+-1 sd", "t_f", "u1", "deg/s^2", "kg m^2",
+ * ">=".  They are set here in the symbols a reader expects (θ (°), ±1 sd,
+ * t_f with its subscript, u₁, °/s², kg·m², ≥), word by word, so that every
+ * label reads the same way without each figure spelling it out, and the text
+ * log (kip_plot_log_text) keeps the words as written, for a reader's search and
+ * the tests.  A word is a run of letters, digits and '_': "theta_sd", a
+ * column's name, stays as it is. */
+typedef struct {
+  const char *word, *set;
+} typeset_word;
+static const typeset_word typeset_words[] = {
+    {"phi", "φ"},
+    {"theta", "θ"},
+    {"psi", "ψ"},
+    {"lambda", "λ"},
+    {"lambda1", "λ<sub>1</sub>"},
+    {"lambda2", "λ<sub>2</sub>"},
+    {"t_f", "t<sub>f</sub>"},
+    {"u1", "u<sub>1</sub>"},
+    {"u2", "u<sub>2</sub>"},
+    {"x1", "x<sub>1</sub>"},
+    {"x2", "x<sub>2</sub>"},
+    {"deg", "°"},
+};
+
+static int word_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+         (c >= '0' && c <= '9') || c == '_';
+}
+
+/* One run of character data (no tags), typeset onto out. */
+static void typeset_run(GString *out, const char *s, size_t n) {
+  size_t i = 0;
+  while (i < n) {
+    if (s[i] == '+' && i + 1 < n && s[i + 1] == '-') {
+      g_string_append(out, "±");
+      i += 2;
+      continue;
+    }
+    if (s[i] == '>' && i + 1 < n && s[i + 1] == '=') {
+      g_string_append(out, "≥");
+      i += 2;
+      continue;
+    }
+    if (n - i >= 5 && !strncmp(s + i, "&lt;=", 5)) { /* "<=", escaped */
+      g_string_append(out, "≤");
+      i += 5;
+      continue;
+    }
+    if (s[i] == '^' && i + 1 < n && (s[i + 1] == '2' || s[i + 1] == '3') &&
+        !(i + 2 < n && word_char(s[i + 2]))) {
+      g_string_append(out, s[i + 1] == '2' ? "²" : "³");
+      i += 2;
+      continue;
+    }
+    if (!word_char(s[i])) {
+      g_string_append_c(out, s[i++]);
+      continue;
+    }
+    size_t j = i;
+    while (j < n && word_char(s[j]))
+      j++;
+    const char *set = NULL;
+    for (size_t k = 0; k < sizeof typeset_words / sizeof *typeset_words; k++)
+      if (strlen(typeset_words[k].word) == j - i &&
+          !strncmp(s + i, typeset_words[k].word, j - i))
+        set = typeset_words[k].set;
+    if (set && !strcmp(set, "°") && out->len > 0 &&
+        out->str[out->len - 1] == ' ' && out->len > 1 &&
+        out->str[out->len - 2] >= '0' && out->str[out->len - 2] <= '9')
+      g_string_truncate(out, out->len - 1); /* "0.12 deg": "0.12°" */
+    if (set)
+      g_string_append(out, set);
+    else
+      g_string_append_len(out, s + i, (gssize)(j - i));
+    i = j;
+  }
+}
+
+/* The text typeset (g_free it): markup's tags copied, its character data
+ * typeset; text that is not markup escaped first. */
+char *kip_plot_typeset(const char *text) {
+  char *esc = NULL;
+  if (!pango_parse_markup(text, -1, 0, NULL, NULL, NULL, NULL))
+    text = esc = g_markup_escape_text(text, -1);
+  GString *out = g_string_sized_new(strlen(text) + 16);
+  const char *p = text;
+  while (*p) {
+    if (*p == '<') {
+      const char *q = strchr(p, '>');
+      size_t len = q ? (size_t)(q - p) + 1 : strlen(p);
+      g_string_append_len(out, p, (gssize)len);
+      p += len;
+      continue;
+    }
+    const char *q = strchr(p, '<');
+    size_t len = q ? (size_t)(q - p) : strlen(p);
+    typeset_run(out, p, len);
+    p += len;
+  }
+  g_free(esc);
+  /* "kg m²" (from "kg m^2"): the product's dot */
+  char *r = g_string_free(out, FALSE);
+  for (char *k = strstr(r, "kg m²"); k; k = strstr(k, "kg m²")) {
+    GString *g = g_string_new_len(r, k - r);
+    g_string_append(g, "kg·m²");
+    g_string_append(g, k + strlen("kg m²"));
+    size_t off = (size_t)(k - r) + strlen("kg·m²");
+    g_free(r);
+    r = g_string_free(g, FALSE);
+    k = r + off;
+  }
+  return r;
+}
+
+/* Text, typeset, that is valid Pango markup is set as markup; text whose
+ * typesetting broke it (it cannot: escaped first) as it is. */
+static void set_content(PangoLayout *l, const char *source) {
   PangoAttrList *attrs = NULL;
-  char *plain = NULL;
+  char *plain = NULL, *text = kip_plot_typeset(source);
   if (pango_parse_markup(text, -1, 0, &attrs, &plain, NULL, NULL)) {
     pango_layout_set_text(l, plain, -1);
     pango_layout_set_attributes(l, attrs);
     pango_attr_list_unref(attrs);
     g_free(plain);
   } else {
-    pango_layout_set_text(l, text, -1);
+    pango_layout_set_text(l, source, -1);
   }
+  g_free(text);
 }
 
 static PangoLayout *make_layout(cairo_t *cr, const char *text, double size,

@@ -365,7 +365,7 @@ static void fig05_angle_panel(cairo_t *cr, const figure_data *d, report_pool *p,
     kip_range_add(&yr, vs[a], s->nrows);
   }
   kip_axes ax;
-  kip_axes_begin(&ax, cr, x, y, w, h, xr, yr, 1, NULL, "deg",
+  kip_axes_begin(&ax, cr, x, y, w, h, xr, yr, 1, NULL, "angle (deg)",
                  "theta (torso from the arm line) and psi (legs from the "
                  "torso line)");
   for (int a = 0; a < 2; a++)
@@ -420,7 +420,7 @@ static void fig05_residual_panel(cairo_t *cr, const figure_data *d,
   if (p->oom)
     return;
   kip_axes ax;
-  kip_axes_begin(&ax, cr, x, y, w, h, xr, rr, 1, NULL, "deg",
+  kip_axes_begin(&ax, cr, x, y, w, h, xr, rr, 1, NULL, "residual (deg)",
                  "Residuals: digitized - smoothed");
   /* No legend: the styles are the angle panel's, and a legend would sit
    * in the gaps, where the points are fewest and the band is widest. */
@@ -476,7 +476,8 @@ static void fig05_derivative_panel(cairo_t *cr, const figure_data *d,
   int acc = !strcmp(suffix, "_ddot");
   kip_axes ax;
   kip_axes_begin(&ax, cr, x, y, w, h, xr, yr, 1, last ? "time (s)" : NULL,
-                 acc ? "deg/s^2" : "deg/s", acc ? "Accelerations" : "Rates");
+                 acc ? "acceleration (deg/s^2)" : "rate (deg/s)",
+                 acc ? "Accelerations" : "Rates");
   for (int a = 0; a < 2; a++)
     kip_axes_band(&ax, ts, lo[a], hi[a], s->nrows, kip_style_band(1 + a), NULL);
   for (int a = 0; a < 2; a++) {

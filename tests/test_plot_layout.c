@@ -9,6 +9,7 @@
  * data; the text log gets plain text; the checker itself finds faults
  * planted in a layout. */
 #include "kip_plot.h"
+#include "kip_plot_rec.h"
 #include "kip_test.h"
 
 #include <cairo-pdf.h>
@@ -407,6 +408,31 @@ static void test_text(void) {
 
 /* The checker finds a planted legend over a segment, two overlapping
  * texts and a point on the frame. */
+/* The figures' ASCII set in symbols, word by word: a column's name
+ * (theta_sd) and a longer word (degrees) stay; text that is not markup is
+ * escaped; tags are kept. */
+static void test_typeset(void) {
+  static const char *const cases[][2] = {
+      {"theta (deg)", "θ (°)"},
+      {"+-1 sd of phi", "±1 sd of φ"},
+      {"0.12 deg RMS", "0.12° RMS"},
+      {"deg/s^2", "°/s²"},
+      {"t_f = 2 s", "t<sub>f</sub> = 2 s"},
+      {"u1 and u2", "u<sub>1</sub> and u<sub>2</sub>"},
+      {"I = 1.8 kg m^2", "I = 1.8 kg·m²"},
+      {"theta_sd in degrees", "theta_sd in degrees"},
+      {"psi >= -34.4 deg", "ψ ≥ -34.4°"},
+      {"a < b & phi", "a &lt; b &amp; φ"},
+      {"<b>psi</b> s^5", "<b>ψ</b> s^5"},
+  };
+  for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+    char *t = kip_plot_typeset(cases[k][0]);
+    CHECK(!strcmp(t, cases[k][1]), "'%s' set as '%s', not '%s'", cases[k][0], t,
+          cases[k][1]);
+    kip_plot_plain_free(t);
+  }
+}
+
 static void test_checker_finds_faults(void) {
   kip_plot_panel pa = {{0, 0, 100, 100}, {10, 10, 40, 30}, 1, 1, 1};
   kip_plot_prim pr[2] = {
@@ -467,6 +493,7 @@ int main(void) {
   KIP_RUN(test_stacked_share);
   KIP_RUN(test_axis_end_near_data);
   KIP_RUN(test_text);
+  KIP_RUN(test_typeset);
   KIP_RUN(test_checker_finds_faults);
   KIP_RUN(test_pdf_deterministic);
   kip_plot_release();
