@@ -112,11 +112,10 @@ static int make_inputs(void) {
  * a photograph, checked for an image rather than for sparse ink; the
  * appendix (each figure's inputs and commands) closes it. */
 static const char *const page_ids[] = {
-    "overlay", "fig05",  "fig06",  "fig07",   "fig08",       "fig10",
-    "fig12",   "fig13",  "fig14",  "fig15",   "fig16",       "fig17",
-    "fig18",   "stops",  "beyond", "sticks",  "convergence", "model",
-    "torques", "power",  "com",    "chrono",  "table1",      "summary",
-    "errors"};
+    "overlay", "fig05",  "fig06",       "fig07", "fig08",   "fig10", "fig12",
+    "fig13",   "fig14",  "fig15",       "fig16", "fig17",   "fig18", "stops",
+    "beyond",  "sticks", "convergence", "model", "torques", "power", "com",
+    "chrono",  "table1", "summary",     "errors"};
 enum { NPAGES = 1 + sizeof page_ids / sizeof page_ids[0] };
 
 static int read_pgm(const char *path, int *w, int *h, unsigned char **px) {
@@ -158,7 +157,9 @@ static void test_pages_have_content(void) {
   int pages = count_pages();
   printf("  %d pages\n", pages);
   /* then the appendix: each figure's inputs and commands, a page or a few */
-  CHECK(pages >= NPAGES + 1 && pages <= NPAGES + 4,
+  /* (its length follows the paths' and the commands': a deep KIP_TMP
+   * takes more lines) */
+  CHECK(pages >= NPAGES + 1 && pages <= NPAGES + 8,
         "title page + %d figures + the appendix, got %d pages", NPAGES - 1,
         pages);
   char cmd[1400];
@@ -218,12 +219,23 @@ static void test_captions_name_inputs(void) {
   text[n] = '\0';
   if (fp)
     fclose(fp);
-  /* Runs of blanks and line ends as one space: a phrase may wrap. */
+  /* Runs of blanks and line ends as one space: a phrase may wrap; and
+   * none where a line ends in a hyphen, where Pango breaks a long option
+   * ("--overlay-" / "png") or path. */
   size_t w = 0;
   for (size_t r = 0; r < n; r++) {
     int blank = text[r] == ' ' || text[r] == '\n' || text[r] == '\t';
-    if (!blank || (w > 0 && text[w - 1] != ' '))
-      text[w++] = blank ? ' ' : text[r];
+    if (!blank) {
+      text[w++] = text[r];
+      continue;
+    }
+    size_t e = r;
+    int newline = 0;
+    for (; e < n && (text[e] == ' ' || text[e] == '\n' || text[e] == '\t'); e++)
+      newline |= text[e] == '\n';
+    if (!(newline && w > 0 && text[w - 1] == '-') && w > 0)
+      text[w++] = ' ';
+    r = e - 1;
   }
   text[w] = '\0';
   const char *names[] = {
