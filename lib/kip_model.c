@@ -56,35 +56,8 @@ typedef struct {
 
 static mass_angles angles_of(double th, double ps) {
   mass_angles a = {{cos(th), sin(th)}, {cos(ps), sin(ps)}, {0, 0}};
-  /* by the addition theorem: two trigonometric calls fewer in every
-   * right-hand side, within a few ulps of cos(th + ps) */
-  a.thps.c = a.th.c * a.ps.c - a.th.s * a.ps.s;
-  a.thps.s = a.th.s * a.ps.c + a.th.c * a.ps.s;
-  return a;
-}
-
-/* Everything the right-hand side takes of the angles: the mass matrix's
- * and, for gravity, phi's, phi + theta's and phi + theta + psi's sines,
- * from three sincos and the addition theorem (the integrators spend half
- * their time in the right-hand side, and a third of that was in sin and
- * cos of the same few angles). */
-typedef struct {
-  mass_angles m;
-  cos_sin ph, phth, phthps;
-} model_angles;
-
-static cos_sin angle_sum(cos_sin a, cos_sin b) {
-  cos_sin r = {a.c * b.c - a.s * b.s, a.s * b.c + a.c * b.s};
-  return r;
-}
-
-static model_angles model_angles_of(const double X[KIP_NX]) {
-  model_angles a;
-  a.m = angles_of(X[KIP_THETA], X[KIP_PSI]);
-  a.ph.c = cos(X[KIP_PHI]);
-  a.ph.s = sin(X[KIP_PHI]);
-  a.phth = angle_sum(a.ph, a.m.th);
-  a.phthps = angle_sum(a.ph, a.m.thps);
+  a.thps.c = cos(th + ps);
+  a.thps.s = sin(th + ps);
   return a;
 }
 
@@ -120,15 +93,16 @@ void kip_mass_matrix(const kip_consts *c, double theta, double psi,
   mass_deriv(t, &a, 0, 0, Mq);
 }
 
-/* docs/model.md §3.4, eqs. 2.2.6-2.2.9, term by term as in the thesis. */
-static void rhs_free(const kip_consts *c, const double X[KIP_NX],
-                     const model_angles *a, double d[3]) {
-  double pd = X[KIP_PHI_DOT], td = X[KIP_THETA_DOT], sd = X[KIP_PSI_DOT];
+void kip_rhs_free(const kip_consts *c, const double X[KIP_NX], double d[3]) {
+  /* docs/model.md §3.4, eqs. 2.2.6-2.2.9, term by term as in the thesis. */
+  double ph = X[KIP_PHI], pd = X[KIP_PHI_DOT];
+  double th = X[KIP_THETA], td = X[KIP_THETA_DOT];
+  double ps = X[KIP_PSI], sd = X[KIP_PSI_DOT];
   double BC = c->B + c->C;
-  double s_th = a->m.th.s, s_thps = a->m.thps.s, s_ps = a->m.ps.s;
-  double g1 = (c->M + c->N) * a->ph.s;
-  double g2 = (c->V + c->W) * a->phth.s;
-  double g3 = c->R * a->phthps.s;
+  double s_th = sin(th), s_thps = sin(th + ps), s_ps = sin(ps);
+  double g1 = (c->M + c->N) * sin(ph);
+  double g2 = (c->V + c->W) * sin(ph + th);
+  double g3 = c->R * sin(ph + th + ps);
   d[0] = pd * td * (2 * BC * s_th + 2 * c->D * s_thps) +
          pd * sd * (2 * c->D * s_thps + 2 * c->E * s_ps) +
          td * sd * (2 * c->D * s_thps + 2 * c->E * s_ps) +
@@ -138,11 +112,6 @@ static void rhs_free(const kip_consts *c, const double X[KIP_NX],
          pd * pd * (BC * s_th + c->D * s_thps) - g2 - g3;
   d[2] = -pd * pd * (c->D * s_thps + c->E * s_ps) - td * td * c->E * s_ps -
          2 * pd * td * c->E * s_ps - g3;
-}
-
-void kip_rhs_free(const kip_consts *c, const double X[KIP_NX], double d[3]) {
-  model_angles a = model_angles_of(X);
-  rhs_free(c, X, &a, d);
 }
 
 static double stop_torque(double K, double x, double lo, double hi,
@@ -210,12 +179,9 @@ static void chol3_solve(const double Lc[3][3], const double b[3], double x[3]) {
 void kip_f_split(const kip_model *m, const double X[KIP_NX], double Ax[KIP_NX],
                  double Bcols[KIP_NU][KIP_NX]) {
   double Mq[3][3], Lc[3][3], d[3], qdd[3], tau[2], dtau[2];
-  mass_entry t[3][3];
-  mass_table(&m->c, t);
-  model_angles a = model_angles_of(X);
-  mass_deriv(t, &a.m, 0, 0, Mq);
+  kip_mass_matrix(&m->c, X[KIP_THETA], X[KIP_PSI], Mq);
   chol3(Mq, Lc);
-  rhs_free(&m->c, X, &a, d);
+  kip_rhs_free(&m->c, X, d);
   kip_stop_torques(m, X, tau, dtau);
   d[1] += tau[0];
   d[2] += tau[1];
@@ -255,18 +221,19 @@ typedef struct {
   double Mqq[3][3][3][3]; /* d2M/dq_k dq_l */
 } mass_derivs;
 
-static void mass_all(const kip_consts *c, const mass_angles *a,
+static void mass_all(const kip_consts *c, double th, double ps,
                      mass_derivs *md) {
   mass_entry t[3][3];
   mass_table(c, t);
   memset(md, 0, sizeof *md);
-  mass_deriv(t, a, 0, 0, md->M);
-  mass_deriv(t, a, 1, 0, md->Mq[1]);
-  mass_deriv(t, a, 0, 1, md->Mq[2]);
-  mass_deriv(t, a, 2, 0, md->Mqq[1][1]);
-  mass_deriv(t, a, 1, 1, md->Mqq[1][2]);
+  mass_angles a = angles_of(th, ps);
+  mass_deriv(t, &a, 0, 0, md->M);
+  mass_deriv(t, &a, 1, 0, md->Mq[1]);
+  mass_deriv(t, &a, 0, 1, md->Mq[2]);
+  mass_deriv(t, &a, 2, 0, md->Mqq[1][1]);
+  mass_deriv(t, &a, 1, 1, md->Mqq[1][2]);
   memcpy(md->Mqq[2][1], md->Mqq[1][2], sizeof md->Mqq[2][1]); /* mixed */
-  mass_deriv(t, a, 0, 2, md->Mqq[2][2]);
+  mass_deriv(t, &a, 0, 2, md->Mqq[2][2]);
 }
 
 static double quad(const double Mx[3][3], const double a[3],
@@ -294,13 +261,13 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
                    const double u[KIP_NU], double fX[KIP_NX][KIP_NX],
                    double fu[KIP_NX][KIP_NU]) {
   const kip_consts *c = &m->c;
+  double q[3] = {X[KIP_PHI], X[KIP_THETA], X[KIP_PSI]};
   double qd[3] = {X[KIP_PHI_DOT], X[KIP_THETA_DOT], X[KIP_PSI_DOT]};
   mass_derivs md;
-  model_angles a = model_angles_of(X);
-  mass_all(c, &a.m, &md);
+  mass_all(c, q[1], q[2], &md);
   double Lc[3][3], d[3], qdd[3], tau[2], dtau[2];
   chol3(md.M, Lc);
-  rhs_free(c, X, &a, d);
+  kip_rhs_free(c, X, d);
   kip_stop_torques(m, X, tau, dtau);
   d[1] += tau[0] + u[0];
   d[2] += tau[1] + u[1];
@@ -308,8 +275,8 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
 
   /* Hessian of the potential U = -(M+N) cos phi - (V+W) cos(phi+th)
    * - R cos(phi+th+ps). */
-  double g1 = (c->M + c->N) * a.ph.c, g2 = (c->V + c->W) * a.phth.c;
-  double g3 = c->R * a.phthps.c;
+  double g1 = (c->M + c->N) * cos(q[0]), g2 = (c->V + c->W) * cos(q[0] + q[1]);
+  double g3 = c->R * cos(q[0] + q[1] + q[2]);
   double Uqq[3][3] = {
       {g1 + g2 + g3, g2 + g3, g3}, {g2 + g3, g2 + g3, g3}, {g3, g3, g3}};
 
