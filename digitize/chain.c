@@ -56,6 +56,15 @@ static const double WIDE_F = 1.5, WIDE_PX = 0.5;
 static const double HALF_MARGIN = 0.5;
 /* too short: fewer whole cross-sections than this share of the tape */
 static const double MIN_LEN = 0.35;
+/* A tape moving while the shutter is open is a smear (dig_blur): a band
+ * that widens with the link's turn toward its far end, and with its
+ * joint's motion all along.  The centre of each cross-section still lies
+ * on the line at mid-exposure, so the fit stands; what the smear beyond
+ * a tape's width changes is how wide a whole cross-section is (and how
+ * narrow one cut lengthwise) and how far the line may lie from its joint
+ * (which moved too).  BLUR_JOINT: px of joint tolerance per px of that
+ * smear at the tape's widest. */
+static const double BLUR_JOINT = 0.5;
 
 /* ---- geometry of one link's window ----------------------------------- */
 typedef struct window {
@@ -236,11 +245,19 @@ static void bin_pixels(const dig_px *px, int n, float weak, const window *w,
 }
 
 typedef struct fit_opts {
-  double wref;  /* weight of a whole cross-section (0: from this frame) */
-  double lat;   /* typical lateral sd of one (0: not known yet) */
-  double wide;  /* ... and as wide as the blur may make it */
-  double wfrac; /* least weight of a whole one, fraction of wref */
+  double wref;   /* weight of a whole cross-section (0: from this frame) */
+  double lat;    /* lateral sd of a sharp one (0: not known yet) */
+  double wide;   /* the take's usual one, blur and all */
+  double wfrac;  /* least weight of a whole one, fraction of wref */
+  double width;  /* px: the tape's width */
+  dig_blur blur; /* its smear */
 } fit_opts;
+
+/* The smear beyond the tape's width across the cross-section at anchor
+ * coordinate s. */
+static double smear_at(const fit_opts *o, double s) {
+  return fmax(0, fabs(o->blur.d0 + o->blur.d1 * s) - o->width);
+}
 
 /* One step: whole cross-sections, a robust weighted line through their
  * centres; the line moved to it.  Returns the number of cross-sections
@@ -264,7 +281,7 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
   }
   /* within ten degrees of a pixel axis the grid narrows a tape */
   double s2 = fabs(2 * w->L.ux * w->L.uy);
-  double narrow = o->lat * (s2 < sin(20 * M_PI / 180) ? GRID_NARROW : NARROW);
+  double narrow_f = s2 < sin(20 * M_PI / 180) ? GRID_NARROW : NARROW;
   f->ncont = f->npart = f->nrej = 0;
   f->nbins = nb;
   char *use = fw->use;
@@ -280,12 +297,19 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
     }
     double mean = b[k].wd / b[k].w;
     double sd = sqrt(fmax(0, b[k].wdd / b[k].w - mean * mean));
-    /* too little weight, or too narrow: the tape cut by a limb in front */
+    /* a smeared cross-section: its spread a uniform band of the smear
+     * beside the tape's own */
+    double e = smear_at(o, b[k].ws / b[k].w), e2 = e * e / 12;
+    double narrow = narrow_f * sqrt(o->lat * o->lat + e2);
+    /* too little weight, or too narrow: the tape cut by a limb in front
+     * (not the weight the smear spreads thin: that lets in lines a
+     * degree off in the 32 frames/s scene's fastest frames) */
     if (b[k].w < o->wfrac * wref || (final && o->lat > 0 && sd < narrow)) {
       f->npart++;
       continue;
     }
-    if (final && o->lat > 0 && sd > WIDE_F * o->wide + WIDE_PX) {
+    if (final && o->lat > 0 &&
+        sd > WIDE_F * sqrt(o->wide * o->wide + e2) + WIDE_PX) {
       f->nrej++;
       continue; /* something beside the tape in it */
     }
@@ -444,8 +468,20 @@ static double joint_miss(const dig_geom *G, int k, double ax, double ay,
   return d + link_offset(G, k);
 }
 
-static double half_width(const dig_geom *G, int k, double smear) {
-  return 0.5 * G->width[k] + HALF_MARGIN + 0.5 * smear;
+/* The widest smear across link k's tape: at one of its ends. */
+static double smear_max(const dig_geom *G, int k, dig_blur b) {
+  return fmax(fabs(b.d0 + b.d1 * G->e0[k]), fabs(b.d0 + b.d1 * G->e1[k]));
+}
+
+static double half_width(const dig_geom *G, int k, dig_blur b) {
+  return 0.5 * G->width[k] + HALF_MARGIN + 0.5 * smear_max(G, k, b);
+}
+
+/* How far link k's line may lie from its joint, the smear beyond the
+ * tape's width allowed for (zero on a sharp take). */
+static double joint_tol(const dig_geom *G, int k, dig_blur b) {
+  return G->tol_joint[k] +
+         BLUR_JOINT * fmax(0, smear_max(G, k, b) - G->width[k]);
 }
 
 /* Where across a wide band about the line L the tape lies: the peak of
@@ -562,7 +598,7 @@ static int may_touch(const window *w, const dig_line *L, double ax, double ay,
 static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
                     const dig_geom *G, int k, const dig_line *L0, double ax,
                     double ay, const window *others, int no, double wref,
-                    double smear, int from_fit, dig_link_fit *f) {
+                    dig_blur smear, int from_fit, dig_link_fit *f) {
   double margin = 0.5 * G->width[k] + 2;
   double lo = G->e0[k] - margin, hi = G->e1[k] + margin;
   int nb = (int)ceil(hi - lo) + 4; /* room for the slices */
@@ -573,7 +609,8 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
   dig_line L = *L0;
   /* the pixels the window can reach: a band about the start, as wide as
    * the capture needs, then about the captured line as the steps need */
-  double cband = from_fit ? 0 : G->tol_joint[k] + half_width(G, k, smear);
+  double cband =
+      from_fit ? 0 : joint_tol(G, k, smear) + half_width(G, k, smear);
   double band = 1.25 * half_width(G, k, smear) + 1.5 + 2 + 0.03 * fabs(hi);
   if (work_sub(fw, n))
     return -1;
@@ -591,7 +628,10 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
       near[nn++] = others[o];
   others = near;
   no = nn;
-  fit_opts o = {wref, G->lat[k], G->lat[k], WHOLE};
+  /* cut lengthwise is narrower than a sharp tape; a smear's
+   * cross-sections are wider (fit_step) */
+  double lat = G->lat0[k] > 0 ? G->lat0[k] : G->lat[k];
+  fit_opts o = {wref, lat, G->lat[k], WHOLE, G->width[k], smear};
   int m = 0;
   memset(f, 0, sizeof *f);
   for (int it = from_fit ? 1 : 0; it < 4; it++) {
@@ -623,6 +663,8 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
     }
   }
   f->line = L;
+  f->smear = smear_max(G, k, smear);
+  f->ax = ax, f->ay = ay;
   f->joint_miss = joint_miss(G, k, ax, ay, &L);
   f->joint_dev = fabs(f->joint_miss);
   return m;
@@ -758,9 +800,10 @@ static double wref_of(const dig_geom *G, const dig_evidence *ev, int k) {
 
 /* Is a candidate's fit one the chain allows: enough of the tape, and
  * where the joint puts it? */
-static int plausible(const dig_geom *G, int k, const dig_link_fit *f) {
+static int plausible(const dig_geom *G, int k, const dig_link_fit *f,
+                     dig_blur smear) {
   double need = G->nfull[k] > 0 ? 0.3 * G->nfull[k] : 6;
-  return f->nfull >= need && f->joint_dev <= G->tol_joint[k];
+  return f->nfull >= need && f->joint_dev <= joint_tol(G, k, smear);
 }
 
 /* Choose link k's line among the candidates (the track's prediction and
@@ -768,7 +811,7 @@ static int plausible(const dig_geom *G, int k, const dig_link_fit *f) {
  * second about as good and clearly different makes the link ambiguous. */
 static int place_link(dig_chain *c, const dig_px *px, int n,
                       const dig_evidence *ev, const dig_geom *G, int k,
-                      double pred, double smear, dig_link_fit *fits,
+                      double pred, dig_blur smear, dig_link_fit *fits,
                       window *placed, int np) {
   double ax, ay;
   chain_anchor(G, fits, k, &ax, &ay);
@@ -800,7 +843,7 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
       return -1;
     if (f.ncont > f.nfull)
       contested = 1;
-    if (m < 3 || !plausible(G, k, &f))
+    if (m < 3 || !plausible(G, k, &f, smear))
       continue;
     if (!isnan(pred) &&
         fabs(remainder(f.angle - pred, 2 * M_PI)) > G->max_jump) {
@@ -846,7 +889,7 @@ static int touches(const window *a, const window *b) {
 
 /* The three windows of a placed chain (inactive where a link is not). */
 static void windows_of(const dig_geom *G, const dig_link_fit *fits,
-                       const double *smear, window *w) {
+                       const dig_blur *smear, window *w) {
   for (int k = 0; k < DIG_NLINKS; k++) {
     w[k].active = 0;
     if (fits[k].reason != DIG_OK && fits[k].reason != DIG_AMBIGUOUS &&
@@ -863,7 +906,8 @@ static void windows_of(const dig_geom *G, const dig_link_fit *fits,
 }
 
 /* Is this fit good enough to report?  A reason, or DIG_OK. */
-static int judge(const dig_geom *G, int k, const dig_link_fit *f) {
+static int judge(const dig_geom *G, int k, const dig_link_fit *f,
+                 dig_blur smear) {
   double typ = G->nfull[k] > 0 ? G->nfull[k] : 0;
   if (f->nfull < 3)
     return f->ncont > f->npart ? DIG_MERGED : DIG_HIDDEN;
@@ -880,15 +924,15 @@ static int judge(const dig_geom *G, int k, const dig_link_fit *f) {
     return DIG_MERGED;
   if (G->resid[k] > 0 && f->resid > 3 * G->resid[k] + 0.15)
     return DIG_MERGED;
-  if (f->joint_dev > G->tol_joint[k])
+  if (f->joint_dev > joint_tol(G, k, smear))
     return DIG_AMBIGUOUS;
   return DIG_OK;
 }
 
 int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
-                    const dig_geom *G, const double *pred, const double *smear,
-                    const dig_correction *const *manual, double click_sd,
-                    dig_link_fit *fits) {
+                    const dig_geom *G, const double *pred,
+                    const dig_blur *smear, const dig_correction *const *manual,
+                    double click_sd, dig_link_fit *fits) {
   window placed[DIG_NLINKS];
   int np = 0;
   for (int k = 0; k < DIG_NLINKS; k++) {
@@ -901,6 +945,7 @@ int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
       chain_anchor(G, fits, k, &ax, &ay);
       if (!dig_manual_fit(manual[k], ax, ay, click_sd, &fits[k]))
         break; /* rejected by hand: nothing to hang the rest on */
+      fits[k].ax = ax, fits[k].ay = ay;
     } else {
       int ok = place_link(c, px, ev->n, ev, G, k, pred[k], smear[k], fits,
                           placed, np);
@@ -942,7 +987,7 @@ int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
   for (int k = 0; k < DIG_NLINKS; k++) {
     if (fits[k].reason != DIG_OK)
       continue;
-    fits[k].reason = judge(G, k, &fits[k]);
+    fits[k].reason = judge(G, k, &fits[k], smear[k]);
   }
   return KIP_OK;
 }

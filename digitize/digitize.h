@@ -131,6 +131,8 @@ typedef struct dig_geom {
                           anchor (bar, shoulder, hip) */
   double width[3];     /* px: each tape's width (its window) */
   double lat[3];       /* px: lateral sd of a whole cross-section */
+  double lat0[3];      /* px: the same, sharp (a blurred take's usual one is
+                          a smear): over the frames it turned little in */
   double wfull[3];     /* weight of a whole cross-section at level */
   double nfull[3];     /* typical number of whole cross-sections */
   double resid[3];     /* typical scatter of their centres, px */
@@ -156,6 +158,8 @@ typedef struct dig_link_fit {
   double ac1;        /* lag-1 autocorrelation of the centres' residuals */
   double joint_dev;  /* px: the line's distance from where its joint is */
   double joint_miss; /* px: the same, signed (left of the line positive) */
+  double smear;      /* px: the blur across its far end the fit allowed for */
+  double ax, ay;     /* its joint (bar, shoulder, hip) in the image, px */
   int npx;           /* pixels in the cross-sections used */
   int nfull, ncont, npart, nrej, nbins; /* cross-sections: used, contested
                                            by another tape, partial,
@@ -200,15 +204,23 @@ void dig_corrections_remove(dig_corrections *C, int frame, int link);
 int dig_manual_fit(const dig_correction *c, double ax, double ay,
                    double click_sd, dig_link_fit *f);
 
+/* How far a tape moves across itself while the shutter is open, px, at
+ * anchor coordinate s (px from its joint): d0 + d1 s, the joint's own
+ * motion across the link and the link's turn (signed, along the line's
+ * normal (-uy, ux)).  A sharp take's is near zero. */
+typedef struct dig_blur {
+  double d0, d1;
+} dig_blur;
+
 typedef struct dig_chain dig_chain;
 int dig_chain_new(dig_chain **c);
 void dig_chain_free(dig_chain *c);
 /* Fit the chain of one frame to its evidence (px: the frame's pixels).
- * pred: each link's predicted image angle (NaN: none); smear: px of blur
- * across each tape's far end; manual[k] (NULL: none) a link digitized by
+ * pred: each link's predicted image angle (NaN: none); blur: each tape's
+ * smear; manual[k] (NULL: none) a link digitized by
  * hand, taken as it is.  fits[k].reason says what was found. */
 int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
-                    const dig_geom *G, const double *pred, const double *smear,
+                    const dig_geom *G, const double *pred, const dig_blur *blur,
                     const dig_correction *const *manual, double click_sd,
                     dig_link_fit *fits);
 

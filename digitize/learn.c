@@ -103,7 +103,7 @@ int dig_geom_from_strokes(const dig_frame *fr, int n, const dig_refs *R,
  */
 typedef struct track {
   double a[2];         /* last two image angles, unwrapped */
-  double fx[2], fy[2]; /* the tape's far end then */
+  double ax[2], ay[2]; /* the link's joint then */
   int j[2];
   int n;
 } track;
@@ -120,26 +120,40 @@ static double predict(const track *t, int j, int stride) {
   return t->a[1] + rate * (j - t->j[1]);
 }
 
-/* How far the far end moves across the tape while the shutter is open:
- * from its motion between the last two frames. */
-static double smear(const track *t, int j, double shutter, int stride) {
-  if (t->n < 2 || j - t->j[1] > 2 * stride || t->j[1] - t->j[0] > 2 * stride)
-    return 0;
-  double d = hypot(t->fx[1] - t->fx[0], t->fy[1] - t->fy[0]);
-  return shutter * d / (t->j[1] - t->j[0]);
+/* The smear of a link that went from angle a0, joint (x0, y0) to a1,
+ * (x1, y1) in dj frames: its joint's motion across it and its turn, over
+ * the open share of a frame.  (Not from the tape's far ends: where along
+ * it the last whole cross-section lies jumps by pixels from frame to
+ * frame.) */
+static dig_blur blur_between(double a0, double x0, double y0, double a1,
+                             double x1, double y1, int dj, double shutter) {
+  double nx = -sin(a1), ny = cos(a1);
+  dig_blur b = {shutter * (nx * (x1 - x0) + ny * (y1 - y0)) / dj,
+                shutter * remainder(a1 - a0, 2 * M_PI) / dj};
+  return b;
 }
 
-static void track_add(track *t, double a, double fx, double fy, int j) {
+/* The smear from the last two frames of the track (none if too old). */
+static dig_blur smear(const track *t, int j, double shutter, int stride) {
+  dig_blur none = {0, 0};
+  if (t->n < 2 || j - t->j[1] > 2 * stride || t->j[1] - t->j[0] > 2 * stride)
+    return none;
+  return blur_between(t->a[0], t->ax[0], t->ay[0], t->a[1], t->ax[1], t->ay[1],
+                      t->j[1] - t->j[0], shutter);
+}
+
+static void track_add(track *t, const dig_link_fit *g, int j) {
+  double a = g->angle;
   if (t->n) {
     a = t->a[1] + remainder(a - t->a[1], 2 * M_PI);
     t->a[0] = t->a[1], t->j[0] = t->j[1];
-    t->fx[0] = t->fx[1], t->fy[0] = t->fy[1];
+    t->ax[0] = t->ax[1], t->ay[0] = t->ay[1];
   }
-  t->a[1] = a, t->j[1] = j, t->fx[1] = fx, t->fy[1] = fy;
+  t->a[1] = a, t->j[1] = j, t->ax[1] = g->ax, t->ay[1] = g->ay;
   if (t->n < 2)
     t->n++;
   if (t->n == 1)
-    t->a[0] = a, t->j[0] = j, t->fx[0] = fx, t->fy[0] = fy;
+    t->a[0] = a, t->j[0] = j, t->ax[0] = g->ax, t->ay[0] = g->ay;
 }
 
 /* One stretch of the take, frames [j0, j1), tracked from its start. */
@@ -180,7 +194,8 @@ static int fit_stretch(dig_frame *fr, int j0, int j1, const dig_px *pool,
       }
       continue;
     }
-    double pred[DIG_NLINKS], sm[DIG_NLINKS];
+    double pred[DIG_NLINKS];
+    dig_blur sm[DIG_NLINKS];
     for (int k = 0; k < DIG_NLINKS; k++) {
       pred[k] = predict(&tr[k], j, stride);
       sm[k] = smear(&tr[k], j, R->shutter, stride);
@@ -196,7 +211,7 @@ static int fit_stretch(dig_frame *fr, int j0, int j1, const dig_px *pool,
       const dig_link_fit *g = &f->fit[k];
       if (!dig_usable(g))
         continue;
-      track_add(&tr[k], g->angle, g->end[2], g->end[3], j);
+      track_add(&tr[k], g, j);
     }
   }
   dig_chain_free(c);
@@ -244,9 +259,9 @@ int dig_refit_frame(dig_frame *fr, int n, int j, const dig_px *pool,
   for (int i = j - 3 > 0 ? j - 3 : 0; i < j; i++)
     for (int k = 0; k < DIG_NLINKS; k++)
       if (dig_usable(&fr[i].fit[k]))
-        track_add(&tr[k], fr[i].fit[k].angle, fr[i].fit[k].end[2],
-                  fr[i].fit[k].end[3], i);
-  double pred[DIG_NLINKS], sm[DIG_NLINKS];
+        track_add(&tr[k], &fr[i].fit[k], i);
+  double pred[DIG_NLINKS];
+  dig_blur sm[DIG_NLINKS];
   const dig_correction *man[DIG_NLINKS];
   for (int k = 0; k < DIG_NLINKS; k++) {
     pred[k] = predict(&tr[k], j, 1);
@@ -304,6 +319,20 @@ static void fit_shoulder(const double *x, const double *y, int m, double *tmp,
   }
 }
 
+/* The lateral sd of link k's whole cross-sections where it was sharp:
+ * the median over the frames whose fit allowed for less smear than the
+ * tape's width (NaN when fewer than five). */
+static double sharp_lat(const dig_frame *fr, int n, int k, double width,
+                        double *tmp) {
+  int m = 0;
+  for (int j = 0; j < n; j++) {
+    const dig_link_fit *f = &fr[j].fit[k];
+    if (f->reason == DIG_OK && f->nfull >= 3 && f->smear <= width)
+      tmp[m++] = f->lat;
+  }
+  return m >= 5 ? quantile(tmp, m, 0.5) : NAN;
+}
+
 int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
                        dig_geom *G) {
   size_t sz = sizeof(double) * (size_t)(n + 1);
@@ -328,7 +357,10 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
       continue;
     G->e0[k] = quantile(a, m, 0.1) - 1;
     G->e1[k] = quantile(b, m, 0.9) + 1;
+    G->lat0[k] = sharp_lat(fr, n, k, G->width[k], a);
     G->lat[k] = quantile(c, m, 0.5);
+    if (!(G->lat0[k] > 0) || G->lat0[k] > G->lat[k])
+      G->lat0[k] = G->lat[k];
     G->wfull[k] = quantile(d, m, 0.5);
     /* the window: sharp-edged tape of the same spread, clear of the
      * take's blur by its own margin */
