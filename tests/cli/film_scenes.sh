@@ -113,7 +113,7 @@ targets h_hd200
 # and a smear's cross-sections may be as much wider as its motion (the
 # link's turn and its joint's, from the track) makes them.  Short of the
 # issue's targets still (the legs' tape, smeared wider than the top-hat's
-# element, is not in the evidence at all in a third of the take): the
+# element, is not in the evidence at all in a quarter of the take): the
 # bounds here are what it reaches, and that nothing a degree off is
 # valid.
 scene t_blur32
