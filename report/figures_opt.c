@@ -1020,7 +1020,7 @@ int draw_fig_stops(cairo_t *cr, const figure_data *d, double x, double y,
   kip_range_add_value(&yr, kip_sto_at(u, 0, 3));
   kip_axes_begin(&ax, cr, x, y + ph + 45, w, ph, xr, yr, 1, "T (ft-lb)",
                  "torque (ft-lb)", "The largest stop torque of each solution");
-  kip_axes_line(&ax, T, T, n, kip_style_band(2), "T");
+  kip_axes_line(&ax, T, T, n, kip_style_reference(2), "the bound T");
   kip_axes_points(&ax, T, tq, n, kip_style_series(0), "largest stop torque");
   kip_axes_hline(&ax, kip_sto_at(u, 0, 3), dash, "no bound");
   kip_axes_end(&ax);

@@ -104,8 +104,7 @@ int draw_fig12(cairo_t *cr, const figure_data *d, double x, double y, double w,
   kip_axes ax;
   kip_axes_begin(&ax, cr, x, y, w, h1, xr, yr, 1, "time (s)", "u", "Control");
   kip_axes_line(&ax, te, ve[0], NE, exact_style(), "exact, t_f = 2");
-  kip_style lim = kip_style_band(1);
-  lim.width = 0.8;
+  kip_style lim = kip_style_reference(1); /* dark, dashed: seen */
   kip_axes_line(&ax, t, ulo, s->nrows, lim, "limits");
   kip_axes_line(&ax, t, uhi, s->nrows, lim, NULL);
   kip_axes_line(&ax, t, u, s->nrows, kip_style_series(0),
