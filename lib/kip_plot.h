@@ -194,6 +194,10 @@ void kip_plot_note_box(cairo_t *cr, double x, double y, double w, double h);
  * pt. */
 double kip_text_block(cairo_t *cr, double x, double y, double w, double size,
                       int bold, const char *text);
+/* The same for text that must read as written (command lines, paths):
+ * monospace, never typeset (no "phi" set as a symbol), not markup. */
+double kip_text_verbatim(cairo_t *cr, double x, double y, double w, double size,
+                         const char *text);
 
 /* ---- the layout record: what was drawn where, for tests and checks ----
  * kip_plot_record_layout(s, l) keeps, for every panel drawn on surface s,

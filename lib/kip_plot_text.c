@@ -106,6 +106,13 @@ char *kip_plot_typeset(const char *text) {
   GString *out = g_string_sized_new(strlen(text) + 16);
   const char *p = text;
   while (*p) {
+    if (!strncmp(p, "<tt>", 4)) { /* verbatim: a command line, a path */
+      const char *q = strstr(p, "</tt>");
+      size_t len = q ? (size_t)(q - p) + 5 : strlen(p);
+      g_string_append_len(out, p, (gssize)len);
+      p += len;
+      continue;
+    }
     if (*p == '<') {
       const char *q = strchr(p, '>');
       size_t len = q ? (size_t)(q - p) + 1 : strlen(p);
@@ -173,6 +180,16 @@ char *kip_plot_plain(const char *text) {
   if (text && pango_parse_markup(text, -1, 0, NULL, &plain, NULL, NULL))
     return plain;
   return g_strdup(text ? text : "");
+}
+
+double kip_text_verbatim(cairo_t *cr, double x, double y, double w, double size,
+                         const char *text) {
+  char *esc = g_markup_escape_text(text, -1);
+  char *tt = g_strconcat("<tt>", esc, "</tt>", NULL);
+  double h = kip_text_block(cr, x, y, w, size, 0, tt);
+  g_free(tt);
+  g_free(esc);
+  return h;
 }
 
 void kip_plot_plain_free(char *plain) {

@@ -725,7 +725,7 @@ static void draw_appendix(cairo_t *cr, const figure_data *all, int page,
         cairo_recording_surface_create(CAIRO_CONTENT_COLOR, NULL);
     cairo_t *m = cairo_create(sc);
     double need = kip_text_block(m, 0, 0, w, 9.5, 1, head) +
-                  kip_text_block(m, 0, 0, w, 8, 0, d->inputs) + 10;
+                  kip_text_verbatim(m, 0, 0, w, 7.5, d->inputs) + 10;
     cairo_destroy(m);
     cairo_surface_destroy(sc);
     if (first || y + need > PAGE_H - MARGIN) {
@@ -747,7 +747,7 @@ static void draw_appendix(cairo_t *cr, const figure_data *all, int page,
     if (log)
       log->page = "appendix";
     y += kip_text_block(cr, MARGIN, y, w, 9.5, 1, head);
-    y += kip_text_block(cr, MARGIN, y, w, 8, 0, d->inputs) + 10;
+    y += kip_text_verbatim(cr, MARGIN, y, w, 7.5, d->inputs) + 10;
   }
   if (!first) {
     char foot[64];

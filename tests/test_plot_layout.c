@@ -424,6 +424,9 @@ static void test_typeset(void) {
       {"psi >= -34.4 deg", "ψ ≥ -34.4°"},
       {"a < b & phi", "a &lt; b &amp; φ"},
       {"<b>psi</b> s^5", "<b>ψ</b> s^5"},
+      /* verbatim (kip_text_verbatim): a command line stays as written */
+      {"<tt>--columns phi,theta</tt> of phi",
+       "<tt>--columns phi,theta</tt> of φ"},
   };
   for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
     char *t = kip_plot_typeset(cases[k][0]);
