@@ -2,7 +2,7 @@
  * control linear across it, and its Jacobian from the variational
  * equations.
  *
- * On [t_k, t_k + h], h = tf D, the state is integrated by CVODES from x0
+ * On [t_k, t_k + h], h = tf D, the state is integrated (direct_rk.h) from x0
  * with u linear from u0 to u1, exactly the control ocp_replay integrates:
  *
  *   defect = x1 - X(t_k + h; x0, u0, u1, tf)
@@ -16,10 +16,8 @@
  * above 1e-3 unless the mesh has thousands of nodes.  Integrating each
  * interval to rtol 1e-10 makes the NLP's defects the replay's own local
  * errors.  The Jacobian columns x0, u0, u1, tf are the sensitivities,
- * integrated with the state by CVODES's forward sensitivity module (11
- * directions for the kip-up, staggered corrector sharing the state's
- * Newton matrix, the steps set by the state's error test); the x1 columns
- * are I. */
+ * the derivatives of the integrator's own steps (11 directions for the
+ * kip-up, the steps set by the state's error test); the x1 columns are I. */
 #ifndef DIRECT_MS_H
 #define DIRECT_MS_H
 
@@ -32,12 +30,12 @@ void direct_ms_free(direct_ms *ms);
 
 /* Instance i of ms for a worker thread (i = 0 is ms itself; the others are
  * created on first use, with ms's problem and tolerance, and freed with
- * ms).  Each interval is integrated from a fresh CVODES start, so every
- * instance returns the same defect and Jacobian, bit for bit; an instance
- * serves one thread at a time. */
+ * ms).  Each interval is integrated from a fresh start and ms holds no
+ * state while integrating, so every instance is ms itself, and the defect
+ * and Jacobian do not depend on the thread that computes them. */
 int direct_ms_instance(direct_ms *ms, int i, direct_ms **out);
 
-/* rtol: CVODES's relative and absolute tolerance for the state. */
+/* rtol: the integrator's relative and absolute tolerance for the state. */
 /* The defect (nx) of the interval of normalized length D at final time tf;
  * J, when not NULL, the nx x (2 (nx + nu) + 1) row-major Jacobian with
  * columns x0, u0, x1, u1, tf (direct_hs_defect's layout). */

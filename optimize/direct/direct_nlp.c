@@ -125,8 +125,7 @@ static void fill_cache(nlp *c, const double *z) {
 
 /* Multiple-shooting defects (and Jacobian rows when v is not NULL, laid out
  * as the structure); KIP_OK, or the status of an interval's integration
- * that failed.  Each share of the intervals (direct_par.h) has its own
- * CVODES instance. */
+ * that failed.  The intervals are shared among the threads (direct_par.h). */
 typedef struct ms_job {
   const nlp *c;
   direct_ms *ms[DIRECT_PAR_MAX_THREADS];

@@ -96,13 +96,18 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.max_meshes = 12;
   c.max_nodes = 12000;
   c.shooting = direct_smooth_applies(p);
-  /* Intervals integrated at the replay's rtol, 1e-10; the defects then
-   * carry ~1e-9 of integration noise, so 1e-8 is the tightest feasibility
-   * IPOPT can certify, and its overall (scaled) tolerance cannot be below
-   * that either: at tol 1e-9 it spent many of its iterations, t_f fixed to
-   * ten digits, waiting for the noise to fall under 1e-9.  (rtol 1e-11
-   * bought nothing: the same t_f to ten digits, the same replay error.) */
-  c.shoot_rtol = 1e-10;
+  /* Each interval integrated by direct_rk (Dormand-Prince 5(4)) at rtol
+   * 1e-12: its step sizes follow the state, so the defects carry
+   * integration noise that grows with rtol, and IPOPT's line search and
+   * the stall rule below need it well under the feasibility certified,
+   * 1e-8.  At rtol 1e-10 (max defect 7e-9 at the end) the kip-up's
+   * shooting meshes took 2.5 to 3 times the iterations, at 1e-11 1.2 to
+   * 2 times; at 1e-12 as many as CVODES Adams at 1e-10 took, each interval
+   * some 33 evaluations of the model (24 with its Jacobians) instead of
+   * CVODES's 47 and its vector work.  IPOPT's overall (scaled) tolerance
+   * cannot be below 1e-8 either: at tol 1e-9 it spent many of its
+   * iterations, t_f fixed to ten digits, waiting for the noise to fall. */
+  c.shoot_rtol = 1e-12;
   c.shoot_constr_tol = 1e-8;
   /* ... and IPOPT's tol may stay out of reach at that noise: a feasible
    * iterate whose t_f has not moved by 1e-9 relative in 5 iterations is
@@ -490,8 +495,9 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
   ocp_note(
       notes, "transcription",
       "multiple shooting (direct_ms.h): each mesh interval integrated "
-      "by CVODES (Adams) at rtol %.0e on the exact model and stops, controls "
-      "linear between nodes (as replayed), sensitivities by CVODES; t_f "
+      "by Dormand-Prince 5(4) (direct_rk.h) at rtol %.0e on the exact model "
+      "and stops, controls linear between nodes (as replayed), "
+      "sensitivities by internal differentiation of its steps; t_f "
       "free; NLP by IPOPT 3.11 (MUMPS), limited-memory Hessian.  Start: "
       "Hermite-Simpson collocation on the first mesh with the stops "
       "smoothed (to eps = %g rad)",
