@@ -16,12 +16,15 @@
 static void osc_rhs(void *ud, double s, const double *y, double *f, double *fy,
                     double *fp) {
   const double *pq = ud;
-  f[0] = y[1];
-  f[1] = -pq[0] * y[0] + pq[1];
   if (fy) {
+    /* f is given: F(s, y) of the state pass */
+    CHECK(f[0] == y[1] && f[1] == -pq[0] * y[0] + pq[1], "f at the stage");
     fy[0] = 0, fy[1] = 1, fy[2] = -pq[0], fy[3] = 0;
     fp[0] = 0, fp[1] = 0, fp[2] = -y[0], fp[3] = 1;
+    return;
   }
+  f[0] = y[1];
+  f[1] = -pq[0] * y[0] + pq[1];
 }
 
 /* The closed form at s from (a, b) with parameters (p, q); v = (a, b, p, q). */
@@ -60,10 +63,12 @@ static void test_oscillator(void) {
 static void stop_rhs(void *ud, double s, const double *y, double *f, double *fy,
                      double *fp) {
   double k = *(const double *)ud, on = y[0] > 0;
+  if (fy) {
+    fy[0] = 0, fy[1] = 1, fy[2] = -k * on, fy[3] = 0;
+    return;
+  }
   f[0] = y[1];
   f[1] = -k * on * y[0];
-  if (fy)
-    fy[0] = 0, fy[1] = 1, fy[2] = -k * on, fy[3] = 0;
 }
 
 /* From (a < 0, v > 0): free until y1 = 0 at s0 = -a/v, then the spring

@@ -34,7 +34,8 @@ typedef struct ms_interval {
 
 /* In the interval's normalized time s in [0, 1]: x' = h f(x, u(s)), h =
  * tf D, with u linear from u0 to u1; the parameters' columns are u0 (du/dp
- * = 1 - s), u1 (s) and tf (D f). */
+ * = 1 - s), u1 (s) and tf (D f = xd / tf).  The Jacobians are asked for
+ * with xd known (direct_rk.h), so the model is evaluated without f then. */
 static void ms_rhs(void *ud, double s, const double *x, double *xd, double *fy,
                    double *fp) {
   const ms_interval *iv = ud;
@@ -43,20 +44,22 @@ static void ms_rhs(void *ud, double s, const double *x, double *xd, double *fy,
   double u[OCP_MAXU], h = iv->tf * iv->D, fu[OCP_MAXX * OCP_MAXU];
   for (int j = 0; j < nu; j++)
     u[j] = (1 - s) * iv->u0[j] + s * iv->u1[j];
-  m->p->dynamics(m->p, x, u, xd, fy, fy ? fu : NULL);
-  if (fy) {
-    for (int i = 0; i < nx; i++) {
-      for (int k = 0; k < nx; k++)
-        fy[i * nx + k] *= h;
-      for (int j = 0; j < nu; j++) {
-        fp[i * np + j] = h * fu[i * nu + j] * (1 - s);
-        fp[i * np + nu + j] = h * fu[i * nu + j] * s;
-      }
-      fp[i * np + 2 * nu] = iv->D * xd[i];
-    }
+  if (!fy) {
+    m->p->dynamics(m->p, x, u, xd, NULL, NULL);
+    for (int i = 0; i < nx; i++)
+      xd[i] *= h;
+    return;
   }
-  for (int i = 0; i < nx; i++)
-    xd[i] *= h;
+  m->p->dynamics(m->p, x, u, NULL, fy, fu);
+  for (int i = 0; i < nx; i++) {
+    for (int k = 0; k < nx; k++)
+      fy[i * nx + k] *= h;
+    for (int j = 0; j < nu; j++) {
+      fp[i * np + j] = h * fu[i * nu + j] * (1 - s);
+      fp[i * np + nu + j] = h * fu[i * nu + j] * s;
+    }
+    fp[i * np + 2 * nu] = xd[i] / iv->tf;
+  }
 }
 
 /* x(s_end) from x0 and, when S is not NULL, S(s_end) (nx x ns, S(0) = [I 0]).

@@ -88,9 +88,9 @@ static void sens_stage(rk_run *r, int i, const double *fy, const double *fp,
 static void sens_step(rk_run *r, double s, double h, double *S) {
   int n = r->n, ns = r->ns, m = n * ns;
   double fy[DIRECT_RK_MAXN * DIRECT_RK_MAXN], fp[DIRECT_RK_MAXN * MAXS];
-  double f[DIRECT_RK_MAXN], dY[DIRECT_RK_MAXN * MAXS];
+  double dY[DIRECT_RK_MAXN * MAXS];
   if (!r->have_j0) {
-    r->F(r->ud, s, r->Y[0], f, r->fy0, r->fp0);
+    r->F(r->ud, s, r->Y[0], r->K[0], r->fy0, r->fp0);
     r->st.jac_evals++;
   }
   sens_stage(r, 0, r->fy0, r->fp0, S);
@@ -101,7 +101,7 @@ static void sens_step(rk_run *r, double s, double h, double *S) {
         v += rk_a[i][j] * r->dK[j][e];
       dY[e] = S[e] + h * v;
     }
-    r->F(r->ud, s + rk_c[i] * h, r->Y[i], f, fy, fp);
+    r->F(r->ud, s + rk_c[i] * h, r->Y[i], r->K[i], fy, fp);
     r->st.jac_evals++;
     sens_stage(r, i, fy, fp, dY);
     if (i == NST - 1) {

@@ -25,8 +25,9 @@
 
 enum { DIRECT_RK_MAXN = 8, DIRECT_RK_MAXP = 8 };
 
-/* F(s, y) (n) in f; when fy is not NULL also F_y (n x n, row-major) and
- * F_p (n x np, row-major) for the np parameters. */
+/* With fy NULL: F(s, y) (n) into f.  With fy not NULL: f holds F(s, y)
+ * already (the state pass computed it), and F_y (n x n, row-major) and F_p
+ * (n x np, row-major, the np parameters) are wanted. */
 typedef void (*direct_rk_rhs)(void *ud, double s, const double *y, double *f,
                               double *fy, double *fp);
 

@@ -21,7 +21,8 @@
 
 static void kipup_dynamics(const ocp *p, const double *x, const double *u,
                            double *xdot, double *fx, double *fu) {
-  kip_f(&p->model, x, u, xdot);
+  if (xdot)
+    kip_f(&p->model, x, u, xdot);
   if (fx || fu) {
     double FX[KIP_NX][KIP_NX], FU[KIP_NX][KIP_NU];
     kip_jacobians(&p->model, x, u, FX, FU);
@@ -163,8 +164,8 @@ int ocp_kipup_scaled(ocp *p, const char *model_file, const char *limits_file,
 
 static void example_dynamics(const ocp *p, const double *x, const double *u,
                              double *xdot, double *fx, double *fu) {
-  xdot[0] = x[1];
-  xdot[1] = u[0];
+  if (xdot)
+    xdot[0] = x[1], xdot[1] = u[0];
   if (fx) {
     fx[0] = 0, fx[1] = 1;
     fx[2] = 0, fx[3] = 0;

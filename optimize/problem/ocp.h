@@ -24,7 +24,8 @@ struct ocp {
   int nx, nu;
   double x0[OCP_MAXX], xf[OCP_MAXX];
   const char *x_names[OCP_MAXX], *u_names[OCP_MAXU];
-  /* x' = f(x,u); fx (nx*nx, row-major) and fu (nx*nu) when not NULL. */
+  /* x' = f(x,u) into xdot, fx (nx*nx, row-major) and fu (nx*nu), each when
+   * not NULL (the shooting's sensitivity pass has f already). */
   void (*dynamics)(const ocp *p, const double *x, const double *u, double *xdot,
                    double *fx, double *fu);
   /* Bounds at x and their state derivatives dlo, dhi (nu*nx) when not
