@@ -455,8 +455,12 @@ static int shooting_forward(const ocp *p, direct_ms *shoot,
  * intervals reach there with their own linear controls, which the new
  * nodes' interpolated controls continue exactly: the fine start then has
  * coarse's defects (~1e-9) instead of the cubic Hermite interpolant's
- * (up to 2 where an interval crosses a stop), and IPOPT begins at a
- * feasible point next to the old optimum. */
+ * (up to 2 where an interval crosses a stop), next to the old optimum.
+ * (Not feasible: where a control rides a limit that curves with the state,
+ * the interpolated control leaves it between the old nodes, by up to 6 N m
+ * on the kip-up.  Moving those controls onto their limits left IPOPT's
+ * iterations on the fine mesh as they were, 73 against 71: its
+ * limited-memory Hessian, not the start, makes it wander there.) */
 static int fill_by_shooting(const ocp *p, direct_ms *shoot,
                             const direct_point *coarse, direct_point *fine) {
   int nx = p->nx, nu = p->nu;
