@@ -1,6 +1,6 @@
 #!/bin/sh
 # make bench: the direct method's wall time (its target: the kip-up in
-# under 10 s).
+# under 2 s on two cores, under 3 s on one).
 # The example, then the kip-up from collocation's guess (the default
 # start), three runs with the default threads (one per CPU) and one on a
 # single thread (--threads 1); with KIP_LONG=1 also the demo's three starts
@@ -16,11 +16,11 @@ t1=$(date +%s.%N)
 echo "kip-optimize --method direct, example: $(secs "$t0" "$t1") s, tf $(meta "$T/dex.sto" tf)"
 ncpu=$(getconf _NPROCESSORS_ONLN 2>/dev/null || echo 1)
 for run in 1 2 3 single; do
-  if [ "$run" = single ]; then th=1; else th=$ncpu; fi
+  if [ "$run" = single ]; then th=1 target=3; else th=$ncpu target=2; fi
   t0=$(date +%s.%N)
   "$KIP_BIN/kip-optimize" --method direct --threads "$th" -o "$T/dkip.sto" 2>/dev/null
   t1=$(date +%s.%N)
-  echo "kip-optimize --method direct, kip-up (run $run, $th threads): $(secs "$t0" "$t1") s (target 10 s), tf $(meta "$T/dkip.sto" tf), replay $(meta "$T/dkip.sto" replay_terminal_error)"
+  echo "kip-optimize --method direct, kip-up (run $run, $th threads): $(secs "$t0" "$t1") s (target $target s), tf $(meta "$T/dkip.sto" tf), replay $(meta "$T/dkip.sto" replay_terminal_error)"
 done
 if [ -n "${KIP_LONG:-}" ]; then
   "$KIP_BIN/kip-optimize" --method sd2 -o "$T/sd2.sto" 2>/dev/null
