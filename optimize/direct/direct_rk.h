@@ -19,7 +19,13 @@
  *
  * The joint stops make the right side's derivative jump at the stop angles;
  * a step across one has a large error estimate and is retried shorter, as
- * with CVODES, so the error test keeps its tolerance there too. */
+ * with CVODES, so the error test keeps its tolerance there too.
+ *
+ * (Tried and left out: each interval taking again the steps its first
+ * integration in a solve chose, while they pass the error test, so that
+ * the defects move smoothly with the variables.  The default and stops200
+ * runs took fewer IPOPT iterations, the stop study and the three starts
+ * more: 104 s of CPU over the four against 92 without.) */
 #ifndef DIRECT_RK_H
 #define DIRECT_RK_H
 
