@@ -251,9 +251,9 @@ static int load_film(const report_inputs *in, figure_data *d, const char *video,
   for (int k = 0; k < 3; k++)
     edf[k] = smooth_meta(sm, angle_names[k], "edf");
   row(t, "smooth", "method; smoothing parameter chosen by", base(in->smoothed),
-      "%s %s, %s (theta p = %s)", report_meta(sm, "method"),
+      "%s %s, %s (theta p = %.3g)", report_meta(sm, "method"),
       kip_sto_meta(sm, "order") ? kip_sto_meta(sm, "order") : "",
-      report_meta(sm, "chosen_by"), p ? p : "?");
+      report_meta(sm, "chosen_by"), p ? atof(p) : NAN);
   row(t, "smooth", "effective parameters tr(S): phi, theta, psi",
       base(in->smoothed), "%.1f, %.1f, %.1f", edf[0] ? atof(edf[0]) : NAN,
       edf[1] ? atof(edf[1]) : NAN, edf[2] ? atof(edf[2]) : NAN);
@@ -346,8 +346,9 @@ static int load_optimizers(const report_inputs *in, figure_data *d) {
   const kip_sto *s = &d->sto[d->nsto - 1];
   if (d->nsto > n0)
     row(t, "optimize", "example, sd2: t_f (exact 2 s); terminal error",
-        base(in->sd_example), "%s s; %s", report_meta(s, "tf"),
-        report_meta(s, "terminal_error"));
+        base(in->sd_example), "%#.4g s (%+.2g s from the exact); %.2g",
+        atof(report_meta(s, "tf")), atof(report_meta(s, "tf")) - 2.0,
+        atof(report_meta(s, "terminal_error")));
   for (int k = 0; k < report_nmintime; k++) {
     n0 = d->nsto;
     if ((st = tolerate(in, report_load_sto(d, in->mintime[k], FIG), t,
@@ -360,19 +361,20 @@ static int load_optimizers(const report_inputs *in, figure_data *d) {
     snprintf(measure, sizeof measure,
              "kip-up, %s: t_f; terminal error; replayed",
              report_mintime_methods[k]);
-    row(t, "optimize", measure, base(in->mintime[k]), "%s s; %s; %s",
-        report_meta(s, "tf"), report_meta(s, "terminal_error"),
-        report_meta(s, "replay_terminal_error"));
+    row(t, "optimize", measure, base(in->mintime[k]), "%#.4g s; %.2g; %.2g",
+        atof(report_meta(s, "tf")), atof(report_meta(s, "terminal_error")),
+        atof(report_meta(s, "replay_terminal_error")));
     /* several starts: how far apart their local minima were */
     if (kip_sto_meta(s, "starts_spread")) {
       snprintf(measure, sizeof measure, "kip-up, %s: t_f by start",
                report_mintime_methods[k]);
-      row(t, "optimize", measure, base(in->mintime[k]), "%s",
-          report_meta(s, "starts"));
+      char sig[1200];
+      report_sig4_text(sig, sizeof sig, report_meta(s, "starts"));
+      row(t, "optimize", measure, base(in->mintime[k]), "%s", sig);
       snprintf(measure, sizeof measure, "kip-up, %s: spread of the starts",
                report_mintime_methods[k]);
-      row(t, "optimize", measure, base(in->mintime[k]), "%s",
-          report_meta(s, "starts_spread"));
+      report_sig4_text(sig, sizeof sig, report_meta(s, "starts_spread"));
+      row(t, "optimize", measure, base(in->mintime[k]), "%s", sig);
     }
   }
   return KIP_OK;
