@@ -41,3 +41,40 @@ garbage_bytes() {
     }
   }'
 }
+
+# ---- the report's tests: their inputs by the demo's own rules --------------
+# report_make OUT LOG TARGET...: make the targets under OUT with the
+# programs as built (never rebuilt here), the demo's rules; its output in
+# LOG.  Sets build and old for callers that run make themselves.
+report_make() {
+  out=$1 log=$2
+  shift 2
+  unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
+  build=$(cd "$KIP_BIN/.." && pwd)
+  old=""
+  for p in "$build"/bin/kip-*; do old="$old -o $p"; done
+  # shellcheck disable=SC2086
+  make -s -C "$KIP_TOP" $old BUILD="$build" OUT="$out" "$@" >"$log" 2>&1
+}
+
+# report_standins OUT: stand-ins for the optimizer's solutions (minutes to
+# compute): quasi's kip-up iterate, any file of their format, with the stop
+# penetrations in its header; and a stop study of three bounds.
+report_standins() {
+  out=$1
+  "$KIP_BIN/kip-optimize" --method quasi -o "$out/q.sto" >/dev/null 2>&1
+  for m in sd2 sd3 direct stops200; do
+    for s in "" .history .initial .feasible; do
+      src=$out/q.best.sto
+      [ "$s" = .history ] && src=$out/q.history.sto
+      cp "$src" "$out/mintime.$m$s.sto"
+    done
+  done
+  {
+    printf 'T_ftlb\ttf_s\ttf_sd_s\tconverged\tstop_torque_max_ftlb\t'
+    printf 'shoulder_lo_rad\thip_lo_rad\thip_hi_rad\treplay_terminal_error\n'
+    printf '196\t2.05\t0.03\tyes\t196\t0.196\t0.196\t0.196\t1e-4\n'
+    printf '300\t1.98\t0.03\tyes\t300\t0.3\t0.3\t0.3\t1e-4\n'
+    printf 'none\t1.85\t0.03\tyes\t1245\t0.2\t0.6\t1.245\t1e-4\n'
+  } >"$out/stop-study.tsv"
+}

@@ -14,18 +14,13 @@
 d=$KIP_TMP/report_film
 rm -rf "$d"
 mkdir -p "$d"
-unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
 B=$KIP_BIN
-build=$(cd "$KIP_BIN/.." && pwd)
 out=$d/out
-old=""
-for p in "$build"/bin/kip-*; do old="$old -o $p"; done
-# shellcheck disable=SC2086
-if ! make -s -C "$KIP_TOP" $old BUILD="$build" OUT="$out" \
+if ! report_make "$out" "$d/make.log" \
   "$out/kipup.film.validate.sto" "$out/kipup.overlay.png" \
   "$out/swing.film.validate.sto" "$out/swing.validate.sto" \
   "$out/kipup.validate.sto" "$out/kipup.restarts.validate.sto" \
-  >"$d/make.log" 2>&1; then
+ ; then
   fail report_film_inputs "$(tail -3 "$d/make.log")"
   exit 0
 fi

@@ -11,42 +11,24 @@
 d=$KIP_TMP/report_labels
 rm -rf "$d"
 mkdir -p "$d"
-unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
 B=$KIP_BIN
-build=$(cd "$KIP_BIN/.." && pwd)
 out=$d/out
-old=""
-for p in "$build"/bin/kip-*; do old="$old -o $p"; done
+build=$(cd "$KIP_BIN/.." && pwd)
 
 # The demo's inputs to the report, but for the minimum-time runs (minutes):
 # the film and the validations by the demo's own rules, stand-ins for the
 # optimizer's solutions (any file of their format draws the figures).
-# shellcheck disable=SC2086
-if ! make -s -C "$KIP_TOP" $old BUILD="$build" OUT="$out" \
+if ! report_make "$out" "$d/make.log" \
   "$out/kipup.film.validate.sto" "$out/kipup.film.torques.sto" \
   "$out/kipup.overlay.png" "$out/swing.film.validate.sto" \
   "$out/swing.validate.sto" "$out/kipup.validate.sto" \
   "$out/kipup.restarts.validate.sto" "$out/quasi.example.2.25.sto" \
   "$out/quasi.example.2.05.sto" "$out/quasi.example.2.005.sto" \
-  "$out/sd2.example.sto" >"$d/make.log" 2>&1; then
+  "$out/sd2.example.sto"; then
   fail report_labels_inputs "$(tail -3 "$d/make.log")"
   exit 0
 fi
-"$B/kip-optimize" --method quasi -o "$out/q.sto" >/dev/null 2>&1
-for m in sd2 sd3 direct stops200; do
-  for s in "" .history .initial .feasible; do
-    src=$out/q.best.sto
-    [ "$s" = .history ] && src=$out/q.history.sto
-    cp "$src" "$out/mintime.$m$s.sto"
-  done
-done
-{
-  printf 'T_ftlb\ttf_s\ttf_sd_s\tconverged\tstop_torque_max_ftlb\t'
-  printf 'shoulder_lo_rad\thip_lo_rad\thip_hi_rad\treplay_terminal_error\n'
-  printf '196\t2.05\t0.03\tyes\t196\t0.196\t0.196\t0.196\t1e-4\n'
-  printf '300\t1.98\t0.03\tyes\t300\t0.3\t0.3\t0.3\t1e-4\n'
-  printf 'none\t1.85\t0.03\tyes\t1245\t0.2\t0.6\t1.245\t1e-4\n'
-} >"$out/stop-study.tsv"
+report_standins "$out"
 
 (cd "$KIP_TOP" && "$B/kip-report" --dir "$out" --labels "$d/labels.txt" \
   -o "$d/report.pdf") 2>"$d/err"
