@@ -56,7 +56,7 @@ typedef struct child_result {
 typedef struct start {
   char name[600];  /* as the header lists it */
   char file[1024]; /* a guess file, or "" for collocation's guess */
-  double tf;      /* collocation's guess: its final time (0: default) */
+  double tf;       /* collocation's guess: its final time (0: default) */
 } start;
 
 static const char *start_file(const char *name) {
@@ -92,8 +92,10 @@ static int program_guess(const ocp *p, const double q[5], double t_end,
 static int generate_starts(const ocp *p, int want, const char *dir, start *s,
                            int *n) {
   if (strlen(dir) > 900)
-    return kip_error(KIP_ESYSTEM, "%.40s...: a working directory's name too "
-                                  "long", dir);
+    return kip_error(KIP_ESYSTEM,
+                     "%.40s...: a working directory's name too "
+                     "long",
+                     dir);
   static const double tfs[] = {1.8, 2.0, 2.4, 2.6, 2.8};
   for (size_t k = 0; k < sizeof tfs / sizeof tfs[0] && *n < want; k++) {
     snprintf(s[*n].name, sizeof s[*n].name, "collocation at %.1f s", tfs[k]);
@@ -128,11 +130,22 @@ static int read_all(FILE *fp, void *v, size_t size, size_t n) {
   return n == 0 || fread(v, size, n, fp) == n;
 }
 
+/* IPOPT iterations per mesh for each of several starts, unless
+ * --max-iter says otherwise.  A start that converges does so in well under
+ * this (the demo's three: at most a few hundred on any mesh, the same
+ * solution with this limit as with 3000); the ones that do not wander to
+ * 3000 and were most of a search's time: --starts 16 took 12 min 25 s with
+ * 3000 and 2 min 35 s with 600, the same 10 of 16 converged and the same
+ * best. */
+#define DIRECT_START_MAX_ITER 600
+
 /* The child: solve, then hand everything back in path; its exit status
  * says only whether the file is whole. */
 static _Noreturn void run_child(const ocp *p, const method_opts *o,
                                 const start *s, const char *path) {
   method_opts one = *o;
+  if (one.max_iter <= 0)
+    one.max_iter = DIRECT_START_MAX_ITER;
   one.guess = s->file[0] ? s->file : NULL;
   one.tf = s->tf > 0 ? s->tf : o->tf;
   one.nstarts = 0;
