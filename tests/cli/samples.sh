@@ -8,21 +8,18 @@ for m in swing kipup; do
     fail "regenerate_$m" "$(cat "$d/err")"
     continue
   fi
-  # Same rows; values equal to 1e-8 of their size (integrator round-off
-  # across builds: the files carry 10 significant digits, so a torque of
-  # 196.5938935 N m may differ by 1e-7 in its last digit).
+  # Same rows; values equal to 1e-7 (integrator round-off across builds).
   sed '1,/^endheader/d' "data/$m.sto" >"$d/a"
   sed '1,/^endheader/d' "$d/$m.sto" >"$d/b"
   worst=$(paste "$d/a" "$d/b" | awk -F'\t' 'NR > 1 { n = NF / 2;
       for (i = 1; i <= n; i++) { e = $i - $(i + n); if (e < 0) e = -e;
-        s = $i < 0 ? -$i : $i; e = e / (1 + s);
         if (e > w) w = e } } END { printf "%.3g", w + 0 }')
   rows_a=$(wc -l <"$d/a")
   rows_b=$(wc -l <"$d/b")
-  if [ "$rows_a" = "$rows_b" ] && awk -v w="$worst" 'BEGIN {exit !(w < 1e-8)}'; then
+  if [ "$rows_a" = "$rows_b" ] && awk -v w="$worst" 'BEGIN {exit !(w < 1e-7)}'; then
     pass "regenerate_$m"
   else
-    fail "regenerate_$m" "rows $rows_a vs $rows_b, max relative difference $worst"
+    fail "regenerate_$m" "rows $rows_a vs $rows_b, max difference $worst"
   fi
 done
 # Distance of the kip-up's last row from Table 1's final state (angles rad,
