@@ -78,3 +78,14 @@ report_standins() {
     printf 'none\t1.85\t0.03\tyes\t1245\t0.2\t0.6\t1.245\t1e-4\n'
   } >"$out/stop-study.tsv"
 }
+
+# labels FILE PAGE ROLE: the texts kip-report --labels listed for a page
+# and role; has NAME FILE PAGE ROLE TEXT: pass when one of them holds TEXT.
+labels() { awk -F '\t' -v p="$2" -v r="$3" '$1 == p && $2 == r { print $3 }' "$1"; }
+has() {
+  if labels "$2" "$3" "$4" | grep -qF -- "$5"; then
+    pass "$1"
+  else
+    fail "$1" "no $4 on page $3 says '$5': $(labels "$2" "$3" "$4" | head -5 | tr '\n' '|')"
+  fi
+}

@@ -9,17 +9,12 @@
 d=$KIP_TMP/report_body
 rm -rf "$d"
 mkdir -p "$d/film"
-unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
 B=$KIP_BIN
-build=$(cd "$KIP_BIN/.." && pwd)
-old=""
-for p in "$build"/bin/kip-*; do old="$old -o $p"; done
 (cd "$KIP_TOP" && "$B/kip-synth" data/kipup.sto --scene data/scene.ini \
   --duration 1.2 -o "$d/film/kip03.avi") >"$d/synth.log" 2>&1 ||
   { fail report_body_synth "$(tail -2 "$d/synth.log")" && exit 0; }
-# shellcheck disable=SC2086
-if ! make -s -C "$KIP_TOP" $old BUILD="$build" OUT="$d/out" reduce \
-  TAKE="$d/film/kip03.avi" STROBE_HZ=13.44 >"$d/make.log" 2>&1; then
+if ! report_make "$d/out" "$d/make.log" reduce \
+  TAKE="$d/film/kip03.avi" STROBE_HZ=13.44; then
   fail report_body_reduce "$(tail -3 "$d/make.log")"
   exit 0
 fi
@@ -37,14 +32,6 @@ if ! report "$d/alone.txt" "$d/alone.pdf"; then
   fail report_body_alone "exit $?: $(cat "$d/err")"
   exit 0
 fi
-labels() { awk -F '\t' -v p="$2" -v r="$3" '$1 == p && $2 == r { print $3 }' "$1"; }
-has() { # name file page role text
-  if labels "$2" "$3" "$4" | grep -qF -- "$5"; then
-    pass "$1"
-  else
-    fail "$1" "no $4 on page $3 says '$5': $(labels "$2" "$3" "$4" | head -4 | tr '\n' '|')"
-  fi
-}
 A=$d/alone.txt
 has report_body_alone_torques "$A" torques text "Joint torques of the take, with"
 has report_body_alone_legend "$A" torques legend \

@@ -38,14 +38,6 @@ fi
 pass report_film_runs
 
 # labels FILE PAGE ROLE: the texts of that role on that page.
-labels() { awk -F '\t' -v p="$2" -v r="$3" '$1 == p && $2 == r { print $3 }' "$1"; }
-has() { # name file page role text
-  if labels "$2" "$3" "$4" | grep -qF -- "$5"; then
-    pass "$1"
-  else
-    fail "$1" "no $4 on page $3 says '$5': $(labels "$2" "$3" "$4" | head -8 | tr '\n' '|')"
-  fi
-}
 # meta FILE KEY: a header value of a .sto file.
 meta() { sed -n "/^endheader/q; s/^$2=//p" "$1"; }
 L=$d/labels.txt

@@ -39,14 +39,6 @@ if [ $rc -ne 0 ] || [ ! -s "$L" ]; then
 fi
 pass report_pages_written
 
-labels() { awk -F '\t' -v p="$2" -v r="$3" '$1 == p && $2 == r { print $3 }' "$1"; }
-has() { # name file page role text
-  if labels "$2" "$3" "$4" | grep -qF -- "$5"; then
-    pass "$1"
-  else
-    fail "$1" "no $4 on page $3 says '$5': $(labels "$2" "$3" "$4" | head -5 | tr '\n' '|')"
-  fi
-}
 hasnt() { # name file page role text
   if labels "$2" "$3" "$4" | grep -qF -- "$5"; then
     fail "$1" "a $4 on page $3 says '$5'"
