@@ -127,17 +127,8 @@ char *kip_plot_typeset(const char *text) {
   }
   g_free(esc);
   /* "kg m²" (from "kg m^2"): the product's dot */
-  char *r = g_string_free(out, FALSE);
-  for (char *k = strstr(r, "kg m²"); k; k = strstr(k, "kg m²")) {
-    GString *g = g_string_new_len(r, k - r);
-    g_string_append(g, "kg·m²");
-    g_string_append(g, k + strlen("kg m²"));
-    size_t off = (size_t)(k - r) + strlen("kg·m²");
-    g_free(r);
-    r = g_string_free(g, FALSE);
-    k = r + off;
-  }
-  return r;
+  g_string_replace(out, "kg m²", "kg·m²", 0);
+  return g_string_free(out, FALSE);
 }
 
 /* Text, typeset, that is valid Pango markup is set as markup; text whose
