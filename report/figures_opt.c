@@ -4,6 +4,7 @@
  * stick-figure sequence of the sample against the minimum-time kip-up, and
  * the convergence histories.  Where two solutions may coincide the earlier
  * is drawn wide and pale and the later thin on top, so both show. */
+#include "kip_body.h"
 #include "kip_error.h"
 #include "kip_limits.h"
 #include "kip_links_io.h"
@@ -657,15 +658,19 @@ typedef struct stick_pose {
 
 static stick_pose stick_at(const figure_data *d, double phi, double th,
                            double ps) {
-  /* Links hang along +y (down) at phi = 0, the performer faces +x
-   * (docs/formats.md §7); angles counterclockwise with y up. */
-  double a1 = phi, a2 = phi + th, a3 = phi + th + ps;
+  /* The joints by the model's kinematics (kip_body: y up, the performer
+   * facing +x), turned to image y down. */
+  kip_links L = {0};
+  L.l1 = d->l1, L.l2 = d->l2, L.r3 = 0.5 * d->l3;
+  const double X[KIP_NX] = {[KIP_PHI] = phi, [KIP_THETA] = th, [KIP_PSI] = ps};
+  double px[KIP_BODY_NPOINTS], py[KIP_BODY_NPOINTS];
+  kip_body_points(&L, X, px, py);
   stick_pose s;
-  s.x[0] = d->l1 * sin(a1), s.y[0] = d->l1 * cos(a1);
-  s.x[1] = s.x[0] + d->l2 * sin(a2), s.y[1] = s.y[0] + d->l2 * cos(a2);
-  s.x[2] = s.x[1] + d->l3 * sin(a3), s.y[2] = s.y[1] + d->l3 * cos(a3);
+  for (int k = 0; k < 3; k++)
+    s.x[k] = px[k + 1], s.y[k] = -py[k + 1];
   /* the head beyond the shoulders, on the torso line */
-  s.x[3] = s.x[0] - 0.13 * sin(a2), s.y[3] = s.y[0] - 0.13 * cos(a2);
+  s.x[3] = s.x[0] - 0.13 * (s.x[1] - s.x[0]) / d->l2;
+  s.y[3] = s.y[0] - 0.13 * (s.y[1] - s.y[0]) / d->l2;
   s.past[0] =
       th < d->stop[KIP_STOP_SHOULDER_LO] || th > d->stop[KIP_STOP_SHOULDER_HI];
   s.past[1] = ps < d->stop[KIP_STOP_HIP_LO] || ps > d->stop[KIP_STOP_HIP_HI];
