@@ -34,10 +34,9 @@ SUNDIALS_LIBS := -lsundials_cvodes -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -lsundials_sunlinsoldense
 # inih and jansson parse the INI files and take.json (lib/kip_ini.c,
 # lib/kip_json.c); the fuzz build links them through LDLIBS too.  Pango
-# (pangocairo) sets the plots' text and fontconfig's FcFini frees its
-# caches (lib/kip_plot_text.c): libkip holds kip_plot, so every program
-# and test links them.
-PKGS          := gsl cairo pangocairo fontconfig inih jansson
+# (pangocairo) sets the plots' text (lib/kip_plot_text.c): libkip holds
+# kip_plot, so every program and test links it.
+PKGS          := gsl cairo pangocairo inih jansson
 CPPFLAGS += -Ilib -MMD -MP -D_DEFAULT_SOURCE
 CFLAGS   ?= -O2 -g
 CFLAGS   += -std=c11 -Wall -Wextra -Wshadow -Wno-unused-parameter -pthread $(SANFLAGS)

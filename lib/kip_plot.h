@@ -261,10 +261,10 @@ typedef void (*kip_plot_fault_fn)(void *ctx, const char *fault);
 int kip_plot_layout_check(const kip_plot_layout *l, int what,
                           kip_plot_fault_fn fn, void *ctx);
 
-/* Frees the caches of Pango, cairo and fontconfig that kip_plot's text
- * filled, so that valgrind and LeakSanitizer see no leak: call once, at
- * the end of a program that drew text, after every surface is destroyed.
- * Text may be drawn again after it. */
+/* Lets go of Pango's font map that kip_plot's text filled (cairo's and
+ * fontconfig's caches stay reachable until exit): call once, at the end
+ * of a program that drew text, after every surface is destroyed.  Text
+ * may be drawn again after it. */
 void kip_plot_release(void);
 
 #endif

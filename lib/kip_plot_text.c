@@ -5,7 +5,6 @@
 #include "kip_plot.h"
 #include "kip_plot_rec.h"
 
-#include <fontconfig/fontconfig.h>
 #include <math.h>
 #include <pango/pangocairo.h>
 #include <string.h>
@@ -253,8 +252,12 @@ int kip_plot_text_lines(cairo_t *cr, double x, double y, double w, double size,
   return n;
 }
 
+/* Only Pango's font map is let go: cairo's static data and fontconfig's
+ * caches stay, reachable from their globals (which neither LeakSanitizer
+ * nor valgrind's definite-leak check counts).  Resetting them here raced
+ * with what Pango still held of its fonts: cairo's assertion
+ * "hash_table->live_entries == 0" aborted kip-report summary in 1 of 4
+ * runs of tests/cli/study.sh side by side. */
 void kip_plot_release(void) {
   pango_cairo_font_map_set_default(NULL);
-  cairo_debug_reset_static_data();
-  FcFini();
 }
