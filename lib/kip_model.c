@@ -93,16 +93,34 @@ void kip_mass_matrix(const kip_consts *c, double theta, double psi,
   mass_deriv(t, &a, 0, 0, Mq);
 }
 
-void kip_rhs_free(const kip_consts *c, const double X[KIP_NX], double d[3]) {
+/* sin of the three absolute link angles the gravity terms need (and
+ * their cos, for the potential's Hessian in the Jacobians). */
+typedef struct {
+  cos_sin ph, phth, phthps;
+} gravity_angles;
+
+static gravity_angles gravity_angles_of(double ph, double th, double ps) {
+  gravity_angles g = {{cos(ph), sin(ph)},
+                      {cos(ph + th), sin(ph + th)},
+                      {cos(ph + th + ps), sin(ph + th + ps)}};
+  return g;
+}
+
+/* kip_rhs_free with the sines already known: f and its Jacobians take them
+ * from the mass matrix's and the potential's own sincos instead of calling
+ * sin again on the same arguments (glibc's sincos and sin agree to the
+ * bit, so the results are the same; the trigonometry was a quarter of
+ * steepest descent's time). */
+static void rhs_free_at(const kip_consts *c, const double X[KIP_NX],
+                        const mass_angles *a, double s_ph, double s_phth,
+                        double s_phthps, double d[3]) {
   /* docs/model.md §3.4, eqs. 2.2.6-2.2.9, term by term as in the thesis. */
-  double ph = X[KIP_PHI], pd = X[KIP_PHI_DOT];
-  double th = X[KIP_THETA], td = X[KIP_THETA_DOT];
-  double ps = X[KIP_PSI], sd = X[KIP_PSI_DOT];
+  double pd = X[KIP_PHI_DOT], td = X[KIP_THETA_DOT], sd = X[KIP_PSI_DOT];
   double BC = c->B + c->C;
-  double s_th = sin(th), s_thps = sin(th + ps), s_ps = sin(ps);
-  double g1 = (c->M + c->N) * sin(ph);
-  double g2 = (c->V + c->W) * sin(ph + th);
-  double g3 = c->R * sin(ph + th + ps);
+  double s_th = a->th.s, s_thps = a->thps.s, s_ps = a->ps.s;
+  double g1 = (c->M + c->N) * s_ph;
+  double g2 = (c->V + c->W) * s_phth;
+  double g3 = c->R * s_phthps;
   d[0] = pd * td * (2 * BC * s_th + 2 * c->D * s_thps) +
          pd * sd * (2 * c->D * s_thps + 2 * c->E * s_ps) +
          td * sd * (2 * c->D * s_thps + 2 * c->E * s_ps) +
@@ -112,6 +130,17 @@ void kip_rhs_free(const kip_consts *c, const double X[KIP_NX], double d[3]) {
          pd * pd * (BC * s_th + c->D * s_thps) - g2 - g3;
   d[2] = -pd * pd * (c->D * s_thps + c->E * s_ps) - td * td * c->E * s_ps -
          2 * pd * td * c->E * s_ps - g3;
+}
+
+static void rhs_free_sines(const kip_consts *c, const double X[KIP_NX],
+                           const mass_angles *a, double d[3]) {
+  double ph = X[KIP_PHI], th = X[KIP_THETA], ps = X[KIP_PSI];
+  rhs_free_at(c, X, a, sin(ph), sin(ph + th), sin(ph + th + ps), d);
+}
+
+void kip_rhs_free(const kip_consts *c, const double X[KIP_NX], double d[3]) {
+  mass_angles a = angles_of(X[KIP_THETA], X[KIP_PSI]);
+  rhs_free_sines(c, X, &a, d);
 }
 
 static double stop_torque(double K, double x, double lo, double hi,
@@ -176,12 +205,12 @@ static void chol3_solve(const double Lc[3][3], const double b[3], double x[3]) {
   x[0] = (y0 - Lc[1][0] * x[1] - Lc[2][0] * x[2]) / Lc[0][0];
 }
 
-void kip_f_split(const kip_model *m, const double X[KIP_NX], double Ax[KIP_NX],
-                 double Bcols[KIP_NU][KIP_NX]) {
-  double Mq[3][3], Lc[3][3], d[3], qdd[3], tau[2], dtau[2];
-  kip_mass_matrix(&m->c, X[KIP_THETA], X[KIP_PSI], Mq);
-  chol3(Mq, Lc);
-  kip_rhs_free(&m->c, X, d);
+/* A + B u's parts from the factored mass matrix and the free right side
+ * d (stops not yet added). */
+static void f_split_from(const kip_model *m, const double X[KIP_NX],
+                         const double Lc[3][3], const double d_free[3],
+                         double Ax[KIP_NX], double Bcols[KIP_NU][KIP_NX]) {
+  double d[3] = {d_free[0], d_free[1], d_free[2]}, qdd[3], tau[2], dtau[2];
   kip_stop_torques(m, X, tau, dtau);
   d[1] += tau[0];
   d[2] += tau[1];
@@ -202,12 +231,30 @@ void kip_f_split(const kip_model *m, const double X[KIP_NX], double Ax[KIP_NX],
   }
 }
 
+void kip_f_split(const kip_model *m, const double X[KIP_NX], double Ax[KIP_NX],
+                 double Bcols[KIP_NU][KIP_NX]) {
+  mass_entry t[3][3];
+  mass_table(&m->c, t);
+  mass_angles a = angles_of(X[KIP_THETA], X[KIP_PSI]);
+  double Mq[3][3], Lc[3][3], d[3];
+  mass_deriv(t, &a, 0, 0, Mq);
+  chol3(Mq, Lc);
+  rhs_free_sines(&m->c, X, &a, d);
+  f_split_from(m, X, Lc, d, Ax, Bcols);
+}
+
+static void f_from_split(const double Ax[KIP_NX],
+                         const double B[KIP_NU][KIP_NX], const double u[KIP_NU],
+                         double Xdot[KIP_NX]) {
+  for (int i = 0; i < KIP_NX; i++)
+    Xdot[i] = Ax[i] + (B[0][i] * u[0] + B[1][i] * u[1]);
+}
+
 void kip_f(const kip_model *m, const double X[KIP_NX], const double u[KIP_NU],
            double Xdot[KIP_NX]) {
-  double B[KIP_NU][KIP_NX];
-  kip_f_split(m, X, Xdot, B);
-  for (int i = 0; i < KIP_NX; i++)
-    Xdot[i] += B[0][i] * u[0] + B[1][i] * u[1];
+  double Ax[KIP_NX], B[KIP_NU][KIP_NX];
+  kip_f_split(m, X, Ax, B);
+  f_from_split(Ax, B, u, Xdot);
 }
 
 /* Jacobians from the Lagrangian structure M(q) q'' = tau - h(q,q') - U_q
@@ -221,19 +268,16 @@ typedef struct {
   double Mqq[3][3][3][3]; /* d2M/dq_k dq_l */
 } mass_derivs;
 
-static void mass_all(const kip_consts *c, double th, double ps,
+static void mass_all(const mass_entry t[3][3], const mass_angles *a,
                      mass_derivs *md) {
-  mass_entry t[3][3];
-  mass_table(c, t);
   memset(md, 0, sizeof *md);
-  mass_angles a = angles_of(th, ps);
-  mass_deriv(t, &a, 0, 0, md->M);
-  mass_deriv(t, &a, 1, 0, md->Mq[1]);
-  mass_deriv(t, &a, 0, 1, md->Mq[2]);
-  mass_deriv(t, &a, 2, 0, md->Mqq[1][1]);
-  mass_deriv(t, &a, 1, 1, md->Mqq[1][2]);
+  mass_deriv(t, a, 0, 0, md->M);
+  mass_deriv(t, a, 1, 0, md->Mq[1]);
+  mass_deriv(t, a, 0, 1, md->Mq[2]);
+  mass_deriv(t, a, 2, 0, md->Mqq[1][1]);
+  mass_deriv(t, a, 1, 1, md->Mqq[1][2]);
   memcpy(md->Mqq[2][1], md->Mqq[1][2], sizeof md->Mqq[2][1]); /* mixed */
-  mass_deriv(t, &a, 0, 2, md->Mqq[2][2]);
+  mass_deriv(t, a, 0, 2, md->Mqq[2][2]);
 }
 
 static double quad(const double Mx[3][3], const double a[3],
@@ -257,17 +301,16 @@ static void h_of(const double G[3][3][3], const double qd[3], double h[3]) {
   }
 }
 
-void kip_jacobians(const kip_model *m, const double X[KIP_NX],
-                   const double u[KIP_NU], double fX[KIP_NX][KIP_NX],
-                   double fu[KIP_NX][KIP_NU]) {
+/* The Jacobians at X from the mass matrix's derivatives md (md.M factored
+ * in Lc), the free right side d_free and the gravity angles ga. */
+static void jacobians_from(const kip_model *m, const double X[KIP_NX],
+                           const double u[KIP_NU], const mass_derivs *mdp,
+                           const double Lc[3][3], const double d_free[3],
+                           const gravity_angles *ga, double fX[KIP_NX][KIP_NX],
+                           double fu[KIP_NX][KIP_NU]) {
   const kip_consts *c = &m->c;
-  double q[3] = {X[KIP_PHI], X[KIP_THETA], X[KIP_PSI]};
   double qd[3] = {X[KIP_PHI_DOT], X[KIP_THETA_DOT], X[KIP_PSI_DOT]};
-  mass_derivs md;
-  mass_all(c, q[1], q[2], &md);
-  double Lc[3][3], d[3], qdd[3], tau[2], dtau[2];
-  chol3(md.M, Lc);
-  kip_rhs_free(c, X, d);
+  double d[3] = {d_free[0], d_free[1], d_free[2]}, qdd[3], tau[2], dtau[2];
   kip_stop_torques(m, X, tau, dtau);
   d[1] += tau[0] + u[0];
   d[2] += tau[1] + u[1];
@@ -275,8 +318,8 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
 
   /* Hessian of the potential U = -(M+N) cos phi - (V+W) cos(phi+th)
    * - R cos(phi+th+ps). */
-  double g1 = (c->M + c->N) * cos(q[0]), g2 = (c->V + c->W) * cos(q[0] + q[1]);
-  double g3 = c->R * cos(q[0] + q[1] + q[2]);
+  double g1 = (c->M + c->N) * ga->ph.c, g2 = (c->V + c->W) * ga->phth.c;
+  double g3 = c->R * ga->phthps.c;
   double Uqq[3][3] = {
       {g1 + g2 + g3, g2 + g3, g3}, {g2 + g3, g2 + g3, g3}, {g3, g3, g3}};
 
@@ -288,7 +331,7 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
     /* Position q_l: dd = -dh/dq_l - Uqq[.][l] + stops; then subtract
      * dM/dq_l qdd before solving. */
     double dh[3], rhs[3], col[3];
-    h_of(md.Mqq[l], qd, dh);
+    h_of(mdp->Mqq[l], qd, dh);
     for (int i = 0; i < 3; i++)
       rhs[i] = -dh[i] - Uqq[i][l];
     if (l == 1)
@@ -297,7 +340,7 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
       rhs[2] += dtau[1];
     for (int i = 0; i < 3; i++)
       for (int j = 0; j < 3; j++)
-        rhs[i] -= md.Mq[l][i][j] * qdd[j];
+        rhs[i] -= mdp->Mq[l][i][j] * qdd[j];
     chol3_solve(Lc, rhs, col);
     for (int i = 0; i < 3; i++)
       fX[2 * i + 1][2 * l] = col[i];
@@ -308,8 +351,8 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
     for (int i = 0; i < 3; i++) {
       double s = 0;
       for (int k = 0; k < 3; k++)
-        s += md.Mq[k][i][l] * qd[k] + md.Mq[l][i][k] * qd[k];
-      hb[i] = s - quad(md.Mq[i], qd, (double[3]){l == 0, l == 1, l == 2});
+        s += mdp->Mq[k][i][l] * qd[k] + mdp->Mq[l][i][k] * qd[k];
+      hb[i] = s - quad(mdp->Mq[i], qd, (double[3]){l == 0, l == 1, l == 2});
       rhs[i] = -hb[i];
     }
     chol3_solve(Lc, rhs, col);
@@ -325,6 +368,45 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
       fu[2 * i + 1][j] = col[i];
     }
   }
+}
+
+/* The state's mass matrix, its factor, the free right side and the
+ * gravity angles: what f and its Jacobians share. */
+typedef struct {
+  mass_derivs md;
+  double Lc[3][3], d_free[3];
+  gravity_angles ga;
+} model_point;
+
+static void model_point_at(const kip_model *m, const double X[KIP_NX],
+                           model_point *mp) {
+  mass_entry t[3][3];
+  mass_table(&m->c, t);
+  mass_angles a = angles_of(X[KIP_THETA], X[KIP_PSI]);
+  mass_all(t, &a, &mp->md);
+  chol3(mp->md.M, mp->Lc);
+  mp->ga = gravity_angles_of(X[KIP_PHI], X[KIP_THETA], X[KIP_PSI]);
+  rhs_free_at(&m->c, X, &a, mp->ga.ph.s, mp->ga.phth.s, mp->ga.phthps.s,
+              mp->d_free);
+}
+
+void kip_jacobians(const kip_model *m, const double X[KIP_NX],
+                   const double u[KIP_NU], double fX[KIP_NX][KIP_NX],
+                   double fu[KIP_NX][KIP_NU]) {
+  model_point mp;
+  model_point_at(m, X, &mp);
+  jacobians_from(m, X, u, &mp.md, mp.Lc, mp.d_free, &mp.ga, fX, fu);
+}
+
+void kip_f_jacobians(const kip_model *m, const double X[KIP_NX],
+                     const double u[KIP_NU], double Xdot[KIP_NX],
+                     double fX[KIP_NX][KIP_NX], double fu[KIP_NX][KIP_NU]) {
+  model_point mp;
+  model_point_at(m, X, &mp);
+  double Ax[KIP_NX], B[KIP_NU][KIP_NX];
+  f_split_from(m, X, mp.Lc, mp.d_free, Ax, B);
+  f_from_split(Ax, B, u, Xdot);
+  jacobians_from(m, X, u, &mp.md, mp.Lc, mp.d_free, &mp.ga, fX, fu);
 }
 
 double kip_kinetic_energy(const kip_consts *c, const double X[KIP_NX]) {

@@ -94,6 +94,12 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
                    const double u[KIP_NU], double fX[KIP_NX][KIP_NX],
                    double fu[KIP_NX][KIP_NU]);
 
+/* f and its Jacobians at once, as kip_f and kip_jacobians give them (to
+ * the bit), sharing the mass matrix, its factor and the trigonometry. */
+void kip_f_jacobians(const kip_model *m, const double X[KIP_NX],
+                     const double u[KIP_NU], double Xdot[KIP_NX],
+                     double fX[KIP_NX][KIP_NX], double fu[KIP_NX][KIP_NU]);
+
 /* Kinetic and potential energy (J), potential zero at the hinge level. */
 double kip_kinetic_energy(const kip_consts *c, const double X[KIP_NX]);
 double kip_potential_energy(const kip_consts *c, const double X[KIP_NX]);

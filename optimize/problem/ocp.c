@@ -21,11 +21,16 @@
 
 static void kipup_dynamics(const ocp *p, const double *x, const double *u,
                            double *xdot, double *fx, double *fu) {
-  if (xdot)
-    kip_f(&p->model, x, u, xdot);
-  if (fx || fu) {
-    double FX[KIP_NX][KIP_NX], FU[KIP_NX][KIP_NU];
-    kip_jacobians(&p->model, x, u, FX, FU);
+  if (!fx && !fu) {
+    if (xdot)
+      kip_f(&p->model, x, u, xdot);
+    return;
+  }
+  {
+    double FX[KIP_NX][KIP_NX], FU[KIP_NX][KIP_NU], XD[KIP_NX];
+    kip_f_jacobians(&p->model, x, u, XD, FX, FU);
+    if (xdot)
+      memcpy(xdot, XD, sizeof XD);
     if (fx)
       memcpy(fx, FX, sizeof FX);
     if (fu)
