@@ -85,12 +85,24 @@ static void mass_deriv(const mass_entry t[3][3], const mass_angles *a, int dth,
                   t[i][j].kD * cthps + t[i][j].kE * cps;
 }
 
+/* M alone, as mass_deriv(t, a, 0, 0) gives it to the bit, without the
+ * table: every right-hand side needs it, and the table's zero terms add
+ * nothing (k0 + 0 cos x is k0 exactly, the k0 all being nonzero). */
+static void mass_matrix_of(const kip_consts *c, const mass_angles *a,
+                           double Mq[3][3]) {
+  double BC = c->B + c->C, cth = a->th.c, cps = a->ps.c, cthps = a->thps.c;
+  Mq[0][0] = 2 * c->A + 2 * BC * cth + 2 * c->D * cthps + 2 * c->E * cps;
+  Mq[0][1] = Mq[1][0] = 2 * c->F + BC * cth + c->D * cthps + 2 * c->E * cps;
+  Mq[0][2] = Mq[2][0] = c->J + c->D * cthps + c->E * cps;
+  Mq[1][1] = 2 * c->F + 2 * c->E * cps;
+  Mq[1][2] = Mq[2][1] = c->J + c->E * cps;
+  Mq[2][2] = c->J;
+}
+
 void kip_mass_matrix(const kip_consts *c, double theta, double psi,
                      double Mq[3][3]) {
-  mass_entry t[3][3];
-  mass_table(c, t);
   mass_angles a = angles_of(theta, psi);
-  mass_deriv(t, &a, 0, 0, Mq);
+  mass_matrix_of(c, &a, Mq);
 }
 
 /* sin of the three absolute link angles the gravity terms need (and
@@ -233,11 +245,9 @@ static void f_split_from(const kip_model *m, const double X[KIP_NX],
 
 void kip_f_split(const kip_model *m, const double X[KIP_NX], double Ax[KIP_NX],
                  double Bcols[KIP_NU][KIP_NX]) {
-  mass_entry t[3][3];
-  mass_table(&m->c, t);
   mass_angles a = angles_of(X[KIP_THETA], X[KIP_PSI]);
   double Mq[3][3], Lc[3][3], d[3];
-  mass_deriv(t, &a, 0, 0, Mq);
+  mass_matrix_of(&m->c, &a, Mq);
   chol3(Mq, Lc);
   rhs_free_sines(&m->c, X, &a, d);
   f_split_from(m, X, Lc, d, Ax, Bcols);
