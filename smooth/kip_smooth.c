@@ -3,7 +3,8 @@
  *
  *   kip-smooth IN.sto -o OUT.sto [options]
  *
- * For every data column X (or those named by --columns) the output holds
+ * For every data column X (but kip-digitize's quality columns, or those
+ * named by --columns) the output holds
  * X X_sd X_dot X_dot_sd X_ddot X_ddot_sd, and the header records how each
  * column was smoothed.  A column X_sd of the input beside X is X's claimed
  * sd per sample (kip-digitize writes them): it weights and checks the fit
@@ -48,7 +49,8 @@ static void usage(FILE *fp) {
   fputs(
       "Usage: " PROG " IN.sto -o OUT.sto [options]\n"
       "\n"
-      "Smooths every data column X of IN.sto (or those of --columns) and\n"
+      "Smooths every data column X of IN.sto (but kip-digitize's quality\n"
+      "columns; or those of --columns) and\n"
       "writes time and, per column, X X_sd X_dot X_dot_sd X_ddot X_ddot_sd:\n"
       "value, rate and acceleration, each with its standard deviation\n"
       "propagated from the measurement error through the (linear) smoother,\n"
@@ -57,7 +59,9 @@ static void usage(FILE *fp) {
       "reported at their times.\n"
       "\n"
       "  -o, --out PATH        output series (required; written atomically)\n"
-      "  --columns A,B,..      columns to smooth (default: every data column)\n"
+      "  --columns A,B,..      columns to smooth (default: every data column\n"
+      "                        but kip-digitize's quality columns X_px,\n"
+      "                        X_resid, X_reason; header: not_smoothed=)\n"
       "  --method M            spline (default) | butterworth | savgol\n"
       "\n"
       "spline: Woltring's GCVSPL natural smoothing spline, knots at the\n"
@@ -544,15 +548,38 @@ static int claim_column(const smooth_args *a, const kip_sto *in, int col) {
   return kip_sto_col(in, name);
 }
 
+/* kip-digitize's quality columns of an angle X (docs/formats.md §4.2):
+ * X_px, X_resid, X_reason, with X a column of the input.  Counts, pixels
+ * and reason codes are no motion: smoothing them gave a take's default
+ * output 13 series of nonsense (rates of a reason code) beside its three
+ * angles. */
+static int quality_column(const kip_sto *in, const char *name) {
+  static const char *const suffix[] = {"_px", "_resid", "_reason"};
+  size_t len = strlen(name);
+  for (size_t k = 0; k < sizeof suffix / sizeof suffix[0]; k++) {
+    size_t ls = strlen(suffix[k]);
+    char stem[256];
+    if (len <= ls || len - ls >= sizeof stem ||
+        strcmp(name + len - ls, suffix[k]) != 0)
+      continue;
+    memcpy(stem, name, len - ls);
+    stem[len - ls] = '\0';
+    if (kip_sto_col(in, stem) > 0)
+      return 1;
+  }
+  return 0;
+}
+
 /* Indices of the columns to smooth, validated against the series: by
  * default every data column but the claimed sd columns, which go with
- * their values. */
+ * their values, and kip-digitize's quality columns. */
 static int pick_columns(const smooth_args *a, const kip_sto *in, int *cols,
                         int *ncols) {
   *ncols = 0;
   if (!a->columns) {
     for (size_t j = 1; j < in->ncols && *ncols < MAX_COLS; j++)
-      if (a->ignore_sd_columns || sd_column_stem(in, in->colnames[j]) < 0)
+      if ((a->ignore_sd_columns || sd_column_stem(in, in->colnames[j]) < 0) &&
+          !quality_column(in, in->colnames[j]))
         cols[(*ncols)++] = (int)j;
     if (*ncols == 0)
       return kip_error(KIP_EINPUT, "%s: no data column besides time", a->in);
@@ -867,6 +894,24 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
   return st;
 }
 
+/* The quality columns the default left out, so that a reader looking for
+ * them knows where they went. */
+static int record_not_smoothed(kip_sto *s, const kip_sto *in) {
+  char buf[2048] = "";
+  size_t len = 0;
+  for (size_t j = 1; j < in->ncols; j++)
+    if (quality_column(in, in->colnames[j]) && len + 64 < sizeof buf)
+      len += (size_t)snprintf(buf + len, sizeof buf - len, "%s%s",
+                              len ? "," : "", in->colnames[j]);
+  if (!len)
+    return KIP_OK;
+  return kip_sto_set_meta(s, "not_smoothed",
+                          "%s (kip-digitize's quality columns: counts, "
+                          "pixels and reason codes, not motion; --columns "
+                          "smooths them)",
+                          buf);
+}
+
 static int build_header(kip_sto *s, const kip_sto *in, const int *cols, int nc,
                         const column_result *res, const smooth_args *a,
                         int argc, char **argv) {
@@ -896,6 +941,8 @@ static int build_header(kip_sto *s, const kip_sto *in, const int *cols, int nc,
                           "(phi*, theta*, psi*)%s",
                           a->calib_sd, a->calib_sd * 180.0 / M_PI, extra);
   }
+  if (!st && !a->columns)
+    st = record_not_smoothed(s, in);
   if (!st)
     st = record_method(s, a);
   if (!st)

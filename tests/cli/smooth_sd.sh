@@ -14,6 +14,12 @@ meta() { # file key -> value
   awk -F= -v k="$2" '$0 == "endheader" { exit } $1 == k { print substr($0, length(k) + 2) }' "$1"
 }
 columns() { awk 'f { print; exit } $0 == "endheader" { f = 1 }' "$1"; }
+# colmeta file column key: column.key, or key where every column shares it
+colmeta() {
+  v=$(meta "$1" "$2.$3")
+  [ -n "$v" ] || v=$(meta "$1" "$3")
+  echo "$v"
+}
 
 # angles N OUT [ROW COLUMN VALUE]: a kip-up-like take at 62.1 frames/s,
 # phi theta psi with their sd (0.3-0.9 degrees, largest mid-take) and a
@@ -51,19 +57,33 @@ if "$K" "$d/angles.sto" -o "$out" 2>"$d/err"; then
   cols=$(columns "$out")
   bad=""
   echo "$cols" | grep -q 'phi_sd_sd' && bad="$bad phi_sd smoothed"
-  echo "$cols" | grep -q 'phi_px_dot' || bad="$bad phi_px not smoothed"
-  [ "$(meta "$out" phi.sd_claim)" = phi_sd ] || bad="$bad phi.sd_claim=$(meta "$out" phi.sd_claim)"
-  [ "$(meta "$out" phi_px.sd_claim)" = none ] || bad="$bad phi_px.sd_claim"
-  [ "$(meta "$out" phi.chosen_by)" = reml ] || bad="$bad phi.chosen_by=$(meta "$out" phi.chosen_by)"
-  [ "$(meta "$out" phi_px.chosen_by)" = gcv ] || bad="$bad phi_px.chosen_by"
-  [ "$(meta "$out" phi.sigma_from)" = claim ] || bad="$bad phi.sigma_from"
+  # a quality column is no motion: left out by default, and said so
+  echo "$cols" | grep -q 'phi_px' && bad="$bad phi_px smoothed by default"
+  meta "$out" not_smoothed | grep -q '^phi_px ' || bad="$bad not_smoothed=$(meta "$out" not_smoothed)"
+  [ "$(colmeta "$out" phi sd_claim)" = phi_sd ] || bad="$bad phi.sd_claim=$(colmeta "$out" phi sd_claim)"
+  [ "$(colmeta "$out" phi chosen_by)" = reml ] || bad="$bad phi.chosen_by=$(colmeta "$out" phi chosen_by)"
+  [ "$(colmeta "$out" phi sigma_from)" = claim ] || bad="$bad phi.sigma_from"
   meta "$out" sd_check | grep -q 'never narrowed' || bad="$bad sd_check"
   for k in sigma_hat sd_scale rho rho_from widened; do
-    [ -n "$(meta "$out" "phi.$k")" ] || bad="$bad phi.$k"
+    [ -n "$(colmeta "$out" phi "$k")" ] || bad="$bad phi.$k"
   done
   if [ -z "$bad" ]; then pass smooth_sd_columns_used; else fail smooth_sd_columns_used "$bad"; fi
 else
   fail smooth_sd_columns_used "$(cat "$d/err")"
+fi
+
+# Asked for by name, the quality column is smoothed like any column
+# without a claim: GCV, no sd_claim; the angles keep theirs.
+if "$K" "$d/angles.sto" --columns phi,phi_px -o "$d/px.sto" 2>"$d/err"; then
+  bad=""
+  columns "$d/px.sto" | grep -q 'phi_px_dot' || bad="$bad phi_px not smoothed"
+  [ "$(meta "$d/px.sto" phi_px.sd_claim)" = none ] || bad="$bad phi_px.sd_claim"
+  [ "$(meta "$d/px.sto" phi_px.chosen_by)" = gcv ] || bad="$bad phi_px.chosen_by"
+  [ "$(meta "$d/px.sto" phi.sd_claim)" = phi_sd ] || bad="$bad phi.sd_claim"
+  [ -z "$(meta "$d/px.sto" not_smoothed)" ] || bad="$bad not_smoothed with --columns"
+  if [ -z "$bad" ]; then pass smooth_quality_column_by_name; else fail smooth_quality_column_by_name "$bad"; fi
+else
+  fail smooth_quality_column_by_name "$(cat "$d/err")"
 fi
 
 # The claim sets the error bars: doubling every claimed sd about doubles
