@@ -9,8 +9,10 @@
 #   KIP_BIN=build/rel/bin sh tests/bench_smooth.sh
 #
 # Series: three kip-up-like angles at 62.1 Hz with 1 degree of noise.  Each
-# size is run REPS times (default 5) and the best wall time is reported,
-# with the time per sample; the spline (GCV over the whole range of p, band
+# size is run REPS times (default 5; the target's series TARGET_REPS times,
+# default 15) and the best wall time is reported, with the time per sample
+# (and for the target's series the median too);
+# the spline (GCV over the whole range of p, band
 # solves, propagated error at every sample) should be O(n).  The other
 # methods are timed for comparison: the Butterworth filter passes an
 # impulse per sample through the filter on a window as long as its impulse
@@ -19,6 +21,7 @@
 : "${KIP_BIN:?}"
 prog="$KIP_BIN/kip-smooth"
 reps=${REPS:-5}
+target_reps=${TARGET_REPS:-15}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -56,19 +59,43 @@ make_series() { # n out [sd]: with sd, X_sd columns and AR(1) noise
 
 now() { date +%s.%N; }
 
-best_time() { # file args... -> seconds (best of reps)
+# The timer's own cost: date is a program, and the interval between two of
+# its readings holds the end of the first date and the start of the second
+# (some 4-5 ms on the machine the target is set on, a quarter of it).  The
+# least of 15 empty pairs is measured once and subtracted from every run:
+# the least, so that what is subtracted is never more than a run's own
+# pair cost and the times stay upper bounds.
+overhead=$(
+  r=0
+  while [ $r -lt 15 ]; do
+    t0=$(now)
+    t1=$(now)
+    echo "$t0 $t1"
+    r=$((r + 1))
+  done | awk '{ d = $2 - $1; if (NR == 1 || d < m) m = d } END { printf "%.6f", m }'
+)
+
+run_times() { # file args... -> one wall time a line, the timer's cost off
   f=$1
   shift
-  best=""
   r=0
   while [ $r -lt "$reps" ]; do
     t0=$(now)
     "$prog" "$f" -o "$work/out.sto" "$@" || exit 1
     t1=$(now)
-    best=$(awk -v a="$t0" -v b="$t1" -v c="$best" 'BEGIN { d = b - a; if (c == "" || d < c) c = d; printf "%.4f", c }')
+    awk -v a="$t0" -v b="$t1" -v o="$overhead" 'BEGIN { printf "%.6f\n", b - a - o }'
     r=$((r + 1))
   done
-  echo "$best"
+}
+
+best_time() { # file args... -> seconds (best of reps)
+  run_times "$@" | sort -n | head -n 1
+}
+
+best_median() { # file args... -> "best median" seconds of reps
+  run_times "$@" | sort -n | awk '{ t[NR] = $1 } END {
+    m = NR % 2 ? t[(NR + 1) / 2] : 0.5 * (t[NR / 2] + t[NR / 2 + 1])
+    printf "%.4f %.4f", t[1], m }'
 }
 
 make_series 150 "$work/s150.sto"
@@ -90,13 +117,24 @@ report() { # label args...
   }'
 }
 
-echo "kip-smooth bench: 3 columns at 62.1 Hz, best of $reps runs (wall time, whole program)"
-t0=$(now)
-"$prog" --version >/dev/null
-t1=$(now)
-awk -v a="$t0" -v b="$t1" 'BEGIN { printf "program start-up alone (--version): %.4f s\n", b - a }'
+echo "kip-smooth bench: 3 columns at 62.1 Hz, best of $reps runs ($target_reps for X_sd columns; wall time, whole program)"
+echo "timer's own cost (least of 15 empty pairs of date calls, subtracted from every time): $overhead s"
+best=$(
+  r=0
+  while [ $r -lt "$reps" ]; do
+    t0=$(now)
+    "$prog" --version >/dev/null
+    t1=$(now)
+    awk -v a="$t0" -v b="$t1" -v o="$overhead" 'BEGIN { printf "%.6f\n", b - a - o }'
+    r=$((r + 1))
+  done | sort -n | head -n 1
+)
+echo "program start-up alone (--version): $best s"
 
+reps0=$reps
+reps=$target_reps
 PRE=d report "spline quintic, X_sd columns (REML)" --method spline
+reps=$reps0
 PRE=d report "  the same, --rho 0" --method spline --rho 0
 report "spline quintic, robust GCV" --method spline
 report "spline quintic, plain GCV" --method spline --gcv-gamma 1
@@ -113,8 +151,9 @@ b=$(best_time "$work/s8000.sto")
 awk -v a="$a" -v b="$b" 'BEGIN {
   printf "spline quintic, robust GCV: 2000 -> 8000 samples %.4f -> %.4f s, ratio %.2f (linear: 4)\n", a, b, b / a
 }'
-a=$(best_time "$work/d2000.sto")
+reps=$target_reps
+set -- $(best_median "$work/d2000.sto")
 b=$(best_time "$work/d8000.sto")
-awk -v a="$a" -v b="$b" 'BEGIN {
-  printf "spline quintic, X_sd columns (REML): 2000 -> 8000 samples %.4f -> %.4f s, ratio %.2f (linear: 4); target 3 x 2000 under 0.020 s\n", a, b, b / a
+awk -v a="$1" -v m="$2" -v b="$b" 'BEGIN {
+  printf "spline quintic, X_sd columns (REML): 2000 -> 8000 samples %.4f -> %.4f s, ratio %.2f (linear: 4); 2000 samples: median %.4f s; target 3 x 2000 under 0.020 s\n", a, b, b / a, m
 }'
