@@ -132,6 +132,58 @@ void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
   }
 }
 
+/* The m-th derivatives alone, which is all the penalty needs: the
+ * B-splines of order k - m at x (Cox-de Boor), then m steps of the
+ * derivative recurrence d/dx N_(j,q) = q (N_(j,q-1) / (u_(j+q) - u_j) -
+ * N_(j+1,q-1) / (u_(j+q+1) - u_(j+1))) (de Boor 1978, X (12)), which holds
+ * for the derivatives of the N too, being linear.  A tenth of the
+ * instructions of smooth_spline_basis's full table of derivatives, which
+ * the penalty's Gauss sums spent most of their time in.  Every term kept
+ * lies inside its function's support, so no denominator is zero. */
+/* The knots that matter on interval i: u[j] = knot (i + j), j = 0 .. 2p +
+ * 1 (p = k - 1), so that knot span i + p is [u[p], u[p + 1]). */
+static void spline_local_knots(const smooth_spline *s, size_t i, double *u) {
+  for (int j = 0; j < 2 * s->k; j++)
+    u[j] = spline_knot(s, (long)i + j);
+}
+
+static void spline_deriv_m_local(const smooth_spline *s, const double *u,
+                                 double x, double out[SMOOTH_SPLINE_KMAX]) {
+  const int p = s->k - 1, p0 = p - s->m;
+  double nv[SMOOTH_SPLINE_KMAX]; /* nv[c]: function i + p - q + c, degree q */
+  nv[0] = 1.0;
+  for (int j = 1; j <= p0; j++) {
+    double saved = 0.0;
+    for (int r = 0; r < j; r++) {
+      double right = u[p + r + 1] - x, left = x - u[p + 1 - j + r];
+      double temp = nv[r] / (right + left);
+      nv[r] = saved + right * temp;
+      saved = left * temp;
+    }
+    nv[j] = saved;
+  }
+  for (int q = p0 + 1; q <= p; q++) {
+    /* function f = i + p - q + c from the old entries c - 1 (function f)
+     * and c (function f + 1), both of degree q - 1; downwards in c, so
+     * that entry c - 1 is still the old one when it is read */
+    nv[q] = 0.0;
+    for (int c = q; c >= 0; c--) {
+      double d = c < q ? -nv[c] / (u[p + c + 1] - u[p - q + c + 1]) : 0.0;
+      if (c >= 1)
+        d += nv[c - 1] / (u[p + c] - u[p - q + c]);
+      nv[c] = q * d;
+    }
+  }
+  memcpy(out, nv, (size_t)s->k * sizeof *out);
+}
+
+void smooth_spline_basis_deriv_m(const smooth_spline *s, size_t i, double x,
+                                 double out[SMOOTH_SPLINE_KMAX]) {
+  double u[2 * SMOOTH_SPLINE_KMAX];
+  spline_local_knots(s, i, u);
+  spline_deriv_m_local(s, u, x, out);
+}
+
 /* Row j of W B, the whitened design (spline.h): alpha_j b_j + beta_j
  * b_(j-1), into row[] from *start; its length (k, or k + 1 when it reaches
  * back to b_(j-1), which starts one coefficient earlier or at the same). */
@@ -224,14 +276,14 @@ static int spline_penalty(smooth_spline *s) {
       gsl_integration_glfixed_table_alloc((size_t)s->m);
   if (!gl)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  double ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
+  double v[SMOOTH_SPLINE_KMAX], u[2 * SMOOTH_SPLINE_KMAX];
   smooth_band_zero(&s->Om);
   for (size_t i = 0; i + 1 < s->n; i++) {
+    spline_local_knots(s, i, u);
     for (size_t q = 0; q < (size_t)s->m; q++) {
       double x, w;
       gsl_integration_glfixed_point(s->tau[i], s->tau[i + 1], q, &x, &w, gl);
-      smooth_spline_basis(s, i, x, s->m, ders);
-      const double *v = ders[s->m];
+      spline_deriv_m_local(s, u, x, v);
       for (int a = 0; a < s->k; a++)
         for (int c = 0; c <= a; c++)
           *smooth_band_ref(&s->Om, i + (size_t)a, i + (size_t)c) +=

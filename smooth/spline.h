@@ -222,6 +222,10 @@ int smooth_spline_row(smooth_spline *s, double t, int d, double *row,
  * order nd < k: ders[q][c] = d^q B_{i+c}(x) / dx^q, x in scaled time. */
 void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
                          double ders[][SMOOTH_SPLINE_KMAX]);
+/* The same for the m-th derivative alone (the penalty's integrand):
+ * out[c] = d^m B_{i+c}(x) / dx^m. */
+void smooth_spline_basis_deriv_m(const smooth_spline *s, size_t i, double x,
+                                 double out[SMOOTH_SPLINE_KMAX]);
 /* The knot interval holding scaled time x (clamped to the ends). */
 size_t smooth_spline_interval(const smooth_spline *s, double x);
 

@@ -125,17 +125,26 @@ static void test_basis_matches_gsl(void) {
     CHECK(gsl_bspline_ncoeffs(w) == s.nc, "coefficient count");
     gsl_matrix *dB = gsl_matrix_alloc((size_t)s.k, (size_t)m + 1);
     double worst = 0.0, ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
+    double worst_m = 0.0, dm[SMOOTH_SPLINE_KMAX];
     for (double x = 0.0; x <= s.tau[N - 1]; x += 0.0731) {
       size_t j0, j1, iv = smooth_spline_interval(&s, x);
       gsl_bspline_deriv_eval_nonzero(x, (size_t)m, dB, &j0, &j1, w);
       smooth_spline_basis(&s, iv, x, m, ders);
+      smooth_spline_basis_deriv_m(&s, iv, x, dm); /* the penalty's */
       CHECK(j0 == iv, "first basis %zu vs %zu at %g", j0, iv, x);
       for (int q = 0; q <= m; q++)
         for (int c = 0; c < s.k; c++)
           worst = fmax(worst, fabs(ders[q][c] -
                                    gsl_matrix_get(dB, (size_t)c, (size_t)q)));
+      for (int c = 0; c < s.k; c++)
+        worst_m = fmax(worst_m,
+                       fabs(dm[c] - gsl_matrix_get(dB, (size_t)c, (size_t)m)));
     }
     CHECK(worst < 1e-10, "m=%d basis differs from GSL by %g", m, worst);
+    CHECK(worst_m < 1e-10,
+          "m=%d: the m-th derivative alone differs from GSL "
+          "by %g",
+          m, worst_m);
     gsl_matrix_free(dB);
     gsl_vector_free(bp);
     gsl_bspline_free(w);
