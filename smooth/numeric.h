@@ -36,6 +36,19 @@ double smooth_brent_fx(double (*f)(double x, void *params), void *params,
                        double a, double fa, double x, double fx, double b,
                        double fb, double tol, double *fmin);
 
+/* Brent's localmin (Brent 1973, Algorithms for Minimization without
+ * Derivatives, ch. 5) from the bracket a < x < b with f(x) below f(a) and
+ * f(b), all three known: its first step is the parabola through them
+ * (GSL's starts with a golden section), its steps are never shorter than
+ * tol / 3, and it stops when x is within 2 tol / 3 of both ends of the
+ * bracket, so within tol / 3 of where it would go on (GSL's test waits
+ * for the bracket itself to close to tol, which a parabolic approach from
+ * one side makes slow: most of REML's evaluations were spent so).  At most
+ * 100 steps; returns the best abscissa and, in *fmin, its value. */
+double smooth_brent_min(double (*f)(double x, void *params), void *params,
+                        double a, double fa, double x, double fx, double b,
+                        double fb, double tol, double *fmin);
+
 /* The Householder QR (GSL) of the Vandermonde matrix of 1, u, .., u^(np-1)
  * at u_j = (x_j - c) / s for the n = qr->size1 points x_j, np = qr->size2
  * <= n: qr and tau (np) as gsl_linalg_QR_decomp leaves them.  Centre c and

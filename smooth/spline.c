@@ -766,8 +766,12 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
 /* ---- REML, and the errors' correlation ----------------------------------
  * The restricted likelihood is smooth in log p and, unlike GCV, has no
  * spurious dip near interpolation, so a coarse scan of log p brackets its
- * minimum, found by walking downhill in steps of REML_P_STEP and polished
- * by Brent.
+ * minimum, which Brent finds from the scan's three points about it
+ * (smooth_brent_min) to REML_P_TOL: a hundredth of a decade, where the
+ * sampling sd of log p is a few hundredths at 2000 samples and more on
+ * fewer (from the criterion's curvature, -2 log L rising by 1), so the
+ * choice is as good as the likelihood can make it; its effect on the
+ * values is some 10^-3 of their sd (measured on the bench's series).
  *
  * rho.  With sigma profiled out, REML over p and rho has a ridge on a
  * take: a motion with sharp events (the joint stops and torque switches of
@@ -797,8 +801,8 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
  * is what 2 takes, and the values' bars are then too narrow (measured in
  * tests/test_smooth_sd.c: half the true sd claimed, rho 0.5). */
 #define REML_SCAN_STEP 2.0   /* decades of p: the first, coarse scan */
-#define REML_P_STEP 0.25     /* decades of p: walking downhill */
-#define REML_P_TOL 0.01      /* Brent's final bracket, decades */
+#define REML_P_STEP 0.25     /* decades of p: a search from a guess */
+#define REML_P_TOL 0.01      /* Brent's tolerance, decades */
 #define REML_P_NEAR 0.1      /* decades: a warm start's parabola */
 #define REML_RHO_TOL 0.005   /* Brent's final bracket in rho */
 #define REML_CHECK_DOF 0.25  /* residual dof, over n, for REML's check */
@@ -806,56 +810,89 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
 #define REML_RHO_DOF 0.1     /* residual dof, over n, to estimate rho */
 #define REML_TEST_DOF 5.0    /* residual dof for the claim's chi-square test */
 
-/* The minimum over log p from x, walking downhill in steps of
- * REML_P_STEP until the criterion rises on both sides, then Brent; *x and
- * *fx the minimum and its criterion. */
-static void reml_min_p(spline_crit *c, double *x, double *fx) {
+/* The minimum over log p from three points xs[0] < xs[1] < xs[2] of
+ * known criterion fs: while an end is below the middle the bracket moves
+ * that way, each step the golden ratio longer than the last (as Numerical
+ * Recipes' mnbrak), never past the range; then Brent inside it
+ * (smooth_brent_min), or the end of the range where the criterion still
+ * falls towards it.  *x and *fx the minimum and its criterion. */
+#define REML_GROW 1.618034
+static void reml_descend(spline_crit *c, double xs[3], double fs[3], double *x,
+                         double *fx) {
   const double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
-  double xc = *x, fc = spline_criterion(xc, c);
-  double xl = fmax(lo, xc - REML_P_STEP), fl = spline_criterion(xl, c);
-  double xr = fmin(hi, xc + REML_P_STEP), fr = spline_criterion(xr, c);
   for (int walk = 0; walk < 80; walk++) {
-    if (fl < fc && xl < xc) {
-      xr = xc, fr = fc, xc = xl, fc = fl;
-      xl = fmax(lo, xc - REML_P_STEP);
-      fl = xl < xc ? spline_criterion(xl, c) : fc;
-    } else if (fr < fc && xr > xc) {
-      xl = xc, fl = fc, xc = xr, fc = fr;
-      xr = fmin(hi, xc + REML_P_STEP);
-      fr = xr > xc ? spline_criterion(xr, c) : fc;
+    int left = fs[0] < fs[1] && xs[0] > lo && !(fs[2] < fs[0] && xs[2] < hi);
+    int right = !left && fs[2] < fs[1] && xs[2] < hi;
+    if (left) {
+      double nx = fmax(lo, xs[0] - REML_GROW * (xs[1] - xs[0]));
+      xs[2] = xs[1], fs[2] = fs[1];
+      xs[1] = xs[0], fs[1] = fs[0];
+      xs[0] = nx, fs[0] = spline_criterion(nx, c);
+    } else if (right) {
+      double nx = fmin(hi, xs[2] + REML_GROW * (xs[2] - xs[1]));
+      xs[0] = xs[1], fs[0] = fs[1];
+      xs[1] = xs[2], fs[1] = fs[2];
+      xs[2] = nx, fs[2] = spline_criterion(nx, c);
     } else {
       break;
     }
   }
-  if (xl < xc && xr > xc)
-    xc = smooth_brent_fx(spline_criterion, c, xl, fl, xc, fc, xr, fr,
-                         REML_P_TOL, &fc);
-  *x = xc;
-  *fx = fc;
+  if (fs[0] < fs[1] || fs[2] < fs[1]) { /* at an end of the range */
+    int e = fs[0] <= fs[2] ? 0 : 2;
+    *x = xs[e];
+    *fx = fs[e];
+    return;
+  }
+  *x = smooth_brent_min(spline_criterion, c, xs[0], fs[0], xs[1], fs[1], xs[2],
+                        fs[2], REML_P_TOL, fx);
+}
+
+/* The minimum over log p near x: the criterion at x and x +- REML_P_STEP
+ * (inside the range), then reml_descend. */
+static void reml_min_p(spline_crit *c, double *x, double *fx) {
+  const double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
+  const double h = REML_P_STEP, x0 = fmin(hi - h, fmax(lo + h, *x));
+  double xs[3] = {x0 - h, x0, x0 + h}, fs[3];
+  for (int i = 0; i < 3; i++)
+    fs[i] = spline_criterion(xs[i], c);
+  reml_descend(c, xs, fs, x, fx);
 }
 
 /* Near a known minimum (a warm start from a neighbouring rho): the vertex
- * of the parabola through x and x +- REML_P_NEAR, and its value; the walk
- * of reml_min_p where the parabola does not open upwards or its vertex
- * lies outside. */
+ * of the parabola through x and x +- REML_P_NEAR, and its value.  Where
+ * the vertex lies more than 2 REML_P_NEAR away the parabola is drawn again
+ * about it (at most 3 REML_P_NEAR away: an extrapolation, good for the
+ * direction and roughly for the distance), up to REML_NEAR_TRIES times;
+ * where it does not open upwards, or the tries run out, the last three
+ * points start reml_descend. */
+#define REML_NEAR_TRIES 3
 static void reml_near_p(spline_crit *c, double *x, double *fx) {
   const double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
-  const double h = REML_P_NEAR, x0 = *x;
-  if (x0 - h < lo || x0 + h > hi) {
-    reml_min_p(c, x, fx);
-    return;
+  const double h = REML_P_NEAR;
+  double x0 = *x;
+  for (int t = 0; t < REML_NEAR_TRIES; t++) {
+    if (x0 - h < lo || x0 + h > hi) {
+      *x = x0;
+      reml_min_p(c, x, fx);
+      return;
+    }
+    double f0 = spline_criterion(x0, c), fm = spline_criterion(x0 - h, c);
+    double fp = spline_criterion(x0 + h, c), curv = fp - 2.0 * f0 + fm;
+    double v = curv > 0.0 ? x0 - 0.5 * h * (fp - fm) / curv : NAN;
+    if (fabs(v - x0) <= 2.0 * h) {
+      /* the vertex's value from the parabola itself: near a minimum of a
+       * smooth criterion it is within rounding of the evaluated one */
+      *x = v;
+      *fx = f0 - 0.125 * (fp - fm) * (fp - fm) / curv;
+      return;
+    }
+    if (isnan(v) || t + 1 == REML_NEAR_TRIES) {
+      double xs[3] = {x0 - h, x0, x0 + h}, fs[3] = {fm, f0, fp};
+      reml_descend(c, xs, fs, x, fx);
+      return;
+    }
+    x0 += fmax(-3.0 * h, fmin(3.0 * h, v - x0));
   }
-  double f0 = spline_criterion(x0, c), fm = spline_criterion(x0 - h, c);
-  double fp = spline_criterion(x0 + h, c), curv = fp - 2.0 * f0 + fm;
-  double v = curv > 0.0 ? x0 - 0.5 * h * (fp - fm) / curv : NAN;
-  if (!(fabs(v - x0) <= 2.0 * h)) {
-    reml_min_p(c, x, fx);
-    return;
-  }
-  /* the vertex's value from the parabola itself: near a minimum of a
-   * smooth criterion it is within rounding of the evaluated one */
-  *x = v;
-  *fx = f0 - 0.125 * (fp - fm) * (fp - fm) / curv;
 }
 
 typedef struct {
@@ -998,17 +1035,29 @@ int smooth_spline_choose_reml(smooth_spline *s, const double *sd,
     return st;
   /* 1. rho = 0, sigma profiled: the whole range of p, coarsely */
   const double lo = spline_log_p_min(s), hi = spline_log_p_max(s);
-  double best = HUGE_VAL, logp = lo;
-  for (double x = lo; x <= hi + 1e-9; x += REML_SCAN_STEP) {
-    double f = spline_criterion(x, &c);
-    if (f < best) {
-      best = f;
-      logp = x;
+  double best = HUGE_VAL, logp = lo, xs[3], fs[3];
+  enum { NSCAN = 16 };
+  double scan_x[NSCAN], scan_f[NSCAN];
+  int ns = 0, ib = 0;
+  for (double x = lo; x <= hi + 1e-9 && ns < NSCAN; x += REML_SCAN_STEP) {
+    scan_x[ns] = x;
+    scan_f[ns] = spline_criterion(x, &c);
+    if (scan_f[ns] < best) {
+      best = scan_f[ns];
+      ib = ns;
     }
+    ns++;
   }
   if (c.failed || !isfinite(best))
     return kip_error(KIP_ENUMERIC, "smoothing spline: REML criterion failed");
-  reml_min_p(&c, &logp, &best);
+  if (ib > 0 && ib + 1 < ns) { /* the scan's neighbours bracket it */
+    for (int i = 0; i < 3; i++)
+      xs[i] = scan_x[ib - 1 + i], fs[i] = scan_f[ib - 1 + i];
+    reml_descend(&c, xs, fs, &logp, &best);
+  } else {
+    logp = scan_x[ib];
+    reml_min_p(&c, &logp, &best);
+  }
   /* 2. the claim against the residuals */
   double dof, rdof;
   if ((st = reml_check_claim(s, &c, logp, &info->sigma0, &dof,
