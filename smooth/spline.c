@@ -184,6 +184,35 @@ void smooth_spline_basis_deriv_m(const smooth_spline *s, size_t i, double x,
   spline_deriv_m_local(s, u, x, out);
 }
 
+/* sum log x_(i stride), i < n, of positive numbers without a logarithm
+ * per term: the product kept as mantissa and exponent (frexp), so that no
+ * range of them over- or underflows (log det G from the pivots, log det
+ * Sigma from the whitening). */
+static double spline_sum_log(const double *x, size_t n, size_t stride) {
+  double mant = 1.0;
+  long ex = 0;
+  for (size_t i = 0; i < n;) {
+    /* eight at a time, normalized once, unless their product left the
+     * normal range (then one by one) */
+    size_t end = i + 8 < n ? i + 8 : n;
+    double prod = mant;
+    for (size_t j = i; j < end; j++)
+      prod *= x[j * stride];
+    int e;
+    if (isnormal(prod)) {
+      mant = frexp(prod, &e);
+      ex += e;
+    } else {
+      for (size_t j = i; j < end; j++) {
+        mant = frexp(mant * x[j * stride], &e);
+        ex += e;
+      }
+    }
+    i = end;
+  }
+  return log(mant) + (double)ex * M_LN2;
+}
+
 /* Row j of W B, the whitened design (spline.h): alpha_j b_j + beta_j
  * b_(j-1), into row[] from *start; its length (k, or k + 1 when it reaches
  * back to b_(j-1), which starts one coefficient earlier or at the same). */
@@ -199,26 +228,56 @@ static size_t spline_white_row(const smooth_spline *s, size_t j, double *row,
   }
   size_t s0 = s->bstart[j - 1], off = s->bstart[j] - s0;
   const double *u = &s->bval[(j - 1) * k];
+  const double al = s->alpha[j], be = s->beta[j];
+  *start = s0;
+  if (off == 1) { /* every knot but the last: b_j starts one later */
+    row[0] = be * u[0];
+    for (size_t a = 1; a < k; a++)
+      row[a] = be * u[a] + al * v[a - 1];
+    row[k] = al * v[k - 1];
+    return k + 1;
+  }
   size_t len = off + k;
   for (size_t a = 0; a < len; a++)
     row[a] = 0.0;
   for (size_t a = 0; a < k; a++) {
-    row[a] += s->beta[j] * u[a];
-    row[off + a] += s->alpha[j] * v[a];
+    row[a] += be * u[a];
+    row[off + a] += al * v[a];
   }
-  *start = s0;
   return len;
+}
+
+/* H += row row^T for a whitened row of len values from coefficient j0;
+ * element (j0 + a, j0 + c) of the band is h[c] from the start of stored
+ * row j0 + a shifted back by a (band.h's layout), so the inner loop runs
+ * along memory.  Inlined with len a constant for the spline's rows (k,
+ * k + 1), whose loops the compiler then unrolls: H is rebuilt for every
+ * rho that REML tries. */
+static inline __attribute__((always_inline)) void
+spline_gram_row(double *restrict ha, size_t b, size_t j0,
+                const double *restrict row, size_t len) {
+  const size_t w = b + 1;
+  _Pragma("GCC unroll 8") for (size_t a = 0; a < len; a++) {
+    double *h = &ha[(j0 + a) * w + b - a];
+    const double ra = row[a];
+    _Pragma("GCC unroll 8") for (size_t c = 0; c <= a; c++) h[c] += ra * row[c];
+  }
 }
 
 /* H = (W B)^T (W B) = B^T Sigma^-1 B, row by whitened row. */
 static void spline_gram(smooth_spline *s) {
   double row[SMOOTH_SPLINE_KMAX + 1];
+  const size_t b = s->H.b;
   smooth_band_zero(&s->H);
   for (size_t i = 0; i < s->n; i++) {
     size_t j0, len = spline_white_row(s, i, row, &j0);
-    for (size_t a = 0; a < len; a++)
-      for (size_t c = 0; c <= a; c++)
-        *smooth_band_ref(&s->H, j0 + a, j0 + c) += row[a] * row[c];
+    switch (len) {
+    case 4: spline_gram_row(s->H.a, b, j0, row, 4); break;
+    case 5: spline_gram_row(s->H.a, b, j0, row, 5); break;
+    case 6: spline_gram_row(s->H.a, b, j0, row, 6); break;
+    case 7: spline_gram_row(s->H.a, b, j0, row, 7); break;
+    default: spline_gram_row(s->H.a, b, j0, row, len); break;
+    }
   }
 }
 
@@ -395,7 +454,8 @@ int smooth_spline_set_errors(smooth_spline *s, const double *sd, double rho) {
                      "spline errors: correlation %g not available "
                      "(|rho| < 1, and the spline made for it)",
                      rho);
-  double ld = 0.0;
+  /* |rho|^step as exp(step log |rho|): one logarithm for the series */
+  const double log_rho = rho != 0.0 ? log(fabs(rho)) : 0.0;
   for (size_t i = 0; i < s->n; i++) {
     double d = sd ? sd[i] : 1.0;
     if (!(d > 0.0) || !isfinite(d))
@@ -403,17 +463,16 @@ int smooth_spline_set_errors(smooth_spline *s, const double *sd, double rho) {
     double phi = 0.0;
     if (i > 0 && rho != 0.0) {
       double step = s->tau[i] - s->tau[i - 1];
-      phi = pow(fabs(rho), step);
+      phi = exp(step * log_rho);
       if (rho < 0.0 && ((long)floor(step + 0.5)) % 2 != 0)
         phi = -phi;
     }
     double c = 1.0 / sqrt(1.0 - phi * phi);
     s->alpha[i] = c / d;
     s->beta[i] = i > 0 ? -c * phi / (sd ? sd[i - 1] : 1.0) : 0.0;
-    ld -= 2.0 * log(s->alpha[i]);
   }
   s->rho = rho;
-  s->logdet_sigma = ld;
+  s->logdet_sigma = -2.0 * spline_sum_log(s->alpha, s->n, 1);
   double w = 0.0;
   for (size_t i = 0; i < s->n; i++)
     w += sd ? 1.0 / (sd[i] * sd[i]) : 1.0;
@@ -519,42 +578,17 @@ static double spline_trace_with_h(const smooth_spline *s,
 /* B^T Sigma^-1 r = B^T W^T (W r), the right side of every fit: it changes
  * only with the data and the errors' model. */
 static void spline_rhs(smooth_spline *s) {
+  const size_t k = (size_t)s->k;
   memset(s->rhs, 0, s->nc * sizeof *s->rhs);
   for (size_t i = 0; i < s->n; i++) {
     double v = s->alpha[i] * spline_white(s, s->r, i);
     if (i + 1 < s->n)
       v += s->beta[i + 1] * spline_white(s, s->r, i + 1);
-    for (int a = 0; a < s->k; a++)
-      s->rhs[s->bstart[i] + (size_t)a] += s->bval[i * s->k + a] * v;
+    double *rhs = &s->rhs[s->bstart[i]];
+    const double *bv = &s->bval[i * k];
+    for (size_t a = 0; a < k; a++)
+      rhs[a] += bv[a] * v;
   }
-}
-
-/* sum log x_i without a logarithm per term: the product kept as mantissa
- * and exponent (frexp), so that no range of pivots over- or underflows. */
-static double spline_sum_log(const smooth_band *L) {
-  double mant = 1.0;
-  long ex = 0;
-  const size_t w = L->b + 1;
-  for (size_t i = 0; i < L->n;) {
-    /* eight pivots at a time, normalized once, unless their product left
-     * the normal range (then one by one) */
-    size_t end = i + 8 < L->n ? i + 8 : L->n;
-    double prod = mant;
-    for (size_t j = i; j < end; j++)
-      prod *= L->a[j * w + L->b];
-    int e;
-    if (isnormal(prod)) {
-      mant = frexp(prod, &e);
-      ex += e;
-    } else {
-      for (size_t j = i; j < end; j++) {
-        mant = frexp(mant * L->a[j * w + L->b], &e);
-        ex += e;
-      }
-    }
-    i = end;
-  }
-  return log(mant) + (double)ex * M_LN2;
 }
 
 /* What every criterion needs: G = H + p Omega factored (with its tangent
@@ -583,7 +617,7 @@ static int spline_fit_core(smooth_spline *s, double p, int tangent) {
     s->rss += z * z;
     eprev = e;
   }
-  s->logdet_g = spline_sum_log(&s->L);
+  s->logdet_g = spline_sum_log(&s->L.a[s->L.b], s->L.n, s->L.b + 1);
   s->penalty = spline_band_form(&s->Om, s->coef);
   s->p = p;
   s->have_cov = 0;
@@ -1081,8 +1115,9 @@ int smooth_spline_choose_reml(smooth_spline *s, const double *sd,
   } else if (s->correlated && rdof >= rthr) {
     reml_rho r = {&c, sd, logp, 0};
     double rho;
+    /* the errors' model of the best rho, unless it is the last tried */
     if ((st = reml_choose_rho(&r, &rho, &info->rho_at_bound)) ||
-        (st = smooth_spline_set_errors(s, sd, rho)))
+        (s->rho != rho && (st = smooth_spline_set_errors(s, sd, rho))))
       return st;
     logp = r.logp;
   } else {
