@@ -152,15 +152,77 @@ static int parse_count(const char *v, size_t *out) {
   return 0;
 }
 
+/* A plain decimal [+-]digits[.digits][(e|E)[+-]digits] of at most 19
+ * significant digits, the mantissa M at most 2^53 and the power of ten
+ * 10^e with |e| <= 22: then M and 10^|e| are exact doubles and one
+ * multiplication or division rounds their exact product or quotient
+ * correctly (Clinger 1990's fast path), so the value is strtod's to the
+ * bit, at a tenth of its cost (strtod was most of reading a long series).
+ * 0 where the cell is not of that form (then strtod decides). */
+static int parse_decimal(const char *p, double *out) {
+  static const double pow10[23] = {
+      1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  int neg = *p == '-', any = 0, digits = 0, e10 = 0;
+  if (*p == '-' || *p == '+')
+    p++;
+  uint64_t m = 0;
+  for (; *p == '0'; p++)
+    any = 1;
+  for (; *p >= '0' && *p <= '9'; p++, any = 1, digits++) {
+    if (digits == 19)
+      return 0;
+    m = 10 * m + (uint64_t)(*p - '0');
+  }
+  if (*p == '.') {
+    for (p++; m == 0 && *p == '0'; p++, e10--)
+      any = 1;
+    for (; *p >= '0' && *p <= '9'; p++, any = 1, digits++, e10--) {
+      if (digits == 19)
+        return 0;
+      m = 10 * m + (uint64_t)(*p - '0');
+    }
+  }
+  if (!any)
+    return 0;
+  if (*p == 'e' || *p == 'E') {
+    p++;
+    int eneg = *p == '-', ed = 0, ev = 0;
+    if (*p == '-' || *p == '+')
+      p++;
+    for (; *p >= '0' && *p <= '9'; p++, ed++) {
+      if (ed == 4)
+        return 0;
+      ev = 10 * ev + (*p - '0');
+    }
+    if (ed == 0)
+      return 0;
+    e10 += eneg ? -ev : ev;
+  }
+  if (*p || m > (1ULL << 53))
+    return 0;
+  double v = 0.0;
+  if (m != 0) {
+    if (e10 < -22 || e10 > 22)
+      return 0;
+    v = e10 < 0 ? (double)m / pow10[-e10] : (double)m * pow10[e10];
+  }
+  *out = neg ? -v : v;
+  return 1;
+}
+
 /* A cell is a number or nan; inf is refused because no measurement is
  * infinite and it would poison every statistic downstream. */
-static int parse_cell(const char *c, double *out) {
-  char *end;
-  if (!*c)
-    return -1;
-  double x = strtod(c, &end);
-  if (end == c || *end)
-    return -1;
+int kip_sto_parse_number(const char *c, double *out) {
+  double x;
+  if (!parse_decimal(c, &x)) {
+    char *end;
+    if (!*c)
+      return -1;
+    x = strtod(c, &end);
+    if (end == c || *end)
+      return -1;
+  }
   if (isinf(x))
     return -2;
   *out = x;
@@ -290,7 +352,7 @@ static int parse_row(line_reader *r, const kip_sto *s, double *row) {
       return kip_error(KIP_EINPUT,
                        "%s:%ld: wrong column count: more than %zu cells",
                        r->path, r->lineno, s->ncols);
-    int bad = parse_cell(p, &row[j]);
+    int bad = kip_sto_parse_number(p, &row[j]);
     if (bad)
       return kip_error(KIP_EINPUT, "%s:%ld: column '%s': %s '%.30s'", r->path,
                        r->lineno, s->colnames[j],
@@ -383,30 +445,50 @@ int kip_sto_read(const char *path, kip_sto *s) {
  * long series.  For 1e-4 <= |x| < 1e10 after rounding (%g's fixed style)
  * the ten significant digits are the exact value |x| 10^(9-E) rounded half
  * to even (as glibc rounds in the default mode), computed in 128-bit
- * integers: x = m 2^q with m < 2^53, 10^(9-E) <= 10^13 < 2^44, so
- * m 10^(9-E) < 2^97, then shifted right by -q <= 66 bits with the
- * remainder deciding the rounding.  Everything else goes to snprintf.
+ * integers: x = m 2^-shift with m < 2^53 (from the bits, no frexp),
+ * 10^(9-E) <= 10^13 < 2^44 (a table), so m 10^(9-E) < 2^97, then shifted
+ * right by shift <= 66 bits with the remainder deciding the rounding.  E
+ * starts from the binary exponent, floor((e2 - 1) log10 2), which is the
+ * decimal one or one below it (no log10): the first try then shows ten or
+ * eleven digits and says which.  Everything else goes to snprintf.
  * tests/test_sto.c checks it against snprintf. */
 static int format_fixed10(double x, char *buf) {
 #ifdef __SIZEOF_INT128__
   typedef unsigned __int128 u128;
+  static const uint64_t pow10[14] = {1ULL,
+                                     10ULL,
+                                     100ULL,
+                                     1000ULL,
+                                     10000ULL,
+                                     100000ULL,
+                                     1000000ULL,
+                                     10000000ULL,
+                                     100000000ULL,
+                                     1000000000ULL,
+                                     10000000000ULL,
+                                     100000000000ULL,
+                                     1000000000000ULL,
+                                     10000000000000ULL};
   double ax = fabs(x);
   if (!(ax >= 9e-5 && ax < 1e10))
     return 0;
-  int e2;
-  double f = frexp(ax, &e2); /* ax = f 2^e2, f in [0.5, 1) */
-  uint64_t m = (uint64_t)ldexp(f, 53);
-  int shift = 53 - e2; /* ax = m 2^-shift; shift > 0 here */
-  int E = (int)floor(log10(ax));
+  uint64_t bits;
+  memcpy(&bits, &ax, sizeof bits);
+  /* normal here: ax = (2^52 + fraction) 2^(biased - 1075) */
+  uint64_t m = (bits & ((1ULL << 52) - 1)) | (1ULL << 52);
+  int biased = (int)(bits >> 52);
+  int shift = 1075 - biased; /* ax = m 2^-shift; shift > 0 here */
+  int e2 = biased - 1022;    /* ax in [2^(e2-1), 2^e2) */
+  /* floor((e2 - 1) log10 2) as (e2 - 1) 78913 / 2^18, floored: exact for
+   * |e2| < 1650, and without a call to floor */
+  int t = (e2 - 1) * 78913;
+  int E = t >= 0 ? t >> 18 : -((-t + (1 << 18) - 1) >> 18);
   uint64_t D = 0;
   for (int tries = 0; tries < 3; tries++) {
     int k = 9 - E;
     if (k < 0 || k > 13 || shift <= 0 || shift > 120)
       return 0;
-    u128 p10 = 1;
-    for (int i = 0; i < k; i++)
-      p10 *= 10;
-    u128 N = (u128)m * p10;
+    u128 N = (u128)m * pow10[k];
     u128 q = N >> shift, r = N - (q << shift), half = (u128)1 << (shift - 1);
     if (r > half || (r == half && (q & 1)))
       q++;
@@ -427,10 +509,22 @@ static int format_fixed10(double x, char *buf) {
   }
   if (D < 1000000000ULL || D > 9999999999ULL || E < -4 || E > 9)
     return 0;
+  static const char pairs[] = "00010203040506070809"
+                              "10111213141516171819"
+                              "20212223242526272829"
+                              "30313233343536373839"
+                              "40414243444546474849"
+                              "50515253545556575859"
+                              "60616263646566676869"
+                              "70717273747576777879"
+                              "80818283848586878889"
+                              "90919293949596979899";
   char dig[10];
-  for (int i = 9; i >= 0; i--) {
-    dig[i] = (char)('0' + D % 10);
-    D /= 10;
+  for (int i = 8; i >= 0; i -= 2) { /* two digits a division */
+    unsigned two = (unsigned)(D % 100);
+    D /= 100;
+    dig[i] = pairs[2 * two];
+    dig[i + 1] = pairs[2 * two + 1];
   }
   int last = 9; /* the last significant digit after stripping zeros */
   while (last > 0 && last > E && dig[last] == '0')
@@ -472,10 +566,17 @@ void kip_sto_format_number(double x, char buf[32]) {
     snprintf(buf, 32, "%.10g", x); /* 10 digits: far below any error */
 }
 
-static void write_cell(FILE *fp, double x) {
-  char buf[32];
-  kip_sto_format_number(x, buf);
-  fputs(buf, fp);
+/* A data row as one string, each cell followed by a tab or the newline,
+ * written with one call (a call per cell and per separator was a fifth
+ * of the writing). */
+static void write_row(FILE *fp, const double *row, size_t ncols, char *line) {
+  char *o = line;
+  for (size_t j = 0; j < ncols; j++) {
+    kip_sto_format_number(row[j], o);
+    o += strlen(o);
+    *o++ = j + 1 < ncols ? '\t' : '\n';
+  }
+  fwrite(line, 1, (size_t)(o - line), fp);
 }
 
 int kip_sto_write_unpublished(const kip_sto *s, kip_outfile *out,
@@ -493,11 +594,15 @@ int kip_sto_write_unpublished(const kip_sto *s, kip_outfile *out,
   fputs("endheader\n", fp);
   for (size_t j = 0; j < s->ncols; j++)
     fprintf(fp, "%s%c", s->colnames[j], j + 1 < s->ncols ? '\t' : '\n');
+  char *line = malloc(s->ncols * 33 + 1); /* 31 characters a cell at most */
+  if (!line) {
+    kip_error(KIP_ESYSTEM, "%s: out of memory", out->path);
+    kip_outfile_abort(out);
+    return KIP_ESYSTEM;
+  }
   for (size_t i = 0; i < s->nrows; i++)
-    for (size_t j = 0; j < s->ncols; j++) {
-      write_cell(fp, kip_sto_at(s, i, j));
-      fputc(j + 1 < s->ncols ? '\t' : '\n', fp);
-    }
+    write_row(fp, &s->data[i * s->ncols], s->ncols, line);
+  free(line);
   return kip_outfile_finish(out, r);
 }
 

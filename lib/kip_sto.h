@@ -56,6 +56,11 @@ int kip_sto_read(const char *path, kip_sto *s);
  * reads from memory through it. */
 int kip_sto_read_stream(FILE *fp, const char *name, kip_sto *s);
 
+/* A cell as the reader reads it: strtod's value, bit for bit, where the
+ * whole cell is a number (0; it may be nan), else -1, or -2 for an
+ * infinite value (refused). */
+int kip_sto_parse_number(const char *c, double *out);
+
 /* A cell as the writer writes it: printf's %.10g ("nan" for NaN). */
 void kip_sto_format_number(double x, char buf[32]);
 

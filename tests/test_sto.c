@@ -66,6 +66,111 @@ static void test_format_matches_printf(void) {
   CHECK(bad == 0, "%ld of %ld numbers formatted unlike printf", bad, n);
 }
 
+/* The reader's fast path (kip_sto_parse_number) must give strtod's value
+ * to the bit and refuse what strtod-and-the-whole-cell refuses: numbers as
+ * the writers print them (%.10g, %.6f as the bench's awk, %.17g, %e),
+ * random digit strings with and without a point and an exponent (past 19
+ * digits, 2^53 and 10^22, where the fast path must hand over to strtod),
+ * and malformed cells, from a seeded LCG. */
+static int reference_parse(const char *c, double *out) {
+  char *end;
+  if (!*c)
+    return -1;
+  double x = strtod(c, &end);
+  if (end == c || *end)
+    return -1;
+  if (isinf(x))
+    return -2;
+  *out = x;
+  return 0;
+}
+
+static long parse_differs(const char *c) {
+  static int shown;
+  double a = 12345.0, b = 12345.0;
+  int ra = kip_sto_parse_number(c, &a), rb = reference_parse(c, &b);
+  if (ra != rb || (ra == 0 && memcmp(&a, &b, sizeof a) != 0)) {
+    if (shown++ < 5)
+      printf("  '%s': %d %.17g, strtod %d %.17g\n", c, ra, a, rb, b);
+    return 1;
+  }
+  return 0;
+}
+
+static void test_parse_matches_strtod(void) {
+  unsigned long long x = 777;
+  long bad = 0, n = 0;
+  char buf[64];
+  const char *fmts[] = {"%.10g", "%.6f", "%.17g", "%.3e", "%.15e", "%g"};
+  for (long i = 0; i < 600000; i++) {
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    double u = (double)(x >> 11) / 9007199254740992.0;
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    int e = (int)((x >> 40) % 60) - 30;
+    double v = (u + 0.01) * pow(10.0, e) * ((x >> 63) ? -1 : 1);
+    snprintf(buf, sizeof buf, fmts[i % 6], v);
+    bad += parse_differs(buf);
+    n++;
+  }
+  for (long i = 0; i < 300000; i++) { /* digit strings */
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    int len = 1 + (int)((x >> 33) % 25), point = (int)((x >> 20) % 28);
+    char *o = buf;
+    if ((x >> 60) & 1)
+      *o++ = (x >> 61) & 1 ? '-' : '+';
+    for (int d = 0; d < len; d++) {
+      if (d == point)
+        *o++ = '.';
+      x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+      *o++ = (char)('0' + (x >> 59) % 10 * ((x >> 58) & 1)); /* many 0s */
+    }
+    if ((x >> 10) % 3 == 0)
+      o += sprintf(o, "e%d", (int)((x >> 12) % 61) - 30);
+    *o = '\0';
+    bad += parse_differs(buf);
+    n++;
+  }
+  const char *odd[] = {"",
+                       "-",
+                       "+",
+                       ".",
+                       "-.",
+                       "5.",
+                       ".5",
+                       "+.5",
+                       "-0",
+                       "0",
+                       "-0.0e3",
+                       "1e",
+                       "1e+",
+                       "e5",
+                       "1e22",
+                       "1e23",
+                       "9007199254740993",
+                       "9007199254740992",
+                       "1e-22",
+                       "1e-23",
+                       " 1",
+                       "1 ",
+                       "nan",
+                       "-nan",
+                       "inf",
+                       "-inf",
+                       "1e400",
+                       "0x10",
+                       "1.5x",
+                       "1..5",
+                       "1e5.5",
+                       "12345678901234567890",
+                       "0.0000000000000000000000000001",
+                       "1e99999",
+                       "00000000000000000000001.5"};
+  for (size_t i = 0; i < sizeof odd / sizeof odd[0]; i++, n++)
+    bad += parse_differs(odd[i]);
+  printf("  %ld cells, %ld unlike strtod\n", n, bad);
+  CHECK(bad == 0, "%ld of %ld cells read unlike strtod", bad, n);
+}
+
 static void test_round_trip(void) {
   const char *names[] = {"time", "phi", "theta_dot", "u1"};
   kip_sto s, r;
@@ -184,6 +289,7 @@ static void test_atomic_write(void) {
 
 int main(void) {
   KIP_RUN(test_format_matches_printf);
+  KIP_RUN(test_parse_matches_strtod);
   KIP_RUN(test_round_trip);
   KIP_RUN(test_degrees_and_crlf);
   KIP_RUN(test_malformed);
