@@ -6,6 +6,11 @@
 #include <string.h>
 
 int smooth_band_alloc(smooth_band *m, size_t n, size_t b) {
+  if (b > SMOOTH_BAND_MAX) {
+    memset(m, 0, sizeof *m);
+    return kip_error(KIP_EUSAGE, "band matrix: half-bandwidth %zu > %d", b,
+                     SMOOTH_BAND_MAX);
+  }
   m->n = n;
   m->b = b;
   m->a = calloc(n * (b + 1), sizeof *m->a);
@@ -119,7 +124,7 @@ static int band_ldlt_plain(smooth_band *g) {
   case 6: return band_ldlt_6(g);
   default: break;
   }
-  double t[64];
+  double t[SMOOTH_BAND_MAX];
   for (size_t i = 0; i < g->n; i++)
     if (band_ldlt_row(g, i, t))
       return KIP_ENUMERIC;
@@ -130,7 +135,7 @@ static int band_ldlt_plain(smooth_band *g) {
  * lines are the same sums differentiated term by term (product rule). */
 int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
   const size_t n = g->n, b = g->b;
-  if (!dg && b < 64)
+  if (!dg)
     return band_ldlt_plain(g);
   for (size_t i = 0; i < n; i++) {
     size_t lo = band_lo(i, b);
@@ -239,41 +244,71 @@ void smooth_band_solve(const smooth_band *f, double *x) {
  *   X(j, j) = 1/D(j) - sum_{k=j+1}^{j+b} L(k, j) X(k, j)
  * Every X(k, i) needed has |k - i| < b and a column index above j, so the
  * band is filled from the bottom right corner upward (Hutchinson & de Hoog
- * 1985, eq. 2.5). */
+ * 1985, eq. 2.5).
+ *
+ * Column j of L is gathered first (l[q] = L(j+1+q, j)), and each sum is
+ * split where k passes i: X(i, k) for k < i lies along stored row i, X(k,
+ * i) for k >= i down stored column i (a stride of b), so no element is
+ * looked up through the symmetric get (which branched on every term: it
+ * was most of a fit with covariance). */
+typedef struct {
+  double *a;
+  size_t b;
+} band_rows;
+
+/* Stored element (i, j), j <= i, i - j <= b. */
+static inline double *band_at(band_rows m, size_t i, size_t j) {
+  return &m.a[i * m.b + j + m.b];
+}
+
+/* sum_q l[q] X(j+1+q, i) for q < nb, i = j+1+iq, X symmetric in m. */
+static inline double band_col_dot(band_rows m, const double *l, size_t j,
+                                  size_t iq, size_t nb) {
+  const size_t i = j + 1 + iq;
+  const double *ri = band_at(m, i, j + 1); /* X(i, j+1+q) = ri[q], q < iq */
+  double acc = 0.0;
+  for (size_t q = 0; q < iq; q++)
+    acc += l[q] * ri[q];
+  for (size_t q = iq; q < nb; q++) /* X(k, i), k = j+1+q >= i */
+    acc += l[q] * *band_at(m, j + 1 + q, i);
+  return acc;
+}
+
 void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
                          smooth_band *s, smooth_band *ds) {
   const size_t n = f->n, b = f->b;
   const int tangent = df && ds;
+  const band_rows F = {f->a, b}, S = {s->a, b};
+  const band_rows dF = {tangent ? df->a : NULL, b};
+  const band_rows dS = {tangent ? ds->a : NULL, b};
+  double l[SMOOTH_BAND_MAX], dl[SMOOTH_BAND_MAX];
   for (size_t j = n; j-- > 0;) {
-    size_t hi = j + b < n ? j + b : n - 1;
-    for (size_t i = hi; i > j; i--) {
-      double acc = 0.0, dacc = 0.0;
-      for (size_t k = j + 1; k <= hi; k++) {
-        double lkj = *smooth_band_ref(f, k, j);
-        double xki = smooth_band_get(s, k, i);
-        acc -= lkj * xki;
-        if (tangent)
-          dacc -= *smooth_band_ref(df, k, j) * xki +
-                  lkj * smooth_band_get(ds, k, i);
-      }
-      *smooth_band_ref(s, i, j) = acc;
+    const size_t nb = j + b < n ? b : n - 1 - j;
+    for (size_t q = 0; q < nb; q++) {
+      l[q] = *band_at(F, j + 1 + q, j);
       if (tangent)
-        *smooth_band_ref(ds, i, j) = dacc;
+        dl[q] = *band_at(dF, j + 1 + q, j);
     }
-    double dj = *smooth_band_ref(f, j, j);
+    for (size_t iq = nb; iq-- > 0;) {
+      const size_t i = j + 1 + iq;
+      *band_at(S, i, j) = -band_col_dot(S, l, j, iq, nb);
+      if (tangent)
+        *band_at(dS, i, j) =
+            -band_col_dot(S, dl, j, iq, nb) - band_col_dot(dS, l, j, iq, nb);
+    }
+    const double dj = *band_at(F, j, j);
     double acc = 1.0 / dj, dacc = 0.0;
     if (tangent)
-      dacc = -*smooth_band_ref(df, j, j) / (dj * dj);
-    for (size_t k = j + 1; k <= hi; k++) {
-      double lkj = *smooth_band_ref(f, k, j), xkj = *smooth_band_ref(s, k, j);
-      acc -= lkj * xkj;
+      dacc = -*band_at(dF, j, j) / (dj * dj);
+    for (size_t q = 0; q < nb; q++) {
+      const double xkj = *band_at(S, j + 1 + q, j);
+      acc -= l[q] * xkj;
       if (tangent)
-        dacc -=
-            *smooth_band_ref(df, k, j) * xkj + lkj * *smooth_band_ref(ds, k, j);
+        dacc -= dl[q] * xkj + l[q] * *band_at(dS, j + 1 + q, j);
     }
-    *smooth_band_ref(s, j, j) = acc;
+    *band_at(S, j, j) = acc;
     if (tangent)
-      *smooth_band_ref(ds, j, j) = dacc;
+      *band_at(dS, j, j) = dacc;
   }
 }
 

@@ -18,12 +18,18 @@
 
 #include <stddef.h>
 
+/* Half-bandwidths up to this are handled (the spline's are 3 to 7): the
+ * factorization and the inverse keep a row or column of the band on the
+ * stack. */
+#define SMOOTH_BAND_MAX 64
+
 typedef struct smooth_band {
   size_t n; /* order */
   size_t b; /* half-bandwidth */
   double *a;
 } smooth_band;
 
+/* KIP_EUSAGE for b > SMOOTH_BAND_MAX. */
 int smooth_band_alloc(smooth_band *m, size_t n, size_t b);
 void smooth_band_free(smooth_band *m);
 void smooth_band_zero(smooth_band *m);

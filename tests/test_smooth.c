@@ -33,8 +33,10 @@ static void band_to_dense(const smooth_band *m, gsl_matrix *d) {
       gsl_matrix_set(d, i, j, smooth_band_get(m, i, j));
 }
 
-static void test_band_inverse_and_tangent(void) {
-  const size_t n = 40, b = 5;
+/* Half-bandwidth b: the spline's are 3 (cubic), 4 (cubic, correlated), 5
+ * and 6 (quintic). */
+static void band_inverse_case(size_t b) {
+  const size_t n = 40;
   gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
   smooth_band H, Om, G, dG, S, dS;
   smooth_band_alloc(&H, n, b);
@@ -60,7 +62,7 @@ static void test_band_inverse_and_tangent(void) {
     for (size_t j = i >= b ? i - b : 0; j <= i; j++)
       worst = fmax(worst,
                    fabs(smooth_band_get(&S, i, j) - gsl_matrix_get(D, i, j)));
-  CHECK(worst < 1e-13, "band of the inverse off by %g", worst);
+  CHECK(worst < 1e-13, "b=%zu: band of the inverse off by %g", b, worst);
 
   /* solve against the dense inverse */
   double x[40], y[40];
@@ -74,7 +76,7 @@ static void test_band_inverse_and_tangent(void) {
       v += gsl_matrix_get(D, i, j) * y[j];
     worst = fmax(worst, fabs(v - x[i]));
   }
-  CHECK(worst < 1e-13, "band solve off by %g", worst);
+  CHECK(worst < 1e-13, "b=%zu: band solve off by %g", b, worst);
 
   /* tangent against central differences of the band of the inverse */
   const double h = 1e-5;
@@ -90,7 +92,7 @@ static void test_band_inverse_and_tangent(void) {
   worst = 0.0;
   for (size_t i = 0; i < n * (b + 1); i++)
     worst = fmax(worst, fabs((Sp.a[i] - Sm.a[i]) / (2 * h) - dS.a[i]));
-  CHECK(worst < 1e-8, "tangent of the inverse off by %g", worst);
+  CHECK(worst < 1e-8, "b=%zu: tangent of the inverse off by %g", b, worst);
   smooth_band_free(&Sp);
   smooth_band_free(&Sm);
   gsl_matrix_free(D);
@@ -101,6 +103,11 @@ static void test_band_inverse_and_tangent(void) {
   smooth_band_free(&S);
   smooth_band_free(&dS);
   gsl_rng_free(r);
+}
+
+static void test_band_inverse_and_tangent(void) {
+  for (size_t b = 3; b <= 7; b++)
+    band_inverse_case(b);
 }
 
 /* ---- B-splines against GSL ----------------------------------------------- */
