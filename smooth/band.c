@@ -329,3 +329,25 @@ double smooth_band_quad(const smooth_band *m, size_t start, const double *v,
   }
   return q;
 }
+
+void smooth_band_quad3(const smooth_band *m, size_t start, const double *v0,
+                       const double *v1, const double *v2, size_t len,
+                       double q[3]) {
+  double q0 = 0.0, q1 = 0.0, q2 = 0.0;
+  for (size_t a = 0; a < len; a++) {
+    const double *row = &m->a[(start + a) * (m->b + 1) + m->b - a];
+    size_t c0 = a > m->b ? a - m->b : 0;
+    double o0 = 0.0, o1 = 0.0, o2 = 0.0;
+    for (size_t c = c0; c < a; c++) {
+      o0 += v0[c] * row[c];
+      o1 += v1[c] * row[c];
+      o2 += v2[c] * row[c];
+    }
+    q0 += v0[a] * (v0[a] * row[a] + 2.0 * o0);
+    q1 += v1[a] * (v1[a] * row[a] + 2.0 * o1);
+    q2 += v2[a] * (v2[a] * row[a] + 2.0 * o2);
+  }
+  q[0] = q0;
+  q[1] = q1;
+  q[2] = q2;
+}

@@ -61,4 +61,11 @@ void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
 double smooth_band_quad(const smooth_band *m, size_t start, const double *v,
                         size_t len);
 
+/* The same for three vectors on the same entries at once: q[r] = x_r^T M
+ * x_r, each element of M's block read once (value, rate and acceleration
+ * rows of a spline). */
+void smooth_band_quad3(const smooth_band *m, size_t start, const double *v0,
+                       const double *v1, const double *v2, size_t len,
+                       double q[3]);
+
 #endif

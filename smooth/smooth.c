@@ -224,12 +224,11 @@ static size_t spline_widen(const double *e, const double *v, size_t nv,
 }
 
 /* Residuals at the knots and their expected variance per unit sigma^2. */
-static int spline_knot_residuals(smooth_spline *s, const double *tv,
-                                 const double *yv, const double *d, double *e,
-                                 double *v) {
+static int spline_knot_residuals(smooth_spline *s, const double *yv,
+                                 const double *d, double *e, double *v) {
   for (size_t i = 0; i < s->n; i++) {
     double val, vb;
-    int st = smooth_spline_eval(s, tv[i], 0, &val, NULL, &vb);
+    int st = smooth_spline_eval_knot(s, i, &val, &vb);
     if (st)
       return st;
     e[i] = yv[i] - val;
@@ -243,8 +242,8 @@ static int spline_knot_residuals(smooth_spline *s, const double *tv,
  * SMOOTH_WIDEN_PASSES times); d holds the claim at the nv valid samples on
  * entry and the widened claim on return, fac the local factors. */
 static int spline_claimed(const smooth_opts *o, smooth_spline *s,
-                          const double *tv, const double *yv, double *d,
-                          double *fac, smooth_fit *f) {
+                          const double *yv, double *d, double *fac,
+                          smooth_fit *f) {
   const size_t nv = s->n;
   double *e = malloc(3 * nv * sizeof *e);
   if (!e)
@@ -260,7 +259,7 @@ static int spline_claimed(const smooth_opts *o, smooth_spline *s,
     f->sigma_hat = sqrt(spline_claim_sigma2(s, o->select));
     if (!o->widen_local || pass == SMOOTH_WIDEN_PASSES)
       break;
-    if ((st = spline_knot_residuals(s, tv, yv, d, e, v)))
+    if ((st = spline_knot_residuals(s, yv, d, e, v)))
       break;
     size_t k = spline_widen_halfwidth(f->rho, nv);
     if (spline_widen(e, v, nv, k, d, fac, ratio) == 0)
@@ -301,7 +300,7 @@ int smooth_by_spline(const smooth_opts *o, const double *t, const double *y,
     goto done;
   st = smooth_spline_set_data(&s, yv);
   if (!st)
-    st = f->claimed ? spline_claimed(o, &s, tv, yv, dv, fac, f)
+    st = f->claimed ? spline_claimed(o, &s, yv, dv, fac, f)
                     : smooth_spline_select(o, &s, f);
   for (size_t i = 0; !st && i < n; i++) {
     double v[3], vo[3], vb[3];

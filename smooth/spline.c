@@ -47,10 +47,10 @@ void smooth_spline_free(smooth_spline *s) {
  * GSL's gsl_bspline finds the knot interval of every point by a linear
  * scan (GSL 2.7), which makes n evaluations O(n^2), slow on long series
  * (tests/bench_smooth.sh times kip-smooth's growth with n).  The interval
- * is known here (or found by bisection), so the basis
- * comes from de Boor's recurrence for the non-zero B-splines and their
- * derivatives directly (de Boor 1978, BSPLVD; in the form of Piegl &
- * Tiller 1997, The NURBS Book, algorithm A2.3).  The knot vector is the
+ * is known here (or found by bisection), so the basis comes from the
+ * recurrences for the non-zero B-splines and their derivatives directly
+ * (de Boor 1978: Cox-de Boor for the values of every degree, the
+ * derivative recurrence for the derivatives).  The knot vector is the
  * data's scaled times with the two ends repeated k times. */
 
 static double spline_knot(const smooth_spline *s, long j) {
@@ -78,68 +78,6 @@ size_t smooth_spline_interval(const smooth_spline *s, double x) {
   return lo;
 }
 
-void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
-                         double ders[][SMOOTH_SPLINE_KMAX]) {
-  enum { K = SMOOTH_SPLINE_KMAX };
-  const int p = s->k - 1;        /* degree */
-  const long span = (long)i + p; /* knot span index: knots[span] = tau_i */
-  double ndu[K][K], a[2][K], left[K], right[K];
-  ndu[0][0] = 1.0;
-  for (int j = 1; j <= p; j++) { /* basis values, and knot differences */
-    left[j] = x - spline_knot(s, span + 1 - j);
-    right[j] = spline_knot(s, span + j) - x;
-    double saved = 0.0;
-    for (int r = 0; r < j; r++) {
-      ndu[j][r] = right[r + 1] + left[j - r];
-      double temp = ndu[r][j - 1] / ndu[j][r];
-      ndu[r][j] = saved + right[r + 1] * temp;
-      saved = left[j - r] * temp;
-    }
-    ndu[j][j] = saved;
-  }
-  for (int j = 0; j <= p; j++)
-    ders[0][j] = ndu[j][p];
-  for (int r = 0; r <= p; r++) { /* derivatives of basis function r */
-    int s1 = 0, s2 = 1;
-    a[0][0] = 1.0;
-    for (int q = 1; q <= nd; q++) {
-      double d = 0.0;
-      int rk = r - q, pk = p - q;
-      if (r >= q) {
-        a[s2][0] = a[s1][0] / ndu[pk + 1][rk];
-        d = a[s2][0] * ndu[rk][pk];
-      }
-      int j1 = rk >= -1 ? 1 : -rk, j2 = r - 1 <= pk ? q - 1 : p - r;
-      for (int j = j1; j <= j2; j++) {
-        a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][rk + j];
-        d += a[s2][j] * ndu[rk + j][pk];
-      }
-      if (r <= pk) {
-        a[s2][q] = -a[s1][q - 1] / ndu[pk + 1][r];
-        d += a[s2][q] * ndu[r][pk];
-      }
-      ders[q][r] = d;
-      int tmp = s1;
-      s1 = s2;
-      s2 = tmp;
-    }
-  }
-  double f = p;
-  for (int q = 1; q <= nd; q++) {
-    for (int j = 0; j <= p; j++)
-      ders[q][j] *= f;
-    f *= p - q;
-  }
-}
-
-/* The m-th derivatives alone, which is all the penalty needs: the
- * B-splines of order k - m at x (Cox-de Boor), then m steps of the
- * derivative recurrence d/dx N_(j,q) = q (N_(j,q-1) / (u_(j+q) - u_j) -
- * N_(j+1,q-1) / (u_(j+q+1) - u_(j+1))) (de Boor 1978, X (12)), which holds
- * for the derivatives of the N too, being linear.  A tenth of the
- * instructions of smooth_spline_basis's full table of derivatives, which
- * the penalty's Gauss sums spent most of their time in.  Every term kept
- * lies inside its function's support, so no denominator is zero. */
 /* The knots that matter on interval i: u[j] = knot (i + j), j = 0 .. 2p +
  * 1 (p = k - 1), so that knot span i + p is [u[p], u[p + 1]). */
 static void spline_local_knots(const smooth_spline *s, size_t i, double *u) {
@@ -147,25 +85,16 @@ static void spline_local_knots(const smooth_spline *s, size_t i, double *u) {
     u[j] = spline_knot(s, (long)i + j);
 }
 
-static void spline_deriv_m_local(const smooth_spline *s, const double *u,
-                                 double x, double out[SMOOTH_SPLINE_KMAX]) {
-  const int p = s->k - 1, p0 = p - s->m;
-  double nv[SMOOTH_SPLINE_KMAX]; /* nv[c]: function i + p - q + c, degree q */
-  nv[0] = 1.0;
-  for (int j = 1; j <= p0; j++) {
-    double saved = 0.0;
-    for (int r = 0; r < j; r++) {
-      double right = u[p + r + 1] - x, left = x - u[p + 1 - j + r];
-      double temp = nv[r] / (right + left);
-      nv[r] = saved + right * temp;
-      saved = left * temp;
-    }
-    nv[j] = saved;
-  }
-  for (int q = p0 + 1; q <= p; q++) {
-    /* function f = i + p - q + c from the old entries c - 1 (function f)
-     * and c (function f + 1), both of degree q - 1; downwards in c, so
-     * that entry c - 1 is still the old one when it is read */
+/* nv[c], c = 0..q0, holds the functions i + p - q0 + c of degree q0 (or
+ * one of their derivatives); on return nv[c], c = 0..p, the next
+ * derivative order p - q0 of the functions i + c of degree p, by the
+ * derivative recurrence d/dx N_(j,q) = q (N_(j,q-1) / (u_(j+q) - u_j) -
+ * N_(j+1,q-1) / (u_(j+q+1) - u_(j+1))) (de Boor 1978, X (12)), which holds
+ * for the derivatives of the N too, being linear.  Every term kept lies
+ * inside its function's support, so no denominator is zero.  Downwards in
+ * c, so that entry c - 1 is still the old one when it is read. */
+static void spline_deriv_steps(const double *u, int p, int q0, double *nv) {
+  for (int q = q0 + 1; q <= p; q++) {
     nv[q] = 0.0;
     for (int c = q; c >= 0; c--) {
       double d = c < q ? -nv[c] / (u[p + c + 1] - u[p - q + c + 1]) : 0.0;
@@ -174,7 +103,55 @@ static void spline_deriv_m_local(const smooth_spline *s, const double *u,
       nv[c] = q * d;
     }
   }
-  memcpy(out, nv, (size_t)s->k * sizeof *out);
+}
+
+/* The B-splines of every degree q <= top at x on the span, by Cox-de Boor:
+ * tri[q][c] is the function i + p - q + c of degree q, c = 0..q. */
+static void spline_cox_de_boor(const double *u, int p, int top, double x,
+                               double tri[][SMOOTH_SPLINE_KMAX]) {
+  tri[0][0] = 1.0;
+  for (int q = 1; q <= top; q++) {
+    double saved = 0.0;
+    for (int r = 0; r < q; r++) {
+      double right = u[p + r + 1] - x, left = x - u[p + 1 - q + r];
+      double temp = tri[q - 1][r] / (right + left);
+      tri[q][r] = saved + right * temp;
+      saved = left * temp;
+    }
+    tri[q][q] = saved;
+  }
+}
+
+/* The basis and its derivatives: the values of every degree at once
+ * (Cox-de Boor), then derivative d from the degree p - d values by d steps
+ * of the derivative recurrence.  A third of the instructions of the
+ * general table of de Boor's BSPLVD (Piegl & Tiller's A2.3), which the
+ * evaluation at every sample spent most of its time in. */
+void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
+                         double ders[][SMOOTH_SPLINE_KMAX]) {
+  enum { K = SMOOTH_SPLINE_KMAX };
+  const int p = s->k - 1;
+  double u[2 * K], tri[K][K];
+  spline_local_knots(s, i, u);
+  spline_cox_de_boor(u, p, p, x, tri);
+  memcpy(ders[0], tri[p], (size_t)s->k * sizeof(double));
+  for (int d = 1; d <= nd; d++) {
+    memcpy(ders[d], tri[p - d], (size_t)(p - d + 1) * sizeof(double));
+    spline_deriv_steps(u, p, p - d, ders[d]);
+  }
+}
+
+/* The m-th derivatives alone, which is all the penalty needs: the
+ * B-splines of order k - m at x, then m steps of the derivative
+ * recurrence; the penalty's Gauss sums spent most of their time in the
+ * full table of derivatives. */
+static void spline_deriv_m_local(const smooth_spline *s, const double *u,
+                                 double x, double out[SMOOTH_SPLINE_KMAX]) {
+  const int p = s->k - 1, p0 = p - s->m;
+  double tri[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
+  spline_cox_de_boor(u, p, p0, x, tri);
+  memcpy(out, tri[p0], (size_t)(p0 + 1) * sizeof(double));
+  spline_deriv_steps(u, p, p0, out);
 }
 
 void smooth_spline_basis_deriv_m(const smooth_spline *s, size_t i, double x,
@@ -1206,9 +1183,9 @@ int smooth_spline_row(smooth_spline *s, double t, int d, double *row,
   return st;
 }
 
-/* d-th derivative in t of the deflated polynomial. */
-static double spline_poly_deriv(const smooth_spline *s, double t, int d) {
-  double u = spline_u(s, (t - s->t0) / s->h), du = 1.0 / (s->h * s->us);
+/* d-th derivative in t of the deflated polynomial, at scaled time tau. */
+static double spline_poly_deriv_tau(const smooth_spline *s, double tau, int d) {
+  double u = spline_u(s, tau), du = 1.0 / (s->h * s->us);
   double v = 0.0;
   for (int j = s->m - 1; j >= d; j--) {
     double c = s->poly[j];
@@ -1216,7 +1193,13 @@ static double spline_poly_deriv(const smooth_spline *s, double t, int d) {
       c *= (double)(j - q);
     v = v * u + c; /* Horner: v = sum_j c_j j!/(j-d)! u^(j-d) */
   }
-  return v * pow(du, d);
+  for (int q = 0; q < d; q++)
+    v *= du;
+  return v;
+}
+
+static double spline_poly_deriv(const smooth_spline *s, double t, int d) {
+  return spline_poly_deriv_tau(s, (t - s->t0) / s->h, d);
 }
 
 /* x^T M x for the row, clipped at zero (rounding in the band inverse). */
@@ -1228,23 +1211,52 @@ static double spline_row_var(const smooth_spline *s, const smooth_band *M,
   return q > 0.0 ? q : 0.0;
 }
 
+/* The three rows' variances against M at once (smooth_band_quad3: each
+ * element of the block read once), clipped at zero as spline_row_var. */
+static void spline_rows_var3(const smooth_spline *s, const smooth_band *M,
+                             size_t start, double rows[3][SMOOTH_SPLINE_KMAX],
+                             double var[3]) {
+  if (!s->have_cov) {
+    var[0] = var[1] = var[2] = NAN;
+    return;
+  }
+  smooth_band_quad3(M, start, rows[0], rows[1], rows[2], (size_t)s->k, var);
+  for (int d = 0; d < 3; d++)
+    var[d] = var[d] > 0.0 ? var[d] : 0.0;
+}
+
 int smooth_spline_eval3(smooth_spline *s, double t, double val[3],
                         double var_op[3], double var_bayes[3]) {
   double rows[3][SMOOTH_SPLINE_KMAX];
   size_t start;
-  int st = spline_tau_rows(s, (t - s->t0) / s->h, 0, 3, rows, &start);
+  const double tau = (t - s->t0) / s->h;
+  int st = spline_tau_rows(s, tau, 0, 3, rows, &start);
   if (st)
     return st;
+  /* d/dt = (1/h) d/dtau */
+  const double scale[3] = {1.0, 1.0 / s->h, 1.0 / (s->h * s->h)};
   for (int d = 0; d < 3; d++) {
-    double scale = pow(s->h, -d), f = spline_poly_deriv(s, t, d);
+    double f = spline_poly_deriv_tau(s, tau, d);
     for (int c = 0; c < s->k; c++) {
-      rows[d][c] *= scale;
+      rows[d][c] *= scale[d];
       f += rows[d][c] * s->coef[start + (size_t)c];
     }
     val[d] = f;
-    var_op[d] = spline_row_var(s, &s->C, start, rows[d]);
-    var_bayes[d] = spline_row_var(s, &s->S, start, rows[d]);
   }
+  spline_rows_var3(s, &s->C, start, rows, var_op);
+  spline_rows_var3(s, &s->S, start, rows, var_bayes);
+  return KIP_OK;
+}
+
+int smooth_spline_eval_knot(const smooth_spline *s, size_t i, double *val,
+                            double *var_bayes) {
+  const size_t k = (size_t)s->k, start = s->bstart[i];
+  const double *row = &s->bval[i * k];
+  double f = spline_poly_deriv_tau(s, s->tau[i], 0);
+  for (size_t c = 0; c < k; c++)
+    f += row[c] * s->coef[start + c];
+  *val = f;
+  *var_bayes = spline_row_var(s, &s->S, start, row);
   return KIP_OK;
 }
 

@@ -213,6 +213,12 @@ int smooth_spline_eval(smooth_spline *s, double t, int d, double *val,
 int smooth_spline_eval3(smooth_spline *s, double t, double val[3],
                         double var_op[3], double var_bayes[3]);
 
+/* s(t_i) and its posterior variance per unit data variance (as
+ * smooth_spline_eval with d = 0, var_bayes, to the bit) at knot i, from
+ * the basis kept for the knots: the residuals' check at every knot. */
+int smooth_spline_eval_knot(const smooth_spline *s, size_t i, double *val,
+                            double *var_bayes);
+
 /* The B-spline row of s^(d)(t): *start and k values; exposed for tests. */
 int smooth_spline_row(smooth_spline *s, double t, int d, double *row,
                       size_t *start);
