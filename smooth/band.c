@@ -182,7 +182,12 @@ int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
 }
 
 /* L z = x, D w = z, L^T x = w; the interior rows (i >= b) with b a
- * constant for the spline's bands, as in the factorization. */
+ * constant for the spline's bands, as in the factorization.  The back
+ * substitution is a dot product down column i of L (a stride of b),
+ * x_i = z_i / D_i - sum_k L(k, i) x_k with k from i + b down to i + 1:
+ * the order in which row by row updates x_i -= L(k, i) x_k would reach
+ * it, so the same roundings, without a store per term or a pass of its
+ * own for D. */
 #define BAND_SOLVE_FIXED(B)                                                    \
   static void band_solve_##B(const smooth_band *f, double *x) {                \
     const size_t n = f->n, w = (B) + 1;                                        \
@@ -196,17 +201,23 @@ int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
           ri[q] * xi[q];                                                       \
       x[i] = s;                                                                \
     }                                                                          \
-    for (size_t i = 0; i < n; i++)                                             \
-      x[i] /= f->a[i * w + (B)];                                               \
-    for (size_t i = n; i-- > (B);) {                                           \
-      const double *ri = &f->a[i * w];                                         \
-      double *xi = &x[i - (B)], v = x[i];                                      \
-      _Pragma("GCC unroll 8") for (size_t q = 0; q < (B); q++) xi[q] -=        \
-          ri[q] * v;                                                           \
+    /* L(k, i) = a[k B + B + i]: from D(i) at col = a + i w + B, L(i + q, i)   \
+     * is col[q B] */                                                          \
+    size_t i = n;                                                              \
+    for (; i-- > 0 && i + (B) >= n;) {                                         \
+      const double *col = &f->a[i * w + (B)];                                  \
+      double acc = x[i] / col[0];                                              \
+      for (size_t q = n - 1 - i; q > 0; q--)                                   \
+        acc -= col[q * (B)] * x[i + q];                                        \
+      x[i] = acc;                                                              \
     }                                                                          \
-    for (size_t i = (B) < n ? (B) : n; i-- > 0;)                               \
-      for (size_t k = 0; k < i; k++)                                           \
-        x[k] -= f->a[i * w + (B)-i + k] * x[i];                                \
+    for (i++; i-- > 0;) {                                                      \
+      const double *col = &f->a[i * w + (B)];                                  \
+      double acc = x[i] / col[0];                                              \
+      _Pragma("GCC unroll 8") for (size_t q = (B); q > 0; q--) acc -=          \
+          col[q * (B)] * x[i + q];                                             \
+      x[i] = acc;                                                              \
+    }                                                                          \
   }
 BAND_SOLVE_FIXED(3)
 BAND_SOLVE_FIXED(4)

@@ -511,25 +511,63 @@ int smooth_spline_set_data(smooth_spline *s, const double *y) {
 
 /* ---- fit for one p ------------------------------------------------------- */
 
-static double spline_knot_value(const smooth_spline *s, size_t i) {
-  const double *v = &s->bval[i * s->k];
-  double f = 0.0;
-  for (int a = 0; a < s->k; a++)
-    f += v[a] * s->coef[s->bstart[i] + (size_t)a];
-  return f;
+/* The whitened residual sum of squares sum_i (alpha_i e_i + beta_i
+ * e_(i-1))^2, e_i = r_i - s(tau_i) from the basis kept at the knots; with
+ * k a constant for the spline's orders (unrolled), as it is computed at
+ * every trial p. */
+static inline __attribute__((always_inline)) double
+spline_rss_k(const smooth_spline *s, size_t k) {
+  double rss = 0.0, eprev = 0.0;
+  for (size_t i = 0; i < s->n; i++) {
+    const double *v = &s->bval[i * k], *c = &s->coef[s->bstart[i]];
+    double f = 0.0;
+    _Pragma("GCC unroll 8") for (size_t a = 0; a < k; a++) f += v[a] * c[a];
+    double e = s->r[i] - f;
+    double z = s->alpha[i] * e + s->beta[i] * eprev;
+    rss += z * z;
+    eprev = e;
+  }
+  return rss;
 }
 
-/* x^T M x over the whole vector (M symmetric band): O(n b). */
-static double spline_band_form(const smooth_band *M, const double *x) {
-  double q = 0.0;
-  for (size_t i = 0; i < M->n; i++) {
-    size_t lo = i > M->b ? i - M->b : 0;
+static double spline_rss(const smooth_spline *s) {
+  return s->k == 6 ? spline_rss_k(s, 6) : spline_rss_k(s, 4);
+}
+
+/* x^T M x over the whole vector (M symmetric band): O(n b).  Row i's
+ * stored elements (i, j), j = i - b .. i, are mi[0 .. b]; the rows from b
+ * on have the full band, and for the spline's bands that loop is
+ * instantiated with b a constant (unrolled): REML forms the penalty a^T
+ * Omega a at every trial p.  The same sums in the same order as one loop
+ * over every row would make. */
+static inline __attribute__((always_inline)) double
+spline_band_form_full(const double *a, size_t n, size_t b, const double *x,
+                      double q) {
+  for (size_t i = b; i < n; i++) {
+    const double *mi = &a[i * (b + 1)], *xi = &x[i - b];
     double off = 0.0;
-    for (size_t j = lo; j < i; j++)
+    _Pragma("GCC unroll 8") for (size_t c = 0; c < b; c++) off += mi[c] * xi[c];
+    q += x[i] * (mi[b] * x[i] + 2.0 * off);
+  }
+  return q;
+}
+
+static double spline_band_form(const smooth_band *M, const double *x) {
+  const size_t n = M->n, b = M->b, head = b < n ? b : n;
+  double q = 0.0;
+  for (size_t i = 0; i < head; i++) {
+    double off = 0.0;
+    for (size_t j = 0; j < i; j++)
       off += *smooth_band_ref(M, i, j) * x[j];
     q += x[i] * (*smooth_band_ref(M, i, i) * x[i] + 2.0 * off);
   }
-  return q;
+  switch (b) {
+  case 3: return spline_band_form_full(M->a, n, 3, x, q);
+  case 4: return spline_band_form_full(M->a, n, 4, x, q);
+  case 5: return spline_band_form_full(M->a, n, 5, x, q);
+  case 6: return spline_band_form_full(M->a, n, 6, x, q);
+  default: return spline_band_form_full(M->a, n, b, x, q);
+  }
 }
 
 /* Component i of W x (the whitening of spline.h). */
@@ -577,6 +615,7 @@ static int spline_fit_core(smooth_spline *s, double p, int tangent) {
   const double *restrict H = s->H.a, *restrict Om = s->Om.a;
   const size_t len = nc * w;
 #pragma GCC ivdep
+#pragma GCC unroll 4
   for (size_t i = 0; i < len; i++)
     L[i] = H[i] + p * Om[i];
   if (tangent)
@@ -586,14 +625,7 @@ static int spline_fit_core(smooth_spline *s, double p, int tangent) {
     return st;
   memcpy(s->coef, s->rhs, nc * sizeof *s->coef);
   smooth_band_solve(&s->L, s->coef);
-  s->rss = 0.0;
-  double eprev = 0.0;
-  for (size_t i = 0; i < s->n; i++) {
-    double e = s->r[i] - spline_knot_value(s, i);
-    double z = s->alpha[i] * e + s->beta[i] * eprev;
-    s->rss += z * z;
-    eprev = e;
-  }
+  s->rss = spline_rss(s);
   s->logdet_g = spline_sum_log(&s->L.a[s->L.b], s->L.n, s->L.b + 1);
   s->penalty = spline_band_form(&s->Om, s->coef);
   s->p = p;
