@@ -1113,8 +1113,6 @@ static void *smooth_columns_worker(void *vp) {
                             : KIP_ESYSTEM;
   free(y);
   free(ysd);
-  if (w->first > 0) /* a thread of its own, ending here */
-    smooth_spline_memo_release();
   return NULL;
 }
 
@@ -1212,6 +1210,7 @@ static int run(const smooth_args *a, int argc, char **argv) {
   free(ysd);
   kip_sto_free(&out);
   kip_sto_free(&in);
+  smooth_spline_memo_release();
   return st;
 }
 

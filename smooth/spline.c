@@ -9,6 +9,7 @@
 #include <gsl/gsl_roots.h>
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -262,14 +263,19 @@ static void spline_gram(smooth_spline *s) {
  * integrand is a polynomial of degree 2(m-1), so m-point Gauss-Legendre is
  * exact. */
 /* The penalty depends on the knots alone, and kip-smooth's columns share
- * theirs unless their gaps differ, so the last one is kept (per thread)
+ * theirs unless their gaps differ, so the last one is kept for the process
  * and copied when the knots are the same: the Gauss sums below are the
- * costliest part of a fit at a known p. */
-static _Thread_local struct {
+ * costliest part of a fit at a known p.  One memo under a lock, not one a
+ * thread: the columns are smoothed on threads, and the first to need the
+ * penalty computes it while the others wait for it, instead of every
+ * thread computing it again (which on a loaded machine, one core to
+ * share, costs its full time). */
+static struct {
+  pthread_mutex_t lock;
   int m;
   size_t n, len;
   double *tau, *om;
-} penalty_memo;
+} penalty_memo = {PTHREAD_MUTEX_INITIALIZER, 0, 0, 0, NULL, NULL};
 
 static int spline_penalty_memo_get(smooth_spline *s) {
   if (penalty_memo.m != s->m || penalty_memo.n != s->n ||
@@ -300,14 +306,28 @@ static void spline_penalty_memo_put(const smooth_spline *s) {
 }
 
 void smooth_spline_memo_release(void) {
+  pthread_mutex_lock(&penalty_memo.lock);
   free(penalty_memo.tau);
   free(penalty_memo.om);
-  memset(&penalty_memo, 0, sizeof penalty_memo);
+  penalty_memo.tau = penalty_memo.om = NULL;
+  penalty_memo.m = 0;
+  penalty_memo.n = penalty_memo.len = 0;
+  pthread_mutex_unlock(&penalty_memo.lock);
 }
 
+static int spline_penalty_sums(smooth_spline *s);
+
+/* The penalty from the memo, or computed (and kept) under its lock. */
 static int spline_penalty(smooth_spline *s) {
-  if (spline_penalty_memo_get(s))
-    return KIP_OK;
+  pthread_mutex_lock(&penalty_memo.lock);
+  int st = KIP_OK;
+  if (!spline_penalty_memo_get(s) && !(st = spline_penalty_sums(s)))
+    spline_penalty_memo_put(s);
+  pthread_mutex_unlock(&penalty_memo.lock);
+  return st;
+}
+
+static int spline_penalty_sums(smooth_spline *s) {
   gsl_integration_glfixed_table *gl =
       gsl_integration_glfixed_table_alloc((size_t)s->m);
   if (!gl)
@@ -327,7 +347,6 @@ static int spline_penalty(smooth_spline *s) {
     }
   }
   gsl_integration_glfixed_table_free(gl);
-  spline_penalty_memo_put(s);
   return KIP_OK;
 }
 

@@ -235,8 +235,9 @@ void smooth_spline_basis_deriv_m(const smooth_spline *s, size_t i, double x,
 /* The knot interval holding scaled time x (clamped to the ends). */
 size_t smooth_spline_interval(const smooth_spline *s, double x);
 
-/* Frees this thread's memo of the last penalty matrix (spline.c keeps
- * one per thread): a thread that fits splines calls it before it ends. */
+/* Frees the memo of the last penalty matrix (spline.c keeps one for the
+ * process, shared by the threads): a program calls it when its splines
+ * are done, so that nothing is left allocated at exit. */
 void smooth_spline_memo_release(void);
 
 #endif
