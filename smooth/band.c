@@ -131,54 +131,49 @@ static int band_ldlt_plain(smooth_band *g) {
   return KIP_OK;
 }
 
-/* Row i of the factorization: L(i, j) for j < i, then D(i).  The tangent
- * lines are the same sums differentiated term by term (product rule). */
-int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
-  const size_t n = g->n, b = g->b;
-  if (!dg)
-    return band_ldlt_plain(g);
+/* With the tangent: the plain rows' sums (t_k = L(i, k) D(k) kept as
+ * found) differentiated term by term, dt_k = dL(i, k) D(k) + L(i, k)
+ * dD(k):
+ *   L(i, j) D(j) = G(i, j) - sum_k t_k L(j, k),
+ *   d(L(i, j) D(j)) = dG(i, j) - sum_k (dt_k L(j, k) + t_k dL(j, k)),
+ *   dL(i, j) = (d(L(i, j) D(j)) - L(i, j) dD(j)) / D(j),
+ * and D(i), dD(i) the same with j = i.  Two contiguous rows per term, as
+ * in the plain factorization; once per fit with covariance. */
+static int band_ldlt_tangent(smooth_band *g, smooth_band *dg) {
+  const size_t n = g->n, b = g->b, w = b + 1;
+  double t[SMOOTH_BAND_MAX], dt[SMOOTH_BAND_MAX];
   for (size_t i = 0; i < n; i++) {
-    size_t lo = band_lo(i, b);
+    const size_t lo = band_lo(i, b);
+    double *ri = &g->a[i * w + b - i], *dri = &dg->a[i * w + b - i];
     for (size_t j = lo; j < i; j++) {
-      double s = *smooth_band_ref(g, i, j), ds = 0.0;
-      if (dg)
-        ds = *smooth_band_ref(dg, i, j);
-      for (size_t k = lo; k < j; k++) {
-        double lik = *smooth_band_ref(g, i, k), ljk = *smooth_band_ref(g, j, k);
-        double dk = *smooth_band_ref(g, k, k);
-        s -= lik * ljk * dk;
-        if (dg)
-          ds -= (*smooth_band_ref(dg, i, k) * ljk +
-                 lik * *smooth_band_ref(dg, j, k)) *
-                    dk +
-                lik * ljk * *smooth_band_ref(dg, k, k);
+      const double *rj = &g->a[j * w + b - j], *drj = &dg->a[j * w + b - j];
+      size_t k0 = band_lo(j, b) > lo ? band_lo(j, b) : lo;
+      double sv = ri[j], ds = dri[j];
+      for (size_t k = k0; k < j; k++) {
+        sv -= t[k - lo] * rj[k];
+        ds -= dt[k - lo] * rj[k] + t[k - lo] * drj[k];
       }
-      double dj = *smooth_band_ref(g, j, j);
-      double lij = s / dj;
-      *smooth_band_ref(g, i, j) = lij;
-      if (dg)
-        *smooth_band_ref(dg, i, j) =
-            (ds - lij * *smooth_band_ref(dg, j, j)) / dj;
+      t[j - lo] = sv;
+      dt[j - lo] = ds;
+      const double l = sv / rj[j];
+      ri[j] = l;
+      dri[j] = (ds - l * drj[j]) / rj[j];
     }
-    double d = *smooth_band_ref(g, i, i),
-           dd = dg ? *smooth_band_ref(dg, i, i) : 0;
+    double d = ri[i], dd = dri[i];
     for (size_t k = lo; k < i; k++) {
-      double lik = *smooth_band_ref(g, i, k), dk = *smooth_band_ref(g, k, k);
-      d -= lik * lik * dk;
-      if (dg)
-        dd -= 2.0 * lik * *smooth_band_ref(dg, i, k) * dk +
-              lik * lik * *smooth_band_ref(dg, k, k);
+      d -= t[k - lo] * ri[k];
+      dd -= dt[k - lo] * ri[k] + t[k - lo] * dri[k];
     }
     if (!(d > 0.0))
-      return kip_error(KIP_ENUMERIC,
-                       "band factorization: pivot %zu is %g (matrix not "
-                       "positive definite)",
-                       i, d);
-    *smooth_band_ref(g, i, i) = d;
-    if (dg)
-      *smooth_band_ref(dg, i, i) = dd;
+      return band_pivot_error(i, d);
+    ri[i] = d;
+    dri[i] = dd;
   }
   return KIP_OK;
+}
+
+int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
+  return dg ? band_ldlt_tangent(g, dg) : band_ldlt_plain(g);
 }
 
 /* L z = x, D w = z, L^T x = w; the interior rows (i >= b) with b a
