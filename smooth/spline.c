@@ -82,8 +82,13 @@ size_t smooth_spline_interval(const smooth_spline *s, double x) {
 /* The knots that matter on interval i: u[j] = knot (i + j), j = 0 .. 2p +
  * 1 (p = k - 1), so that knot span i + p is [u[p], u[p + 1]). */
 static void spline_local_knots(const smooth_spline *s, size_t i, double *u) {
-  for (int j = 0; j < 2 * s->k; j++)
-    u[j] = spline_knot(s, (long)i + j);
+  const size_t p = (size_t)s->k - 1, nu = 2 * (size_t)s->k;
+  if (i >= p && i + nu - p <= s->n) { /* no end knot repeated: tau itself */
+    memcpy(u, &s->tau[i - p], nu * sizeof *u);
+    return;
+  }
+  for (size_t j = 0; j < nu; j++)
+    u[j] = spline_knot(s, (long)(i + j));
 }
 
 /* nv[c], c = 0..q0, holds the functions i + p - q0 + c of degree q0 (or
@@ -96,13 +101,12 @@ static void spline_local_knots(const smooth_spline *s, size_t i, double *u) {
  * c, so that entry c - 1 is still the old one when it is read. */
 static void spline_deriv_steps(const double *u, int p, int q0, double *nv) {
   for (int q = q0 + 1; q <= p; q++) {
-    nv[q] = 0.0;
-    for (int c = q; c >= 0; c--) {
-      double d = c < q ? -nv[c] / (u[p + c + 1] - u[p - q + c + 1]) : 0.0;
-      if (c >= 1)
-        d += nv[c - 1] / (u[p + c] - u[p - q + c]);
-      nv[c] = q * d;
-    }
+    /* c = q has only the first term, c = 0 only the second */
+    nv[q] = q * (0.0 + nv[q - 1] / (u[p + q] - u[p]));
+    for (int c = q - 1; c >= 1; c--)
+      nv[c] = q * (-nv[c] / (u[p + c + 1] - u[p - q + c + 1]) +
+                   nv[c - 1] / (u[p + c] - u[p - q + c]));
+    nv[0] = q * (-nv[0] / (u[p + 1] - u[p - q + 1]));
   }
 }
 
