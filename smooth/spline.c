@@ -834,10 +834,14 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
  * spurious dip near interpolation, so a coarse scan of log p brackets its
  * minimum, which Brent finds from the scan's three points about it
  * (smooth_brent_min) to REML_P_TOL: a hundredth of a decade, where the
- * sampling sd of log p is a few hundredths at 2000 samples and more on
+ * sampling sd of log p is some 0.04 decades at 2000 samples and more on
  * fewer (from the criterion's curvature, -2 log L rising by 1), so the
- * choice is as good as the likelihood can make it; its effect on the
- * values is some 10^-3 of their sd (measured on the bench's series).
+ * choice is as good as the likelihood can make it.  p moved by the whole
+ * tolerance moves the values by 1-3 % of their sd and the sd by up to 1 %
+ * (measured on tests/bench_smooth.sh's series and the shipped kip-up);
+ * Brent's last parabolas land well inside it: against a walk and GSL's
+ * Brent to the same bracket the values moved by at most 0.4 % of their
+ * sd on those.
  *
  * rho.  With sigma profiled out, REML over p and rho has a ridge on a
  * take: a motion with sharp events (the joint stops and torque switches of
