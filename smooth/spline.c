@@ -29,6 +29,7 @@ static void spline_rhs(smooth_spline *s);
 void smooth_spline_free(smooth_spline *s) {
   free(s->tau);
   free(s->bval);
+  free(s->drows);
   free(s->bstart);
   free(s->coef);
   free(s->r);
@@ -250,6 +251,7 @@ spline_gram_row(double *restrict ha, size_t b, size_t j0,
 static void spline_gram(smooth_spline *s) {
   double row[SMOOTH_SPLINE_KMAX + 1];
   const size_t b = s->H.b;
+  s->h_stale = 0;
   smooth_band_zero(&s->H);
   for (size_t i = 0; i < s->n; i++) {
     size_t j0, len = spline_white_row(s, i, row, &j0);
@@ -266,68 +268,93 @@ static void spline_gram(smooth_spline *s) {
 /* Omega_jl = int B_j^(m) B_l^(m) d tau.  On each knot interval the
  * integrand is a polynomial of degree 2(m-1), so m-point Gauss-Legendre is
  * exact. */
-/* The penalty depends on the knots alone, and kip-smooth's columns share
- * theirs unless their gaps differ, so the last one is kept for the process
- * and copied when the knots are the same: the Gauss sums below are the
+/* The penalty and the basis at the knots (values, rates, accelerations)
+ * depend on the knots alone, and kip-smooth's columns share theirs unless
+ * their gaps differ, so the last ones are kept for the process and copied
+ * when the knots are the same: the Gauss sums of the penalty are the
  * costliest part of a fit at a known p.  One memo under a lock, not one a
  * thread: the columns are smoothed on threads, and the first to need the
- * penalty computes it while the others wait for it, instead of every
- * thread computing it again (which on a loaded machine, one core to
- * share, costs its full time). */
+ * tables computes them while the others wait, instead of every thread
+ * computing them again (which on a loaded machine, one core to share,
+ * costs its full time). */
 static struct {
   pthread_mutex_t lock;
   int m;
   size_t n, len;
-  double *tau, *om;
-} penalty_memo = {PTHREAD_MUTEX_INITIALIZER, 0, 0, 0, NULL, NULL};
+  double *tau, *om, *bval, *drows;
+  size_t *bstart;
+} knot_memo = {
+    PTHREAD_MUTEX_INITIALIZER, 0, 0, 0, NULL, NULL, NULL, NULL, NULL};
 
-static int spline_penalty_memo_get(smooth_spline *s) {
-  if (penalty_memo.m != s->m || penalty_memo.n != s->n ||
-      penalty_memo.len != s->Om.n * (s->Om.b + 1) ||
-      memcmp(penalty_memo.tau, s->tau, s->n * sizeof *s->tau) != 0)
+static int spline_knot_memo_get(smooth_spline *s) {
+  const size_t n = s->n, k = (size_t)s->k;
+  if (knot_memo.m != s->m || knot_memo.n != n ||
+      knot_memo.len != s->Om.n * (s->Om.b + 1) ||
+      memcmp(knot_memo.tau, s->tau, n * sizeof *s->tau) != 0)
     return 0;
-  memcpy(s->Om.a, penalty_memo.om, penalty_memo.len * sizeof *s->Om.a);
+  memcpy(s->Om.a, knot_memo.om, knot_memo.len * sizeof *s->Om.a);
+  memcpy(s->bval, knot_memo.bval, n * k * sizeof *s->bval);
+  memcpy(s->drows, knot_memo.drows, 2 * n * k * sizeof *s->drows);
+  memcpy(s->bstart, knot_memo.bstart, n * sizeof *s->bstart);
   return 1;
 }
 
-static void spline_penalty_memo_put(const smooth_spline *s) {
-  size_t len = s->Om.n * (s->Om.b + 1);
-  double *tau = realloc(penalty_memo.tau, s->n * sizeof *tau);
-  if (tau)
-    penalty_memo.tau = tau;
-  double *om = tau ? realloc(penalty_memo.om, len * sizeof *om) : NULL;
-  if (om)
-    penalty_memo.om = om;
-  if (!tau || !om) { /* no memo then: the next fit computes it again */
-    penalty_memo.m = 0;
-    return;
-  }
-  memcpy(tau, s->tau, s->n * sizeof *tau);
-  memcpy(om, s->Om.a, len * sizeof *om);
-  penalty_memo.m = s->m;
-  penalty_memo.n = s->n;
-  penalty_memo.len = len;
+/* realloc into *p, keeping the old block where it fails; 0 then */
+static int spline_memo_grow(void **p, size_t bytes) {
+  void *q = realloc(*p, bytes);
+  if (q)
+    *p = q;
+  return q != NULL;
+}
+
+static void spline_knot_memo_put(const smooth_spline *s) {
+  const size_t n = s->n, k = (size_t)s->k, len = s->Om.n * (s->Om.b + 1);
+  knot_memo.m = 0; /* no memo unless every table is kept */
+  if (!spline_memo_grow((void **)&knot_memo.tau, n * sizeof(double)) ||
+      !spline_memo_grow((void **)&knot_memo.om, len * sizeof(double)) ||
+      !spline_memo_grow((void **)&knot_memo.bval, n * k * sizeof(double)) ||
+      !spline_memo_grow((void **)&knot_memo.drows,
+                        2 * n * k * sizeof(double)) ||
+      !spline_memo_grow((void **)&knot_memo.bstart, n * sizeof(size_t)))
+    return; /* the next spline computes them again */
+  memcpy(knot_memo.tau, s->tau, n * sizeof *s->tau);
+  memcpy(knot_memo.om, s->Om.a, len * sizeof *s->Om.a);
+  memcpy(knot_memo.bval, s->bval, n * k * sizeof *s->bval);
+  memcpy(knot_memo.drows, s->drows, 2 * n * k * sizeof *s->drows);
+  memcpy(knot_memo.bstart, s->bstart, n * sizeof *s->bstart);
+  knot_memo.m = s->m;
+  knot_memo.n = n;
+  knot_memo.len = len;
 }
 
 void smooth_spline_memo_release(void) {
-  pthread_mutex_lock(&penalty_memo.lock);
-  free(penalty_memo.tau);
-  free(penalty_memo.om);
-  penalty_memo.tau = penalty_memo.om = NULL;
-  penalty_memo.m = 0;
-  penalty_memo.n = penalty_memo.len = 0;
-  pthread_mutex_unlock(&penalty_memo.lock);
+  pthread_mutex_lock(&knot_memo.lock);
+  free(knot_memo.tau);
+  free(knot_memo.om);
+  free(knot_memo.bval);
+  free(knot_memo.drows);
+  free(knot_memo.bstart);
+  knot_memo.tau = knot_memo.om = knot_memo.bval = knot_memo.drows = NULL;
+  knot_memo.bstart = NULL;
+  knot_memo.m = 0;
+  knot_memo.n = knot_memo.len = 0;
+  pthread_mutex_unlock(&knot_memo.lock);
 }
 
 static int spline_penalty_sums(smooth_spline *s);
+static void spline_basis_at_knots(smooth_spline *s);
 
-/* The penalty from the memo, or computed (and kept) under its lock. */
-static int spline_penalty(smooth_spline *s) {
-  pthread_mutex_lock(&penalty_memo.lock);
+/* The knots' tables from the memo, or computed (and kept) under its
+ * lock. */
+static int spline_knot_tables(smooth_spline *s) {
+  pthread_mutex_lock(&knot_memo.lock);
   int st = KIP_OK;
-  if (!spline_penalty_memo_get(s) && !(st = spline_penalty_sums(s)))
-    spline_penalty_memo_put(s);
-  pthread_mutex_unlock(&penalty_memo.lock);
+  if (!spline_knot_memo_get(s)) {
+    spline_basis_at_knots(s);
+    if (!(st = spline_penalty_sums(s)))
+      spline_knot_memo_put(s);
+  }
+  pthread_mutex_unlock(&knot_memo.lock);
   return st;
 }
 
@@ -374,14 +401,15 @@ static int spline_knots(smooth_spline *s, const double *t) {
 static int spline_alloc(smooth_spline *s) {
   const size_t b = (size_t)s->k - 1 + (s->correlated ? 1 : 0);
   s->bval = malloc(s->n * (size_t)s->k * sizeof *s->bval);
+  s->drows = malloc(2 * s->n * (size_t)s->k * sizeof *s->drows);
   s->bstart = malloc(s->n * sizeof *s->bstart);
   s->coef = calloc(s->nc, sizeof *s->coef);
   s->r = calloc(s->n, sizeof *s->r);
   s->alpha = malloc(s->n * sizeof *s->alpha);
   s->beta = calloc(s->n, sizeof *s->beta);
   s->rhs = calloc(s->nc, sizeof *s->rhs);
-  if (!s->bval || !s->bstart || !s->coef || !s->r || !s->alpha || !s->beta ||
-      !s->rhs)
+  if (!s->bval || !s->drows || !s->bstart || !s->coef || !s->r || !s->alpha ||
+      !s->beta || !s->rhs)
     return kip_error(KIP_ESYSTEM, "out of memory");
   for (size_t i = 0; i < s->n; i++)
     s->alpha[i] = 1.0;
@@ -398,11 +426,14 @@ static int spline_alloc(smooth_spline *s) {
  * interval). */
 static void spline_basis_at_knots(smooth_spline *s) {
   double ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
+  const size_t k = (size_t)s->k;
   for (size_t i = 0; i < s->n; i++) {
     size_t iv = i + 1 < s->n ? i : i - 1;
-    smooth_spline_basis(s, iv, s->tau[i], 0, ders);
+    smooth_spline_basis(s, iv, s->tau[i], 2, ders);
     s->bstart[i] = iv;
-    memcpy(&s->bval[i * (size_t)s->k], ders[0], (size_t)s->k * sizeof(double));
+    memcpy(&s->bval[i * k], ders[0], k * sizeof(double));
+    memcpy(&s->drows[2 * i * k], ders[1], k * sizeof(double));
+    memcpy(&s->drows[(2 * i + 1) * k], ders[2], k * sizeof(double));
   }
 }
 
@@ -433,9 +464,9 @@ int smooth_spline_init_errors(smooth_spline *s, int m, const double *t,
   if (!st)
     st = spline_alloc(s);
   if (!st) {
-    spline_basis_at_knots(s);
-    spline_gram(s);
-    st = spline_penalty(s);
+    /* H waits for the first fit: a claimed sd replaces the unit one first */
+    s->h_stale = 1;
+    st = spline_knot_tables(s);
   }
   if (st)
     smooth_spline_free(s);
@@ -634,6 +665,8 @@ static void spline_rhs(smooth_spline *s) {
  * the penalty a^T Omega a. */
 static int spline_fit_core(smooth_spline *s, double p, int tangent) {
   const size_t nc = s->nc, w = s->H.b + 1;
+  if (s->h_stale)
+    spline_gram(s);
   double *restrict L = s->L.a;
   const double *restrict H = s->H.a, *restrict Om = s->Om.a;
   const size_t len = nc * w;
@@ -1194,6 +1227,36 @@ static double spline_factorial(int j) {
   return f;
 }
 
+/* smooth_spline_interval, trying the last interval and the next first:
+ * the samples are evaluated in order. */
+static size_t spline_interval_near(smooth_spline *s, double x) {
+  size_t h = s->iv_hint;
+  for (size_t j = h; j < h + 2 && j + 2 < s->n; j++)
+    if (s->tau[j] <= x && x < s->tau[j + 1] && (j > 0 || x > s->tau[0]))
+      return s->iv_hint = j;
+  return s->iv_hint = smooth_spline_interval(s, x);
+}
+
+/* Rows d0 .. d0 + nd - 1 (at most the second derivative) at a knot, from
+ * the tables made with the basis at the knots: the same recurrences at the
+ * same point and interval, so the same bits.  0 where tau is no knot. */
+static int spline_knot_rows(const smooth_spline *s, double tau, size_t iv,
+                            int d0, int nd, double rows[][SMOOTH_SPLINE_KMAX],
+                            size_t *start) {
+  const size_t k = (size_t)s->k;
+  size_t j = tau == s->tau[iv] ? iv : tau == s->tau[iv + 1] ? iv + 1 : s->n;
+  if (j == s->n || s->bstart[j] != iv || d0 + nd > 3)
+    return 0;
+  for (int q = 0; q < nd; q++) {
+    int d = d0 + q;
+    const double *src =
+        d == 0 ? &s->bval[j * k] : &s->drows[(2 * j + (size_t)d - 1) * k];
+    memcpy(rows[q], src, k * sizeof *src);
+  }
+  *start = iv;
+  return 1;
+}
+
 /* Row of the d-th tau-derivative.  Outside the knots the natural spline is
  * the polynomial of degree m-1 matching the derivatives 0..m-1 at the end
  * (all higher ones vanish there), so its row is a Taylor combination of the
@@ -1208,7 +1271,9 @@ static int spline_tau_rows(smooth_spline *s, double tau, int d0, int nd,
   if (d0 < 0 || top >= s->k)
     return kip_error(KIP_EUSAGE, "derivative %d of a spline of order %d", dmax,
                      s->k);
-  size_t iv = smooth_spline_interval(s, te);
+  size_t iv = spline_interval_near(s, te);
+  if (delta == 0.0 && spline_knot_rows(s, te, iv, d0, nd, rows, start))
+    return KIP_OK;
   smooth_spline_basis(s, iv, te, top, ders);
   *start = iv;
   for (int q = 0; q < nd; q++) {

@@ -88,7 +88,10 @@ typedef struct smooth_spline {
   double *tau;       /* n knots, scaled time */
   size_t nc;         /* number of B-spline coefficients, n + 2m - 2 */
   double *bval;      /* n x k basis values at the knots */
+  double *drows;     /* n x 2 x k: their first and second tau-derivatives */
   size_t *bstart;    /* first non-zero basis function at each knot */
+  size_t iv_hint;    /* the knot interval last evaluated in */
+  int h_stale;       /* H not yet built for the errors' model */
   smooth_band H, Om; /* B^T B and the penalty */
   smooth_band L, dL; /* factors of G and their p-derivatives */
   smooth_band S, C;  /* band of G^-1, band of G^-1 H G^-1 */
