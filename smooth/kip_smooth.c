@@ -19,6 +19,7 @@
 #include <malloc.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1084,20 +1085,25 @@ static int smooth_one(const smooth_args *a, const kip_sto *in, int col,
 
 /* ---- the columns, on every CPU ---------------------------------------------
  * The columns are smoothed independently, so they are shared among up to
- * one thread per CPU (column k to thread k mod nthreads): three 2000-sample
- * columns in two threads take two columns' time instead of three.  Each
- * column's result depends on its own data alone, so the output is the same
- * bytes for any number of threads.  kip_error's message is one buffer for
- * the process: a failing column is smoothed again on the main thread, the
- * first in column order, so that the message is that column's and the
- * same on every run. */
+ * one thread per CPU, each thread taking the next column not yet taken
+ * when it is done with one: three 2000-sample columns in two threads take
+ * two columns' time instead of three, and where another program holds
+ * one of the CPUs the thread that has the other takes the third column
+ * instead of waiting for a half-speed one (a fixed column k to thread k
+ * mod nthreads made two threads slower than one then).  Each column's
+ * result depends on its own data alone, so the output is the same bytes
+ * for any number of threads and any order.  kip_error's message is one
+ * buffer for the process: a failing column is smoothed again on the main
+ * thread, the first in column order, so that the message is that
+ * column's and the same on every run. */
 #define SMOOTH_MAX_THREADS 8
 
 typedef struct {
   const smooth_args *a;
   const kip_sto *in;
   const int *cols;
-  int nc, first, stride;
+  int nc;
+  atomic_int *next; /* the next column to take, shared */
   const double *t;
   column_result *res;
   int *status; /* per column */
@@ -1107,7 +1113,7 @@ static void *smooth_columns_worker(void *vp) {
   column_work *w = vp;
   const size_t n = w->in->nrows + 1;
   double *y = malloc(n * sizeof *y), *ysd = malloc(n * sizeof *ysd);
-  for (int k = w->first; k < w->nc; k += w->stride)
+  for (int k; (k = atomic_fetch_add(w->next, 1)) < w->nc;)
     w->status[k] = y && ysd ? smooth_one(w->a, w->in, w->cols[k],
                                          (double *)w->t, y, ysd, &w->res[k])
                             : KIP_ESYSTEM;
@@ -1138,8 +1144,9 @@ static int smooth_columns(const smooth_args *a, const kip_sto *in,
   column_work w[SMOOTH_MAX_THREADS];
   pthread_t tid[SMOOTH_MAX_THREADS];
   int started[SMOOTH_MAX_THREADS] = {0};
+  atomic_int next = 0;
   for (int i = 0; i < nt; i++) {
-    w[i] = (column_work){a, in, cols, nc, i, nt, t, res, status};
+    w[i] = (column_work){a, in, cols, nc, &next, t, res, status};
     /* the first share on this thread, the others on their own */
     if (i > 0)
       started[i] = !pthread_create(&tid[i], NULL, smooth_columns_worker, &w[i]);

@@ -110,6 +110,38 @@ else
   fail smooth_sd_calibration_floor "$(cat "$d/err")"
 fi
 
+# Each column's result is its own: smoothed together (on threads, the
+# knots' tables computed once and shared, taken in any order) or each alone,
+# the same bytes.  theta and phi have a gap each, at different rows: as
+# many knots, not the same ones, so neither may take the other's tables.
+angles 140 "$d/gapped1.sto" 50 theta nan
+awk -F'\t' 'BEGIN { OFS = "\t" } f && NR == h + 81 { $2 = "nan" } { print } $0 == "endheader" { f = 1; h = NR }' \
+  "$d/gapped1.sto" >"$d/gapped.sto"
+pick() { # file column -> that column's values, its sd and rates, in order
+  awk -F'\t' -v c="$2" 'f == 1 { for (j = 1; j <= NF; j++) if ($j == c || index($j, c "_") == 1) keep[j] = 1; f = 2; next }
+    f == 2 { line = ""; for (j = 1; j <= NF; j++) if (j in keep) line = line $j "\t"; print line }
+    $0 == "endheader" { f = 1 }' "$1"
+}
+if "$K" "$d/gapped.sto" --columns phi,theta,psi -o "$d/together.sto" 2>"$d/err"; then
+  bad=""
+  for c in phi theta psi; do
+    if "$K" "$d/gapped.sto" --columns "$c" -o "$d/alone_$c.sto" 2>>"$d/err"; then
+      pick "$d/together.sto" "$c" >"$d/t_$c"
+      pick "$d/alone_$c.sto" "$c" >"$d/a_$c"
+      [ -s "$d/t_$c" ] && cmp -s "$d/t_$c" "$d/a_$c" || bad="$bad $c"
+    else
+      bad="$bad $c(failed)"
+    fi
+  done
+  if [ -z "$bad" ]; then
+    pass smooth_sd_columns_independent
+  else
+    fail smooth_sd_columns_independent "together and alone differ:$bad"
+  fi
+else
+  fail smooth_sd_columns_independent "$(cat "$d/err")"
+fi
+
 # A NaN sd where the angle itself is NaN is no claim, and accepted.
 angles 140 "$d/gap.sto" 30 phi nan
 awk -F'\t' 'BEGIN { OFS = "\t" } f && NR == h + 31 { $5 = "nan" } { print } $0 == "endheader" { f = 1; h = NR }' \
