@@ -1122,9 +1122,33 @@ static void *smooth_columns_worker(void *vp) {
   return NULL;
 }
 
+/* Tasks runnable on the machine now besides this one, from the fourth
+ * field of /proc/loadavg ("running/total"), or -1 where it cannot be read
+ * (not Linux). */
+static int smooth_others_running(void) {
+  FILE *fp = fopen("/proc/loadavg", "r");
+  if (!fp)
+    return -1;
+  double l1, l5, l15;
+  int running = 0, total = 0;
+  int got = fscanf(fp, "%lf %lf %lf %d/%d", &l1, &l5, &l15, &running, &total);
+  fclose(fp);
+  return got == 5 && running >= 1 ? running - 1 : -1;
+}
+
+/* One thread per CPU that nobody else is running on: a second thread
+ * helps only where it gets a CPU of its own.  Where another program keeps
+ * a CPU busy the scheduler shares the machine by session (autogroup), so
+ * two threads of this one take turns on the one CPU's share it gets, at
+ * a cost: measured on two CPUs, one busy, two threads took 21.2 ms a run
+ * of the bench's 3 x 2000 samples and one 18.7 ms (more page faults, the
+ * other program's turns on both CPUs). */
 static int smooth_threads(int nc) {
   long cpus = sysconf(_SC_NPROCESSORS_ONLN);
   int nt = cpus > 0 ? (int)cpus : 1;
+  int others = smooth_others_running();
+  if (others > 0)
+    nt = nt > others ? nt - others : 1;
   if (nt > SMOOTH_MAX_THREADS)
     nt = SMOOTH_MAX_THREADS;
   return nt < nc ? nt : nc;
