@@ -84,15 +84,37 @@ static int band_ldlt_row(smooth_band *g, size_t i, double *t) {
   return KIP_OK;
 }
 
+/* Row i of g set to h + p om (all three of g's layout): the sum REML
+ * factors at every trial p, formed row by row as the factorization
+ * reaches it instead of in a pass of its own. */
+static inline void band_sum_row(smooth_band *g, size_t i, const double *h,
+                                const double *om, double p) {
+  const size_t w = g->b + 1;
+  double *gi = &g->a[i * w];
+  const double *hi = &h[i * w], *oi = &om[i * w];
+  for (size_t c = 0; c < w; c++)
+    gi[c] = hi[c] + p * oi[c];
+}
+
+/* h NULL: g holds G; else G = h + p om, written into g as it goes. */
 #define BAND_LDLT_FIXED(B)                                                     \
-  static int band_ldlt_##B(smooth_band *g) {                                   \
+  static int band_ldlt_##B(smooth_band *g, const double *h, const double *om,  \
+                           double p) {                                         \
     const size_t n = g->n, w = (B) + 1;                                        \
     double t[B];                                                               \
-    for (size_t i = 0; i < n && i < (B); i++)                                  \
+    for (size_t i = 0; i < n && i < (B); i++) {                                \
+      if (h)                                                                   \
+        band_sum_row(g, i, h, om, p);                                          \
       if (band_ldlt_row(g, i, t))                                              \
         return KIP_ENUMERIC;                                                   \
+    }                                                                          \
     for (size_t i = (B); i < n; i++) {                                         \
       double *ri = &g->a[i * w]; /* ri[c]: element (i, i - B + c) */           \
+      if (h) {                                                                 \
+        const double *hi = &h[i * w], *oi = &om[i * w];                        \
+        _Pragma("GCC unroll 8") for (size_t c = 0; c <= (B); c++) ri[c] =      \
+            hi[c] + p * oi[c];                                                 \
+      }                                                                        \
       _Pragma("GCC unroll 8") for (size_t c = 0; c < (B); c++) {               \
         /* row j = i - B + c: its element (j, i - B + q) at rj[q + B - c] */   \
         const double *rj = &g->a[(i - (B) + c) * w + (B)-c];                   \
@@ -116,18 +138,22 @@ BAND_LDLT_FIXED(4)
 BAND_LDLT_FIXED(5)
 BAND_LDLT_FIXED(6)
 
-static int band_ldlt_plain(smooth_band *g) {
+static int band_ldlt_plain(smooth_band *g, const double *h, const double *om,
+                           double p) {
   switch (g->b) {
-  case 3: return band_ldlt_3(g);
-  case 4: return band_ldlt_4(g);
-  case 5: return band_ldlt_5(g);
-  case 6: return band_ldlt_6(g);
+  case 3: return band_ldlt_3(g, h, om, p);
+  case 4: return band_ldlt_4(g, h, om, p);
+  case 5: return band_ldlt_5(g, h, om, p);
+  case 6: return band_ldlt_6(g, h, om, p);
   default: break;
   }
   double t[SMOOTH_BAND_MAX];
-  for (size_t i = 0; i < g->n; i++)
+  for (size_t i = 0; i < g->n; i++) {
+    if (h)
+      band_sum_row(g, i, h, om, p);
     if (band_ldlt_row(g, i, t))
       return KIP_ENUMERIC;
+  }
   return KIP_OK;
 }
 
@@ -173,7 +199,12 @@ static int band_ldlt_tangent(smooth_band *g, smooth_band *dg) {
 }
 
 int smooth_band_ldlt(smooth_band *g, smooth_band *dg) {
-  return dg ? band_ldlt_tangent(g, dg) : band_ldlt_plain(g);
+  return dg ? band_ldlt_tangent(g, dg) : band_ldlt_plain(g, NULL, NULL, 0.0);
+}
+
+int smooth_band_ldlt_sum(smooth_band *g, const smooth_band *h,
+                         const smooth_band *om, double p) {
+  return band_ldlt_plain(g, h->a, om->a, p);
 }
 
 /* L z = x, D w = z, L^T x = w; the interior rows (i >= b) with b a

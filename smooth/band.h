@@ -48,6 +48,11 @@ static inline double *smooth_band_ref(const smooth_band *m, size_t i,
  * return.  KIP_ENUMERIC if a pivot is not positive. */
 int smooth_band_ldlt(smooth_band *g, smooth_band *dg);
 
+/* The same for G = h + p om (bands of g's size), formed row by row as
+ * the factorization reaches it: g need not hold anything on entry. */
+int smooth_band_ldlt_sum(smooth_band *g, const smooth_band *h,
+                         const smooth_band *om, double p);
+
 /* Solve G x = rhs in place with the factors of smooth_band_ldlt. */
 void smooth_band_solve(const smooth_band *f, double *x);
 

@@ -667,16 +667,17 @@ static int spline_fit_core(smooth_spline *s, double p, int tangent) {
   const size_t nc = s->nc, w = s->H.b + 1;
   if (s->h_stale)
     spline_gram(s);
-  double *restrict L = s->L.a;
-  const double *restrict H = s->H.a, *restrict Om = s->Om.a;
-  const size_t len = nc * w;
-#pragma GCC ivdep
-#pragma GCC unroll 4
-  for (size_t i = 0; i < len; i++)
-    L[i] = H[i] + p * Om[i];
-  if (tangent)
+  int st;
+  if (tangent) {
+    double *restrict L = s->L.a;
+    const double *restrict H = s->H.a, *restrict Om = s->Om.a;
+    for (size_t i = 0; i < nc * w; i++)
+      L[i] = H[i] + p * Om[i];
     smooth_band_copy(&s->dL, &s->Om);
-  int st = smooth_band_ldlt(&s->L, tangent ? &s->dL : NULL);
+    st = smooth_band_ldlt(&s->L, &s->dL);
+  } else { /* G = H + p Omega formed as the factorization goes */
+    st = smooth_band_ldlt_sum(&s->L, &s->H, &s->Om, p);
+  }
   if (st)
     return st;
   memcpy(s->coef, s->rhs, nc * sizeof *s->coef);
