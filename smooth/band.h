@@ -57,7 +57,9 @@ int smooth_band_ldlt_sum(smooth_band *g, const smooth_band *h,
 void smooth_band_solve(const smooth_band *f, double *x);
 
 /* s <- the band of G^-1 from the factors f; if df and ds are not NULL also
- * ds <- d(band of G^-1)/dp from the tangent factors df. */
+ * ds <- d(band of G^-1)/dp from the tangent factors df.  s may be f and ds
+ * df (in place: column j of the factors is read before column j of the
+ * inverse is written, and nothing left of it after). */
 void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
                          smooth_band *s, smooth_band *ds);
 

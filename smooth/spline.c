@@ -26,22 +26,19 @@
 
 static void spline_rhs(smooth_spline *s);
 
+static void spline_release_tables(smooth_spline *s);
+
 void smooth_spline_free(smooth_spline *s) {
+  spline_release_tables(s); /* bval, drows, bstart and Om's storage */
   free(s->tau);
-  free(s->bval);
-  free(s->drows);
-  free(s->bstart);
   free(s->coef);
   free(s->r);
   free(s->alpha);
   free(s->beta);
   free(s->rhs);
   smooth_band_free(&s->H);
-  smooth_band_free(&s->Om);
-  smooth_band_free(&s->L);
-  smooth_band_free(&s->dL);
-  smooth_band_free(&s->S);
-  smooth_band_free(&s->C);
+  smooth_band_free(&s->L);  /* and S, kept in it */
+  smooth_band_free(&s->dL); /* and C */
   memset(s, 0, sizeof *s);
 }
 
@@ -270,89 +267,117 @@ static void spline_gram(smooth_spline *s) {
  * exact. */
 /* The penalty and the basis at the knots (values, rates, accelerations)
  * depend on the knots alone, and kip-smooth's columns share theirs unless
- * their gaps differ, so the last ones are kept for the process and copied
- * when the knots are the same: the Gauss sums of the penalty are the
- * costliest part of a fit at a known p.  One memo under a lock, not one a
- * thread: the columns are smoothed on threads, and the first to need the
- * tables computes them while the others wait, instead of every thread
- * computing them again (which on a loaded machine, one core to share,
- * costs its full time). */
-static struct {
-  pthread_mutex_t lock;
+ * their gaps differ, so they are made once and shared: the Gauss sums of
+ * the penalty are the costliest part of a fit at a known p, and a copy of
+ * the tables a column (as the first memo made) touched some 100 fresh
+ * pages each, at several microseconds a page fault on the machine the
+ * bench runs on.  The last tables made are kept for the process under a
+ * lock (the columns are smoothed on threads: the first to need them makes
+ * them while the others wait); each spline holds a reference. */
+typedef struct spline_tables {
+  int refs;
   int m;
-  size_t n, len;
+  size_t n, b; /* knots; the penalty's half-bandwidth as stored */
   double *tau, *om, *bval, *drows;
   size_t *bstart;
-} knot_memo = {
-    PTHREAD_MUTEX_INITIALIZER, 0, 0, 0, NULL, NULL, NULL, NULL, NULL};
+} spline_tables;
 
-static int spline_knot_memo_get(smooth_spline *s) {
+static struct {
+  pthread_mutex_t lock;
+  spline_tables *last;
+} knot_memo = {PTHREAD_MUTEX_INITIALIZER, NULL};
+
+/* Under the lock. */
+static void spline_tables_unref(spline_tables *t) {
+  if (!t || --t->refs > 0)
+    return;
+  free(t->tau);
+  free(t->om);
+  free(t->bval);
+  free(t->drows);
+  free(t->bstart);
+  free(t);
+}
+
+static spline_tables *spline_tables_new(const smooth_spline *s, size_t b) {
   const size_t n = s->n, k = (size_t)s->k;
-  if (knot_memo.m != s->m || knot_memo.n != n ||
-      knot_memo.len != s->Om.n * (s->Om.b + 1) ||
-      memcmp(knot_memo.tau, s->tau, n * sizeof *s->tau) != 0)
-    return 0;
-  memcpy(s->Om.a, knot_memo.om, knot_memo.len * sizeof *s->Om.a);
-  memcpy(s->bval, knot_memo.bval, n * k * sizeof *s->bval);
-  memcpy(s->drows, knot_memo.drows, 2 * n * k * sizeof *s->drows);
-  memcpy(s->bstart, knot_memo.bstart, n * sizeof *s->bstart);
-  return 1;
+  spline_tables *t = calloc(1, sizeof *t);
+  if (!t)
+    return NULL;
+  t->refs = 1;
+  t->tau = malloc(n * sizeof *t->tau);
+  t->om = calloc(s->nc * (b + 1), sizeof *t->om);
+  t->bval = malloc(n * k * sizeof *t->bval);
+  t->drows = malloc(2 * n * k * sizeof *t->drows);
+  t->bstart = malloc(n * sizeof *t->bstart);
+  if (!t->tau || !t->om || !t->bval || !t->drows || !t->bstart) {
+    spline_tables_unref(t);
+    return NULL;
+  }
+  memcpy(t->tau, s->tau, n * sizeof *t->tau);
+  t->m = s->m;
+  t->n = n;
+  t->b = b;
+  return t;
 }
 
-/* realloc into *p, keeping the old block where it fails; 0 then */
-static int spline_memo_grow(void **p, size_t bytes) {
-  void *q = realloc(*p, bytes);
-  if (q)
-    *p = q;
-  return q != NULL;
+static int spline_tables_match(const spline_tables *t, const smooth_spline *s,
+                               size_t b) {
+  return t && t->m == s->m && t->n == s->n && t->b == b &&
+         memcmp(t->tau, s->tau, s->n * sizeof *s->tau) == 0;
 }
 
-static void spline_knot_memo_put(const smooth_spline *s) {
-  const size_t n = s->n, k = (size_t)s->k, len = s->Om.n * (s->Om.b + 1);
-  knot_memo.m = 0; /* no memo unless every table is kept */
-  if (!spline_memo_grow((void **)&knot_memo.tau, n * sizeof(double)) ||
-      !spline_memo_grow((void **)&knot_memo.om, len * sizeof(double)) ||
-      !spline_memo_grow((void **)&knot_memo.bval, n * k * sizeof(double)) ||
-      !spline_memo_grow((void **)&knot_memo.drows,
-                        2 * n * k * sizeof(double)) ||
-      !spline_memo_grow((void **)&knot_memo.bstart, n * sizeof(size_t)))
-    return; /* the next spline computes them again */
-  memcpy(knot_memo.tau, s->tau, n * sizeof *s->tau);
-  memcpy(knot_memo.om, s->Om.a, len * sizeof *s->Om.a);
-  memcpy(knot_memo.bval, s->bval, n * k * sizeof *s->bval);
-  memcpy(knot_memo.drows, s->drows, 2 * n * k * sizeof *s->drows);
-  memcpy(knot_memo.bstart, s->bstart, n * sizeof *s->bstart);
-  knot_memo.m = s->m;
-  knot_memo.n = n;
-  knot_memo.len = len;
+static void spline_use_tables(smooth_spline *s, spline_tables *t) {
+  s->tables = t;
+  s->bval = t ? t->bval : NULL;
+  s->drows = t ? t->drows : NULL;
+  s->bstart = t ? t->bstart : NULL;
+  s->Om.n = t ? s->nc : 0;
+  s->Om.b = t ? t->b : 0;
+  s->Om.a = t ? t->om : NULL;
+}
+
+static void spline_release_tables(smooth_spline *s) {
+  if (!s->tables)
+    return;
+  pthread_mutex_lock(&knot_memo.lock);
+  spline_tables_unref(s->tables);
+  pthread_mutex_unlock(&knot_memo.lock);
+  spline_use_tables(s, NULL);
 }
 
 void smooth_spline_memo_release(void) {
   pthread_mutex_lock(&knot_memo.lock);
-  free(knot_memo.tau);
-  free(knot_memo.om);
-  free(knot_memo.bval);
-  free(knot_memo.drows);
-  free(knot_memo.bstart);
-  knot_memo.tau = knot_memo.om = knot_memo.bval = knot_memo.drows = NULL;
-  knot_memo.bstart = NULL;
-  knot_memo.m = 0;
-  knot_memo.n = knot_memo.len = 0;
+  spline_tables_unref(knot_memo.last);
+  knot_memo.last = NULL;
   pthread_mutex_unlock(&knot_memo.lock);
 }
 
 static int spline_penalty_sums(smooth_spline *s);
 static void spline_basis_at_knots(smooth_spline *s);
 
-/* The knots' tables from the memo, or computed (and kept) under its
- * lock. */
-static int spline_knot_tables(smooth_spline *s) {
+/* The knots' tables, the last ones made if they are for these knots, else
+ * made here (and kept as the last), for a penalty of half-bandwidth b. */
+static int spline_knot_tables(smooth_spline *s, size_t b) {
   pthread_mutex_lock(&knot_memo.lock);
   int st = KIP_OK;
-  if (!spline_knot_memo_get(s)) {
+  spline_tables *t = knot_memo.last;
+  if (spline_tables_match(t, s, b)) {
+    t->refs++;
+    spline_use_tables(s, t);
+  } else if (!(t = spline_tables_new(s, b))) {
+    st = kip_error(KIP_ESYSTEM, "out of memory");
+  } else {
+    spline_use_tables(s, t);
     spline_basis_at_knots(s);
-    if (!(st = spline_penalty_sums(s)))
-      spline_knot_memo_put(s);
+    if ((st = spline_penalty_sums(s))) {
+      spline_tables_unref(t);
+      spline_use_tables(s, NULL);
+    } else {
+      spline_tables_unref(knot_memo.last);
+      knot_memo.last = t;
+      t->refs++;
+    }
   }
   pthread_mutex_unlock(&knot_memo.lock);
   return st;
@@ -398,27 +423,29 @@ static int spline_knots(smooth_spline *s, const double *t) {
 
 /* Half-bandwidth k - 1 of B^T B, one more for correlated errors (the
  * whitened rows reach one coefficient further back). */
+static size_t spline_band_width(const smooth_spline *s) {
+  return (size_t)s->k - 1 + (s->correlated ? 1 : 0);
+}
+
 static int spline_alloc(smooth_spline *s) {
-  const size_t b = (size_t)s->k - 1 + (s->correlated ? 1 : 0);
-  s->bval = malloc(s->n * (size_t)s->k * sizeof *s->bval);
-  s->drows = malloc(2 * s->n * (size_t)s->k * sizeof *s->drows);
-  s->bstart = malloc(s->n * sizeof *s->bstart);
+  const size_t b = spline_band_width(s);
   s->coef = calloc(s->nc, sizeof *s->coef);
   s->r = calloc(s->n, sizeof *s->r);
   s->alpha = malloc(s->n * sizeof *s->alpha);
   s->beta = calloc(s->n, sizeof *s->beta);
   s->rhs = calloc(s->nc, sizeof *s->rhs);
-  if (!s->bval || !s->drows || !s->bstart || !s->coef || !s->r || !s->alpha ||
-      !s->beta || !s->rhs)
+  if (!s->coef || !s->r || !s->alpha || !s->beta || !s->rhs)
     return kip_error(KIP_ESYSTEM, "out of memory");
   for (size_t i = 0; i < s->n; i++)
     s->alpha[i] = 1.0;
-  smooth_band *bands[] = {&s->H, &s->Om, &s->L, &s->dL, &s->S, &s->C};
+  smooth_band *bands[] = {&s->H, &s->L, &s->dL};
   for (size_t q = 0; q < sizeof bands / sizeof bands[0]; q++) {
     int st = smooth_band_alloc(bands[q], s->nc, b);
     if (st)
       return st;
   }
+  s->S = s->L; /* the inverse in place of the factors (spline.h) */
+  s->C = s->dL;
   return KIP_OK;
 }
 
@@ -466,7 +493,7 @@ int smooth_spline_init_errors(smooth_spline *s, int m, const double *t,
   if (!st) {
     /* H waits for the first fit: a claimed sd replaces the unit one first */
     s->h_stale = 1;
-    st = spline_knot_tables(s);
+    st = spline_knot_tables(s, spline_band_width(s));
   }
   if (st)
     smooth_spline_free(s);

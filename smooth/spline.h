@@ -81,12 +81,15 @@
 #define SMOOTH_SPLINE_KMAX 6
 
 typedef struct smooth_spline {
-  int m;             /* half order: 2 cubic, 3 quintic */
-  int k;             /* B-spline order 2m */
-  size_t n;          /* data points (knots) */
-  double t0, h;      /* tau = (t - t0) / h, h = mean spacing */
-  double *tau;       /* n knots, scaled time */
-  size_t nc;         /* number of B-spline coefficients, n + 2m - 2 */
+  int m;        /* half order: 2 cubic, 3 quintic */
+  int k;        /* B-spline order 2m */
+  size_t n;     /* data points (knots) */
+  double t0, h; /* tau = (t - t0) / h, h = mean spacing */
+  double *tau;  /* n knots, scaled time */
+  size_t nc;    /* number of B-spline coefficients, n + 2m - 2 */
+  /* The knots' tables, shared read-only by the splines on the same knots
+   * (spline.c): bval, drows, bstart and Om's storage are tables's. */
+  struct spline_tables *tables;
   double *bval;      /* n x k basis values at the knots */
   double *drows;     /* n x 2 x k: their first and second tau-derivatives */
   size_t *bstart;    /* first non-zero basis function at each knot */
@@ -94,10 +97,12 @@ typedef struct smooth_spline {
   int h_stale;       /* H not yet built for the errors' model */
   smooth_band H, Om; /* B^T B and the penalty */
   smooth_band L, dL; /* factors of G and their p-derivatives */
-  smooth_band S, C;  /* band of G^-1, band of G^-1 H G^-1 */
-  double *coef;      /* nc coefficients of the spline of the residual r */
-  double *r;         /* data minus its least-squares polynomial (see .c) */
-  double poly[4];    /* that polynomial, degree m-1 in u = (tau - uc) / us */
+  /* Band of G^-1 and band of G^-1 H G^-1, in the storage of L and dL: the
+   * band inverse runs in place (band.h), and the next fit starts afresh */
+  smooth_band S, C;
+  double *coef;   /* nc coefficients of the spline of the residual r */
+  double *r;      /* data minus its least-squares polynomial (see .c) */
+  double poly[4]; /* that polynomial, degree m-1 in u = (tau - uc) / us */
   double uc, us;
   double p;      /* scaled smoothing parameter of the current fit */
   double rss;    /* residual sum of squares of the current fit */
