@@ -20,9 +20,11 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #define PROG "kip-smooth"
@@ -1155,7 +1157,7 @@ static int smooth_threads(int nc) {
 }
 
 static int smooth_columns(const smooth_args *a, const kip_sto *in,
-                          const int *cols, int nc, double *t, double *y,
+                          const int *cols, int nc, int nt, double *t, double *y,
                           double *ysd, column_result *res) {
   int *status = calloc((size_t)nc, sizeof *status);
   if (!status)
@@ -1164,7 +1166,6 @@ static int smooth_columns(const smooth_args *a, const kip_sto *in,
     kip_progress(PROG ": %s: smoothing '%s' (%zu samples, %s)", a->in,
                  in->colnames[cols[k]], in->nrows,
                  smooth_method_name(a->o.method));
-  const int nt = smooth_threads(nc);
   column_work w[SMOOTH_MAX_THREADS];
   pthread_t tid[SMOOTH_MAX_THREADS];
   int started[SMOOTH_MAX_THREADS] = {0};
@@ -1198,6 +1199,43 @@ static int smooth_columns(const smooth_args *a, const kip_sto *in,
   return st;
 }
 
+/* Fresh memory is slow to touch on some machines: on the one the bench
+ * runs on (a PVM guest, its page tables shadowed) a page fault took 8 us,
+ * and kip-smooth touches some 2.5 MB on 3 x 2000 samples, a quarter of
+ * its run.  madvise(MADV_POPULATE_WRITE) maps the heap the run is about
+ * to use in one call, at half that cost a page (2.5 MB: 5.1 -> 2.7 ms);
+ * the block is freed at once and the run's arrays are carved from it
+ * (main keeps the heap untrimmed, and the threads in it).  The size is
+ * the run's own arrays, counted in doubles a sample (SMOOTH_HEAP_*),
+ * under a cap; where the kernel has no MADV_POPULATE_WRITE (before Linux
+ * 5.14) the call fails and nothing is lost. */
+#define SMOOTH_HEAP_PER_COLUMN 23 /* results 17, output 6 */
+#define SMOOTH_HEAP_SHARED 28     /* the knots' tables, the output's time */
+#define SMOOTH_HEAP_PER_THREAD 42 /* a spline's bands and work arrays */
+#define SMOOTH_HEAP_MAX ((size_t)64 << 20)
+static void smooth_prefault_heap(size_t n, int ncols, int nthreads) {
+#ifdef MADV_POPULATE_WRITE
+  size_t per = SMOOTH_HEAP_PER_COLUMN * (size_t)ncols + SMOOTH_HEAP_SHARED +
+               SMOOTH_HEAP_PER_THREAD * (size_t)nthreads;
+  size_t bytes = n * per * sizeof(double);
+  long page = sysconf(_SC_PAGESIZE);
+  if (bytes > SMOOTH_HEAP_MAX || page <= 0)
+    return;
+  char *p = malloc(bytes);
+  if (!p)
+    return;
+  uintptr_t a = ((uintptr_t)p + (uintptr_t)page - 1) & ~((uintptr_t)page - 1);
+  uintptr_t e = ((uintptr_t)p + bytes) & ~((uintptr_t)page - 1);
+  if (e > a)
+    (void)madvise((void *)a, e - a, MADV_POPULATE_WRITE);
+  free(p);
+#else
+  (void)n;
+  (void)ncols;
+  (void)nthreads;
+#endif
+}
+
 static int run(const smooth_args *a, int argc, char **argv) {
   kip_sto in, out = {0};
   int st = kip_sto_read(a->in, &in);
@@ -1220,8 +1258,11 @@ static int run(const smooth_args *a, int argc, char **argv) {
     st = kip_error(KIP_ESYSTEM, "out of memory");
   for (size_t i = 0; !st && i < in.nrows; i++)
     t[i] = kip_sto_at(&in, i, 0);
+  const int nt = st ? 1 : smooth_threads(nc);
+  if (!st && a->o.method == SMOOTH_SPLINE && !a->mc)
+    smooth_prefault_heap(in.nrows, nc, nt);
   if (!st)
-    st = smooth_columns(a, &in, cols, nc, t, y, ysd, res);
+    st = smooth_columns(a, &in, cols, nc, nt, t, y, ysd, res);
   if (!st)
     st = make_output(&out, a->in, &in, cols, nc, res, a->mc > 0);
   if (!st)
@@ -1253,6 +1294,8 @@ int main(int argc, char **argv) {
    * the run). */
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  /* one heap for the threads too: the one smooth_prefault_heap maps */
+  mallopt(M_ARENA_MAX, 1);
   smooth_args a;
   int st = parse_args(&a, argc, argv);
   if (!st && a.calibration)
