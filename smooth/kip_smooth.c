@@ -1153,7 +1153,7 @@ static int smooth_threads(int nc) {
     nt = nt > others ? nt - others : 1;
   if (nt > SMOOTH_MAX_THREADS)
     nt = SMOOTH_MAX_THREADS;
-  return nt < nc ? nt : nc;
+  return nt < nc ? nt : nc > 0 ? nc : 1; /* the main thread at least */
 }
 
 static int smooth_columns(const smooth_args *a, const kip_sto *in,
