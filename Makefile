@@ -121,6 +121,18 @@ IPOPT_LIBS   = $(shell pkg-config --libs ipopt 2>/dev/null)
 $(BUILD)/optimize/%.o: CPPFLAGS += $(IPOPT_CFLAGS) -Ioptimize
 $(BIN)/kip-optimize: LDLIBS += $(IPOPT_LIBS)
 
+# kip-smooth runs once a take, on a few hundred samples as often as on
+# thousands, and its start-up was a sixth of its bench run: GSL, the
+# largest library it loads, is linked in where its static library is
+# installed (Debian's libgsl-dev has it), which spares the dynamic loader
+# it (--version 2.6 -> 2.1 ms on the bench's machine, a page fault costing
+# microseconds there); elsewhere it links as the other programs do.
+GSL_STATIC := $(shell $(CC) -print-file-name=libgsl.a)
+ifneq ($(wildcard $(GSL_STATIC)),)
+$(BIN)/kip-smooth: LDLIBS := $(filter-out -lgsl -lgslcblas,$(LDLIBS)) \
+    -Wl,-Bstatic -lgsl -lgslcblas -Wl,-Bdynamic
+endif
+
 # One program per stage folder: every .c file in it, linked against lib/
 # (and, for the video stages, the OpenCV shim, linked by the C++ driver).
 define stage_program
