@@ -311,6 +311,129 @@ static inline double band_col_dot(band_rows m, const double *l, size_t j,
   return acc;
 }
 
+/* Column j of the inverse (and its tangent), any band, nb rows below the
+ * diagonal. */
+static void band_inverse_column(band_rows F, band_rows dF, band_rows S,
+                                band_rows dS, int tangent, size_t j,
+                                size_t nb) {
+  double l[SMOOTH_BAND_MAX], dl[SMOOTH_BAND_MAX];
+  for (size_t q = 0; q < nb; q++) {
+    l[q] = *band_at(F, j + 1 + q, j);
+    if (tangent)
+      dl[q] = *band_at(dF, j + 1 + q, j);
+  }
+  for (size_t iq = nb; iq-- > 0;) {
+    const size_t i = j + 1 + iq;
+    *band_at(S, i, j) = -band_col_dot(S, l, j, iq, nb);
+    if (tangent)
+      *band_at(dS, i, j) =
+          -band_col_dot(S, dl, j, iq, nb) - band_col_dot(dS, l, j, iq, nb);
+  }
+  const double dj = *band_at(F, j, j);
+  double acc = 1.0 / dj, dacc = 0.0;
+  if (tangent)
+    dacc = -*band_at(dF, j, j) / (dj * dj);
+  for (size_t q = 0; q < nb; q++) {
+    const double xkj = *band_at(S, j + 1 + q, j);
+    acc -= l[q] * xkj;
+    if (tangent)
+      dacc -= dl[q] * xkj + l[q] * *band_at(dS, j + 1 + q, j);
+  }
+  *band_at(S, j, j) = acc;
+  if (tangent)
+    *band_at(dS, j, j) = dacc;
+}
+
+/* The same for a column with the full band, b and tangent constants at
+ * every call (inlined, so unrolled and without the other case): the block
+ * X(j+1.., j+1..) read once (blk[a][c] = X(j+1+a, j+1+c), c <= a) and the
+ * same sums in the same order from it (the spline's bands, 3 to 6). */
+#define BAND_INV_MAX 6
+static inline __attribute__((always_inline)) void
+band_inverse_column_fixed(band_rows F, band_rows dF, band_rows S, band_rows dS,
+                          const int tangent, size_t j, const size_t B) {
+  double l[BAND_INV_MAX], dl[BAND_INV_MAX], x[BAND_INV_MAX], dx[BAND_INV_MAX];
+  double blk[BAND_INV_MAX][BAND_INV_MAX], dblk[BAND_INV_MAX][BAND_INV_MAX];
+#pragma GCC unroll 8
+  for (size_t q = 0; q < B; q++) {
+    l[q] = *band_at(F, j + 1 + q, j);
+    dl[q] = tangent ? *band_at(dF, j + 1 + q, j) : 0.0;
+  }
+#pragma GCC unroll 8
+  for (size_t a = 0; a < B; a++) {
+    const double *ra = band_at(S, j + 1 + a, j + 1);
+    const double *dra = tangent ? band_at(dS, j + 1 + a, j + 1) : NULL;
+#pragma GCC unroll 8
+    for (size_t c = 0; c <= a; c++) {
+      blk[a][c] = ra[c];
+      dblk[a][c] = tangent ? dra[c] : 0.0;
+    }
+  }
+#pragma GCC unroll 8
+  for (size_t iq = B; iq-- > 0;) {
+    double acc = 0.0, da = 0.0, db = 0.0;
+#pragma GCC unroll 8
+    for (size_t q = 0; q < B; q++) {
+      const double v = q < iq ? blk[iq][q] : blk[q][iq];
+      acc += l[q] * v;
+      if (tangent) {
+        da += dl[q] * v;
+        db += l[q] * (q < iq ? dblk[iq][q] : dblk[q][iq]);
+      }
+    }
+    x[iq] = *band_at(S, j + 1 + iq, j) = -acc;
+    if (tangent)
+      dx[iq] = *band_at(dS, j + 1 + iq, j) = -da - db;
+  }
+  const double dj = *band_at(F, j, j);
+  double acc = 1.0 / dj, dacc = 0.0;
+  if (tangent)
+    dacc = -*band_at(dF, j, j) / (dj * dj);
+#pragma GCC unroll 8
+  for (size_t q = 0; q < B; q++) {
+    acc -= l[q] * x[q];
+    if (tangent)
+      dacc -= dl[q] * x[q] + l[q] * dx[q];
+  }
+  *band_at(S, j, j) = acc;
+  if (tangent)
+    *band_at(dS, j, j) = dacc;
+}
+
+#define BAND_INVERSE_FIXED(B)                                                  \
+  static void band_inverse_plain_##B(band_rows F, band_rows S, size_t j) {     \
+    band_inverse_column_fixed(F, F, S, S, 0, j, (B));                          \
+  }                                                                            \
+  static void band_inverse_tangent_##B(band_rows F, band_rows dF, band_rows S, \
+                                       band_rows dS, size_t j) {               \
+    band_inverse_column_fixed(F, dF, S, dS, 1, j, (B));                        \
+  }
+BAND_INVERSE_FIXED(3)
+BAND_INVERSE_FIXED(4)
+BAND_INVERSE_FIXED(5)
+BAND_INVERSE_FIXED(6)
+
+/* Column j with the full band by the unrolled code where b is one of the
+ * spline's; 0 where it is not. */
+static int band_inverse_full(band_rows F, band_rows dF, band_rows S,
+                             band_rows dS, int tangent, size_t j) {
+#define BAND_INV_CASE(B)                                                       \
+  case B:                                                                      \
+    if (tangent)                                                               \
+      band_inverse_tangent_##B(F, dF, S, dS, j);                               \
+    else                                                                       \
+      band_inverse_plain_##B(F, S, j);                                         \
+    return 1;
+  switch (F.b) {
+    BAND_INV_CASE(3)
+    BAND_INV_CASE(4)
+    BAND_INV_CASE(5)
+    BAND_INV_CASE(6)
+  default: return 0;
+  }
+#undef BAND_INV_CASE
+}
+
 void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
                          smooth_band *s, smooth_band *ds) {
   const size_t n = f->n, b = f->b;
@@ -318,34 +441,10 @@ void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
   const band_rows F = {f->a, b}, S = {s->a, b};
   const band_rows dF = {tangent ? df->a : NULL, b};
   const band_rows dS = {tangent ? ds->a : NULL, b};
-  double l[SMOOTH_BAND_MAX], dl[SMOOTH_BAND_MAX];
   for (size_t j = n; j-- > 0;) {
     const size_t nb = j + b < n ? b : n - 1 - j;
-    for (size_t q = 0; q < nb; q++) {
-      l[q] = *band_at(F, j + 1 + q, j);
-      if (tangent)
-        dl[q] = *band_at(dF, j + 1 + q, j);
-    }
-    for (size_t iq = nb; iq-- > 0;) {
-      const size_t i = j + 1 + iq;
-      *band_at(S, i, j) = -band_col_dot(S, l, j, iq, nb);
-      if (tangent)
-        *band_at(dS, i, j) =
-            -band_col_dot(S, dl, j, iq, nb) - band_col_dot(dS, l, j, iq, nb);
-    }
-    const double dj = *band_at(F, j, j);
-    double acc = 1.0 / dj, dacc = 0.0;
-    if (tangent)
-      dacc = -*band_at(dF, j, j) / (dj * dj);
-    for (size_t q = 0; q < nb; q++) {
-      const double xkj = *band_at(S, j + 1 + q, j);
-      acc -= l[q] * xkj;
-      if (tangent)
-        dacc -= dl[q] * xkj + l[q] * *band_at(dS, j + 1 + q, j);
-    }
-    *band_at(S, j, j) = acc;
-    if (tangent)
-      *band_at(dS, j, j) = dacc;
+    if (nb < b || !band_inverse_full(F, dF, S, dS, tangent, j))
+      band_inverse_column(F, dF, S, dS, tangent, j, nb);
   }
 }
 
