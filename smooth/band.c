@@ -466,14 +466,17 @@ double smooth_band_quad(const smooth_band *m, size_t start, const double *v,
   return q;
 }
 
-void smooth_band_quad3(const smooth_band *m, size_t start, const double *v0,
-                       const double *v1, const double *v2, size_t len,
-                       double q[3]) {
+static inline __attribute__((always_inline)) void
+band_quad3_len(const smooth_band *m, size_t start, const double *v0,
+               const double *v1, const double *v2, const size_t len,
+               double q[3]) {
   double q0 = 0.0, q1 = 0.0, q2 = 0.0;
+#pragma GCC unroll 8
   for (size_t a = 0; a < len; a++) {
     const double *row = &m->a[(start + a) * (m->b + 1) + m->b - a];
     size_t c0 = a > m->b ? a - m->b : 0;
     double o0 = 0.0, o1 = 0.0, o2 = 0.0;
+#pragma GCC unroll 8
     for (size_t c = c0; c < a; c++) {
       o0 += v0[c] * row[c];
       o1 += v1[c] * row[c];
@@ -486,4 +489,16 @@ void smooth_band_quad3(const smooth_band *m, size_t start, const double *v0,
   q[0] = q0;
   q[1] = q1;
   q[2] = q2;
+}
+
+/* len a constant for the spline's rows (k = 4, 6): unrolled, as it runs
+ * six times at every sample. */
+void smooth_band_quad3(const smooth_band *m, size_t start, const double *v0,
+                       const double *v1, const double *v2, size_t len,
+                       double q[3]) {
+  switch (len) {
+  case 4: band_quad3_len(m, start, v0, v1, v2, 4, q); return;
+  case 6: band_quad3_len(m, start, v0, v1, v2, 6, q); return;
+  default: band_quad3_len(m, start, v0, v1, v2, len, q); return;
+  }
 }
