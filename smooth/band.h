@@ -18,12 +18,18 @@
 
 #include <stddef.h>
 
+/* Half-bandwidths up to this are handled (the spline's are 3 to 7): the
+ * factorization and the inverse keep a row or column of the band on the
+ * stack. */
+#define SMOOTH_BAND_MAX 64
+
 typedef struct smooth_band {
   size_t n; /* order */
   size_t b; /* half-bandwidth */
   double *a;
 } smooth_band;
 
+/* KIP_EUSAGE for b > SMOOTH_BAND_MAX. */
 int smooth_band_alloc(smooth_band *m, size_t n, size_t b);
 void smooth_band_free(smooth_band *m);
 void smooth_band_zero(smooth_band *m);
@@ -42,11 +48,18 @@ static inline double *smooth_band_ref(const smooth_band *m, size_t i,
  * return.  KIP_ENUMERIC if a pivot is not positive. */
 int smooth_band_ldlt(smooth_band *g, smooth_band *dg);
 
+/* The same for G = h + p om (bands of g's size), formed row by row as
+ * the factorization reaches it: g need not hold anything on entry. */
+int smooth_band_ldlt_sum(smooth_band *g, const smooth_band *h,
+                         const smooth_band *om, double p);
+
 /* Solve G x = rhs in place with the factors of smooth_band_ldlt. */
 void smooth_band_solve(const smooth_band *f, double *x);
 
 /* s <- the band of G^-1 from the factors f; if df and ds are not NULL also
- * ds <- d(band of G^-1)/dp from the tangent factors df. */
+ * ds <- d(band of G^-1)/dp from the tangent factors df.  s may be f and ds
+ * df (in place: column j of the factors is read before column j of the
+ * inverse is written, and nothing left of it after). */
 void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
                          smooth_band *s, smooth_band *ds);
 
@@ -54,5 +67,12 @@ void smooth_band_inverse(const smooth_band *f, const smooth_band *df,
  * (given as v[0 .. len-1]), M symmetric band. */
 double smooth_band_quad(const smooth_band *m, size_t start, const double *v,
                         size_t len);
+
+/* The same for three vectors on the same entries at once: q[r] = x_r^T M
+ * x_r, each element of M's block read once (value, rate and acceleration
+ * rows of a spline). */
+void smooth_band_quad3(const smooth_band *m, size_t start, const double *v0,
+                       const double *v1, const double *v2, size_t len,
+                       double q[3]);
 
 #endif

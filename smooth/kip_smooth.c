@@ -20,9 +20,12 @@
 #include <malloc.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #define PROG "kip-smooth"
@@ -1131,20 +1134,25 @@ static int smooth_one(const smooth_args *a, const kip_sto *in, int col,
 
 /* ---- the columns, on every CPU ---------------------------------------------
  * The columns are smoothed independently, so they are shared among up to
- * one thread per CPU (column k to thread k mod nthreads): three 2000-sample
- * columns in two threads take two columns' time instead of three.  Each
- * column's result depends on its own data alone, so the output is the same
- * bytes for any number of threads.  kip_error's message is one buffer for
- * the process: a failing column is smoothed again on the main thread, the
- * first in column order, so that the message is that column's and the
- * same on every run. */
+ * one thread per CPU, each thread taking the next column not yet taken
+ * when it is done with one: three 2000-sample columns in two threads take
+ * two columns' time instead of three, and where another program holds
+ * one of the CPUs the thread that has the other takes the third column
+ * instead of waiting for a half-speed one (a fixed column k to thread k
+ * mod nthreads made two threads slower than one then).  Each column's
+ * result depends on its own data alone, so the output is the same bytes
+ * for any number of threads and any order.  kip_error's message is one
+ * buffer for the process: a failing column is smoothed again on the main
+ * thread, the first in column order, so that the message is that
+ * column's and the same on every run. */
 #define SMOOTH_MAX_THREADS 8
 
 typedef struct {
   const smooth_args *a;
   const kip_sto *in;
   const int *cols;
-  int nc, first, stride;
+  int nc;
+  atomic_int *next; /* the next column to take, shared */
   const double *t;
   column_result *res;
   int *status; /* per column */
@@ -1154,27 +1162,49 @@ static void *smooth_columns_worker(void *vp) {
   column_work *w = vp;
   const size_t n = w->in->nrows + 1;
   double *y = malloc(n * sizeof *y), *ysd = malloc(n * sizeof *ysd);
-  for (int k = w->first; k < w->nc; k += w->stride)
+  for (int k; (k = atomic_fetch_add(w->next, 1)) < w->nc;)
     w->status[k] = y && ysd ? smooth_one(w->a, w->in, w->cols[k],
                                          (double *)w->t, y, ysd, &w->res[k])
                             : KIP_ESYSTEM;
   free(y);
   free(ysd);
-  if (w->first > 0) /* a thread of its own, ending here */
-    smooth_spline_memo_release();
   return NULL;
 }
 
+/* Tasks runnable on the machine now besides this one, from the fourth
+ * field of /proc/loadavg ("running/total"), or -1 where it cannot be read
+ * (not Linux). */
+static int smooth_others_running(void) {
+  FILE *fp = fopen("/proc/loadavg", "r");
+  if (!fp)
+    return -1;
+  double l1, l5, l15;
+  int running = 0, total = 0;
+  int got = fscanf(fp, "%lf %lf %lf %d/%d", &l1, &l5, &l15, &running, &total);
+  fclose(fp);
+  return got == 5 && running >= 1 ? running - 1 : -1;
+}
+
+/* One thread per CPU that nobody else is running on: a second thread
+ * helps only where it gets a CPU of its own.  Where another program keeps
+ * a CPU busy the scheduler shares the machine by session (autogroup), so
+ * two threads of this one take turns on the one CPU's share it gets, at
+ * a cost: measured on two CPUs, one busy, two threads took 21.2 ms a run
+ * of the bench's 3 x 2000 samples and one 18.7 ms (more page faults, the
+ * other program's turns on both CPUs). */
 static int smooth_threads(int nc) {
   long cpus = sysconf(_SC_NPROCESSORS_ONLN);
   int nt = cpus > 0 ? (int)cpus : 1;
+  int others = smooth_others_running();
+  if (others > 0)
+    nt = nt > others ? nt - others : 1;
   if (nt > SMOOTH_MAX_THREADS)
     nt = SMOOTH_MAX_THREADS;
-  return nt < nc ? nt : nc;
+  return nt < nc ? nt : nc > 0 ? nc : 1; /* the main thread at least */
 }
 
 static int smooth_columns(const smooth_args *a, const kip_sto *in,
-                          const int *cols, int nc, double *t, double *y,
+                          const int *cols, int nc, int nt, double *t, double *y,
                           double *ysd, column_result *res) {
   int *status = calloc((size_t)nc, sizeof *status);
   if (!status)
@@ -1183,12 +1213,12 @@ static int smooth_columns(const smooth_args *a, const kip_sto *in,
     kip_progress(PROG ": %s: smoothing '%s' (%zu samples, %s)", a->in,
                  in->colnames[cols[k]], in->nrows,
                  smooth_method_name(a->o.method));
-  const int nt = smooth_threads(nc);
   column_work w[SMOOTH_MAX_THREADS];
   pthread_t tid[SMOOTH_MAX_THREADS];
   int started[SMOOTH_MAX_THREADS] = {0};
+  atomic_int next = 0;
   for (int i = 0; i < nt; i++) {
-    w[i] = (column_work){a, in, cols, nc, i, nt, t, res, status};
+    w[i] = (column_work){a, in, cols, nc, &next, t, res, status};
     /* the first share on this thread, the others on their own */
     if (i > 0)
       started[i] = !pthread_create(&tid[i], NULL, smooth_columns_worker, &w[i]);
@@ -1216,6 +1246,43 @@ static int smooth_columns(const smooth_args *a, const kip_sto *in,
   return st;
 }
 
+/* Fresh memory is slow to touch on some machines: on the one the bench
+ * runs on (a PVM guest, its page tables shadowed) a page fault took 8 us,
+ * and kip-smooth touches some 2.5 MB on 3 x 2000 samples, a quarter of
+ * its run.  madvise(MADV_POPULATE_WRITE) maps the heap the run is about
+ * to use in one call, at half that cost a page (2.5 MB: 5.1 -> 2.7 ms);
+ * the block is freed at once and the run's arrays are carved from it
+ * (main keeps the heap untrimmed, and the threads in it).  The size is
+ * the run's own arrays, counted in doubles a sample (SMOOTH_HEAP_*),
+ * under a cap; where the kernel has no MADV_POPULATE_WRITE (before Linux
+ * 5.14) the call fails and nothing is lost. */
+#define SMOOTH_HEAP_PER_COLUMN 23 /* results 17, output 6 */
+#define SMOOTH_HEAP_SHARED 28     /* the knots' tables, the output's time */
+#define SMOOTH_HEAP_PER_THREAD 42 /* a spline's bands and work arrays */
+#define SMOOTH_HEAP_MAX ((size_t)64 << 20)
+static void smooth_prefault_heap(size_t n, int ncols, int nthreads) {
+#ifdef MADV_POPULATE_WRITE
+  size_t per = SMOOTH_HEAP_PER_COLUMN * (size_t)ncols + SMOOTH_HEAP_SHARED +
+               SMOOTH_HEAP_PER_THREAD * (size_t)nthreads;
+  size_t bytes = n * per * sizeof(double);
+  long page = sysconf(_SC_PAGESIZE);
+  if (bytes > SMOOTH_HEAP_MAX || page <= 0)
+    return;
+  char *p = malloc(bytes);
+  if (!p)
+    return;
+  uintptr_t a = ((uintptr_t)p + (uintptr_t)page - 1) & ~((uintptr_t)page - 1);
+  uintptr_t e = ((uintptr_t)p + bytes) & ~((uintptr_t)page - 1);
+  if (e > a)
+    (void)madvise((void *)a, e - a, MADV_POPULATE_WRITE);
+  free(p);
+#else
+  (void)n;
+  (void)ncols;
+  (void)nthreads;
+#endif
+}
+
 static int run(const smooth_args *a, int argc, char **argv) {
   kip_sto in, out = {0};
   int st = kip_sto_read(a->in, &in);
@@ -1238,8 +1305,11 @@ static int run(const smooth_args *a, int argc, char **argv) {
     st = kip_error(KIP_ESYSTEM, "out of memory");
   for (size_t i = 0; !st && i < in.nrows; i++)
     t[i] = kip_sto_at(&in, i, 0);
+  const int nt = st ? 1 : smooth_threads(nc);
+  if (!st && a->o.method == SMOOTH_SPLINE && !a->mc)
+    smooth_prefault_heap(in.nrows, nc, nt);
   if (!st)
-    st = smooth_columns(a, &in, cols, nc, t, y, ysd, res);
+    st = smooth_columns(a, &in, cols, nc, nt, t, y, ysd, res);
   if (!st)
     st = make_output(&out, a->in, &in, cols, nc, res, a->mc > 0);
   if (!st)
@@ -1259,6 +1329,7 @@ static int run(const smooth_args *a, int argc, char **argv) {
   free(ysd);
   kip_sto_free(&out);
   kip_sto_free(&in);
+  smooth_spline_memo_release();
   return st;
 }
 
@@ -1270,6 +1341,8 @@ int main(int argc, char **argv) {
    * the run). */
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  /* one heap for the threads too: the one smooth_prefault_heap maps */
+  mallopt(M_ARENA_MAX, 1);
   smooth_args a;
   int st = parse_args(&a, argc, argv);
   if (!st && a.calibration)

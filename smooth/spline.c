@@ -9,6 +9,7 @@
 #include <gsl/gsl_roots.h>
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,21 +26,19 @@
 
 static void spline_rhs(smooth_spline *s);
 
+static void spline_release_tables(smooth_spline *s);
+
 void smooth_spline_free(smooth_spline *s) {
+  spline_release_tables(s); /* bval, drows, bstart and Om's storage */
   free(s->tau);
-  free(s->bval);
-  free(s->bstart);
   free(s->coef);
   free(s->r);
   free(s->alpha);
   free(s->beta);
   free(s->rhs);
   smooth_band_free(&s->H);
-  smooth_band_free(&s->Om);
-  smooth_band_free(&s->L);
-  smooth_band_free(&s->dL);
-  smooth_band_free(&s->S);
-  smooth_band_free(&s->C);
+  smooth_band_free(&s->L);  /* and S, kept in it */
+  smooth_band_free(&s->dL); /* and C */
   memset(s, 0, sizeof *s);
 }
 
@@ -47,10 +46,10 @@ void smooth_spline_free(smooth_spline *s) {
  * GSL's gsl_bspline finds the knot interval of every point by a linear
  * scan (GSL 2.7), which makes n evaluations O(n^2), slow on long series
  * (tests/bench_smooth.sh times kip-smooth's growth with n).  The interval
- * is known here (or found by bisection), so the basis
- * comes from de Boor's recurrence for the non-zero B-splines and their
- * derivatives directly (de Boor 1978, BSPLVD; in the form of Piegl &
- * Tiller 1997, The NURBS Book, algorithm A2.3).  The knot vector is the
+ * is known here (or found by bisection), so the basis comes from the
+ * recurrences for the non-zero B-splines and their derivatives directly
+ * (de Boor 1978: Cox-de Boor for the values of every degree, the
+ * derivative recurrence for the derivatives).  The knot vector is the
  * data's scaled times with the two ends repeated k times. */
 
 static double spline_knot(const smooth_spline *s, long j) {
@@ -78,58 +77,120 @@ size_t smooth_spline_interval(const smooth_spline *s, double x) {
   return lo;
 }
 
+/* The knots that matter on interval i: u[j] = knot (i + j), j = 0 .. 2p +
+ * 1 (p = k - 1), so that knot span i + p is [u[p], u[p + 1]). */
+static void spline_local_knots(const smooth_spline *s, size_t i, double *u) {
+  const size_t p = (size_t)s->k - 1, nu = 2 * (size_t)s->k;
+  if (i >= p && i + nu - p <= s->n) { /* no end knot repeated: tau itself */
+    memcpy(u, &s->tau[i - p], nu * sizeof *u);
+    return;
+  }
+  for (size_t j = 0; j < nu; j++)
+    u[j] = spline_knot(s, (long)(i + j));
+}
+
+/* nv[c], c = 0..q0, holds the functions i + p - q0 + c of degree q0 (or
+ * one of their derivatives); on return nv[c], c = 0..p, the next
+ * derivative order p - q0 of the functions i + c of degree p, by the
+ * derivative recurrence d/dx N_(j,q) = q (N_(j,q-1) / (u_(j+q) - u_j) -
+ * N_(j+1,q-1) / (u_(j+q+1) - u_(j+1))) (de Boor 1978, X (12)), which holds
+ * for the derivatives of the N too, being linear.  Every term kept lies
+ * inside its function's support, so no denominator is zero.  Downwards in
+ * c, so that entry c - 1 is still the old one when it is read. */
+static void spline_deriv_steps(const double *u, int p, int q0, double *nv) {
+  for (int q = q0 + 1; q <= p; q++) {
+    /* c = q has only the first term, c = 0 only the second */
+    nv[q] = q * (0.0 + nv[q - 1] / (u[p + q] - u[p]));
+    for (int c = q - 1; c >= 1; c--)
+      nv[c] = q * (-nv[c] / (u[p + c + 1] - u[p - q + c + 1]) +
+                   nv[c - 1] / (u[p + c] - u[p - q + c]));
+    nv[0] = q * (-nv[0] / (u[p + 1] - u[p - q + 1]));
+  }
+}
+
+/* The B-splines of every degree q <= top at x on the span, by Cox-de Boor:
+ * tri[q][c] is the function i + p - q + c of degree q, c = 0..q. */
+static void spline_cox_de_boor(const double *u, int p, int top, double x,
+                               double tri[][SMOOTH_SPLINE_KMAX]) {
+  tri[0][0] = 1.0;
+  for (int q = 1; q <= top; q++) {
+    double saved = 0.0;
+    for (int r = 0; r < q; r++) {
+      double right = u[p + r + 1] - x, left = x - u[p + 1 - q + r];
+      double temp = tri[q - 1][r] / (right + left);
+      tri[q][r] = saved + right * temp;
+      saved = left * temp;
+    }
+    tri[q][q] = saved;
+  }
+}
+
+/* The basis and its derivatives: the values of every degree at once
+ * (Cox-de Boor), then derivative d from the degree p - d values by d steps
+ * of the derivative recurrence.  A third of the instructions of the
+ * general table of de Boor's BSPLVD (Piegl & Tiller's A2.3), which the
+ * evaluation at every sample spent most of its time in. */
 void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
                          double ders[][SMOOTH_SPLINE_KMAX]) {
   enum { K = SMOOTH_SPLINE_KMAX };
-  const int p = s->k - 1;        /* degree */
-  const long span = (long)i + p; /* knot span index: knots[span] = tau_i */
-  double ndu[K][K], a[2][K], left[K], right[K];
-  ndu[0][0] = 1.0;
-  for (int j = 1; j <= p; j++) { /* basis values, and knot differences */
-    left[j] = x - spline_knot(s, span + 1 - j);
-    right[j] = spline_knot(s, span + j) - x;
-    double saved = 0.0;
-    for (int r = 0; r < j; r++) {
-      ndu[j][r] = right[r + 1] + left[j - r];
-      double temp = ndu[r][j - 1] / ndu[j][r];
-      ndu[r][j] = saved + right[r + 1] * temp;
-      saved = left[j - r] * temp;
+  const int p = s->k - 1;
+  double u[2 * K], tri[K][K];
+  spline_local_knots(s, i, u);
+  spline_cox_de_boor(u, p, p, x, tri);
+  memcpy(ders[0], tri[p], (size_t)s->k * sizeof(double));
+  for (int d = 1; d <= nd; d++) {
+    memcpy(ders[d], tri[p - d], (size_t)(p - d + 1) * sizeof(double));
+    spline_deriv_steps(u, p, p - d, ders[d]);
+  }
+}
+
+/* The m-th derivatives alone, which is all the penalty needs: the
+ * B-splines of order k - m at x, then m steps of the derivative
+ * recurrence; the penalty's Gauss sums spent most of their time in the
+ * full table of derivatives. */
+static void spline_deriv_m_local(const smooth_spline *s, const double *u,
+                                 double x, double out[SMOOTH_SPLINE_KMAX]) {
+  const int p = s->k - 1, p0 = p - s->m;
+  double tri[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
+  spline_cox_de_boor(u, p, p0, x, tri);
+  memcpy(out, tri[p0], (size_t)(p0 + 1) * sizeof(double));
+  spline_deriv_steps(u, p, p0, out);
+}
+
+void smooth_spline_basis_deriv_m(const smooth_spline *s, size_t i, double x,
+                                 double out[SMOOTH_SPLINE_KMAX]) {
+  double u[2 * SMOOTH_SPLINE_KMAX];
+  spline_local_knots(s, i, u);
+  spline_deriv_m_local(s, u, x, out);
+}
+
+/* sum log x_(i stride), i < n, of positive numbers without a logarithm
+ * per term: the product kept as mantissa and exponent (frexp), so that no
+ * range of them over- or underflows (log det G from the pivots, log det
+ * Sigma from the whitening). */
+static double spline_sum_log(const double *x, size_t n, size_t stride) {
+  double mant = 1.0;
+  long ex = 0;
+  for (size_t i = 0; i < n;) {
+    /* eight at a time, normalized once, unless their product left the
+     * normal range (then one by one) */
+    size_t end = i + 8 < n ? i + 8 : n;
+    double prod = mant;
+    for (size_t j = i; j < end; j++)
+      prod *= x[j * stride];
+    int e;
+    if (isnormal(prod)) {
+      mant = frexp(prod, &e);
+      ex += e;
+    } else {
+      for (size_t j = i; j < end; j++) {
+        mant = frexp(mant * x[j * stride], &e);
+        ex += e;
+      }
     }
-    ndu[j][j] = saved;
+    i = end;
   }
-  for (int j = 0; j <= p; j++)
-    ders[0][j] = ndu[j][p];
-  for (int r = 0; r <= p; r++) { /* derivatives of basis function r */
-    int s1 = 0, s2 = 1;
-    a[0][0] = 1.0;
-    for (int q = 1; q <= nd; q++) {
-      double d = 0.0;
-      int rk = r - q, pk = p - q;
-      if (r >= q) {
-        a[s2][0] = a[s1][0] / ndu[pk + 1][rk];
-        d = a[s2][0] * ndu[rk][pk];
-      }
-      int j1 = rk >= -1 ? 1 : -rk, j2 = r - 1 <= pk ? q - 1 : p - r;
-      for (int j = j1; j <= j2; j++) {
-        a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][rk + j];
-        d += a[s2][j] * ndu[rk + j][pk];
-      }
-      if (r <= pk) {
-        a[s2][q] = -a[s1][q - 1] / ndu[pk + 1][r];
-        d += a[s2][q] * ndu[r][pk];
-      }
-      ders[q][r] = d;
-      int tmp = s1;
-      s1 = s2;
-      s2 = tmp;
-    }
-  }
-  double f = p;
-  for (int q = 1; q <= nd; q++) {
-    for (int j = 0; j <= p; j++)
-      ders[q][j] *= f;
-    f *= p - q;
-  }
+  return log(mant) + (double)ex * M_LN2;
 }
 
 /* Row j of W B, the whitened design (spline.h): alpha_j b_j + beta_j
@@ -147,91 +208,194 @@ static size_t spline_white_row(const smooth_spline *s, size_t j, double *row,
   }
   size_t s0 = s->bstart[j - 1], off = s->bstart[j] - s0;
   const double *u = &s->bval[(j - 1) * k];
+  const double al = s->alpha[j], be = s->beta[j];
+  *start = s0;
+  if (off == 1) { /* every knot but the last: b_j starts one later */
+    row[0] = be * u[0];
+    for (size_t a = 1; a < k; a++)
+      row[a] = be * u[a] + al * v[a - 1];
+    row[k] = al * v[k - 1];
+    return k + 1;
+  }
   size_t len = off + k;
   for (size_t a = 0; a < len; a++)
     row[a] = 0.0;
   for (size_t a = 0; a < k; a++) {
-    row[a] += s->beta[j] * u[a];
-    row[off + a] += s->alpha[j] * v[a];
+    row[a] += be * u[a];
+    row[off + a] += al * v[a];
   }
-  *start = s0;
   return len;
+}
+
+/* H += row row^T for a whitened row of len values from coefficient j0;
+ * element (j0 + a, j0 + c) of the band is h[c] from the start of stored
+ * row j0 + a shifted back by a (band.h's layout), so the inner loop runs
+ * along memory.  Inlined with len a constant for the spline's rows (k,
+ * k + 1), whose loops the compiler then unrolls: H is rebuilt for every
+ * rho that REML tries. */
+static inline __attribute__((always_inline)) void
+spline_gram_row(double *restrict ha, size_t b, size_t j0,
+                const double *restrict row, size_t len) {
+  const size_t w = b + 1;
+  _Pragma("GCC unroll 8") for (size_t a = 0; a < len; a++) {
+    double *h = &ha[(j0 + a) * w + b - a];
+    const double ra = row[a];
+    _Pragma("GCC unroll 8") for (size_t c = 0; c <= a; c++) h[c] += ra * row[c];
+  }
 }
 
 /* H = (W B)^T (W B) = B^T Sigma^-1 B, row by whitened row. */
 static void spline_gram(smooth_spline *s) {
   double row[SMOOTH_SPLINE_KMAX + 1];
+  const size_t b = s->H.b;
+  s->h_stale = 0;
   smooth_band_zero(&s->H);
   for (size_t i = 0; i < s->n; i++) {
     size_t j0, len = spline_white_row(s, i, row, &j0);
-    for (size_t a = 0; a < len; a++)
-      for (size_t c = 0; c <= a; c++)
-        *smooth_band_ref(&s->H, j0 + a, j0 + c) += row[a] * row[c];
+    switch (len) {
+    case 4: spline_gram_row(s->H.a, b, j0, row, 4); break;
+    case 5: spline_gram_row(s->H.a, b, j0, row, 5); break;
+    case 6: spline_gram_row(s->H.a, b, j0, row, 6); break;
+    case 7: spline_gram_row(s->H.a, b, j0, row, 7); break;
+    default: spline_gram_row(s->H.a, b, j0, row, len); break;
+    }
   }
 }
 
 /* Omega_jl = int B_j^(m) B_l^(m) d tau.  On each knot interval the
  * integrand is a polynomial of degree 2(m-1), so m-point Gauss-Legendre is
  * exact. */
-/* The penalty depends on the knots alone, and kip-smooth's columns share
- * theirs unless their gaps differ, so the last one is kept (per thread)
- * and copied when the knots are the same: the Gauss sums below are the
- * costliest part of a fit at a known p. */
-static _Thread_local struct {
+/* The penalty and the basis at the knots (values, rates, accelerations)
+ * depend on the knots alone, and kip-smooth's columns share theirs unless
+ * their gaps differ, so they are made once and shared: the Gauss sums of
+ * the penalty are the costliest part of a fit at a known p, and a copy of
+ * the tables a column (as the first memo made) touched some 100 fresh
+ * pages each, at several microseconds a page fault on the machine the
+ * bench runs on.  The last tables made are kept for the process under a
+ * lock (the columns are smoothed on threads: the first to need them makes
+ * them while the others wait); each spline holds a reference. */
+typedef struct spline_tables {
+  int refs;
   int m;
-  size_t n, len;
-  double *tau, *om;
-} penalty_memo;
+  size_t n, b; /* knots; the penalty's half-bandwidth as stored */
+  double *tau, *om, *bval, *drows;
+  size_t *bstart;
+} spline_tables;
 
-static int spline_penalty_memo_get(smooth_spline *s) {
-  if (penalty_memo.m != s->m || penalty_memo.n != s->n ||
-      penalty_memo.len != s->Om.n * (s->Om.b + 1) ||
-      memcmp(penalty_memo.tau, s->tau, s->n * sizeof *s->tau) != 0)
-    return 0;
-  memcpy(s->Om.a, penalty_memo.om, penalty_memo.len * sizeof *s->Om.a);
-  return 1;
+static struct {
+  pthread_mutex_t lock;
+  spline_tables *last;
+} knot_memo = {PTHREAD_MUTEX_INITIALIZER, NULL};
+
+/* Under the lock. */
+static void spline_tables_unref(spline_tables *t) {
+  if (!t || --t->refs > 0)
+    return;
+  free(t->tau);
+  free(t->om);
+  free(t->bval);
+  free(t->drows);
+  free(t->bstart);
+  free(t);
 }
 
-static void spline_penalty_memo_put(const smooth_spline *s) {
-  size_t len = s->Om.n * (s->Om.b + 1);
-  double *tau = realloc(penalty_memo.tau, s->n * sizeof *tau);
-  if (tau)
-    penalty_memo.tau = tau;
-  double *om = tau ? realloc(penalty_memo.om, len * sizeof *om) : NULL;
-  if (om)
-    penalty_memo.om = om;
-  if (!tau || !om) { /* no memo then: the next fit computes it again */
-    penalty_memo.m = 0;
-    return;
+static spline_tables *spline_tables_new(const smooth_spline *s, size_t b) {
+  const size_t n = s->n, k = (size_t)s->k;
+  spline_tables *t = calloc(1, sizeof *t);
+  if (!t)
+    return NULL;
+  t->refs = 1;
+  t->tau = malloc(n * sizeof *t->tau);
+  t->om = calloc(s->nc * (b + 1), sizeof *t->om);
+  t->bval = malloc(n * k * sizeof *t->bval);
+  t->drows = malloc(2 * n * k * sizeof *t->drows);
+  t->bstart = malloc(n * sizeof *t->bstart);
+  if (!t->tau || !t->om || !t->bval || !t->drows || !t->bstart) {
+    spline_tables_unref(t);
+    return NULL;
   }
-  memcpy(tau, s->tau, s->n * sizeof *tau);
-  memcpy(om, s->Om.a, len * sizeof *om);
-  penalty_memo.m = s->m;
-  penalty_memo.n = s->n;
-  penalty_memo.len = len;
+  memcpy(t->tau, s->tau, n * sizeof *t->tau);
+  t->m = s->m;
+  t->n = n;
+  t->b = b;
+  return t;
+}
+
+static int spline_tables_match(const spline_tables *t, const smooth_spline *s,
+                               size_t b) {
+  return t && t->m == s->m && t->n == s->n && t->b == b &&
+         memcmp(t->tau, s->tau, s->n * sizeof *s->tau) == 0;
+}
+
+static void spline_use_tables(smooth_spline *s, spline_tables *t) {
+  s->tables = t;
+  s->bval = t ? t->bval : NULL;
+  s->drows = t ? t->drows : NULL;
+  s->bstart = t ? t->bstart : NULL;
+  s->Om.n = t ? s->nc : 0;
+  s->Om.b = t ? t->b : 0;
+  s->Om.a = t ? t->om : NULL;
+}
+
+static void spline_release_tables(smooth_spline *s) {
+  if (!s->tables)
+    return;
+  pthread_mutex_lock(&knot_memo.lock);
+  spline_tables_unref(s->tables);
+  pthread_mutex_unlock(&knot_memo.lock);
+  spline_use_tables(s, NULL);
 }
 
 void smooth_spline_memo_release(void) {
-  free(penalty_memo.tau);
-  free(penalty_memo.om);
-  memset(&penalty_memo, 0, sizeof penalty_memo);
+  pthread_mutex_lock(&knot_memo.lock);
+  spline_tables_unref(knot_memo.last);
+  knot_memo.last = NULL;
+  pthread_mutex_unlock(&knot_memo.lock);
 }
 
-static int spline_penalty(smooth_spline *s) {
-  if (spline_penalty_memo_get(s))
-    return KIP_OK;
+static int spline_penalty_sums(smooth_spline *s);
+static void spline_basis_at_knots(smooth_spline *s);
+
+/* The knots' tables, the last ones made if they are for these knots, else
+ * made here (and kept as the last), for a penalty of half-bandwidth b. */
+static int spline_knot_tables(smooth_spline *s, size_t b) {
+  pthread_mutex_lock(&knot_memo.lock);
+  int st = KIP_OK;
+  spline_tables *t = knot_memo.last;
+  if (spline_tables_match(t, s, b)) {
+    t->refs++;
+    spline_use_tables(s, t);
+  } else if (!(t = spline_tables_new(s, b))) {
+    st = kip_error(KIP_ESYSTEM, "out of memory");
+  } else {
+    spline_use_tables(s, t);
+    spline_basis_at_knots(s);
+    if ((st = spline_penalty_sums(s))) {
+      spline_tables_unref(t);
+      spline_use_tables(s, NULL);
+    } else {
+      spline_tables_unref(knot_memo.last);
+      knot_memo.last = t;
+      t->refs++;
+    }
+  }
+  pthread_mutex_unlock(&knot_memo.lock);
+  return st;
+}
+
+static int spline_penalty_sums(smooth_spline *s) {
   gsl_integration_glfixed_table *gl =
       gsl_integration_glfixed_table_alloc((size_t)s->m);
   if (!gl)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  double ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
+  double v[SMOOTH_SPLINE_KMAX], u[2 * SMOOTH_SPLINE_KMAX];
   smooth_band_zero(&s->Om);
   for (size_t i = 0; i + 1 < s->n; i++) {
+    spline_local_knots(s, i, u);
     for (size_t q = 0; q < (size_t)s->m; q++) {
       double x, w;
       gsl_integration_glfixed_point(s->tau[i], s->tau[i + 1], q, &x, &w, gl);
-      smooth_spline_basis(s, i, x, s->m, ders);
-      const double *v = ders[s->m];
+      spline_deriv_m_local(s, u, x, v);
       for (int a = 0; a < s->k; a++)
         for (int c = 0; c <= a; c++)
           *smooth_band_ref(&s->Om, i + (size_t)a, i + (size_t)c) +=
@@ -239,7 +403,6 @@ static int spline_penalty(smooth_spline *s) {
     }
   }
   gsl_integration_glfixed_table_free(gl);
-  spline_penalty_memo_put(s);
   return KIP_OK;
 }
 
@@ -260,26 +423,29 @@ static int spline_knots(smooth_spline *s, const double *t) {
 
 /* Half-bandwidth k - 1 of B^T B, one more for correlated errors (the
  * whitened rows reach one coefficient further back). */
+static size_t spline_band_width(const smooth_spline *s) {
+  return (size_t)s->k - 1 + (s->correlated ? 1 : 0);
+}
+
 static int spline_alloc(smooth_spline *s) {
-  const size_t b = (size_t)s->k - 1 + (s->correlated ? 1 : 0);
-  s->bval = malloc(s->n * (size_t)s->k * sizeof *s->bval);
-  s->bstart = malloc(s->n * sizeof *s->bstart);
+  const size_t b = spline_band_width(s);
   s->coef = calloc(s->nc, sizeof *s->coef);
   s->r = calloc(s->n, sizeof *s->r);
   s->alpha = malloc(s->n * sizeof *s->alpha);
   s->beta = calloc(s->n, sizeof *s->beta);
   s->rhs = calloc(s->nc, sizeof *s->rhs);
-  if (!s->bval || !s->bstart || !s->coef || !s->r || !s->alpha || !s->beta ||
-      !s->rhs)
+  if (!s->coef || !s->r || !s->alpha || !s->beta || !s->rhs)
     return kip_error(KIP_ESYSTEM, "out of memory");
   for (size_t i = 0; i < s->n; i++)
     s->alpha[i] = 1.0;
-  smooth_band *bands[] = {&s->H, &s->Om, &s->L, &s->dL, &s->S, &s->C};
+  smooth_band *bands[] = {&s->H, &s->L, &s->dL};
   for (size_t q = 0; q < sizeof bands / sizeof bands[0]; q++) {
     int st = smooth_band_alloc(bands[q], s->nc, b);
     if (st)
       return st;
   }
+  s->S = s->L; /* the inverse in place of the factors (spline.h) */
+  s->C = s->dL;
   return KIP_OK;
 }
 
@@ -287,11 +453,14 @@ static int spline_alloc(smooth_spline *s) {
  * interval). */
 static void spline_basis_at_knots(smooth_spline *s) {
   double ders[SMOOTH_SPLINE_KMAX][SMOOTH_SPLINE_KMAX];
+  const size_t k = (size_t)s->k;
   for (size_t i = 0; i < s->n; i++) {
     size_t iv = i + 1 < s->n ? i : i - 1;
-    smooth_spline_basis(s, iv, s->tau[i], 0, ders);
+    smooth_spline_basis(s, iv, s->tau[i], 2, ders);
     s->bstart[i] = iv;
-    memcpy(&s->bval[i * (size_t)s->k], ders[0], (size_t)s->k * sizeof(double));
+    memcpy(&s->bval[i * k], ders[0], k * sizeof(double));
+    memcpy(&s->drows[2 * i * k], ders[1], k * sizeof(double));
+    memcpy(&s->drows[(2 * i + 1) * k], ders[2], k * sizeof(double));
   }
 }
 
@@ -322,9 +491,9 @@ int smooth_spline_init_errors(smooth_spline *s, int m, const double *t,
   if (!st)
     st = spline_alloc(s);
   if (!st) {
-    spline_basis_at_knots(s);
-    spline_gram(s);
-    st = spline_penalty(s);
+    /* H waits for the first fit: a claimed sd replaces the unit one first */
+    s->h_stale = 1;
+    st = spline_knot_tables(s, spline_band_width(s));
   }
   if (st)
     smooth_spline_free(s);
@@ -343,7 +512,8 @@ int smooth_spline_set_errors(smooth_spline *s, const double *sd, double rho) {
                      "spline errors: correlation %g not available "
                      "(|rho| < 1, and the spline made for it)",
                      rho);
-  double ld = 0.0;
+  /* |rho|^step as exp(step log |rho|): one logarithm for the series */
+  const double log_rho = rho != 0.0 ? log(fabs(rho)) : 0.0;
   for (size_t i = 0; i < s->n; i++) {
     double d = sd ? sd[i] : 1.0;
     if (!(d > 0.0) || !isfinite(d))
@@ -351,17 +521,16 @@ int smooth_spline_set_errors(smooth_spline *s, const double *sd, double rho) {
     double phi = 0.0;
     if (i > 0 && rho != 0.0) {
       double step = s->tau[i] - s->tau[i - 1];
-      phi = pow(fabs(rho), step);
+      phi = exp(step * log_rho);
       if (rho < 0.0 && ((long)floor(step + 0.5)) % 2 != 0)
         phi = -phi;
     }
     double c = 1.0 / sqrt(1.0 - phi * phi);
     s->alpha[i] = c / d;
     s->beta[i] = i > 0 ? -c * phi / (sd ? sd[i - 1] : 1.0) : 0.0;
-    ld -= 2.0 * log(s->alpha[i]);
   }
   s->rho = rho;
-  s->logdet_sigma = ld;
+  s->logdet_sigma = -2.0 * spline_sum_log(s->alpha, s->n, 1);
   double w = 0.0;
   for (size_t i = 0; i < s->n; i++)
     w += sd ? 1.0 / (sd[i] * sd[i]) : 1.0;
@@ -423,25 +592,63 @@ int smooth_spline_set_data(smooth_spline *s, const double *y) {
 
 /* ---- fit for one p ------------------------------------------------------- */
 
-static double spline_knot_value(const smooth_spline *s, size_t i) {
-  const double *v = &s->bval[i * s->k];
-  double f = 0.0;
-  for (int a = 0; a < s->k; a++)
-    f += v[a] * s->coef[s->bstart[i] + (size_t)a];
-  return f;
+/* The whitened residual sum of squares sum_i (alpha_i e_i + beta_i
+ * e_(i-1))^2, e_i = r_i - s(tau_i) from the basis kept at the knots; with
+ * k a constant for the spline's orders (unrolled), as it is computed at
+ * every trial p. */
+static inline __attribute__((always_inline)) double
+spline_rss_k(const smooth_spline *s, size_t k) {
+  double rss = 0.0, eprev = 0.0;
+  for (size_t i = 0; i < s->n; i++) {
+    const double *v = &s->bval[i * k], *c = &s->coef[s->bstart[i]];
+    double f = 0.0;
+    _Pragma("GCC unroll 8") for (size_t a = 0; a < k; a++) f += v[a] * c[a];
+    double e = s->r[i] - f;
+    double z = s->alpha[i] * e + s->beta[i] * eprev;
+    rss += z * z;
+    eprev = e;
+  }
+  return rss;
 }
 
-/* x^T M x over the whole vector (M symmetric band): O(n b). */
-static double spline_band_form(const smooth_band *M, const double *x) {
-  double q = 0.0;
-  for (size_t i = 0; i < M->n; i++) {
-    size_t lo = i > M->b ? i - M->b : 0;
+static double spline_rss(const smooth_spline *s) {
+  return s->k == 6 ? spline_rss_k(s, 6) : spline_rss_k(s, 4);
+}
+
+/* x^T M x over the whole vector (M symmetric band): O(n b).  Row i's
+ * stored elements (i, j), j = i - b .. i, are mi[0 .. b]; the rows from b
+ * on have the full band, and for the spline's bands that loop is
+ * instantiated with b a constant (unrolled): REML forms the penalty a^T
+ * Omega a at every trial p.  The same sums in the same order as one loop
+ * over every row would make. */
+static inline __attribute__((always_inline)) double
+spline_band_form_full(const double *a, size_t n, size_t b, const double *x,
+                      double q) {
+  for (size_t i = b; i < n; i++) {
+    const double *mi = &a[i * (b + 1)], *xi = &x[i - b];
     double off = 0.0;
-    for (size_t j = lo; j < i; j++)
+    _Pragma("GCC unroll 8") for (size_t c = 0; c < b; c++) off += mi[c] * xi[c];
+    q += x[i] * (mi[b] * x[i] + 2.0 * off);
+  }
+  return q;
+}
+
+static double spline_band_form(const smooth_band *M, const double *x) {
+  const size_t n = M->n, b = M->b, head = b < n ? b : n;
+  double q = 0.0;
+  for (size_t i = 0; i < head; i++) {
+    double off = 0.0;
+    for (size_t j = 0; j < i; j++)
       off += *smooth_band_ref(M, i, j) * x[j];
     q += x[i] * (*smooth_band_ref(M, i, i) * x[i] + 2.0 * off);
   }
-  return q;
+  switch (b) {
+  case 3: return spline_band_form_full(M->a, n, 3, x, q);
+  case 4: return spline_band_form_full(M->a, n, 4, x, q);
+  case 5: return spline_band_form_full(M->a, n, 5, x, q);
+  case 6: return spline_band_form_full(M->a, n, 6, x, q);
+  default: return spline_band_form_full(M->a, n, b, x, q);
+  }
 }
 
 /* Component i of W x (the whitening of spline.h). */
@@ -467,42 +674,17 @@ static double spline_trace_with_h(const smooth_spline *s,
 /* B^T Sigma^-1 r = B^T W^T (W r), the right side of every fit: it changes
  * only with the data and the errors' model. */
 static void spline_rhs(smooth_spline *s) {
+  const size_t k = (size_t)s->k;
   memset(s->rhs, 0, s->nc * sizeof *s->rhs);
   for (size_t i = 0; i < s->n; i++) {
     double v = s->alpha[i] * spline_white(s, s->r, i);
     if (i + 1 < s->n)
       v += s->beta[i + 1] * spline_white(s, s->r, i + 1);
-    for (int a = 0; a < s->k; a++)
-      s->rhs[s->bstart[i] + (size_t)a] += s->bval[i * s->k + a] * v;
+    double *rhs = &s->rhs[s->bstart[i]];
+    const double *bv = &s->bval[i * k];
+    for (size_t a = 0; a < k; a++)
+      rhs[a] += bv[a] * v;
   }
-}
-
-/* sum log x_i without a logarithm per term: the product kept as mantissa
- * and exponent (frexp), so that no range of pivots over- or underflows. */
-static double spline_sum_log(const smooth_band *L) {
-  double mant = 1.0;
-  long ex = 0;
-  const size_t w = L->b + 1;
-  for (size_t i = 0; i < L->n;) {
-    /* eight pivots at a time, normalized once, unless their product left
-     * the normal range (then one by one) */
-    size_t end = i + 8 < L->n ? i + 8 : L->n;
-    double prod = mant;
-    for (size_t j = i; j < end; j++)
-      prod *= L->a[j * w + L->b];
-    int e;
-    if (isnormal(prod)) {
-      mant = frexp(prod, &e);
-      ex += e;
-    } else {
-      for (size_t j = i; j < end; j++) {
-        mant = frexp(mant * L->a[j * w + L->b], &e);
-        ex += e;
-      }
-    }
-    i = end;
-  }
-  return log(mant) + (double)ex * M_LN2;
 }
 
 /* What every criterion needs: G = H + p Omega factored (with its tangent
@@ -510,28 +692,25 @@ static double spline_sum_log(const smooth_band *L) {
  * the penalty a^T Omega a. */
 static int spline_fit_core(smooth_spline *s, double p, int tangent) {
   const size_t nc = s->nc, w = s->H.b + 1;
-  double *restrict L = s->L.a;
-  const double *restrict H = s->H.a, *restrict Om = s->Om.a;
-  const size_t len = nc * w;
-#pragma GCC ivdep
-  for (size_t i = 0; i < len; i++)
-    L[i] = H[i] + p * Om[i];
-  if (tangent)
+  if (s->h_stale)
+    spline_gram(s);
+  int st;
+  if (tangent) {
+    double *restrict L = s->L.a;
+    const double *restrict H = s->H.a, *restrict Om = s->Om.a;
+    for (size_t i = 0; i < nc * w; i++)
+      L[i] = H[i] + p * Om[i];
     smooth_band_copy(&s->dL, &s->Om);
-  int st = smooth_band_ldlt(&s->L, tangent ? &s->dL : NULL);
+    st = smooth_band_ldlt(&s->L, &s->dL);
+  } else { /* G = H + p Omega formed as the factorization goes */
+    st = smooth_band_ldlt_sum(&s->L, &s->H, &s->Om, p);
+  }
   if (st)
     return st;
   memcpy(s->coef, s->rhs, nc * sizeof *s->coef);
   smooth_band_solve(&s->L, s->coef);
-  s->rss = 0.0;
-  double eprev = 0.0;
-  for (size_t i = 0; i < s->n; i++) {
-    double e = s->r[i] - spline_knot_value(s, i);
-    double z = s->alpha[i] * e + s->beta[i] * eprev;
-    s->rss += z * z;
-    eprev = e;
-  }
-  s->logdet_g = spline_sum_log(&s->L);
+  s->rss = spline_rss(s);
+  s->logdet_g = spline_sum_log(&s->L.a[s->L.b], s->L.n, s->L.b + 1);
   s->penalty = spline_band_form(&s->Om, s->coef);
   s->p = p;
   s->have_cov = 0;
@@ -714,8 +893,16 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
 /* ---- REML, and the errors' correlation ----------------------------------
  * The restricted likelihood is smooth in log p and, unlike GCV, has no
  * spurious dip near interpolation, so a coarse scan of log p brackets its
- * minimum, found by walking downhill in steps of REML_P_STEP and polished
- * by Brent.
+ * minimum, which Brent finds from the scan's three points about it
+ * (smooth_brent_min) to REML_P_TOL: a hundredth of a decade, where the
+ * sampling sd of log p is some 0.04 decades at 2000 samples and more on
+ * fewer (from the criterion's curvature, -2 log L rising by 1), so the
+ * choice is as good as the likelihood can make it.  p moved by the whole
+ * tolerance moves the values by 1-3 % of their sd and the sd by up to 1 %
+ * (measured on tests/bench_smooth.sh's series and the shipped kip-up);
+ * Brent's last parabolas land well inside it: against a walk and GSL's
+ * Brent to the same bracket the values moved by at most 0.4 % of their
+ * sd on those.
  *
  * rho.  With sigma profiled out, REML over p and rho has a ridge on a
  * take: a motion with sharp events (the joint stops and torque switches of
@@ -745,8 +932,8 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
  * is what 2 takes, and the values' bars are then too narrow (measured in
  * tests/test_smooth_sd.c: half the true sd claimed, rho 0.5). */
 #define REML_SCAN_STEP 2.0   /* decades of p: the first, coarse scan */
-#define REML_P_STEP 0.25     /* decades of p: walking downhill */
-#define REML_P_TOL 0.01      /* Brent's final bracket, decades */
+#define REML_P_STEP 0.25     /* decades of p: a search from a guess */
+#define REML_P_TOL 0.01      /* Brent's tolerance, decades */
 #define REML_P_NEAR 0.1      /* decades: a warm start's parabola */
 #define REML_RHO_TOL 0.005   /* Brent's final bracket in rho */
 #define REML_CHECK_DOF 0.25  /* residual dof, over n, for REML's check */
@@ -754,56 +941,89 @@ int smooth_spline_choose(smooth_spline *s, smooth_spline_rule rule, double arg,
 #define REML_RHO_DOF 0.1     /* residual dof, over n, to estimate rho */
 #define REML_TEST_DOF 5.0    /* residual dof for the claim's chi-square test */
 
-/* The minimum over log p from x, walking downhill in steps of
- * REML_P_STEP until the criterion rises on both sides, then Brent; *x and
- * *fx the minimum and its criterion. */
-static void reml_min_p(spline_crit *c, double *x, double *fx) {
+/* The minimum over log p from three points xs[0] < xs[1] < xs[2] of
+ * known criterion fs: while an end is below the middle the bracket moves
+ * that way, each step the golden ratio longer than the last (as Numerical
+ * Recipes' mnbrak), never past the range; then Brent inside it
+ * (smooth_brent_min), or the end of the range where the criterion still
+ * falls towards it.  *x and *fx the minimum and its criterion. */
+#define REML_GROW 1.618034
+static void reml_descend(spline_crit *c, double xs[3], double fs[3], double *x,
+                         double *fx) {
   const double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
-  double xc = *x, fc = spline_criterion(xc, c);
-  double xl = fmax(lo, xc - REML_P_STEP), fl = spline_criterion(xl, c);
-  double xr = fmin(hi, xc + REML_P_STEP), fr = spline_criterion(xr, c);
   for (int walk = 0; walk < 80; walk++) {
-    if (fl < fc && xl < xc) {
-      xr = xc, fr = fc, xc = xl, fc = fl;
-      xl = fmax(lo, xc - REML_P_STEP);
-      fl = xl < xc ? spline_criterion(xl, c) : fc;
-    } else if (fr < fc && xr > xc) {
-      xl = xc, fl = fc, xc = xr, fc = fr;
-      xr = fmin(hi, xc + REML_P_STEP);
-      fr = xr > xc ? spline_criterion(xr, c) : fc;
+    int left = fs[0] < fs[1] && xs[0] > lo && !(fs[2] < fs[0] && xs[2] < hi);
+    int right = !left && fs[2] < fs[1] && xs[2] < hi;
+    if (left) {
+      double nx = fmax(lo, xs[0] - REML_GROW * (xs[1] - xs[0]));
+      xs[2] = xs[1], fs[2] = fs[1];
+      xs[1] = xs[0], fs[1] = fs[0];
+      xs[0] = nx, fs[0] = spline_criterion(nx, c);
+    } else if (right) {
+      double nx = fmin(hi, xs[2] + REML_GROW * (xs[2] - xs[1]));
+      xs[0] = xs[1], fs[0] = fs[1];
+      xs[1] = xs[2], fs[1] = fs[2];
+      xs[2] = nx, fs[2] = spline_criterion(nx, c);
     } else {
       break;
     }
   }
-  if (xl < xc && xr > xc)
-    xc = smooth_brent_fx(spline_criterion, c, xl, fl, xc, fc, xr, fr,
-                         REML_P_TOL, &fc);
-  *x = xc;
-  *fx = fc;
+  if (fs[0] < fs[1] || fs[2] < fs[1]) { /* at an end of the range */
+    int e = fs[0] <= fs[2] ? 0 : 2;
+    *x = xs[e];
+    *fx = fs[e];
+    return;
+  }
+  *x = smooth_brent_min(spline_criterion, c, xs[0], fs[0], xs[1], fs[1], xs[2],
+                        fs[2], REML_P_TOL, fx);
+}
+
+/* The minimum over log p near x: the criterion at x and x +- REML_P_STEP
+ * (inside the range), then reml_descend. */
+static void reml_min_p(spline_crit *c, double *x, double *fx) {
+  const double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
+  const double h = REML_P_STEP, x0 = fmin(hi - h, fmax(lo + h, *x));
+  double xs[3] = {x0 - h, x0, x0 + h}, fs[3];
+  for (int i = 0; i < 3; i++)
+    fs[i] = spline_criterion(xs[i], c);
+  reml_descend(c, xs, fs, x, fx);
 }
 
 /* Near a known minimum (a warm start from a neighbouring rho): the vertex
- * of the parabola through x and x +- REML_P_NEAR, and its value; the walk
- * of reml_min_p where the parabola does not open upwards or its vertex
- * lies outside. */
+ * of the parabola through x and x +- REML_P_NEAR, and its value.  Where
+ * the vertex lies more than 2 REML_P_NEAR away the parabola is drawn again
+ * about it (at most 3 REML_P_NEAR away: an extrapolation, good for the
+ * direction and roughly for the distance), up to REML_NEAR_TRIES times;
+ * where it does not open upwards, or the tries run out, the last three
+ * points start reml_descend. */
+#define REML_NEAR_TRIES 3
 static void reml_near_p(spline_crit *c, double *x, double *fx) {
   const double lo = spline_log_p_min(c->s), hi = spline_log_p_max(c->s);
-  const double h = REML_P_NEAR, x0 = *x;
-  if (x0 - h < lo || x0 + h > hi) {
-    reml_min_p(c, x, fx);
-    return;
+  const double h = REML_P_NEAR;
+  double x0 = *x;
+  for (int t = 0; t < REML_NEAR_TRIES; t++) {
+    if (x0 - h < lo || x0 + h > hi) {
+      *x = x0;
+      reml_min_p(c, x, fx);
+      return;
+    }
+    double f0 = spline_criterion(x0, c), fm = spline_criterion(x0 - h, c);
+    double fp = spline_criterion(x0 + h, c), curv = fp - 2.0 * f0 + fm;
+    double v = curv > 0.0 ? x0 - 0.5 * h * (fp - fm) / curv : NAN;
+    if (fabs(v - x0) <= 2.0 * h) {
+      /* the vertex's value from the parabola itself: near a minimum of a
+       * smooth criterion it is within rounding of the evaluated one */
+      *x = v;
+      *fx = f0 - 0.125 * (fp - fm) * (fp - fm) / curv;
+      return;
+    }
+    if (isnan(v) || t + 1 == REML_NEAR_TRIES) {
+      double xs[3] = {x0 - h, x0, x0 + h}, fs[3] = {fm, f0, fp};
+      reml_descend(c, xs, fs, x, fx);
+      return;
+    }
+    x0 += fmax(-3.0 * h, fmin(3.0 * h, v - x0));
   }
-  double f0 = spline_criterion(x0, c), fm = spline_criterion(x0 - h, c);
-  double fp = spline_criterion(x0 + h, c), curv = fp - 2.0 * f0 + fm;
-  double v = curv > 0.0 ? x0 - 0.5 * h * (fp - fm) / curv : NAN;
-  if (!(fabs(v - x0) <= 2.0 * h)) {
-    reml_min_p(c, x, fx);
-    return;
-  }
-  /* the vertex's value from the parabola itself: near a minimum of a
-   * smooth criterion it is within rounding of the evaluated one */
-  *x = v;
-  *fx = f0 - 0.125 * (fp - fm) * (fp - fm) / curv;
 }
 
 typedef struct {
@@ -946,17 +1166,29 @@ int smooth_spline_choose_reml(smooth_spline *s, const double *sd,
     return st;
   /* 1. rho = 0, sigma profiled: the whole range of p, coarsely */
   const double lo = spline_log_p_min(s), hi = spline_log_p_max(s);
-  double best = HUGE_VAL, logp = lo;
-  for (double x = lo; x <= hi + 1e-9; x += REML_SCAN_STEP) {
-    double f = spline_criterion(x, &c);
-    if (f < best) {
-      best = f;
-      logp = x;
+  double best = HUGE_VAL, logp = lo, xs[3], fs[3];
+  enum { NSCAN = 16 };
+  double scan_x[NSCAN], scan_f[NSCAN];
+  int ns = 0, ib = 0;
+  for (double x = lo; x <= hi + 1e-9 && ns < NSCAN; x += REML_SCAN_STEP) {
+    scan_x[ns] = x;
+    scan_f[ns] = spline_criterion(x, &c);
+    if (scan_f[ns] < best) {
+      best = scan_f[ns];
+      ib = ns;
     }
+    ns++;
   }
   if (c.failed || !isfinite(best))
     return kip_error(KIP_ENUMERIC, "smoothing spline: REML criterion failed");
-  reml_min_p(&c, &logp, &best);
+  if (ib > 0 && ib + 1 < ns) { /* the scan's neighbours bracket it */
+    for (int i = 0; i < 3; i++)
+      xs[i] = scan_x[ib - 1 + i], fs[i] = scan_f[ib - 1 + i];
+    reml_descend(&c, xs, fs, &logp, &best);
+  } else {
+    logp = scan_x[ib];
+    reml_min_p(&c, &logp, &best);
+  }
   /* 2. the claim against the residuals */
   double dof, rdof;
   if ((st = reml_check_claim(s, &c, logp, &info->sigma0, &dof,
@@ -980,8 +1212,9 @@ int smooth_spline_choose_reml(smooth_spline *s, const double *sd,
   } else if (s->correlated && rdof >= rthr) {
     reml_rho r = {&c, sd, logp, 0};
     double rho;
+    /* the errors' model of the best rho, unless it is the last tried */
     if ((st = reml_choose_rho(&r, &rho, &info->rho_at_bound)) ||
-        (st = smooth_spline_set_errors(s, sd, rho)))
+        (s->rho != rho && (st = smooth_spline_set_errors(s, sd, rho))))
       return st;
     logp = r.logp;
   } else {
@@ -1022,6 +1255,36 @@ static double spline_factorial(int j) {
   return f;
 }
 
+/* smooth_spline_interval, trying the last interval and the next first:
+ * the samples are evaluated in order. */
+static size_t spline_interval_near(smooth_spline *s, double x) {
+  size_t h = s->iv_hint;
+  for (size_t j = h; j < h + 2 && j + 2 < s->n; j++)
+    if (s->tau[j] <= x && x < s->tau[j + 1] && (j > 0 || x > s->tau[0]))
+      return s->iv_hint = j;
+  return s->iv_hint = smooth_spline_interval(s, x);
+}
+
+/* Rows d0 .. d0 + nd - 1 (at most the second derivative) at a knot, from
+ * the tables made with the basis at the knots: the same recurrences at the
+ * same point and interval, so the same bits.  0 where tau is no knot. */
+static int spline_knot_rows(const smooth_spline *s, double tau, size_t iv,
+                            int d0, int nd, double rows[][SMOOTH_SPLINE_KMAX],
+                            size_t *start) {
+  const size_t k = (size_t)s->k;
+  size_t j = tau == s->tau[iv] ? iv : tau == s->tau[iv + 1] ? iv + 1 : s->n;
+  if (j == s->n || s->bstart[j] != iv || d0 + nd > 3)
+    return 0;
+  for (int q = 0; q < nd; q++) {
+    int d = d0 + q;
+    const double *src =
+        d == 0 ? &s->bval[j * k] : &s->drows[(2 * j + (size_t)d - 1) * k];
+    memcpy(rows[q], src, k * sizeof *src);
+  }
+  *start = iv;
+  return 1;
+}
+
 /* Row of the d-th tau-derivative.  Outside the knots the natural spline is
  * the polynomial of degree m-1 matching the derivatives 0..m-1 at the end
  * (all higher ones vanish there), so its row is a Taylor combination of the
@@ -1036,7 +1299,9 @@ static int spline_tau_rows(smooth_spline *s, double tau, int d0, int nd,
   if (d0 < 0 || top >= s->k)
     return kip_error(KIP_EUSAGE, "derivative %d of a spline of order %d", dmax,
                      s->k);
-  size_t iv = smooth_spline_interval(s, te);
+  size_t iv = spline_interval_near(s, te);
+  if (delta == 0.0 && spline_knot_rows(s, te, iv, d0, nd, rows, start))
+    return KIP_OK;
   smooth_spline_basis(s, iv, te, top, ders);
   *start = iv;
   for (int q = 0; q < nd; q++) {
@@ -1070,9 +1335,9 @@ int smooth_spline_row(smooth_spline *s, double t, int d, double *row,
   return st;
 }
 
-/* d-th derivative in t of the deflated polynomial. */
-static double spline_poly_deriv(const smooth_spline *s, double t, int d) {
-  double u = spline_u(s, (t - s->t0) / s->h), du = 1.0 / (s->h * s->us);
+/* d-th derivative in t of the deflated polynomial, at scaled time tau. */
+static double spline_poly_deriv_tau(const smooth_spline *s, double tau, int d) {
+  double u = spline_u(s, tau), du = 1.0 / (s->h * s->us);
   double v = 0.0;
   for (int j = s->m - 1; j >= d; j--) {
     double c = s->poly[j];
@@ -1080,7 +1345,13 @@ static double spline_poly_deriv(const smooth_spline *s, double t, int d) {
       c *= (double)(j - q);
     v = v * u + c; /* Horner: v = sum_j c_j j!/(j-d)! u^(j-d) */
   }
-  return v * pow(du, d);
+  for (int q = 0; q < d; q++)
+    v *= du;
+  return v;
+}
+
+static double spline_poly_deriv(const smooth_spline *s, double t, int d) {
+  return spline_poly_deriv_tau(s, (t - s->t0) / s->h, d);
 }
 
 /* x^T M x for the row, clipped at zero (rounding in the band inverse). */
@@ -1092,23 +1363,52 @@ static double spline_row_var(const smooth_spline *s, const smooth_band *M,
   return q > 0.0 ? q : 0.0;
 }
 
+/* The three rows' variances against M at once (smooth_band_quad3: each
+ * element of the block read once), clipped at zero as spline_row_var. */
+static void spline_rows_var3(const smooth_spline *s, const smooth_band *M,
+                             size_t start, double rows[3][SMOOTH_SPLINE_KMAX],
+                             double var[3]) {
+  if (!s->have_cov) {
+    var[0] = var[1] = var[2] = NAN;
+    return;
+  }
+  smooth_band_quad3(M, start, rows[0], rows[1], rows[2], (size_t)s->k, var);
+  for (int d = 0; d < 3; d++)
+    var[d] = var[d] > 0.0 ? var[d] : 0.0;
+}
+
 int smooth_spline_eval3(smooth_spline *s, double t, double val[3],
                         double var_op[3], double var_bayes[3]) {
   double rows[3][SMOOTH_SPLINE_KMAX];
   size_t start;
-  int st = spline_tau_rows(s, (t - s->t0) / s->h, 0, 3, rows, &start);
+  const double tau = (t - s->t0) / s->h;
+  int st = spline_tau_rows(s, tau, 0, 3, rows, &start);
   if (st)
     return st;
+  /* d/dt = (1/h) d/dtau */
+  const double scale[3] = {1.0, 1.0 / s->h, 1.0 / (s->h * s->h)};
   for (int d = 0; d < 3; d++) {
-    double scale = pow(s->h, -d), f = spline_poly_deriv(s, t, d);
+    double f = spline_poly_deriv_tau(s, tau, d);
     for (int c = 0; c < s->k; c++) {
-      rows[d][c] *= scale;
+      rows[d][c] *= scale[d];
       f += rows[d][c] * s->coef[start + (size_t)c];
     }
     val[d] = f;
-    var_op[d] = spline_row_var(s, &s->C, start, rows[d]);
-    var_bayes[d] = spline_row_var(s, &s->S, start, rows[d]);
   }
+  spline_rows_var3(s, &s->C, start, rows, var_op);
+  spline_rows_var3(s, &s->S, start, rows, var_bayes);
+  return KIP_OK;
+}
+
+int smooth_spline_eval_knot(const smooth_spline *s, size_t i, double *val,
+                            double *var_bayes) {
+  const size_t k = (size_t)s->k, start = s->bstart[i];
+  const double *row = &s->bval[i * k];
+  double f = spline_poly_deriv_tau(s, s->tau[i], 0);
+  for (size_t c = 0; c < k; c++)
+    f += row[c] * s->coef[start + c];
+  *val = f;
+  *var_bayes = spline_row_var(s, &s->S, start, row);
   return KIP_OK;
 }
 

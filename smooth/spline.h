@@ -81,20 +81,28 @@
 #define SMOOTH_SPLINE_KMAX 6
 
 typedef struct smooth_spline {
-  int m;             /* half order: 2 cubic, 3 quintic */
-  int k;             /* B-spline order 2m */
-  size_t n;          /* data points (knots) */
-  double t0, h;      /* tau = (t - t0) / h, h = mean spacing */
-  double *tau;       /* n knots, scaled time */
-  size_t nc;         /* number of B-spline coefficients, n + 2m - 2 */
+  int m;        /* half order: 2 cubic, 3 quintic */
+  int k;        /* B-spline order 2m */
+  size_t n;     /* data points (knots) */
+  double t0, h; /* tau = (t - t0) / h, h = mean spacing */
+  double *tau;  /* n knots, scaled time */
+  size_t nc;    /* number of B-spline coefficients, n + 2m - 2 */
+  /* The knots' tables, shared read-only by the splines on the same knots
+   * (spline.c): bval, drows, bstart and Om's storage are tables's. */
+  struct spline_tables *tables;
   double *bval;      /* n x k basis values at the knots */
+  double *drows;     /* n x 2 x k: their first and second tau-derivatives */
   size_t *bstart;    /* first non-zero basis function at each knot */
+  size_t iv_hint;    /* the knot interval last evaluated in */
+  int h_stale;       /* H not yet built for the errors' model */
   smooth_band H, Om; /* B^T B and the penalty */
   smooth_band L, dL; /* factors of G and their p-derivatives */
-  smooth_band S, C;  /* band of G^-1, band of G^-1 H G^-1 */
-  double *coef;      /* nc coefficients of the spline of the residual r */
-  double *r;         /* data minus its least-squares polynomial (see .c) */
-  double poly[4];    /* that polynomial, degree m-1 in u = (tau - uc) / us */
+  /* Band of G^-1 and band of G^-1 H G^-1, in the storage of L and dL: the
+   * band inverse runs in place (band.h), and the next fit starts afresh */
+  smooth_band S, C;
+  double *coef;   /* nc coefficients of the spline of the residual r */
+  double *r;      /* data minus its least-squares polynomial (see .c) */
+  double poly[4]; /* that polynomial, degree m-1 in u = (tau - uc) / us */
   double uc, us;
   double p;      /* scaled smoothing parameter of the current fit */
   double rss;    /* residual sum of squares of the current fit */
@@ -213,6 +221,12 @@ int smooth_spline_eval(smooth_spline *s, double t, int d, double *val,
 int smooth_spline_eval3(smooth_spline *s, double t, double val[3],
                         double var_op[3], double var_bayes[3]);
 
+/* s(t_i) and its posterior variance per unit data variance (as
+ * smooth_spline_eval with d = 0, var_bayes, to the bit) at knot i, from
+ * the basis kept for the knots: the residuals' check at every knot. */
+int smooth_spline_eval_knot(const smooth_spline *s, size_t i, double *val,
+                            double *var_bayes);
+
 /* The B-spline row of s^(d)(t): *start and k values; exposed for tests. */
 int smooth_spline_row(smooth_spline *s, double t, int d, double *row,
                       size_t *start);
@@ -222,11 +236,16 @@ int smooth_spline_row(smooth_spline *s, double t, int d, double *row,
  * order nd < k: ders[q][c] = d^q B_{i+c}(x) / dx^q, x in scaled time. */
 void smooth_spline_basis(const smooth_spline *s, size_t i, double x, int nd,
                          double ders[][SMOOTH_SPLINE_KMAX]);
+/* The same for the m-th derivative alone (the penalty's integrand):
+ * out[c] = d^m B_{i+c}(x) / dx^m. */
+void smooth_spline_basis_deriv_m(const smooth_spline *s, size_t i, double x,
+                                 double out[SMOOTH_SPLINE_KMAX]);
 /* The knot interval holding scaled time x (clamped to the ends). */
 size_t smooth_spline_interval(const smooth_spline *s, double x);
 
-/* Frees this thread's memo of the last penalty matrix (spline.c keeps
- * one per thread): a thread that fits splines calls it before it ends. */
+/* Frees the memo of the last penalty matrix (spline.c keeps one for the
+ * process, shared by the threads): a program calls it when its splines
+ * are done, so that nothing is left allocated at exit. */
 void smooth_spline_memo_release(void);
 
 #endif
