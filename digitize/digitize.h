@@ -54,8 +54,9 @@ typedef struct dig_tapes {
   int w, h;
   unsigned char *th, *mask;
   int *labels;
-  dig_px *cand; /* pixels above the weak threshold */
-  float *pts;   /* strokes' pixels: x, y, weight */
+  unsigned char *flag; /* one row's pixels above the weak threshold (w + 8) */
+  dig_px *cand;        /* pixels above the weak threshold */
+  float *pts;          /* strokes' pixels: x, y, weight */
   int cap;
   int *run_y, *run_x0, *run_x1, *run_first, *parent, *comp;
   int run_cap, nruns;

@@ -34,10 +34,11 @@ int dig_tapes_init(dig_tapes *t, int w, int h) {
   t->th = malloc(n);
   t->mask = calloc(n, 1);
   t->labels = calloc(n, sizeof *t->labels);
+  t->flag = calloc((size_t)w + 8, 1);
   t->cap = 4096;
   t->cand = malloc(sizeof *t->cand * t->cap);
   t->pts = malloc(3 * sizeof *t->pts * t->cap);
-  if (!t->th || !t->mask || !t->labels || !t->cand || !t->pts) {
+  if (!t->th || !t->mask || !t->labels || !t->flag || !t->cand || !t->pts) {
     dig_tapes_free(t);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
@@ -48,6 +49,7 @@ void dig_tapes_free(dig_tapes *t) {
   free(t->th);
   free(t->mask);
   free(t->labels);
+  free(t->flag);
   free(t->cand);
   free(t->pts);
   free(t->run_y);
@@ -166,56 +168,89 @@ static int grow(dig_tapes *t, int need) {
   return KIP_OK;
 }
 
-/* Does any byte of row[0..w) reach thr?  Blocks of 32 bytes, so the
- * compiler can test them with vector compares; most rows of a frame hold
- * no tape at all. */
-static int row_any(const unsigned char *row, int w, unsigned char thr) {
+/* The largest byte of p[0..n): lane by lane over blocks of 32 bytes, then
+ * across the lanes, loops of fixed length that the compiler turns into
+ * vector max instructions.  Most rows of a frame, and most blocks of a row
+ * that holds a tape, hold no pixel above the weak threshold: one look at
+ * their largest byte passes them by. */
+static unsigned char max_byte(const unsigned char *p, int n) {
+  unsigned char lane[32] = {0}, m = 0;
   int x = 0;
-  for (; x + 32 <= w; x += 32) {
-    unsigned char m = 0;
+  for (; x + 32 <= n; x += 32)
     for (int i = 0; i < 32; i++)
-      m |= row[x + i] >= thr;
-    if (m)
-      return 1;
-  }
-  for (; x < w; x++)
-    if (row[x] >= thr)
-      return 1;
-  return 0;
+      lane[i] = p[x + i] > lane[i] ? p[x + i] : lane[i];
+  for (int i = 0; i < 32; i++)
+    m = lane[i] > m ? lane[i] : m;
+  for (; x < n; x++)
+    m = p[x] > m ? p[x] : m;
+  return m;
+}
+
+/* flag[i] = 1 where p[i] >= t, 0 elsewhere, i < 32 (vector compares: the
+ * two arrays do not overlap). */
+static void flag32(unsigned char *restrict flag,
+                   const unsigned char *restrict p, unsigned char t) {
+  for (int i = 0; i < 32; i++)
+    flag[i] = p[i] >= t;
+}
+
+static void candidate(dig_tapes *t, const unsigned char *row, int x, int y,
+                      unsigned char strong, int *n) {
+  t->cand[(*n)++] = (dig_px){(uint16_t)x, (uint16_t)y, row[x]};
+  if (row[x] >= strong)
+    t->mask[(size_t)y * t->w + x] = 1;
 }
 
 /* Every pixel at or above the weak threshold, in row order; the strong
- * ones marked in t->mask (1). */
+ * ones marked in t->mask (1).  A row's pixels are flagged (0 or 1) in
+ * blocks of 32 (vector compares), and its 8-byte words of flags without
+ * one are passed by whole. */
 static int candidates(dig_tapes *t, unsigned char weak, unsigned char strong,
                       int *n) {
   *n = 0;
+  unsigned char *flag = t->flag;
   for (int y = 0; y < t->h; y++) {
     const unsigned char *row = t->th + (size_t)y * t->w;
-    if (!row_any(row, t->w, weak))
+    if (max_byte(row, t->w) < weak)
       continue;
-    for (int x0 = 0; x0 < t->w; x0 += 32) {
-      int x1 = x0 + 32 < t->w ? x0 + 32 : t->w;
-      if (x1 - x0 == 32 && !row_any(row + x0, 32, weak))
+    /* at most a row's pixels more */
+    if (*n + t->w > t->cap && grow(t, *n + t->w))
+      return KIP_ESYSTEM;
+    int x0 = 0;
+    for (; x0 + 32 <= t->w; x0 += 32)
+      flag32(flag + x0, row + x0, weak);
+    for (; x0 < t->w; x0++)
+      flag[x0] = row[x0] >= weak;
+    for (x0 = 0; x0 < t->w; x0 += 8) {
+      uint64_t v;
+      memcpy(&v, flag + x0, sizeof v); /* flag has 8 bytes to spare */
+      if (!v)
         continue;
-      for (int x = x0; x < x1; x++) {
-        if (row[x] < weak)
-          continue;
-        if (*n >= t->cap && grow(t, *n + 1))
-          return KIP_ESYSTEM;
-        t->cand[(*n)++] = (dig_px){(uint16_t)x, (uint16_t)y, row[x]};
-        if (row[x] >= strong)
-          t->mask[(size_t)y * t->w + x] = 1;
-      }
+      int x1 = x0 + 8 < t->w ? x0 + 8 : t->w;
+      for (int x = x0; x < x1; x++)
+        if (flag[x])
+          candidate(t, row, x, y, strong, n);
     }
   }
   return KIP_OK;
 }
 
 /* A weak pixel is kept only within two pixels of a strong one: the rim of
- * a tape, not the speckle of the wall. */
+ * a tape, not the speckle of the wall.  Away from the frame's left and
+ * right edges each row of the 5 x 5 box is one 4-byte word and a byte. */
 static int near_strong(const dig_tapes *t, int x, int y) {
-  int x0 = x > 2 ? x - 2 : 0, x1 = x + 2 < t->w ? x + 2 : t->w - 1;
   int y0 = y > 2 ? y - 2 : 0, y1 = y + 2 < t->h ? y + 2 : t->h - 1;
+  if (x >= 2 && x + 2 < t->w) {
+    for (int yy = y0; yy <= y1; yy++) {
+      const unsigned char *m = t->mask + (size_t)yy * t->w + x - 2;
+      uint32_t q;
+      memcpy(&q, m, sizeof q);
+      if (q || m[4])
+        return 1;
+    }
+    return 0;
+  }
+  int x0 = x > 2 ? x - 2 : 0, x1 = x + 2 < t->w ? x + 2 : t->w - 1;
   for (int yy = y0; yy <= y1; yy++) {
     const unsigned char *m = t->mask + (size_t)yy * t->w;
     for (int xx = x0; xx <= x1; xx++)
