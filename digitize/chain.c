@@ -118,10 +118,59 @@ typedef struct fit_work {
   bin *bins;
   char *use;
   double *tmp;
+  double *cache; /* 3 cap: fit_step's centres and weights */
+  int *index;    /* cap: their cross-sections */
   int cap;
   dig_px *sub; /* the pixels near the window being fitted */
   int sub_cap;
+  /* The frame's pixels come in row order: row[y] is the first in row y or
+   * after it, y = 0..rows (rows = 0: not in order, every search reads
+   * them all).  A window or a scan reads only the rows it can reach. */
+  int *row;
+  int rows, row_cap;
 } fit_work;
+
+/* The row index of the frame's pixels px[0..n). */
+static int index_rows(fit_work *fw, const dig_px *px, int n) {
+  fw->rows = 0;
+  int rows = n ? px[n - 1].y + 1 : 0;
+  for (int i = 1; i < n; i++)
+    if (px[i].y < px[i - 1].y)
+      return KIP_OK; /* not in row order: no index */
+  if (rows + 1 > fw->row_cap) {
+    int *r = realloc(fw->row, sizeof *r * (size_t)(rows + 1));
+    if (!r)
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    fw->row = r;
+    fw->row_cap = rows + 1;
+  }
+  int i = 0;
+  for (int y = 0; y <= rows; y++) {
+    while (i < n && px[i].y < y)
+      i++;
+    fw->row[y] = i;
+  }
+  fw->rows = rows;
+  return KIP_OK;
+}
+
+/* The pixels of px[0..*n) whose centres can lie between image heights
+ * y0 and y1: *first and *n narrowed to the rows between them (a row's
+ * margin each side for rounding), all of them without an index. */
+static void rows_between(const fit_work *fw, double y0, double y1, int *first,
+                         int *n) {
+  *first = 0;
+  if (fw->rows == 0 || !(y0 <= y1))
+    return;
+  double lo = fmax(0, floor(y0 - 0.5) - 1), hi = ceil(y1 - 0.5) + 1;
+  if (lo >= fw->rows || hi < 0) {
+    *n = 0;
+    return;
+  }
+  int r0 = (int)lo, r1 = hi >= fw->rows ? fw->rows - 1 : (int)hi;
+  *first = fw->row[r0];
+  *n = fw->row[r1 + 1] - *first;
+}
 
 static int work_sub(fit_work *fw, int n) {
   if (n <= fw->sub_cap)
@@ -174,7 +223,13 @@ static int work_bins(fit_work *fw, int n) {
   double *t = realloc(fw->tmp, sizeof *t * (size_t)n);
   if (t)
     fw->tmp = t;
-  if (!b || !u || !t)
+  double *c = realloc(fw->cache, 3 * sizeof *c * (size_t)n);
+  if (c)
+    fw->cache = c;
+  int *x = realloc(fw->index, sizeof *x * (size_t)n);
+  if (x)
+    fw->index = x;
+  if (!b || !u || !t || !c || !x)
     return kip_error(KIP_ESYSTEM, "out of memory");
   fw->cap = n;
   return KIP_OK;
@@ -316,47 +371,50 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
     use[k] = 1;
     m++;
   }
+  /* the used cross-sections' centres (anchor coordinate from the line's
+   * point, distance) and weights, in order, for the rounds of the fit */
+  double *ct = fw->cache, *cd = ct + nb, *cw = cd + nb;
+  int *ck = fw->index, nc = 0;
+  for (int k = 0; k < nb; k++)
+    if (use[k]) {
+      ct[nc] = b[k].ws / b[k].w - w->t0, cd[nc] = b[k].wd / b[k].w;
+      cw[nc] = b[k].w, ck[nc++] = k;
+    }
   double beta = 0, alpha = 0, sig2 = 0, sxx = 0, tbar = 0;
   for (int round = 0; round < 3 && m >= 3; round++) {
     double W = 0, St = 0, Sd = 0;
-    for (int k = 0; k < nb; k++)
-      if (use[k]) {
-        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
-        W += b[k].w, St += b[k].w * t, Sd += b[k].w * d;
-      }
+    for (int j = 0; j < nc; j++)
+      W += cw[j], St += cw[j] * ct[j], Sd += cw[j] * cd[j];
     tbar = St / W;
     double dbar = Sd / W, Stt = 0, Std = 0;
-    for (int k = 0; k < nb; k++)
-      if (use[k]) {
-        double t = b[k].ws / b[k].w - w->t0 - tbar, d = b[k].wd / b[k].w;
-        Stt += b[k].w * t * t, Std += b[k].w * t * (d - dbar);
-      }
+    for (int j = 0; j < nc; j++) {
+      double t = ct[j] - tbar;
+      Stt += cw[j] * t * t, Std += cw[j] * t * (cd[j] - dbar);
+    }
     if (!(Stt > 0))
       break;
     beta = Std / Stt;
     alpha = dbar - beta * tbar;
     sxx = Stt;
     /* residuals; robust scale; the outliers out */
-    int nr = 0;
     double ss = 0;
-    for (int k = 0; k < nb; k++)
-      if (use[k]) {
-        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
-        double r = d - alpha - beta * t;
-        tmp[nr++] = fabs(r);
-        ss += b[k].w * r * r;
-      }
+    for (int j = 0; j < nc; j++) {
+      double r = cd[j] - alpha - beta * ct[j];
+      tmp[j] = fabs(r);
+      ss += cw[j] * r * r;
+    }
     sig2 = ss / W * m / fmax(1, m - 2);
-    double scale = 1.4826 * kth(tmp, nr, nr / 2);
+    double scale = 1.4826 * kth(tmp, nc, nc / 2);
     double cut = fmax(3.5 * scale, 0.35);
-    int dropped = 0;
-    for (int k = 0; k < nb; k++)
-      if (use[k]) {
-        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
-        if (fabs(d - alpha - beta * t) > cut) {
-          use[k] = 0, m--, f->nrej++, dropped++;
-        }
+    int dropped = 0, kept = 0;
+    for (int j = 0; j < nc; j++) {
+      if (fabs(cd[j] - alpha - beta * ct[j]) > cut) {
+        use[ck[j]] = 0, m--, f->nrej++, dropped++;
+        continue;
       }
+      ct[kept] = ct[j], cd[kept] = cd[j], cw[kept] = cw[j], ck[kept++] = ck[j];
+    }
+    nc = kept;
     if (!dropped)
       break;
   }
@@ -555,6 +613,16 @@ static int near_line(const dig_px *px, int n, const dig_line *L, double ax,
   return m;
 }
 
+/* The rows near_line can find pixels of L in (rows_between). */
+static void band_rows(const fit_work *fw, const dig_line *L, double ax,
+                      double ay, double lo, double hi, double band, int *first,
+                      int *n) {
+  double t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
+  double y0 = L->cy + (lo - t0) * L->uy, y1 = L->cy + (hi - t0) * L->uy;
+  double across = band * fabs(L->ux);
+  rows_between(fw, fmin(y0, y1) - across, fmax(y0, y1) + across, first, n);
+}
+
 /* Distance from point p to the segment a-b. */
 static double seg_dist(double px, double py, double ax, double ay, double bx,
                        double by) {
@@ -614,7 +682,10 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
   double band = 1.25 * half_width(G, k, smear) + 1.5 + 2 + 0.03 * fabs(hi);
   if (work_sub(fw, n))
     return -1;
-  n = near_line(px, n, &L, ax, ay, lo - 2, hi + 2, cband + band, fw->sub);
+  int first;
+  band_rows(fw, &L, ax, ay, lo - 2, hi + 2, cband + band, &first, &n);
+  n = near_line(px + first, n, &L, ax, ay, lo - 2, hi + 2, cband + band,
+                fw->sub);
   px = fw->sub;
   if (!from_fit) {
     capture(px, n, weak, &L, ax, ay, lo, hi, cband);
@@ -690,8 +761,8 @@ static double fast_atan2(double y, double x) {
  * offset carry the most tape weight within the link's reach, outside the
  * windows of the links already placed: at most MAX_CAND, strongest
  * first. */
-static int scan(const dig_px *px, int n, float weak, float strong,
-                const dig_geom *G, int k, double ax, double ay,
+static int scan(const fit_work *fw, const dig_px *px, int n, float weak,
+                float strong, const dig_geom *G, int k, double ax, double ay,
                 const window *placed, int np, double *cand) {
   double hist[SCAN_BINS], sm[SCAN_BINS];
   memset(hist, 0, sizeof hist);
@@ -699,6 +770,9 @@ static int scan(const dig_px *px, int n, float weak, float strong,
   double margin = 0.5 * G->width[k] + 2;
   double lo = fmax(0, G->e0[k] - margin), hi = G->e1[k] + margin;
   double r2lo = lo * lo + o * o, r2hi = hi * hi + o * o;
+  int first;
+  rows_between(fw, ay - sqrt(r2hi), ay + sqrt(r2hi), &first, &n);
+  px += first;
   for (int i = 0; i < n; i++) {
     if (px[i].v < strong)
       continue; /* the ridges' cores are enough to find them */
@@ -732,12 +806,14 @@ static int scan(const dig_px *px, int n, float weak, float strong,
     run += hist[(d + SCAN_BINS) % SCAN_BINS];
   for (int b = 0; b < SCAN_BINS; b++) {
     sm[b] = run;
-    run +=
-        hist[(b + hw + 1) % SCAN_BINS] - hist[(b - hw + SCAN_BINS) % SCAN_BINS];
+    int in = b + hw + 1, out = b - hw;
+    run += hist[in < SCAN_BINS ? in : in - SCAN_BINS] -
+           hist[out >= 0 ? out : out + SCAN_BINS];
   }
-  double top = 0;
+  double top = 0; /* (the sums are finite: no NaN to pass by) */
   for (int b = 0; b < SCAN_BINS; b++)
-    top = fmax(top, sm[b]);
+    if (sm[b] > top)
+      top = sm[b];
   if (!(top > 0))
     return 0;
   int nc = 0;
@@ -788,7 +864,10 @@ void dig_chain_free(dig_chain *c) {
   free(c->fw.bins);
   free(c->fw.use);
   free(c->fw.tmp);
+  free(c->fw.cache);
+  free(c->fw.index);
   free(c->fw.sub);
+  free(c->fw.row);
   free(c);
 }
 
@@ -816,7 +895,8 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
   double ax, ay;
   chain_anchor(G, fits, k, &ax, &ay);
   double cand[MAX_CAND + 1];
-  int nc = scan(px, n, ev->weak, ev->strong, G, k, ax, ay, placed, np, cand);
+  int nc =
+      scan(&c->fw, px, n, ev->weak, ev->strong, G, k, ax, ay, placed, np, cand);
   if (!isnan(pred)) {
     /* the track's own direction first; a scan's ridge within a few
      * degrees of it is the same line, started less well (the scan bins
@@ -939,6 +1019,8 @@ int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
     memset(&fits[k], 0, sizeof fits[k]);
     fits[k].reason = DIG_DEPENDS;
   }
+  if (index_rows(&c->fw, px, ev->n))
+    return KIP_ESYSTEM;
   for (int k = 0; k < DIG_NLINKS; k++) {
     double ax, ay;
     if (manual && manual[k]) {
