@@ -101,7 +101,7 @@ static int contested(const window *a, double s, const window *b) {
   if (fabs(d) - a->half * tilt > b->half)
     return 0;
   double sb = b->L.ux * (qx - b->ax) + b->L.uy * (qy - b->ay);
-  double reach = a->half * sqrt(fmax(0, 1 - tilt * tilt));
+  double reach = a->half * sqrt(dig_max(0, 1 - tilt * tilt));
   return sb >= b->lo - reach && sb <= b->hi + reach;
 }
 
@@ -162,7 +162,7 @@ static void rows_between(const fit_work *fw, double y0, double y1, int *first,
   *first = 0;
   if (fw->rows == 0 || !(y0 <= y1))
     return;
-  double lo = fmax(0, floor(y0 - 0.5) - 1), hi = ceil(y1 - 0.5) + 1;
+  double lo = dig_max(0, floor(y0 - 0.5) - 1), hi = ceil(y1 - 0.5) + 1;
   if (lo >= fw->rows || hi < 0) {
     *n = 0;
     return;
@@ -246,8 +246,8 @@ static int slice_axis(const window *w, int *origin, int *nb, int cap) {
   int ax = fabs(w->L.ux) >= fabs(w->L.uy) ? 0 : 1;
   double u = ax ? w->L.uy : w->L.ux, c = ax ? w->L.cy : w->L.cx;
   double p0 = c + (w->lo - w->t0) * u, p1 = c + (w->hi - w->t0) * u;
-  *origin = (int)floor(fmin(p0, p1));
-  *nb = (int)ceil(fmax(p0, p1)) - *origin + 1;
+  *origin = (int)floor(dig_min(p0, p1));
+  *nb = (int)ceil(dig_max(p0, p1)) - *origin + 1;
   if (*nb > cap)
     *nb = cap;
   return ax;
@@ -311,7 +311,7 @@ typedef struct fit_opts {
 /* The smear beyond the tape's width across the cross-section at anchor
  * coordinate s. */
 static double smear_at(const fit_opts *o, double s) {
-  return fmax(0, fabs(o->blur.d0 + o->blur.d1 * s) - o->width);
+  return dig_max(0, fabs(o->blur.d0 + o->blur.d1 * s) - o->width);
 }
 
 /* One step: whole cross-sections, a robust weighted line through their
@@ -332,7 +332,7 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
     if (nt == 0)
       return 0;
     double q = kth(tmp, nt, (3 * nt) / 4);
-    wref = own > 0 && wref > 0 ? fmax(q, own * wref) : q;
+    wref = own > 0 && wref > 0 ? dig_max(q, own * wref) : q;
   }
   /* within ten degrees of a pixel axis the grid narrows a tape */
   double s2 = fabs(2 * w->L.ux * w->L.uy);
@@ -351,7 +351,7 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
       continue;
     }
     double mean = b[k].wd / b[k].w;
-    double sd = sqrt(fmax(0, b[k].wdd / b[k].w - mean * mean));
+    double sd = sqrt(dig_max(0, b[k].wdd / b[k].w - mean * mean));
     /* a smeared cross-section: its spread a uniform band of the smear
      * beside the tape's own */
     double e = smear_at(o, b[k].ws / b[k].w), e2 = e * e / 12;
@@ -403,9 +403,9 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
       tmp[j] = fabs(r);
       ss += cw[j] * r * r;
     }
-    sig2 = ss / W * m / fmax(1, m - 2);
+    sig2 = ss / W * m / dig_max(1, m - 2);
     double scale = 1.4826 * kth(tmp, nc, nc / 2);
-    double cut = fmax(3.5 * scale, 0.35);
+    double cut = dig_max(3.5 * scale, 0.35);
     int dropped = 0, kept = 0;
     for (int j = 0; j < nc; j++) {
       if (fabs(cd[j] - alpha - beta * ct[j]) > cut) {
@@ -427,32 +427,28 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
    * unit noise variance is sum (d - m)^2 / W^2, and the slope's the
    * weighted sum of those over the cross-sections (dig_link_fit.var_noise) */
   double vn = 0;
-  for (int k = 0; k < nb; k++)
-    if (use[k]) {
-      double t = b[k].ws / b[k].w - w->t0 - tbar, mk = b[k].wd / b[k].w;
-      double lever = b[k].d2 - 2 * mk * b[k].d1 + b[k].n * mk * mk;
-      vn += b[k].w * b[k].w * t * t * lever / (b[k].w * b[k].w);
-    }
-  f->var_noise = vn / (sxx * sxx);
-  /* the statistics of what was used */
+  /* and the statistics of what was used, in the same pass */
   double W = 0, L = 0, lo = INFINITY, hi = -INFINITY, acn = 0, acd = 0;
   double prev_r = NAN;
   int npx = 0, prev_k = -10;
-  for (int k = 0; k < nb; k++)
-    if (use[k]) {
-      double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
-      double r = d - alpha - beta * t;
-      double mean = d, sd = sqrt(fmax(0, b[k].wdd / b[k].w - mean * mean));
-      W += b[k].w;
-      L += b[k].w * sd;
-      npx += b[k].n;
-      double s = b[k].ws / b[k].w;
-      lo = fmin(lo, s), hi = fmax(hi, s);
-      acd += r * r;
-      if (k == prev_k + 1)
-        acn += r * prev_r;
-      prev_r = r, prev_k = k;
-    }
+  for (int j = 0; j < nc; j++) {
+    const bin *q = &b[ck[j]];
+    double t = ct[j] - tbar, mk = cd[j];
+    double lever = q->d2 - 2 * mk * q->d1 + q->n * mk * mk;
+    vn += q->w * q->w * t * t * lever / (q->w * q->w);
+    double r = cd[j] - alpha - beta * ct[j];
+    double sd = sqrt(dig_max(0, q->wdd / q->w - mk * mk));
+    W += q->w;
+    L += q->w * sd;
+    npx += q->n;
+    double s = q->ws / q->w;
+    lo = dig_min(lo, s), hi = dig_max(hi, s);
+    acd += r * r;
+    if (ck[j] == prev_k + 1)
+      acn += r * prev_r;
+    prev_r = r, prev_k = ck[j];
+  }
+  f->var_noise = vn / (sxx * sxx);
   f->nfull = m;
   f->npx = npx;
   f->weight = W;
@@ -528,7 +524,7 @@ static double joint_miss(const dig_geom *G, int k, double ax, double ay,
 
 /* The widest smear across link k's tape: at one of its ends. */
 static double smear_max(const dig_geom *G, int k, dig_blur b) {
-  return fmax(fabs(b.d0 + b.d1 * G->e0[k]), fabs(b.d0 + b.d1 * G->e1[k]));
+  return dig_max(fabs(b.d0 + b.d1 * G->e0[k]), fabs(b.d0 + b.d1 * G->e1[k]));
 }
 
 static double half_width(const dig_geom *G, int k, dig_blur b) {
@@ -539,7 +535,7 @@ static double half_width(const dig_geom *G, int k, dig_blur b) {
  * tape's width allowed for (zero on a sharp take). */
 static double joint_tol(const dig_geom *G, int k, dig_blur b) {
   return G->tol_joint[k] +
-         BLUR_JOINT * fmax(0, smear_max(G, k, b) - G->width[k]);
+         BLUR_JOINT * dig_max(0, smear_max(G, k, b) - G->width[k]);
 }
 
 /* Where across a wide band about the line L the tape lies: the peak of
@@ -573,7 +569,7 @@ static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
   double top = 0;
   for (int b = 0; b < nb; b++) {
     sm[b] = h[b] + 0.5 * ((b > 0 ? h[b - 1] : 0) + (b + 1 < nb ? h[b + 1] : 0));
-    top = fmax(top, sm[b]);
+    top = dig_max(top, sm[b]);
   }
   if (!(top > 0))
     return;
@@ -620,7 +616,8 @@ static void band_rows(const fit_work *fw, const dig_line *L, double ax,
   double t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
   double y0 = L->cy + (lo - t0) * L->uy, y1 = L->cy + (hi - t0) * L->uy;
   double across = band * fabs(L->ux);
-  rows_between(fw, fmin(y0, y1) - across, fmax(y0, y1) + across, first, n);
+  rows_between(fw, dig_min(y0, y1) - across, dig_max(y0, y1) + across, first,
+               n);
 }
 
 /* Distance from point p to the segment a-b. */
@@ -651,10 +648,10 @@ static int may_touch(const window *w, const dig_line *L, double ax, double ay,
   double d4 = (q1x - q0x) * (p1y - q0y) - (q1y - q0y) * (p1x - q0x);
   if (d1 * d2 <= 0 && d3 * d4 <= 0)
     return 1;
-  double d = fmin(fmin(seg_dist(p0x, p0y, q0x, q0y, q1x, q1y),
-                       seg_dist(p1x, p1y, q0x, q0y, q1x, q1y)),
-                  fmin(seg_dist(q0x, q0y, p0x, p0y, p1x, p1y),
-                       seg_dist(q1x, q1y, p0x, p0y, p1x, p1y)));
+  double d = dig_min(dig_min(seg_dist(p0x, p0y, q0x, q0y, q1x, q1y),
+                             seg_dist(p1x, p1y, q0x, q0y, q1x, q1y)),
+                     dig_min(seg_dist(q0x, q0y, p0x, p0y, p1x, p1y),
+                             seg_dist(q1x, q1y, p0x, p0y, p1x, p1y)));
   return d <= band + w->half + 2;
 }
 
@@ -768,7 +765,7 @@ static int scan(const fit_work *fw, const dig_px *px, int n, float weak,
   memset(hist, 0, sizeof hist);
   double o = link_offset(G, k);
   double margin = 0.5 * G->width[k] + 2;
-  double lo = fmax(0, G->e0[k] - margin), hi = G->e1[k] + margin;
+  double lo = dig_max(0, G->e0[k] - margin), hi = G->e1[k] + margin;
   double r2lo = lo * lo + o * o, r2hi = hi * hi + o * o;
   int first;
   rows_between(fw, ay - sqrt(r2hi), ay + sqrt(r2hi), &first, &n);

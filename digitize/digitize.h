@@ -8,6 +8,16 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* fmax and fmin as glibc has them on x86-64 (a NaN is passed by; of two
+ * equal values, zeros of either sign among them, the second), inline:
+ * libm's are calls, and the chain fit makes a few hundred thousand. */
+static inline double dig_max(double a, double b) {
+  return a > b || b != b ? a : b;
+}
+static inline double dig_min(double a, double b) {
+  return a < b || b != b ? a : b;
+}
+
 /* ---- tapes.c: bright strokes in one frame ------------------------------ */
 /* Weighted moments of a stroke's pixels (image coordinates, y down), so
  * that strokes can be fused into one line (the two arm tapes). */

@@ -72,8 +72,8 @@ void dig_seg_fit(dig_seg *s) {
   s->ux = cos(a);
   s->uy = sin(a);
   double tr = 0.5 * (sxx + syy);
-  double det = sqrt(fmax(0, 0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy));
-  s->resid = sqrt(fmax(0, tr - det));
+  double det = sqrt(dig_max(0, 0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy));
+  s->resid = sqrt(dig_max(0, tr - det));
 }
 
 void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out) {
@@ -98,8 +98,8 @@ void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out) {
       double s = e ? p->s1 : p->s0;
       double x = p->cx + s * p->ux, y = p->cy + s * p->uy;
       double q = (x - out->cx) * out->ux + (y - out->cy) * out->uy;
-      out->s0 = fmin(out->s0, q);
-      out->s1 = fmax(out->s1, q);
+      out->s0 = dig_min(out->s0, q);
+      out->s1 = dig_max(out->s1, q);
     }
   }
 }
@@ -392,8 +392,8 @@ static void fit_pixels(const float *p, int m, double trim, dig_seg *s) {
       s->s1 = -INFINITY;
       for (int i = 0; i < m; i++) {
         double q = (p[3 * i] - s->cx) * s->ux + (p[3 * i + 1] - s->cy) * s->uy;
-        s->s0 = fmin(s->s0, q);
-        s->s1 = fmax(s->s1, q);
+        s->s0 = dig_min(s->s0, q);
+        s->s1 = dig_max(s->s1, q);
       }
       if (s->s1 - s->s0 < 4 * trim + 2)
         return; /* too short to trim */
@@ -403,8 +403,8 @@ static void fit_pixels(const float *p, int m, double trim, dig_seg *s) {
       double ex1 = cx0 + s->s1 * ux0, ey1 = cy0 + s->s1 * uy0;
       double a = (ex0 - s->cx) * s->ux + (ey0 - s->cy) * s->uy;
       double b2 = (ex1 - s->cx) * s->ux + (ey1 - s->cy) * s->uy;
-      s->s0 = fmin(a, b2);
-      s->s1 = fmax(a, b2);
+      s->s0 = dig_min(a, b2);
+      s->s1 = dig_max(a, b2);
     }
   }
 }
@@ -463,14 +463,14 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
   levels(t, &level, &m50, &m90);
   /* weak: clear of the wall's top-hat by twice its spread; strong: a
    * fraction of the tapes' level, and clear of the weak */
-  double weak = fmax(cfg->floor * 0.5, m90 + 2 * fmax(1, m90 - m50));
-  double strong = fmax(fmax(cfg->floor, cfg->frac * level), weak + 4);
+  double weak = dig_max(cfg->floor * 0.5, m90 + 2 * dig_max(1, m90 - m50));
+  double strong = dig_max(dig_max(cfg->floor, cfg->frac * level), weak + 4);
   if (strong > 255)
     strong = 255;
   if (weak > strong - 2)
     weak = strong - 2;
   ev->level = (float)level;
-  ev->noise = (float)fmax(0.5, m90 - m50);
+  ev->noise = (float)dig_max(0.5, m90 - m50);
   ev->weak = (float)weak;
   ev->strong = (float)strong;
   int n;
@@ -530,7 +530,7 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
     if (s->m.w <= 0)
       continue;
     double len = s->s1 - s->s0;
-    if (len < cfg->min_elong * fmax(1.0, 2 * s->resid))
+    if (len < cfg->min_elong * dig_max(1.0, 2 * s->resid))
       continue;
     (*nseg)++;
   }
@@ -590,7 +590,7 @@ int dig_tape_scale(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
                    int *k, double *width) {
   /* A generous element first, so that a wide tape is seen whole; then the
    * element that just holds a tape and its blurred edges, seen again. */
-  int kk = odd_at_least(fmax(5, fmin(f->w, f->h) / 24.0), 5, 99);
+  int kk = odd_at_least(dig_max(5, dig_min(f->w, f->h) / 24.0), 5, 99);
   double w = NAN;
   for (int it = 0; it < 3; it++) {
     double wi = stroke_width(t, cfg, f, kk);
