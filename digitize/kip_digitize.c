@@ -27,7 +27,7 @@
 #include <unistd.h>
 
 #define PROG "kip-digitize"
-enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 };
+enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 }; /* odd: still_median */
 
 typedef struct dargs {
   const char *take, *out, *overlay, *overlay_png;
@@ -267,6 +267,11 @@ typedef struct take_data {
   double width; /* the tapes' width, px */
   kip_frame *still[MEDIAN_FRAMES];
   int nstill;
+  /* their median, found by the worker as the stills come (still_median):
+   * the middle pair of all but the last, then the median (NULL: not
+   * found, dig_vertical finds it) */
+  unsigned char *med_lo, *med_hi;
+  float *med;
   dig_overlay_page *pages; /* frames kept: the overlay's, the review's */
   int npages;
   unsigned char *review; /* frames the review shows */
@@ -286,6 +291,9 @@ static void take_data_free(take_data *d) {
     kip_frame_free(d->still[i]);
     free(d->still[i]);
   }
+  free(d->med_lo);
+  free(d->med_hi);
+  free(d->med);
   for (int i = 0; i < d->npages; i++)
     kip_frame_free(&d->pages[i].img);
   free(d->pages);
@@ -353,6 +361,25 @@ typedef struct frame_pipe {
   int next_still;
 } frame_pipe;
 
+/* The stills' median, in two steps as they come (dig_median_pair): the
+ * first while the take's last frames are still being decoded, so that
+ * the window edge is found sooner after them. */
+static int still_median(take_data *d) {
+  size_t n = (size_t)d->still[0]->w * d->still[0]->h;
+  if (d->nstill == MEDIAN_FRAMES - 1) {
+    d->med_lo = malloc(n);
+    d->med_hi = malloc(n);
+    if (!d->med_lo || !d->med_hi)
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    dig_median_pair(d->still, MEDIAN_FRAMES - 1, d->med_lo, d->med_hi);
+  } else if (d->nstill == MEDIAN_FRAMES && d->med_lo) {
+    if (!(d->med = malloc(sizeof *d->med * n)))
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    dig_median_last(d->med_lo, d->med_hi, d->still[MEDIAN_FRAMES - 1], d->med);
+  }
+  return KIP_OK;
+}
+
 /* What the worker does with frame j. */
 static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
   const dargs *a = p->a;
@@ -379,6 +406,8 @@ static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
         (int)((long)d->nstill * (t->frames - 1) / (MEDIAN_FRAMES - 1));
     if (p->next_still <= j)
       p->next_still = j + 1;
+    if (!st)
+      st = still_median(d);
   }
   if (!st && (((a->overlay || a->overlay_png) && j % a->every == 0) ||
               (d->review && d->review[j]))) {
@@ -603,8 +632,12 @@ static int references_bar(const dargs *a, take_data *d, dig_refs *R,
 
 static void *vertical_thread(void *arg) {
   take_data *d = arg;
-  d->vertical_st = dig_vertical(d->video, d->still, d->nstill, &d->vx, &d->vy,
-                                &d->edge_x, &d->edge_resid);
+  d->vertical_st = d->med
+                       ? dig_vertical_median(d->video, d->med, d->still[0]->w,
+                                             d->still[0]->h, &d->vx, &d->vy,
+                                             &d->edge_x, &d->edge_resid)
+                       : dig_vertical(d->video, d->still, d->nstill, &d->vx,
+                                      &d->vy, &d->edge_x, &d->edge_resid);
   if (d->vertical_st)
     snprintf(d->vertical_msg, sizeof d->vertical_msg, "%s",
              kip_error_message());

@@ -31,6 +31,22 @@ static void compare_exchange(unsigned char *restrict a,
   }
 }
 
+/* Sort each lane of v[0..n) (odd-even transposition). */
+static void sort_lanes(unsigned char (*v)[LANES], int n) {
+  for (int r = 0; r < n; r++)
+    for (int k = r & 1; k + 1 < n; k += 2)
+      compare_exchange(v[k], v[k + 1]);
+}
+
+/* The frames' pixels i0 .. i0 + m into v (LANES of them, zeros after m). */
+static void load_lanes(unsigned char (*v)[LANES], kip_frame *const *frames,
+                       int n, size_t i0, size_t m) {
+  for (int k = 0; k < n; k++) {
+    memcpy(v[k], frames[k]->px + i0, m);
+    memset(v[k] + m, 0, LANES - m);
+  }
+}
+
 static void median_image(kip_frame *const *frames, int n, float *med, int w,
                          int h) {
   unsigned char v[64][LANES];
@@ -39,16 +55,33 @@ static void median_image(kip_frame *const *frames, int n, float *med, int w,
   size_t total = (size_t)w * h;
   for (size_t i0 = 0; i0 < total; i0 += LANES) {
     size_t m = total - i0 < LANES ? total - i0 : LANES;
-    for (int k = 0; k < n; k++) {
-      memcpy(v[k], frames[k]->px + i0, m);
-      memset(v[k] + m, 0, LANES - m);
-    }
-    for (int r = 0; r < n; r++)
-      for (int k = r & 1; k + 1 < n; k += 2)
-        compare_exchange(v[k], v[k + 1]);
+    load_lanes(v, frames, n, i0, m);
+    sort_lanes(v, n);
     for (size_t l = 0; l < m; l++)
       med[i0 + l] =
           n % 2 ? v[n / 2][l] : 0.5f * (v[n / 2 - 1][l] + v[n / 2][l]);
+  }
+}
+
+void dig_median_pair(kip_frame *const *frames, int m, unsigned char *lo,
+                     unsigned char *hi) {
+  unsigned char v[64][LANES];
+  size_t total = (size_t)frames[0]->w * frames[0]->h;
+  for (size_t i0 = 0; i0 < total; i0 += LANES) {
+    size_t c = total - i0 < LANES ? total - i0 : LANES;
+    load_lanes(v, frames, m, i0, c);
+    sort_lanes(v, m);
+    memcpy(lo + i0, v[m / 2 - 1], c);
+    memcpy(hi + i0, v[m / 2], c);
+  }
+}
+
+void dig_median_last(const unsigned char *lo, const unsigned char *hi,
+                     const kip_frame *last, float *med) {
+  size_t total = (size_t)last->w * last->h;
+  for (size_t i = 0; i < total; i++) {
+    unsigned char x = last->px[i];
+    med[i] = x < lo[i] ? lo[i] : x > hi[i] ? hi[i] : x;
   }
 }
 
@@ -87,14 +120,24 @@ int dig_vertical(const char *path, kip_frame *const *frames, int n, double *ux,
                  double *uy, double *x_at_mid, double *resid) {
   int w = frames[0]->w, h = frames[0]->h;
   float *med = malloc(sizeof *med * (size_t)w * h);
+  if (!med)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  median_image(frames, n, med, w, h);
+  int st = dig_vertical_median(path, med, w, h, ux, uy, x_at_mid, resid);
+  free(med);
+  return st;
+}
+
+int dig_vertical_median(const char *path, const float *med, int w, int h,
+                        double *ux, double *uy, double *x_at_mid,
+                        double *resid) {
   double *xs = malloc(sizeof *xs * (size_t)h * CANDS);
   double *gs = malloc(sizeof *gs * (size_t)h * CANDS);
   int *nc = malloc(sizeof *nc * (size_t)h);
-  if (!med || !xs || !gs || !nc) {
-    free(med), free(xs), free(gs), free(nc);
+  if (!xs || !gs || !nc) {
+    free(xs), free(gs), free(nc);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
-  median_image(frames, n, med, w, h);
   for (int y = 0; y < h; y++)
     nc[y] = row_peaks(med + (size_t)y * w, w, xs + (size_t)y * CANDS,
                       gs + (size_t)y * CANDS);
@@ -168,6 +211,6 @@ int dig_vertical(const char *path, kip_frame *const *frames, int n, double *ux,
     *uy = -1 / L;
     *x_at_mid = bx0 + bs * 0.5 * h;
   }
-  free(med), free(xs), free(gs), free(nc);
+  free(xs), free(gs), free(nc);
   return st;
 }
