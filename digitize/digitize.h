@@ -9,13 +9,13 @@
 #include <stdint.h>
 
 /* fmax and fmin as glibc has them on x86-64 (a NaN is passed by; of two
- * equal values, zeros of either sign among them, the second), inline:
+ * equal values, zeros of either sign among them, the first), inline:
  * libm's are calls, and the chain fit makes a few hundred thousand. */
 static inline double dig_max(double a, double b) {
-  return a > b || b != b ? a : b;
+  return a >= b || b != b ? a : b;
 }
 static inline double dig_min(double a, double b) {
-  return a < b || b != b ? a : b;
+  return a <= b || b != b ? a : b;
 }
 
 /* ---- tapes.c: bright strokes in one frame ------------------------------ */
