@@ -144,6 +144,14 @@ $(BUILD)/tests/test_video_%: $(BUILD)/tests/test_video_%.o $(LIBKIPVIDEO) \
 	$(call say,LINK,$@)
 	$(Q)$(CXX) $(LDFLAGS) $^ $(LDLIBS) $(OPENCV_LIBS) -o $@
 
+# Tests of kip-digitize's internals: tests/test_digitize_*.c include the
+# stage's sources, whose tape finder calls the video shim's top-hat.
+$(BUILD)/tests/test_digitize_%: $(BUILD)/tests/test_digitize_%.o \
+                                $(LIBKIPVIDEO) $(LIBKIP)
+	@mkdir -p $(@D)
+	$(call say,LINK,$@)
+	$(Q)$(CXX) $(LDFLAGS) $^ $(LDLIBS) $(OPENCV_LIBS) -o $@
+
 # The man pages too: tests/cli/install.sh runs make install on this build;
 # tests/png_edges measures the figures' PNGs for tests/cli/report_labels.sh.
 check: $(PROGRAMS) $(TEST_BINS) $(MANPAGES) $(BUILD)/tests/png_edges
