@@ -15,6 +15,28 @@ static double dist(double qx, double qy, double px, double py, double ux,
   return fabs((qx - px) * uy - (qy - py) * ux);
 }
 
+/* How many of the lines pass within tol of q: blocks of 8 lines, each
+ * line's test the same arithmetic as dist's, counted in doubles so that
+ * the compiler does two lines at a time (vector compares). */
+static int count_near(const double *restrict px, const double *restrict py,
+                      const double *restrict ux, const double *restrict uy,
+                      int n, double qx, double qy, double tol) {
+  double acc[8] = {0};
+  int k = 0;
+  for (; k + 8 <= n; k += 8)
+    for (int i = 0; i < 8; i++)
+      acc[i] += fabs((qx - px[k + i]) * uy[k + i] -
+                     (qy - py[k + i]) * ux[k + i]) <= tol
+                    ? 1.0
+                    : 0.0;
+  int cnt = 0;
+  for (int i = 0; i < 8; i++)
+    cnt += (int)acc[i];
+  for (; k < n; k++)
+    cnt += dist(qx, qy, px[k], py[k], ux[k], uy[k]) <= tol;
+  return cnt;
+}
+
 static int refine(const double *px, const double *py, const double *ux,
                   const double *uy, int n, double tol, double *bx, double *by,
                   int *cnt) {
@@ -51,9 +73,7 @@ int dig_common_point(const double *px, const double *py, const double *ux,
       continue; /* nearly parallel: the meeting point is ill defined */
     double t = ((px[j] - px[i]) * uy[j] - (py[j] - py[i]) * ux[j]) / cr;
     double qx = px[i] + t * ux[i], qy = py[i] + t * uy[i];
-    int cnt = 0;
-    for (int k = 0; k < n; k++)
-      cnt += dist(qx, qy, px[k], py[k], ux[k], uy[k]) <= tol;
+    int cnt = count_near(px, py, ux, uy, n, qx, qy, tol);
     if (cnt > best) {
       best = cnt;
       best_x = qx;
