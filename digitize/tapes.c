@@ -109,14 +109,32 @@ void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out) {
  * the value exceeded by the brightest few hundred pixels of a 320x240
  * frame (about the area of its tapes; in proportion to the frame), and the
  * noise: the median and the 90th percentile, the top-hat of the wall. */
+/* hist[] counts row[0], row[2], row[4] ... of a row of w bytes: on a
+ * little-endian machine (x86, ARM) the even bytes of each 8-byte word are
+ * taken by shifts, one load for four of them. */
+static void hist_even(const unsigned char *row, int w, int *hist) {
+  int x = 0;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  for (; x + 8 <= w; x += 8) {
+    uint64_t v;
+    memcpy(&v, row + x, sizeof v);
+    hist[v & 0xff]++;
+    hist[(v >> 16) & 0xff]++;
+    hist[(v >> 32) & 0xff]++;
+    hist[(v >> 48) & 0xff]++;
+  }
+#endif
+  for (; x < w; x += 2)
+    hist[row[x]]++;
+}
+
 static void levels(const dig_tapes *t, double *level, double *m50,
                    double *m90) {
   int hist[256] = {0}, total = 0;
   /* every fourth row, every other column: the quantiles need no more */
   for (int y = 0; y < t->h; y += 4) {
     const unsigned char *row = t->th + (size_t)y * t->w;
-    for (int x = 0; x < t->w; x += 2)
-      hist[row[x]]++;
+    hist_even(row, t->w, hist);
     total += (t->w + 1) / 2;
   }
   int want = total / 2000 + 3, sum = 0, v;

@@ -8,6 +8,8 @@
  *     and thresholds either side of 128 (the top bit).
  *   - near_strong(): a strong pixel within two pixels, as a plain test of
  *     the 5 x 5 box clipped to the frame, at every pixel of random masks.
+ *   - hist_even(): the histogram of a row's even columns, as counted one
+ *     by one, for widths around the 8-byte words;
  *   - dig_max(), dig_min(): what the C library's fmax and fmin return,
  *     bit for bit, NaN, infinities and zeros of either sign among the
  *     pairs. */
@@ -106,6 +108,21 @@ static void test_near_strong_as_the_box(void) {
   CHECK(near > 0 && near < tested, "both answers tested (%d near)", near);
 }
 
+static void test_hist_even_as_one_by_one(void) {
+  unsigned char row[80];
+  int bad = 0;
+  for (int w = 1; w <= 80; w++) {
+    for (int x = 0; x < w; x++)
+      row[x] = (unsigned char)next();
+    int h[256] = {0}, want[256] = {0};
+    hist_even(row, w, h);
+    for (int x = 0; x < w; x += 2)
+      want[row[x]]++;
+    bad += memcmp(h, want, sizeof h) != 0;
+  }
+  CHECK(bad == 0, "%d of 80 widths", bad);
+}
+
 static void test_max_min_as_libm(void) {
   const double v[] = {0.0, -0.0, 1.0, -1.0, 2.5, INFINITY, -INFINITY, NAN};
   int n = sizeof v / sizeof *v, bad = 0;
@@ -126,6 +143,7 @@ static void test_max_min_as_libm(void) {
 int main(void) {
   KIP_RUN(test_candidates_as_every_pixel);
   KIP_RUN(test_near_strong_as_the_box);
+  KIP_RUN(test_hist_even_as_one_by_one);
   KIP_RUN(test_max_min_as_libm);
   KIP_TEST_EXIT();
 }
