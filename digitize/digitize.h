@@ -18,6 +18,19 @@ static inline double dig_min(double a, double b) {
   return a <= b || b != b ? a : b;
 }
 
+/* ---- tophat.c: the white top-hat ---------------------------------------- */
+/* Work space, reused from frame to frame (zeroed before the first). */
+typedef struct dig_tophat_work {
+  unsigned char *buf[4];
+  size_t cap;
+} dig_tophat_work;
+
+/* out (w * h) = f minus its opening by a k x k square (k odd): the bytes
+ * of kip_video_tophat.  Errors: out of memory. */
+int dig_tophat(const kip_frame *f, int k, unsigned char *out,
+               dig_tophat_work *work);
+void dig_tophat_free(dig_tophat_work *work);
+
 /* ---- tapes.c: bright strokes in one frame ------------------------------ */
 /* Weighted moments of a stroke's pixels (image coordinates, y down), so
  * that strokes can be fused into one line (the two arm tapes). */
@@ -70,6 +83,7 @@ typedef struct dig_tapes {
   int cap;
   int *run_y, *run_x0, *run_x1, *run_first, *parent, *comp;
   int run_cap, nruns;
+  dig_tophat_work tophat;
 } dig_tapes;
 
 int dig_tapes_init(dig_tapes *t, int w, int h);

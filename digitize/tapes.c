@@ -58,6 +58,7 @@ void dig_tapes_free(dig_tapes *t) {
   free(t->run_first);
   free(t->parent);
   free(t->comp);
+  dig_tophat_free(&t->tophat);
   memset(t, 0, sizeof *t);
 }
 
@@ -472,7 +473,7 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
                    dig_seg *segs, int cap, int *nseg, dig_evidence *ev,
                    dig_px **pool, size_t *pool_n, size_t *pool_cap) {
   *nseg = 0;
-  int st = kip_video_tophat(f, cfg->tophat, t->th);
+  int st = dig_tophat(f, cfg->tophat, t->th, &t->tophat);
   if (st)
     return st;
 

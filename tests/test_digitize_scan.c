@@ -14,6 +14,7 @@
  *     bit for bit, NaN, infinities and zeros of either sign among the
  *     pairs. */
 #include "../digitize/tapes.c"
+#include "../digitize/tophat.c"
 
 #include "kip_test.h"
 
