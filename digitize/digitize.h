@@ -18,6 +18,16 @@ static inline double dig_min(double a, double b) {
   return a <= b || b != b ? a : b;
 }
 
+/* The pixel loops, compiled twice on x86-64, for AVX2 and for the
+ * baseline (the processor picks one as the program starts): their
+ * fixed-length loops become vector instructions twice as wide. */
+#if defined(__x86_64__) && defined(__ELF__) &&                                 \
+    (defined(__GNUC__) || defined(__clang__))
+#define DIG_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define DIG_VECTOR_CLONES
+#endif
+
 /* ---- tophat.c: the white top-hat ---------------------------------------- */
 /* Work space, reused from frame to frame (zeroed before the first). */
 typedef struct dig_tophat_work {

@@ -224,8 +224,8 @@ static void candidate(dig_tapes *t, const unsigned char *row, int x, int y,
  * ones marked in t->mask (1).  A row's pixels are flagged (0 or 1) in
  * blocks of 32 (vector compares), and its 8-byte words of flags without
  * one are passed by whole. */
-static int candidates(dig_tapes *t, unsigned char weak, unsigned char strong,
-                      int *n) {
+DIG_VECTOR_CLONES static int candidates(dig_tapes *t, unsigned char weak,
+                                        unsigned char strong, int *n) {
   *n = 0;
   unsigned char *flag = t->flag;
   for (int y = 0; y < t->h; y++) {

@@ -28,13 +28,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#if defined(__x86_64__) && defined(__ELF__) &&                                 \
-    (defined(__GNUC__) || defined(__clang__))
-#define VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define VECTOR_CLONES
-#endif
-
 enum { BLOCK = 32 };
 
 static inline unsigned char min_u8(unsigned char x, unsigned char y) {
@@ -45,26 +38,26 @@ static inline unsigned char max_u8(unsigned char x, unsigned char y) {
 }
 
 /* d[i] = the minimum (maximum) of a[i] and a[i + s], i < n (blocks). */
-VECTOR_CLONES static void min2(unsigned char *restrict d,
-                               const unsigned char *restrict a, size_t n,
-                               size_t s) {
+DIG_VECTOR_CLONES static void min2(unsigned char *restrict d,
+                                   const unsigned char *restrict a, size_t n,
+                                   size_t s) {
   for (size_t i0 = 0; i0 < n; i0 += BLOCK)
     for (int i = 0; i < BLOCK; i++)
       d[i0 + i] = min_u8(a[i0 + i], a[i0 + i + s]);
 }
 
-VECTOR_CLONES static void max2(unsigned char *restrict d,
-                               const unsigned char *restrict a, size_t n,
-                               size_t s) {
+DIG_VECTOR_CLONES static void max2(unsigned char *restrict d,
+                                   const unsigned char *restrict a, size_t n,
+                                   size_t s) {
   for (size_t i0 = 0; i0 < n; i0 += BLOCK)
     for (int i = 0; i < BLOCK; i++)
       d[i0 + i] = max_u8(a[i0 + i], a[i0 + i + s]);
 }
 
 /* The same over a[i], a[i + s], ... a[i + 4 s]. */
-VECTOR_CLONES static void min5(unsigned char *restrict d,
-                               const unsigned char *restrict a, size_t n,
-                               size_t s) {
+DIG_VECTOR_CLONES static void min5(unsigned char *restrict d,
+                                   const unsigned char *restrict a, size_t n,
+                                   size_t s) {
   for (size_t i0 = 0; i0 < n; i0 += BLOCK)
     for (int i = 0; i < BLOCK; i++) {
       const unsigned char *p = a + i0 + i;
@@ -73,9 +66,9 @@ VECTOR_CLONES static void min5(unsigned char *restrict d,
     }
 }
 
-VECTOR_CLONES static void max5(unsigned char *restrict d,
-                               const unsigned char *restrict a, size_t n,
-                               size_t s) {
+DIG_VECTOR_CLONES static void max5(unsigned char *restrict d,
+                                   const unsigned char *restrict a, size_t n,
+                                   size_t s) {
   for (size_t i0 = 0; i0 < n; i0 += BLOCK)
     for (int i = 0; i < BLOCK; i++) {
       const unsigned char *p = a + i0 + i;
@@ -136,9 +129,10 @@ static void pad(unsigned char *p, const unsigned char *img, size_t stride,
   memset(p + S * (size_t)(h + r), neutral, S * (size_t)r);
 }
 
-VECTOR_CLONES static void subtract(unsigned char *restrict out,
-                                   const unsigned char *restrict src,
-                                   const unsigned char *restrict open, int w) {
+DIG_VECTOR_CLONES static void subtract(unsigned char *restrict out,
+                                       const unsigned char *restrict src,
+                                       const unsigned char *restrict open,
+                                       int w) {
   int x = 0;
   for (; x + BLOCK <= w; x += BLOCK)
     for (int i = 0; i < BLOCK; i++)

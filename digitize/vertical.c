@@ -32,7 +32,7 @@ static void compare_exchange(unsigned char *restrict a,
 }
 
 /* Sort each lane of v[0..n) (odd-even transposition). */
-static void sort_lanes(unsigned char (*v)[LANES], int n) {
+DIG_VECTOR_CLONES static void sort_lanes(unsigned char (*v)[LANES], int n) {
   for (int r = 0; r < n; r++)
     for (int k = r & 1; k + 1 < n; k += 2)
       compare_exchange(v[k], v[k + 1]);
