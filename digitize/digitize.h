@@ -87,7 +87,7 @@ typedef struct dig_tapes {
   int w, h;
   unsigned char *th, *mask;
   int *labels;
-  unsigned char *flag; /* one row's pixels above the weak threshold (w + 8) */
+  unsigned char *flag; /* one row's pixels above the weak threshold (w + 32) */
   dig_px *cand;        /* pixels above the weak threshold */
   float *pts;          /* strokes' pixels: x, y, weight */
   int cap;

@@ -34,7 +34,7 @@ int dig_tapes_init(dig_tapes *t, int w, int h) {
   t->th = malloc(n);
   t->mask = calloc(n, 1);
   t->labels = calloc(n, sizeof *t->labels);
-  t->flag = calloc((size_t)w + 8, 1);
+  t->flag = calloc((size_t)w + 32, 1);
   t->cap = 4096;
   t->cand = malloc(sizeof *t->cand * t->cap);
   t->pts = malloc(3 * sizeof *t->pts * t->cap);
@@ -222,8 +222,8 @@ static void candidate(dig_tapes *t, const unsigned char *row, int x, int y,
 
 /* Every pixel at or above the weak threshold, in row order; the strong
  * ones marked in t->mask (1).  A row's pixels are flagged (0 or 1) in
- * blocks of 32 (vector compares), and its 8-byte words of flags without
- * one are passed by whole. */
+ * blocks of 32 (vector compares), and its blocks and 8-byte words of flags
+ * without one are passed by whole. */
 DIG_VECTOR_CLONES static int candidates(dig_tapes *t, unsigned char weak,
                                         unsigned char strong, int *n) {
   *n = 0;
@@ -240,15 +240,19 @@ DIG_VECTOR_CLONES static int candidates(dig_tapes *t, unsigned char weak,
       flag32(flag + x0, row + x0, weak);
     for (; x0 < t->w; x0++)
       flag[x0] = row[x0] >= weak;
-    for (x0 = 0; x0 < t->w; x0 += 8) {
-      uint64_t v;
-      memcpy(&v, flag + x0, sizeof v); /* flag has 8 bytes to spare */
-      if (!v)
+    for (x0 = 0; x0 < t->w; x0 += 32) {
+      uint64_t v[4]; /* flag has 32 bytes to spare */
+      memcpy(v, flag + x0, sizeof v);
+      if (!(v[0] | v[1] | v[2] | v[3]))
         continue;
-      int x1 = x0 + 8 < t->w ? x0 + 8 : t->w;
-      for (int x = x0; x < x1; x++)
-        if (flag[x])
-          candidate(t, row, x, y, strong, n);
+      for (int q = 0; q < 4; q++) {
+        if (!v[q])
+          continue;
+        int x1 = x0 + 8 * q + 8 < t->w ? x0 + 8 * q + 8 : t->w;
+        for (int x = x0 + 8 * q; x < x1; x++)
+          if (flag[x])
+            candidate(t, row, x, y, strong, n);
+      }
     }
   }
   return KIP_OK;

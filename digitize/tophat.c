@@ -115,18 +115,20 @@ static void window(unsigned char *d, const unsigned char *in,
 }
 
 /* The w x h image img (rows stride bytes apart) into p, with r neutral
- * bytes beside each row and r neutral rows above and below. */
+ * bytes beside each row and r neutral rows above and below: a row's right
+ * pad and the next one's left are 2 r bytes in a row. */
 static void pad(unsigned char *p, const unsigned char *img, size_t stride,
                 int w, int h, int r, unsigned char neutral) {
   size_t S = (size_t)w + 2 * (size_t)r;
-  memset(p, neutral, S * (size_t)r);
+  memset(p, neutral, S * (size_t)r + (size_t)r);
   for (int y = 0; y < h; y++) {
-    unsigned char *row = p + S * (size_t)(y + r);
-    memset(row, neutral, (size_t)r);
-    memcpy(row + r, img + stride * (size_t)y, (size_t)w);
-    memset(row + r + w, neutral, (size_t)r);
+    unsigned char *row = p + S * (size_t)(y + r) + r;
+    memcpy(row, img + stride * (size_t)y, (size_t)w);
+    if (y + 1 < h)
+      for (int i = 0; i < 2 * r; i++)
+        row[w + i] = neutral;
   }
-  memset(p + S * (size_t)(h + r), neutral, S * (size_t)r);
+  memset(p + S * (size_t)(h + r) - r, neutral, S * (size_t)r + (size_t)r);
 }
 
 DIG_VECTOR_CLONES static void subtract(unsigned char *restrict out,
