@@ -192,7 +192,7 @@ static int grow(dig_tapes *t, int need) {
  * vector max instructions.  Most rows of a frame, and most blocks of a row
  * that holds a tape, hold no pixel above the weak threshold: one look at
  * their largest byte passes them by. */
-static unsigned char max_byte(const unsigned char *p, int n) {
+static inline unsigned char max_byte(const unsigned char *p, int n) {
   unsigned char lane[32] = {0}, m = 0;
   int x = 0;
   for (; x + 32 <= n; x += 32)
