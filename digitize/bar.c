@@ -18,9 +18,11 @@ static double dist(double qx, double qy, double px, double py, double ux,
 /* How many of the lines pass within tol of q: blocks of 8 lines, each
  * line's test the same arithmetic as dist's, counted in doubles so that
  * the compiler does two lines at a time (vector compares). */
-static int count_near(const double *restrict px, const double *restrict py,
-                      const double *restrict ux, const double *restrict uy,
-                      int n, double qx, double qy, double tol) {
+DIG_VECTOR_CLONES static int count_near(const double *restrict px,
+                                        const double *restrict py,
+                                        const double *restrict ux,
+                                        const double *restrict uy, int n,
+                                        double qx, double qy, double tol) {
   double acc[8] = {0};
   int k = 0;
   for (; k + 8 <= n; k += 8)

@@ -660,10 +660,10 @@ static int may_touch(const window *w, const dig_line *L, double ax, double ay,
  * cross-section that has weight in a doubled window (the start may be a
  * few pixels off at the far end); the last ones the whole cross-sections
  * only. */
-static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
-                    const dig_geom *G, int k, const dig_line *L0, double ax,
-                    double ay, const window *others, int no, double wref,
-                    dig_blur smear, int from_fit, dig_link_fit *f) {
+DIG_VECTOR_CLONES static int
+fit_link(fit_work *fw, const dig_px *px, int n, float weak, const dig_geom *G,
+         int k, const dig_line *L0, double ax, double ay, const window *others,
+         int no, double wref, dig_blur smear, int from_fit, dig_link_fit *f) {
   double margin = 0.5 * G->width[k] + 2;
   double lo = G->e0[k] - margin, hi = G->e1[k] + margin;
   int nb = (int)ceil(hi - lo) + 4; /* room for the slices */
@@ -758,9 +758,10 @@ static double fast_atan2(double y, double x) {
  * offset carry the most tape weight within the link's reach, outside the
  * windows of the links already placed: at most MAX_CAND, strongest
  * first. */
-static int scan(const fit_work *fw, const dig_px *px, int n, float weak,
-                float strong, const dig_geom *G, int k, double ax, double ay,
-                const window *placed, int np, double *cand) {
+DIG_VECTOR_CLONES static int scan(const fit_work *fw, const dig_px *px, int n,
+                                  float weak, float strong, const dig_geom *G,
+                                  int k, double ax, double ay,
+                                  const window *placed, int np, double *cand) {
   double hist[SCAN_BINS], sm[SCAN_BINS];
   memset(hist, 0, sizeof hist);
   double o = link_offset(G, k);
