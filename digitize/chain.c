@@ -255,9 +255,10 @@ static int slice_axis(const window *w, int *origin, int *nb, int cap) {
 
 /* The pixels of window w (every other active window in others[0..no)
  * contests cross-sections) binned into its slices; *nb their number. */
-static void bin_pixels(const dig_px *px, int n, float weak, const window *w,
-                       double flank, const window *others, int no, bin *b,
-                       int cap, int *nbp) {
+DIG_VECTOR_CLONES static void bin_pixels(const dig_px *px, int n, float weak,
+                                         const window *w, double flank,
+                                         const window *others, int no, bin *b,
+                                         int cap, int *nbp) {
   int origin, nb;
   int ax = slice_axis(w, &origin, &nb, cap);
   *nbp = nb;
@@ -317,8 +318,9 @@ static double smear_at(const fit_opts *o, double s) {
 /* One step: whole cross-sections, a robust weighted line through their
  * centres; the line moved to it.  Returns the number of cross-sections
  * used, and fills f. */
-static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
-                    dig_link_fit *f, int final) {
+DIG_VECTOR_CLONES static int fit_step(fit_work *fw, window *w, bin *b, int nb,
+                                      const fit_opts *o, dig_link_fit *f,
+                                      int final) {
   /* the reference weight: the take's whole cross-section at this frame's
    * level, or before that is known this frame's upper quartile */
   double wref = o->wref;
@@ -543,8 +545,9 @@ static double joint_tol(const dig_geom *G, int k, dig_blur b) {
  * over a pixel), the one nearest the line among those at least half as
  * high as the highest.  The chain puts a line only to within its joint's
  * tolerance; the window that follows is a tape wide. */
-static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
-                    double ay, double lo, double hi, double band) {
+DIG_VECTOR_CLONES static void capture(const dig_px *px, int n, float weak,
+                                      dig_line *L, double ax, double ay,
+                                      double lo, double hi, double band) {
   enum { NB = 256 };
   double h[NB], sm[NB];
   double step = 0.5;
@@ -591,9 +594,10 @@ static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
 
 /* The pixels of px[0..n) within band of the line L and between anchor
  * coordinates lo and hi, into out (which may be px). */
-static int near_line(const dig_px *px, int n, const dig_line *L, double ax,
-                     double ay, double lo, double hi, double band,
-                     dig_px *out) {
+DIG_VECTOR_CLONES static int near_line(const dig_px *px, int n,
+                                       const dig_line *L, double ax, double ay,
+                                       double lo, double hi, double band,
+                                       dig_px *out) {
   double nx = -L->uy, ny = L->ux;
   double t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
   int m = 0;
