@@ -93,7 +93,7 @@ static void window_set(window *w, const dig_line *L, double ax, double ay,
 
 /* Is the cross-section of window a at anchor coordinate s (its full width)
  * touched by window b? */
-static int contested(const window *a, double s, const window *b) {
+static inline int contested(const window *a, double s, const window *b) {
   double t = s - a->t0;
   double qx = a->L.cx + t * a->L.ux, qy = a->L.cy + t * a->L.uy;
   double d = b->nx * (qx - b->L.cx) + b->ny * (qy - b->L.cy);
@@ -185,7 +185,7 @@ static int work_sub(fit_work *fw, int n) {
 
 /* The k-th smallest of v[0..n) (v is reordered): Hoare's selection, in
  * place of a sort for a median or a quartile. */
-static double kth(double *v, int n, int k) {
+static inline double kth(double *v, int n, int k) {
   int lo = 0, hi = n - 1;
   while (lo < hi) {
     double pivot = v[(lo + hi) / 2];
@@ -311,7 +311,7 @@ typedef struct fit_opts {
 
 /* The smear beyond the tape's width across the cross-section at anchor
  * coordinate s. */
-static double smear_at(const fit_opts *o, double s) {
+static inline double smear_at(const fit_opts *o, double s) {
   return dig_max(0, fabs(o->blur.d0 + o->blur.d1 * s) - o->width);
 }
 
@@ -744,7 +744,7 @@ fit_link(fit_work *fw, const dig_px *px, int n, float weak, const dig_geom *G,
 
 /* ---- candidates by direction ------------------------------------------ */
 /* Fast atan2 (max error about 1e-4 rad): the scan only bins directions. */
-static double fast_atan2(double y, double x) {
+static inline double fast_atan2(double y, double x) {
   double ax = fabs(x), ay = fabs(y);
   double mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;
   if (mx == 0)
