@@ -80,7 +80,9 @@ int kip_video_jpeg_roundtrip(kip_frame *f, int quality);
 
 /* White top-hat with a square element of side k (odd): the frame minus
  * its morphological opening, so thin bright strokes (tapes) stand out of
- * any background level and broad shapes and edges vanish.  out is w*h. */
+ * any background level and broad shapes and edges vanish.  out is w*h.
+ * kip-digitize runs its own on every frame (digitize/tophat.c, half the
+ * instructions); tests/test_digitize_tophat.c holds it to this one. */
 int kip_video_tophat(const kip_frame *f, int k, unsigned char *out);
 
 /* One 8-connected component of a binary mask. */
