@@ -120,19 +120,23 @@ void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out);
  * departure from a line.  Errors: no edge. */
 int dig_vertical(const char *path, kip_frame *const *frames, int n, double *ux,
                  double *uy, double *x_at_mid, double *resid);
-/* The same from the still background med (w x h). */
+/* The same from the still background med (w x h), or from the middle
+ * pair of all stills but the last and the last (dig_median_pair). */
 int dig_vertical_median(const char *path, const float *med, int w, int h,
                         double *ux, double *uy, double *x_at_mid,
                         double *resid);
+int dig_vertical_pair(const char *path, const unsigned char *lo,
+                      const unsigned char *hi, const kip_frame *last,
+                      double *ux, double *uy, double *x_at_mid, double *resid);
 /* The per-pixel median of an odd number of frames in two steps, so that
  * the first can be done while the last frame is still being decoded: of
  * the first m (even, at most 64), the two middle values (lo, hi: the m/2-th
- * and the next smallest); then with the last frame, its value clamped
- * between them, which is the median of all m + 1. */
+ * and the next smallest); then, pixel by pixel (n of them), the last
+ * frame's value clamped between them, which is the median of all m + 1. */
 void dig_median_pair(kip_frame *const *frames, int m, unsigned char *lo,
                      unsigned char *hi);
 void dig_median_last(const unsigned char *lo, const unsigned char *hi,
-                     const kip_frame *last, float *med);
+                     const unsigned char *last, float *med, size_t n);
 
 /* ---- bar.c: the pivot --------------------------------------------------- */
 /* The point most lines pass through (RANSAC on pairs, then least squares

@@ -267,11 +267,9 @@ typedef struct take_data {
   double width; /* the tapes' width, px */
   kip_frame *still[MEDIAN_FRAMES];
   int nstill;
-  /* their median, found by the worker as the stills come (still_median):
-   * the middle pair of all but the last, then the median (NULL: not
-   * found, dig_vertical finds it) */
+  /* the middle pair of the stills but the last, found by the worker as
+   * they come (still_median; NULL: not found, dig_vertical sorts them) */
   unsigned char *med_lo, *med_hi;
-  float *med;
   dig_overlay_page *pages; /* frames kept: the overlay's, the review's */
   int npages;
   unsigned char *review; /* frames the review shows */
@@ -293,7 +291,6 @@ static void take_data_free(take_data *d) {
   }
   free(d->med_lo);
   free(d->med_hi);
-  free(d->med);
   for (int i = 0; i < d->npages; i++)
     kip_frame_free(&d->pages[i].img);
   free(d->pages);
@@ -361,22 +358,19 @@ typedef struct frame_pipe {
   int next_still;
 } frame_pipe;
 
-/* The stills' median, in two steps as they come (dig_median_pair): the
- * first while the take's last frames are still being decoded, so that
- * the window edge is found sooner after them. */
+/* The stills' median in two steps (dig_median_pair): the middle pair of
+ * all but the last, by the worker while the take's last frames are still
+ * being decoded; the window edge's thread takes the last still with it
+ * row by row, so that the edge is found sooner after the decoding. */
 static int still_median(take_data *d) {
+  if (d->nstill != MEDIAN_FRAMES - 1)
+    return KIP_OK;
   size_t n = (size_t)d->still[0]->w * d->still[0]->h;
-  if (d->nstill == MEDIAN_FRAMES - 1) {
-    d->med_lo = malloc(n);
-    d->med_hi = malloc(n);
-    if (!d->med_lo || !d->med_hi)
-      return kip_error(KIP_ESYSTEM, "out of memory");
-    dig_median_pair(d->still, MEDIAN_FRAMES - 1, d->med_lo, d->med_hi);
-  } else if (d->nstill == MEDIAN_FRAMES && d->med_lo) {
-    if (!(d->med = malloc(sizeof *d->med * n)))
-      return kip_error(KIP_ESYSTEM, "out of memory");
-    dig_median_last(d->med_lo, d->med_hi, d->still[MEDIAN_FRAMES - 1], d->med);
-  }
+  d->med_lo = malloc(n);
+  d->med_hi = malloc(n);
+  if (!d->med_lo || !d->med_hi)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  dig_median_pair(d->still, MEDIAN_FRAMES - 1, d->med_lo, d->med_hi);
   return KIP_OK;
 }
 
@@ -632,12 +626,12 @@ static int references_bar(const dargs *a, take_data *d, dig_refs *R,
 
 static void *vertical_thread(void *arg) {
   take_data *d = arg;
-  d->vertical_st = d->med
-                       ? dig_vertical_median(d->video, d->med, d->still[0]->w,
-                                             d->still[0]->h, &d->vx, &d->vy,
-                                             &d->edge_x, &d->edge_resid)
-                       : dig_vertical(d->video, d->still, d->nstill, &d->vx,
-                                      &d->vy, &d->edge_x, &d->edge_resid);
+  int pair = d->med_lo && d->nstill == MEDIAN_FRAMES;
+  d->vertical_st = pair ? dig_vertical_pair(d->video, d->med_lo, d->med_hi,
+                                            d->still[MEDIAN_FRAMES - 1], &d->vx,
+                                            &d->vy, &d->edge_x, &d->edge_resid)
+                        : dig_vertical(d->video, d->still, d->nstill, &d->vx,
+                                       &d->vy, &d->edge_x, &d->edge_resid);
   if (d->vertical_st)
     snprintf(d->vertical_msg, sizeof d->vertical_msg, "%s",
              kip_error_message());

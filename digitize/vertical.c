@@ -77,10 +77,9 @@ void dig_median_pair(kip_frame *const *frames, int m, unsigned char *lo,
 }
 
 void dig_median_last(const unsigned char *lo, const unsigned char *hi,
-                     const kip_frame *last, float *med) {
-  size_t total = (size_t)last->w * last->h;
-  for (size_t i = 0; i < total; i++) {
-    unsigned char x = last->px[i];
+                     const unsigned char *last, float *med, size_t n) {
+  for (size_t i = 0; i < n; i++) {
+    unsigned char x = last[i];
     med[i] = x < lo[i] ? lo[i] : x > hi[i] ? hi[i] : x;
   }
 }
@@ -128,9 +127,47 @@ int dig_vertical(const char *path, kip_frame *const *frames, int n, double *ux,
   return st;
 }
 
+/* The background's rows: from the median image, or (med NULL) each row
+ * from the middle pair and the last still (dig_median_last), so that the
+ * whole median image is never written. */
+typedef struct background {
+  const float *med;
+  const unsigned char *lo, *hi, *last;
+  float *row;
+} background;
+
+static const float *background_row(const background *b, int y, int w) {
+  size_t at = (size_t)y * w;
+  if (b->med)
+    return b->med + at;
+  dig_median_last(b->lo + at, b->hi + at, b->last + at, b->row, (size_t)w);
+  return b->row;
+}
+
+static int vertical(const char *path, const background *b, int w, int h,
+                    double *ux, double *uy, double *x_at_mid, double *resid);
+
 int dig_vertical_median(const char *path, const float *med, int w, int h,
                         double *ux, double *uy, double *x_at_mid,
                         double *resid) {
+  background b = {med, NULL, NULL, NULL, NULL};
+  return vertical(path, &b, w, h, ux, uy, x_at_mid, resid);
+}
+
+int dig_vertical_pair(const char *path, const unsigned char *lo,
+                      const unsigned char *hi, const kip_frame *last,
+                      double *ux, double *uy, double *x_at_mid, double *resid) {
+  background b = {NULL, lo, hi, last->px,
+                  malloc(sizeof(float) * (size_t)last->w)};
+  if (!b.row)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  int st = vertical(path, &b, last->w, last->h, ux, uy, x_at_mid, resid);
+  free(b.row);
+  return st;
+}
+
+static int vertical(const char *path, const background *b, int w, int h,
+                    double *ux, double *uy, double *x_at_mid, double *resid) {
   double *xs = malloc(sizeof *xs * (size_t)h * CANDS);
   double *gs = malloc(sizeof *gs * (size_t)h * CANDS);
   int *nc = malloc(sizeof *nc * (size_t)h);
@@ -139,7 +176,7 @@ int dig_vertical_median(const char *path, const float *med, int w, int h,
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
   for (int y = 0; y < h; y++)
-    nc[y] = row_peaks(med + (size_t)y * w, w, xs + (size_t)y * CANDS,
+    nc[y] = row_peaks(background_row(b, y, w), w, xs + (size_t)y * CANDS,
                       gs + (size_t)y * CANDS);
   /* RANSAC over pairs of candidate points in distant rows: x = x0 + s y. */
   unsigned long long rng = 88172645463325252ULL;

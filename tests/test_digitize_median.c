@@ -35,7 +35,7 @@ static void test_two_steps_as_one(void) {
         unsigned char *lo = malloc(n), *hi = malloc(n);
         median_image(fp, m + 1, one, w, h);
         dig_median_pair(fp, m, lo, hi);
-        dig_median_last(lo, hi, fp[m], two);
+        dig_median_last(lo, hi, fp[m]->px, two, n);
         bad += memcmp(one, two, sizeof *one * n) != 0;
         for (size_t i = 0; i < n; i++)
           differ += one[i] != f[m].px[i]; /* not just the last frame */
