@@ -93,7 +93,7 @@ static void window_set(window *w, const dig_line *L, double ax, double ay,
 
 /* Is the cross-section of window a at anchor coordinate s (its full width)
  * touched by window b? */
-static int contested(const window *a, double s, const window *b) {
+static inline int contested(const window *a, double s, const window *b) {
   double t = s - a->t0;
   double qx = a->L.cx + t * a->L.ux, qy = a->L.cy + t * a->L.uy;
   double d = b->nx * (qx - b->L.cx) + b->ny * (qy - b->L.cy);
@@ -101,7 +101,7 @@ static int contested(const window *a, double s, const window *b) {
   if (fabs(d) - a->half * tilt > b->half)
     return 0;
   double sb = b->L.ux * (qx - b->ax) + b->L.uy * (qy - b->ay);
-  double reach = a->half * sqrt(fmax(0, 1 - tilt * tilt));
+  double reach = a->half * sqrt(dig_max(0, 1 - tilt * tilt));
   return sb >= b->lo - reach && sb <= b->hi + reach;
 }
 
@@ -118,10 +118,59 @@ typedef struct fit_work {
   bin *bins;
   char *use;
   double *tmp;
+  double *cache; /* 3 cap: fit_step's centres and weights */
+  int *index;    /* cap: their cross-sections */
   int cap;
   dig_px *sub; /* the pixels near the window being fitted */
   int sub_cap;
+  /* The frame's pixels come in row order: row[y] is the first in row y or
+   * after it, y = 0..rows (rows = 0: not in order, every search reads
+   * them all).  A window or a scan reads only the rows it can reach. */
+  int *row;
+  int rows, row_cap;
 } fit_work;
+
+/* The row index of the frame's pixels px[0..n). */
+static int index_rows(fit_work *fw, const dig_px *px, int n) {
+  fw->rows = 0;
+  int rows = n ? px[n - 1].y + 1 : 0;
+  for (int i = 1; i < n; i++)
+    if (px[i].y < px[i - 1].y)
+      return KIP_OK; /* not in row order: no index */
+  if (rows + 1 > fw->row_cap) {
+    int *r = realloc(fw->row, sizeof *r * (size_t)(rows + 1));
+    if (!r)
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    fw->row = r;
+    fw->row_cap = rows + 1;
+  }
+  int i = 0;
+  for (int y = 0; y <= rows; y++) {
+    while (i < n && px[i].y < y)
+      i++;
+    fw->row[y] = i;
+  }
+  fw->rows = rows;
+  return KIP_OK;
+}
+
+/* The pixels of px[0..*n) whose centres can lie between image heights
+ * y0 and y1: *first and *n narrowed to the rows between them (a row's
+ * margin each side for rounding), all of them without an index. */
+static void rows_between(const fit_work *fw, double y0, double y1, int *first,
+                         int *n) {
+  *first = 0;
+  if (fw->rows == 0 || !(y0 <= y1))
+    return;
+  double lo = dig_max(0, floor(y0 - 0.5) - 1), hi = ceil(y1 - 0.5) + 1;
+  if (lo >= fw->rows || hi < 0) {
+    *n = 0;
+    return;
+  }
+  int r0 = (int)lo, r1 = hi >= fw->rows ? fw->rows - 1 : (int)hi;
+  *first = fw->row[r0];
+  *n = fw->row[r1 + 1] - *first;
+}
 
 static int work_sub(fit_work *fw, int n) {
   if (n <= fw->sub_cap)
@@ -136,7 +185,7 @@ static int work_sub(fit_work *fw, int n) {
 
 /* The k-th smallest of v[0..n) (v is reordered): Hoare's selection, in
  * place of a sort for a median or a quartile. */
-static double kth(double *v, int n, int k) {
+static inline double kth(double *v, int n, int k) {
   int lo = 0, hi = n - 1;
   while (lo < hi) {
     double pivot = v[(lo + hi) / 2];
@@ -174,7 +223,13 @@ static int work_bins(fit_work *fw, int n) {
   double *t = realloc(fw->tmp, sizeof *t * (size_t)n);
   if (t)
     fw->tmp = t;
-  if (!b || !u || !t)
+  double *c = realloc(fw->cache, 3 * sizeof *c * (size_t)n);
+  if (c)
+    fw->cache = c;
+  int *x = realloc(fw->index, sizeof *x * (size_t)n);
+  if (x)
+    fw->index = x;
+  if (!b || !u || !t || !c || !x)
     return kip_error(KIP_ESYSTEM, "out of memory");
   fw->cap = n;
   return KIP_OK;
@@ -191,8 +246,8 @@ static int slice_axis(const window *w, int *origin, int *nb, int cap) {
   int ax = fabs(w->L.ux) >= fabs(w->L.uy) ? 0 : 1;
   double u = ax ? w->L.uy : w->L.ux, c = ax ? w->L.cy : w->L.cx;
   double p0 = c + (w->lo - w->t0) * u, p1 = c + (w->hi - w->t0) * u;
-  *origin = (int)floor(fmin(p0, p1));
-  *nb = (int)ceil(fmax(p0, p1)) - *origin + 1;
+  *origin = (int)floor(dig_min(p0, p1));
+  *nb = (int)ceil(dig_max(p0, p1)) - *origin + 1;
   if (*nb > cap)
     *nb = cap;
   return ax;
@@ -200,9 +255,10 @@ static int slice_axis(const window *w, int *origin, int *nb, int cap) {
 
 /* The pixels of window w (every other active window in others[0..no)
  * contests cross-sections) binned into its slices; *nb their number. */
-static void bin_pixels(const dig_px *px, int n, float weak, const window *w,
-                       double flank, const window *others, int no, bin *b,
-                       int cap, int *nbp) {
+DIG_VECTOR_CLONES static void bin_pixels(const dig_px *px, int n, float weak,
+                                         const window *w, double flank,
+                                         const window *others, int no, bin *b,
+                                         int cap, int *nbp) {
   int origin, nb;
   int ax = slice_axis(w, &origin, &nb, cap);
   *nbp = nb;
@@ -255,15 +311,16 @@ typedef struct fit_opts {
 
 /* The smear beyond the tape's width across the cross-section at anchor
  * coordinate s. */
-static double smear_at(const fit_opts *o, double s) {
-  return fmax(0, fabs(o->blur.d0 + o->blur.d1 * s) - o->width);
+static inline double smear_at(const fit_opts *o, double s) {
+  return dig_max(0, fabs(o->blur.d0 + o->blur.d1 * s) - o->width);
 }
 
 /* One step: whole cross-sections, a robust weighted line through their
  * centres; the line moved to it.  Returns the number of cross-sections
  * used, and fills f. */
-static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
-                    dig_link_fit *f, int final) {
+DIG_VECTOR_CLONES static int fit_step(fit_work *fw, window *w, bin *b, int nb,
+                                      const fit_opts *o, dig_link_fit *f,
+                                      int final) {
   /* the reference weight: the take's whole cross-section at this frame's
    * level, or before that is known this frame's upper quartile */
   double wref = o->wref;
@@ -277,7 +334,7 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
     if (nt == 0)
       return 0;
     double q = kth(tmp, nt, (3 * nt) / 4);
-    wref = own > 0 && wref > 0 ? fmax(q, own * wref) : q;
+    wref = own > 0 && wref > 0 ? dig_max(q, own * wref) : q;
   }
   /* within ten degrees of a pixel axis the grid narrows a tape */
   double s2 = fabs(2 * w->L.ux * w->L.uy);
@@ -296,7 +353,7 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
       continue;
     }
     double mean = b[k].wd / b[k].w;
-    double sd = sqrt(fmax(0, b[k].wdd / b[k].w - mean * mean));
+    double sd = sqrt(dig_max(0, b[k].wdd / b[k].w - mean * mean));
     /* a smeared cross-section: its spread a uniform band of the smear
      * beside the tape's own */
     double e = smear_at(o, b[k].ws / b[k].w), e2 = e * e / 12;
@@ -316,47 +373,50 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
     use[k] = 1;
     m++;
   }
+  /* the used cross-sections' centres (anchor coordinate from the line's
+   * point, distance) and weights, in order, for the rounds of the fit */
+  double *ct = fw->cache, *cd = ct + nb, *cw = cd + nb;
+  int *ck = fw->index, nc = 0;
+  for (int k = 0; k < nb; k++)
+    if (use[k]) {
+      ct[nc] = b[k].ws / b[k].w - w->t0, cd[nc] = b[k].wd / b[k].w;
+      cw[nc] = b[k].w, ck[nc++] = k;
+    }
   double beta = 0, alpha = 0, sig2 = 0, sxx = 0, tbar = 0;
   for (int round = 0; round < 3 && m >= 3; round++) {
     double W = 0, St = 0, Sd = 0;
-    for (int k = 0; k < nb; k++)
-      if (use[k]) {
-        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
-        W += b[k].w, St += b[k].w * t, Sd += b[k].w * d;
-      }
+    for (int j = 0; j < nc; j++)
+      W += cw[j], St += cw[j] * ct[j], Sd += cw[j] * cd[j];
     tbar = St / W;
     double dbar = Sd / W, Stt = 0, Std = 0;
-    for (int k = 0; k < nb; k++)
-      if (use[k]) {
-        double t = b[k].ws / b[k].w - w->t0 - tbar, d = b[k].wd / b[k].w;
-        Stt += b[k].w * t * t, Std += b[k].w * t * (d - dbar);
-      }
+    for (int j = 0; j < nc; j++) {
+      double t = ct[j] - tbar;
+      Stt += cw[j] * t * t, Std += cw[j] * t * (cd[j] - dbar);
+    }
     if (!(Stt > 0))
       break;
     beta = Std / Stt;
     alpha = dbar - beta * tbar;
     sxx = Stt;
     /* residuals; robust scale; the outliers out */
-    int nr = 0;
     double ss = 0;
-    for (int k = 0; k < nb; k++)
-      if (use[k]) {
-        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
-        double r = d - alpha - beta * t;
-        tmp[nr++] = fabs(r);
-        ss += b[k].w * r * r;
+    for (int j = 0; j < nc; j++) {
+      double r = cd[j] - alpha - beta * ct[j];
+      tmp[j] = fabs(r);
+      ss += cw[j] * r * r;
+    }
+    sig2 = ss / W * m / dig_max(1, m - 2);
+    double scale = 1.4826 * kth(tmp, nc, nc / 2);
+    double cut = dig_max(3.5 * scale, 0.35);
+    int dropped = 0, kept = 0;
+    for (int j = 0; j < nc; j++) {
+      if (fabs(cd[j] - alpha - beta * ct[j]) > cut) {
+        use[ck[j]] = 0, m--, f->nrej++, dropped++;
+        continue;
       }
-    sig2 = ss / W * m / fmax(1, m - 2);
-    double scale = 1.4826 * kth(tmp, nr, nr / 2);
-    double cut = fmax(3.5 * scale, 0.35);
-    int dropped = 0;
-    for (int k = 0; k < nb; k++)
-      if (use[k]) {
-        double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
-        if (fabs(d - alpha - beta * t) > cut) {
-          use[k] = 0, m--, f->nrej++, dropped++;
-        }
-      }
+      ct[kept] = ct[j], cd[kept] = cd[j], cw[kept] = cw[j], ck[kept++] = ck[j];
+    }
+    nc = kept;
     if (!dropped)
       break;
   }
@@ -369,32 +429,28 @@ static int fit_step(fit_work *fw, window *w, bin *b, int nb, const fit_opts *o,
    * unit noise variance is sum (d - m)^2 / W^2, and the slope's the
    * weighted sum of those over the cross-sections (dig_link_fit.var_noise) */
   double vn = 0;
-  for (int k = 0; k < nb; k++)
-    if (use[k]) {
-      double t = b[k].ws / b[k].w - w->t0 - tbar, mk = b[k].wd / b[k].w;
-      double lever = b[k].d2 - 2 * mk * b[k].d1 + b[k].n * mk * mk;
-      vn += b[k].w * b[k].w * t * t * lever / (b[k].w * b[k].w);
-    }
-  f->var_noise = vn / (sxx * sxx);
-  /* the statistics of what was used */
+  /* and the statistics of what was used, in the same pass */
   double W = 0, L = 0, lo = INFINITY, hi = -INFINITY, acn = 0, acd = 0;
   double prev_r = NAN;
   int npx = 0, prev_k = -10;
-  for (int k = 0; k < nb; k++)
-    if (use[k]) {
-      double t = b[k].ws / b[k].w - w->t0, d = b[k].wd / b[k].w;
-      double r = d - alpha - beta * t;
-      double mean = d, sd = sqrt(fmax(0, b[k].wdd / b[k].w - mean * mean));
-      W += b[k].w;
-      L += b[k].w * sd;
-      npx += b[k].n;
-      double s = b[k].ws / b[k].w;
-      lo = fmin(lo, s), hi = fmax(hi, s);
-      acd += r * r;
-      if (k == prev_k + 1)
-        acn += r * prev_r;
-      prev_r = r, prev_k = k;
-    }
+  for (int j = 0; j < nc; j++) {
+    const bin *q = &b[ck[j]];
+    double t = ct[j] - tbar, mk = cd[j];
+    double lever = q->d2 - 2 * mk * q->d1 + q->n * mk * mk;
+    vn += q->w * q->w * t * t * lever / (q->w * q->w);
+    double r = cd[j] - alpha - beta * ct[j];
+    double sd = sqrt(dig_max(0, q->wdd / q->w - mk * mk));
+    W += q->w;
+    L += q->w * sd;
+    npx += q->n;
+    double s = q->ws / q->w;
+    lo = dig_min(lo, s), hi = dig_max(hi, s);
+    acd += r * r;
+    if (ck[j] == prev_k + 1)
+      acn += r * prev_r;
+    prev_r = r, prev_k = ck[j];
+  }
+  f->var_noise = vn / (sxx * sxx);
   f->nfull = m;
   f->npx = npx;
   f->weight = W;
@@ -470,7 +526,7 @@ static double joint_miss(const dig_geom *G, int k, double ax, double ay,
 
 /* The widest smear across link k's tape: at one of its ends. */
 static double smear_max(const dig_geom *G, int k, dig_blur b) {
-  return fmax(fabs(b.d0 + b.d1 * G->e0[k]), fabs(b.d0 + b.d1 * G->e1[k]));
+  return dig_max(fabs(b.d0 + b.d1 * G->e0[k]), fabs(b.d0 + b.d1 * G->e1[k]));
 }
 
 static double half_width(const dig_geom *G, int k, dig_blur b) {
@@ -481,7 +537,7 @@ static double half_width(const dig_geom *G, int k, dig_blur b) {
  * tape's width allowed for (zero on a sharp take). */
 static double joint_tol(const dig_geom *G, int k, dig_blur b) {
   return G->tol_joint[k] +
-         BLUR_JOINT * fmax(0, smear_max(G, k, b) - G->width[k]);
+         BLUR_JOINT * dig_max(0, smear_max(G, k, b) - G->width[k]);
 }
 
 /* Where across a wide band about the line L the tape lies: the peak of
@@ -489,8 +545,9 @@ static double joint_tol(const dig_geom *G, int k, dig_blur b) {
  * over a pixel), the one nearest the line among those at least half as
  * high as the highest.  The chain puts a line only to within its joint's
  * tolerance; the window that follows is a tape wide. */
-static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
-                    double ay, double lo, double hi, double band) {
+DIG_VECTOR_CLONES static void capture(const dig_px *px, int n, float weak,
+                                      dig_line *L, double ax, double ay,
+                                      double lo, double hi, double band) {
   enum { NB = 256 };
   double h[NB], sm[NB];
   double step = 0.5;
@@ -515,7 +572,7 @@ static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
   double top = 0;
   for (int b = 0; b < nb; b++) {
     sm[b] = h[b] + 0.5 * ((b > 0 ? h[b - 1] : 0) + (b + 1 < nb ? h[b + 1] : 0));
-    top = fmax(top, sm[b]);
+    top = dig_max(top, sm[b]);
   }
   if (!(top > 0))
     return;
@@ -537,9 +594,10 @@ static void capture(const dig_px *px, int n, float weak, dig_line *L, double ax,
 
 /* The pixels of px[0..n) within band of the line L and between anchor
  * coordinates lo and hi, into out (which may be px). */
-static int near_line(const dig_px *px, int n, const dig_line *L, double ax,
-                     double ay, double lo, double hi, double band,
-                     dig_px *out) {
+DIG_VECTOR_CLONES static int near_line(const dig_px *px, int n,
+                                       const dig_line *L, double ax, double ay,
+                                       double lo, double hi, double band,
+                                       dig_px *out) {
   double nx = -L->uy, ny = L->ux;
   double t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
   int m = 0;
@@ -553,6 +611,17 @@ static int near_line(const dig_px *px, int n, const dig_line *L, double ax,
     out[m++] = px[i];
   }
   return m;
+}
+
+/* The rows near_line can find pixels of L in (rows_between). */
+static void band_rows(const fit_work *fw, const dig_line *L, double ax,
+                      double ay, double lo, double hi, double band, int *first,
+                      int *n) {
+  double t0 = L->ux * (L->cx - ax) + L->uy * (L->cy - ay);
+  double y0 = L->cy + (lo - t0) * L->uy, y1 = L->cy + (hi - t0) * L->uy;
+  double across = band * fabs(L->ux);
+  rows_between(fw, dig_min(y0, y1) - across, dig_max(y0, y1) + across, first,
+               n);
 }
 
 /* Distance from point p to the segment a-b. */
@@ -583,10 +652,10 @@ static int may_touch(const window *w, const dig_line *L, double ax, double ay,
   double d4 = (q1x - q0x) * (p1y - q0y) - (q1y - q0y) * (p1x - q0x);
   if (d1 * d2 <= 0 && d3 * d4 <= 0)
     return 1;
-  double d = fmin(fmin(seg_dist(p0x, p0y, q0x, q0y, q1x, q1y),
-                       seg_dist(p1x, p1y, q0x, q0y, q1x, q1y)),
-                  fmin(seg_dist(q0x, q0y, p0x, p0y, p1x, p1y),
-                       seg_dist(q1x, q1y, p0x, p0y, p1x, p1y)));
+  double d = dig_min(dig_min(seg_dist(p0x, p0y, q0x, q0y, q1x, q1y),
+                             seg_dist(p1x, p1y, q0x, q0y, q1x, q1y)),
+                     dig_min(seg_dist(q0x, q0y, p0x, p0y, p1x, p1y),
+                             seg_dist(q1x, q1y, p0x, p0y, p1x, p1y)));
   return d <= band + w->half + 2;
 }
 
@@ -595,10 +664,10 @@ static int may_touch(const window *w, const dig_line *L, double ax, double ay,
  * cross-section that has weight in a doubled window (the start may be a
  * few pixels off at the far end); the last ones the whole cross-sections
  * only. */
-static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
-                    const dig_geom *G, int k, const dig_line *L0, double ax,
-                    double ay, const window *others, int no, double wref,
-                    dig_blur smear, int from_fit, dig_link_fit *f) {
+DIG_VECTOR_CLONES static int
+fit_link(fit_work *fw, const dig_px *px, int n, float weak, const dig_geom *G,
+         int k, const dig_line *L0, double ax, double ay, const window *others,
+         int no, double wref, dig_blur smear, int from_fit, dig_link_fit *f) {
   double margin = 0.5 * G->width[k] + 2;
   double lo = G->e0[k] - margin, hi = G->e1[k] + margin;
   int nb = (int)ceil(hi - lo) + 4; /* room for the slices */
@@ -614,7 +683,10 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
   double band = 1.25 * half_width(G, k, smear) + 1.5 + 2 + 0.03 * fabs(hi);
   if (work_sub(fw, n))
     return -1;
-  n = near_line(px, n, &L, ax, ay, lo - 2, hi + 2, cband + band, fw->sub);
+  int first;
+  band_rows(fw, &L, ax, ay, lo - 2, hi + 2, cband + band, &first, &n);
+  n = near_line(px + first, n, &L, ax, ay, lo - 2, hi + 2, cband + band,
+                fw->sub);
   px = fw->sub;
   if (!from_fit) {
     capture(px, n, weak, &L, ax, ay, lo, hi, cband);
@@ -672,7 +744,7 @@ static int fit_link(fit_work *fw, const dig_px *px, int n, float weak,
 
 /* ---- candidates by direction ------------------------------------------ */
 /* Fast atan2 (max error about 1e-4 rad): the scan only bins directions. */
-static double fast_atan2(double y, double x) {
+static inline double fast_atan2(double y, double x) {
   double ax = fabs(x), ay = fabs(y);
   double mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;
   if (mx == 0)
@@ -690,15 +762,19 @@ static double fast_atan2(double y, double x) {
  * offset carry the most tape weight within the link's reach, outside the
  * windows of the links already placed: at most MAX_CAND, strongest
  * first. */
-static int scan(const dig_px *px, int n, float weak, float strong,
-                const dig_geom *G, int k, double ax, double ay,
-                const window *placed, int np, double *cand) {
+DIG_VECTOR_CLONES static int scan(const fit_work *fw, const dig_px *px, int n,
+                                  float weak, float strong, const dig_geom *G,
+                                  int k, double ax, double ay,
+                                  const window *placed, int np, double *cand) {
   double hist[SCAN_BINS], sm[SCAN_BINS];
   memset(hist, 0, sizeof hist);
   double o = link_offset(G, k);
   double margin = 0.5 * G->width[k] + 2;
-  double lo = fmax(0, G->e0[k] - margin), hi = G->e1[k] + margin;
+  double lo = dig_max(0, G->e0[k] - margin), hi = G->e1[k] + margin;
   double r2lo = lo * lo + o * o, r2hi = hi * hi + o * o;
+  int first;
+  rows_between(fw, ay - sqrt(r2hi), ay + sqrt(r2hi), &first, &n);
+  px += first;
   for (int i = 0; i < n; i++) {
     if (px[i].v < strong)
       continue; /* the ridges' cores are enough to find them */
@@ -732,12 +808,14 @@ static int scan(const dig_px *px, int n, float weak, float strong,
     run += hist[(d + SCAN_BINS) % SCAN_BINS];
   for (int b = 0; b < SCAN_BINS; b++) {
     sm[b] = run;
-    run +=
-        hist[(b + hw + 1) % SCAN_BINS] - hist[(b - hw + SCAN_BINS) % SCAN_BINS];
+    int in = b + hw + 1, out = b - hw;
+    run += hist[in < SCAN_BINS ? in : in - SCAN_BINS] -
+           hist[out >= 0 ? out : out + SCAN_BINS];
   }
-  double top = 0;
+  double top = 0; /* (the sums are finite: no NaN to pass by) */
   for (int b = 0; b < SCAN_BINS; b++)
-    top = fmax(top, sm[b]);
+    if (sm[b] > top)
+      top = sm[b];
   if (!(top > 0))
     return 0;
   int nc = 0;
@@ -788,7 +866,10 @@ void dig_chain_free(dig_chain *c) {
   free(c->fw.bins);
   free(c->fw.use);
   free(c->fw.tmp);
+  free(c->fw.cache);
+  free(c->fw.index);
   free(c->fw.sub);
+  free(c->fw.row);
   free(c);
 }
 
@@ -816,7 +897,8 @@ static int place_link(dig_chain *c, const dig_px *px, int n,
   double ax, ay;
   chain_anchor(G, fits, k, &ax, &ay);
   double cand[MAX_CAND + 1];
-  int nc = scan(px, n, ev->weak, ev->strong, G, k, ax, ay, placed, np, cand);
+  int nc =
+      scan(&c->fw, px, n, ev->weak, ev->strong, G, k, ax, ay, placed, np, cand);
   if (!isnan(pred)) {
     /* the track's own direction first; a scan's ridge within a few
      * degrees of it is the same line, started less well (the scan bins
@@ -939,6 +1021,8 @@ int dig_chain_frame(dig_chain *c, const dig_px *px, const dig_evidence *ev,
     memset(&fits[k], 0, sizeof fits[k]);
     fits[k].reason = DIG_DEPENDS;
   }
+  if (index_rows(&c->fw, px, ev->n))
+    return KIP_ESYSTEM;
   for (int k = 0; k < DIG_NLINKS; k++) {
     double ax, ay;
     if (manual && manual[k]) {

@@ -8,6 +8,39 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* fmax and fmin as glibc has them on x86-64 (a NaN is passed by; of two
+ * equal values, zeros of either sign among them, the first), inline:
+ * libm's are calls, and the chain fit makes a few hundred thousand. */
+static inline double dig_max(double a, double b) {
+  return a >= b || b != b ? a : b;
+}
+static inline double dig_min(double a, double b) {
+  return a <= b || b != b ? a : b;
+}
+
+/* The pixel loops, compiled twice on x86-64, for AVX2 and for the
+ * baseline (the processor picks one as the program starts): their
+ * fixed-length loops become vector instructions twice as wide. */
+#if defined(__x86_64__) && defined(__ELF__) &&                                 \
+    (defined(__GNUC__) || defined(__clang__))
+#define DIG_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define DIG_VECTOR_CLONES
+#endif
+
+/* ---- tophat.c: the white top-hat ---------------------------------------- */
+/* Work space, reused from frame to frame (zeroed before the first). */
+typedef struct dig_tophat_work {
+  unsigned char *buf[4];
+  size_t cap;
+} dig_tophat_work;
+
+/* out (w * h) = f minus its opening by a k x k square (k odd): the bytes
+ * of kip_video_tophat.  Errors: out of memory. */
+int dig_tophat(const kip_frame *f, int k, unsigned char *out,
+               dig_tophat_work *work);
+void dig_tophat_free(dig_tophat_work *work);
+
 /* ---- tapes.c: bright strokes in one frame ------------------------------ */
 /* Weighted moments of a stroke's pixels (image coordinates, y down), so
  * that strokes can be fused into one line (the two arm tapes). */
@@ -54,11 +87,13 @@ typedef struct dig_tapes {
   int w, h;
   unsigned char *th, *mask;
   int *labels;
-  dig_px *cand; /* pixels above the weak threshold */
-  float *pts;   /* strokes' pixels: x, y, weight */
+  unsigned char *flag; /* one row's pixels above the weak threshold (w + 32) */
+  dig_px *cand;        /* pixels above the weak threshold */
+  float *pts;          /* strokes' pixels: x, y, weight */
   int cap;
   int *run_y, *run_x0, *run_x1, *run_first, *parent, *comp;
   int run_cap, nruns;
+  dig_tophat_work tophat;
 } dig_tapes;
 
 int dig_tapes_init(dig_tapes *t, int w, int h);
@@ -85,6 +120,23 @@ void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out);
  * departure from a line.  Errors: no edge. */
 int dig_vertical(const char *path, kip_frame *const *frames, int n, double *ux,
                  double *uy, double *x_at_mid, double *resid);
+/* The same from the still background med (w x h), or from the middle
+ * pair of all stills but the last and the last (dig_median_pair). */
+int dig_vertical_median(const char *path, const float *med, int w, int h,
+                        double *ux, double *uy, double *x_at_mid,
+                        double *resid);
+int dig_vertical_pair(const char *path, const unsigned char *lo,
+                      const unsigned char *hi, const kip_frame *last,
+                      double *ux, double *uy, double *x_at_mid, double *resid);
+/* The per-pixel median of an odd number of frames in two steps, so that
+ * the first can be done while the last frame is still being decoded: of
+ * the first m (even, at most 64), the two middle values (lo, hi: the m/2-th
+ * and the next smallest); then, pixel by pixel (n of them), the last
+ * frame's value clamped between them, which is the median of all m + 1. */
+void dig_median_pair(kip_frame *const *frames, int m, unsigned char *lo,
+                     unsigned char *hi);
+void dig_median_last(const unsigned char *lo, const unsigned char *hi,
+                     const unsigned char *last, float *med, size_t n);
 
 /* ---- bar.c: the pivot --------------------------------------------------- */
 /* The point most lines pass through (RANSAC on pairs, then least squares

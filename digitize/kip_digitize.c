@@ -27,7 +27,7 @@
 #include <unistd.h>
 
 #define PROG "kip-digitize"
-enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 };
+enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 }; /* odd: still_median */
 
 typedef struct dargs {
   const char *take, *out, *overlay, *overlay_png;
@@ -267,6 +267,9 @@ typedef struct take_data {
   double width; /* the tapes' width, px */
   kip_frame *still[MEDIAN_FRAMES];
   int nstill;
+  /* the middle pair of the stills but the last, found by the worker as
+   * they come (still_median; NULL: not found, dig_vertical sorts them) */
+  unsigned char *med_lo, *med_hi;
   dig_overlay_page *pages; /* frames kept: the overlay's, the review's */
   int npages;
   unsigned char *review; /* frames the review shows */
@@ -286,6 +289,8 @@ static void take_data_free(take_data *d) {
     kip_frame_free(d->still[i]);
     free(d->still[i]);
   }
+  free(d->med_lo);
+  free(d->med_hi);
   for (int i = 0; i < d->npages; i++)
     kip_frame_free(&d->pages[i].img);
   free(d->pages);
@@ -353,6 +358,22 @@ typedef struct frame_pipe {
   int next_still;
 } frame_pipe;
 
+/* The stills' median in two steps (dig_median_pair): the middle pair of
+ * all but the last, by the worker while the take's last frames are still
+ * being decoded; the window edge's thread takes the last still with it
+ * row by row, so that the edge is found sooner after the decoding. */
+static int still_median(take_data *d) {
+  if (d->nstill != MEDIAN_FRAMES - 1)
+    return KIP_OK;
+  size_t n = (size_t)d->still[0]->w * d->still[0]->h;
+  d->med_lo = malloc(n);
+  d->med_hi = malloc(n);
+  if (!d->med_lo || !d->med_hi)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  dig_median_pair(d->still, MEDIAN_FRAMES - 1, d->med_lo, d->med_hi);
+  return KIP_OK;
+}
+
 /* What the worker does with frame j. */
 static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
   const dargs *a = p->a;
@@ -379,6 +400,8 @@ static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
         (int)((long)d->nstill * (t->frames - 1) / (MEDIAN_FRAMES - 1));
     if (p->next_still <= j)
       p->next_still = j + 1;
+    if (!st)
+      st = still_median(d);
   }
   if (!st && (((a->overlay || a->overlay_png) && j % a->every == 0) ||
               (d->review && d->review[j]))) {
@@ -603,8 +626,12 @@ static int references_bar(const dargs *a, take_data *d, dig_refs *R,
 
 static void *vertical_thread(void *arg) {
   take_data *d = arg;
-  d->vertical_st = dig_vertical(d->video, d->still, d->nstill, &d->vx, &d->vy,
-                                &d->edge_x, &d->edge_resid);
+  int pair = d->med_lo && d->nstill == MEDIAN_FRAMES;
+  d->vertical_st = pair ? dig_vertical_pair(d->video, d->med_lo, d->med_hi,
+                                            d->still[MEDIAN_FRAMES - 1], &d->vx,
+                                            &d->vy, &d->edge_x, &d->edge_resid)
+                        : dig_vertical(d->video, d->still, d->nstill, &d->vx,
+                                       &d->vy, &d->edge_x, &d->edge_resid);
   if (d->vertical_st)
     snprintf(d->vertical_msg, sizeof d->vertical_msg, "%s",
              kip_error_message());

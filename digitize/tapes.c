@@ -34,10 +34,11 @@ int dig_tapes_init(dig_tapes *t, int w, int h) {
   t->th = malloc(n);
   t->mask = calloc(n, 1);
   t->labels = calloc(n, sizeof *t->labels);
+  t->flag = calloc((size_t)w + 32, 1);
   t->cap = 4096;
   t->cand = malloc(sizeof *t->cand * t->cap);
   t->pts = malloc(3 * sizeof *t->pts * t->cap);
-  if (!t->th || !t->mask || !t->labels || !t->cand || !t->pts) {
+  if (!t->th || !t->mask || !t->labels || !t->flag || !t->cand || !t->pts) {
     dig_tapes_free(t);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
@@ -48,6 +49,7 @@ void dig_tapes_free(dig_tapes *t) {
   free(t->th);
   free(t->mask);
   free(t->labels);
+  free(t->flag);
   free(t->cand);
   free(t->pts);
   free(t->run_y);
@@ -56,6 +58,7 @@ void dig_tapes_free(dig_tapes *t) {
   free(t->run_first);
   free(t->parent);
   free(t->comp);
+  dig_tophat_free(&t->tophat);
   memset(t, 0, sizeof *t);
 }
 
@@ -70,8 +73,8 @@ void dig_seg_fit(dig_seg *s) {
   s->ux = cos(a);
   s->uy = sin(a);
   double tr = 0.5 * (sxx + syy);
-  double det = sqrt(fmax(0, 0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy));
-  s->resid = sqrt(fmax(0, tr - det));
+  double det = sqrt(dig_max(0, 0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy));
+  s->resid = sqrt(dig_max(0, tr - det));
 }
 
 void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out) {
@@ -96,8 +99,8 @@ void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out) {
       double s = e ? p->s1 : p->s0;
       double x = p->cx + s * p->ux, y = p->cy + s * p->uy;
       double q = (x - out->cx) * out->ux + (y - out->cy) * out->uy;
-      out->s0 = fmin(out->s0, q);
-      out->s1 = fmax(out->s1, q);
+      out->s0 = dig_min(out->s0, q);
+      out->s1 = dig_max(out->s1, q);
     }
   }
 }
@@ -107,14 +110,32 @@ void dig_seg_fuse(const dig_seg *parts, const int *which, int n, dig_seg *out) {
  * the value exceeded by the brightest few hundred pixels of a 320x240
  * frame (about the area of its tapes; in proportion to the frame), and the
  * noise: the median and the 90th percentile, the top-hat of the wall. */
+/* hist[] counts row[0], row[2], row[4] ... of a row of w bytes: on a
+ * little-endian machine (x86, ARM) the even bytes of each 8-byte word are
+ * taken by shifts, one load for four of them. */
+static void hist_even(const unsigned char *row, int w, int *hist) {
+  int x = 0;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  for (; x + 8 <= w; x += 8) {
+    uint64_t v;
+    memcpy(&v, row + x, sizeof v);
+    hist[v & 0xff]++;
+    hist[(v >> 16) & 0xff]++;
+    hist[(v >> 32) & 0xff]++;
+    hist[(v >> 48) & 0xff]++;
+  }
+#endif
+  for (; x < w; x += 2)
+    hist[row[x]]++;
+}
+
 static void levels(const dig_tapes *t, double *level, double *m50,
                    double *m90) {
   int hist[256] = {0}, total = 0;
   /* every fourth row, every other column: the quantiles need no more */
   for (int y = 0; y < t->h; y += 4) {
     const unsigned char *row = t->th + (size_t)y * t->w;
-    for (int x = 0; x < t->w; x += 2)
-      hist[row[x]]++;
+    hist_even(row, t->w, hist);
     total += (t->w + 1) / 2;
   }
   int want = total / 2000 + 3, sum = 0, v;
@@ -166,45 +187,71 @@ static int grow(dig_tapes *t, int need) {
   return KIP_OK;
 }
 
-/* Does any byte of row[0..w) reach thr?  Blocks of 32 bytes, so the
- * compiler can test them with vector compares; most rows of a frame hold
- * no tape at all. */
-static int row_any(const unsigned char *row, int w, unsigned char thr) {
+/* The largest byte of p[0..n): lane by lane over blocks of 32 bytes, then
+ * across the lanes, loops of fixed length that the compiler turns into
+ * vector max instructions.  Most rows of a frame, and most blocks of a row
+ * that holds a tape, hold no pixel above the weak threshold: one look at
+ * their largest byte passes them by. */
+static inline unsigned char max_byte(const unsigned char *p, int n) {
+  unsigned char lane[32] = {0}, m = 0;
   int x = 0;
-  for (; x + 32 <= w; x += 32) {
-    unsigned char m = 0;
+  for (; x + 32 <= n; x += 32)
     for (int i = 0; i < 32; i++)
-      m |= row[x + i] >= thr;
-    if (m)
-      return 1;
-  }
-  for (; x < w; x++)
-    if (row[x] >= thr)
-      return 1;
-  return 0;
+      lane[i] = p[x + i] > lane[i] ? p[x + i] : lane[i];
+  for (int i = 0; i < 32; i++)
+    m = lane[i] > m ? lane[i] : m;
+  for (; x < n; x++)
+    m = p[x] > m ? p[x] : m;
+  return m;
+}
+
+/* flag[i] = 1 where p[i] >= t, 0 elsewhere, i < 32 (vector compares: the
+ * two arrays do not overlap). */
+static void flag32(unsigned char *restrict flag,
+                   const unsigned char *restrict p, unsigned char t) {
+  for (int i = 0; i < 32; i++)
+    flag[i] = p[i] >= t;
+}
+
+static void candidate(dig_tapes *t, const unsigned char *row, int x, int y,
+                      unsigned char strong, int *n) {
+  t->cand[(*n)++] = (dig_px){(uint16_t)x, (uint16_t)y, row[x]};
+  if (row[x] >= strong)
+    t->mask[(size_t)y * t->w + x] = 1;
 }
 
 /* Every pixel at or above the weak threshold, in row order; the strong
- * ones marked in t->mask (1). */
-static int candidates(dig_tapes *t, unsigned char weak, unsigned char strong,
-                      int *n) {
+ * ones marked in t->mask (1).  A row's pixels are flagged (0 or 1) in
+ * blocks of 32 (vector compares), and its blocks and 8-byte words of flags
+ * without one are passed by whole. */
+DIG_VECTOR_CLONES static int candidates(dig_tapes *t, unsigned char weak,
+                                        unsigned char strong, int *n) {
   *n = 0;
+  unsigned char *flag = t->flag;
   for (int y = 0; y < t->h; y++) {
     const unsigned char *row = t->th + (size_t)y * t->w;
-    if (!row_any(row, t->w, weak))
+    if (max_byte(row, t->w) < weak)
       continue;
-    for (int x0 = 0; x0 < t->w; x0 += 32) {
-      int x1 = x0 + 32 < t->w ? x0 + 32 : t->w;
-      if (x1 - x0 == 32 && !row_any(row + x0, 32, weak))
+    /* at most a row's pixels more */
+    if (*n + t->w > t->cap && grow(t, *n + t->w))
+      return KIP_ESYSTEM;
+    int x0 = 0;
+    for (; x0 + 32 <= t->w; x0 += 32)
+      flag32(flag + x0, row + x0, weak);
+    for (; x0 < t->w; x0++)
+      flag[x0] = row[x0] >= weak;
+    for (x0 = 0; x0 < t->w; x0 += 32) {
+      uint64_t v[4]; /* flag has 32 bytes to spare */
+      memcpy(v, flag + x0, sizeof v);
+      if (!(v[0] | v[1] | v[2] | v[3]))
         continue;
-      for (int x = x0; x < x1; x++) {
-        if (row[x] < weak)
+      for (int q = 0; q < 4; q++) {
+        if (!v[q])
           continue;
-        if (*n >= t->cap && grow(t, *n + 1))
-          return KIP_ESYSTEM;
-        t->cand[(*n)++] = (dig_px){(uint16_t)x, (uint16_t)y, row[x]};
-        if (row[x] >= strong)
-          t->mask[(size_t)y * t->w + x] = 1;
+        int x1 = x0 + 8 * q + 8 < t->w ? x0 + 8 * q + 8 : t->w;
+        for (int x = x0 + 8 * q; x < x1; x++)
+          if (flag[x])
+            candidate(t, row, x, y, strong, n);
       }
     }
   }
@@ -212,10 +259,21 @@ static int candidates(dig_tapes *t, unsigned char weak, unsigned char strong,
 }
 
 /* A weak pixel is kept only within two pixels of a strong one: the rim of
- * a tape, not the speckle of the wall. */
+ * a tape, not the speckle of the wall.  Away from the frame's left and
+ * right edges each row of the 5 x 5 box is one 4-byte word and a byte. */
 static int near_strong(const dig_tapes *t, int x, int y) {
-  int x0 = x > 2 ? x - 2 : 0, x1 = x + 2 < t->w ? x + 2 : t->w - 1;
   int y0 = y > 2 ? y - 2 : 0, y1 = y + 2 < t->h ? y + 2 : t->h - 1;
+  if (x >= 2 && x + 2 < t->w) {
+    for (int yy = y0; yy <= y1; yy++) {
+      const unsigned char *m = t->mask + (size_t)yy * t->w + x - 2;
+      uint32_t q;
+      memcpy(&q, m, sizeof q);
+      if (q || m[4])
+        return 1;
+    }
+    return 0;
+  }
+  int x0 = x > 2 ? x - 2 : 0, x1 = x + 2 < t->w ? x + 2 : t->w - 1;
   for (int yy = y0; yy <= y1; yy++) {
     const unsigned char *m = t->mask + (size_t)yy * t->w;
     for (int xx = x0; xx <= x1; xx++)
@@ -357,8 +415,8 @@ static void fit_pixels(const float *p, int m, double trim, dig_seg *s) {
       s->s1 = -INFINITY;
       for (int i = 0; i < m; i++) {
         double q = (p[3 * i] - s->cx) * s->ux + (p[3 * i + 1] - s->cy) * s->uy;
-        s->s0 = fmin(s->s0, q);
-        s->s1 = fmax(s->s1, q);
+        s->s0 = dig_min(s->s0, q);
+        s->s1 = dig_max(s->s1, q);
       }
       if (s->s1 - s->s0 < 4 * trim + 2)
         return; /* too short to trim */
@@ -368,8 +426,8 @@ static void fit_pixels(const float *p, int m, double trim, dig_seg *s) {
       double ex1 = cx0 + s->s1 * ux0, ey1 = cy0 + s->s1 * uy0;
       double a = (ex0 - s->cx) * s->ux + (ey0 - s->cy) * s->uy;
       double b2 = (ex1 - s->cx) * s->ux + (ey1 - s->cy) * s->uy;
-      s->s0 = fmin(a, b2);
-      s->s1 = fmax(a, b2);
+      s->s0 = dig_min(a, b2);
+      s->s1 = dig_max(a, b2);
     }
   }
 }
@@ -419,7 +477,7 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
                    dig_seg *segs, int cap, int *nseg, dig_evidence *ev,
                    dig_px **pool, size_t *pool_n, size_t *pool_cap) {
   *nseg = 0;
-  int st = kip_video_tophat(f, cfg->tophat, t->th);
+  int st = dig_tophat(f, cfg->tophat, t->th, &t->tophat);
   if (st)
     return st;
 
@@ -428,14 +486,14 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
   levels(t, &level, &m50, &m90);
   /* weak: clear of the wall's top-hat by twice its spread; strong: a
    * fraction of the tapes' level, and clear of the weak */
-  double weak = fmax(cfg->floor * 0.5, m90 + 2 * fmax(1, m90 - m50));
-  double strong = fmax(fmax(cfg->floor, cfg->frac * level), weak + 4);
+  double weak = dig_max(cfg->floor * 0.5, m90 + 2 * dig_max(1, m90 - m50));
+  double strong = dig_max(dig_max(cfg->floor, cfg->frac * level), weak + 4);
   if (strong > 255)
     strong = 255;
   if (weak > strong - 2)
     weak = strong - 2;
   ev->level = (float)level;
-  ev->noise = (float)fmax(0.5, m90 - m50);
+  ev->noise = (float)dig_max(0.5, m90 - m50);
   ev->weak = (float)weak;
   ev->strong = (float)strong;
   int n;
@@ -495,7 +553,7 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
     if (s->m.w <= 0)
       continue;
     double len = s->s1 - s->s0;
-    if (len < cfg->min_elong * fmax(1.0, 2 * s->resid))
+    if (len < cfg->min_elong * dig_max(1.0, 2 * s->resid))
       continue;
     (*nseg)++;
   }
@@ -555,7 +613,7 @@ int dig_tape_scale(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
                    int *k, double *width) {
   /* A generous element first, so that a wide tape is seen whole; then the
    * element that just holds a tape and its blurred edges, seen again. */
-  int kk = odd_at_least(fmax(5, fmin(f->w, f->h) / 24.0), 5, 99);
+  int kk = odd_at_least(dig_max(5, dig_min(f->w, f->h) / 24.0), 5, 99);
   double w = NAN;
   for (int it = 0; it < 3; it++) {
     double wi = stroke_width(t, cfg, f, kk);
