@@ -217,6 +217,25 @@ static void chol3_solve(const double Lc[3][3], const double b[3], double x[3]) {
   x[0] = (y0 - Lc[1][0] * x[1] - Lc[2][0] * x[2]) / Lc[0][0];
 }
 
+/* chol3_solve for b = e_(j+1), the columns B of the controls: the same
+ * operations in the same order, less those on b's zeros, whose results are
+ * known exactly (0 / L = +0, 1 - (+-0) = 1, 0 - (+-0) = +0), so the same
+ * bits; a sixth of steepest descent's time was in these solves. */
+static void chol3_solve_unit(const double Lc[3][3], int j, double x[3]) {
+  double y1, y2;
+  if (j == 0) {
+    y1 = 1 / Lc[1][1];
+    y2 = (0.0 - Lc[2][1] * y1) / Lc[2][2];
+  } else {
+    y1 = 0;
+    y2 = 1 / Lc[2][2];
+  }
+  x[2] = y2 / Lc[2][2];
+  x[1] = j == 0 ? (y1 - Lc[2][1] * x[2]) / Lc[1][1]
+                : (0.0 - Lc[2][1] * x[2]) / Lc[1][1];
+  x[0] = ((0.0 - Lc[1][0] * x[1]) - Lc[2][0] * x[2]) / Lc[0][0];
+}
+
 /* A + B u's parts from the factored mass matrix and the free right side
  * d (stops not yet added). */
 static void f_split_from(const kip_model *m, const double X[KIP_NX],
@@ -234,8 +253,8 @@ static void f_split_from(const kip_model *m, const double X[KIP_NX],
   if (!Bcols)
     return;
   for (int j = 0; j < KIP_NU; j++) {
-    double e[3] = {0, j == 0, j == 1}, col[3];
-    chol3_solve(Lc, e, col);
+    double col[3];
+    chol3_solve_unit(Lc, j, col);
     for (int k = 0; k < 3; k++) {
       Bcols[j][2 * k] = 0;
       Bcols[j][2 * k + 1] = col[k];
@@ -371,8 +390,8 @@ static void jacobians_from(const kip_model *m, const double X[KIP_NX],
   }
 
   for (int j = 0; j < KIP_NU; j++) {
-    double e[3] = {0, j == 0, j == 1}, col[3];
-    chol3_solve(Lc, e, col);
+    double col[3];
+    chol3_solve_unit(Lc, j, col);
     for (int i = 0; i < 3; i++) {
       fu[2 * i][j] = 0;
       fu[2 * i + 1][j] = col[i];
