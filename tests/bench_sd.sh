@@ -1,7 +1,9 @@
 #!/bin/sh
 # Steepest descent (kip-optimize --method sd1|sd2|sd3): the time of one
-# sd2 iteration on the kip-up (target < 50 ms on one core) and the full
-# runs, which are too long for `make check`.  Run by `make bench`
+# sd2 iteration on the kip-up (the issue's target: under 30 ms on one
+# core), over the first five iterations (whose line searches take about
+# eight forward passes each) and over each full run (about three), and the
+# full runs, which are too long for `make check`.  Run by `make bench`
 # (tests/bench.sh) with KIP_BIN set.
 : "${KIP_BIN:?}"
 T=${KIP_TMP:-$(mktemp -d)}
@@ -21,6 +23,7 @@ for m in sd2 sd3 sd1; do
   echo "kip-optimize --method $m, kip-up (exit $rc, $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') s):"
   if [ -f "$f" ]; then
     echo "  tf $(hdr "$f" tf) s, terminal error $(hdr "$f" terminal_error), replay $(hdr "$f" replay_terminal_error), iterations $(hdr "$f" iterations)"
+    echo "  $(hdr "$f" timing)"
     echo "  u1: $(hdr "$f" arcs_u1)"
     echo "  u2: $(hdr "$f" arcs_u2)"
   fi
