@@ -30,6 +30,15 @@
 
 #define PROG "kip-smooth"
 #define MAX_COLS 256
+/* s: the longest gap bridged by default.  The kip-up's joints reverse
+ * about every tenth of a second (the sample motion's hip rate changes sign
+ * 9 times in 2.2 s, 0.12 s apart at the closest), and a reversal inside a
+ * gap is lost to any smoother: across the 0.3-0.7 s gaps of a blurred 32
+ * frames/s take the spline's rates missed by up to 14 rad/s at a posterior
+ * sd of 0.5 (z-scores of 15-30), an error bar no later stage should get.
+ * Such a gap is left as a gap; --max-gap changes the limit (0: bridge
+ * every gap, as before). */
+#define SMOOTH_MAX_GAP_S 0.1
 
 typedef struct {
   const char *in, *out, *columns;
@@ -43,6 +52,7 @@ typedef struct {
   int mc;
   unsigned long seed;
   int ignore_sd_columns;     /* --sd-columns ignore */
+  double max_gap_s;          /* --max-gap: longer gaps left as gaps */
   const char *rho_text;      /* --rho, NULL: auto */
   const char *method_opt[3]; /* an option given that only one method takes */
   const char *fit_opt;       /* one that spline and butterworth take */
@@ -59,7 +69,7 @@ static void usage(FILE *fp) {
       "propagated from the measurement error through the (linear) smoother,\n"
       "ends and gaps included, smoothing bias too by default (--sd).  NaN\n"
       "samples are left out of the fit; all three quantities are still\n"
-      "reported at their times.\n"
+      "reported at their times, but for gaps longer than --max-gap.\n"
       "\n"
       "  -o, --out PATH        output series (required; written atomically)\n"
       "  --columns A,B,..      columns to smooth (default: every data column\n"
@@ -115,6 +125,13 @@ static void usage(FILE *fp) {
       "  --rho R               auto (default: estimated, by REML with the\n"
       "                        claim as the errors' sd) or the lag-one\n"
       "                        correlation 0..0.95 of the claimed errors\n"
+      "  --max-gap S           seconds: a gap (missing samples) whose valid\n"
+      "                        neighbours lie further apart is left as a\n"
+      "                        gap, nan in every column (default 0.1: a\n"
+      "                        kip-up's joints reverse about every 0.1 s,\n"
+      "                        which no smoother recovers across a gap;\n"
+      "                        0 bridges every gap; header max_gap_s=,\n"
+      "                        X.gaps_left=)\n"
       "  --sigma-deg S         measurement sd in degrees (files hold\n"
       "                        radians), e.g. from the rod calibration\n"
       "  --sigma S             measurement sd in data units (not with X_sd\n"
@@ -262,6 +279,15 @@ static int parse_sd_columns(const char *v, smooth_args *a) {
   return st;
 }
 
+static int parse_max_gap(const char *v, smooth_args *a) {
+  int st = kip_cli_double("--max-gap", v, &a->max_gap_s);
+  if (!st && !(a->max_gap_s >= 0.0))
+    st = kip_error(KIP_EUSAGE,
+                   "--max-gap '%s': seconds, 0 or more (0: bridge every gap)",
+                   v);
+  return st;
+}
+
 static int parse_rho(const char *v, smooth_args *a) {
   a->rho_text = v;
   if (strcmp(v, "auto") == 0) {
@@ -295,7 +321,8 @@ enum {
   OPT_MONTE_CARLO,
   OPT_SEED,
   OPT_SD_COLUMNS,
-  OPT_RHO
+  OPT_RHO,
+  OPT_MAX_GAP
 };
 static const kip_cli_opt options[] = {
     {"--out", 'o', 1, OPT_OUT},
@@ -318,6 +345,7 @@ static const kip_cli_opt options[] = {
     {"--seed", 0, 1, OPT_SEED},
     {"--sd-columns", 0, 1, OPT_SD_COLUMNS},
     {"--rho", 0, 1, OPT_RHO},
+    {"--max-gap", 0, 1, OPT_MAX_GAP},
     {NULL, 0, 0, 0}};
 
 /* Options that only one method takes, remembered so that resolve_options
@@ -367,6 +395,7 @@ static int parse_one(smooth_args *a, int id, const char *o, const char *v) {
   case OPT_SEED: return parse_seed(v, a);
   case OPT_SD_COLUMNS: return parse_sd_columns(v, a);
   case OPT_RHO: return parse_rho(v, a);
+  case OPT_MAX_GAP: return parse_max_gap(v, a);
   case KIP_CLI_OPERAND:
     if (a->in)
       return kip_error(KIP_EUSAGE, "more than one input: '%s' and '%s'", a->in,
@@ -435,6 +464,7 @@ static int parse_args(smooth_args *a, int argc, char **argv) {
   memset(a, 0, sizeof *a);
   smooth_opts_default(&a->o);
   a->seed = 1;
+  a->max_gap_s = SMOOTH_MAX_GAP_S;
   kip_cli c;
   kip_cli_init(&c, PROG, options, usage, argc, argv, 1);
   for (int id; (id = kip_cli_next(&c)) != KIP_CLI_END;) {
@@ -626,6 +656,9 @@ typedef struct {
   double mc_ratio[3];
   int from_calibration; /* its claim is floored by the calibration */
   int claim_col;        /* its X_sd column, or -1 */
+  int gaps_left;        /* gaps longer than --max-gap, left nan */
+  size_t samples_left;  /* the samples in them */
+  double longest_left;  /* s: the longest such gap */
 } column_result;
 
 /* A per-column fact: written once if every column agrees, else per
@@ -897,6 +930,27 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
   return st;
 }
 
+/* The gap limit, and the gaps each column left (only where it left any). */
+static int record_gaps(kip_sto *s, const kip_sto *in, const int *cols, int nc,
+                       const column_result *res, const smooth_args *a) {
+  int st = kip_sto_set_meta(
+      s, "max_gap_s",
+      "%g (a run of missing samples whose valid neighbours lie further "
+      "apart is left as a gap: value, rate, acceleration and their sd nan "
+      "there; 0: every gap bridged)",
+      a->max_gap_s);
+  for (int k = 0; !st && k < nc; k++) {
+    if (!res[k].gaps_left)
+      continue;
+    char key[300];
+    snprintf(key, sizeof key, "%s.gaps_left", in->colnames[cols[k]]);
+    st = kip_sto_set_meta(s, key, "%d (%zu samples; the longest %.4g s)",
+                          res[k].gaps_left, res[k].samples_left,
+                          res[k].longest_left);
+  }
+  return st;
+}
+
 /* The quality columns the default left out, so that a reader looking for
  * them knows where they went. */
 static int record_not_smoothed(kip_sto *s, const kip_sto *in) {
@@ -947,6 +1001,8 @@ static int build_header(kip_sto *s, const kip_sto *in, const int *cols, int nc,
   if (!st && !a->columns)
     st = record_not_smoothed(s, in);
   if (!st)
+    st = record_gaps(s, in, cols, nc, res, a);
+  if (!st)
     st = record_method(s, a);
   if (!st)
     st = record_results(s, in, cols, nc, res, a);
@@ -960,6 +1016,71 @@ static int build_header(kip_sto *s, const kip_sto *in, const int *cols, int nc,
 
 /* ---- output ---------------------------------------------------------------
  */
+
+/* Column k's samples in gaps longer than max_gap: nan in the output.  A
+ * gap is a run of nan inputs; its span, the time between the valid samples
+ * either side of it (at either end of the series: twice the time to the
+ * nearest valid sample, so that a sample is kept within max_gap / 2 of the
+ * data there). */
+static void nan_sample(column_result *r, size_t i) {
+  for (int d = 0; d < 3; d++) {
+    r->fit.val[d][i] = r->fit.sd[d][i] = NAN;
+    if (r->mc_sd[d])
+      r->mc_sd[d][i] = NAN;
+  }
+  r->samples_left++;
+}
+
+static void leave_long_gaps(const smooth_args *a, const kip_sto *in, int col,
+                            const double *t, column_result *r) {
+  size_t n = in->nrows, i = 0;
+  if (!(a->max_gap_s > 0))
+    return;
+  while (i < n) {
+    if (!isnan(kip_sto_at(in, i, (size_t)col))) {
+      i++;
+      continue;
+    }
+    size_t j = i;
+    while (j < n && isnan(kip_sto_at(in, j, (size_t)col)))
+      j++;
+    int has_lo = i > 0, has_hi = j < n;
+    double lo = has_lo ? t[i - 1] : NAN, hi = has_hi ? t[j] : NAN;
+    int cut = 0;
+    for (size_t q = i; q < j; q++) {
+      double span = has_lo && has_hi ? hi - lo
+                    : has_lo         ? 2 * (t[q] - lo)
+                    : has_hi         ? 2 * (hi - t[q])
+                                     : INFINITY;
+      if (span > a->max_gap_s) {
+        nan_sample(r, q);
+        cut = 1;
+      }
+    }
+    if (cut) {
+      r->gaps_left++;
+      double len = has_lo && has_hi ? hi - lo
+                   : has_lo         ? t[j - 1] - lo
+                   : has_hi         ? hi - t[i]
+                                    : t[j - 1] - t[i];
+      r->longest_left = fmax(r->longest_left, len);
+    }
+    i = j;
+  }
+}
+
+static void leave_gaps(const smooth_args *a, const kip_sto *in, const int *cols,
+                       int nc, const double *t, column_result *res) {
+  for (int k = 0; k < nc; k++) {
+    leave_long_gaps(a, in, cols[k], t, &res[k]);
+    if (res[k].gaps_left)
+      kip_progress(PROG ": %s: '%s': %d gap%s longer than %g s left as "
+                        "gaps (%zu samples, the longest %.3g s; --max-gap)",
+                   a->in, in->colnames[cols[k]], res[k].gaps_left,
+                   res[k].gaps_left > 1 ? "s" : "", a->max_gap_s,
+                   res[k].samples_left, res[k].longest_left);
+  }
+}
 
 static int make_output(kip_sto *s, const char *path, const kip_sto *in,
                        const int *cols, int nc, const column_result *res,
@@ -1310,6 +1431,8 @@ static int run(const smooth_args *a, int argc, char **argv) {
     smooth_prefault_heap(in.nrows, nc, nt);
   if (!st)
     st = smooth_columns(a, &in, cols, nc, nt, t, y, ysd, res);
+  if (!st)
+    leave_gaps(a, &in, cols, nc, t, res);
   if (!st)
     st = make_output(&out, a->in, &in, cols, nc, res, a->mc > 0);
   if (!st)

@@ -6,7 +6,9 @@
 # coverage of the values (the take's truth file) and of the rates (the
 # motion it was rendered from, data/kipup.sto or data/swing.sto, at each
 # frame's mid-exposure), over the interior frames (all but 10 at either
-# end), and the rate error as a percentage of the RMS rate.  The target of
+# end), and the rate error as a percentage of the RMS rate; frames
+# kip-smooth left as gaps (--max-gap: no estimate, so neither covered nor
+# missed) are counted per angle in the last column.  The target of
 # the project: coverage of values and of rates in 0.60-0.76 pooled over
 # phi, theta and psi, rate error at most 10 %.  The shipped take is
 # measured as the demo reduces it (timed by the strobe clip, smoothed with
@@ -55,13 +57,14 @@ evaluate() {
     $1 == "sums" { n += $2; iv += $3; ir += $4; e2 += $5; t2 += $6; next }
     { for (i = 2; i <= NF; i++) { split($i, kv, "="); v[$1, kv[1]] = kv[2] } }
     END {
-      printf "%-34s %-9s %5.3f %5.3f  %5.3f/%5.3f/%5.3f  %5.3f/%5.3f/%5.3f  %5.2f  %4.1f/%4.1f/%4.1f  z %4.2f/%4.2f/%4.2f\n",
+      printf "%-34s %-9s %5.3f %5.3f  %5.3f/%5.3f/%5.3f  %5.3f/%5.3f/%5.3f  %5.2f  %4.1f/%4.1f/%4.1f  z %4.2f/%4.2f/%4.2f  left %d/%d/%d\n",
         label, valid, iv / n, ir / n,
         v["phi", "cov_val"], v["theta", "cov_val"], v["psi", "cov_val"],
         v["phi", "cov_rate"], v["theta", "cov_rate"], v["psi", "cov_rate"],
         100 * sqrt(e2 / t2),
         v["phi", "rate_err_pct"], v["theta", "rate_err_pct"], v["psi", "rate_err_pct"],
-        v["phi", "z_rate_sd"], v["theta", "z_rate_sd"], v["psi", "z_rate_sd"]
+        v["phi", "z_rate_sd"], v["theta", "z_rate_sd"], v["psi", "z_rate_sd"],
+        v["phi", "left"], v["theta", "left"], v["psi", "left"]
     }' "$work/$name.cov"
   grep '^sums' "$work/$name.cov" >>"$work/pool"
 }
@@ -92,9 +95,9 @@ take() {
 
 echo "kip-smooth error bars on kip-synth takes (interior frames; value, rate: +-1 sd coverage; rate error % of RMS rate)"
 echo "smoother: kip-smooth ANGLES $SMOOTH_ARGS (defaults otherwise)"
-printf '%-34s %-9s %-5s %-5s  %-17s  %-17s  %-5s  %-14s  %s\n' \
+printf '%-34s %-9s %-5s %-5s  %-17s  %-17s  %-5s  %-14s  %-16s  %s\n' \
   "scene (fps, shutter, noise, roll)" valid val rate "val phi/th/psi" \
-  "rate phi/th/psi" "err%" "err% phi/th/psi" "rate z-sd"
+  "rate phi/th/psi" "err%" "err% phi/th/psi" "rate z-sd" "left as gaps"
 : >"$work/pool"
 #    name     motion          fps   shutter noise roll seed jpeg
 take k62     data/kipup.sto  62.1  0.5     2     2.5  11   85

@@ -50,6 +50,7 @@ static double *column(const kip_sto *s, int c) {
 
 typedef struct {
   double n, in_val, in_rate, e2_rate, t2_rate, z2_val, z2_rate;
+  double left; /* interior frames the smoother left as a gap (nan) */
   double sd_val, e2_val, sd_rate;
   double raw_n, raw_e2, raw_lag, raw_z2, raw_zn, raw_mean;
 } stats;
@@ -149,6 +150,10 @@ int main(int argc, char **argv) {
       double r = kip_sto_at(&sm, i, cs[2]), rsd = kip_sto_at(&sm, i, cs[3]);
       double rt = kip_hermite_eval(&h, tt[i], NULL);
       double ev = v - tv[i], er = r - rt;
+      if (isnan(v) || isnan(r) || isnan(vsd) || isnan(rsd)) {
+        s.left++; /* no estimate there: neither covered nor missed */
+        continue;
+      }
       s.n++;
       s.in_val += fabs(ev) <= vsd;
       s.in_rate += fabs(er) <= rsd;
@@ -162,11 +167,11 @@ int main(int argc, char **argv) {
     }
     printf("%-5s n=%.0f cov_val=%.3f cov_rate=%.3f rate_err_pct=%.2f "
            "z_val_sd=%.2f z_rate_sd=%.2f sd_val_mean=%.4g err_val_rms=%.4g "
-           "sd_rate_mean=%.4g err_rate_rms=%.4g",
+           "sd_rate_mean=%.4g err_rate_rms=%.4g left=%.0f",
            angle[a], s.n, s.in_val / s.n, s.in_rate / s.n,
            100 * sqrt(s.e2_rate / s.t2_rate), sqrt(s.z2_val / s.n),
            sqrt(s.z2_rate / s.n), s.sd_val / s.n, sqrt(s.e2_val / s.n),
-           s.sd_rate / s.n, sqrt(s.e2_rate / s.n));
+           s.sd_rate / s.n, sqrt(s.e2_rate / s.n), s.left);
     if (np > 3) {
       raw_stats(&ang, angle[a], tv, edge, n - edge, &s);
       printf(" raw_n=%.0f raw_rms=%.4g raw_mean=%.3g raw_lag1=%.2f", s.raw_n,

@@ -229,7 +229,8 @@ static int column(const kip_sto *s, const char *path, const char *name,
     if (isnan((*out)[i]))
       return kip_error(KIP_EINPUT,
                        "%s: row %zu (t = %.4f s): %s is nan; fill gaps by "
-                       "smoothing (kip-smooth) first",
+                       "smoothing (kip-smooth bridges those up to its "
+                       "--max-gap, 0.1 s by default)",
                        path, i + 1, kip_sto_at(s, i, 0), name);
   }
   return KIP_OK;

@@ -164,7 +164,8 @@ static int tq_column(const kip_sto *s, const char *path, const char *name,
                        "%g%s",
                        path, i + 1, kip_sto_at(s, i, 0), name, v,
                        sd ? ": an sd must not be negative"
-                          : "; fill gaps by smoothing (kip-smooth) first");
+                          : "; fill gaps by smoothing (kip-smooth bridges "
+                            "those up to its --max-gap, 0.1 s by default)");
   }
   return KIP_OK;
 }

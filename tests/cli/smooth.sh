@@ -198,6 +198,31 @@ if [ "$(meta "$tmp/gap_out.sto" samples_fitted)" = 71 ] && [ "$nan_rows" = 0 ] &
 else
   ko smooth_gaps "fitted=$(meta "$tmp/gap_out.sto" samples_fitted) nan rows=$nan_rows"
 fi
+# A gap longer than --max-gap (default 0.1 s) is left as a gap, every
+# column of b nan inside it; a short one (2 samples, 0.048 s between its
+# neighbours) is bridged; --max-gap 0 bridges both.  b's long gap: rows
+# 30-49 (20 samples, 0.34 s between its neighbours); the short: 60-61.
+series "$tmp/lgap.sto" 90 '((i >= 30 && i < 50) || i == 60 || i == 61 ? "nan" : sprintf("%.9f", cos(2 * t)))'
+"$prog" "$tmp/lgap.sto" -o "$tmp/lgap_out.sto" 2>"$tmp/err"
+# rows whose six b columns are all nan, and those with any of them nan
+gaps=$(awk -F'\t' 'f { r++; all = 1; any = 0; for (c = 8; c <= 13; c++) { if ($c == "nan") any = 1; else all = 0 }
+  if (all) { a++; if (r - 1 < 30 || r - 1 >= 50) out++ } else if (any) mixed++ }
+  $1 == "time" { f = 1 } END { print a + 0, out + 0, mixed + 0 }' "$tmp/lgap_out.sto")
+acol=$(awk -F'\t' 'f && $2 == "nan" { c++ } $1 == "time" { f = 1 } END { print c + 0 }' "$tmp/lgap_out.sto")
+if [ "$gaps" = "20 0 0" ] && [ "$acol" = 0 ] &&
+  meta "$tmp/lgap_out.sto" b.gaps_left | grep -q '^1 (20 samples' &&
+  meta "$tmp/lgap_out.sto" max_gap_s | grep -q '^0.1 '; then
+  ok smooth_long_gap_left
+else
+  ko smooth_long_gap_left "all-nan rows, outside the gap, partly nan: $gaps; a nan: $acol; $(meta "$tmp/lgap_out.sto" b.gaps_left)"
+fi
+"$prog" "$tmp/lgap.sto" -o "$tmp/lgap0.sto" --max-gap 0 2>"$tmp/err"
+n0=$(awk -F'\t' 'f && ($8 == "nan" || $10 == "nan") { c++ } $1 == "time" { f = 1 } END { print c + 0 }' "$tmp/lgap0.sto")
+if [ "$n0" = 0 ] && [ -z "$(meta "$tmp/lgap0.sto" b.gaps_left)" ]; then
+  ok smooth_max_gap_zero_bridges
+else
+  ko smooth_max_gap_zero_bridges "nan rows $n0"
+fi
 series "$tmp/deg.sto" 60 "57.29578*sin(3*t)" yes
 awk -F'\t' -v OFS='\t' '$1 == "time" { $2 = "phi"; $3 = "theta" } { print }' "$tmp/deg.sto" >"$tmp/deg2.sto"
 "$prog" "$tmp/deg2.sto" -o "$tmp/deg_out.sto" --columns theta
@@ -268,6 +293,7 @@ usage_error smooth_usage_residual_not_spline "$tmp/t.sto" -o "$tmp/u.sto" --sele
 usage_error smooth_usage_cutoff_and_select "$tmp/t.sto" -o "$tmp/u.sto" --method butterworth --cutoff 6 --select gcv
 usage_error smooth_usage_gamma_not_savgol "$tmp/t.sto" -o "$tmp/u.sto" --method savgol --gcv-gamma 0.5
 usage_error smooth_usage_missing_value "$tmp/t.sto" -o
+usage_error smooth_usage_negative_max_gap "$tmp/t.sto" -o "$tmp/u.sto" --max-gap -1
 usage_error smooth_usage_option_of_other_method "$tmp/t.sto" -o "$tmp/u.sto" --cutoff 6
 
 # quiet unless -v; -v reports on stderr only
