@@ -158,14 +158,15 @@ static int tq_column(const kip_sto *s, const char *path, const char *name,
     return kip_error(KIP_ESYSTEM, "out of memory");
   for (size_t i = 0; i < s->nrows; i++) {
     double v = (*out)[i] = kip_sto_at(s, i, (size_t)j);
-    if (isnan(v) || (sd && !(v >= 0.0)))
+    /* nan is a gap (kip-smooth leaves those longer than its --max-gap):
+     * the torques of an instant need only that instant, so its row is nan
+     * and the others stand.  The time must be there. */
+    if ((isnan(v) && !strcmp(name, "time")) || (sd && v < 0.0) || isinf(v))
       return kip_error(KIP_EINPUT,
                        "%s: row %zu (t = %.4f s): column '%s' is "
                        "%g%s",
                        path, i + 1, kip_sto_at(s, i, 0), name, v,
-                       sd ? ": an sd must not be negative"
-                          : "; fill gaps by smoothing (kip-smooth bridges "
-                            "those up to its --max-gap, 0.1 s by default)");
+                       sd ? ": an sd must not be negative" : "");
   }
   return KIP_OK;
 }
@@ -323,11 +324,20 @@ static int tq_run(const tq_options *o) {
   kip_sto s = {0};
   st = kip_sto_init(&s, "torques", sizeof names / sizeof names[0], names);
   double e2 = 0, in2 = 0, over = 0;
+  size_t gaps = 0;
   for (size_t i = 0; !st && i < d.n; i++) {
     double in[TQ_NIN], sd[TQ_NIN], tau[3], tsd[3] = {NAN, NAN, NAN};
+    int gap = 0;
     for (int q = 0; q < TQ_NIN; q++) {
       in[q] = d.x[q][i];
       sd[q] = d.have_sd ? d.sd[q][i] : 0.0;
+      gap |= isnan(in[q]);
+    }
+    if (gap) {
+      double row[10] = {d.t[i], NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+      gaps++;
+      st = kip_sto_append_row(&s, row);
+      continue;
     }
     tq_torques(&m, in, tau);
     if (d.have_sd)
@@ -348,9 +358,20 @@ static int tq_run(const tq_options *o) {
                       f1,     f2,     tau[0], tsd[0], model};
     st = kip_sto_append_row(&s, row);
   }
+  double nv = (double)(d.n - gaps);
+  if (!st && gaps == d.n)
+    st = kip_error(KIP_EINPUT,
+                   "%s: every row has a nan in phi, theta or psi "
+                   "(or their rates): no instant to compute",
+                   o->in);
   if (!st)
-    st = tq_header(&s, o, &m, &d, sqrt(e2 / (double)d.n), in2 / (double)d.n,
-                   over / (double)d.n);
+    st = tq_header(&s, o, &m, &d, sqrt(e2 / nv), in2 / nv, over / nv);
+  if (!st)
+    st = kip_sto_set_meta(&s, "gap_rows",
+                          "%zu (a nan among the inputs: the torques nan "
+                          "there; u_bar_rms, u_bar_within_2sd and "
+                          "beyond_limits are over the other rows)",
+                          gaps);
   if (!st)
     st = kip_sto_write(o->out, &s);
   kip_sto_free(&s);

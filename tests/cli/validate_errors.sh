@@ -64,6 +64,25 @@ expect_refusal torques_negative_sd 1 \
 expect_refusal torques_usage 2 "^kip-validate torques: unknown option '--bogus'" \
   "$out" -- "$V" torques "$sm" --bogus -o "$out"
 
+# A gap kip-smooth left (theta and its sd nan in data rows 40-49): the
+# torques of those instants are nan, every other row as without the gap
+# (inverse dynamics needs only its own instant).
+awk -F'\t' -v OFS='\t' 'f && NR > h + 1 && NR - h - 2 >= 40 && NR - h - 2 < 50 {
+    for (i = 1; i <= NF; i++) if (c[i] ~ /^theta/) $i = "nan" }
+  f && NR == h + 1 { for (i = 1; i <= NF; i++) c[i] = $i }
+  { print } $0 == "endheader" { f = 1; h = NR }' "$sm" >"$d/gap.sto"
+if "$V" torques "$sm" -o "$d/tq.sto" 2>"$d/err" &&
+  "$V" torques "$d/gap.sto" -o "$d/tqgap.sto" 2>>"$d/err"; then
+  r=$(paste "$d/tq.sto" "$d/tqgap.sto" | awk -F'\t' 'f { r++; nc = NF / 2; same = 1; alln = 1
+      for (i = 2; i <= nc; i++) { if ($i != $(i + nc)) same = 0; if ($(i + nc) != "nan") alln = 0 }
+      if (r - 1 >= 40 && r - 1 < 50) { if (!alln) bad++ } else if (!same) bad++ }
+    $1 == "time" { f = 1 } END { print bad + 0 }')
+  g=$(sed -n 's/^gap_rows=\([0-9]*\) .*/\1/p' "$d/tqgap.sto")
+  if [ "$r" = 0 ] && [ "$g" = 10 ]; then pass torques_gap_rows_nan; else fail torques_gap_rows_nan "rows off: $r, gap_rows=$g"; fi
+else
+  fail torques_gap_rows_nan "$(cat "$d/err")"
+fi
+
 expect_refusal bad_model 1 "limits.ini: missing key 'links.l1'" "$out" -- \
   "$V" data/kipup.sto --model data/limits.ini -o "$out"
 
