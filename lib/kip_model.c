@@ -330,14 +330,24 @@ static void h_of(const double G[3][3][3], const double qd[3], double h[3]) {
   }
 }
 
-/* The Jacobians at X from the mass matrix's derivatives md (md.M factored
- * in Lc), the free right side d_free and the gravity angles ga. */
+/* The state's mass matrix, its factor, the free right side and the
+ * gravity angles: what f and its Jacobians share. */
+typedef struct {
+  mass_derivs md;
+  double Lc[3][3], d_free[3];
+  gravity_angles ga;
+} model_point;
+
+/* The Jacobians at X from what model_point_at found there. */
 static void jacobians_from(const kip_model *m, const double X[KIP_NX],
-                           const double u[KIP_NU], const mass_derivs *mdp,
-                           const double Lc[3][3], const double d_free[3],
-                           const gravity_angles *ga, double fX[KIP_NX][KIP_NX],
+                           const double u[KIP_NU], const model_point *mp,
+                           double fX[KIP_NX][KIP_NX],
                            double fu[KIP_NX][KIP_NU]) {
   const kip_consts *c = &m->c;
+  const mass_derivs *mdp = &mp->md;
+  const gravity_angles *ga = &mp->ga;
+  const double(*Lc)[3] = mp->Lc;
+  const double *d_free = mp->d_free;
   double qd[3] = {X[KIP_PHI_DOT], X[KIP_THETA_DOT], X[KIP_PSI_DOT]};
   double d[3] = {d_free[0], d_free[1], d_free[2]}, qdd[3], tau[2], dtau[2];
   kip_stop_torques(m, X, tau, dtau);
@@ -399,14 +409,6 @@ static void jacobians_from(const kip_model *m, const double X[KIP_NX],
   }
 }
 
-/* The state's mass matrix, its factor, the free right side and the
- * gravity angles: what f and its Jacobians share. */
-typedef struct {
-  mass_derivs md;
-  double Lc[3][3], d_free[3];
-  gravity_angles ga;
-} model_point;
-
 static void model_point_at(const kip_model *m, const double X[KIP_NX],
                            model_point *mp) {
   mass_entry t[3][3];
@@ -424,7 +426,7 @@ void kip_jacobians(const kip_model *m, const double X[KIP_NX],
                    double fu[KIP_NX][KIP_NU]) {
   model_point mp;
   model_point_at(m, X, &mp);
-  jacobians_from(m, X, u, &mp.md, mp.Lc, mp.d_free, &mp.ga, fX, fu);
+  jacobians_from(m, X, u, &mp, fX, fu);
 }
 
 void kip_f_jacobians(const kip_model *m, const double X[KIP_NX],
@@ -435,7 +437,7 @@ void kip_f_jacobians(const kip_model *m, const double X[KIP_NX],
   double Ax[KIP_NX], B[KIP_NU][KIP_NX];
   f_split_from(m, X, mp.Lc, mp.d_free, Ax, B);
   f_from_split(Ax, B, u, Xdot);
-  jacobians_from(m, X, u, &mp.md, mp.Lc, mp.d_free, &mp.ga, fX, fu);
+  jacobians_from(m, X, u, &mp, fX, fu);
 }
 
 double kip_kinetic_energy(const kip_consts *c, const double X[KIP_NX]) {

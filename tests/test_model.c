@@ -108,8 +108,7 @@ static void check_jacobians(int use_stops, unsigned long seed) {
       }
     }
     for (int j = 0; j < 2; j++) {
-      double h = 1e-3, up[2] = {u[0], u[1]}, um[2] = {u[0], u[1]}, fp[6],
-             fm[6];
+      double h = 1e-3, up[2] = {u[0], u[1]}, um[2] = {u[0], u[1]}, fp[6], fm[6];
       up[j] += h;
       um[j] -= h;
       kip_f(&m, X, up, fp);
@@ -126,8 +125,39 @@ static void check_jacobians(int use_stops, unsigned long seed) {
   CHECK(worst < 1e-6, "worst %g", worst);
 }
 
-static void test_jacobians_free(void) { check_jacobians(0, 12345); }
-static void test_jacobians_with_stops(void) { check_jacobians(1, 777); }
+static void test_jacobians_free(void) {
+  check_jacobians(0, 12345);
+}
+static void test_jacobians_with_stops(void) {
+  check_jacobians(1, 777);
+}
+
+/* kip_f_jacobians shares the mass matrix, its factor and the trigonometry
+ * between f and its Jacobians; the optimizers' results may not move by it,
+ * so its f and Jacobians are kip_f's and kip_jacobians' to the bit (with
+ * and without the stops, inside and beyond them). */
+static void test_f_jacobians_same_bits(void) {
+  unsigned long s = 4242;
+  int differ = 0;
+  for (int trial = 0; trial < 200; trial++) {
+    kip_model m = kip_test_model(trial % 2);
+    double X[6], u[2], f0[6], f1[6], fX0[6][6], fX1[6][6], fu0[6][2], fu1[6][2];
+    random_state(&s, X);
+    if (trial % 4 == 1) {
+      X[2] = kip_test_rand(&s, -0.8, -0.55);
+      X[4] = kip_test_rand(&s, 2.15, 2.4);
+    }
+    u[0] = kip_test_rand(&s, -130, 200);
+    u[1] = kip_test_rand(&s, -200, 200);
+    kip_f(&m, X, u, f0);
+    kip_jacobians(&m, X, u, fX0, fu0);
+    kip_f_jacobians(&m, X, u, f1, fX1, fu1);
+    differ += memcmp(f0, f1, sizeof f0) != 0 ||
+              memcmp(fX0, fX1, sizeof fX0) != 0 ||
+              memcmp(fu0, fu1, sizeof fu0) != 0;
+  }
+  CHECK(differ == 0, "%d of 200 states differ", differ);
+}
 
 /* The limit functions' state derivatives against central differences,
  * away from the clipping and capping kinks. */
@@ -170,8 +200,9 @@ static void test_limit_derivatives(void) {
       }
     }
   }
-  printf("  worst relative limit-derivative error: %.2g over %d non-zero slopes\n",
-         worst, compared);
+  printf(
+      "  worst relative limit-derivative error: %.2g over %d non-zero slopes\n",
+      worst, compared);
   CHECK(compared > 400, "compared only %d non-zero slopes", compared);
   CHECK(worst < 1e-6, "worst %g", worst);
 }
@@ -218,8 +249,8 @@ static void test_linear_swing_frequencies(void) {
       {2 * c->F + BC + c->D + 2 * c->E, 2 * (c->F + c->E), c->J + c->E},
       {c->J + c->D + c->E, c->J + c->E, c->J}};
   double g1 = c->M + c->N, g2 = c->V + c->W, g3 = c->R;
-  double K[3][3] = {{g1 + g2 + g3, g2 + g3, g3}, {g2 + g3, g2 + g3, g3},
-                    {g3, g3, g3}};
+  double K[3][3] = {
+      {g1 + g2 + g3, g2 + g3, g3}, {g2 + g3, g2 + g3, g3}, {g3, g3, g3}};
   gsl_matrix *A = gsl_matrix_alloc(3, 3), *B = gsl_matrix_alloc(3, 3);
   for (int i = 0; i < 3; i++)
     for (int j = 0; j < 3; j++) {
@@ -255,10 +286,14 @@ static void test_linear_swing_frequencies(void) {
   for (int a = 0; a < 3; a++)
     for (int b = a + 1; b < 3; b++) {
       if (omega[b] < omega[a]) {
-        double t = omega[a]; omega[a] = omega[b]; omega[b] = t;
+        double t = omega[a];
+        omega[a] = omega[b];
+        omega[b] = t;
       }
       if (omega_ref[b] < omega_ref[a]) {
-        double t = omega_ref[a]; omega_ref[a] = omega_ref[b]; omega_ref[b] = t;
+        double t = omega_ref[a];
+        omega_ref[a] = omega_ref[b];
+        omega_ref[b] = t;
       }
     }
   printf("  linear swing periods: %.4f %.4f %.4f s\n", 2 * M_PI / omega[0],
@@ -284,8 +319,8 @@ static void test_phi_momentum(void) {
   memcpy(Xm, X, sizeof X);
   Xp[1] += h;
   Xm[1] -= h;
-  double fd = (kip_kinetic_energy(&m.c, Xp) - kip_kinetic_energy(&m.c, Xm)) /
-              (2 * h);
+  double fd =
+      (kip_kinetic_energy(&m.c, Xp) - kip_kinetic_energy(&m.c, Xm)) / (2 * h);
   CHECK_CLOSE(kip_phi_momentum(&m.c, X), fd, 1e-8);
 }
 
@@ -293,6 +328,7 @@ int main(void) {
   KIP_RUN(test_energy_conserved);
   KIP_RUN(test_jacobians_free);
   KIP_RUN(test_jacobians_with_stops);
+  KIP_RUN(test_f_jacobians_same_bits);
   KIP_RUN(test_limit_derivatives);
   KIP_RUN(test_limit_values);
   KIP_RUN(test_linear_swing_frequencies);
