@@ -543,18 +543,26 @@ static int is_angle_column(const char *name) {
 /* The column X of which name is the sd, X_sd (X_mc_sd, kip-smooth's own
  * Monte Carlo sd, is not a claim); -1 if name is no sd column, -2 if it is
  * one whose X is missing. */
-static int sd_column_stem(const kip_sto *in, const char *name) {
-  size_t len = strlen(name);
-  if (len < 4 || strcmp(name + len - 3, "_sd") != 0 ||
-      (len >= 6 && strcmp(name + len - 6, "_mc_sd") == 0))
+/* The column X of which name is X followed by suffix: -1 if name does not
+ * end in suffix (or is suffix alone), -2 if it does but X is missing. */
+static int stem_column(const kip_sto *in, const char *name,
+                       const char *suffix) {
+  size_t len = strlen(name), ls = strlen(suffix);
+  if (len <= ls || strcmp(name + len - ls, suffix) != 0)
     return -1;
   char stem[256];
-  if (len - 3 >= sizeof stem)
+  if (len - ls >= sizeof stem)
     return -2;
-  memcpy(stem, name, len - 3);
-  stem[len - 3] = '\0';
+  memcpy(stem, name, len - ls);
+  stem[len - ls] = '\0';
   int c = kip_sto_col(in, stem);
   return c > 0 ? c : -2;
+}
+
+static int sd_column_stem(const kip_sto *in, const char *name) {
+  if (stem_column(in, name, "_mc_sd") != -1)
+    return -1;
+  return stem_column(in, name, "_sd");
 }
 
 /* Every sd column must stand beside its value: an X_sd without X is a
@@ -588,18 +596,9 @@ static int claim_column(const smooth_args *a, const kip_sto *in, int col) {
  * angles. */
 static int quality_column(const kip_sto *in, const char *name) {
   static const char *const suffix[] = {"_px", "_resid", "_reason"};
-  size_t len = strlen(name);
-  for (size_t k = 0; k < sizeof suffix / sizeof suffix[0]; k++) {
-    size_t ls = strlen(suffix[k]);
-    char stem[256];
-    if (len <= ls || len - ls >= sizeof stem ||
-        strcmp(name + len - ls, suffix[k]) != 0)
-      continue;
-    memcpy(stem, name, len - ls);
-    stem[len - ls] = '\0';
-    if (kip_sto_col(in, stem) > 0)
+  for (size_t k = 0; k < sizeof suffix / sizeof suffix[0]; k++)
+    if (stem_column(in, name, suffix[k]) > 0)
       return 1;
-  }
   return 0;
 }
 
@@ -1058,12 +1057,10 @@ static void leave_long_gaps(const smooth_args *a, const kip_sto *in, int col,
       }
     }
     if (cut) {
+      /* its length: from the data either side, or to the series' end */
       r->gaps_left++;
-      double len = has_lo && has_hi ? hi - lo
-                   : has_lo         ? t[j - 1] - lo
-                   : has_hi         ? hi - t[i]
-                                    : t[j - 1] - t[i];
-      r->longest_left = fmax(r->longest_left, len);
+      r->longest_left = fmax(r->longest_left,
+                             (has_hi ? hi : t[j - 1]) - (has_lo ? lo : t[i]));
     }
     i = j;
   }

@@ -160,13 +160,12 @@ static int tq_column(const kip_sto *s, const char *path, const char *name,
     double v = (*out)[i] = kip_sto_at(s, i, (size_t)j);
     /* nan is a gap (kip-smooth leaves those longer than its --max-gap):
      * the torques of an instant need only that instant, so its row is nan
-     * and the others stand.  The time must be there. */
-    if ((isnan(v) && !strcmp(name, "time")) || (sd && v < 0.0) || isinf(v))
+     * and the others stand (the reader refuses nan times and infinities) */
+    if (sd && v < 0.0)
       return kip_error(KIP_EINPUT,
-                       "%s: row %zu (t = %.4f s): column '%s' is "
-                       "%g%s",
-                       path, i + 1, kip_sto_at(s, i, 0), name, v,
-                       sd ? ": an sd must not be negative" : "");
+                       "%s: row %zu (t = %.4f s): column '%s' is %g: an sd "
+                       "must not be negative",
+                       path, i + 1, kip_sto_at(s, i, 0), name, v);
   }
   return KIP_OK;
 }

@@ -216,6 +216,13 @@ if [ "$gaps" = "20 0 0" ] && [ "$acol" = 0 ] &&
 else
   ko smooth_long_gap_left "all-nan rows, outside the gap, partly nan: $gaps; a nan: $acol; $(meta "$tmp/lgap_out.sto" b.gaps_left)"
 fi
+# At an end of the series a sample is kept within max_gap / 2 of the data:
+# b missing in its first 10 rows, so rows 0-6 (at least 4 periods, 0.064 s,
+# from row 10) are left and rows 7-9 (at most 0.048 s) extrapolated.
+series "$tmp/egap.sto" 60 '(i < 10 ? "nan" : sprintf("%.9f", cos(2 * t)))'
+"$prog" "$tmp/egap.sto" -o "$tmp/egap_out.sto" 2>"$tmp/err"
+left=$(awk -F'\t' 'f { r++; if ($8 == "nan") printf "%d ", r - 1 } $1 == "time" { f = 1 }' "$tmp/egap_out.sto")
+if [ "$left" = "0 1 2 3 4 5 6 " ]; then ok smooth_end_gap_half; else ko smooth_end_gap_half "left rows: $left"; fi
 "$prog" "$tmp/lgap.sto" -o "$tmp/lgap0.sto" --max-gap 0 2>"$tmp/err"
 n0=$(awk -F'\t' 'f && ($8 == "nan" || $10 == "nan") { c++ } $1 == "time" { f = 1 } END { print c + 0 }' "$tmp/lgap0.sto")
 if [ "$n0" = 0 ] && [ -z "$(meta "$tmp/lgap0.sto" b.gaps_left)" ]; then
