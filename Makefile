@@ -125,8 +125,8 @@ $(BIN)/kip-optimize: LDLIBS += $(IPOPT_LIBS)
 # thousands, and its start-up was a sixth of its bench run: GSL, the
 # largest library it loads, is linked in where its static library is
 # installed (Debian's libgsl-dev has it), which spares the dynamic loader
-# it (--version 2.6 -> 2.1 ms on the bench's machine, a page fault costing
-# microseconds there); elsewhere it links as the other programs do.
+# its relocations and page faults (tests/bench_smooth.sh measures the
+# start-up); elsewhere it links as the other programs do.
 GSL_STATIC := $(shell $(CC) -print-file-name=libgsl.a)
 ifneq ($(wildcard $(GSL_STATIC)),)
 $(BIN)/kip-smooth: LDLIBS := $(filter-out -lgsl -lgslcblas,$(LDLIBS)) \
@@ -426,8 +426,8 @@ $(OUT)/report.pdf: $(DEMO_INPUTS) $(FILM_INPUTS) data/kipup.sto \
 	@$(BIN)/kip-report --dir $(OUT) --png-dir $(OUT)/figures -o $@
 
 # `make demo` runs its independent steps side by side on every core (the
-# film's reductions beside the optimizer's runs: 53 s against 75 s one at a
-# time on two cores), unless make was given its own -j.
+# film's reductions beside the optimizer's runs, which share no inputs),
+# unless make was given its own -j.
 NPROC := $(shell nproc 2>/dev/null || echo 1)
 demo_jobs = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(NPROC))
 demo:

@@ -1,12 +1,12 @@
-/* Figures 6 and 7: the verification model against the digitized film
- * (issue 16, item 2).  The thesis drew the phi computed from the film's
- * theta and psi beside the phi read off the film; here the film is the
- * digitized take (synthetic for the sample, rendered from a simulated
- * motion), each phi with its sd band, and kip-validate's verdict, judged
- * against the measurement's uncertainty, stated on the figure.  The
- * validation of the simulation the take was rendered from (no measurement
- * error: the model's own) stays as a smaller panel when its files are
- * there; with --take-only a take of one's own has none, and no swing. */
+/* Figures 6 and 7: the verification model against the digitized film.
+ * The thesis drew the phi computed from the film's theta and psi beside the phi
+ * read off the film; here the film is the digitized take (synthetic for the
+ * sample, rendered from a simulated motion), each phi with its sd band, and
+ * kip-validate's verdict, judged against the measurement's uncertainty, stated
+ * on the figure.  The validation of the simulation the take was rendered from
+ * (no measurement error: the model's own) stays as a smaller panel when its
+ * files are there; with --take-only a take of one's own has none, and no swing.
+ */
 #include "kip_error.h"
 #include "report.h"
 

@@ -1307,9 +1307,9 @@ static int smooth_others_running(void) {
  * helps only where it gets a CPU of its own.  Where another program keeps
  * a CPU busy the scheduler shares the machine by session (autogroup), so
  * two threads of this one take turns on the one CPU's share it gets, at
- * a cost: measured on two CPUs, one busy, two threads took 21.2 ms a run
- * of the bench's 3 x 2000 samples and one 18.7 ms (more page faults, the
- * other program's turns on both CPUs). */
+ * a cost: on two CPUs, one busy, two threads ran the bench's series
+ * slower than one (more page faults, the other program's turns on both
+ * CPUs; tests/bench_smooth.sh). */
 static int smooth_threads(int nc) {
   long cpus = sysconf(_SC_NPROCESSORS_ONLN);
   int nt = cpus > 0 ? (int)cpus : 1;
@@ -1364,11 +1364,11 @@ static int smooth_columns(const smooth_args *a, const kip_sto *in,
   return st;
 }
 
-/* Fresh memory is slow to touch on some machines: on the one the bench
- * runs on (a PVM guest, its page tables shadowed) a page fault took 8 us,
- * and kip-smooth touches some 2.5 MB on 3 x 2000 samples, a quarter of
- * its run.  madvise(MADV_POPULATE_WRITE) maps the heap the run is about
- * to use in one call, at half that cost a page (2.5 MB: 5.1 -> 2.7 ms);
+/* Fresh memory is slow to touch on some machines: on a virtual machine
+ * whose page tables are shadowed a page fault costs microseconds, and
+ * on the bench's series (tests/bench_smooth.sh) faulting in the heap was
+ * a sizeable share of the run.  madvise(MADV_POPULATE_WRITE) maps the
+ * heap the run is about to use in one call, at about half that cost a page;
  * the block is freed at once and the run's arrays are carved from it
  * (main keeps the heap untrimmed, and the threads in it).  The size is
  * the run's own arrays, counted in doubles a sample (SMOOTH_HEAP_*),

@@ -731,10 +731,9 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
   /* A fixed ordering (approximate minimum fill), so that a run repeats:
    * the kip-up's NLP has several local minima close in t_f, and rounding
    * differences between orderings were enough to pick another.  (METIS,
-   * 5, factorizes the 1001-node shooting mesh's KKT system faster, 25 ms
-   * an iteration against 36, but the iterations change with it: the
-   * default and stops200 runs took 5 and 15 % less CPU, the stop study 25 %
-   * more, and ended in other local minima there.) */
+   * 5, factorizes the fine shooting mesh's KKT system faster, but the
+   * iterations change with it: some runs got cheaper, the stop study
+   * dearer, and it ended in other local minima there.) */
   AddIpoptIntOption(ip, "mumps_pivot_order", 2);
   AddIpoptStrOption(ip, "mu_strategy", "adaptive");
   AddIpoptStrOption(ip, "hessian_approximation",

@@ -1,4 +1,4 @@
-# make reduce (issue 16, item 6): a take of one's own, reduced by the
+# make reduce: a take of one's own, reduced by the
 # demo's rules into OUT/NAME/ and reported with kip-report --take-only.  A
 # short take is rendered fresh (kip-synth, 1.2 s of the sample kip-up,
 # timed by its own flashes), reduced once with a rods calibration take

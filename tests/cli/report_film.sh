@@ -1,4 +1,4 @@
-# The model against the digitized film in the report (issue 16, item 2):
+# The model against the digitized film in the report:
 # Figures 6 and 7 plot the phi digitized from the swing's and the kip-up's
 # takes (the legend's words are provenance.c's), state kip-validate's
 # verdict (the difference panel's title, the caption), label each segment

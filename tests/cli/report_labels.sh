@@ -1,4 +1,4 @@
-# The report says what is real (issue 16, item 1): the sample take is
+# The report says what is real: the sample take is
 # synthetic (kip-synth rendered it from a simulated kip-up, and its truth
 # file lies beside it), so the title page says "synthetic", no label,
 # legend or caption calls its data "measured", the simulation is labelled
@@ -39,7 +39,7 @@ if [ $rc -ne 0 ] || [ ! -s "$d/labels.txt" ]; then
 fi
 pass report_labels_written
 
-# The layout (issue 16, item 4): no legend over data and no two texts over
+# The layout: no legend over data and no two texts over
 # each other on any page (kip-report --check-layout, kip_plot's record).
 (cd "$KIP_TOP" && "$B/kip-report" --dir "$out" --check-layout \
   -o "$d/check.pdf") 2>"$d/check.err"
@@ -109,7 +109,7 @@ else
   fi
 fi
 
-# PNGs of the figures, not the pages (issue 16, item 5): each PNG is
+# PNGs of the figures, not the pages: each PNG is
 # cropped to the boxes its title and figure draw, with an 8 pt margin; the
 # PDF is not changed by it (the same bytes with and without --png-dir).
 # At 144 dpi a page is 1224 x 1584 px and the margin 16 px: every PNG must

@@ -1,4 +1,4 @@
-# The optimizer's pages of the report (issue 16, items 3-4), as a reader
+# The optimizer's pages of the report, as a reader
 # at 70-300 dpi would check them, from kip-report --labels (every text
 # drawn, one per line: PAGE ROLE TEXT): Figures 15 and 16 are separate
 # pages naming their formulation; Figure 17 draws the joint stops of the

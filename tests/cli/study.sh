@@ -1,4 +1,4 @@
-# make study (issue 16, item 6): a study file lists takes; make reduces
+# make study: a study file lists takes; make reduces
 # them by make reduce's rules (one reduce_take per take, from the fragment
 # kip-report study writes) and draws OUT/study/summary.pdf comparing them.
 # Two short takes are rendered fresh (kip-synth, 1.2 s of the sample
