@@ -144,6 +144,9 @@ $(BIN)/kip-$(1): $$(patsubst %.c,$(BUILD)/%.o,$$(call stage_src,$(1))) \
 endef
 $(foreach s,$(STAGES),$(eval $(call stage_program,$(s))))
 
+# Tests of the direct method's pieces include their sources.
+$(BUILD)/tests/test_direct_hessian.o: CPPFLAGS += -Ioptimize
+
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(LIBKIP)
 	@mkdir -p $(@D)
 	$(call say,LINK,$@)

@@ -440,6 +440,150 @@ void kip_f_jacobians(const kip_model *m, const double X[KIP_NX],
   jacobians_from(m, X, u, &mp, fX, fu);
 }
 
+/* ---- second derivatives ------------------------------------------------
+ *
+ * With a = M^-1 b, b = tau - h(q, q') - U_q, and y = M^-1 w_a (w_a: w's
+ * acceleration rows), phi = w_a^T a has
+ *   d phi / d xi          = y^T (b_xi - M_xi a),
+ *   d2 phi / d xi d eta   = y^T (b_xi,eta - M_xi,eta a - M_xi a_eta
+ *                                - M_eta a_xi),
+ * where a_xi are the Jacobian's columns.  M depends on q alone, b on q',
+ * q and linearly on u, so the u rows need only M_q a_u, and the q' rows
+ * h's second derivatives (h is quadratic in q'). */
+
+/* d3 M / dq_k dq_l dq_m for k, l, m in {theta, psi} (zero with phi). */
+static void mass_third(const mass_entry t[3][3], const mass_angles *a,
+                       double G[3][3][3][3][3]) {
+  memset(G, 0, sizeof(double) * 243);
+  for (int k = 1; k < 3; k++)
+    for (int l = 1; l < 3; l++)
+      for (int n = 1; n < 3; n++) {
+        int dth = (k == 1) + (l == 1) + (n == 1);
+        mass_deriv(t, a, dth, 3 - dth, G[k][l][n]);
+      }
+}
+
+/* The potential's third derivatives: U_q = (G1 sin ph + G2 sin(ph+th) +
+ * G3 sin(ph+th+ps), ...), as rhs_free_at subtracts it. */
+static double potential_third(const kip_consts *c, const gravity_angles *ga,
+                              int i, int l, int n) {
+  double v = -c->R * ga->phthps.s;
+  if (i < 2 && l < 2 && n < 2)
+    v -= (c->V + c->W) * ga->phth.s;
+  if (i == 0 && l == 0 && n == 0)
+    v -= (c->M + c->N) * ga->ph.s;
+  return v;
+}
+
+static double dot3(const double a[3], const double b[3]) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void matvec3(const double A[3][3], const double x[3], double y[3]) {
+  for (int i = 0; i < 3; i++)
+    y[i] = A[i][0] * x[0] + A[i][1] * x[1] + A[i][2] * x[2];
+}
+
+/* d2 h / dq'_l dq'_n (h quadratic in q', with G = dM/dq). */
+static void h_vel_vel(const double G[3][3][3], int l, int n, double out[3]) {
+  for (int i = 0; i < 3; i++)
+    out[i] = G[l][i][n] + G[n][i][l] - G[i][l][n];
+}
+
+/* d h / dq'_n with the mass derivative family G (dM/dq, or its derivative
+ * in one more q): the bilinear form's two sides. */
+static void h_vel(const double G[3][3][3], const double qd[3], int n,
+                  double out[3]) {
+  for (int i = 0; i < 3; i++) {
+    double s = 0;
+    for (int k = 0; k < 3; k++)
+      s += G[k][i][n] * qd[k] + G[n][i][k] * qd[k];
+    out[i] = s - quad(G[i], qd, (double[3]){n == 0, n == 1, n == 2});
+  }
+}
+
+void kip_f_hessian(const kip_model *m, const double X[KIP_NX],
+                   const double u[KIP_NU], const double w[KIP_NX],
+                   double H[KIP_NX + KIP_NU][KIP_NX + KIP_NU]) {
+  enum { NZ = KIP_NX + KIP_NU };
+  const kip_consts *c = &m->c;
+  model_point mp;
+  model_point_at(m, X, &mp);
+  double fX[KIP_NX][KIP_NX], fu[KIP_NX][KIP_NU];
+  jacobians_from(m, X, u, &mp, fX, fu);
+  const mass_derivs *md = &mp.md;
+  double qd[3] = {X[KIP_PHI_DOT], X[KIP_THETA_DOT], X[KIP_PSI_DOT]};
+  double d[3] = {mp.d_free[0], mp.d_free[1], mp.d_free[2]}, acc[3], tau[2],
+         dtau[2];
+  kip_stop_torques(m, X, tau, dtau);
+  d[1] += tau[0] + u[0];
+  d[2] += tau[1] + u[1];
+  chol3_solve(mp.Lc, d, acc);
+  double wa[3] = {w[KIP_PHI_DOT], w[KIP_THETA_DOT], w[KIP_PSI_DOT]}, y[3];
+  chol3_solve(mp.Lc, wa, y);
+
+  /* The columns a_xi: xi = 0..2 positions, 3..5 rates, 6..7 controls. */
+  double ax[NZ][3];
+  for (int i = 0; i < 3; i++) {
+    for (int l = 0; l < 3; l++) {
+      ax[l][i] = fX[2 * i + 1][2 * l];
+      ax[3 + l][i] = fX[2 * i + 1][2 * l + 1];
+    }
+    for (int j = 0; j < KIP_NU; j++)
+      ax[6 + j][i] = fu[2 * i + 1][j];
+  }
+  /* y^T M_q[l] a_xi for every l and xi: the terms M_xi a_eta. */
+  double yMa[3][NZ];
+  for (int l = 0; l < 3; l++)
+    for (int e = 0; e < NZ; e++) {
+      double v[3];
+      matvec3(md->Mq[l], ax[e], v);
+      yMa[l][e] = dot3(y, v);
+    }
+
+  mass_entry t[3][3];
+  mass_table(c, t);
+  mass_angles ang = angles_of(X[KIP_THETA], X[KIP_PSI]);
+  double M3[3][3][3][3][3];
+  mass_third(t, &ang, M3);
+
+  double Hv[NZ][NZ]; /* over (q, q', u) */
+  memset(Hv, 0, sizeof Hv);
+  for (int l = 0; l < 3; l++)
+    for (int n = 0; n <= l; n++) {
+      /* positions: b_qq = -h_qq - U_qqq, h_qq from M's third derivatives */
+      double G[3][3][3], hq[3], Ma[3], b[3];
+      for (int k = 0; k < 3; k++)
+        memcpy(G[k], M3[k][l][n], sizeof G[k]);
+      h_of(G, qd, hq);
+      matvec3(md->Mqq[l][n], acc, Ma);
+      for (int i = 0; i < 3; i++)
+        b[i] = -hq[i] - potential_third(c, &mp.ga, i, l, n) - Ma[i];
+      Hv[l][n] = dot3(y, b) - yMa[l][n] - yMa[n][l];
+      /* rates: b_q'q' = -h_q'q' */
+      h_vel_vel(md->Mq, l, n, b);
+      Hv[3 + l][3 + n] = -dot3(y, b);
+    }
+  for (int l = 0; l < 3; l++) /* position l, rate n */
+    for (int n = 0; n < 3; n++) {
+      double G[3][3][3], b[3];
+      for (int k = 0; k < 3; k++)
+        memcpy(G[k], md->Mqq[k][l], sizeof G[k]);
+      h_vel(G, qd, n, b);
+      Hv[3 + n][l] = -dot3(y, b) - yMa[l][3 + n];
+    }
+  for (int l = 0; l < 3; l++) /* position l, control j */
+    for (int j = 0; j < KIP_NU; j++)
+      Hv[6 + j][l] = -yMa[l][6 + j];
+
+  /* (q, q', u) to (X, u), symmetric */
+  int zi[NZ] = {KIP_PHI,       KIP_THETA,   KIP_PSI, KIP_PHI_DOT,
+                KIP_THETA_DOT, KIP_PSI_DOT, KIP_NX,  KIP_NX + 1};
+  for (int r = 0; r < NZ; r++)
+    for (int q = 0; q <= r; q++)
+      H[zi[r]][zi[q]] = H[zi[q]][zi[r]] = Hv[r][q];
+}
+
 double kip_kinetic_energy(const kip_consts *c, const double X[KIP_NX]) {
   double Mq[3][3];
   double qd[3] = {X[KIP_PHI_DOT], X[KIP_THETA_DOT], X[KIP_PSI_DOT]};

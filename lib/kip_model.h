@@ -100,6 +100,17 @@ void kip_f_jacobians(const kip_model *m, const double X[KIP_NX],
                      const double u[KIP_NU], double Xdot[KIP_NX],
                      double fX[KIP_NX][KIP_NX], double fu[KIP_NX][KIP_NU]);
 
+/* The second derivatives of w^T f(X, u) for a weight w (6) on the state
+ * equations, over z = (X, u): H is 8 x 8, row-major, symmetric.  Only the
+ * accelerations weigh (the rows X'_2k = X_2k+1 are linear); the stops'
+ * springs are linear past their angles and add nothing (their kink is not
+ * differentiable, as with kip_jacobians, the side being the one X is
+ * on).  From the Lagrangian structure with M's derivatives up to the
+ * third; a Newton step of the collocation needs it for every interval. */
+void kip_f_hessian(const kip_model *m, const double X[KIP_NX],
+                   const double u[KIP_NU], const double w[KIP_NX],
+                   double H[KIP_NX + KIP_NU][KIP_NX + KIP_NU]);
+
 /* Kinetic and potential energy (J), potential zero at the hinge level. */
 double kip_kinetic_energy(const kip_consts *c, const double X[KIP_NX]);
 double kip_potential_energy(const kip_consts *c, const double X[KIP_NX]);

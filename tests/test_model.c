@@ -159,6 +159,65 @@ static void test_f_jacobians_same_bits(void) {
   CHECK(differ == 0, "%d of 200 states differ", differ);
 }
 
+/* w^T f's gradient over z = (X, u), from the analytic Jacobians. */
+static void weighted_gradient(const kip_model *m, const double z[8],
+                              const double w[6], double g[8]) {
+  double fX[6][6], fu[6][2];
+  kip_jacobians(m, z, z + 6, fX, fu);
+  for (int q = 0; q < 8; q++) {
+    g[q] = 0;
+    for (int i = 0; i < 6; i++)
+      g[q] += w[i] * (q < 6 ? fX[i][q] : fu[i][q - 6]);
+  }
+}
+
+/* kip_f_hessian against central differences of the analytic Jacobians
+ * (themselves checked against differences of f above), on random states
+ * and weights, with and without the stops (inside and beyond them, never
+ * on a kink); and symmetric, as a Hessian is. */
+static void test_f_hessian(void) {
+  unsigned long s = 2718;
+  double worst = 0, asym = 0;
+  for (int trial = 0; trial < 100; trial++) {
+    kip_model m = kip_test_model(trial % 2);
+    double z[8], w[6], H[8][8];
+    random_state(&s, z);
+    if (trial % 4 == 1) {
+      z[2] = kip_test_rand(&s, -0.8, -0.55);
+      z[4] = kip_test_rand(&s, 2.15, 2.4);
+    }
+    z[6] = kip_test_rand(&s, -130, 200);
+    z[7] = kip_test_rand(&s, -200, 200);
+    for (int i = 0; i < 6; i++)
+      w[i] = kip_test_rand(&s, -1, 1);
+    kip_f_hessian(&m, z, z + 6, w, H);
+    double hscale = 0;
+    for (int r = 0; r < 8; r++)
+      for (int q = 0; q < 8; q++) {
+        hscale = fmax(hscale, fabs(H[r][q]));
+        asym = fmax(asym, fabs(H[r][q] - H[q][r]));
+      }
+    for (int q = 0; q < 8; q++) {
+      double h = (q < 6 ? 1e-5 : 1e-2) * fmax(1, fabs(z[q]));
+      double zp[8], zm[8], gp[8], gm[8];
+      memcpy(zp, z, sizeof zp);
+      memcpy(zm, z, sizeof zm);
+      zp[q] += h;
+      zm[q] -= h;
+      weighted_gradient(&m, zp, w, gp);
+      weighted_gradient(&m, zm, w, gm);
+      for (int r = 0; r < 8; r++) {
+        double e = fabs(H[r][q] - (gp[r] - gm[r]) / (2 * h)) / (hscale + 1);
+        worst = fmax(worst, e);
+      }
+    }
+  }
+  printf("  worst Hessian error against differences: %.2g of its scale\n",
+         worst);
+  CHECK(worst < 1e-6, "worst %g", worst);
+  CHECK(asym == 0, "not symmetric by %g", asym);
+}
+
 /* The limit functions' state derivatives against central differences,
  * away from the clipping and capping kinks. */
 static void test_limit_derivatives(void) {
@@ -329,6 +388,7 @@ int main(void) {
   KIP_RUN(test_jacobians_free);
   KIP_RUN(test_jacobians_with_stops);
   KIP_RUN(test_f_jacobians_same_bits);
+  KIP_RUN(test_f_hessian);
   KIP_RUN(test_limit_derivatives);
   KIP_RUN(test_limit_values);
   KIP_RUN(test_linear_swing_frequencies);

@@ -35,4 +35,18 @@ void direct_hs_defect(const ocp *p, const double *x0, const double *u0,
                       const direct_eval *e1, double tf, double D,
                       double *defect, double *J, double *xm);
 
+/* The Hessian of mu^T defect over the interval's w = (x0, u0, x1, u1, tf)
+ * (nw = 2 (nx + nu) + 1; H nw x nw, row-major, symmetric), from the
+ * problem's second derivatives (p->hessian, which must be there): with
+ * P = f_0 + 4 f_m + f_1 weighed by mu, and nu = f_x(x_m)^T mu,
+ *   node 0:   the Hessian of (mu + h/2 nu)^T f at (x0, u0),
+ *   node 1:   that of (mu - h/2 nu)^T f at (x1, u1),
+ *   midpoint: 4 J_m^T H_m J_m (J_m = d(x_m, u_m)/dw, H_m mu^T f's),
+ * their t_f cross terms, and defect = x1 - x0 - tf D/6 P's product rule
+ * in t_f.  Three evaluations of the problem's Hessian, against some
+ * twenty-five of its Jacobians for forward differences. */
+void direct_hs_hessian(const ocp *p, const double *w, const direct_eval *e0,
+                       const direct_eval *e1, double D, const double *mu,
+                       double *H);
+
 #endif

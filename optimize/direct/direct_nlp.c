@@ -462,6 +462,11 @@ static int hess_share(void *arg, int part, size_t k0, size_t k1) {
   for (size_t k = k0; k < k1; k++) {
     memcpy(w, a->z + k * mm, sizeof(double) * 2 * mm);
     w[nw - 1] = a->z[c->itf];
+    if (c->p->hessian) {
+      direct_hs_hessian(c->p, w, &c->ev[k], &c->ev[k + 1], interval_D(c, k),
+                        a->lambda + k * c->nx, c->hwin + k * nw * nw);
+      continue;
+    }
     window_hessian(c, w, interval_D(c, k), a->lambda + k * c->nx, &c->ev[k],
                    &c->ev[k + 1], c->evp + k * mm, c->evp + (k + 1) * mm,
                    c->hwin + k * nw * nw);
@@ -476,7 +481,11 @@ static int window_hessians(nlp *c, const double *z, const double *lambda) {
   if (!c->evp && !(c->evp = malloc(sizeof *c->evp * c->n * c->nzn)))
     return kip_error(KIP_ESYSTEM, "out of memory");
   hess_job a = {c, z, lambda};
-  int st = direct_par_run(c->o->threads, c->n, node_steps, &a);
+  /* From the problem's second derivatives where it has them (the kip-up,
+   * its smoothed stops, the example), else by differences of the
+   * Jacobians. */
+  int st = c->p->hessian ? KIP_OK
+                         : direct_par_run(c->o->threads, c->n, node_steps, &a);
   return st ? st : direct_par_run(c->o->threads, nint, hess_share, &a);
 }
 

@@ -43,16 +43,17 @@
 #define CLASS_FRAC 1e-3
 
 typedef struct direct_cfg {
-  int intervals;     /* first mesh */
-  int max_iter;      /* IPOPT iterations per mesh */
-  double nlp_tol;    /* IPOPT's scaled KKT tolerance */
-  double constr_tol; /* defects and limits, unscaled */
-  double tf_rel_tol; /* t_f changes < 0.1 % between meshes */
-  double replay_tol; /* independent replay's terminal error */
-  double switch_h;   /* s: ramps of a switching control at most this long */
-  double switch_dt;  /* s: switch intervals split down to 2 switch_dt */
-  double local_tol;  /* local error per unit tau (state units), at first */
-  double h_max;      /* s: longest interval after the first mesh */
+  int intervals;        /* first mesh */
+  int coarse_intervals; /* the first solve's mesh before it (0: none) */
+  int max_iter;         /* IPOPT iterations per mesh */
+  double nlp_tol;       /* IPOPT's scaled KKT tolerance */
+  double constr_tol;    /* defects and limits, unscaled */
+  double tf_rel_tol;    /* t_f changes < 0.1 % between meshes */
+  double replay_tol;    /* independent replay's terminal error */
+  double switch_h;      /* s: ramps of a switching control at most this long */
+  double switch_dt;     /* s: switch intervals split down to 2 switch_dt */
+  double local_tol;     /* local error per unit tau (state units), at first */
+  double h_max;         /* s: longest interval after the first mesh */
   int max_meshes;
   size_t max_nodes;
   /* The kip-up: collocation on the first mesh (stops smoothed), then
@@ -78,6 +79,10 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.intervals = o->intervals > 0             ? o->intervals
                 : strcmp(p->name, "example") ? 200
                                              : 25;
+  /* A quarter of the first mesh, where that is still a fair mesh for the
+   * kip-up (the stops' ringing, 0.4 s, over some 12 intervals). */
+  c.coarse_intervals =
+      direct_smooth_applies(p) && c.intervals >= 100 ? c.intervals / 4 : 0;
   c.max_iter = o->max_iter > 0 ? o->max_iter : 3000;
   c.nlp_tol = o->tol > 0 ? o->tol : 1e-9;
   c.constr_tol = 1e-11;
@@ -412,13 +417,15 @@ static int certify(const ocp *p, const direct_point *d, const direct_cfg *c,
 }
 
 /* The stop smoothing of the kip-up's NLP (direct_smooth.h): a decreasing
- * eps on the first mesh, each solve warm-started from the last; the last
- * eps stays for the refined meshes.  The exact stops were tried as a last
- * step and IPOPT then wanders (the kink at nodes near a stop angle), so the
- * NLP's model differs from the exact one by at most K eps ln 2 = 0.09 N m,
- * and only within about 10 eps = 1e-3 rad of a stop angle; every check of
- * the answer (local errors, replay, costates) uses the exact model. */
-static const double smooth_eps[] = {0.05, 0.01, 0.002, 4e-4, 1e-4};
+ * eps on the first mesh, each solve warm-started from the last.  The exact
+ * stops were tried as a last step and IPOPT then wanders (the kink at
+ * nodes near a stop angle), so the collocation's model differs from the
+ * exact one by at most K eps ln 2 = 0.38 N m, within about 10 eps = 4e-3
+ * rad of a stop angle.  It is only the start of the shooting meshes, which
+ * integrate the exact stops, and every check of the answer uses the exact
+ * model.  (A last eps of 1e-4 left the shooting's answer as it was and,
+ * with the exact Hessian, cost some hundred iterations more.) */
+static const double smooth_eps[] = {0.05, 0.01, 0.002, 4e-4};
 enum { NSMOOTH = sizeof smooth_eps / sizeof smooth_eps[0] };
 
 /* ---- the kip-up by shooting
@@ -614,15 +621,54 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
   return st;
 }
 
+/* The first eps on a mesh of c->coarse_intervals from the same guess,
+ * then carried onto d's mesh (direct_mesh_insert, multipliers included):
+ * from the guess IPOPT needs some 150 iterations whatever the mesh, and on
+ * a quarter of the nodes each costs a quarter as much; the first solve on
+ * d's mesh then starts next to its optimum. */
+static int solve_coarse(const ocp *p, direct_smooth *sm, direct_point *d,
+                        const direct_cfg *c, ocp_history *hist, int *iter_total,
+                        double wall0, direct_solve_info *info) {
+  direct_point cd = {0}, fine = {0};
+  int st = direct_point_alloc(&cd, p, (size_t)c->coarse_intervals + 1);
+  if (!st) {
+    direct_mesh_uniform(&cd);
+    st = direct_guess(p, d->tf, &cd);
+  }
+  if (!st) {
+    direct_smooth_init(sm, p, smooth_eps[0]);
+    st = solve_mesh(&sm->q, &cd, c, 0, hist, iter_total, wall0, info);
+    kip_progress("direct: %d intervals, stops smoothed by %g rad: %s, tf "
+                 "%.8g s, %d iterations",
+                 c->coarse_intervals, smooth_eps[0], info->status_text, cd.tf,
+                 info->iterations);
+  }
+  if (!st)
+    st = direct_mesh_insert(p, &cd, d->tau, d->n, &fine);
+  direct_point_free(&cd);
+  if (!st) {
+    direct_point_free(d);
+    *d = fine;
+  }
+  return st;
+}
+
 static int solve_first(const ocp *p, direct_smooth *sm, direct_point *d,
                        const direct_cfg *c, ocp_history *hist, int *iter_total,
                        double wall0, direct_solve_info *info) {
   if (!direct_smooth_applies(p))
     return solve_mesh(p, d, c, 0, hist, iter_total, wall0, info);
-  int total = 0;
+  int total = 0, coarse = c->coarse_intervals > 0;
+  if (coarse) {
+    int st = solve_coarse(p, sm, d, c, hist, iter_total, wall0, info);
+    if (st)
+      return st;
+    total += info->iterations;
+  }
   for (int e = 0; e < NSMOOTH; e++) {
     direct_smooth_init(sm, p, smooth_eps[e]);
-    int st = solve_mesh(&sm->q, d, c, e > 0, hist, iter_total, wall0, info);
+    int st = solve_mesh(&sm->q, d, c, e > 0 || coarse, hist, iter_total, wall0,
+                        info);
     total += info->iterations;
     kip_progress("direct: stops smoothed by %g rad: %s, tf %.8g s, %d "
                  "iterations",

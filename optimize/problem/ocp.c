@@ -38,6 +38,13 @@ static void kipup_dynamics(const ocp *p, const double *x, const double *u,
   }
 }
 
+static void kipup_hessian(const ocp *p, const double *x, const double *u,
+                          const double *w, double *H) {
+  double Hz[KIP_NX + KIP_NU][KIP_NX + KIP_NU];
+  kip_f_hessian(&p->model, x, u, w, Hz);
+  memcpy(H, Hz, sizeof Hz);
+}
+
 /* The limits, times the body's strength (1: the limits as given). */
 static void kipup_bounds(const ocp *p, const double *x, double *lo, double *hi,
                          double *dlo, double *dhi) {
@@ -150,6 +157,7 @@ int ocp_kipup_scaled(ocp *p, const char *model_file, const char *limits_file,
   p->u_names[0] = "u1";
   p->u_names[1] = "u2";
   p->dynamics = kipup_dynamics;
+  p->hessian = kipup_hessian;
   p->bounds = kipup_bounds;
   p->tf_guess = 2.2;
   p->model_file = model_file;
@@ -166,6 +174,13 @@ int ocp_kipup_scaled(ocp *p, const char *model_file, const char *limits_file,
 
 /* ---- the example problem (3.7.3) ------------------------------------------
  */
+
+/* The double integrator is linear: no second derivatives. */
+static void example_hessian(const ocp *p, const double *x, const double *u,
+                            const double *w, double *H) {
+  (void)p, (void)x, (void)u, (void)w;
+  memset(H, 0, sizeof(double) * 9);
+}
 
 static void example_dynamics(const ocp *p, const double *x, const double *u,
                              double *xdot, double *fx, double *fu) {
@@ -199,6 +214,7 @@ void ocp_example(ocp *p) {
   p->u_names[0] = "u";
   p->xf[0] = 1;
   p->dynamics = example_dynamics;
+  p->hessian = example_hessian;
   p->bounds = example_bounds;
   p->tf_guess = 2.5;
   p->stop_torque_max = INFINITY;

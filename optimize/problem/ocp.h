@@ -28,6 +28,12 @@ struct ocp {
    * not NULL (the shooting's sensitivity pass has f already). */
   void (*dynamics)(const ocp *p, const double *x, const double *u, double *xdot,
                    double *fx, double *fu);
+  /* The second derivatives of w^T f(x, u) over z = (x, u) into H
+   * ((nx+nu)^2, row-major) for a weight w (nx): what a Newton step of the
+   * collocation needs.  NULL where a problem has none (the NLP then
+   * differences its Jacobians). */
+  void (*hessian)(const ocp *p, const double *x, const double *u,
+                  const double *w, double *H);
   /* Bounds at x and their state derivatives dlo, dhi (nu*nx) when not
    * NULL. */
   void (*bounds)(const ocp *p, const double *x, double *lo, double *hi,
