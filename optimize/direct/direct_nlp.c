@@ -89,8 +89,7 @@ typedef struct nlp {
    * than integrating the state a second time on its own. */
   double *msJ, *msz;
   int msJ_ok;
-  double *hwin;     /* collocation: every interval's Hessian, nw x nw each */
-  direct_eval *evp; /* every node with each variable stepped (node_steps) */
+  double *hwin; /* collocation: every interval's Hessian, nw x nw each */
   /* the stall rule (direct_solve_opts.stall_iters) */
   double last_obj;
   int still, stall_pending, stalled;
@@ -322,62 +321,6 @@ static void hess_structure(const nlp *c, Index *ir, Index *jc) {
   ir[L.tftf] = jc[L.tftf] = c->itf;
 }
 
-/* Gradient of mu^T defect over the interval's variables w = (z_k, z_{k+1},
- * tf), with the node evaluations e0, e1 at w's nodes. */
-static void window_gradient(const nlp *c, const double *w, double D,
-                            const double *mu, const direct_eval *e0,
-                            const direct_eval *e1, double *G) {
-  int nx = c->nx, nzn = c->nzn, nw = c->nw;
-  double d[OCP_MAXX], J[OCP_MAXX * (2 * (OCP_MAXX + OCP_MAXU) + 1)];
-  direct_hs_defect(c->p, w, w + nx, e0, w + nzn, w + nzn + nx, e1, w[nw - 1], D,
-                   d, J, NULL);
-  for (int q = 0; q < nw; q++) {
-    double s = 0;
-    for (int i = 0; i < nx; i++)
-      s += mu[i] * J[i * nw + q];
-    G[q] = s;
-  }
-}
-
-/* The interval's Hessian by forward differences of its analytic gradient,
- * symmetrized.  Step 1e-7 max(1, |w|): truncation ~1e-7 relative, rounding
- * ~1e-9 relative -- ample for Newton steps (the Hessian only shapes the
- * step; the solution is fixed by the exact first derivatives). */
-static double fd_step(double w) {
-  return 1e-7 * fmax(1.0, fabs(w));
-}
-
-/* e0p, e1p: the nodes' evaluations with each of their nzn variables
- * stepped by fd_step (node_steps). */
-static void window_hessian(const nlp *c, const double *w, double D,
-                           const double *mu, const direct_eval *e0,
-                           const direct_eval *e1, const direct_eval *e0p,
-                           const direct_eval *e1p, double *H) {
-  enum { NW = 2 * (OCP_MAXX + OCP_MAXU) + 1 };
-  int nzn = c->nzn, nw = c->nw;
-  double G0[NW], G1[NW], wp[NW], Jfd[NW * NW];
-  window_gradient(c, w, D, mu, e0, e1, G0);
-  memcpy(wp, w, sizeof(double) * nw);
-  for (int q = 0; q < nw; q++) {
-    double eps = fd_step(w[q]);
-    wp[q] = w[q] + eps;
-    /* Only the node the perturbed variable belongs to is re-evaluated. */
-    if (q < nzn) {
-      window_gradient(c, wp, D, mu, &e0p[q], e1, G1);
-    } else if (q < 2 * nzn) {
-      window_gradient(c, wp, D, mu, e0, &e1p[q - nzn], G1);
-    } else {
-      window_gradient(c, wp, D, mu, e0, e1, G1);
-    }
-    wp[q] = w[q];
-    for (int r = 0; r < nw; r++)
-      Jfd[r * nw + q] = (G1[r] - G0[r]) / eps;
-  }
-  for (int r = 0; r < nw; r++)
-    for (int q = 0; q < nw; q++)
-      H[r * nw + q] = 0.5 * (Jfd[r * nw + q] + Jfd[q * nw + r]);
-}
-
 /* Second derivatives of -mlo lo(x) + mhi hi(x) at one node (nx x nx), by
  * forward differences of the analytic limit derivatives, symmetrized. */
 static void limit_hessian(const nlp *c, const double *x, const double *mlo,
@@ -425,33 +368,13 @@ static void add_node_block(double *v, const hess_layout *L, size_t k, int r0,
           H[(r0 + r) * ldh + q0 + q];
 }
 
-/* Every interval's window_hessian into c->hwin, the intervals shared
- * among the threads (direct_par.h): a large share of a collocation
+/* Every interval's Hessian (direct_hs_hessian) into c->hwin, the intervals
+ * shared among the threads (direct_par.h): a large share of a collocation
  * iteration. */
 typedef struct hess_job {
   const nlp *c;
   const double *z, *lambda;
 } hess_job;
-
-/* Every node evaluated with each of its variables stepped, once: the two
- * windows sharing the node use the same evaluations, bit for bit, instead
- * of each window stepping both its nodes itself. */
-static int node_steps(void *arg, int part, size_t k0, size_t k1) {
-  enum { NZ = OCP_MAXX + OCP_MAXU };
-  const hess_job *a = arg;
-  const nlp *c = a->c;
-  int mm = c->nzn;
-  double zp[NZ];
-  for (size_t k = k0; k < k1; k++) {
-    memcpy(zp, a->z + k * mm, sizeof(double) * mm);
-    for (int q = 0; q < mm; q++) {
-      zp[q] += fd_step(zp[q]);
-      direct_eval_at(c->p, zp, zp + c->nx, &c->evp[k * mm + q]);
-      zp[q] = a->z[k * mm + q];
-    }
-  }
-  return KIP_OK;
-}
 
 static int hess_share(void *arg, int part, size_t k0, size_t k1) {
   enum { NW = 2 * (OCP_MAXX + OCP_MAXU) + 1 };
@@ -462,14 +385,8 @@ static int hess_share(void *arg, int part, size_t k0, size_t k1) {
   for (size_t k = k0; k < k1; k++) {
     memcpy(w, a->z + k * mm, sizeof(double) * 2 * mm);
     w[nw - 1] = a->z[c->itf];
-    if (c->p->hessian) {
-      direct_hs_hessian(c->p, w, &c->ev[k], &c->ev[k + 1], interval_D(c, k),
-                        a->lambda + k * c->nx, c->hwin + k * nw * nw);
-      continue;
-    }
-    window_hessian(c, w, interval_D(c, k), a->lambda + k * c->nx, &c->ev[k],
-                   &c->ev[k + 1], c->evp + k * mm, c->evp + (k + 1) * mm,
-                   c->hwin + k * nw * nw);
+    direct_hs_hessian(c->p, w, &c->ev[k], &c->ev[k + 1], interval_D(c, k),
+                      a->lambda + k * c->nx, c->hwin + k * nw * nw);
   }
   return KIP_OK;
 }
@@ -478,15 +395,8 @@ static int window_hessians(nlp *c, const double *z, const double *lambda) {
   size_t nint = c->n - 1;
   if (!c->hwin && !(c->hwin = malloc(sizeof(double) * nint * c->nw * c->nw)))
     return kip_error(KIP_ESYSTEM, "out of memory");
-  if (!c->evp && !(c->evp = malloc(sizeof *c->evp * c->n * c->nzn)))
-    return kip_error(KIP_ESYSTEM, "out of memory");
   hess_job a = {c, z, lambda};
-  /* From the problem's second derivatives where it has them (the kip-up,
-   * its smoothed stops, the example), else by differences of the
-   * Jacobians. */
-  int st = c->p->hessian ? KIP_OK
-                         : direct_par_run(c->o->threads, c->n, node_steps, &a);
-  return st ? st : direct_par_run(c->o->threads, nint, hess_share, &a);
+  return direct_par_run(c->o->threads, nint, hess_share, &a);
 }
 
 static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor, Index m,
@@ -644,7 +554,6 @@ static void nlp_free(nlp *c) {
   free(c->msJ);
   free(c->msz);
   free(c->hwin);
-  free(c->evp);
 }
 
 /* z from d, with the variable bounds: the end states fixed, tf positive,

@@ -23,8 +23,10 @@
  * interior-point solver with Newton steps handles the (n-1) nx defects and
  * 2 n nu state-dependent inequalities directly; an SQP of our own on GSL
  * would have to factor KKT matrices of order 10^4 without sparsity
- * support.  The Hessian of the Lagrangian is exact up to forward
- * differences of the analytic first derivatives (fx, fu, dlo, dhi). */
+ * support.  The Hessian of the Lagrangian is exact: the defects' from the
+ * problem's analytic second derivatives (direct_hs_hessian; every problem
+ * here has them), the limits' by differences of their analytic slopes
+ * (polynomials in one angle, clipped). */
 #ifndef DIRECT_NLP_H
 #define DIRECT_NLP_H
 
@@ -62,8 +64,8 @@ typedef struct direct_solve_opts {
   int max_iter;      /* IPOPT iteration limit for this solve */
   double tol;        /* IPOPT (scaled) KKT tolerance */
   double constr_tol; /* unscaled defect and limit violation tolerance */
-  int exact_hessian; /* 1: Hessian by differences of the analytic
-                        Jacobians; 0: IPOPT's limited-memory BFGS */
+  int exact_hessian; /* 1: the exact Hessian (direct_nlp.h, p->hessian
+                        needed); 0: IPOPT's limited-memory BFGS */
   int warm;          /* start from d's multipliers too */
   ocp_history *hist; /* one row per IPOPT iteration (may be NULL) */
   int *iter_total;   /* running iteration count across solves */

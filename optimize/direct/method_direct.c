@@ -868,7 +868,7 @@ int direct_from_start(const ocp *p, const method_opts *o, ocp_solution *sol,
       ocp_note(notes, "transcription",
                "Hermite-Simpson collocation, controls linear between nodes "
                "(as replayed), t_f free; NLP by IPOPT 3.11 (MUMPS), exact "
-               "Hessian by forward differences of the analytic Jacobians, "
+               "Hessian from the model's analytic second derivatives, "
                "user scaling");
       ocp_note(notes, "tolerances",
                "IPOPT tol %.1g, constraint violation %.1g; t_f change < "

@@ -30,8 +30,7 @@ struct ocp {
                    double *fx, double *fu);
   /* The second derivatives of w^T f(x, u) over z = (x, u) into H
    * ((nx+nu)^2, row-major) for a weight w (nx): what a Newton step of the
-   * collocation needs.  NULL where a problem has none (the NLP then
-   * differences its Jacobians). */
+   * collocation needs (every problem here has it). */
   void (*hessian)(const ocp *p, const double *x, const double *u,
                   const double *w, double *H);
   /* Bounds at x and their state derivatives dlo, dhi (nu*nx) when not
