@@ -680,236 +680,327 @@ static int solve_first(const ocp *p, direct_smooth *sm, direct_point *d,
   return KIP_OK;
 }
 
+/* ---- one start, mesh by mesh -------------------------------------------
+ */
+
+/* Everything a start carries from mesh to mesh. */
+typedef struct direct_run {
+  const ocp *p;
+  const method_opts *o;
+  direct_cfg c;
+  ocp_history *hist;
+  double wall0;
+  direct_point d, best, next; /* the current mesh, the last solved, the next */
+  int have_best;
+  mesh_stats ms[32];
+  int nmesh, iter_total, converged;
+  int from_guess; /* the kip-up from a --guess file: shooting at once */
+  double local_tol, *err, *pts;
+  size_t npts;
+  int *cls;
+  /* nq: the problem the collocation solves (the kip-up with smoothed
+   * stops); shoot: the shooting meshes' integrator, once they begin */
+  direct_smooth sm;
+  const ocp *nq;
+  direct_ms *shoot;
+  char why[512]; /* why it did not converge, when it did not */
+} direct_run;
+
+static int run_init(direct_run *r, const ocp *p, const method_opts *o,
+                    ocp_history *hist) {
+  memset(r, 0, sizeof *r);
+  r->p = p, r->o = o, r->hist = hist;
+  r->c = default_cfg(p, o);
+  r->wall0 = ocp_wall_time();
+  r->local_tol = r->c.local_tol;
+  r->nq = direct_smooth_applies(p) ? &r->sm.q : p;
+  int st = direct_point_alloc(&r->d, p, (size_t)r->c.intervals + 1);
+  if (!st)
+    first_mesh(p, o, &r->c, &r->d);
+  r->from_guess = o->guess && r->c.shooting;
+  if (!st && o->guess && !r->c.shooting)
+    st = kip_error(KIP_EUSAGE, "--guess is for the kip-up");
+  if (!st && r->from_guess && !(st = direct_guess_file(p, o->guess, &r->d)))
+    st = direct_ms_create(&r->shoot, p, r->c.shoot_rtol);
+  return st;
+}
+
+/* The current mesh solved; on failure r->why says what IPOPT reported,
+ * with a hint where one is likely. */
+static int run_solve(direct_run *r, direct_solve_info *info) {
+  const ocp *p = r->p;
+  int *it = &r->iter_total;
+  int st =
+      r->nmesh == 0 && !r->from_guess
+          ? solve_first(p, &r->sm, &r->d, &r->c, r->hist, it, r->wall0, info)
+      : r->shoot
+          ? solve_mesh_ms(p, &r->d, &r->c, r->nmesh > 0, r->shoot, r->hist, it,
+                          r->wall0, info)
+          : solve_mesh(r->nq, &r->d, &r->c, 1, r->hist, it, r->wall0, info);
+  if (!st)
+    return KIP_OK;
+  /* Still infeasible on the first mesh: most likely no torque program
+   * within the limits reaches the final state (or not from this guess). */
+  const char *hint = "";
+  if (r->nmesh == 0 && info->infeasible)
+    hint = "; the final state looks unreachable within the torque limits";
+  else if (info->iteration_limit)
+    hint = r->nmesh == 0 && info->max_defect > 1e-3
+               ? "; raise --max-iter, or the final state may be "
+                 "unreachable within the torque limits"
+               : "; raise --max-iter";
+  snprintf(r->why, sizeof r->why, "%s%s", kip_error_message(), hint);
+  return st;
+}
+
+/* The solved mesh's facts (local errors, replay, the controls' classes)
+ * into ms[nmesh], and the mesh kept as the best so far. */
+static int run_record(direct_run *r, const direct_solve_info *info) {
+  const ocp *p = r->p;
+  direct_point *d = &r->d;
+  free(r->err), free(r->pts), free(r->cls);
+  r->pts = NULL;
+  r->err = malloc((d->n - 1) * sizeof *r->err);
+  r->cls = malloc(d->n * p->nu * sizeof *r->cls);
+  if (!r->err || !r->cls)
+    return kip_error(KIP_ESYSTEM, "out of memory");
+  mesh_stats *m = &r->ms[r->nmesh];
+  memset(m, 0, sizeof *m);
+  m->nodes = d->n;
+  m->tf = d->tf;
+  m->iterations = info->iterations;
+  m->seconds = info->seconds;
+  m->dual_inf = info->dual_inf;
+  m->stalled = info->stalled;
+  int st = direct_local_errors(p, d, r->err);
+  if (!st)
+    st = replay_error(p, d, &m->replay);
+  if (st)
+    return st;
+  for (size_t k = 0; k + 1 < d->n; k++)
+    m->max_local = fmax(m->max_local, r->err[k]);
+  direct_point_free(&r->best);
+  if ((st = direct_point_copy(&r->best, p, d)))
+    return st;
+  r->have_best = 1;
+  direct_classify(p, d, CLASS_FRAC, r->cls);
+  return KIP_OK;
+}
+
+/* next becomes the current mesh. */
+static void run_advance(direct_run *r) {
+  direct_point_free(&r->d);
+  r->d = r->next;
+  memset(&r->next, 0, sizeof r->next);
+}
+
+/* The kip-up: collocation on the first mesh, then shooting on it and on a
+ * finer one; t_f's change between the two shooting meshes is the
+ * convergence test.  *stop when that test has been made. */
+static int next_shooting_mesh(direct_run *r, const direct_solve_info *info,
+                              int *stop) {
+  const ocp *p = r->p;
+  const direct_cfg *c = &r->c;
+  direct_point *d = &r->d;
+  const mesh_stats *m = &r->ms[r->nmesh];
+  double dtf =
+      r->nmesh ? fabs(d->tf - r->ms[r->nmesh - 1].tf) / d->tf : INFINITY;
+  kip_progress("direct: mesh %d: %zu nodes, tf %.8g s (change %.2g), %d "
+               "IPOPT iterations in %.2f s, max local error %.2g, replay "
+               "error %.2g",
+               r->nmesh, d->n, d->tf, dtf, info->iterations, info->seconds,
+               m->max_local, m->replay);
+  ++r->nmesh;
+  if (r->nmesh - !r->from_guess == 2) {
+    r->converged = dtf < c->tf_rel_tol;
+    if (!r->converged)
+      snprintf(r->why, sizeof r->why,
+               "t_f changed by %.2g between the two shooting meshes "
+               "(tolerance %.1g)",
+               dtf, c->tf_rel_tol);
+    *stop = 1;
+    return KIP_OK;
+  }
+  if (!r->shoot) /* the same mesh again, by shooting on the exact model */
+    return direct_ms_create(&r->shoot, p, c->shoot_rtol);
+  /* The second shooting mesh: every interval split to at most h_max
+   * (2 ms), so that every row of the output is a node, where the NLP holds
+   * the limits (between nodes a linear control can leave limits that curve
+   * with the state). */
+  int st = split_long(d, c->h_max, &r->pts, &r->npts);
+  if (!st)
+    st = direct_mesh_insert(p, d, r->pts, r->npts, &r->next);
+  if (!st)
+    st = fill_by_shooting(p, r->shoot, d, &r->next);
+  if (!st)
+    run_advance(r);
+  return st;
+}
+
+/* Collocation's refinement (the example problem): first every interval
+ * down to h_max; then, while the replay misses its tolerance, the
+ * intervals whose local error exceeds local_tol per unit tau (tightened
+ * tenfold when none does) and the switch intervals; then the switch
+ * intervals alone until bracketed.  (Splitting the stop-crossing intervals
+ * as well, or placing nodes beside the estimated switch and crossing
+ * times, made the warm starts wander; uniform halving converges only as
+ * h^3 here, the stop kinks dominating, and needs four times the nodes.)
+ * *stop when converged or given up (r->why says why). */
+static int next_collocation_mesh(direct_run *r, const direct_solve_info *info,
+                                 int *stop) {
+  const ocp *p = r->p;
+  const direct_cfg *c = &r->c;
+  direct_point *d = &r->d;
+  mesh_stats *m = &r->ms[r->nmesh];
+  int st = split_long(d, c->h_max, &r->pts, &r->npts);
+  if (st)
+    return st;
+  int need = !r->npts && m->replay > c->replay_tol;
+  direct_refine_cfg rc = {need ? r->local_tol : INFINITY, c->switch_dt, 0};
+  if (!r->npts && (st = plan_refinement(p, d, r->err, r->cls, &rc, &r->pts,
+                                        &r->npts, &m->why)))
+    return st;
+  if (need && r->npts == 0) {
+    r->local_tol *= 0.1;
+    rc.local_tol = r->local_tol;
+    if ((st = plan_refinement(p, d, r->err, r->cls, &rc, &r->pts, &r->npts,
+                              &m->why)))
+      return st;
+  }
+  double dtf =
+      r->nmesh > 0 ? fabs(d->tf - r->ms[r->nmesh - 1].tf) / d->tf : INFINITY;
+  int done = !need && !r->npts && dtf < c->tf_rel_tol;
+  /* Nothing left to refine but t_f not yet seen to settle: halve every
+   * interval, the honest check. */
+  if (!r->npts && !done && (st = halve_all(d, &r->pts, &r->npts)))
+    return st;
+  m->flagged = (int)r->npts;
+  kip_progress("direct: mesh %d: %zu nodes, tf %.8g s (change %.2g), %d "
+               "IPOPT iterations in %.2f s, max local error %.2g, replay "
+               "error %.2g; %s %d nodes",
+               r->nmesh, d->n, d->tf, dtf, info->iterations, info->seconds,
+               m->max_local, m->replay, done ? "done, adding" : "adding",
+               done ? 0 : m->flagged);
+  r->nmesh++;
+  *stop = 1;
+  if (done) {
+    r->converged = 1;
+    return KIP_OK;
+  }
+  if (r->nmesh == c->max_meshes || r->nmesh == 32) {
+    snprintf(r->why, sizeof r->why,
+             "mesh refinement did not settle in %d meshes (last t_f change "
+             "%.2g, replay error %.2g)",
+             r->nmesh, dtf, m->replay);
+    return KIP_OK;
+  }
+  if ((st = direct_mesh_insert(p, d, r->pts, r->npts, &r->next)))
+    return st;
+  if (r->next.n > c->max_nodes) {
+    snprintf(r->why, sizeof r->why,
+             "mesh refinement needs more than %zu nodes (last t_f change "
+             "%.2g, replay error %.2g)",
+             c->max_nodes, dtf, m->replay);
+    direct_point_free(&r->next);
+    return KIP_OK;
+  }
+  run_advance(r);
+  *stop = 0;
+  return KIP_OK;
+}
+
+/* The header of a collocation answer (the example problem). */
+static int collocation_notes(const direct_run *r, const direct_point *out,
+                             ocp_notes *notes) {
+  const ocp *p = r->p;
+  const direct_cfg *c = &r->c;
+  double dm, bv, dme, bve;
+  direct_residuals(r->nq, out, &dm, &bv);
+  direct_residuals(p, out, &dme, &bve);
+  ocp_note(notes, "transcription",
+           "Hermite-Simpson collocation, controls linear between nodes (as "
+           "replayed), t_f free; NLP by IPOPT 3.11 (MUMPS), exact Hessian "
+           "from the model's analytic second derivatives, user scaling");
+  ocp_note(notes, "tolerances",
+           "IPOPT tol %.1g, constraint violation %.1g; t_f change < %.1g "
+           "between meshes; replay error <= %.1g; switches bracketed within "
+           "%.2g s",
+           c->nlp_tol, c->constr_tol, c->tf_rel_tol, c->replay_tol,
+           c->switch_h);
+  if (direct_smooth_applies(p))
+    ocp_note(notes, "nlp_stops",
+             "smoothed in the NLP: K eps ln(1 + exp(s/eps)) for a "
+             "penetration s, eps = %g rad (at most %.3g N m from the exact "
+             "spring, at the stop angle); every check here and the replay "
+             "use the exact stops",
+             smooth_eps[NSMOOTH - 1],
+             p->model.stops.K * smooth_eps[NSMOOTH - 1] * log(2.0));
+  ocp_note(notes, "nodes", "%zu", out->n);
+  ocp_note(notes, "max_defect", "%.3g (with the exact stops %.3g)", dm, dme);
+  ocp_note(notes, "bound_violation",
+           "%.3g N m (max of lo - u, u - hi at the nodes; <= 0 is inside)", bv);
+  ocp_note(notes, "boundary_conditions",
+           "x(0) = x0 and x(tf) = xf exactly (fixed NLP variables); "
+           "terminal_error is the collocation rule (of the NLP's model) "
+           "stepped forward from x0 with these controls");
+  if (r->nmesh == 0)
+    return KIP_OK;
+  ocp_note(notes, "max_local_error",
+           "%.3g (per interval, collocation vs CVODES rtol 1e-11)",
+           r->ms[r->nmesh - 1].max_local);
+  ocp_note(notes, "own_replay_error", "%.3g", r->ms[r->nmesh - 1].replay);
+  return certify(p, out, c, r->ms, r->nmesh, notes);
+}
+
+/* The answer: the last mesh that solved, else IPOPT's last iterate, with
+ * its header notes. */
+static int run_output(direct_run *r, ocp_solution *sol, ocp_notes *notes) {
+  const ocp *p = r->p;
+  const direct_point *out = r->have_best ? &r->best : &r->d;
+  /* (From a --guess file the smoothed problem nq was never set up; the
+   * shooting path measures its own errors on p.) */
+  int st = to_solution(p, r->shoot ? p : r->nq, out, sol, r->iter_total,
+                       r->converged);
+  if (st || out->n <= 1)
+    return st;
+  if (r->shoot)
+    return shooting_notes(p, r->shoot, out, &r->c, r->ms, r->nmesh, r->o->guess,
+                          sol, notes);
+  return collocation_notes(r, out, notes);
+}
+
+static void run_free(direct_run *r) {
+  direct_ms_free(r->shoot);
+  direct_point_free(&r->d);
+  direct_point_free(&r->best);
+  direct_point_free(&r->next);
+  free(r->err), free(r->pts), free(r->cls);
+}
+
 int direct_from_start(const ocp *p, const method_opts *o, ocp_solution *sol,
                       ocp_history *hist, ocp_notes *notes) {
-  direct_cfg c = default_cfg(p, o);
-  double wall0 = ocp_wall_time();
-  direct_point d = {0}, best = {0}, next = {0};
-  mesh_stats ms[32];
-  int nmesh = 0, iter_total = 0, converged = 0, have_best = 0;
-  double local_tol = c.local_tol, *err = NULL, *pts = NULL;
-  size_t npts = 0;
-  int *cls = NULL;
-  /* nq: the problem the NLP solves (the kip-up with smoothed stops). */
-  direct_smooth sm;
-  const ocp *nq = direct_smooth_applies(p) ? &sm.q : p;
-  int st = direct_point_alloc(&d, p, (size_t)c.intervals + 1);
-  if (!st)
-    first_mesh(p, o, &c, &d);
-  direct_ms *shoot = NULL;
-  int from_guess = o->guess && c.shooting;
-  if (!st && o->guess && !c.shooting)
-    st = kip_error(KIP_EUSAGE, "--guess is for the kip-up");
-  if (!st && from_guess && !(st = direct_guess_file(p, o->guess, &d)))
-    st = direct_ms_create(&shoot, p, c.shoot_rtol);
-  char why[512] = "";
-  while (!st && !converged) {
+  direct_run r;
+  int st = run_init(&r, p, o, hist);
+  while (!st && !r.converged) {
     direct_solve_info info;
-    int sst = nmesh == 0 && !from_guess
-                  ? solve_first(p, &sm, &d, &c, hist, &iter_total, wall0, &info)
-              : shoot
-                  ? solve_mesh_ms(p, &d, &c, nmesh > 0, shoot, hist,
-                                  &iter_total, wall0, &info)
-                  : solve_mesh(nq, &d, &c, 1, hist, &iter_total, wall0, &info);
-    if (sst) {
-      /* Still infeasible on the first mesh: most likely no torque program
-       * within the limits reaches the final state (or not from this
-       * guess). */
-      const char *hint = "";
-      if (nmesh == 0 && info.infeasible)
-        hint = "; the final state looks unreachable within the torque "
-               "limits";
-      else if (info.iteration_limit)
-        hint = nmesh == 0 && info.max_defect > 1e-3
-                   ? "; raise --max-iter, or the final state may be "
-                     "unreachable within the torque limits"
-                   : "; raise --max-iter";
-      snprintf(why, sizeof why, "%s%s", kip_error_message(), hint);
+    int stop = 0;
+    if (run_solve(&r, &info))
       break;
-    }
-    free(err), free(pts), free(cls);
-    pts = NULL;
-    err = malloc((d.n - 1) * sizeof *err);
-    cls = malloc(d.n * p->nu * sizeof *cls);
-    if (!err || !cls) {
-      st = kip_error(KIP_ESYSTEM, "out of memory");
+    st = run_record(&r, &info);
+    if (!st)
+      st = r.c.shooting ? next_shooting_mesh(&r, &info, &stop)
+                        : next_collocation_mesh(&r, &info, &stop);
+    if (stop)
       break;
-    }
-    mesh_stats *m = &ms[nmesh];
-    memset(m, 0, sizeof *m);
-    m->nodes = d.n;
-    m->tf = d.tf;
-    m->iterations = info.iterations;
-    m->seconds = info.seconds;
-    m->dual_inf = info.dual_inf;
-    m->stalled = info.stalled;
-    if ((st = direct_local_errors(p, &d, err)) ||
-        (st = replay_error(p, &d, &m->replay)))
-      break;
-    for (size_t k = 0; k + 1 < d.n; k++)
-      m->max_local = fmax(m->max_local, err[k]);
-    direct_point_free(&best);
-    if ((st = direct_point_copy(&best, p, &d)))
-      break;
-    have_best = 1;
-    direct_classify(p, &d, CLASS_FRAC, cls);
-    if (c.shooting) {
-      /* Collocation on the first mesh, then shooting on it and on a finer
-       * one: t_f's change between the two shooting meshes is the
-       * convergence test. */
-      double dtf = nmesh ? fabs(d.tf - ms[nmesh - 1].tf) / d.tf : INFINITY;
-      kip_progress("direct: mesh %d: %zu nodes, tf %.8g s (change %.2g), %d "
-                   "IPOPT iterations in %.2f s, max local error %.2g, replay "
-                   "error %.2g",
-                   nmesh, d.n, d.tf, dtf, info.iterations, info.seconds,
-                   m->max_local, m->replay);
-      ++nmesh;
-      if (nmesh - !from_guess == 2) {
-        converged = dtf < c.tf_rel_tol;
-        if (!converged)
-          snprintf(why, sizeof why,
-                   "t_f changed by %.2g between the two shooting meshes "
-                   "(tolerance %.1g)",
-                   dtf, c.tf_rel_tol);
-        break;
-      }
-      if (!shoot) {
-        /* the same mesh again, by shooting on the exact model */
-        if ((st = direct_ms_create(&shoot, p, c.shoot_rtol)))
-          break;
-        continue;
-      }
-      /* The second shooting mesh: every interval split to at most h_max
-       * (2 ms), so that every row of the output is a node, where the NLP
-       * holds the limits (between nodes a linear control can leave limits
-       * that curve with the state). */
-      if ((st = split_long(&d, c.h_max, &pts, &npts)) ||
-          (st = direct_mesh_insert(p, &d, pts, npts, &next)) ||
-          (st = fill_by_shooting(p, shoot, &d, &next)))
-        break;
-      direct_point_free(&d);
-      d = next;
-      memset(&next, 0, sizeof next);
-      continue;
-    }
-    /* The next mesh: first every interval down to h_max; then, while the
-     * replay misses its tolerance, the intervals whose local error exceeds
-     * local_tol per unit tau (tightened tenfold when none does) and the
-     * switch intervals; then the switch intervals alone until bracketed.
-     * (Splitting the stop-crossing intervals as well, or placing nodes
-     * beside the estimated switch and crossing times, made the warm starts
-     * wander; uniform halving converges only as h^3 here, the stop kinks
-     * dominating, and needs four times the nodes.) */
-    if ((st = split_long(&d, c.h_max, &pts, &npts)))
-      break;
-    int need = !npts && m->replay > c.replay_tol;
-    direct_refine_cfg rc = {need ? local_tol : INFINITY, c.switch_dt, 0};
-    if (!npts &&
-        (st = plan_refinement(p, &d, err, cls, &rc, &pts, &npts, &m->why)))
-      break;
-    if (need && npts == (size_t)0) {
-      local_tol *= 0.1;
-      rc.local_tol = local_tol;
-      if ((st = plan_refinement(p, &d, err, cls, &rc, &pts, &npts, &m->why)))
-        break;
-    }
-    double dtf = nmesh > 0 ? fabs(d.tf - ms[nmesh - 1].tf) / d.tf : INFINITY;
-    int done = !need && !npts && dtf < c.tf_rel_tol;
-    /* Nothing left to refine but t_f not yet seen to settle: halve every
-     * interval, the honest check. */
-    if (!npts && !done && (st = halve_all(&d, &pts, &npts)))
-      break;
-    m->flagged = (int)npts;
-    kip_progress("direct: mesh %d: %zu nodes, tf %.8g s (change %.2g), %d "
-                 "IPOPT iterations in %.2f s, max local error %.2g, replay "
-                 "error %.2g; %s %d nodes",
-                 nmesh, d.n, d.tf, dtf, info.iterations, info.seconds,
-                 m->max_local, m->replay, done ? "done, adding" : "adding",
-                 done ? 0 : m->flagged);
-    nmesh++;
-    if (done) {
-      converged = 1;
-      break;
-    }
-    if (nmesh == c.max_meshes || nmesh == 32) {
-      snprintf(why, sizeof why,
-               "mesh refinement did not settle in %d meshes (last t_f change "
-               "%.2g, replay error %.2g)",
-               nmesh, dtf, m->replay);
-      break;
-    }
-    st = direct_mesh_insert(p, &d, pts, npts, &next);
-    if (st)
-      break;
-    if (next.n > c.max_nodes) {
-      snprintf(why, sizeof why,
-               "mesh refinement needs more than %zu nodes (last t_f change "
-               "%.2g, replay error %.2g)",
-               c.max_nodes, dtf, m->replay);
-      direct_point_free(&next);
-      break;
-    }
-    direct_point_free(&d);
-    d = next;
-    memset(&next, 0, sizeof next);
   }
-  if (!st) {
-    /* The best iterate: the last mesh that solved, else IPOPT's last. */
-    const direct_point *out = have_best ? &best : &d;
-    /* (From a --guess file the smoothed problem nq was never set up; the
-     * shooting path measures its own errors on p.) */
-    st = to_solution(p, shoot ? p : nq, out, sol, iter_total, converged);
-    if (!st && shoot && out->n > 1)
-      st = shooting_notes(p, shoot, out, &c, ms, nmesh, o->guess, sol, notes);
-    else if (!st && out->n > 1) {
-      double dm, bv, dme, bve;
-      direct_residuals(nq, out, &dm, &bv);
-      direct_residuals(p, out, &dme, &bve);
-      ocp_note(notes, "transcription",
-               "Hermite-Simpson collocation, controls linear between nodes "
-               "(as replayed), t_f free; NLP by IPOPT 3.11 (MUMPS), exact "
-               "Hessian from the model's analytic second derivatives, "
-               "user scaling");
-      ocp_note(notes, "tolerances",
-               "IPOPT tol %.1g, constraint violation %.1g; t_f change < "
-               "%.1g between meshes; replay error <= %.1g; switches "
-               "bracketed within %.2g s",
-               c.nlp_tol, c.constr_tol, c.tf_rel_tol, c.replay_tol, c.switch_h);
-      if (direct_smooth_applies(p))
-        ocp_note(notes, "nlp_stops",
-                 "smoothed in the NLP: K eps ln(1 + exp(s/eps)) for a "
-                 "penetration s, eps = %g rad (at most %.3g N m from the "
-                 "exact spring, at the stop angle); every check here and the "
-                 "replay use the exact stops",
-                 smooth_eps[NSMOOTH - 1],
-                 p->model.stops.K * smooth_eps[NSMOOTH - 1] * log(2.0));
-      ocp_note(notes, "nodes", "%zu", out->n);
-      ocp_note(notes, "max_defect", "%.3g (with the exact stops %.3g)", dm,
-               dme);
-      ocp_note(notes, "bound_violation",
-               "%.3g N m (max of lo - u, u - hi "
-               "at the nodes; <= 0 is inside)",
-               bv);
-      ocp_note(notes, "boundary_conditions",
-               "x(0) = x0 and x(tf) = xf exactly (fixed NLP variables); "
-               "terminal_error is the collocation rule (of the NLP's model) "
-               "stepped forward from x0 with these controls");
-      if (nmesh > 0) {
-        ocp_note(notes, "max_local_error",
-                 "%.3g (per interval, collocation vs CVODES rtol 1e-11)",
-                 ms[nmesh - 1].max_local);
-        ocp_note(notes, "own_replay_error", "%.3g", ms[nmesh - 1].replay);
-        st = certify(p, out, &c, ms, nmesh, notes);
-      }
-    }
-  }
-  if (!st && converged && !strcmp(p->name, "kipup"))
-    st = note_sensitivities(p, &best, o, notes);
-  direct_ms_free(shoot);
-  direct_point_free(&d);
-  direct_point_free(&best);
-  direct_point_free(&next);
-  free(err), free(pts), free(cls);
+  if (!st)
+    st = run_output(&r, sol, notes);
+  if (!st && r.converged && !strcmp(p->name, "kipup"))
+    st = note_sensitivities(p, &r.best, o, notes);
+  int converged = r.converged, have_best = r.have_best;
+  char why[512];
+  snprintf(why, sizeof why, "%s", r.why);
+  run_free(&r);
   if (st)
     return st;
   if (!converged)
