@@ -385,6 +385,14 @@ static int hess_share(void *arg, int part, size_t k0, size_t k1) {
   for (size_t k = k0; k < k1; k++) {
     memcpy(w, a->z + k * mm, sizeof(double) * 2 * mm);
     w[nw - 1] = a->z[c->itf];
+    if (c->o->hess_p) {
+      direct_eval e0, e1;
+      direct_eval_at(c->o->hess_p, w, w + c->nx, &e0);
+      direct_eval_at(c->o->hess_p, w + mm, w + mm + c->nx, &e1);
+      direct_hs_hessian(c->o->hess_p, w, &e0, &e1, interval_D(c, k),
+                        a->lambda + k * c->nx, c->hwin + k * nw * nw);
+      continue;
+    }
     direct_hs_hessian(c->p, w, &c->ev[k], &c->ev[k + 1], interval_D(c, k),
                       a->lambda + k * c->nx, c->hwin + k * nw * nw);
   }
@@ -659,16 +667,12 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
   if (o->refined) {
     /* The refined shooting mesh starts next to the coarse mesh's optimum,
      * and its KKT system (18 000 rows on the kip-up's 1000 intervals) is
-     * factorized and solved serially while the integrations share the
-     * cores.  Each pair the limited-memory BFGS keeps costs two more
-     * back-solves per iteration, and MUMPS's own scaling is recomputed at
-     * every factorization (the NLP is scaled already).  With 2 pairs
-     * instead of IPOPT's default 6 and no MUMPS scaling, the demo's starts
-     * need fewer iterations on that mesh, and each is cheaper.  On the
-     * first shooting mesh, which starts further away, either change costs
-     * iterations, so both are for the refined mesh only (make bench,
-     * tests/bench_direct.sh, times the method). */
-    AddIpoptIntOption(ip, "limited_memory_max_history", 2);
+     * factorized serially while the integrations share the cores.  MUMPS's
+     * own scaling is recomputed at every factorization, and the NLP is
+     * scaled already: without it the kip-up's refined mesh took 50
+     * iterations against 62, each cheaper.  (It is left on for the other
+     * meshes, where it was measured with the limited-memory Hessian and
+     * cost iterations.) */
     AddIpoptIntOption(ip, "mumps_scaling", 0);
   }
   if (o->ms && !o->warm) {

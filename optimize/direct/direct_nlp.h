@@ -71,8 +71,12 @@ typedef struct direct_solve_opts {
   int *iter_total;   /* running iteration count across solves */
   double wall0;      /* ocp_wall_time() origin of the history's times */
   /* Not NULL: multiple-shooting defects (direct_ms.h) instead of
-   * Hermite-Simpson; the Hessian is then IPOPT's limited-memory one. */
+   * Hermite-Simpson. */
   struct direct_ms *ms;
+  /* With ms and exact_hessian: the problem whose Hermite-Simpson Hessian
+   * on the same nodes is IPOPT's Newton model of the shooting defects
+   * (method_direct.c says why). */
+  const ocp *hess_p;
   /* > 0: also stop (and count it a success) at a feasible iterate (within
    * constr_tol) once t_f has changed by at most stall_rel relative for
    * stall_iters iterations in a row.  For shooting, whose defects carry

@@ -426,6 +426,24 @@ static int certify(const ocp *p, const direct_point *d, const direct_cfg *c,
  * model.  (A last eps of 1e-4 left the shooting's answer as it was and,
  * with the exact Hessian, cost some hundred iterations more.) */
 static const double smooth_eps[] = {0.05, 0.01, 0.002, 4e-4};
+
+/* The shooting meshes' Newton model: the shooting defect's own Hessian
+ * would need second-order sensitivities, so IPOPT is given the
+ * Hermite-Simpson rule's exact Hessian on the same nodes instead (the two
+ * defects agree to the rule's order, and with them their curvature), with
+ * the defects and Jacobian the shooting's own, so the answer is the
+ * shooting's.  Where an interval crosses a stop, the exact spring's kink
+ * bends the shot trajectory's dependence on the variables by K over the
+ * crossing, which a rule with the exact stops does not see (no curvature
+ * either side of the kink): with it IPOPT diverged.  A spring smoothed
+ * over about the angle an interval travels (10 rad/s over 1-10 ms) puts
+ * that curvature back.  Against the limited-memory BFGS this took the
+ * kip-up's two shooting meshes from 21 and 63-71 iterations to 21 and
+ * 50, on the fine mesh at about the same cost an iteration; 0.03 rad did
+ * the same, the exact stops did not converge.  With the stop-torque bound
+ * (state bounds that hold arcs) it stalled at defects of 4e-8 from a
+ * solution file, so bounded problems keep the limited-memory BFGS. */
+#define SHOOT_HESS_EPS 0.01 /* rad */
 enum { NSMOOTH = sizeof smooth_eps / sizeof smooth_eps[0] };
 
 /* ---- the kip-up by shooting
@@ -503,16 +521,22 @@ static int shooting_notes(const ocp *p, direct_ms *shoot, const direct_point *d,
    * below, like the independent one). */
   sol->terminal_error = dm;
   direct_residuals(p, d, &dmc, &bv);
+  char hessian[160] = "limited-memory Hessian";
+  if (!isfinite(p->stop_torque_max))
+    snprintf(hessian, sizeof hessian,
+             "Newton steps on the Hermite-Simpson rule's exact Hessian on "
+             "the same nodes, stops smoothed by %g rad there",
+             SHOOT_HESS_EPS);
   ocp_note(
       notes, "transcription",
       "multiple shooting (direct_ms.h): each mesh interval integrated "
       "by Dormand-Prince 5(4) (direct_rk.h) at rtol %.0e on the exact model "
       "and stops, controls linear between nodes (as replayed), "
       "sensitivities by internal differentiation of its steps; t_f "
-      "free; NLP by IPOPT 3.11 (MUMPS), limited-memory Hessian.  Start: "
+      "free; NLP by IPOPT 3.11 (MUMPS), %s.  Start: "
       "Hermite-Simpson collocation on the first mesh with the stops "
       "smoothed (to eps = %g rad)",
-      c->shoot_rtol, smooth_eps[NSMOOTH - 1]);
+      c->shoot_rtol, hessian, smooth_eps[NSMOOTH - 1]);
   ocp_note(notes, "tolerances",
            "IPOPT tol %.1g (scaled KKT error), defects %.1g, or a feasible "
            "iterate with t_f unchanged to %.0e for %d iterations; t_f change "
@@ -585,19 +609,23 @@ static void first_mesh(const ocp *p, const method_opts *o, const direct_cfg *c,
 }
 
 static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
-                         int warm, direct_ms *shoot, ocp_history *hist,
-                         int *iter_total, double wall0,
+                         int warm, direct_ms *shoot, const ocp *hess_p,
+                         ocp_history *hist, int *iter_total, double wall0,
                          direct_solve_info *info);
 
 static int solve_mesh(const ocp *p, direct_point *d, const direct_cfg *c,
                       int warm, ocp_history *hist, int *iter_total,
                       double wall0, direct_solve_info *info) {
-  return solve_mesh_ms(p, d, c, warm, NULL, hist, iter_total, wall0, info);
+  return solve_mesh_ms(p, d, c, warm, NULL, NULL, hist, iter_total, wall0,
+                       info);
 }
 
+/* shoot: the shooting meshes' integrator (NULL: collocation); hess_p: the
+ * problem whose collocation Hessian stands for the shooting defects'
+ * (SHOOT_HESS_EPS). */
 static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
-                         int warm, direct_ms *shoot, ocp_history *hist,
-                         int *iter_total, double wall0,
+                         int warm, direct_ms *shoot, const ocp *hess_p,
+                         ocp_history *hist, int *iter_total, double wall0,
                          direct_solve_info *info) {
   /* A warm start near the last mesh's solution converges in tens of
    * iterations or not at all (IPOPT then wanders): stop it early. */
@@ -607,7 +635,8 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
                           .tol = tol,
                           .constr_tol =
                               shoot ? c->shoot_constr_tol : c->constr_tol,
-                          .exact_hessian = !shoot,
+                          .exact_hessian = !shoot || hess_p,
+                          .hess_p = shoot ? hess_p : NULL,
                           .warm = warm,
                           .hist = hist,
                           .iter_total = iter_total,
@@ -703,7 +732,9 @@ typedef struct direct_run {
   direct_smooth sm;
   const ocp *nq;
   direct_ms *shoot;
-  char why[512]; /* why it did not converge, when it did not */
+  direct_smooth hs;  /* the shooting meshes' Newton model (SHOOT_HESS_EPS) */
+  const ocp *hess_p; /* &hs.q, or NULL: IPOPT's limited-memory BFGS */
+  char why[512];     /* why it did not converge, when it did not */
 } direct_run;
 
 static int run_init(direct_run *r, const ocp *p, const method_opts *o,
@@ -714,6 +745,9 @@ static int run_init(direct_run *r, const ocp *p, const method_opts *o,
   r->wall0 = ocp_wall_time();
   r->local_tol = r->c.local_tol;
   r->nq = direct_smooth_applies(p) ? &r->sm.q : p;
+  if (r->c.shooting)
+    direct_smooth_init(&r->hs, p, SHOOT_HESS_EPS);
+  r->hess_p = r->c.shooting && !isfinite(p->stop_torque_max) ? &r->hs.q : NULL;
   int st = direct_point_alloc(&r->d, p, (size_t)r->c.intervals + 1);
   if (!st)
     first_mesh(p, o, &r->c, &r->d);
@@ -734,8 +768,8 @@ static int run_solve(direct_run *r, direct_solve_info *info) {
       r->nmesh == 0 && !r->from_guess
           ? solve_first(p, &r->sm, &r->d, &r->c, r->hist, it, r->wall0, info)
       : r->shoot
-          ? solve_mesh_ms(p, &r->d, &r->c, r->nmesh > 0, r->shoot, r->hist, it,
-                          r->wall0, info)
+          ? solve_mesh_ms(p, &r->d, &r->c, r->nmesh > 0, r->shoot, r->hess_p,
+                          r->hist, it, r->wall0, info)
           : solve_mesh(r->nq, &r->d, &r->c, 1, r->hist, it, r->wall0, info);
   if (!st)
     return KIP_OK;
