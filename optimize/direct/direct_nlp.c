@@ -675,15 +675,6 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
      * cost iterations.) */
     AddIpoptIntOption(ip, "mumps_scaling", 0);
   }
-  if (o->ms && !o->warm) {
-    /* Shooting from a solution file: the start is dynamically consistent
-     * (defects ~1e-6) but has no multipliers; keep it where it is. */
-    AddIpoptNumOption(ip, "mu_init", 1e-5);
-    AddIpoptNumOption(ip, "bound_push", 1e-8);
-    AddIpoptNumOption(ip, "bound_frac", 1e-8);
-    AddIpoptNumOption(ip, "slack_bound_push", 1e-8);
-    AddIpoptNumOption(ip, "slack_bound_frac", 1e-8);
-  }
   if (o->warm) {
     /* Start at the interpolated solution and its multipliers, close to the
      * barrier's end: pushing them into the interior (or a larger mu_init,

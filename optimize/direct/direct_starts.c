@@ -138,14 +138,21 @@ static int read_all(FILE *fp, void *v, size_t size, size_t n) {
  * 3000 and 2 min 35 s with 600, the same 10 of 16 converged and the same
  * best. */
 #define DIRECT_START_MAX_ITER 600
+/* ... and per shooting mesh, where a start that converges needs at most
+ * some hundred (Newton steps, warm-started from the collocation: 19-95
+ * over the 16-start search) and one that does not cost 30-60 ms an
+ * iteration on the fine mesh. */
+#define DIRECT_START_SHOOT_MAX_ITER 200
 
 /* The child: solve, then hand everything back in path; its exit status
  * says only whether the file is whole. */
 static _Noreturn void run_child(const ocp *p, const method_opts *o,
                                 const start *s, const char *path) {
   method_opts one = *o;
-  if (one.max_iter <= 0)
+  if (one.max_iter <= 0) {
     one.max_iter = DIRECT_START_MAX_ITER;
+    one.shoot_max_iter = DIRECT_START_SHOOT_MAX_ITER;
+  }
   one.guess = s->file[0] ? s->file : NULL;
   one.tf = s->tf > 0 ? s->tf : o->tf;
   one.nstarts = 0;

@@ -46,6 +46,7 @@ typedef struct direct_cfg {
   int intervals;        /* first mesh */
   int coarse_intervals; /* the first solve's mesh before it (0: none) */
   int max_iter;         /* IPOPT iterations per mesh */
+  int shoot_max_iter;   /* ... per shooting mesh */
   double nlp_tol;       /* IPOPT's scaled KKT tolerance */
   double constr_tol;    /* defects and limits, unscaled */
   double tf_rel_tol;    /* t_f changes < 0.1 % between meshes */
@@ -84,6 +85,9 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.coarse_intervals =
       direct_smooth_applies(p) && c.intervals >= 100 ? c.intervals / 4 : 0;
   c.max_iter = o->max_iter > 0 ? o->max_iter : 3000;
+  c.shoot_max_iter = o->shoot_max_iter > 0 && o->shoot_max_iter < c.max_iter
+                         ? o->shoot_max_iter
+                         : c.max_iter;
   c.nlp_tol = o->tol > 0 ? o->tol : 1e-9;
   c.constr_tol = 1e-11;
   c.tf_rel_tol = 1e-3;
@@ -629,7 +633,9 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
                          direct_solve_info *info) {
   /* A warm start near the last mesh's solution converges in tens of
    * iterations or not at all (IPOPT then wanders): stop it early. */
-  int limit = warm && c->max_iter > 400 && !shoot ? 400 : c->max_iter;
+  int limit = shoot                       ? c->shoot_max_iter
+              : warm && c->max_iter > 400 ? 400
+                                          : c->max_iter;
   double tol = shoot ? fmax(c->nlp_tol, c->shoot_constr_tol) : c->nlp_tol;
   direct_solve_opts so = {.max_iter = limit,
                           .tol = tol,
@@ -656,13 +662,14 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
  * a quarter of the nodes each costs a quarter as much; the first solve on
  * d's mesh then starts next to its optimum. */
 static int solve_coarse(const ocp *p, direct_smooth *sm, direct_point *d,
-                        const direct_cfg *c, ocp_history *hist, int *iter_total,
-                        double wall0, direct_solve_info *info) {
+                        const char *guess, const direct_cfg *c,
+                        ocp_history *hist, int *iter_total, double wall0,
+                        direct_solve_info *info) {
   direct_point cd = {0}, fine = {0};
   int st = direct_point_alloc(&cd, p, (size_t)c->coarse_intervals + 1);
   if (!st) {
     direct_mesh_uniform(&cd);
-    st = direct_guess(p, d->tf, &cd);
+    st = guess ? direct_guess_file(p, guess, &cd) : direct_guess(p, d->tf, &cd);
   }
   if (!st) {
     direct_smooth_init(sm, p, smooth_eps[0]);
@@ -683,13 +690,14 @@ static int solve_coarse(const ocp *p, direct_smooth *sm, direct_point *d,
 }
 
 static int solve_first(const ocp *p, direct_smooth *sm, direct_point *d,
-                       const direct_cfg *c, ocp_history *hist, int *iter_total,
-                       double wall0, direct_solve_info *info) {
+                       const char *guess, const direct_cfg *c,
+                       ocp_history *hist, int *iter_total, double wall0,
+                       direct_solve_info *info) {
   if (!direct_smooth_applies(p))
     return solve_mesh(p, d, c, 0, hist, iter_total, wall0, info);
   int total = 0, coarse = c->coarse_intervals > 0;
   if (coarse) {
-    int st = solve_coarse(p, sm, d, c, hist, iter_total, wall0, info);
+    int st = solve_coarse(p, sm, d, guess, c, hist, iter_total, wall0, info);
     if (st)
       return st;
     total += info->iterations;
@@ -723,7 +731,13 @@ typedef struct direct_run {
   int have_best;
   mesh_stats ms[32];
   int nmesh, iter_total, converged;
-  int from_guess; /* the kip-up from a --guess file: shooting at once */
+  /* The kip-up from a --guess file: the collocation starts from it (on
+   * its coarse mesh too), then shooting as from collocation's own guess.
+   * (Shooting from the file at once, as before, spent 120-230 iterations
+   * on the first shooting mesh where collocation needs about as many at a
+   * hundredth of the cost: the 16-start search took 2 min 22 s that way,
+   * 1 min 2 s this way, with the same best.) */
+  const char *guess;
   double local_tol, *err, *pts;
   size_t npts;
   int *cls;
@@ -751,11 +765,11 @@ static int run_init(direct_run *r, const ocp *p, const method_opts *o,
   int st = direct_point_alloc(&r->d, p, (size_t)r->c.intervals + 1);
   if (!st)
     first_mesh(p, o, &r->c, &r->d);
-  r->from_guess = o->guess && r->c.shooting;
+  r->guess = o->guess;
   if (!st && o->guess && !r->c.shooting)
     st = kip_error(KIP_EUSAGE, "--guess is for the kip-up");
-  if (!st && r->from_guess && !(st = direct_guess_file(p, o->guess, &r->d)))
-    st = direct_ms_create(&r->shoot, p, r->c.shoot_rtol);
+  if (!st && o->guess)
+    st = direct_guess_file(p, o->guess, &r->d);
   return st;
 }
 
@@ -764,13 +778,12 @@ static int run_init(direct_run *r, const ocp *p, const method_opts *o,
 static int run_solve(direct_run *r, direct_solve_info *info) {
   const ocp *p = r->p;
   int *it = &r->iter_total;
-  int st =
-      r->nmesh == 0 && !r->from_guess
-          ? solve_first(p, &r->sm, &r->d, &r->c, r->hist, it, r->wall0, info)
-      : r->shoot
-          ? solve_mesh_ms(p, &r->d, &r->c, r->nmesh > 0, r->shoot, r->hess_p,
-                          r->hist, it, r->wall0, info)
-          : solve_mesh(r->nq, &r->d, &r->c, 1, r->hist, it, r->wall0, info);
+  int st = r->nmesh == 0 ? solve_first(p, &r->sm, &r->d, r->guess, &r->c,
+                                       r->hist, it, r->wall0, info)
+           : r->shoot ? solve_mesh_ms(p, &r->d, &r->c, r->nmesh > 0, r->shoot,
+                                      r->hess_p, r->hist, it, r->wall0, info)
+                      : solve_mesh(r->nq, &r->d, &r->c, 1, r->hist, it,
+                                   r->wall0, info);
   if (!st)
     return KIP_OK;
   /* Still infeasible on the first mesh: most likely no torque program
@@ -845,7 +858,7 @@ static int next_shooting_mesh(direct_run *r, const direct_solve_info *info,
                r->nmesh, d->n, d->tf, dtf, info->iterations, info->seconds,
                m->max_local, m->replay);
   ++r->nmesh;
-  if (r->nmesh - !r->from_guess == 2) {
+  if (r->nmesh == 3) {
     r->converged = dtf < c->tf_rel_tol;
     if (!r->converged)
       snprintf(r->why, sizeof r->why,
