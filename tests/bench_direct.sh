@@ -1,6 +1,6 @@
 #!/bin/sh
-# make bench: the direct method's wall time (its target: the kip-up in
-# under 2 s on two cores, under 3 s on one).
+# make bench: the direct method's wall time (its targets: the kip-up in
+# under 2 s on two cores, under 3 s on one; 16 starts in under 30 s).
 # The example, then the kip-up from collocation's guess (the default
 # start), three runs with the default threads (one per CPU) and one on a
 # single thread (--threads 1); with KIP_LONG=1 also the demo's three starts
@@ -22,6 +22,12 @@ for run in 1 2 3 single; do
   t1=$(date +%s.%N)
   echo "kip-optimize --method direct, kip-up (run $run, $th threads): $(secs "$t0" "$t1") s (target $target s), tf $(meta "$T/dkip.sto" tf), replay $(meta "$T/dkip.sto" replay_terminal_error)"
 done
+# The 16-start search (target: under 30 s): collocation's guess at six
+# final times and ten bang-bang programs, a process per CPU.
+t0=$(date +%s.%N)
+"$KIP_BIN/kip-optimize" --method direct --starts 16 -o "$T/d16.sto" 2>/dev/null
+t1=$(date +%s.%N)
+echo "kip-optimize --method direct --starts 16: $(secs "$t0" "$t1") s (target 30 s); $(meta "$T/d16.sto" starts_spread)"
 if [ -n "${KIP_LONG:-}" ]; then
   "$KIP_BIN/kip-optimize" --method sd2 -o "$T/sd2.sto" 2>/dev/null
   t0=$(date +%s.%N)

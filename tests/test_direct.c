@@ -175,9 +175,15 @@ static void test_kipup_starts(void) {
   CHECK(n == 2, "two starts with a t_f in '%s'", line ? line : "");
   CHECK(fabs(tf - fmin(tfs[0], tfs[1])) < 1e-6,
         "tf %.7f is not the best of %.7f, %.7f", tf, tfs[0], tfs[1]);
-  CHECK(fabs(tfs[0] - tfs[1]) > 1e-4,
-        "the two starts were expected in different local minima (%.7f, %.7f)",
-        tfs[0], tfs[1]);
+  /* The spread counts the starts within 1e-4 of the best as finding it
+   * (the two may or may not end in the same minimum). */
+  int same = fabs(tfs[0] - tfs[1]) <= 1e-4 * fmin(tfs[0], tfs[1]);
+  const char *spread = kip_sto_meta(&s, "starts_spread");
+  char want[64];
+  snprintf(want, sizeof want, "%d of them found the best", same ? 2 : 1);
+  CHECK(spread && strstr(spread, "2 of 2 starts converged") &&
+            strstr(spread, want),
+        "starts_spread '%s' does not say '%s'", spread ? spread : "", want);
   const char *lm = kip_sto_meta(&s, "local_minimum");
   CHECK(lm && strstr(lm, "best of 2 starts"), "local_minimum: %s",
         lm ? lm : "(none)");

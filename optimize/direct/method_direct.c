@@ -671,22 +671,22 @@ static int solve_coarse(const ocp *p, direct_smooth *sm, direct_point *d,
     direct_mesh_uniform(&cd);
     st = guess ? direct_guess_file(p, guess, &cd) : direct_guess(p, d->tf, &cd);
   }
+  int solved = KIP_ENUMERIC;
   if (!st) {
     direct_smooth_init(sm, p, smooth_eps[0]);
-    st = solve_mesh(&sm->q, &cd, c, 0, hist, iter_total, wall0, info);
+    solved = solve_mesh(&sm->q, &cd, c, 0, hist, iter_total, wall0, info);
     kip_progress("direct: %d intervals, stops smoothed by %g rad: %s, tf "
                  "%.8g s, %d iterations",
                  c->coarse_intervals, smooth_eps[0], info->status_text, cd.tf,
                  info->iterations);
   }
-  if (!st)
-    st = direct_mesh_insert(p, &cd, d->tau, d->n, &fine);
-  direct_point_free(&cd);
-  if (!st) {
+  /* (IPOPT's last iterate too when it failed: the best iterate is that) */
+  if (!st && !(st = direct_mesh_insert(p, &cd, d->tau, d->n, &fine))) {
     direct_point_free(d);
     *d = fine;
   }
-  return st;
+  direct_point_free(&cd);
+  return st ? st : solved;
 }
 
 static int solve_first(const ocp *p, direct_smooth *sm, direct_point *d,

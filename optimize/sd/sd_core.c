@@ -26,7 +26,11 @@ int sd_params_init(sd_params *sp, const ocp *p, const char *method,
   sp->n = kip ? 1000 : 400;
   sp->K0 = 1;
   sp->K = kip ? 10 : 10;
-  sp->K_max = kip ? 1e6 : 1e7;
+  /* The penalty's ceiling.  From the direct method's 200 ft-lb solution
+   * (the demo's start) the kip-up's error stalled at 0.036 with K at 1e6,
+   * a penalty still too weak against the terminal error's own local
+   * minimum; at 1e8 it converges (1758 iterations). */
+  sp->K_max = kip ? 1e8 : 1e7;
   sp->K_factor = 10;
   sp->du0 = kip ? 20 : 0.2;
   sp->da0 = kip ? 0.02 : 0.05;

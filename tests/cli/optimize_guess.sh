@@ -68,15 +68,15 @@ if [ -s "$O/nc.best.sto" ] && grep -q '^starts_spread=0 of 2 starts converged' "
 else
   fail direct_starts_none_converged_best "no best iterate with the starts' record"
 fi
-# A start file whose first shooting mesh runs out of iterations: one line,
-# exit 1, the best iterate kept with its header (under SANITIZE=1 this also
-# guards the header's notes, which once read the stats of a mesh that had
-# not been solved).
+# A start file whose first mesh (the collocation from it) runs out of
+# iterations: one line, exit 1, IPOPT's last iterate kept with its header
+# (under SANITIZE=1 this also guards the header's notes, which once read
+# the stats of a mesh that had not been solved).
 rm -f "$O/gl.best.sto"
 expect_refusal direct_guess_iteration_limit 1 "iteration limit reached after 3" \
   "$O/gl.sto" -- "$B" --method direct --guess data/kipup.sto --max-iter 3 \
   -o "$O/gl.sto"
-if [ -s "$O/gl.best.sto" ] && grep -q '^local_minimum=' "$O/gl.best.sto"; then
+if [ -s "$O/gl.best.sto" ] && grep -q '^transcription=' "$O/gl.best.sto"; then
   pass direct_guess_iteration_limit_best
 else
   fail direct_guess_iteration_limit_best "no best iterate with its header"
