@@ -134,14 +134,14 @@ static int read_all(FILE *fp, void *v, size_t size, size_t n) {
  * --max-iter says otherwise.  A start that converges does so in well under
  * this (the demo's three: at most a few hundred on any mesh, the same
  * solution with this limit as with 3000); the ones that do not wander to
- * 3000 and were most of a search's time: --starts 16 took 12 min 25 s with
- * 3000 and 2 min 35 s with 600, the same 10 of 16 converged and the same
- * best. */
+ * 3000 and were most of a search's time (about five times the search's
+ * time with 3000 as with 600; the same 10 of 16 converged, the same best;
+ * tests/bench_direct.sh times the search). */
 #define DIRECT_START_MAX_ITER 600
 /* ... and per shooting mesh, where a start that converges needs at most
  * some hundred (Newton steps, warm-started from the collocation: 19-95
- * over the 16-start search) and one that does not cost 30-60 ms an
- * iteration on the fine mesh. */
+ * over the 16-start search) and one that does not spends its iterations
+ * on the fine mesh, the dearest. */
 #define DIRECT_START_SHOOT_MAX_ITER 200
 
 /* The child: solve, then hand everything back in path; its exit status

@@ -735,8 +735,8 @@ typedef struct direct_run {
    * its coarse mesh too), then shooting as from collocation's own guess.
    * (Shooting from the file at once, as before, spent 120-230 iterations
    * on the first shooting mesh where collocation needs about as many at a
-   * hundredth of the cost: the 16-start search took 2 min 22 s that way,
-   * 1 min 2 s this way, with the same best.) */
+   * small part of the cost: the 16-start search took less than half the
+   * time this way, with the same best.) */
   const char *guess;
   double local_tol, *err, *pts;
   size_t npts;
