@@ -90,6 +90,9 @@ typedef struct nlp {
   double *msJ, *msz;
   int msJ_ok;
   double *hwin; /* collocation: every interval's Hessian, nw x nw each */
+  /* shooting with o->hess_p: that problem's evaluation at every node,
+   * shared by the node's two intervals */
+  direct_eval *evh;
   /* the stall rule (direct_solve_opts.stall_iters) */
   double last_obj;
   int still, stall_pending, stalled;
@@ -386,11 +389,9 @@ static int hess_share(void *arg, int part, size_t k0, size_t k1) {
     memcpy(w, a->z + k * mm, sizeof(double) * 2 * mm);
     w[nw - 1] = a->z[c->itf];
     if (c->o->hess_p) {
-      direct_eval e0, e1;
-      direct_eval_at(c->o->hess_p, w, w + c->nx, &e0);
-      direct_eval_at(c->o->hess_p, w + mm, w + mm + c->nx, &e1);
-      direct_hs_hessian(c->o->hess_p, w, &e0, &e1, interval_D(c, k),
-                        a->lambda + k * c->nx, c->hwin + k * nw * nw);
+      direct_hs_hessian(c->o->hess_p, w, &c->evh[k], &c->evh[k + 1],
+                        interval_D(c, k), a->lambda + k * c->nx,
+                        c->hwin + k * nw * nw);
       continue;
     }
     direct_hs_hessian(c->p, w, &c->ev[k], &c->ev[k + 1], interval_D(c, k),
@@ -399,11 +400,27 @@ static int hess_share(void *arg, int part, size_t k0, size_t k1) {
   return KIP_OK;
 }
 
+static int hess_nodes(void *arg, int part, size_t k0, size_t k1) {
+  const hess_job *a = arg;
+  const nlp *c = a->c;
+  for (size_t k = k0; k < k1; k++)
+    direct_eval_at(c->o->hess_p, node_x(c, a->z, k), node_u(c, a->z, k),
+                   &c->evh[k]);
+  return KIP_OK;
+}
+
 static int window_hessians(nlp *c, const double *z, const double *lambda) {
   size_t nint = c->n - 1;
   if (!c->hwin && !(c->hwin = malloc(sizeof(double) * nint * c->nw * c->nw)))
     return kip_error(KIP_ESYSTEM, "out of memory");
   hess_job a = {c, z, lambda};
+  if (c->o->hess_p) {
+    if (!c->evh && !(c->evh = malloc(c->n * sizeof *c->evh)))
+      return kip_error(KIP_ESYSTEM, "out of memory");
+    int st = direct_par_run(c->o->threads, c->n, hess_nodes, &a);
+    if (st)
+      return st;
+  }
   return direct_par_run(c->o->threads, nint, hess_share, &a);
 }
 
@@ -562,6 +579,7 @@ static void nlp_free(nlp *c) {
   free(c->msJ);
   free(c->msz);
   free(c->hwin);
+  free(c->evh);
 }
 
 /* z from d, with the variable bounds: the end states fixed, tf positive,
