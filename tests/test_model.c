@@ -132,6 +132,19 @@ static void test_jacobians_with_stops(void) {
   check_jacobians(1, 777);
 }
 
+/* A state and controls; every fourth trial (from the second) past the
+ * shoulder's and the hip's stop. */
+static void random_input(unsigned long *s, int trial, double X[6],
+                         double u[2]) {
+  random_state(s, X);
+  if (trial % 4 == 1) {
+    X[2] = kip_test_rand(s, -0.8, -0.55);
+    X[4] = kip_test_rand(s, 2.15, 2.4);
+  }
+  u[0] = kip_test_rand(s, -130, 200);
+  u[1] = kip_test_rand(s, -200, 200);
+}
+
 /* kip_f_jacobians shares the mass matrix, its factor and the trigonometry
  * between f and its Jacobians; the optimizers' results may not move by it,
  * so its f and Jacobians are kip_f's and kip_jacobians' to the bit (with
@@ -142,13 +155,7 @@ static void test_f_jacobians_same_bits(void) {
   for (int trial = 0; trial < 200; trial++) {
     kip_model m = kip_test_model(trial % 2);
     double X[6], u[2], f0[6], f1[6], fX0[6][6], fX1[6][6], fu0[6][2], fu1[6][2];
-    random_state(&s, X);
-    if (trial % 4 == 1) {
-      X[2] = kip_test_rand(&s, -0.8, -0.55);
-      X[4] = kip_test_rand(&s, 2.15, 2.4);
-    }
-    u[0] = kip_test_rand(&s, -130, 200);
-    u[1] = kip_test_rand(&s, -200, 200);
+    random_input(&s, trial, X, u);
     kip_f(&m, X, u, f0);
     kip_jacobians(&m, X, u, fX0, fu0);
     kip_f_jacobians(&m, X, u, f1, fX1, fu1);
@@ -181,13 +188,7 @@ static void test_f_hessian(void) {
   for (int trial = 0; trial < 100; trial++) {
     kip_model m = kip_test_model(trial % 2);
     double z[8], w[6], H[8][8];
-    random_state(&s, z);
-    if (trial % 4 == 1) {
-      z[2] = kip_test_rand(&s, -0.8, -0.55);
-      z[4] = kip_test_rand(&s, 2.15, 2.4);
-    }
-    z[6] = kip_test_rand(&s, -130, 200);
-    z[7] = kip_test_rand(&s, -200, 200);
+    random_input(&s, trial, z, z + 6);
     for (int i = 0; i < 6; i++)
       w[i] = kip_test_rand(&s, -1, 1);
     kip_f_hessian(&m, z, z + 6, w, H);
