@@ -693,6 +693,17 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
      * cost iterations.) */
     AddIpoptIntOption(ip, "mumps_scaling", 0);
   }
+  if (o->ms && o->exact_hessian) {
+    /* A bang-bang optimum's Lagrangian has no curvature in the controls, so
+     * the shooting meshes' Newton systems often have the wrong inertia, and
+     * IPOPT regularizes the Hessian, starting from 1e-4 (its default) each
+     * time it has none from the last iteration: steps that near-gradient
+     * make little progress.  Starting from 1e-6 took the kip-up's fine
+     * mesh from 50 iterations to 41, the earlier stop reading's run from
+     * 19.5 s to 8.8 s, the 16-start search from 47 s to 45 s, with the
+     * same optima (1e-8 and 1e-10 also gave 41, 1e-7 48, 1e-2 51). */
+    AddIpoptNumOption(ip, "first_hessian_perturbation", 1e-6);
+  }
   if (o->warm) {
     /* Start at the interpolated solution and its multipliers, close to the
      * barrier's end: pushing them into the interior (or a larger mu_init,

@@ -873,7 +873,13 @@ static int next_shooting_mesh(direct_run *r, const direct_solve_info *info,
   /* The second shooting mesh: every interval split to at most h_max
    * (2 ms), so that every row of the output is a node, where the NLP holds
    * the limits (between nodes a linear control can leave limits that curve
-   * with the state). */
+   * with the state).  (Tried and left: a 401-node mesh holding the limits
+   * at the 2 ms rows between its nodes, on the integrated state, and the
+   * first shooting mesh holding them at the same times, so that its
+   * optimum started the second feasibly.  The second mesh still took 55
+   * iterations, each as dear: the rows' limits, with the interval's every
+   * variable in their Jacobian, and the integrations stopping at each row
+   * cost what the nodes saved; the whole run took 4.3 s against 3.8.) */
   int st = split_long(d, c->h_max, &r->pts, &r->npts);
   if (!st)
     st = direct_mesh_insert(p, d, r->pts, r->npts, &r->next);
