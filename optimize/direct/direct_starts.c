@@ -138,11 +138,15 @@ static int read_all(FILE *fp, void *v, size_t size, size_t n) {
  * time with 3000 as with 600; the same 10 of 16 converged, the same best;
  * tests/bench_direct.sh times the search). */
 #define DIRECT_START_MAX_ITER 600
-/* ... and per shooting mesh, where a start that converges needs at most
- * some hundred (Newton steps, warm-started from the collocation: 19-95
- * over the 16-start search) and one that does not spends its iterations
- * on the fine mesh, the dearest. */
+/* ... and per shooting mesh, where a start that converges needs well
+ * under a hundred Newton steps (the 16-start search's: 21-72 on the fine
+ * mesh, the dearest) ... */
 #define DIRECT_START_SHOOT_MAX_ITER 200
+/* ... and fewer on the first, started from the collocation's optimum on
+ * the same nodes: there the converging starts took 19-32, and the two
+ * that did not converge wandered for all 200 at a t_f 9 % above the
+ * others', a quarter of the search's time. */
+#define DIRECT_START_SHOOT_FIRST_MAX_ITER 80
 
 /* The child: solve, then hand everything back in path; its exit status
  * says only whether the file is whole. */
@@ -152,6 +156,7 @@ static _Noreturn void run_child(const ocp *p, const method_opts *o,
   if (one.max_iter <= 0) {
     one.max_iter = DIRECT_START_MAX_ITER;
     one.shoot_max_iter = DIRECT_START_SHOOT_MAX_ITER;
+    one.shoot_first_max_iter = DIRECT_START_SHOOT_FIRST_MAX_ITER;
   }
   one.guess = s->file[0] ? s->file : NULL;
   one.tf = s->tf > 0 ? s->tf : o->tf;

@@ -47,6 +47,7 @@ typedef struct direct_cfg {
   int coarse_intervals; /* the first solve's mesh before it (0: none) */
   int max_iter;         /* IPOPT iterations per mesh */
   int shoot_max_iter;   /* ... per shooting mesh */
+  int shoot_first_max_iter; /* ... on the first shooting mesh */
   double nlp_tol;       /* IPOPT's scaled KKT tolerance */
   double constr_tol;    /* defects and limits, unscaled */
   double tf_rel_tol;    /* t_f changes < 0.1 % between meshes */
@@ -88,6 +89,10 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   c.shoot_max_iter = o->shoot_max_iter > 0 && o->shoot_max_iter < c.max_iter
                          ? o->shoot_max_iter
                          : c.max_iter;
+  c.shoot_first_max_iter =
+      o->shoot_first_max_iter > 0 && o->shoot_first_max_iter < c.shoot_max_iter
+          ? o->shoot_first_max_iter
+          : c.shoot_max_iter;
   c.nlp_tol = o->tol > 0 ? o->tol : 1e-9;
   c.constr_tol = 1e-11;
   c.tf_rel_tol = 1e-3;
@@ -633,7 +638,9 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
                          direct_solve_info *info) {
   /* A warm start near the last mesh's solution converges in tens of
    * iterations or not at all (IPOPT then wanders): stop it early. */
-  int limit = shoot                       ? c->shoot_max_iter
+  int refined = shoot && d->n > (size_t)c->intervals + 1;
+  int limit = refined                     ? c->shoot_max_iter
+              : shoot                     ? c->shoot_first_max_iter
               : warm && c->max_iter > 400 ? 400
                                           : c->max_iter;
   double tol = shoot ? fmax(c->nlp_tol, c->shoot_constr_tol) : c->nlp_tol;
@@ -651,7 +658,7 @@ static int solve_mesh_ms(const ocp *p, direct_point *d, const direct_cfg *c,
                           .stall_iters = shoot ? c->stall_iters : 0,
                           .stall_rel = c->stall_rel,
                           .threads = c->threads,
-                          .refined = shoot && d->n > (size_t)c->intervals + 1};
+                          .refined = refined};
   int st = direct_solve(p, d, &so, info);
   return st;
 }
