@@ -257,6 +257,22 @@ static int parse_args(int argc, char **argv, method_args *a) {
   return kip_cli_choice("--problem", a->problem, problems, &k);
 }
 
+/* Steepest descent on the kip-up ends where its start leads: from the
+ * sample kip-up's torque program (its default start) sd2 stalls at a
+ * local minimum of the terminal error, from a motion that reaches the
+ * final state it converges.  A user whose run stalled is told so. */
+static const char *sd_start_hint(const ocp *p, const char *method,
+                                 const char *sd_params, const char *msg) {
+  if (strncmp(method, "sd", 2) || strcmp(p->name, "kipup") ||
+      (sd_params && strstr(sd_params, ".sto")) ||
+      (!strstr(msg, "stalled") && !strstr(msg, "local minimum")))
+    return "";
+  return "; steepest descent depends on its start: try --sd "
+         "guess=FILE.sto with a motion that reaches the final state (make "
+         "demo starts sd2 from the direct method's --stop-torque-max 200 "
+         "solution)";
+}
+
 int kip_method_cmd(int argc, char **argv) {
   method_args a;
   int st = parse_args(argc, argv, &a);
@@ -317,8 +333,9 @@ int kip_method_cmd(int argc, char **argv) {
   ocp_solution_free(&sol);
   ocp_history_free(&hist);
   if (mst) {
-    fprintf(stderr, "%s: --method %s: %s%s%s\n", prog, method, msg,
-            have_best ? "; best iterate in " : "", have_best ? best_path : "");
+    fprintf(stderr, "%s: --method %s: %s%s%s%s\n", prog, method, msg,
+            have_best ? "; best iterate in " : "", have_best ? best_path : "",
+            sd_start_hint(&p, method, mo.sd_params, msg));
     return kip_exit_code(mst);
   }
   if (st)

@@ -43,19 +43,19 @@
 #define CLASS_FRAC 1e-3
 
 typedef struct direct_cfg {
-  int intervals;        /* first mesh */
-  int coarse_intervals; /* the first solve's mesh before it (0: none) */
-  int max_iter;         /* IPOPT iterations per mesh */
-  int shoot_max_iter;   /* ... per shooting mesh */
+  int intervals;            /* first mesh */
+  int coarse_intervals;     /* the first solve's mesh before it (0: none) */
+  int max_iter;             /* IPOPT iterations per mesh */
+  int shoot_max_iter;       /* ... per shooting mesh */
   int shoot_first_max_iter; /* ... on the first shooting mesh */
-  double nlp_tol;       /* IPOPT's scaled KKT tolerance */
-  double constr_tol;    /* defects and limits, unscaled */
-  double tf_rel_tol;    /* t_f changes < 0.1 % between meshes */
-  double replay_tol;    /* independent replay's terminal error */
-  double switch_h;      /* s: ramps of a switching control at most this long */
-  double switch_dt;     /* s: switch intervals split down to 2 switch_dt */
-  double local_tol;     /* local error per unit tau (state units), at first */
-  double h_max;         /* s: longest interval after the first mesh */
+  double nlp_tol;           /* IPOPT's scaled KKT tolerance */
+  double constr_tol;        /* defects and limits, unscaled */
+  double tf_rel_tol;        /* t_f changes < 0.1 % between meshes */
+  double replay_tol;        /* independent replay's terminal error */
+  double switch_h;  /* s: ramps of a switching control at most this long */
+  double switch_dt; /* s: switch intervals split down to 2 switch_dt */
+  double local_tol; /* local error per unit tau (state units), at first */
+  double h_max;     /* s: longest interval after the first mesh */
   int max_meshes;
   size_t max_nodes;
   /* The kip-up: collocation on the first mesh (stops smoothed), then

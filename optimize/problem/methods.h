@@ -12,10 +12,10 @@ typedef struct method_opts {
   int max_iter;       /* iteration limit (0: the method's default) */
   int shoot_max_iter; /* direct: the limit on a shooting mesh (0: max_iter) */
   int shoot_first_max_iter; /* ... on the first one (0: shoot_max_iter) */
-  int intervals;      /* time intervals / nodes (0: default) */
-  double tf;          /* fixed final time for one fixed-t_f solve (quasi),
-                         or a starting guess; 0: default */
-  double tol;         /* convergence tolerance (0: default) */
+  int intervals;            /* time intervals / nodes (0: default) */
+  double tf;                /* fixed final time for one fixed-t_f solve (quasi),
+                               or a starting guess; 0: default */
+  double tol;               /* convergence tolerance (0: default) */
   int verbose;
   /* sd2/sd3 fill these when not NULL (the report's Figures 13 and 14):
    * the starting guess, and the first iterate that meets the boundary

@@ -105,3 +105,17 @@ for start in collocation data/kipup.sto; do
 done
 expect_refusal direct_threads_bad 2 "^kip-optimize: --threads '0': want a whole number 1-64$" \
   "$O/tb.sto" -- "$B" --method direct --threads 0 -o "$O/tb.sto"
+# Steepest descent stalled from its default start (the sample kip-up's
+# torque program; a penalty ceiling of 10 makes it stall at once): the one
+# line says what to do, start it from a motion that reaches the final
+# state.  An iteration limit is not a stall and gets no such hint.
+expect_refusal sd_stall_hint 1 \
+  "local minimum of the terminal error; best iterate in .*; steepest descent depends on its start: try --sd guess=FILE.sto" \
+  "$O/st.sto" -- "$B" --method sd2 --tf 2.12 --sd K_max=10 -o "$O/st.sto"
+"$B" --method sd2 --max-iter 2 -o "$O/st2.sto" 2>"$O/st2.err"
+if grep -q "did not converge in 2 iterations" "$O/st2.err" &&
+  ! grep -q "depends on its start" "$O/st2.err"; then
+  pass sd_iteration_limit_no_hint
+else
+  fail sd_iteration_limit_no_hint "$(cat "$O/st2.err")"
+fi
