@@ -1,7 +1,7 @@
 /* png_edges PNG: "W H LEFT TOP RIGHT BOTTOM", the image's size and, from
  * each edge, how many pixels in the nearest non-white one lies (the size
  * in that direction when the image is all white); for
- * tests/cli/report_png.sh, which checks that a figure's PNG is cropped to
+ * tests/cli/report_labels.sh, which checks that a figure's PNG is cropped to
  * the figure with a small margin.  Exit 1 if the PNG cannot be read. */
 #include <cairo.h>
 #include <stdint.h>

@@ -34,3 +34,19 @@ no_match standalone_no_reference_docs '(MODEL|PIPELINE)\.md' \
   "a reference document not in the repository (docs/model.md, docs/formats.md)"
 no_match standalone_no_issue_numbers '[Ii]ssue #?[0-9]+' \
   "a tracker's issue number instead of the fact it stood for"
+# Every repository path the docs and the sources' comments name is there
+# (the optimizer's files moved into sub-folders once, and the docs kept the
+# old paths): a reader who follows one finds the file.  Upper-case names
+# are placeholders (tests/scenes/NAME.ini).
+missing=$(cd "$top" && find README.md docs lib synth ingest digitize smooth \
+  validate optimize report tests -type f \( -name '*.md' -o -name '*.[ch]' \
+  -o -name '*.cpp' \) 2>/dev/null |
+  xargs grep -ohE '\b(optimize|lib|synth|digitize|smooth|validate|report|ingest|tests|data|scripts|docs)/[A-Za-z0-9_./-]+\.(c|h|sh|cpp|ini|sto|md|json|tsv)\b' |
+  sort -u | grep -v '/[A-Z]*\.[a-z]*$' | while read -r f; do
+    [ -e "$f" ] || printf '%s ' "$f"
+  done)
+if [ -n "$missing" ]; then
+  fail standalone_paths_exist "named but not in the repository: $missing"
+else
+  pass standalone_paths_exist
+fi
