@@ -701,7 +701,10 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
      * make little progress.  Starting from 1e-6 took the kip-up's fine
      * mesh from 50 iterations to 41, the earlier stop reading's run from
      * 19.5 s to 8.8 s, the 16-start search from 47 s to 45 s, with the
-     * same optima (1e-8 and 1e-10 also gave 41, 1e-7 48, 1e-2 51). */
+     * same optima (1e-8 and 1e-10 also gave 41, 1e-7 48, 1e-2 51).  The
+     * fine mesh's count moves by ten or more with the last digits of its
+     * start (the 16 starts' converging ones took 21-72 from the same
+     * coarse optimum), so the earlier reading's halving is the measure. */
     AddIpoptNumOption(ip, "first_hessian_perturbation", 1e-6);
   }
   if (o->warm) {
