@@ -132,12 +132,14 @@ static int read_all(FILE *fp, void *v, size_t size, size_t n) {
 
 /* IPOPT iterations per mesh for each of several starts, unless
  * --max-iter says otherwise.  A start that converges does so in well under
- * this (the demo's three: at most a few hundred on any mesh, the same
- * solution with this limit as with 3000); the ones that do not wander to
- * 3000 and were most of a search's time (about five times the search's
- * time with 3000 as with 600; the same 10 of 16 converged, the same best;
- * tests/bench_direct.sh times the search). */
-#define DIRECT_START_MAX_ITER 600
+ * this: the 16-start search's converging starts took 56-176 on their first
+ * collocation mesh, the demo's two file starts 69 and 84, and fewer on
+ * every later one.  The ones that do not wander to the limit: with 3000
+ * they were most of a search's time (about five times the search's time
+ * with 3000 as with 600), and from 600 to 300 the search went from 39 s to
+ * 37 s, each time with the same 10 of 16 converged and the same best
+ * (tests/bench_direct.sh times the search). */
+#define DIRECT_START_MAX_ITER 300
 /* ... and per shooting mesh, where a start that converges needs well
  * under a hundred Newton steps (the 16-start search's: 21-72 on the fine
  * mesh, the dearest) ... */
