@@ -38,7 +38,15 @@ SUNDIALS_LIBS := -lsundials_cvodes -lsundials_nvecserial \
 # kip_plot, so every program and test links it.
 PKGS          := gsl cairo pangocairo inih jansson
 CPPFLAGS += -Ilib -MMD -MP -D_DEFAULT_SOURCE
-CFLAGS   ?= -O2 -g
+# -O3, not -O2: the same floating-point operations in the same order (ISO
+# C11 mode contracts no multiply-adds, and nothing here is -ffast-math), so
+# the same bits out, checked on make demo's outputs; the optimizer's inner
+# loops (the shooting intervals' sensitivities, the model's Jacobians)
+# vectorize.  Measured: kip-optimize --method direct 4.1 -> 3.6 s on one
+# thread, 3.3 -> 3.0 s on two, one sd2 iteration 30.7 -> 26.7 ms, the
+# 16-start search 30.8 -> 27.4 s (tests/bench_direct.sh, bench_sd.sh).
+# (-flto on top gained another 1-2 %, not worth a slower build.)
+CFLAGS   ?= -O3 -g
 CFLAGS   += -std=c11 -Wall -Wextra -Wshadow -Wno-unused-parameter -pthread $(SANFLAGS)
 LDFLAGS  += -pthread $(SANFLAGS)
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)

@@ -52,7 +52,7 @@ int kip_cli_positive(const char *opt, const char *text, double *out) {
 
 int kip_cli_long(const char *opt, const char *text, long lo, long hi,
                  long *out) {
-  double x;
+  double x = 0; /* set when st is KIP_OK; -O3 cannot tell */
   int st = kip_cli_double(opt, text, &x);
   if (st)
     return st;

@@ -157,7 +157,7 @@ static int need_num(reader *r, const char *key, double lo, double hi,
 }
 
 static int need_int(reader *r, const char *key, int lo, int hi, int *x) {
-  double d;
+  double d = 0; /* set when st is KIP_OK; -O3 cannot tell */
   int st = need_num(r, key, lo, hi, &d);
   if (st)
     return st;

@@ -1380,7 +1380,7 @@ static void spline_rows_var3(const smooth_spline *s, const smooth_band *M,
 int smooth_spline_eval3(smooth_spline *s, double t, double val[3],
                         double var_op[3], double var_bayes[3]) {
   double rows[3][SMOOTH_SPLINE_KMAX];
-  size_t start;
+  size_t start = 0; /* set when st is KIP_OK; -O3 cannot tell */
   const double tau = (t - s->t0) / s->h;
   int st = spline_tau_rows(s, tau, 0, 3, rows, &start);
   if (st)
