@@ -707,6 +707,23 @@ static void set_options(IpoptProblem ip, const direct_solve_opts *o) {
      * coarse optimum), so the earlier reading's halving is the measure. */
     AddIpoptNumOption(ip, "first_hessian_perturbation", 1e-6);
   }
+  if (!o->ms) {
+    /* Where the collocation's Newton system has the wrong inertia far
+     * from a minimum, IPOPT raises the Hessian's regularization until it
+     * has the right one, up to 1e20 by default.  Above about 1e6 the KKT
+     * matrix's pivots spread over many orders, MUMPS delays them and asks
+     * for more workspace at each factorization: in one of the 16-start
+     * search's starts (program a 0.8 ts 1.0 b 0.3 th2 1.1) fourteen
+     * iterations at regularizations of 1e11 down to 1e5 took 10 of its 16
+     * s, with MUMPS's workspace grown to 100 times its estimate.  Capped at
+     * 1e6, IPOPT treats such a step as failed and restores feasibility
+     * instead: that start took 5.9 s to the same optimum, the search 37.1
+     * s instead of 33 s with the same 10 of 16 converged and the same best;
+     * the default run does not reach the cap (the same t_f to the last
+     * digit); the 200 ft-lb run does, and its t_f moved by 2.4e-7 s
+     * (1e8 gave the same, 1e10 left it unchanged but the search at 34.7 s). */
+    AddIpoptNumOption(ip, "max_hessian_perturbation", 1e6);
+  }
   if (o->warm) {
     /* Start at the interpolated solution and its multipliers, close to the
      * barrier's end: pushing them into the interior (or a larger mu_init,
