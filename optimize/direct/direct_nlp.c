@@ -153,13 +153,14 @@ static int ms_share(void *arg, int part, size_t k0, size_t k1) {
 
 static int ms_defects(const nlp *c, const double *z, double *g, double *v) {
   ms_job a = {c, {NULL}, z, g, v};
-  int T = direct_par_threads(c->o->threads, c->n - 1);
+  int threads = direct_par_lent(c->o->threads);
+  int T = direct_par_threads(threads, c->n - 1);
   for (int i = 0; i < T; i++) {
     int st = direct_ms_instance(c->o->ms, i, &a.ms[i]);
     if (st)
       return st;
   }
-  return direct_par_run(c->o->threads, c->n - 1, ms_share, &a);
+  return direct_par_run(threads, c->n - 1, ms_share, &a);
 }
 
 static Bool eval_f(Index n, Number *z, Bool new_x, Number *obj, void *ud) {
@@ -417,11 +418,12 @@ static int window_hessians(nlp *c, const double *z, const double *lambda) {
   if (c->o->hess_p) {
     if (!c->evh && !(c->evh = malloc(c->n * sizeof *c->evh)))
       return kip_error(KIP_ESYSTEM, "out of memory");
-    int st = direct_par_run(c->o->threads, c->n, hess_nodes, &a);
+    int st =
+        direct_par_run(direct_par_lent(c->o->threads), c->n, hess_nodes, &a);
     if (st)
       return st;
   }
-  return direct_par_run(c->o->threads, nint, hess_share, &a);
+  return direct_par_run(direct_par_lent(c->o->threads), nint, hess_share, &a);
 }
 
 static Bool eval_h(Index n, Number *z, Bool new_x, Number obj_factor, Index m,

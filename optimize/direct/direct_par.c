@@ -18,6 +18,21 @@ static void *share_run(void *a) {
   return NULL;
 }
 
+static const volatile int *lend_running;
+static int lend_cores;
+
+void direct_par_lend(const volatile int *running, int cores) {
+  lend_running = running;
+  lend_cores = cores;
+}
+
+int direct_par_lent(int threads) {
+  if (!lend_running)
+    return threads;
+  int idle = lend_cores - __atomic_load_n(lend_running, __ATOMIC_RELAXED);
+  return idle > 0 ? threads + idle : threads;
+}
+
 int direct_par_threads(int threads, size_t n) {
   size_t T = threads < 1 ? 1 : (size_t)threads;
   if (T > DIRECT_PAR_MAX_THREADS)

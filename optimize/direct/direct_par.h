@@ -26,4 +26,17 @@ int direct_par_threads(int threads, size_t n);
  * (in k) that failed. */
 int direct_par_run(int threads, size_t n, direct_par_fn fn, void *arg);
 
+/* Cores a process may borrow beyond its own threads.  The starts of a
+ * multi-start search (direct_starts.c) each run on one thread, as many at
+ * once as there are cores; the last ones still running would leave the
+ * cores of those that have finished idle.  A child given the count of
+ * running starts (in memory shared with its parent) and the cores they
+ * share takes the idle ones: direct_par_lent(threads) is threads plus the
+ * cores not in use at the moment it is called (threads alone before any
+ * lend).  Call it once per loop and pass its value to both
+ * direct_par_threads and direct_par_run.  The results do not depend on it
+ * (above). */
+void direct_par_lend(const volatile int *running, int cores);
+int direct_par_lent(int threads);
+
 #endif

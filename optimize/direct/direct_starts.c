@@ -19,6 +19,8 @@
  * is kept as the best iterate. */
 #include "direct_starts.h"
 
+#include "direct_par.h"
+
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_outfile.h"
@@ -28,6 +30,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -153,7 +156,10 @@ static int read_all(FILE *fp, void *v, size_t size, size_t n) {
 /* The child: solve, then hand everything back in path; its exit status
  * says only whether the file is whole. */
 static _Noreturn void run_child(const ocp *p, const method_opts *o,
-                                const start *s, const char *path) {
+                                const start *s, const char *path,
+                                const volatile int *running, int jobs) {
+  if (running)
+    direct_par_lend(running, jobs);
   method_opts one = *o;
   if (one.max_iter <= 0) {
     one.max_iter = DIRECT_START_MAX_ITER;
@@ -323,10 +329,22 @@ static int parallel_jobs(const method_opts *o, int n) {
   return (int)(cpus < 1 ? 1 : cpus > n ? n : cpus);
 }
 
-/* Run every start, jobs at a time; result k in dir/start<k>.bin. */
+/* How many starts are running, in memory the children see (NULL when it
+ * cannot be had: then no child borrows a core). */
+static volatile int *shared_counter(void) {
+  void *m = mmap(NULL, sizeof(int), PROT_READ | PROT_WRITE,
+                 MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  return m == MAP_FAILED ? NULL : m;
+}
+
+/* Run every start, jobs at a time; result k in dir/start<k>.bin.  The
+ * shared count of running starts lets the last ones borrow the cores that
+ * finished starts leave (direct_par_lend): a start that ends hands its
+ * count to the next, so that only the search's tail lends. */
 static int run_starts(const ocp *p, const method_opts *o, const start *s, int n,
                       const char *dir) {
   int jobs = parallel_jobs(o, n), running = 0, next = 0, st = KIP_OK;
+  volatile int *counted = shared_counter();
   pid_t pid[DIRECT_MAX_STARTS];
   while (next < n || running) {
     while (!st && next < n && running < jobs) {
@@ -334,13 +352,15 @@ static int run_starts(const ocp *p, const method_opts *o, const start *s, int n,
       snprintf(path, sizeof path, "%s/start%d.bin", dir, next);
       kip_progress("direct: start %d of %d: %s", next + 1, n, s[next].name);
       fflush(NULL);
+      if (counted && running >= *counted)
+        __atomic_add_fetch(counted, 1, __ATOMIC_RELAXED);
       pid_t c = fork();
       if (c < 0) {
         st = kip_error(KIP_ESYSTEM, "cannot start a process for a start");
         break;
       }
       if (c == 0)
-        run_child(p, o, &s[next], path);
+        run_child(p, o, &s[next], path, counted, jobs);
       pid[next++] = c;
       running++;
     }
@@ -351,12 +371,16 @@ static int run_starts(const ocp *p, const method_opts *o, const start *s, int n,
     if (done < 0)
       break;
     running--;
+    if (counted && (st || next == n))
+      __atomic_sub_fetch(counted, 1, __ATOMIC_RELAXED);
     for (int k = 0; k < next; k++)
       if (pid[k] == done && !(WIFEXITED(status) && !WEXITSTATUS(status)))
         st = st ? st
                 : kip_error(KIP_ESYSTEM, "start %s: its process failed",
                             s[k].name);
   }
+  if (counted)
+    munmap((void *)counted, sizeof(int));
   return st;
 }
 
