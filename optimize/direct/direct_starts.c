@@ -280,20 +280,40 @@ static void note_distribution(ocp_notes *notes, const start_outcome *s, int n,
     ocp_note(notes, "starts_spread", "0 of %d starts converged", n);
 }
 
+/* Why a start failed, short enough for sixteen of them on one header
+ * line: the child's message without the "direct: " and "IPOPT: " it
+ * begins with, and up to the first " (" or ";". */
+static void short_why(const char *why, char *out, size_t size) {
+  static const char *const lead[] = {"direct: ", "IPOPT: "};
+  for (size_t k = 0; k < sizeof lead / sizeof lead[0]; k++)
+    if (!strncmp(why, lead[k], strlen(lead[k])))
+      why += strlen(lead[k]);
+  size_t len = strcspn(why, ";(");
+  while (len > 0 && why[len - 1] == ' ')
+    len--;
+  snprintf(out, size, "%.*s", (int)(len < 70 ? len : 70), why);
+}
+
 static void note_starts(ocp_notes *notes, const start_outcome *s, int n,
                         int best) {
-  char buf[1024];
+  char buf[sizeof notes->value[0]] = "", entry[720], why[80];
   size_t len = 0;
-  for (int k = 0; k < n && len < sizeof buf; k++) {
+  for (int k = 0; k < n; k++) {
     if (s[k].status == KIP_OK)
-      len += (size_t)snprintf(buf + len, sizeof buf - len,
-                              "%s%s: %.6f s (H(t_f) %.2g%s)", k ? "; " : "",
-                              s[k].name, s[k].tf, s[k].H_tf,
-                              k == best ? ", best" : "");
-    else
-      len += (size_t)snprintf(buf + len, sizeof buf - len,
-                              "%s%s: not converged (%.60s)", k ? "; " : "",
-                              s[k].name, s[k].why);
+      snprintf(entry, sizeof entry, "%s%.600s: %.6f s (H(t_f) %.2g%s)",
+               k ? "; " : "", s[k].name, s[k].tf, s[k].H_tf,
+               k == best ? ", best" : "");
+    else {
+      short_why(s[k].why, why, sizeof why);
+      snprintf(entry, sizeof entry, "%s%.600s: not converged (%s)",
+               k ? "; " : "", s[k].name, why);
+    }
+    /* the rest counted rather than cut off mid-word */
+    if (len + strlen(entry) + 40 >= sizeof buf) {
+      snprintf(buf + len, sizeof buf - len, "; and %d more starts", n - k);
+      break;
+    }
+    len += (size_t)snprintf(buf + len, sizeof buf - len, "%s", entry);
   }
   ocp_note(notes, "starts", "%s", buf);
   note_distribution(notes, s, n, best);

@@ -106,7 +106,7 @@ enum { OCP_MAX_NOTES = 64 };
 typedef struct ocp_notes {
   int n;
   char key[OCP_MAX_NOTES][32];
-  char value[OCP_MAX_NOTES][1024];
+  char value[OCP_MAX_NOTES][2048];
 } ocp_notes;
 void ocp_note(ocp_notes *notes, const char *key, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));

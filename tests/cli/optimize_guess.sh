@@ -68,6 +68,31 @@ if [ -s "$O/nc.best.sto" ] && grep -q '^starts_spread=0 of 2 starts converged' "
 else
   fail direct_starts_none_converged_best "no best iterate with the starts' record"
 fi
+# Every start's outcome is on the starts line: a reason shortened to what
+# IPOPT said (no "direct: IPOPT: " before it, nothing from " (" on), and
+# where even so they do not fit in a note (2048 bytes), the rest counted
+# rather than the line cut off mid-entry.  (Sixteen starts once lost their
+# last four there.)  Twelve starts from a file 320 bytes deep: five fit.
+if grep -q '^starts=collocation: not converged (iteration limit reached after 3 iterations); collocation: not converged (iteration limit reached after 3 iterations)$' \
+  "$O/nc.best.sto"; then
+  pass direct_starts_reason_short
+else
+  fail direct_starts_reason_short "$(grep '^starts=' "$O/nc.best.sto" 2>&1)"
+fi
+deep=$O/$(printf 'd%.0s' $(seq 150))/$(printf 'e%.0s' $(seq 150))
+mkdir -p "$deep" && cp data/kipup.sto "$deep/g.sto"
+twelve=""
+for k in $(seq 12); do twelve="$twelve --guess $deep/g.sto"; done
+# shellcheck disable=SC2086
+"$B" --method direct $twelve --max-iter 1 -o "$O/deep.sto" 2>/dev/null
+line=$(grep '^starts=' "$O/deep.best.sto" 2>/dev/null)
+listed=$(printf '%s\n' "$line" | grep -o 'g\.sto: not converged (iteration limit reached after 1 iterations)' | wc -l)
+more=$(printf '%s\n' "$line" | sed -n 's/.*; and \([0-9]*\) more starts$/\1/p')
+if [ "$listed" -ge 1 ] && [ -n "$more" ] && [ $((listed + more)) -eq 12 ]; then
+  pass direct_starts_line_counts_the_rest
+else
+  fail direct_starts_line_counts_the_rest "listed $listed, more '$more': $(printf '%s' "$line" | tail -c 200)"
+fi
 # A start file whose first mesh (the collocation from it) runs out of
 # iterations: one line, exit 1, IPOPT's last iterate kept with its header
 # (under SANITIZE=1 this also guards the header's notes, which once read
