@@ -8,15 +8,16 @@
  * torque programs (the coarse family of kip-optimize search, at points
  * spread over it).  Each start is solved and certified by
  * direct_from_start in a process of its own, as many at once as there are
- * CPUs (or --threads), one thread each: IPOPT and MUMPS are not made to
- * share a process, and a start's answer cannot depend on the others' or on
- * the order they finish in.  A child hands its result back in a file of
- * raw values (bit for bit what it computed).  The output is the converged
- * start with the smallest t_f; the header has every start's outcome, the
- * distribution (best, median, worst, how many converged, how many found
- * the best), and the history runs on across the starts in their order.
- * When none converges, the failed start with the smallest terminal error
- * is kept as the best iterate. */
+ * CPUs (or --threads), one thread each (the last ones running take the
+ * cores the finished ones leave, direct_par_lend): IPOPT and MUMPS are not
+ * made to share a process, and a start's answer cannot depend on the
+ * others' or on the order they finish in.  A child hands its result back
+ * in a file of raw values (bit for bit what it computed).  The output is
+ * the converged start with the smallest t_f; the header has every start's
+ * outcome, the distribution (best, median, worst, how many converged, how
+ * many found the best), and the history runs on across the starts in their
+ * order.  When none converges, the failed start with the smallest terminal
+ * error is kept as the best iterate. */
 #include "direct_starts.h"
 
 #include "direct_par.h"
