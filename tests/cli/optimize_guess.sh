@@ -131,15 +131,18 @@ done
 # In a search of several starts each start runs in a process of its own,
 # and the last ones running borrow the cores that finished ones leave
 # (direct_par_lend): the best start's rows must be those it gives alone.
-"$B" --method direct --guess collocation --guess data/kipup.sto --max-iter 3 \
-  --threads 2 -o "$O/lend.sto" 2>/dev/null
+# Three starts on two cores, so that the third, begun when the first
+# ends, finishes alone and borrows (checked with a count of the lent
+# calls: three, in each of five runs; with two starts they end together).
+"$B" --method direct --guess collocation --guess data/kipup.sto \
+  --guess data/kipup.sto --max-iter 3 --threads 2 -o "$O/lend.sto" 2>/dev/null
 rows() { sed '1,/^endheader/d' "$1" 2>/dev/null; }
 if [ -n "$(rows "$O/lend.best.sto")" ] &&
   { [ "$(rows "$O/lend.best.sto")" = "$(rows "$O/th1.collocation.best.sto")" ] ||
     [ "$(rows "$O/lend.best.sto")" = "$(rows "$O/th1.kipup.best.sto")" ]; }; then
   pass direct_starts_rows_as_alone
 else
-  fail direct_starts_rows_as_alone "the two-start search's rows match neither start's own"
+  fail direct_starts_rows_as_alone "the three-start search's rows match no start's own"
 fi
 expect_refusal direct_threads_bad 2 "^kip-optimize: --threads '0': want a whole number 1-64$" \
   "$O/tb.sto" -- "$B" --method direct --threads 0 -o "$O/tb.sto"
