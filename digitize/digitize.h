@@ -217,6 +217,7 @@ typedef struct dig_link_fit {
                                            by another tape, partial,
                                            rejected, all */
   int reason;
+  int sd_dropped;   /* fitted, but left out by dig_uncertainty for its sd */
   int manual;       /* DIG_MANUAL_*: from the corrections file */
   double manual_sd; /* rad: a hand-digitized line's, from the clicks */
 } dig_link_fit;

@@ -33,6 +33,19 @@ static const double K_BLUR = 1.983e-3;
 static const double K_VIS = 2.167e-3;
 static const double K_JOINT = 4.188e-3;
 
+/* The torso's variance is multiplied by 1 + K_LEGS_OUT^2 in a frame whose
+ * legs tape was not found apart from the others.  The torso tape ends
+ * where the legs' begins: when the legs cannot be told apart (hidden,
+ * merged, ambiguous), the pixels at the hip may be either's, and the torso
+ * line leans (a held-out 32 frames/s scene with dim tapes: theta 1.27 and
+ * 1.73 degrees off at reported sds under 0.5, valid).  The arm's z-scores
+ * are the same whether the torso was found or not: no tape runs on from
+ * its shoulder end.  Fitted alone, the other weights held
+ * (tests/calibrate_sd.sh): over the tuning scenes' 53 such torso links the
+ * z-scores' sd was 1.33 without it and is 1.00 with it; over the held-out
+ * scenes' 44, 1.29 and 0.97. */
+static const double K_LEGS_OUT = 0.87;
+
 /* The link's direction turned per frame, from its neighbours' fits. */
 static double turn_rate(const dig_frame *fr, int n, int j, int k) {
   int a = -1, b = -1;
@@ -117,6 +130,14 @@ static void typical_miss(const dig_frame *fr, int n, int k, double *med,
   free(a);
 }
 
+/* The frame's legs tape not found apart from the others (by hand counts
+ * as found: the clicks say where it is; fitted but too imprecise to
+ * report, as found too: its pixels were told apart). */
+static int legs_out(const dig_frame *f) {
+  const dig_link_fit *g = &f->fit[DIG_LEGS];
+  return !dig_usable(g) && !g->sd_dropped;
+}
+
 static double link_var(const dig_frame *fr, int n, int j, int k,
                        const dig_geom *G, const dig_refs *R, double floor_sd) {
   const dig_link_fit *f = &fr[j].fit[k];
@@ -128,9 +149,12 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
   double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
   double joint = f->joint_dev / (f->nfull > 1 ? f->nfull : 1);
   double fl = fmax(FLOOR[k], floor_sd);
-  return K_NOISE * K_NOISE * v_noise + K_RESID[k] * K_RESID[k] * v_fit +
-         K_BLUR * K_BLUR * blur * blur + K_VIS * K_VIS * vis * vis +
-         K_JOINT * K_JOINT * joint * joint + fl * fl;
+  double v = K_NOISE * K_NOISE * v_noise + K_RESID[k] * K_RESID[k] * v_fit +
+             K_BLUR * K_BLUR * blur * blur + K_VIS * K_VIS * vis * vis +
+             K_JOINT * K_JOINT * joint * joint + fl * fl;
+  if (k == DIG_TORSO && legs_out(&fr[j]))
+    v *= 1 + K_LEGS_OUT * K_LEGS_OUT;
+  return v;
 }
 
 static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
@@ -186,15 +210,11 @@ static void trace(const dig_frame *fr, int n, const dig_geom *G,
   fclose(fp);
 }
 
-int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
-                    double floor_sd, double max_sd) {
-  angle_sds(fr, n, G, R, floor_sd);
-  /* A link measured no better than max_sd is not reported: a gap that
-   * says why, not a value that poisons the later stages. */
+/* One pass of the gates below over every fitted link; how many it left
+ * out. */
+static int drop_links(dig_frame *fr, int n, const double *typ,
+                      const double *spread, double max_sd) {
   int dropped = 0;
-  double typ[DIG_NLINKS], spread[DIG_NLINKS];
-  for (int k = 0; k < DIG_NLINKS; k++)
-    typical_miss(fr, n, k, &typ[k], &spread[k]);
   for (int j = 0; j < n; j++)
     for (int k = 0; k < DIG_NLINKS; k++) {
       dig_link_fit *f = &fr[j].fit[k];
@@ -207,9 +227,23 @@ int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
         dropped++;
       } else if (fr[j].link_sd[k] > max_sd) {
         f->reason = DIG_HIDDEN;
+        f->sd_dropped = 1;
         dropped++;
       }
     }
+  return dropped;
+}
+
+int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
+                    double floor_sd, double max_sd) {
+  angle_sds(fr, n, G, R, floor_sd);
+  /* A link measured no better than max_sd is not reported: a gap that
+   * says why, not a value that poisons the later stages.  One pass: the
+   * legs' being found (legs_out) is the fit's, which no gate changes. */
+  double typ[DIG_NLINKS], spread[DIG_NLINKS];
+  for (int k = 0; k < DIG_NLINKS; k++)
+    typical_miss(fr, n, k, &typ[k], &spread[k]);
+  int dropped = drop_links(fr, n, typ, spread, max_sd);
   if (dropped) {
     dig_angles(fr, n, R);
     angle_sds(fr, n, G, R, floor_sd);

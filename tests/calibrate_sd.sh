@@ -10,9 +10,12 @@
 #   var = K_NOISE^2 var_noise + K_RESID[k]^2 var_fit + FLOOR[k]^2
 #         + K_BLUR^2 blur^2 + K_VIS^2 vis^2 + K_JOINT^2 (joint / nfull)^2
 #
+# times 1 + K_LEGS_OUT^2 for the torso in a frame whose legs were not found
+#
 # and printed as uncert.c spells them; then the z-scores (error / sd) per
 # link on these takes and on the held-out scenes (h_*), which take no part
 # in the fit.  Slow (a few minutes): not part of make check or make bench.
+# KIP_CALIB_KEEP=DIR keeps the links' lines there (cal: t_*, held: h_*).
 #   KIP_BIN=build/rel/bin sh tests/calibrate_sd.sh
 : "${KIP_BIN:?}"
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
@@ -21,12 +24,14 @@ trap 'rm -rf "$T"' EXIT
 N=${KIP_CALIB_SEEDS:-2}
 
 # links TRACE ANGLES TRUTH TAKE: one line per fitted link: take k var_fit
-# var_noise blur vis joint nfull error(rad)
+# var_noise blur vis joint nfull error(rad) legs_out (the torso's, in a
+# frame whose legs were not found; 0 for the other links)
 links() {
   awk -v take="$4" '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
     FNR == 1 { file++ }
     file == 1 && FNR > 1 { j = $1; k = $2
+      if (k == 2) legs[j] = $3
       if ($3 == 0) { ok[j, k] = 1; vf[j, k] = $13; vn[j, k] = $14; bl[j, k] = $15
         vi[j, k] = $16; jd[j, k] = $12; nf[j, k] = $4 }
       next }
@@ -46,8 +51,8 @@ links() {
           d -= 2 * pi * int(d / (2 * pi) + (d > 0 ? 0.5 : -0.5))
           e += d # the link direction: the sum of the angles up to it
           if (ok[j, k])
-            printf "%s %d %s %s %s %s %s %s %.9g\n", take, k, vf[j, k], vn[j, k],
-              bl[j, k], vi[j, k], jd[j, k], nf[j, k], e
+            printf "%s %d %s %s %s %s %s %s %.9g %d\n", take, k, vf[j, k], vn[j, k],
+              bl[j, k], vi[j, k], jd[j, k], nf[j, k], e, k == 1 && legs[j] != 0
         }
       }
     }' "$1" "$2" "$3"
@@ -77,24 +82,27 @@ collect() { # PREFIX OUT: render, digitize and trace every scene PREFIX*
 echo "calibrating kip-digitize's error model on tests/scenes/t_* ($N seeds each):"
 collect t_ "$T/cal"
 collect h_ "$T/held"
+[ -n "${KIP_CALIB_KEEP:-}" ] && mkdir -p "$KIP_CALIB_KEEP" &&
+  cp "$T/cal" "$T/held" "$KIP_CALIB_KEEP/"
 
 # fit CAL: Nelder-Mead on the weights' logarithms; prints the weights
 fit() {
   awk '
     { n++; k[n] = $2; vf[n] = $3; vn[n] = $4; bl[n] = $5; vi[n] = $6
-      jn[n] = $7 / ($8 > 1 ? $8 : 1); e[n] = $9 }
+      jn[n] = $7 / ($8 > 1 ? $8 : 1); e[n] = $9; lo[n] = $10 }
     function var(p, i) {
-      return exp(2 * p[1]) * vn[i] + exp(2 * p[2 + k[i]]) * vf[i] + \
+      return (exp(2 * p[1]) * vn[i] + exp(2 * p[2 + k[i]]) * vf[i] + \
         exp(2 * p[5 + k[i]]) + exp(2 * p[8]) * bl[i] ^ 2 + \
-        exp(2 * p[9]) * vi[i] ^ 2 + exp(2 * p[10]) * jn[i] ^ 2 }
+        exp(2 * p[9]) * vi[i] ^ 2 + exp(2 * p[10]) * jn[i] ^ 2) * \
+        (1 + lo[i] * exp(2 * p[11])) }
     function nll(p,   i, s, v) {
       s = 0
       for (i = 1; i <= n; i++) { v = var(p, i); s += log(v) + e[i] ^ 2 / v }
       return s }
     function setp(j,   i) { for (i = 1; i <= D; i++) q[i] = P[j, i] }
     END {
-      D = 10
-      split("0 0 0 0 -8.5 -7.8 -8.6 -6 -6.5 -5", x0, " ")
+      D = 11
+      split("0 0 0 0 -8.5 -7.8 -8.6 -6 -6.5 -5 -0.5", x0, " ")
       for (round = 0; round < 3; round++) {
         for (j = 0; j <= D; j++) {
           for (i = 1; i <= D; i++) P[j, i] = x0[i] + (j == i ? 0.5 : 0)
@@ -137,6 +145,7 @@ cat <<EOF
   static const double K_BLUR = $8;
   static const double K_VIS = $9;
   static const double K_JOINT = ${10};
+  static const double K_LEGS_OUT = ${11};
 EOF
 
 zsd() { # FILE LABEL: the z-scores' sd per link with the weights $w
@@ -144,11 +153,33 @@ zsd() { # FILE LABEL: the z-scores' sd per link with the weights $w
     BEGIN { split(w, p, " "); split("arm torso legs", nm, " ") }
     { kk = $2; v = p[1] * p[1] * $4 + p[2 + kk] ^ 2 * $3 + p[5 + kk] ^ 2 + \
         p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / ($8 > 1 ? $8 : 1)) ^ 2
-      z = $9 / sqrt(v); s[kk] += z * z; c[kk]++ }
+      v *= 1 + $10 * p[11] ^ 2
+      z = $9 / sqrt(v); s[kk] += z * z; c[kk]++
+      if ($10) { so += z * z; co++ } }
     END { printf "  %s:", label
       for (kk = 0; kk < 3; kk++) printf "  %s %.2f (%d)", nm[kk + 1], sqrt(s[kk] / c[kk]), c[kk]
+      if (co) printf "  torso, legs not found %.2f (%d)", sqrt(so / co), co
       printf "\n" }' "$1"
 }
 echo "z-scores' sd per link (link directions; n in brackets):"
 zsd "$T/cal" "calibration takes (t_*)"
 zsd "$T/held" "held-out takes (h_*) "
+
+# The weights digitize/uncert.c ships (in fit()'s order), and what they
+# give: the full fit above moves every weight with each change of the
+# digitizer, and a weight added later (K_LEGS_OUT) is fitted alone, the
+# others held at the shipped ones: the factor on the torso's variance in
+# the frames whose legs were not found that maximizes the likelihood is
+# the mean of their squared z-scores without it.
+w=$(sed -n 's/^static const double \(K_[A-Z_]*\|FLOOR\)[^=]*= *{\{0,1\}\([^};]*\)}\{0,1\};.*/\2/p' \
+  digitize/uncert.c | tr ',\n' '  ')
+echo "the shipped weights (digitize/uncert.c): $w"
+zsd "$T/cal" "calibration takes (t_*)"
+zsd "$T/held" "held-out takes (h_*) "
+awk -v w="$w" '
+  BEGIN { split(w, p, " ") }
+  $10 { v = p[1] * p[1] * $4 + p[3] ^ 2 * $3 + p[6] ^ 2 + p[8] ^ 2 * $5 ^ 2 + \
+      p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / ($8 > 1 ? $8 : 1)) ^ 2
+    s += $9 * $9 / v; n++ }
+  END { if (n) printf "  K_LEGS_OUT alone, the others as shipped: %.3g (%d torso links)\n",
+    sqrt(s / n > 1 ? s / n - 1 : 0), n }' "$T/cal"

@@ -130,6 +130,27 @@ else
   fail scene_t_blur32_bounds "$(cat "$d/err")"
 fi
 
+# Held out as well: 32 frames/s, the shutter open 0.7, dim tapes (170 on a
+# 90 body) under JPEG 60.  Where the legs' tape is not found apart from
+# the others, the pixels at the hip may be the torso's or the legs', and
+# the torso line leans: frame 14 of this take had theta 1.27 degrees off
+# at a reported sd of 0.49, valid.  The torso's variance is wider in such
+# frames (uncert.c's K_LEGS_OUT), and no such line passes the --max-sd
+# gate now.  Short of the validity target (the legs, too faint and
+# smeared to measure in most frames): the bounds are what it reaches.
+scene h_dim32
+if [ -s "$d/h_dim32.score" ]; then
+  set -- $(cat "$d/h_dim32.score")
+  if awk -v b="$2" -v q="$5" -v w="$7" -v z="$8" \
+    'BEGIN { exit !(b <= 0.45 && q >= 25 && w == 0 && z >= 0.5 && z <= 2) }'; then
+    pass scene_h_dim32_none_wrong
+  else
+    fail scene_h_dim32_none_wrong "theta rms $2 deg, valid $5 % of the visible, $7 frames > 1 deg, z sd $8"
+  fi
+else
+  fail scene_h_dim32_none_wrong "$(cat "$d/err")"
+fi
+
 # The sd columns: NaN exactly where the angle is, and the errors in
 # proportion to them over the three takes (the z-scores' sd near 1).
 mism=0 zs=""
