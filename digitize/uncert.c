@@ -234,6 +234,32 @@ static int drop_links(dig_frame *fr, int n, const double *typ,
   return dropped;
 }
 
+/* An angle is the difference of two link directions, each within max_sd:
+ * its own sd may still be up to sqrt(2) max_sd, at which an error of a
+ * degree is a 1.4-sd event (one in six).  Such an angle is not reported
+ * either (reason 1: too blurred or faint to measure within max_sd), its
+ * links are (an angle from a link given by hand is kept: the user
+ * measured it so).  On the bench scenes (tests/bench_digitize.sh, five
+ * seeds) this left out none of the angles of nine scenes, 0.1-0.3 % of
+ * the visible frames' on the noisy one, 1.3 % on the 32 frames/s,
+ * 0.9-exposure one (with its one frame of 335 valid a degree off: theta
+ * 1.07 degrees at a reported sd of 0.58) and 0.9-4.7 % on the dim 32
+ * frames/s one. */
+static void drop_angles(dig_frame *fr, int n, double max_sd) {
+  static const int from[3][2] = {
+      {DIG_ARM, DIG_ARM}, {DIG_ARM, DIG_TORSO}, {DIG_TORSO, DIG_LEGS}};
+  for (int j = 0; j < n; j++)
+    for (int a = 0; a < 3; a++) {
+      dig_frame *f = &fr[j];
+      if (isnan(f->angle[a]) || !(f->sd[a] > max_sd) ||
+          f->fit[from[a][0]].reason != DIG_OK ||
+          f->fit[from[a][1]].reason != DIG_OK)
+        continue;
+      f->angle[a] = f->sd[a] = NAN;
+      f->angle_reason[a] = DIG_HIDDEN;
+    }
+}
+
 int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
                     double floor_sd, double max_sd) {
   angle_sds(fr, n, G, R, floor_sd);
@@ -248,6 +274,7 @@ int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
     dig_angles(fr, n, R);
     angle_sds(fr, n, G, R, floor_sd);
   }
+  drop_angles(fr, n, max_sd);
   trace(fr, n, G, R, typ);
   return dropped;
 }

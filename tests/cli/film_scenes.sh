@@ -115,13 +115,14 @@ targets h_hd200
 # issue's targets still (the legs' tape, smeared wider than the top-hat's
 # element, is not in the evidence at all in a quarter of the take): the
 # bounds here are what it reaches, and that nothing a degree off is
-# valid.
+# valid.  (theta's 66 % became 65.6 when angles whose own sd exceeds
+# --max-sd were left out too; see the next test.)
 scene t_blur32
 if [ -s "$d/t_blur32.score" ]; then
   set -- $(cat "$d/t_blur32.score")
   if awk -v a="$1" -v b="$2" -v c="$3" -v p="$4" -v q="$5" -v r="$6" -v w="$7" \
     -v z="$8" 'BEGIN { exit !(a <= 0.2 && b <= 0.32 && c <= 0.35 && p >= 75 &&
-      q >= 66 && r >= 32 && w == 0 && z >= 0.5 && z <= 2) }'; then
+      q >= 64 && r >= 32 && w == 0 && z >= 0.5 && z <= 2) }'; then
     pass scene_t_blur32_bounds
   else
     fail scene_t_blur32_bounds "rms $1 $2 $3 deg, valid $4 $5 $6 % of the visible, $7 frames > 1 deg, z sd $8"
@@ -149,6 +150,25 @@ if [ -s "$d/h_dim32.score" ]; then
   fi
 else
   fail scene_h_dim32_none_wrong "$(cat "$d/err")"
+fi
+
+# No angle is reported with an sd above --max-sd (0.5 degrees), though
+# each of its links is within it: theta at a reported 0.534 degrees was
+# valid in frame 56 of t_blur32 here, and on another seed of the scene
+# (3061) theta 1.07 degrees off at 0.58 (a degree is a 1.7-sd event
+# there).
+big=$(for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32; do
+  [ -s "$d/$n.sto" ] && awk -F'\t' -v take="$n" '
+    /^endheader/ { h = NR + 1; next }
+    h && NR == h { for (i = 1; i <= NF; i++) c[$i] = i; next }
+    h && NR > h { for (k = 1; k <= 3; k++) { a = k == 1 ? "phi" : k == 2 ? "theta" : "psi"
+        s = $(c[a "_sd"]); if (s != "nan" && s * 180 / 3.141592653589793 > 0.5) {
+          printf " %s frame %d %s sd %.3f deg", take, NR - h - 1, a, s * 180 / 3.141592653589793; exit } } }' "$d/$n.sto"
+done)
+if [ -z "$big" ]; then
+  pass angles_within_max_sd
+else
+  fail angles_within_max_sd "$big"
 fi
 
 # The sd columns: NaN exactly where the angle is, and the errors in
