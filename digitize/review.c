@@ -54,6 +54,27 @@ static const char *reason_word(int r) {
   }
 }
 
+/* The angles left out for their own sd though their links are fitted
+ * (uncert.c's drop_angles): the status line says so, or the frame would
+ * read "ok" throughout. */
+static const char *imprecise_angles(const dig_frame *f) {
+  static const char *const says[8] = {"",
+                                      "   (phi: sd over --max-sd)",
+                                      "   (theta: sd over --max-sd)",
+                                      "   (phi, theta: sd over --max-sd)",
+                                      "   (psi: sd over --max-sd)",
+                                      "   (phi, psi: sd over --max-sd)",
+                                      "   (theta, psi: sd over --max-sd)",
+                                      "   (all: sd over --max-sd)"};
+  int m = 0;
+  for (int a = 0; a < 3; a++)
+    if (isnan(f->angle[a]) && f->angle_reason[a] == DIG_HIDDEN &&
+        f->fit[a == 2 ? DIG_TORSO : DIG_ARM].reason == DIG_OK &&
+        f->fit[a == 0 ? DIG_ARM : a].reason == DIG_OK)
+      m |= 1 << a;
+  return says[m];
+}
+
 static int frame_of(const view *v) {
   return v->x->flagged[v->i];
 }
@@ -149,9 +170,10 @@ static int show(view *v, kip_window *win) {
   cairo_select_font_face(cr, "sans", CAIRO_FONT_SLANT_NORMAL,
                          CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 13);
-  snprintf(t, sizeof t, "frame %d (%d of %d)   arm %s  torso %s  legs %s", j,
+  snprintf(t, sizeof t, "frame %d (%d of %d)   arm %s  torso %s  legs %s%s", j,
            v->i + 1, v->x->nflagged, reason_word(f->fit[0].reason),
-           reason_word(f->fit[1].reason), reason_word(f->fit[2].reason));
+           reason_word(f->fit[1].reason), reason_word(f->fit[2].reason),
+           imprecise_angles(f));
   draw_text(cr, 6, 18, t);
   snprintf(t, sizeof t,
            "%s: click its two ends   1 2 3 link   a accept  r reject  u undo"
