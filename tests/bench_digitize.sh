@@ -11,6 +11,9 @@
 #   zsd_*     sd of error / reported sd over the valid frames (when the
 #             angles carry phi_sd theta_sd psi_sd)
 #
+# and then per scene how well the reported sd ranks the valid angles by
+# their error (Spearman's rho), beside what an honest sd would rank.
+#
 # The targets (the issue's): rms <= 0.3, valid >= 95, wrong <= 0.5, zsd
 # 0.9-1.1.  KIP_BENCH_SEEDS (default 2) seeds per scene;
 # KIP_BENCH_SCENES (default: all) a list of scene names; KIP_BENCH_KEEP=DIR
@@ -98,6 +101,22 @@ table() {
     }' "$1"
 }
 
+. tests/rank_sd.sh
+
+# ranks FRAMES: per scene, how well the reported sd ranks the valid angles
+# by their true error: Spearman's rho of sd and |error|, and the rho an
+# honest sd of the same values would give (tests/rank_sd.sh).
+ranks() {
+  for sc in $(awk -F'\t' '{ sub(/\.s[0-9]+$/, "", $1); print $1 }' "$1" | uniq | sort -u); do
+    awk -F'\t' -v sc="$sc" '{ t = $1; sub(/\.s[0-9]+$/, "", t) }
+      t == sc && $4 != "nan" && $5 != "nan" { e = $4 < 0 ? -$4 : $4; print $5, e }' \
+      "$1" >"$T/rk"
+    [ -s "$T/rk" ] || continue
+    printf '  %-13s %6d  %5s  %5s\n' "$sc" "$(wc -l <"$T/rk")" \
+      "$(spearman "$T/rk")" "$(honest_spearman "$T/rk" "$T/rk2")"
+  done
+}
+
 echo "kip-digitize on the bench scenes (tests/scenes; t_ tuning and calibration, h_ held out), $N seeds each:"
 printf '  %-13s %5s %6s %6s %6s  %6s %6s %6s  %6s  %6s %6s %6s\n' scene frames \
   rms_ph rms_th rms_ps val_ph val_th val_ps wrong zsd_ph zsd_th zsd_ps
@@ -138,5 +157,8 @@ pool t_ >"$T/pool"
 echo "  all h_ scenes:"
 pool h_ >"$T/pool"
 [ -s "$T/pool" ] && table "$T/pool"
+echo "how the reported sd ranks the valid angles by their error (Spearman's rho of sd and |error|; an honest sd's):"
+printf '  %-13s %6s  %5s  %5s\n' scene angles rho honest
+ranks "$T/frames"
 [ -n "$KEEP" ] && cp "$T/frames" "$KEEP/frames.tsv"
 exit 0

@@ -12,13 +12,14 @@ mkdir -p "$d"
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
 HZ=13.44
 
-# score ANGLES TRUTH: "rms_phi rms_theta rms_psi valid_phi valid_theta
-# valid_psi wrong zsd rows sd_nan_mismatch" (degrees, %; valid among the
-# frames whose tapes are at least 70 % visible; wrong: frames with a valid
-# angle more than 1 degree off; zsd: sd of error / reported sd over every
-# valid angle).
+# score ANGLES TRUTH PAIRS: "rms_phi rms_theta rms_psi valid_phi
+# valid_theta valid_psi wrong zsd rows sd_nan_mismatch" (degrees, %; valid
+# among the frames whose tapes are at least 70 % visible; wrong: frames
+# with a valid angle more than 1 degree off; zsd: sd of error / reported
+# sd over every valid angle); into PAIRS each valid angle's reported sd
+# and |error|.
 score() {
-  awk -F'\t' '
+  awk -F'\t' -v pairs="$3" '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
     FNR == 1 { file++ }
     /^endheader/ { hdr[file] = FNR + 1; next }
@@ -48,6 +49,7 @@ score() {
           e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
           s2[k] += e * e; n[k]++
           if (e * 180 / pi > 1 || e * 180 / pi < -1) bad = 1
+          printf "%s %.9g\n", s[r, k], (e < 0 ? -e : e) >pairs
           z = e / s[r, k]; zz += z * z; nz++
         }
         wrong += bad
@@ -67,7 +69,7 @@ scene() {
     -o "$d/$name.avi" 2>"$d/err" &&
     "$I" "$d/$name.avi" --strobe-hz $HZ -o "$d/$name.json" 2>>"$d/err" &&
     "$D" "$d/$name.json" -o "$d/$name.sto" 2>>"$d/err" &&
-    score "$d/$name.sto" "$d/$name.truth.sto" >"$d/$name.score"
+    score "$d/$name.sto" "$d/$name.truth.sto" "$d/$name.pairs" >"$d/$name.score"
 }
 
 targets() { # NAME: the issue's targets on the scene's score
@@ -169,6 +171,26 @@ if [ -z "$big" ]; then
   pass angles_within_max_sd
 else
   fail angles_within_max_sd "$big"
+fi
+
+# The sd ranks the frames by their error (issue 14: the quality columns
+# rank the frames by their true error): over the angles of these takes,
+# Spearman's rho of the reported sd and the |error| at least half what an
+# honest sd of the same values would give (0.52 against 0.52 here; a sd
+# that said nothing of the frame would give 0).
+. tests/rank_sd.sh
+for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32; do
+  cat "$d/$n.pairs" 2>/dev/null
+done >"$d/all.pairs"
+if [ -s "$d/all.pairs" ]; then
+  rho=$(spearman "$d/all.pairs") honest=$(honest_spearman "$d/all.pairs" "$d/sim.pairs")
+  if awk -v r="$rho" -v h="$honest" 'BEGIN { exit !(r >= 0.5 * h && r > 0.2) }'; then
+    pass angles_sd_ranks_errors
+  else
+    fail angles_sd_ranks_errors "rho $rho of sd and |error|, an honest sd's $honest"
+  fi
+else
+  fail angles_sd_ranks_errors "no takes scored"
 fi
 
 # The sd columns: NaN exactly where the angle is, and the errors in
