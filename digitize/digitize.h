@@ -224,6 +224,14 @@ typedef struct dig_link_fit {
 
 enum { DIG_MANUAL_NONE, DIG_MANUAL_VALUE, DIG_MANUAL_REJECTED };
 
+/* The i-th (0, 1) link angle a (0 phi, 1 theta, 2 psi) is measured from,
+ * as its sd counts them (phi: the arm, against the window edge). */
+static inline int dig_angle_link(int a, int i) {
+  static const int from[3][2] = {
+      {DIG_ARM, DIG_ARM}, {DIG_ARM, DIG_TORSO}, {DIG_TORSO, DIG_LEGS}};
+  return from[a][i];
+}
+
 /* A link usable as measured: fitted, or given by hand. */
 static inline int dig_usable(const dig_link_fit *f) {
   return f->reason == DIG_OK ||

@@ -69,8 +69,8 @@ static const char *imprecise_angles(const dig_frame *f) {
   int m = 0;
   for (int a = 0; a < 3; a++)
     if (isnan(f->angle[a]) && f->angle_reason[a] == DIG_HIDDEN &&
-        f->fit[a == 2 ? DIG_TORSO : DIG_ARM].reason == DIG_OK &&
-        f->fit[a == 0 ? DIG_ARM : a].reason == DIG_OK)
+        f->fit[dig_angle_link(a, 0)].reason == DIG_OK &&
+        f->fit[dig_angle_link(a, 1)].reason == DIG_OK)
       m |= 1 << a;
   return says[m];
 }

@@ -38,9 +38,9 @@ static const double K_JOINT = 4.188e-3;
  * where the legs' begins: when the legs cannot be told apart (hidden,
  * merged, ambiguous), the pixels at the hip may be either's, and the torso
  * line leans (a held-out 32 frames/s scene with dim tapes: theta 1.27 and
- * 1.73 degrees off at reported sds under 0.5, valid).  The arm's z-scores
- * are the same whether the torso was found or not: no tape runs on from
- * its shoulder end.  Fitted alone, the other weights held
+ * 1.73 degrees off at reported sds of 0.51 and 0.48 degrees, valid).  The arm's
+ * z-scores are the same whether the torso was found or not: no tape runs on
+ * from its shoulder end.  Fitted alone, the other weights held
  * (tests/calibrate_sd.sh): over the tuning scenes' 53 such torso links the
  * z-scores' sd was 1.33 without it and is 1.00 with it; over the held-out
  * scenes' 44, 1.29 and 0.97. */
@@ -246,14 +246,12 @@ static int drop_links(dig_frame *fr, int n, const double *typ,
  * 1.07 degrees at a reported sd of 0.58) and 0.9-4.7 % on the dim 32
  * frames/s one. */
 static void drop_angles(dig_frame *fr, int n, double max_sd) {
-  static const int from[3][2] = {
-      {DIG_ARM, DIG_ARM}, {DIG_ARM, DIG_TORSO}, {DIG_TORSO, DIG_LEGS}};
   for (int j = 0; j < n; j++)
     for (int a = 0; a < 3; a++) {
       dig_frame *f = &fr[j];
       if (isnan(f->angle[a]) || !(f->sd[a] > max_sd) ||
-          f->fit[from[a][0]].reason != DIG_OK ||
-          f->fit[from[a][1]].reason != DIG_OK)
+          f->fit[dig_angle_link(a, 0)].reason != DIG_OK ||
+          f->fit[dig_angle_link(a, 1)].reason != DIG_OK)
         continue;
       f->angle[a] = f->sd[a] = NAN;
       f->angle_reason[a] = DIG_HIDDEN;
