@@ -173,11 +173,10 @@ else
   fail angles_within_max_sd "$big"
 fi
 
-# The sd ranks the frames by their error (issue 14: the quality columns
-# rank the frames by their true error): over the angles of these takes,
-# Spearman's rho of the reported sd and the |error| at least half what an
-# honest sd of the same values would give (0.52 against 0.52 here; a sd
-# that said nothing of the frame would give 0).
+# The sd ranks the frames by their true error: over the angles of these
+# takes, Spearman's rho of the reported sd and the |error| at least half
+# what an honest sd of the same values would give (0.52 against 0.52
+# here; a sd that said nothing of the frame would give 0).
 . tests/rank_sd.sh
 for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32; do
   cat "$d/$n.pairs" 2>/dev/null
