@@ -107,7 +107,7 @@ table() {
 # by their true error: Spearman's rho of sd and |error|, and the rho an
 # honest sd of the same values would give (tests/rank_sd.sh).
 ranks() {
-  for sc in $(awk -F'\t' '{ sub(/\.s[0-9]+$/, "", $1); print $1 }' "$1" | uniq | sort -u); do
+  for sc in $(awk -F'\t' '{ sub(/\.s[0-9]+$/, "", $1); print $1 }' "$1" | sort -u); do
     awk -F'\t' -v sc="$sc" '{ t = $1; sub(/\.s[0-9]+$/, "", t) }
       t == sc && $4 != "nan" && $5 != "nan" { e = $4 < 0 ? -$4 : $4; print $5, e }' \
       "$1" >"$T/rk"

@@ -148,18 +148,25 @@ cat <<EOF
   static const double K_LEGS_OUT = ${11};
 EOF
 
-zsd() { # FILE LABEL: the z-scores' sd per link with the weights $w
-  awk -v w="$w" -v label="$2" '
+# zsd FILE LABEL [K]: the z-scores' sd per link with the weights $w; with
+# K, the K_LEGS_OUT that maximizes the likelihood with the other weights
+# held (the mean squared z-score, without it, of the torso links whose
+# legs were not found is its 1 + K_LEGS_OUT^2).
+zsd() {
+  awk -v w="$w" -v label="$2" -v alone="${3:-}" '
     BEGIN { split(w, p, " "); split("arm torso legs", nm, " ") }
     { kk = $2; v = p[1] * p[1] * $4 + p[2 + kk] ^ 2 * $3 + p[5 + kk] ^ 2 + \
         p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / ($8 > 1 ? $8 : 1)) ^ 2
-      v *= 1 + $10 * p[11] ^ 2
+      if (!alone) v *= 1 + $10 * p[11] ^ 2
       z = $9 / sqrt(v); s[kk] += z * z; c[kk]++
       if ($10) { so += z * z; co++ } }
     END { printf "  %s:", label
       for (kk = 0; kk < 3; kk++) printf "  %s %.2f (%d)", nm[kk + 1], sqrt(s[kk] / c[kk]), c[kk]
-      if (co) printf "  torso, legs not found %.2f (%d)", sqrt(so / co), co
-      printf "\n" }' "$1"
+      if (co && !alone) printf "  torso, legs not found %.2f (%d)", sqrt(so / co), co
+      printf "\n"
+      if (co && alone)
+        printf "  K_LEGS_OUT alone, the others as shipped: %.3g (%d torso links)\n",
+          sqrt(so / co > 1 ? so / co - 1 : 0), co }' "$1"
 }
 echo "z-scores' sd per link (link directions; n in brackets):"
 zsd "$T/cal" "calibration takes (t_*)"
@@ -168,18 +175,10 @@ zsd "$T/held" "held-out takes (h_*) "
 # The weights digitize/uncert.c ships (in fit()'s order), and what they
 # give: the full fit above moves every weight with each change of the
 # digitizer, and a weight added later (K_LEGS_OUT) is fitted alone, the
-# others held at the shipped ones: the factor on the torso's variance in
-# the frames whose legs were not found that maximizes the likelihood is
-# the mean of their squared z-scores without it.
+# others held at the shipped ones.
 w=$(sed -n 's/^static const double \(K_[A-Z_]*\|FLOOR\)[^=]*= *{\{0,1\}\([^};]*\)}\{0,1\};.*/\2/p' \
   digitize/uncert.c | tr ',\n' '  ')
 echo "the shipped weights (digitize/uncert.c): $w"
 zsd "$T/cal" "calibration takes (t_*)"
 zsd "$T/held" "held-out takes (h_*) "
-awk -v w="$w" '
-  BEGIN { split(w, p, " ") }
-  $10 { v = p[1] * p[1] * $4 + p[3] ^ 2 * $3 + p[6] ^ 2 + p[8] ^ 2 * $5 ^ 2 + \
-      p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / ($8 > 1 ? $8 : 1)) ^ 2
-    s += $9 * $9 / v; n++ }
-  END { if (n) printf "  K_LEGS_OUT alone, the others as shipped: %.3g (%d torso links)\n",
-    sqrt(s / n > 1 ? s / n - 1 : 0), n }' "$T/cal"
+zsd "$T/cal" "calibration takes (t_*), without K_LEGS_OUT" alone
