@@ -83,7 +83,7 @@ static void usage(FILE *fp) {
       "--max-jump DEG      refuse a link turning this far from its track in\n"
       "                    one frame (default 35)\n"
       "--max-sd DEG        leave out a link or an angle measured no better\n"
-      "                    than this (its own sd; default 0.5), or an arm\n"
+      "                    than this (its own sd; default 0.4), or an arm\n"
       "                    or torso line whose miss of its joint, out of\n"
       "                    the take's run, implies twice this\n"
       "--calibration FILE  kip-digitize calibrate's INI: its angle_sd is the\n"
@@ -225,7 +225,12 @@ static int parse_args(int argc, char **argv, dargs *a, kip_cli *c) {
   a->every = 10;
   a->tophat = 0;
   a->max_jump_deg = 35;
-  a->max_sd_deg = 0.5;
+  /* A reported angle a degree off is then at least a 2.5-sd event (one in
+   * eighty at the gate, rarer below it) for an honest sd.  At 0.5 it was a
+   * 2-sd one, and the dim 32 frames/s bench scene had 2.2 % of its frames
+   * valid a degree off (tests/bench_digitize.sh, two seeds); at 0.4 none,
+   * and every scene that had 95 % of its visible frames valid still does. */
+  a->max_sd_deg = 0.4;
   a->click_sd = 1.0;
   a->calibrate = argc > 1 && strcmp(argv[1], "calibrate") == 0;
   a->review = argc > 1 && strcmp(argv[1], "review") == 0;

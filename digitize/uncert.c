@@ -21,17 +21,39 @@
 /* The error model's weights, fitted by maximum likelihood to the link
  * direction errors of the tuning scenes (tests/scenes/t_*, two seeds
  * each; tests/calibrate_sd.sh): the weight on the noise's share of the
- * fit; per link, the weight on the fit's residual scatter and a floor (the
- * arm's tapes are never covered, the torso's often in part by the arm in front,
- * the legs' is the longest); shared again, the weights on the angle turned
- * while the shutter is open, on the share of the tape not seen, and on the
- * line's distance from its joint per cross-section. */
-static const double K_NOISE = 0.5138;
-static const double K_RESID[DIG_NLINKS] = {1.138, 1.673, 1.327};
-static const double FLOOR[DIG_NLINKS] = {1.214e-4, 4.333e-4, 1.955e-4};
-static const double K_BLUR = 1.983e-3;
-static const double K_VIS = 2.167e-3;
-static const double K_JOINT = 4.188e-3;
+ * fit's variance (what the pixels' noise alone would scatter the line by;
+ * it fits at 0.97, about 1 as it should); per link, the weight on the
+ * rest of the fit's residual scatter (what the noise does not explain: the
+ * tape's edges, a partial cover, the codec; it counts for more than its
+ * share, neighbouring cross-sections erring together) and a floor (the
+ * arm's tapes are never covered, the torso's often in part by the arm in
+ * front, the legs' is the longest); shared again, the weights on the
+ * angle turned while the shutter is open, on the share of the tape not
+ * seen, and on the line's distance from its joint per cross-section.
+ *
+ * Weighting the whole scatter, the noise's share in it, and the noise's
+ * share again (as until this model) fits the noise's weight at 0: the
+ * likelihood is lower by 58 and the noisiest held-out scene's torso
+ * z-scores' sd is 0.71 (0.79 here), its sd too large where the scatter
+ * is mostly noise and too small where it is not.
+ *
+ * The floor is a lateral offset of the line in pixels, FLOOR_PX, over the
+ * length of tape seen (in whole cross-sections, about one per pixel), not
+ * an angle: the same sub-pixel offset turns a short tape more than a long
+ * one.  As a fixed angle it was too large on the 1280x720 held-out scene
+ * (the legs' z-scores' sd 0.48, a floor of 0.011 degrees against errors
+ * of 0.008) and too small at 320x240.  As an offset the tuning scenes'
+ * likelihood is higher by 22, and the held-out scenes' z-scores' sd is
+ * 0.92 for the torso and 0.95 for the legs (0.89 and 0.91 as an angle).
+ * An offset over the square root of the length fits the tuning scenes
+ * better still (by 16 more; 0.90 and 0.93 held out), and has no such
+ * reason. */
+static const double K_NOISE = 0.9685;
+static const double K_RESID[DIG_NLINKS] = {1.017, 1.379, 1.59};
+static const double FLOOR_PX[DIG_NLINKS] = {0.01423, 0.02253, 0.0123};
+static const double K_BLUR = 1.670e-3;
+static const double K_VIS = 4.762e-4;
+static const double K_JOINT = 3.717e-3;
 
 /* The torso's variance is multiplied by 1 + K_LEGS_OUT^2 in a frame whose
  * legs tape was not found apart from the others.  The torso tape ends
@@ -40,11 +62,17 @@ static const double K_JOINT = 4.188e-3;
  * line leans (a held-out 32 frames/s scene with dim tapes: theta 1.27 and
  * 1.73 degrees off at reported sds of 0.51 and 0.48 degrees, valid).  The arm's
  * z-scores are the same whether the torso was found or not: no tape runs on
- * from its shoulder end.  Fitted alone, the other weights held
- * (tests/calibrate_sd.sh): over the tuning scenes' 53 such torso links the
- * z-scores' sd was 1.33 without it and is 1.00 with it; over the held-out
- * scenes' 44, 1.29 and 0.97. */
-static const double K_LEGS_OUT = 0.87;
+ * from its shoulder end.  Over the tuning scenes' 52 such torso links
+ * (tests/calibrate_sd.sh) the z-scores' sd is 1.44 without it and 1.00
+ * with it; over the held-out scenes' 44 (most of them the dim 32 frames/s
+ * scene's), 1.31 with it. */
+static const double K_LEGS_OUT = 1.03;
+
+/* The take's usual miss of each link's joint and its spread
+ * (typical_miss). */
+typedef struct {
+  double med[DIG_NLINKS], spread[DIG_NLINKS];
+} joint_run;
 
 /* The link's direction turned per frame, from its neighbours' fits. */
 static double turn_rate(const dig_frame *fr, int n, int j, int k) {
@@ -88,7 +116,16 @@ static double turn_rate(const dig_frame *fr, int n, int j, int k) {
  * step with the swing, at errors under 0.2).  Not the legs': the hip the
  * chain learns is where the legs turn only roughly, and their lines miss
  * it by 1-3.5 degrees' worth in a third of the frames at errors under 0.2
- * degrees (the sample scene, the textured and the 1280x720 ones alike). */
+ * degrees (the sample scene, the textured and the 1280x720 ones alike).
+ *
+ * Below the gate such a line is reported at its fit's sd, which is too
+ * small: its error is 0.6-0.9 of the angle its miss implies, and over the
+ * tuning scenes' 35 such lines the z-scores' sd is 6.6 (the held-out
+ * scenes' 5: 3.6).  A term for it (fitted at 0.83 of the implied angle)
+ * would leave out too, at --max-sd 0.4, the sample take's last torso
+ * lines (0.2-0.3 degrees off at 0.5-0.7 implied) and with them 0.13 s of
+ * its end, more than kip-smooth bridges; so there is none, and
+ * tests/calibrate_sd.sh fits the other weights without these lines. */
 static double joint_angle(const dig_link_fit *f, double typical_miss) {
   double lever = 0.5 * (f->s_lo + f->s_hi);
   return lever > 1 ? fabs(f->joint_miss - typical_miss) / lever : 0;
@@ -130,6 +167,11 @@ static void typical_miss(const dig_frame *fr, int n, int k, double *med,
   free(a);
 }
 
+/* The line misses its joint by more than the take's other frames do. */
+static int joint_outlier(const dig_link_fit *f, double typ, double spread) {
+  return fabs(f->joint_miss - typ) > JOINT_OUTLIER * spread;
+}
+
 /* The frame's legs tape not found apart from the others (by hand counts
  * as found: the clicks say where it is; fitted but too imprecise to
  * report, as found too: its pixels were told apart). */
@@ -145,11 +187,12 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
   double v_fit = f->var * (1 + rho) / (1 - rho);
   double noise = fr[j].ev.noise;
   double v_noise = f->var_noise * noise * noise;
+  double v_rest = fmax(0, v_fit - v_noise); /* the scatter noise leaves */
   double blur = turn_rate(fr, n, j, k) * R->shutter;
   double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
   double joint = f->joint_dev / (f->nfull > 1 ? f->nfull : 1);
-  double fl = fmax(FLOOR[k], floor_sd);
-  double v = K_NOISE * K_NOISE * v_noise + K_RESID[k] * K_RESID[k] * v_fit +
+  double fl = fmax(FLOOR_PX[k] / (f->nfull > 1 ? f->nfull : 1), floor_sd);
+  double v = K_NOISE * K_NOISE * v_noise + K_RESID[k] * K_RESID[k] * v_rest +
              K_BLUR * K_BLUR * blur * blur + K_VIS * K_VIS * vis * vis +
              K_JOINT * K_JOINT * joint * joint + fl * fl;
   if (k == DIG_TORSO && legs_out(&fr[j]))
@@ -164,11 +207,10 @@ static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
     double v[DIG_NLINKS];
     for (int k = 0; k < DIG_NLINKS; k++) {
       const dig_link_fit *g = &f->fit[k];
-      double fl = fmax(FLOOR[k], floor_sd);
       if (g->reason == DIG_OK)
         v[k] = link_var(fr, n, j, k, G, R, floor_sd);
       else if (dig_usable(g)) /* by hand: the clicks' precision */
-        v[k] = fmax(g->manual_sd * g->manual_sd, fl * fl);
+        v[k] = fmax(g->manual_sd * g->manual_sd, floor_sd * floor_sd);
       else
         v[k] = NAN;
       f->link_sd[k] = sqrt(v[k]);
@@ -184,14 +226,14 @@ static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
  * error model's terms, one line each (tests/calibrate_sd.sh fits the
  * model's weights to them; a person debugging reads them). */
 static void trace(const dig_frame *fr, int n, const dig_geom *G,
-                  const dig_refs *R, const double *typ) {
+                  const dig_refs *R, const joint_run *J) {
   const char *path = getenv("KIP_DIGITIZE_TRACE");
   FILE *fp = path ? fopen(path, "w") : NULL;
   if (!fp)
     return;
-  fprintf(fp,
-          "frame link reason nfull ncont npart nrej nbins resid_px lat_px "
-          "weight joint_px var_fit var_noise blur vis angle sd joint_rad\n");
+  fprintf(fp, "frame link reason nfull ncont npart nrej nbins resid_px lat_px "
+              "weight joint_px var_fit var_noise blur vis angle sd joint_rad "
+              "joint_out\n");
   for (int j = 0; j < n; j++)
     for (int k = 0; k < DIG_NLINKS; k++) {
       const dig_link_fit *f = &fr[j].fit[k];
@@ -200,28 +242,28 @@ static void trace(const dig_frame *fr, int n, const dig_geom *G,
       double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
       fprintf(fp,
               "%d %d %d %d %d %d %d %d %.4g %.4g %.6g %.4g %.6g %.6g %.6g "
-              "%.4g %.8g %.6g %.6g\n",
+              "%.4g %.8g %.6g %.6g %d\n",
               j, k, f->reason, f->nfull, f->ncont, f->npart, f->nrej, f->nbins,
               f->resid, f->lat, f->weight, f->joint_dev,
               f->var * (1 + rho) / (1 - rho), f->var_noise * noise * noise,
               turn_rate(fr, n, j, k) * R->shutter, vis, f->angle,
-              fr[j].link_sd[k], joint_angle(f, typ[k]));
+              fr[j].link_sd[k], joint_angle(f, J->med[k]),
+              joint_outlier(f, J->med[k], J->spread[k]));
     }
   fclose(fp);
 }
 
 /* One pass of the gates below over every fitted link; how many it left
  * out. */
-static int drop_links(dig_frame *fr, int n, const double *typ,
-                      const double *spread, double max_sd) {
+static int drop_links(dig_frame *fr, int n, const joint_run *J, double max_sd) {
   int dropped = 0;
   for (int j = 0; j < n; j++)
     for (int k = 0; k < DIG_NLINKS; k++) {
       dig_link_fit *f = &fr[j].fit[k];
       if (f->reason != DIG_OK)
         continue;
-      if (k != DIG_LEGS && joint_angle(f, typ[k]) > 2 * max_sd &&
-          fabs(f->joint_miss - typ[k]) > JOINT_OUTLIER * spread[k]) {
+      if (k != DIG_LEGS && joint_angle(f, J->med[k]) > 2 * max_sd &&
+          joint_outlier(f, J->med[k], J->spread[k])) {
         /* off its joint, as the take's other frames are not */
         f->reason = DIG_AMBIGUOUS;
         dropped++;
@@ -240,11 +282,11 @@ static int drop_links(dig_frame *fr, int n, const double *typ,
  * either (reason 1: too blurred or faint to measure within max_sd), its
  * links are (an angle from a link given by hand is kept: the user
  * measured it so).  On the bench scenes (tests/bench_digitize.sh, five
- * seeds) this left out none of the angles of nine scenes, 0.1-0.3 % of
- * the visible frames' on the noisy one, 1.3 % on the 32 frames/s,
- * 0.9-exposure one (with its one frame of 335 valid a degree off: theta
- * 1.07 degrees at a reported sd of 0.58) and 0.9-4.7 % on the dim 32
- * frames/s one. */
+ * seeds, at --max-sd 0.5 and the error model of then) this left out none
+ * of the angles of nine scenes, 0.1-0.3 % of the visible frames' on the
+ * noisy one, 1.3 % on the 32 frames/s, 0.9-exposure one (with its one
+ * frame of 335 valid a degree off: theta 1.07 degrees at a reported sd of
+ * 0.58) and 0.9-4.7 % on the dim 32 frames/s one. */
 static void drop_angles(dig_frame *fr, int n, double max_sd) {
   for (int j = 0; j < n; j++)
     for (int a = 0; a < 3; a++) {
@@ -260,19 +302,20 @@ static void drop_angles(dig_frame *fr, int n, double max_sd) {
 
 int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
                     double floor_sd, double max_sd) {
+  joint_run J;
+  for (int k = 0; k < DIG_NLINKS; k++)
+    typical_miss(fr, n, k, &J.med[k], &J.spread[k]);
   angle_sds(fr, n, G, R, floor_sd);
   /* A link measured no better than max_sd is not reported: a gap that
    * says why, not a value that poisons the later stages.  One pass: the
-   * legs' being found (legs_out) is the fit's, which no gate changes. */
-  double typ[DIG_NLINKS], spread[DIG_NLINKS];
-  for (int k = 0; k < DIG_NLINKS; k++)
-    typical_miss(fr, n, k, &typ[k], &spread[k]);
-  int dropped = drop_links(fr, n, typ, spread, max_sd);
+   * legs' being found (legs_out) is the fit's, which no gate changes, and
+   * the take's run of joint misses is its fitted frames' before any gate. */
+  int dropped = drop_links(fr, n, &J, max_sd);
   if (dropped) {
     dig_angles(fr, n, R);
     angle_sds(fr, n, G, R, floor_sd);
   }
   drop_angles(fr, n, max_sd);
-  trace(fr, n, G, R, typ);
+  trace(fr, n, G, R, &J);
   return dropped;
 }

@@ -7,8 +7,9 @@
 # its sd), the link directions' errors taken from the truth.  The weights
 # are fitted by maximum likelihood (Nelder-Mead on their logarithms):
 #
-#   var = K_NOISE^2 var_noise + K_RESID[k]^2 var_fit + FLOOR[k]^2
-#         + K_BLUR^2 blur^2 + K_VIS^2 vis^2 + K_JOINT^2 (joint / nfull)^2
+#   var = K_NOISE^2 var_noise + K_RESID[k]^2 max(0, var_fit - var_noise)
+#         + (FLOOR_PX[k] / nfull)^2 + K_BLUR^2 blur^2 + K_VIS^2 vis^2
+#         + K_JOINT^2 (joint / nfull)^2
 #
 # times 1 + K_LEGS_OUT^2 for the torso in a frame whose legs were not found
 #
@@ -23,17 +24,34 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 N=${KIP_CALIB_SEEDS:-2}
 
+# An arm or torso line that misses its joint by more than twice --max-sd's
+# worth, where the take's others do not, is left out by kip-digitize at
+# its default --max-sd (0.4 degrees; uncert.c, drop_links): it is not
+# reported, so it takes no part in the fit or the z-scores here either
+# (the digitizing runs with --max-sd 90 to keep every other link, those
+# too imprecise to report included).  Radians.  Such a line within the
+# gate is reported, and its error is most of the angle its miss implies
+# (0.6-0.9 of it on the tuning scenes) whatever the line's fit says; no
+# term of the model is for it (uncert.c's joint_angle says why), so it
+# takes no part in the fit either (a few dozen links in thousands, at
+# z-scores of 3-13, which would otherwise set the torso's weights), and
+# the z-scores below count it: "off their joint".
+JOINT_GATE=0.013962634015954637
 # links TRACE ANGLES TRUTH TAKE: one line per fitted link: take k var_fit
 # var_noise blur vis joint nfull error(rad) legs_out (the torso's, in a
-# frame whose legs were not found; 0 for the other links)
+# frame whose legs were not found; 0 for the other links) joint_out (the
+# direction error an arm or torso line's miss of its joint implies, rad,
+# where the miss is out of the take's run; 0 otherwise)
 links() {
-  awk -v take="$4" '
+  awk -v take="$4" -v joint_gate="$JOINT_GATE" '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
     FNR == 1 { file++ }
     file == 1 && FNR > 1 { j = $1; k = $2
       if (k == 2) legs[j] = $3
-      if ($3 == 0) { ok[j, k] = 1; vf[j, k] = $13; vn[j, k] = $14; bl[j, k] = $15
-        vi[j, k] = $16; jd[j, k] = $12; nf[j, k] = $4 }
+      if ($3 == 0 && !(k < 2 && $19 > joint_gate && $20)) {
+        ok[j, k] = 1; vf[j, k] = $13; vn[j, k] = $14; bl[j, k] = $15
+        vi[j, k] = $16; jd[j, k] = $12; nf[j, k] = $4
+        jo[j, k] = k < 2 && $20 ? $19 : 0 }
       next }
     file > 1 && /^endheader/ { hdr[file] = FNR + 1; FS = "\t"; next }
     file > 1 && hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
@@ -51,8 +69,9 @@ links() {
           d -= 2 * pi * int(d / (2 * pi) + (d > 0 ? 0.5 : -0.5))
           e += d # the link direction: the sum of the angles up to it
           if (ok[j, k])
-            printf "%s %d %s %s %s %s %s %s %.9g %d\n", take, k, vf[j, k], vn[j, k],
-              bl[j, k], vi[j, k], jd[j, k], nf[j, k], e, k == 1 && legs[j] != 0
+            printf "%s %d %s %s %s %s %s %s %.9g %d %s\n", take, k, vf[j, k], vn[j, k],
+              bl[j, k], vi[j, k], jd[j, k], nf[j, k], e, k == 1 && legs[j] != 0,
+              jo[j, k]
         }
       }
     }' "$1" "$2" "$3"
@@ -88,11 +107,13 @@ collect h_ "$T/held"
 # fit CAL: Nelder-Mead on the weights' logarithms; prints the weights
 fit() {
   awk '
-    { n++; k[n] = $2; vf[n] = $3; vn[n] = $4; bl[n] = $5; vi[n] = $6
-      jn[n] = $7 / ($8 > 1 ? $8 : 1); e[n] = $9; lo[n] = $10 }
+    $11 > 0 { next } # off its joint: see above
+    { n++; k[n] = $2; vn[n] = $4; vx[n] = $3 > $4 ? $3 - $4 : 0; bl[n] = $5
+      vi[n] = $6; nf[n] = $8 > 1 ? $8 : 1; jn[n] = $7 / nf[n]; e[n] = $9
+      lo[n] = $10 }
     function var(p, i) {
-      return (exp(2 * p[1]) * vn[i] + exp(2 * p[2 + k[i]]) * vf[i] + \
-        exp(2 * p[5 + k[i]]) + exp(2 * p[8]) * bl[i] ^ 2 + \
+      return (exp(2 * p[1]) * vn[i] + exp(2 * p[2 + k[i]]) * vx[i] + \
+        exp(2 * p[5 + k[i]]) / nf[i] ^ 2 + exp(2 * p[8]) * bl[i] ^ 2 + \
         exp(2 * p[9]) * vi[i] ^ 2 + exp(2 * p[10]) * jn[i] ^ 2) * \
         (1 + lo[i] * exp(2 * p[11])) }
     function nll(p,   i, s, v) {
@@ -102,7 +123,7 @@ fit() {
     function setp(j,   i) { for (i = 1; i <= D; i++) q[i] = P[j, i] }
     END {
       D = 11
-      split("0 0 0 0 -8.5 -7.8 -8.6 -6 -6.5 -5 -0.5", x0, " ")
+      split("0 0 0 0 -4 -3.8 -4.4 -6 -6.5 -5 -0.5", x0, " ")
       for (round = 0; round < 3; round++) {
         for (j = 0; j <= D; j++) {
           for (i = 1; i <= D; i++) P[j, i] = x0[i] + (j == i ? 0.5 : 0)
@@ -141,32 +162,39 @@ cat <<EOF
   (digitize/uncert.c)
   static const double K_NOISE = $1;
   static const double K_RESID[DIG_NLINKS] = {$2, $3, $4};
-  static const double FLOOR[DIG_NLINKS] = {$5, $6, $7};
+  static const double FLOOR_PX[DIG_NLINKS] = {$5, $6, $7};
   static const double K_BLUR = $8;
   static const double K_VIS = $9;
   static const double K_JOINT = ${10};
   static const double K_LEGS_OUT = ${11};
 EOF
 
-# zsd FILE LABEL [K]: the z-scores' sd per link with the weights $w; with
-# K, the K_LEGS_OUT that maximizes the likelihood with the other weights
-# held (the mean squared z-score, without it, of the torso links whose
-# legs were not found is its 1 + K_LEGS_OUT^2).
+# zsd FILE LABEL [legs]: the z-scores' sd per link with the weights $w
+# (and of the torso links whose legs were not found, and of the arm and
+# torso lines off their joint: no term of the model is theirs, see
+# uncert.c's joint_angle); with legs, the K_LEGS_OUT that maximizes the
+# likelihood with the other weights held (the mean squared z-score,
+# without it, of the torso links whose legs were not found is its
+# 1 + K_LEGS_OUT^2).
 zsd() {
   awk -v w="$w" -v label="$2" -v alone="${3:-}" '
     BEGIN { split(w, p, " "); split("arm torso legs", nm, " ") }
-    { kk = $2; v = p[1] * p[1] * $4 + p[2 + kk] ^ 2 * $3 + p[5 + kk] ^ 2 + \
-        p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / ($8 > 1 ? $8 : 1)) ^ 2
-      if (!alone) v *= 1 + $10 * p[11] ^ 2
+    { kk = $2; nf = $8 > 1 ? $8 : 1
+      v = p[1] ^ 2 * $4 + p[2 + kk] ^ 2 * ($3 > $4 ? $3 - $4 : 0) + (p[5 + kk] / nf) ^ 2 + \
+        p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / nf) ^ 2
+      if (alone != "legs") v *= 1 + $10 * p[11] ^ 2
       z = $9 / sqrt(v); s[kk] += z * z; c[kk]++
-      if ($10) { so += z * z; co++ } }
+      if ($10) { so += z * z; co++ }
+      if ($11 > 0) { zo += z * z; no++ } }
     END { printf "  %s:", label
       for (kk = 0; kk < 3; kk++) printf "  %s %.2f (%d)", nm[kk + 1], sqrt(s[kk] / c[kk]), c[kk]
-      if (co && !alone) printf "  torso, legs not found %.2f (%d)", sqrt(so / co), co
+      if (co && alone != "legs") printf "  torso, legs not found %.2f (%d)", sqrt(so / co), co
+      if (no) printf "  off their joint %.2f (%d)", sqrt(zo / no), no
       printf "\n"
-      if (co && alone)
+      if (co && alone == "legs")
         printf "  K_LEGS_OUT alone, the others as shipped: %.3g (%d torso links)\n",
-          sqrt(so / co > 1 ? so / co - 1 : 0), co }' "$1"
+          sqrt(so / co > 1 ? so / co - 1 : 0), co
+    }' "$1"
 }
 echo "z-scores' sd per link (link directions; n in brackets):"
 zsd "$T/cal" "calibration takes (t_*)"
@@ -176,9 +204,9 @@ zsd "$T/held" "held-out takes (h_*) "
 # give: the full fit above moves every weight with each change of the
 # digitizer, and a weight added later (K_LEGS_OUT) is fitted alone, the
 # others held at the shipped ones.
-w=$(sed -n 's/^static const double \(K_[A-Z_]*\|FLOOR\)[^=]*= *{\{0,1\}\([^};]*\)}\{0,1\};.*/\2/p' \
+w=$(sed -n 's/^static const double \(K_[A-Z_]*\|FLOOR_PX\)[^=]*= *{\{0,1\}\([^};]*\)}\{0,1\};.*/\2/p' \
   digitize/uncert.c | tr ',\n' '  ')
 echo "the shipped weights (digitize/uncert.c): $w"
 zsd "$T/cal" "calibration takes (t_*)"
 zsd "$T/held" "held-out takes (h_*) "
-zsd "$T/cal" "calibration takes (t_*), without K_LEGS_OUT" alone
+zsd "$T/cal" "calibration takes (t_*), without K_LEGS_OUT" legs

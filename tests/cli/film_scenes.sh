@@ -118,13 +118,14 @@ targets h_hd200
 # element, is not in the evidence at all in a quarter of the take): the
 # bounds here are what it reaches, and that nothing a degree off is
 # valid.  (theta's 66 % became 65.6 when angles whose own sd exceeds
-# --max-sd were left out too; see the next test.)
+# --max-sd were left out too, see the next test, and 63.9 when --max-sd
+# became 0.4 degrees.)
 scene t_blur32
 if [ -s "$d/t_blur32.score" ]; then
   set -- $(cat "$d/t_blur32.score")
   if awk -v a="$1" -v b="$2" -v c="$3" -v p="$4" -v q="$5" -v r="$6" -v w="$7" \
     -v z="$8" 'BEGIN { exit !(a <= 0.2 && b <= 0.32 && c <= 0.35 && p >= 75 &&
-      q >= 64 && r >= 32 && w == 0 && z >= 0.5 && z <= 2) }'; then
+      q >= 62 && r >= 32 && w == 0 && z >= 0.5 && z <= 2) }'; then
     pass scene_t_blur32_bounds
   else
     fail scene_t_blur32_bounds "rms $1 $2 $3 deg, valid $4 $5 $6 % of the visible, $7 frames > 1 deg, z sd $8"
@@ -139,7 +140,7 @@ fi
 # the torso line leans: frame 14 of this take had theta 1.27 degrees off
 # at a reported sd of 0.49, valid.  The torso's variance is wider in such
 # frames (uncert.c's K_LEGS_OUT), and no such line passes the --max-sd
-# gate now.  Short of the validity target (the legs, too faint and
+# gate now (without it a frame is a degree off, and theta's RMS 0.49).  Short of the validity target (the legs, too faint and
 # smeared to measure in most frames): the bounds are what it reaches.
 scene h_dim32
 if [ -s "$d/h_dim32.score" ]; then
@@ -154,17 +155,18 @@ else
   fail scene_h_dim32_none_wrong "$(cat "$d/err")"
 fi
 
-# No angle is reported with an sd above --max-sd (0.5 degrees), though
-# each of its links is within it: theta at a reported 0.534 degrees was
-# valid in frame 56 of t_blur32 here, and on another seed of the scene
-# (3061) theta 1.07 degrees off at 0.58 (a degree is a 1.7-sd event
+# No angle is reported with an sd above --max-sd (0.4 degrees), though
+# each of its links is within it: without that gate psi at a reported
+# 0.441 degrees is valid in frame 28 of t_blur32 here, and theta at 0.423
+# in frame 51 of h_dim32; at --max-sd 0.5, on another seed of t_blur32
+# (3061), theta was 1.07 degrees off at 0.58 (a degree is a 1.7-sd event
 # there).
 big=$(for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32; do
   [ -s "$d/$n.sto" ] && awk -F'\t' -v take="$n" '
     /^endheader/ { h = NR + 1; next }
     h && NR == h { for (i = 1; i <= NF; i++) c[$i] = i; next }
     h && NR > h { for (k = 1; k <= 3; k++) { a = k == 1 ? "phi" : k == 2 ? "theta" : "psi"
-        s = $(c[a "_sd"]); if (s != "nan" && s * 180 / 3.141592653589793 > 0.5) {
+        s = $(c[a "_sd"]); if (s != "nan" && s * 180 / 3.141592653589793 > 0.4) {
           printf " %s frame %d %s sd %.3f deg", take, NR - h - 1, a, s * 180 / 3.141592653589793; exit } } }' "$d/$n.sto"
 done)
 if [ -z "$big" ]; then
