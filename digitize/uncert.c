@@ -68,12 +68,6 @@ static const double K_JOINT = 3.717e-3;
  * scene's), 1.31 with it. */
 static const double K_LEGS_OUT = 1.03;
 
-/* The take's usual miss of each link's joint and its spread
- * (typical_miss). */
-typedef struct {
-  double med[DIG_NLINKS], spread[DIG_NLINKS];
-} joint_run;
-
 /* The link's direction turned per frame, from its neighbours' fits. */
 static double turn_rate(const dig_frame *fr, int n, int j, int k) {
   int a = -1, b = -1;
@@ -146,6 +140,12 @@ static int cmp_double(const void *a, const void *b) {
  * frame.  A miss out of the take's own run does (the 1280x720 scene's
  * torso: 1.7 px where the take's spread is 0.1). */
 #define JOINT_OUTLIER 5.0 /* spreads: a miss out of the take's run */
+
+/* The take's usual miss of each link's joint and its spread, as
+ * typical_miss finds them. */
+typedef struct {
+  double med[DIG_NLINKS], spread[DIG_NLINKS];
+} joint_run;
 
 static void typical_miss(const dig_frame *fr, int n, int k, double *med,
                          double *spread) {

@@ -184,7 +184,7 @@ zsd() {
         p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / nf) ^ 2
       if (alone != "legs") v *= 1 + $10 * p[11] ^ 2
       z = $9 / sqrt(v); s[kk] += z * z; c[kk]++
-      if ($10) { so += z * z; co++ }
+      if ($10 && !($11 > 0)) { so += z * z; co++ } # as fit() counts them
       if ($11 > 0) { zo += z * z; no++ } }
     END { printf "  %s:", label
       for (kk = 0; kk < 3; kk++) printf "  %s %.2f (%d)", nm[kk + 1], sqrt(s[kk] / c[kk]), c[kk]
