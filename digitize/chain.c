@@ -433,8 +433,13 @@ DIG_VECTOR_CLONES static int fit_step(fit_work *fw, window *w, bin *b, int nb,
   double W = 0, L = 0, lo = INFINITY, hi = -INFINITY, acn = 0, acd = 0;
   double prev_r = NAN;
   int npx = 0, prev_k = -10;
+  f->mw = f->mx = f->my = f->mxx = f->mxy = f->myy = 0;
   for (int j = 0; j < nc; j++) {
     const bin *q = &b[ck[j]];
+    double X = w->L.cx + ct[j] * w->L.ux + cd[j] * w->nx;
+    double Y = w->L.cy + ct[j] * w->L.uy + cd[j] * w->ny;
+    f->mw += cw[j], f->mx += cw[j] * X, f->my += cw[j] * Y;
+    f->mxx += cw[j] * X * X, f->mxy += cw[j] * X * Y, f->myy += cw[j] * Y * Y;
     double t = ct[j] - tbar, mk = cd[j];
     double lever = q->d2 - 2 * mk * q->d1 + q->n * mk * mk;
     vn += q->w * q->w * t * t * lever / (q->w * q->w);

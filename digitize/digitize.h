@@ -212,7 +212,13 @@ typedef struct dig_link_fit {
   double joint_miss; /* px: the same, signed (left of the line positive) */
   double smear;      /* px: the blur across its far end the fit allowed for */
   double ax, ay;     /* its joint (bar, shoulder, hip) in the image, px */
-  int npx;           /* pixels in the cross-sections used */
+  /* the used cross-sections' centres in the image (px, in the line's
+   * frame): their weights' sum and weighted first and second moments, for
+   * a refit through the joint (uncert.c, pivot_to_joint) */
+  double mw, mx, my, mxx, mxy, myy;
+  int pivoted;        /* refitted through its joint by dig_uncertainty */
+  double pivot_angle; /* rad: the turn its miss implied before that */
+  int npx;            /* pixels in the cross-sections used */
   int nfull, ncont, npart, nrej, nbins; /* cross-sections: used, contested
                                            by another tape, partial,
                                            rejected, all */

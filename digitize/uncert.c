@@ -112,14 +112,16 @@ static double turn_rate(const dig_frame *fr, int n, int j, int k) {
  * it by 1-3.5 degrees' worth in a third of the frames at errors under 0.2
  * degrees (the sample scene, the textured and the 1280x720 ones alike).
  *
- * Below the gate such a line is reported at its fit's sd, which is too
- * small: its error is 0.6-0.9 of the angle its miss implies, and over the
- * tuning scenes' 35 such lines the z-scores' sd is 6.6 (the held-out
- * scenes' 5: 3.6).  A term for it (fitted at 0.83 of the implied angle)
- * would leave out too, at --max-sd 0.4, the sample take's last torso
- * lines (0.2-0.3 degrees off at 0.5-0.7 implied) and with them 0.13 s of
- * its end, more than kip-smooth bridges; so there is none, and
- * tests/calibrate_sd.sh fits the other weights without these lines. */
+ * Below the gate such a line is refitted through its joint
+ * (pivot_links).  As fitted, its error is 0.6-0.9 of the angle its miss
+ * implies, at its fit's sd, which is too small: over the tuning scenes'
+ * 35 such lines the z-scores' sd was 6.6 (the held-out scenes' 5: 3.6);
+ * refitted, 2.0 (held out 0.83), and the sample take's last torso lines
+ * are 0.02-0.26 degrees off in theta, not 0.22-0.52.  A term for the miss
+ * instead (fitted at 0.83 of the implied angle) left out, at --max-sd
+ * 0.4, those lines and with them 0.13 s of the take's end, more than
+ * kip-smooth bridges.  tests/calibrate_sd.sh fits the weights without
+ * the refitted lines and counts them apart. */
 static double joint_angle(const dig_link_fit *f, double typical_miss) {
   double lever = 0.5 * (f->s_lo + f->s_hi);
   return lever > 1 ? fabs(f->joint_miss - typical_miss) / lever : 0;
@@ -233,24 +235,98 @@ static void trace(const dig_frame *fr, int n, const dig_geom *G,
     return;
   fprintf(fp, "frame link reason nfull ncont npart nrej nbins resid_px lat_px "
               "weight joint_px var_fit var_noise blur vis angle sd joint_rad "
-              "joint_out\n");
+              "joint_out pivoted\n");
   for (int j = 0; j < n; j++)
     for (int k = 0; k < DIG_NLINKS; k++) {
       const dig_link_fit *f = &fr[j].fit[k];
       double rho = f->ac1 > 0 ? (f->ac1 < 0.8 ? f->ac1 : 0.8) : 0;
       double noise = fr[j].ev.noise;
       double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
-      fprintf(fp,
-              "%d %d %d %d %d %d %d %d %.4g %.4g %.6g %.4g %.6g %.6g %.6g "
-              "%.4g %.8g %.6g %.6g %d\n",
-              j, k, f->reason, f->nfull, f->ncont, f->npart, f->nrej, f->nbins,
-              f->resid, f->lat, f->weight, f->joint_dev,
-              f->var * (1 + rho) / (1 - rho), f->var_noise * noise * noise,
-              turn_rate(fr, n, j, k) * R->shutter, vis, f->angle,
-              fr[j].link_sd[k], joint_angle(f, J->med[k]),
-              joint_outlier(f, J->med[k], J->spread[k]));
+      fprintf(
+          fp,
+          "%d %d %d %d %d %d %d %d %.4g %.4g %.6g %.4g %.6g %.6g %.6g "
+          "%.4g %.8g %.6g %.6g %d %d\n",
+          j, k, f->reason, f->nfull, f->ncont, f->npart, f->nrej, f->nbins,
+          f->resid, f->lat, f->weight, f->joint_dev,
+          f->var * (1 + rho) / (1 - rho), f->var_noise * noise * noise,
+          turn_rate(fr, n, j, k) * R->shutter, vis, f->angle, fr[j].link_sd[k],
+          f->pivoted ? f->pivot_angle : joint_angle(f, J->med[k]),
+          f->pivoted || joint_outlier(f, J->med[k], J->spread[k]), f->pivoted);
     }
   fclose(fp);
+}
+
+/* Refit link k's line through the point where the take's usual miss
+ * (med, px) puts its joint: the principal axis of its cross-sections'
+ * centres about that point.  Twice, since the point lies along the new
+ * line's normal.  The direction's variance is the scatter about the new
+ * line over the centres' spread about the pivot, and the pivot's own
+ * (the take's spread of misses) over the lever; the noise's share shrinks
+ * with the longer lever. */
+static void pivot_to_joint(const dig_geom *G, int k, dig_link_fit *f,
+                           double med, double spread) {
+  const double W = f->mw, off = k == DIG_TORSO ? G->off : 0;
+  const int m = f->nfull;
+  if (!(W > 0) || m < 3)
+    return;
+  double cx = f->mx / W, cy = f->my / W;
+  double Mcxx = f->mxx / W - cx * cx, Mcxy = f->mxy / W - cx * cy,
+         Mcyy = f->myy / W - cy * cy;
+  double lam_c = 0.5 * (Mcxx + Mcyy) +
+                 sqrt(0.25 * (Mcxx - Mcyy) * (Mcxx - Mcyy) + Mcxy * Mcxy);
+  double ux = f->line.ux, uy = f->line.uy, px = 0, py = 0, lmax = 0, lmin = 0;
+  for (int it = 0; it < 2; it++) {
+    px = f->ax + (med - off) * uy; /* A - (med - off) n, n = (-uy, ux) */
+    py = f->ay - (med - off) * ux;
+    double dx = cx - px, dy = cy - py;
+    double Mxx = Mcxx + dx * dx, Mxy = Mcxy + dx * dy, Myy = Mcyy + dy * dy;
+    double h = sqrt(0.25 * (Mxx - Myy) * (Mxx - Myy) + Mxy * Mxy);
+    lmax = 0.5 * (Mxx + Myy) + h, lmin = fmax(0, 0.5 * (Mxx + Myy) - h);
+    double th = 0.5 * atan2(2 * Mxy, Mxx - Myy), nx = cos(th), ny = sin(th);
+    if (nx * ux + ny * uy < 0)
+      nx = -nx, ny = -ny;
+    ux = nx, uy = ny;
+  }
+  double lever = fabs((cx - px) * ux + (cy - py) * uy);
+  if (!(lmax > 0) || !(lever > 1))
+    return;
+  f->pivot_angle = joint_angle(f, med);
+  f->pivoted = 1;
+  double var_fit = lmin / (lmax * (m - 1));
+  double sp = isfinite(spread) ? spread : 0;
+  f->var = var_fit + (sp / lever) * (sp / lever);
+  f->var_noise *= lam_c / lmax;
+  for (int e = 0; e < 2; e++) { /* the ends onto the new line */
+    double t = (f->end[2 * e] - px) * ux + (f->end[2 * e + 1] - py) * uy;
+    f->end[2 * e] = px + t * ux, f->end[2 * e + 1] = py + t * uy;
+  }
+  f->line.cx = px, f->line.cy = py, f->line.ux = ux, f->line.uy = uy;
+  f->angle = atan2(uy, ux);
+  f->joint_miss = -uy * (f->ax - px) + ux * (f->ay - py) + off;
+  f->joint_dev = fabs(f->joint_miss);
+}
+
+/* An arm or torso line off its joint as the take's other frames are not,
+ * within the gate of drop_links, is refitted through it (pivot_to_joint):
+ * where the arm in front covers the torso tape at a slant, what is left
+ * of the tape leans, and the fit turns with it at a small scatter (the
+ * 1280x720 tuning scene: torso lines 1.4-1.7 px off their shoulder where
+ * the take's spread is 0.1 px, a degree off the truth, at a fitted sd of
+ * 0.07 degrees); the joint, placed by the link before, is where the line
+ * must pass.  How many it refitted. */
+static int pivot_links(dig_frame *fr, int n, const dig_geom *G,
+                       const joint_run *J, double max_sd) {
+  int pivoted = 0;
+  for (int j = 0; j < n; j++)
+    for (int k = 0; k < DIG_LEGS; k++) {
+      dig_link_fit *f = &fr[j].fit[k];
+      if (f->reason != DIG_OK || !joint_outlier(f, J->med[k], J->spread[k]) ||
+          joint_angle(f, J->med[k]) > 2 * max_sd)
+        continue;
+      pivot_to_joint(G, k, f, J->med[k], J->spread[k]);
+      pivoted += f->pivoted;
+    }
+  return pivoted;
 }
 
 /* One pass of the gates below over every fitted link; how many it left
@@ -305,6 +381,8 @@ int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
   joint_run J;
   for (int k = 0; k < DIG_NLINKS; k++)
     typical_miss(fr, n, k, &J.med[k], &J.spread[k]);
+  if (pivot_links(fr, n, G, &J, max_sd))
+    dig_angles(fr, n, R);
   angle_sds(fr, n, G, R, floor_sd);
   /* A link measured no better than max_sd is not reported: a gap that
    * says why, not a value that poisons the later stages.  One pass: the

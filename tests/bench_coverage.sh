@@ -107,8 +107,53 @@ take k62b    data/kipup.sto  62.1  0.8     5     -1.5 14   60
 take k100a   data/kipup.sto  100   0.3     2     4    15   85
 take k100b   data/kipup.sto  100   0.9     6     1    16   70
 take s32     data/swing.sto  32    0.5     2     2.5  17   85
-awk '{ n += $2; iv += $3; ir += $4; e2 += $5; t2 += $6 }
-  END { printf "%-34s %-9s %5.3f %5.3f  %38s %5.2f\n", "pooled over the scenes", "", iv / n, ir / n, "", 100 * sqrt(e2 / t2) }' "$work/pool"
+pooled() {
+  awk -v label="$1" '{ n += $2; iv += $3; ir += $4; e2 += $5; t2 += $6 }
+    END { printf "%-34s %-9s %5.3f %5.3f  %38s %5.2f\n", label, "", iv / n, ir / n, "", 100 * sqrt(e2 / t2) }' "$work/pool"
+}
+pooled "pooled over the scenes"
+
+# The smoother alone: each take's angles replaced by the truth plus
+# Gaussian noise of exactly the sd kip-digitize claims (seeded, valid
+# samples only), so that the claim is honest and white by construction
+# and what is left is kip-smooth's (its check of the claim, its prior).
+# Measured so: at 62.1 and 100 frames/s it covers within the band; at 32
+# frames/s the kip-up's torque switches and stop impacts fall between the
+# samples, and the rates' bars are too narrow even for an honest claim.
+echo "the smoother alone: the truth plus white noise at the claimed sd, smoothed by kip-smooth ANGLES $SMOOTH_ARGS"
+honest() {
+  awk -v seed="$3" '
+    function gauss(u, v) {
+      u = rand(); v = rand()
+      return sqrt(-2 * log(u > 1e-300 ? u : 1e-300)) * cos(6.283185307179586 * v)
+    }
+    BEGIN { srand(seed); n = 0; m = 0 }
+    FNR == 1 { file++ }
+    file == 1 && $1 == "time" { body = 1; next }
+    file == 1 && body { tv[n, 1] = $2; tv[n, 2] = $3; tv[n, 3] = $4; n++; next }
+    file == 1 { next }
+    !inrows { print; if ($1 == "time") { inrows = 1; FS = OFS = "\t" } next }
+    { j = m++
+      for (a = 1; a <= 3; a++)
+        if ($(13 + a) == 0) $(1 + a) = tv[j, a] + $(4 + a) * gauss()
+      print }' "$1" "$2"
+}
+: >"$work/pool"
+for name in k62 k32a k32b k62b k100a k100b s32; do
+  [ -s "$work/$name.angles.sto" ] || continue
+  motion=data/kipup.sto
+  [ "$name" = s32 ] && motion=data/swing.sto
+  honest "$work/$name.truth.sto" "$work/$name.angles.sto" 7 >"$work/$name.honest.sto"
+  if "$KIP_BIN/kip-smooth" "$work/$name.honest.sto" $SMOOTH_ARGS \
+    -o "$work/$name.honest.smoothed.sto" 2>"$work/$name.honest.err"; then
+    evaluate "$name.honest" "$work/$name.honest.smoothed.sto" \
+      "$work/$name.truth.sto" "$motion" "$work/$name.honest.sto" \
+      "$name, honest white claim" ""
+  else
+    printf '%-34s failed: %s\n' "$name" "$(tail -n 1 "$work/$name.honest.err")"
+  fi
+done
+pooled "pooled, honest white claims"
 
 # The shipped take, as make demo reduces it, and with the defaults alone.
 d=$work/shipped

@@ -30,12 +30,12 @@ N=${KIP_CALIB_SEEDS:-2}
 # reported, so it takes no part in the fit or the z-scores here either
 # (the digitizing runs with --max-sd 90 to keep every other link, those
 # too imprecise to report included).  Radians.  Such a line within the
-# gate is reported, and its error is most of the angle its miss implies
-# (0.6-0.9 of it on the tuning scenes) whatever the line's fit says; no
-# term of the model is for it (uncert.c's joint_angle says why), so it
-# takes no part in the fit either (a few dozen links in thousands, at
-# z-scores of 3-13, which would otherwise set the torso's weights), and
-# the z-scores below count it: "off their joint".
+# gate is refitted through its joint (uncert.c, pivot_links; the trace's
+# joint_rad and joint_out are then the miss before the refit, and
+# pivoted is 1).  As fitted, its error was most of the angle its miss
+# implied (0.6-0.9 of it on the tuning scenes) whatever the line's fit
+# said.  It takes no part in the fit (a few dozen links in thousands),
+# and the z-scores below count it apart: "refitted through their joint".
 JOINT_GATE=0.013962634015954637
 # links TRACE ANGLES TRUTH TAKE: one line per fitted link: take k var_fit
 # var_noise blur vis joint nfull error(rad) legs_out (the torso's, in a
@@ -171,8 +171,8 @@ EOF
 
 # zsd FILE LABEL [legs]: the z-scores' sd per link with the weights $w
 # (and of the torso links whose legs were not found, and of the arm and
-# torso lines off their joint: no term of the model is theirs, see
-# uncert.c's joint_angle); with legs, the K_LEGS_OUT that maximizes the
+# torso lines refitted through their joint, see uncert.c's joint_angle);
+# with legs, the K_LEGS_OUT that maximizes the
 # likelihood with the other weights held (the mean squared z-score,
 # without it, of the torso links whose legs were not found is its
 # 1 + K_LEGS_OUT^2).
@@ -189,7 +189,7 @@ zsd() {
     END { printf "  %s:", label
       for (kk = 0; kk < 3; kk++) printf "  %s %.2f (%d)", nm[kk + 1], sqrt(s[kk] / c[kk]), c[kk]
       if (co && alone != "legs") printf "  torso, legs not found %.2f (%d)", sqrt(so / co), co
-      if (no) printf "  off their joint %.2f (%d)", sqrt(zo / no), no
+      if (no) printf "  refitted through their joint %.2f (%d)", sqrt(zo / no), no
       printf "\n"
       if (co && alone == "legs")
         printf "  K_LEGS_OUT alone, the others as shipped: %.3g (%d torso links)\n",

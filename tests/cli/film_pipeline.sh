@@ -140,6 +140,32 @@ if "$D" "$d/kipup.json" -o "$d/kipup.angles.sto" --overlay "$d/kipup.pdf" \
   else
     fail kipup_overlay_and_columns "no PDF overlay or missing columns"
   fi
+  # The take's last torso lines miss the shoulder as the others do not
+  # (the arm in front covers the tape's shoulder end at a slant, and
+  # what is left leans): refitted through the shoulder (the trace's
+  # pivoted column), theta is within its sd of the truth.  As fitted,
+  # it was 0.22-0.52 degrees off at sds of 0.13-0.22 (z-scores' RMS 2.3).
+  KIP_DIGITIZE_TRACE="$d/kipup.trace" "$D" "$d/kipup.json" \
+    -o "$d/kipup.pivot.sto" 2>"$d/err"
+  set -- $(awk -F'\t' '
+    FNR == 1 { file++ }
+    file == 1 { if (FNR > 1 && $0 ~ / 1 1$/) { split($0, t, " "); if (t[2] == 1) piv[t[1]] = 1 } next }
+    /^endheader/ { hdr[file] = FNR + 1; next }
+    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      v[file, r] = $(col[file, "theta"]); sd[file, r] = $(col[file, "theta_sd"])
+    }
+    END {
+      for (r in piv)
+        if (v[2, r] != "nan") { z = (v[2, r] - v[3, r]) / sd[2, r]; s += z * z; n++ }
+      printf "%d %.3f\n", n, n ? sqrt(s / n) : 99
+    }' "$d/kipup.trace" "$d/kipup.pivot.sto" data/kipup.take.truth.sto)
+  if [ "$1" -ge 3 ] && awk -v z="$2" 'BEGIN { exit !(z <= 1.5) }'; then
+    pass kipup_torso_refitted_through_shoulder
+  else
+    fail kipup_torso_refitted_through_shoulder "$1 torso lines refitted, theta z-scores' RMS $2"
+  fi
 else
   fail kipup_angles_rms_below_0.3_deg "$(cat "$d/err")"
 fi
