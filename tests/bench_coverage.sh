@@ -139,11 +139,13 @@ honest() {
       print }' "$1" "$2"
 }
 : >"$work/pool"
+seed=100
 for name in k62 k32a k32b k62b k100a k100b s32; do
+  seed=$((seed + 1)) # each take its own noise
   [ -s "$work/$name.angles.sto" ] || continue
   motion=data/kipup.sto
   [ "$name" = s32 ] && motion=data/swing.sto
-  honest "$work/$name.truth.sto" "$work/$name.angles.sto" 7 >"$work/$name.honest.sto"
+  honest "$work/$name.truth.sto" "$work/$name.angles.sto" $seed >"$work/$name.honest.sto"
   if "$KIP_BIN/kip-smooth" "$work/$name.honest.sto" $SMOOTH_ARGS \
     -o "$work/$name.honest.smoothed.sto" 2>"$work/$name.honest.err"; then
     evaluate "$name.honest" "$work/$name.honest.smoothed.sto" \
