@@ -9,7 +9,7 @@
 #
 #   var = K_NOISE^2 var_noise + K_RESID[k]^2 max(0, var_fit - var_noise)
 #         + (FLOOR_PX[k] / nfull)^2 + K_BLUR^2 blur^2 + K_VIS^2 vis^2
-#         + K_JOINT^2 (joint / nfull)^2
+#         + K_JOINT^2 (joint / nfull)^2 + K_ACC^2 exposure_bias^2
 #
 # times 1 + K_LEGS_OUT^2 for the torso in a frame whose legs were not found
 #
@@ -41,7 +41,8 @@ JOINT_GATE=0.013962634015954637
 # var_noise blur vis joint nfull error(rad) legs_out (the torso's, in a
 # frame whose legs were not found; 0 for the other links) joint_out (the
 # direction error an arm or torso line's miss of its joint implies, rad,
-# where the miss is out of the take's run; 0 otherwise)
+# where the miss is out of the take's run; 0 otherwise) exposure_bias
+# (rad: the trace's, the link's turn changing over the exposure)
 links() {
   awk -v take="$4" -v joint_gate="$JOINT_GATE" '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
@@ -50,7 +51,7 @@ links() {
       if (k == 2) legs[j] = $3
       if ($3 == 0 && !(k < 2 && $19 > joint_gate && $20)) {
         ok[j, k] = 1; vf[j, k] = $13; vn[j, k] = $14; bl[j, k] = $15
-        vi[j, k] = $16; jd[j, k] = $12; nf[j, k] = $4
+        vi[j, k] = $16; jd[j, k] = $12; nf[j, k] = $4; ac[j, k] = $22
         jo[j, k] = k < 2 && $20 ? $19 : 0 }
       next }
     file > 1 && /^endheader/ { hdr[file] = FNR + 1; FS = "\t"; next }
@@ -69,9 +70,9 @@ links() {
           d -= 2 * pi * int(d / (2 * pi) + (d > 0 ? 0.5 : -0.5))
           e += d # the link direction: the sum of the angles up to it
           if (ok[j, k])
-            printf "%s %d %s %s %s %s %s %s %.9g %d %s\n", take, k, vf[j, k], vn[j, k],
+            printf "%s %d %s %s %s %s %s %s %.9g %d %s %s\n", take, k, vf[j, k], vn[j, k],
               bl[j, k], vi[j, k], jd[j, k], nf[j, k], e, k == 1 && legs[j] != 0,
-              jo[j, k]
+              jo[j, k], ac[j, k]
         }
       }
     }' "$1" "$2" "$3"
@@ -110,11 +111,12 @@ fit() {
     $11 > 0 { next } # off its joint: see above
     { n++; k[n] = $2; vn[n] = $4; vx[n] = $3 > $4 ? $3 - $4 : 0; bl[n] = $5
       vi[n] = $6; nf[n] = $8 > 1 ? $8 : 1; jn[n] = $7 / nf[n]; e[n] = $9
-      lo[n] = $10 }
+      lo[n] = $10; ac[n] = $12 }
     function var(p, i) {
       return (exp(2 * p[1]) * vn[i] + exp(2 * p[2 + k[i]]) * vx[i] + \
         exp(2 * p[5 + k[i]]) / nf[i] ^ 2 + exp(2 * p[8]) * bl[i] ^ 2 + \
-        exp(2 * p[9]) * vi[i] ^ 2 + exp(2 * p[10]) * jn[i] ^ 2) * \
+        exp(2 * p[9]) * vi[i] ^ 2 + exp(2 * p[10]) * jn[i] ^ 2 + \
+        exp(2 * p[12]) * ac[i] ^ 2) * \
         (1 + lo[i] * exp(2 * p[11])) }
     function nll(p,   i, s, v) {
       s = 0
@@ -122,8 +124,8 @@ fit() {
       return s }
     function setp(j,   i) { for (i = 1; i <= D; i++) q[i] = P[j, i] }
     END {
-      D = 11
-      split("0 0 0 0 -4 -3.8 -4.4 -6 -6.5 -5 -0.5", x0, " ")
+      D = 12
+      split("0 0 0 0 -4 -3.8 -4.4 -6 -6.5 -5 -0.5 -0.3", x0, " ")
       for (round = 0; round < 3; round++) {
         for (j = 0; j <= D; j++) {
           for (i = 1; i <= D; i++) P[j, i] = x0[i] + (j == i ? 0.5 : 0)
@@ -167,6 +169,7 @@ cat <<EOF
   static const double K_VIS = $9;
   static const double K_JOINT = ${10};
   static const double K_LEGS_OUT = ${11};
+  static const double K_ACC = ${12};
 EOF
 
 # zsd FILE LABEL [legs]: the z-scores' sd per link with the weights $w
@@ -181,7 +184,8 @@ zsd() {
     BEGIN { split(w, p, " "); split("arm torso legs", nm, " ") }
     { kk = $2; nf = $8 > 1 ? $8 : 1
       v = p[1] ^ 2 * $4 + p[2 + kk] ^ 2 * ($3 > $4 ? $3 - $4 : 0) + (p[5 + kk] / nf) ^ 2 + \
-        p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / nf) ^ 2
+        p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / nf) ^ 2 + \
+        p[12] ^ 2 * $12 ^ 2
       if (alone != "legs") v *= 1 + $10 * p[11] ^ 2
       z = $9 / sqrt(v); s[kk] += z * z; c[kk]++
       if ($10 && !($11 > 0)) { so += z * z; co++ } # as fit() counts them

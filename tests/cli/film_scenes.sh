@@ -118,14 +118,16 @@ targets h_hd200
 # element, is not in the evidence at all in a quarter of the take): the
 # bounds here are what it reaches, and that nothing a degree off is
 # valid.  (theta's 66 % became 65.6 when angles whose own sd exceeds
-# --max-sd were left out too, see the next test, and 63.9 when --max-sd
-# became 0.4 degrees.)
+# --max-sd were left out too, see the next test, 63.9 when --max-sd
+# became 0.4 degrees, and 54.1 when the sd took in the exposure's
+# averaging, uncert.c's K_ACC: theta's z-scores' sd fell from 1.35 to
+# 1.11 over two seeds, the errors the same.)
 scene t_blur32
 if [ -s "$d/t_blur32.score" ]; then
   set -- $(cat "$d/t_blur32.score")
   if awk -v a="$1" -v b="$2" -v c="$3" -v p="$4" -v q="$5" -v r="$6" -v w="$7" \
     -v z="$8" 'BEGIN { exit !(a <= 0.2 && b <= 0.32 && c <= 0.35 && p >= 75 &&
-      q >= 62 && r >= 32 && w == 0 && z >= 0.5 && z <= 2) }'; then
+      q >= 53 && r >= 32 && w == 0 && z >= 0.5 && z <= 2) }'; then
     pass scene_t_blur32_bounds
   else
     fail scene_t_blur32_bounds "rms $1 $2 $3 deg, valid $4 $5 $6 % of the visible, $7 frames > 1 deg, z sd $8"
