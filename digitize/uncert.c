@@ -87,21 +87,29 @@ static const double K_LEGS_OUT = 1.03;
  * slope of 0.6-1.0 and a correlation of 0.3-0.6 (three seeds), but
  * corrected by the second difference they were not better (at 32 frames/s
  * the frames do not resolve X''); as an uncertainty the term raises the
- * tuning scenes' likelihood by 130 and the held-out scenes' by 31 (the
- * others refitted with it), and its weight fits at 0.82, near the 1 it
- * would have if the second difference were X'' itself.  At 62.1 frames/s
+ * tuning scenes' log-likelihood by 130 and the held-out scenes' by 39
+ * (the others refitted with it), and its weight fits at 0.85, near the 1
+ * it would have if the second difference were X'' itself.  At 62.1 frames/s
  * and 0.5 open it is 0.02 degrees at most. */
 static const double K_ACC = 0.8502;
 
+/* The nearest frames within two of j on either side where link k is
+ * usable (-1 where none). */
+static void usable_neighbours(const dig_frame *fr, int n, int j, int k, int *a,
+                              int *b) {
+  *a = *b = -1;
+  for (int d = 1; d <= 2 && *a < 0; d++)
+    if (j - d >= 0 && dig_usable(&fr[j - d].fit[k]))
+      *a = j - d;
+  for (int d = 1; d <= 2 && *b < 0; d++)
+    if (j + d < n && dig_usable(&fr[j + d].fit[k]))
+      *b = j + d;
+}
+
 /* The link's direction turned per frame, from its neighbours' fits. */
 static double turn_rate(const dig_frame *fr, int n, int j, int k) {
-  int a = -1, b = -1;
-  for (int d = 1; d <= 2 && a < 0; d++)
-    if (j - d >= 0 && dig_usable(&fr[j - d].fit[k]))
-      a = j - d;
-  for (int d = 1; d <= 2 && b < 0; d++)
-    if (j + d < n && dig_usable(&fr[j + d].fit[k]))
-      b = j + d;
+  int a, b;
+  usable_neighbours(fr, n, j, k, &a, &b);
   if (a < 0 && b < 0)
     return 0;
   if (a < 0)
@@ -119,13 +127,8 @@ static double turn_rate(const dig_frame *fr, int n, int j, int k) {
  * (as turn_rate), or from three usable frames in a row beside it; 0 where
  * there are none. */
 static double turn_accel(const dig_frame *fr, int n, int j, int k) {
-  int a = -1, b = -1;
-  for (int d = 1; d <= 2 && a < 0; d++)
-    if (j - d >= 0 && dig_usable(&fr[j - d].fit[k]))
-      a = j - d;
-  for (int d = 1; d <= 2 && b < 0; d++)
-    if (j + d < n && dig_usable(&fr[j + d].fit[k]))
-      b = j + d;
+  int a, b;
+  usable_neighbours(fr, n, j, k, &a, &b);
   if (a < 0 || b < 0) { /* one side: j and the two beyond it */
     int s = a < 0 ? 1 : -1;
     a = j + s, b = j + 2 * s;
