@@ -87,10 +87,11 @@ static const double K_LEGS_OUT = 1.03;
  * slope of 0.6-1.0 and a correlation of 0.3-0.6 (three seeds), but
  * corrected by the second difference they were not better (at 32 frames/s
  * the frames do not resolve X''); as an uncertainty the term raises the
- * tuning scenes' log-likelihood by 130 and the held-out scenes' by 39
- * (the others refitted with it), and its weight fits at 0.85, near the 1
- * it would have if the second difference were X'' itself.  At 62.1 frames/s
- * and 0.5 open it is 0.02 degrees at most. */
+ * tuning scenes' log-likelihood by 138 and the held-out scenes' by 34
+ * (the others refitted with it; by 43 with K_LEGS_OUT at 1.03), and its
+ * weight fits at 0.85, near the 1 it would have if the second difference
+ * were X'' itself.  At 62.1 frames/s and 0.5 open it is 0.02 degrees at
+ * most. */
 static const double K_ACC = 0.8502;
 
 /* The nearest frames within two of j on either side where link k is
