@@ -30,9 +30,9 @@
  * front, the legs' is the longest); shared again, the weights on the
  * angle turned while the shutter is open, on the share of the tape not
  * seen, on the line's distance from its joint per cross-section, and on
- * the exposure's averaging (K_ACC, below; with it the blur's and the
- * joint's weights fit at a third and a ninth of what they did without,
- * the lines far off their joint being refitted through it now).
+ * the exposure's averaging (K_ACC, below; fitted with it, the blur's and
+ * the joint's weights come out at a third and a ninth of what they were
+ * without it).
  *
  * Weighting the whole scatter, the noise's share in it, and the noise's
  * share again (as until this model) fits the noise's weight at 0: the

@@ -132,10 +132,17 @@ honest() {
     file == 1 && $1 == "time" { body = 1; next }
     file == 1 && body { tv[n, 1] = $2; tv[n, 2] = $3; tv[n, 3] = $4; n++; next }
     file == 1 { next }
-    !inrows { print; if ($1 == "time") { inrows = 1; FS = OFS = "\t" } next }
+    !inrows { print
+      if ($1 == "time") {
+        inrows = 1; FS = OFS = "\t"
+        for (i = 1; i <= NF; i++) col[$i] = i
+        split("phi theta psi", nm, " ")
+      }
+      next }
     { j = m++
       for (a = 1; a <= 3; a++)
-        if ($(13 + a) == 0) $(1 + a) = tv[j, a] + $(4 + a) * gauss()
+        if ($(col[nm[a] "_reason"]) == 0)
+          $(col[nm[a]]) = tv[j, a] + $(col[nm[a] "_sd"]) * gauss()
       print }' "$1" "$2"
 }
 : >"$work/pool"

@@ -149,7 +149,11 @@ if "$D" "$d/kipup.json" -o "$d/kipup.angles.sto" --overlay "$d/kipup.pdf" \
     -o "$d/kipup.pivot.sto" 2>"$d/err"
   set -- $(awk -F'\t' '
     FNR == 1 { file++ }
-    file == 1 { split($0, t, " "); if (FNR > 1 && t[2] == 1 && t[21] == 1) piv[t[1]] = 1; next }
+    file == 1 { # the trace: space-separated, its header names the columns
+      nt = split($0, t, " ")
+      if (FNR == 1) for (i = 1; i <= nt; i++) tc[t[i]] = i
+      else if (t[tc["link"]] == 1 && t[tc["pivoted"]] == 1) piv[t[tc["frame"]]] = 1
+      next }
     /^endheader/ { hdr[file] = FNR + 1; next }
     hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
     hdr[file] && FNR > hdr[file] {

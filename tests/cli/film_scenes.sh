@@ -120,8 +120,8 @@ targets h_hd200
 # valid.  (theta's 66 % became 65.6 when angles whose own sd exceeds
 # --max-sd were left out too, see the next test, 63.9 when --max-sd
 # became 0.4 degrees, and 54.1 when the sd took in the exposure's
-# averaging, uncert.c's K_ACC: theta's z-scores' sd fell from 1.35 to
-# 1.11 over two seeds, the errors the same.)
+# averaging, uncert.c's K_ACC: over two seeds theta's z-scores' sd fell
+# from 1.35 to 1.11, its RMS over the valid frames from 0.264 to 0.252.)
 scene t_blur32
 if [ -s "$d/t_blur32.score" ]; then
   set -- $(cat "$d/t_blur32.score")
