@@ -31,8 +31,9 @@ enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 }; /* odd: still_median */
 
 typedef struct dargs {
   const char *take, *out, *overlay, *overlay_png;
-  int every, calibrate, review, decode_only, have_bar;
+  int every, calibrate, review, decode_only, have_bar, have_vertical;
   double bar[2];
+  double vertical_deg[2]; /* --vertical: the direction and its sd, deg */
   double rods[32];
   int nrods;
   int tophat;
@@ -78,6 +79,11 @@ static void usage(FILE *fp) {
       "--every N           overlay every N-th frame (default 10)\n"
       "--bar X,Y           the bar in pixels from the top-left (default: the\n"
       "                    common point of the arm lines over the take)\n"
+      "--vertical DEG[,SD] the true vertical, DEG counterclockwise from\n"
+      "                    the image's columns (the camera's roll; 0 if it\n"
+      "                    was level), with its sd (default 0) added to\n"
+      "                    phi's; for a take with no window edge behind the\n"
+      "                    performer (default: the window edge's direction)\n"
       "--tophat N          top-hat element, px, odd (default: twice the\n"
       "                    tapes' width, measured on the take)\n"
       "--max-jump DEG      refuse a link turning this far from its track in\n"
@@ -107,6 +113,7 @@ enum {
   OPT_OVERLAY_PNG,
   OPT_EVERY,
   OPT_BAR,
+  OPT_VERTICAL,
   OPT_TOPHAT,
   OPT_MAX_JUMP,
   OPT_MAX_SD,
@@ -122,6 +129,7 @@ static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--overlay-png", 0, 1, OPT_OVERLAY_PNG},
                                       {"--every", 0, 1, OPT_EVERY},
                                       {"--bar", 0, 1, OPT_BAR},
+                                      {"--vertical", 0, 1, OPT_VERTICAL},
                                       {"--tophat", 0, 1, OPT_TOPHAT},
                                       {"--max-jump", 0, 1, OPT_MAX_JUMP},
                                       {"--max-sd", 0, 1, OPT_MAX_SD},
@@ -157,6 +165,21 @@ static int parse_bar(const char *o, const char *v, dargs *a) {
   return st;
 }
 
+/* DEG or DEG,SD: a roll of more than 45 degrees is a camera on its side,
+ * which the angle conventions (the performer faces image-right) exclude. */
+static int parse_vertical(const char *o, const char *v, dargs *a) {
+  int n;
+  a->vertical_deg[1] = 0;
+  int st = kip_cli_doubles(o, v, a->vertical_deg, 2, &n);
+  if (!st && (n < 1 || fabs(a->vertical_deg[0]) > 45 ||
+              !(a->vertical_deg[1] >= 0 && a->vertical_deg[1] < 10)))
+    st =
+        kip_error(KIP_EUSAGE,
+                  "%s '%s': want DEG (-45 to 45) or DEG,SD (SD 0 to 10)", o, v);
+  a->have_vertical = 1;
+  return st;
+}
+
 static int operand(const kip_cli *c, const char *v, dargs *a) {
   if (!a->take) {
     a->take = v;
@@ -178,6 +201,7 @@ static int parse_one(const kip_cli *c, int id, dargs *a) {
   case OPT_OVERLAY_PNG: return parse_overlay_png(v, a);
   case OPT_EVERY: return kip_cli_int(o, v, 1, 1000000, &a->every);
   case OPT_BAR: return parse_bar(o, v, a);
+  case OPT_VERTICAL: return parse_vertical(o, v, a);
   case OPT_TOPHAT: return parse_tophat(o, v, a);
   case OPT_MAX_JUMP: return kip_cli_positive(o, v, &a->max_jump_deg);
   case OPT_MAX_SD: return kip_cli_positive(o, v, &a->max_sd_deg);
@@ -283,7 +307,8 @@ typedef struct take_data {
    * fitted (only the angles need it) */
   pthread_t vertical;
   int vertical_started, vertical_st;
-  double vx, vy, edge_x, edge_resid;
+  int vertical_given; /* --vertical: no edge is looked for */
+  double vx, vy, edge_x, edge_resid, vertical_sd;
   char vertical_msg[900];
 } take_data;
 
@@ -646,11 +671,24 @@ static void *vertical_thread(void *arg) {
 /* The window edge's direction into R, once its thread is done. */
 static int vertical_done(take_data *d, dig_refs *R, double *edge_x,
                          double *edge_resid) {
+  if (d->vertical_given) {
+    R->vx = d->vx, R->vy = d->vy;
+    R->vsd = d->vertical_sd;
+    *edge_x = R->bx; /* the overlay draws the given vertical through the bar */
+    *edge_resid = 0;
+    return KIP_OK;
+  }
   if (d->vertical_started) {
     pthread_join(d->vertical, NULL);
     d->vertical_started = 0;
   } else if (!d->vertical_msg[0] && !d->vertical_st)
     vertical_thread(d); /* no thread: found here */
+  if (d->vertical_st == KIP_EINPUT)
+    return kip_error(d->vertical_st,
+                     "%s; give --vertical DEG, the true vertical's angle "
+                     "from the image's columns (the camera's roll; 0 if it "
+                     "was level)",
+                     d->vertical_msg);
   if (d->vertical_st)
     return kip_error(d->vertical_st, "%s", d->vertical_msg);
   R->vx = d->vx, R->vy = d->vy;
@@ -668,8 +706,16 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
   R->shutter = d->t.shutter;
   R->max_jump = a->max_jump_deg * M_PI / 180;
   R->size = fmax(1, fmin(d->t.width, d->t.height) / 240.0);
-  d->vertical_started =
-      pthread_create(&d->vertical, NULL, vertical_thread, d) == 0;
+  if (a->have_vertical) {
+    /* up in the image (y down), turned counterclockwise (y up) by the roll:
+     * the window edge's direction as dig_vertical gives it */
+    double roll = a->vertical_deg[0] * M_PI / 180;
+    d->vertical_given = 1;
+    d->vx = 0.0 - sin(roll), d->vy = -cos(roll); /* (0 - 0: no -0 printed) */
+    d->vertical_sd = a->vertical_deg[1] * M_PI / 180;
+  } else
+    d->vertical_started =
+        pthread_create(&d->vertical, NULL, vertical_thread, d) == 0;
   int st = references_bar(a, d, R, bar_lines);
   /* a take without its edge says so first, as it always has */
   if (st && vertical_done(d, R, edge_x, edge_resid))
@@ -764,10 +810,17 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
   META("video", "%s", d->video);
   META("frame_rate", "%.12g", t->frame_rate);
   META("frame_rate_sd", "%.6g", t->frame_rate_sd);
-  META("vertical",
-       "window edge direction (%.6f, %.6f) image, y down; edge "
-       "line rms %.3f px",
-       R->vx, R->vy, edge_resid);
+  if (a->have_vertical) {
+    META("vertical",
+         "given: %g deg from the image's columns, sd %g deg (--vertical); "
+         "direction (%.6f, %.6f) image, y down",
+         a->vertical_deg[0], a->vertical_deg[1], R->vx, R->vy);
+  } else {
+    META("vertical",
+         "window edge direction (%.6f, %.6f) image, y down; edge "
+         "line rms %.3f px",
+         R->vx, R->vy, edge_resid);
+  }
   META("bar", "%.3f,%.3f px%s", R->bx, R->by,
        a->have_bar ? " (given)" : " (common point of the arm lines)");
   if (bar_lines)

@@ -149,3 +149,34 @@ expect_refusal review_wrong_angles 1 "short.sto: 12 rows, but the take .*swing.j
   "$rvc" -- env DISPLAY=:0 "$D" review "$d/swing.json" "$d/short.sto" --corrections "$rvc"
 expect_refusal review_needs_angles 2 "kip-digitize review: missing ANGLES.sto" "$rvc" -- \
   "$D" review "$d/swing.json"
+
+# A take with no window edge behind the performer (the wall one grey) is
+# refused, and the message names the remedy; --vertical gives the camera's
+# roll instead, and phi is then measured from it as from the edge: within
+# 0.1 degree RMS of the truth when the roll given is the scene's own.
+awk '/^\[/ { sec = $0 } sec == "[background]" && /^right *=/ { print "right = 95"; next }
+  { print }' data/scene.ini >"$d/noedge.ini"
+"$S" data/swing.sto --scene "$d/noedge.ini" --duration 1.5 -o "$d/noedge.avi" 2>/dev/null
+"$I" "$d/noedge.avi" --strobe-hz $HZ -o "$d/noedge.json" 2>/dev/null
+expect_refusal digitize_no_vertical 1 \
+  "noedge.avi: no vertical reference: .*; give --vertical DEG, .*the camera's roll" \
+  "$ang" -- "$D" "$d/noedge.json" -o "$ang"
+expect_refusal digitize_vertical_range 2 "--vertical '60': want DEG \(-45 to 45\)" \
+  "$ang" -- "$D" "$d/noedge.json" --vertical 60 -o "$ang"
+roll=$(sed -n 's/^roll_deg *= *\([-0-9.]*\).*/\1/p' data/scene.ini)
+if "$D" "$d/noedge.json" --vertical "$roll" -o "$d/noedge.sto" 2>"$d/err" &&
+  grep -q "^vertical=given: $roll deg" "$d/noedge.sto"; then
+  rms=$(awk -F'\t' '/^endheader/ { h[FILENAME] = FNR + 1; next }
+    h[FILENAME] && FNR == h[FILENAME] { for (i = 1; i <= NF; i++) if ($i == "phi") c = i; next }
+    h[FILENAME] && FNR > h[FILENAME] { r = FNR - h[FILENAME]
+      if (FILENAME ~ /truth/) t[r] = $c; else m[r] = $c }
+    END { for (r in m) if (m[r] != "nan" && (r in t)) { e = (m[r] - t[r]) * 57.29578; s += e * e; n++ }
+          printf "%.4f %d", n ? sqrt(s / n) : 99, n }' "$d/noedge.sto" "$d/noedge.truth.sto")
+  if awk -v r="$rms" 'BEGIN { split(r, a, " "); exit !(a[1] <= 0.1 && a[2] >= 80) }'; then
+    pass digitize_vertical_given
+  else
+    fail digitize_vertical_given "phi RMS error (deg) and frames: $rms"
+  fi
+else
+  fail digitize_vertical_given "$(cat "$d/err")"
+fi
