@@ -16,7 +16,9 @@
 #
 # The targets (the issue's): rms <= 0.3, valid >= 95, wrong <= 0.5, zsd
 # 0.9-1.1.  KIP_BENCH_SEEDS (default 2) seeds per scene;
-# KIP_BENCH_SCENES (default: all) a list of scene names; KIP_BENCH_KEEP=DIR
+# KIP_BENCH_SCENES (default: all) a list of scene names; KIP_SCENE_DIR
+# (default tests/scenes) where they are (tests/bench_sweep.sh's random
+# scenes: its own title then, and their pool, r_); KIP_BENCH_KEEP=DIR
 # keeps each take's angles and truth there (the error model's calibration,
 # tests/calibrate_sd.sh, reads them).
 : "${KIP_BIN:?}"
@@ -26,7 +28,8 @@ trap 'rm -rf "$T"' EXIT
 N=${KIP_BENCH_SEEDS:-2}
 KEEP=${KIP_BENCH_KEEP:-}
 [ -n "$KEEP" ] && mkdir -p "$KEEP"
-scenes=${KIP_BENCH_SCENES:-$(for f in tests/scenes/*.ini; do
+SD=${KIP_SCENE_DIR:-tests/scenes}
+scenes=${KIP_BENCH_SCENES:-$(for f in "$SD"/*.ini; do
   case $f in */subject_*) continue ;; esac
   basename "$f" .ini
 done)}
@@ -117,13 +120,14 @@ ranks() {
   done
 }
 
-echo "kip-digitize on the bench scenes (tests/scenes; t_ tuning and calibration, h_ held out), $N seeds each:"
+[ "$SD" = tests/scenes ] &&
+  echo "kip-digitize on the bench scenes (tests/scenes; t_ tuning and calibration, h_ held out), $N seeds each:"
 printf '  %-13s %5s %6s %6s %6s  %6s %6s %6s  %6s  %6s %6s %6s\n' scene frames \
   rms_ph rms_th rms_ps val_ph val_th val_ps wrong zsd_ph zsd_th zsd_ps
 : >"$T/frames"
 : >"$T/times"
 for sc in $scenes; do
-  f=tests/scenes/$sc.ini
+  f=$SD/$sc.ini
   [ -f "$f" ] || { echo "  $sc: no $f"; continue; }
   seed0=$(sed -n 's/^seed = \([0-9]*\).*/\1/p' "$f")
   i=0
@@ -150,13 +154,13 @@ for sc in $scenes; do
   done
   [ -s "$T/one" ] && table "$T/one"
 done
-echo "  all t_ scenes:"
 pool() { awk -F'\t' -v p="$1" -v OFS='\t' 'index($1, p) == 1 { $2 = $1 "/" $2; $1 = p "all.s0"; print }' "$T/frames"; }
-pool t_ >"$T/pool"
-[ -s "$T/pool" ] && table "$T/pool"
-echo "  all h_ scenes:"
-pool h_ >"$T/pool"
-[ -s "$T/pool" ] && table "$T/pool"
+for p in t_ h_ r_; do
+  pool $p >"$T/pool"
+  [ -s "$T/pool" ] || continue
+  echo "  all $p scenes:"
+  table "$T/pool"
+done
 echo "how the reported sd ranks the valid angles by their error (Spearman's rho of sd and |error|; an honest sd's):"
 printf '  %-13s %6s  %5s  %5s\n' scene angles rho honest
 ranks "$T/frames"

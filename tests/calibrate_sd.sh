@@ -14,8 +14,9 @@
 # times 1 + K_LEGS_OUT^2 for the torso in a frame whose legs were not found
 #
 # and printed as uncert.c spells them; then the z-scores (error / sd) per
-# link on these takes and on the held-out scenes (h_*), which take no part
-# in the fit.  Slow (a few minutes): not part of make check or make bench.
+# link on these takes, on the held-out scenes (h_*) and on scenes drawn at
+# random (tests/sweep_scenes.sh), which take no part in the fit; last the
+# fit with some random scenes in it, for comparison.  Slow (a few minutes): not part of make check or make bench.
 # KIP_CALIB_KEEP=DIR keeps the links' lines there (cal: t_*, held: h_*).
 #   KIP_BIN=build/rel/bin sh tests/calibrate_sd.sh
 : "${KIP_BIN:?}"
@@ -78,9 +79,9 @@ links() {
     }' "$1" "$2" "$3"
 }
 
-collect() { # PREFIX OUT: render, digitize and trace every scene PREFIX*
-  : >"$2"
-  for f in tests/scenes/"$1"*.ini; do
+collect() { # DIR PREFIX OUT: render, digitize and trace every scene PREFIX*
+  : >"$3"
+  for f in "$1"/"$2"*.ini; do
     sc=$(basename "$f" .ini)
     seed0=$(sed -n 's/^seed = \([0-9]*\).*/\1/p' "$f")
     i=0
@@ -92,18 +93,32 @@ collect() { # PREFIX OUT: render, digitize and trace every scene PREFIX*
         "$I" "$t.avi" --strobe-hz 13.44 -o "$t.json" 2>/dev/null &&
         KIP_DIGITIZE_TRACE=$t.trace "$D" "$t.json" --max-sd 90 -o "$t.sto" \
           2>/dev/null &&
-        links "$t.trace" "$t.sto" "$t.truth.sto" "$sc" >>"$2" ||
+        links "$t.trace" "$t.sto" "$t.truth.sto" "$sc" >>"$3" ||
         echo "  $sc seed $seed: not digitized" >&2
       rm -f "$t.avi"
     done
   done
 }
 
+# Besides: KIP_CALIB_SWEEP (default 12) scenes drawn by
+# tests/sweep_scenes.sh with seed 7 and as many with seed 8 (what
+# tests/bench_sweep.sh digitizes), one take each, held out too; and the
+# fit made again with the seed-7 ones in it, for what that would change
+# (see the end).
+M=${KIP_CALIB_SWEEP:-12}
 echo "calibrating kip-digitize's error model on tests/scenes/t_* ($N seeds each):"
-collect t_ "$T/cal"
-collect h_ "$T/held"
+collect tests/scenes t_ "$T/cal"
+collect tests/scenes h_ "$T/held"
+if [ "$M" -gt 0 ]; then
+  sh tests/sweep_scenes.sh "$T/r7" 7 "$M"
+  sh tests/sweep_scenes.sh "$T/r8" 8 "$M"
+  N0=$N N=1
+  collect "$T/r7" r_ "$T/r7.links"
+  collect "$T/r8" r_ "$T/r8.links"
+  N=$N0
+fi
 [ -n "${KIP_CALIB_KEEP:-}" ] && mkdir -p "$KIP_CALIB_KEEP" &&
-  cp "$T/cal" "$T/held" "$KIP_CALIB_KEEP/"
+  cp "$T"/cal "$T"/held "$T"/r*.links "$KIP_CALIB_KEEP/" 2>/dev/null
 
 # fit CAL: Nelder-Mead on the weights' logarithms; prints the weights
 fit() {
@@ -203,6 +218,10 @@ zsd() {
 echo "z-scores' sd per link (link directions; n in brackets):"
 zsd "$T/cal" "calibration takes (t_*)"
 zsd "$T/held" "held-out takes (h_*) "
+if [ "$M" -gt 0 ]; then
+  zsd "$T/r7.links" "random scenes (r_7_*)"
+  zsd "$T/r8.links" "random scenes (r_8_*)"
+fi
 
 # The weights digitize/uncert.c ships (in fit()'s order), and what they
 # give: the full fit above moves every weight with each change of the
@@ -213,4 +232,33 @@ w=$(sed -n 's/^static const double \(K_[A-Z_]*\|FLOOR_PX\)[^=]*= *{\{0,1\}\([^};
 echo "the shipped weights (digitize/uncert.c): $w"
 zsd "$T/cal" "calibration takes (t_*)"
 zsd "$T/held" "held-out takes (h_*) "
+if [ "$M" -gt 0 ]; then
+  zsd "$T/r7.links" "random scenes (r_7_*)"
+  zsd "$T/r8.links" "random scenes (r_8_*)"
+fi
 zsd "$T/cal" "calibration takes (t_*), without K_LEGS_OUT" legs
+
+# The fit with the seed-7 random scenes in it.  The hand-made scenes alone
+# leave the arm's sd a third to a half too small on scenes no one chose
+# (z-scores' sd 1.36 and 1.51 per arm link on seeds 7 and 8 at the
+# weights shipped; more the wider the tapes, on one arm tape, with round
+# ends: a tape reaching a slim limb's edge has the wall's brighter
+# blurred edge on one side, which pulls its cross-sections' centres by up
+# to a tenth of a pixel, a bias no term here measures).  Fitted with them
+# (K_NOISE 1.34, K_RESID 1.29/1.52/1.57, K_BLUR and K_ACC up by 60 % and
+# 30 %), seed 8's arm comes to 1.26 and its legs to 1.16 from 1.26, but the
+# hand-made scenes' sd rises by a tenth (z 0.89-0.94 on t_, 0.90-0.92 on
+# h_), kip-smooth's value coverage on 62 and 100 frames/s takes goes over
+# the band (0.80, shipped take 0.79), and at --max-sd 0.4 two bench
+# scenes fall below 95 % valid (t_dimflicker 94.5, h_noisy 94.3).  The
+# shipped weights are the hand-made scenes' fit: a global weight cannot
+# follow a bias that depends on the tape's geometry.
+if [ "$M" -gt 0 ]; then
+  cat "$T/cal" "$T/r7.links" >"$T/cal_all"
+  w=$(fit "$T/cal_all")
+  echo "fitted with the random scenes of seed 7 as well: $w"
+  zsd "$T/cal" "calibration takes (t_*)"
+  zsd "$T/held" "held-out takes (h_*) "
+  zsd "$T/r7.links" "random scenes (r_7_*)"
+  zsd "$T/r8.links" "random scenes (r_8_*)"
+fi

@@ -1,0 +1,31 @@
+#!/bin/sh
+# make bench, the digitizer on scenes nobody chose: KIP_SWEEP_SCENES
+# (default 12) scenes drawn at random by tests/sweep_scenes.sh (seed
+# KIP_SWEEP_SEED, default 8) over kip-synth's scene keys, each rendered
+# once and scored as
+# tests/bench_digitize.sh scores its scenes (its table, one line per
+# scene, then the pooled r_ scenes).  The bench scenes were chosen by
+# hand; these show what the digitizer and its error model do on
+# combinations no one looked at.  At the default seed (none of its scenes
+# used to tune or calibrate anything): no valid angle a degree off,
+# 85.8-100 % of the visible frames valid, but the z-scores' sd 1.51 /
+# 1.20 / 1.09 pooled (phi's sd too small on 9 of 12 scenes: wide tapes
+# reaching a slim limb's edge, one arm tape, round ends; see
+# tests/calibrate_sd.sh).  With seed 7 a twelfth scene had the arm merged
+# with a torso tape folded along it late in the kip-up, one frame valid
+# 4.3 degrees off.
+# KIP_SWEEP_KEEP=DIR keeps the scenes and each take's angles and truth.
+: "${KIP_BIN:?}"
+N=${KIP_SWEEP_SCENES:-12}
+SEED=${KIP_SWEEP_SEED:-8}
+if [ -n "${KIP_SWEEP_KEEP:-}" ]; then # the scenes, takes' angles and truth kept
+  D=$KIP_SWEEP_KEEP
+  mkdir -p "$D"
+  export KIP_BENCH_KEEP="$D"
+else
+  D=$(mktemp -d)
+  trap 'rm -rf "$D"' EXIT
+fi
+sh tests/sweep_scenes.sh "$D" "$SEED" "$N"
+echo "kip-digitize on $N scenes drawn at random (tests/bench_sweep.sh, seed $SEED):"
+KIP_SCENE_DIR=$D KIP_BENCH_SEEDS=1 sh tests/bench_digitize.sh
