@@ -992,6 +992,35 @@ static void windows_of(const dig_geom *G, const dig_link_fit *fits,
   }
 }
 
+/* Late in a kip-up the torso folds back along the arms (theta near pi),
+ * its tape beside the arm's and meeting it at the shoulder.  Where the
+ * torso's tape is then not told apart, its pixels are still there, merged
+ * with the arm's near the shoulder and at a slant beside it further on,
+ * and no window of the torso's contests them: the arm's line is pulled
+ * off by degrees with a residual that looks like any other (scenes drawn
+ * at random, tests/sweep_scenes.sh: arms 1-4.3 degrees off at a reported
+ * sd of 0.1-0.4, the torso within 20-25 degrees of the arm's line, and
+ * half or more of the arm's cross-sections with another tape's edge
+ * beside them, ncont).  So the arm is not reported there.  The torso's
+ * direction is its track's prediction, or the last angle seen between
+ * the links carried over (the fold goes on while the torso is lost: 20
+ * degrees missed frames 18-21 off the last angle seen).  Without the
+ * second condition a fifth of the 1280x720 front-lit bench scene's
+ * late arms went, clean ones (no edge beside 95 % of their
+ * cross-sections); contesting the torso's predicted window instead left
+ * other such frames a degree off. */
+static const double FOLD_DEG = 25, FOLD_BESIDE = 0.5;
+
+void dig_chain_folded(dig_link_fit *fits, double torso_dir) {
+  if (fits[DIG_ARM].reason != DIG_OK || fits[DIG_TORSO].reason == DIG_OK ||
+      dig_usable(&fits[DIG_TORSO]) || isnan(torso_dir))
+    return;
+  double rel = remainder(torso_dir - fits[DIG_ARM].angle, M_PI);
+  const dig_link_fit *a = &fits[DIG_ARM];
+  if (fabs(rel) < FOLD_DEG * M_PI / 180 && a->ncont >= FOLD_BESIDE * a->nfull)
+    fits[DIG_ARM].reason = DIG_MERGED;
+}
+
 /* Is this fit good enough to report?  A reason, or DIG_OK. */
 static int judge(const dig_geom *G, int k, const dig_link_fit *f,
                  dig_blur smear) {

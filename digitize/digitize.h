@@ -281,6 +281,11 @@ typedef struct dig_blur {
 
 typedef struct dig_chain dig_chain;
 int dig_chain_new(dig_chain **c);
+/* The arm of a frame whose torso tape was not told apart, where the torso
+ * lies folded along the arm (torso_dir, its image angle as the track
+ * predicts it or the last angle between the links carries it over; NaN:
+ * not known): reason DIG_MERGED (chain.c says why). */
+void dig_chain_folded(dig_link_fit *fits, double torso_dir);
 void dig_chain_free(dig_chain *c);
 /* Fit the chain of one frame to its evidence (px: the frame's pixels).
  * pred: each link's predicted image angle (NaN: none); blur: each tape's

@@ -168,6 +168,16 @@ typedef struct stretch {
   int st;
 } stretch;
 
+/* Where the torso points in a frame that did not find it: its track's
+ * prediction, or the arm's line turned by the last angle seen between the
+ * two (NaN when neither is known). */
+static double torso_dir(const double *pred, const dig_link_fit *fits,
+                        double theta_last) {
+  if (!isnan(pred[DIG_TORSO]))
+    return pred[DIG_TORSO];
+  return fits[DIG_ARM].angle + theta_last;
+}
+
 static int fit_stretch(dig_frame *fr, int j0, int j1, const dig_px *pool,
                        const dig_geom *G, const dig_refs *R, int stride,
                        const dig_corrections *C, double click_sd) {
@@ -177,6 +187,7 @@ static int fit_stretch(dig_frame *fr, int j0, int j1, const dig_px *pool,
     return st;
   track tr[DIG_NLINKS];
   memset(tr, 0, sizeof tr);
+  double theta_last = NAN; /* the last angle seen between arm and torso */
   for (int j = j0; j < j1 && !st; j++) {
     dig_frame *f = &fr[j];
     if (j % stride) {
@@ -207,6 +218,10 @@ static int fit_stretch(dig_frame *fr, int j0, int j1, const dig_px *pool,
     }
     st = dig_chain_frame(c, pool + f->ev.px, &f->ev, G, pred, sm, man, click_sd,
                          f->fit);
+    if (!st)
+      dig_chain_folded(f->fit, torso_dir(pred, f->fit, theta_last));
+    if (!st && dig_usable(&f->fit[DIG_ARM]) && dig_usable(&f->fit[DIG_TORSO]))
+      theta_last = f->fit[DIG_TORSO].angle - f->fit[DIG_ARM].angle;
     for (int k = 0; k < DIG_NLINKS && !st; k++) {
       const dig_link_fit *g = &f->fit[k];
       if (!dig_usable(g))
@@ -256,6 +271,10 @@ int dig_refit_frame(dig_frame *fr, int n, int j, const dig_px *pool,
     return st;
   track tr[DIG_NLINKS];
   memset(tr, 0, sizeof tr);
+  double theta_last = NAN;
+  for (int i = 0; i < j; i++)
+    if (dig_usable(&fr[i].fit[DIG_ARM]) && dig_usable(&fr[i].fit[DIG_TORSO]))
+      theta_last = fr[i].fit[DIG_TORSO].angle - fr[i].fit[DIG_ARM].angle;
   for (int i = j - 3 > 0 ? j - 3 : 0; i < j; i++)
     for (int k = 0; k < DIG_NLINKS; k++)
       if (dig_usable(&fr[i].fit[k]))
@@ -273,6 +292,8 @@ int dig_refit_frame(dig_frame *fr, int n, int j, const dig_px *pool,
   if (!f->flagged)
     st = dig_chain_frame(c, pool + f->ev.px, &f->ev, G, pred, sm, man, click_sd,
                          f->fit);
+  if (!st && !f->flagged)
+    dig_chain_folded(f->fit, torso_dir(pred, f->fit, theta_last));
   dig_chain_free(c);
   (void)n;
   return st;

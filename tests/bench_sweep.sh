@@ -11,9 +11,12 @@
 # 85.8-100 % of the visible frames valid, but the z-scores' sd 1.51 /
 # 1.20 / 1.09 pooled (phi's sd too small on 9 of 12 scenes: wide tapes
 # reaching a slim limb's edge, one arm tape, round ends; see
-# tests/calibrate_sd.sh).  With seed 7 a twelfth scene had the arm merged
-# with a torso tape folded along it late in the kip-up, one frame valid
-# 4.3 degrees off.
+# tests/calibrate_sd.sh).  Seed 7's twelfth scene had the arm merged with
+# a torso tape folded along it late in the kip-up, valid 4.3 degrees off
+# (now left out: digitize/chain.c, dig_chain_folded; tests/cli/
+# film_folded.sh); its tenth has one frame of 127 a degree off (theta and
+# psi: a dim, textured 320x240 take, its torso tape at a slim body's back
+# edge).
 # KIP_SWEEP_KEEP=DIR keeps the scenes and each take's angles and truth.
 : "${KIP_BIN:?}"
 N=${KIP_SWEEP_SCENES:-12}
