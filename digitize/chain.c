@@ -1012,13 +1012,12 @@ static void windows_of(const dig_geom *G, const dig_link_fit *fits,
 static const double FOLD_DEG = 25, FOLD_BESIDE = 0.5;
 
 void dig_chain_folded(dig_link_fit *fits, double torso_dir) {
-  if (fits[DIG_ARM].reason != DIG_OK || fits[DIG_TORSO].reason == DIG_OK ||
-      dig_usable(&fits[DIG_TORSO]) || isnan(torso_dir))
+  dig_link_fit *a = &fits[DIG_ARM];
+  if (a->reason != DIG_OK || dig_usable(&fits[DIG_TORSO]) || isnan(torso_dir))
     return;
-  double rel = remainder(torso_dir - fits[DIG_ARM].angle, M_PI);
-  const dig_link_fit *a = &fits[DIG_ARM];
+  double rel = remainder(torso_dir - a->angle, M_PI);
   if (fabs(rel) < FOLD_DEG * M_PI / 180 && a->ncont >= FOLD_BESIDE * a->nfull)
-    fits[DIG_ARM].reason = DIG_MERGED;
+    a->reason = DIG_MERGED;
 }
 
 /* Is this fit good enough to report?  A reason, or DIG_OK. */
