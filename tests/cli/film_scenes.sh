@@ -65,7 +65,7 @@ score() {
 scene() {
   name=$1
   shift
-  "$S" data/kipup.sto --scene "tests/scenes/$name.ini" --visibility "$@" \
+  "$S" data/kipup.sto --scene "${scene_dir:-tests/scenes}/$name.ini" --visibility "$@" \
     -o "$d/$name.avi" 2>"$d/err" &&
     "$I" "$d/$name.avi" --strobe-hz $HZ -o "$d/$name.json" 2>>"$d/err" &&
     "$D" "$d/$name.json" -o "$d/$name.sto" 2>>"$d/err" &&
@@ -85,6 +85,19 @@ targets() { # NAME: the issue's targets on the scene's score
     fail "scene_$1" "rms $2 $3 $4 deg, valid $5 $6 $7 % of the visible, $8 frames > 1 deg"
   fi
 }
+
+# Three of the scenes make bench draws at random (tests/sweep_scenes.sh,
+# seed 8: 480x360 at 50, 60 and 75 frames/s; one and two arm tapes of
+# 0.03-0.04 m, round and butt ends, slim and broad bodies, textured and
+# plain walls, JPEG 62-72), none of them used to tune anything: the whole
+# take, the targets.
+scene_dir=$d/random
+sh tests/sweep_scenes.sh "$scene_dir" 8 11
+for r in r_8_4 r_8_9 r_8_11; do
+  scene $r
+  targets $r
+done
+scene_dir=
 
 # 1280x720 at 250 px/m (7 px tapes), the bar high in the frame; the start
 # of the kip-up.
