@@ -50,7 +50,17 @@
  * 0.92 for the torso and 0.95 for the legs (0.89 and 0.91 as an angle).
  * An offset over the square root of the length fits the tuning scenes
  * better still (by 16 more; 0.90 and 0.93 held out), and has no such
- * reason. */
+ * reason.
+ *
+ * On scenes nobody chose (tests/sweep_scenes.sh; calibrate_sd.sh checks
+ * the weights there too) they are too confident: the arm's z-scores' sd
+ * 1.36 and 1.51 on the seeds 7 and 8, the legs' 1.19 and 1.26, most of it
+ * where wide tapes reach a slim limb's edge (the brighter wall beside one
+ * edge pulls the cross-sections' centres off by up to a tenth of a pixel,
+ * which no term here measures).  Fitted with seed 7's scenes in, the
+ * weights bring seed 8's arm to 1.26, but the bench scenes' sd rise by a
+ * tenth and two of them fall below 95 % valid at --max-sd 0.4: they are
+ * not used (calibrate_sd.sh's last lines). */
 static const double K_NOISE = 1.044;
 static const double K_RESID[DIG_NLINKS] = {1.018, 1.397, 1.557};
 static const double FLOOR_PX[DIG_NLINKS] = {0.01285, 0.01961, 0.008544};
