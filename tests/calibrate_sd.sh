@@ -79,13 +79,15 @@ links() {
     }' "$1" "$2" "$3"
 }
 
-collect() { # DIR PREFIX OUT: render, digitize and trace every scene PREFIX*
+collect() { # DIR PREFIX OUT [SEEDS]: render, digitize and trace every
+  # scene PREFIX*, SEEDS seeds each (default N)
   : >"$3"
+  seeds=${4:-$N}
   for f in "$1"/"$2"*.ini; do
     sc=$(basename "$f" .ini)
     seed0=$(sed -n 's/^seed = \([0-9]*\).*/\1/p' "$f")
     i=0
-    while [ $i -lt "$N" ]; do
+    while [ $i -lt "$seeds" ]; do
       seed=$((seed0 + 1000 * i))
       i=$((i + 1))
       t=$T/$sc.s$seed
@@ -112,10 +114,8 @@ collect tests/scenes h_ "$T/held"
 if [ "$M" -gt 0 ]; then
   sh tests/sweep_scenes.sh "$T/r7" 7 "$M"
   sh tests/sweep_scenes.sh "$T/r8" 8 "$M"
-  N0=$N N=1
-  collect "$T/r7" r_ "$T/r7.links"
-  collect "$T/r8" r_ "$T/r8.links"
-  N=$N0
+  collect "$T/r7" r_ "$T/r7.links" 1
+  collect "$T/r8" r_ "$T/r8.links" 1
 fi
 [ -n "${KIP_CALIB_KEEP:-}" ] && mkdir -p "$KIP_CALIB_KEEP" &&
   cp "$T"/cal "$T"/held "$T"/r*.links "$KIP_CALIB_KEEP/" 2>/dev/null

@@ -166,12 +166,8 @@ expect_refusal digitize_vertical_range 2 "--vertical '60': want DEG \(-45 to 45\
 roll=$(sed -n 's/^roll_deg *= *\([-0-9.]*\).*/\1/p' data/scene.ini)
 if "$D" "$d/noedge.json" --vertical "$roll" -o "$d/noedge.sto" 2>"$d/err" &&
   grep -q "^vertical=given: $roll deg" "$d/noedge.sto"; then
-  rms=$(awk -F'\t' '/^endheader/ { h[FILENAME] = FNR + 1; next }
-    h[FILENAME] && FNR == h[FILENAME] { for (i = 1; i <= NF; i++) if ($i == "phi") c = i; next }
-    h[FILENAME] && FNR > h[FILENAME] { r = FNR - h[FILENAME]
-      if (FILENAME ~ /truth/) t[r] = $c; else m[r] = $c }
-    END { for (r in m) if (m[r] != "nan" && (r in t)) { e = (m[r] - t[r]) * 57.29578; s += e * e; n++ }
-          printf "%.4f %d", n ? sqrt(s / n) : 99, n }' "$d/noedge.sto" "$d/noedge.truth.sto")
+  rms=$(phi_errors "$d/noedge.sto" "$d/noedge.truth.sto" |
+    awk '$1 != "nan" { s += $1 * $1; n++ } END { printf "%.4f %d", n ? sqrt(s / n) : 99, n }')
   if awk -v r="$rms" 'BEGIN { split(r, a, " "); exit !(a[1] <= 0.1 && a[2] >= 80) }'; then
     pass digitize_vertical_given
   else

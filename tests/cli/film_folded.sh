@@ -14,16 +14,10 @@ sh tests/sweep_scenes.sh "$d" 7 12
   "$KIP_BIN/kip-ingest" "$d/take.avi" --strobe-hz 13.44 -o "$d/take.json" 2>>"$d/err" &&
   "$KIP_BIN/kip-digitize" "$d/take.json" -o "$d/angles.sto" 2>>"$d/err" ||
   fail folded_arm_take "$(cat "$d/err")"
-# frames with phi valid more than 1 degree off; frames with the arm merged
-r=$(awk -F'\t' '/^endheader/ { h[FILENAME] = FNR + 1; next }
-  h[FILENAME] && FNR == h[FILENAME] { for (i = 1; i <= NF; i++) c[FILENAME, $i] = i; next }
-  h[FILENAME] && FNR > h[FILENAME] { r = FNR - h[FILENAME]
-    if (FILENAME ~ /truth/) t[r] = $(c[FILENAME, "phi"])
-    else { m[r] = $(c[FILENAME, "phi"]); why[r] = $(c[FILENAME, "phi_reason"]) } }
-  END { for (r in m) { if (m[r] != "nan" && (r in t)) { e = (m[r] - t[r]) * 57.29578
-          if (e > 1 || e < -1) bad++; n++ }
-        if (why[r] == 2) merged++ }
-    printf "%d %d %d", bad, n, merged }' "$d/angles.sto" "$d/take.truth.sto")
+# frames with phi valid more than 1 degree off, valid, with the arm merged
+r=$(phi_errors "$d/angles.sto" "$d/take.truth.sto" |
+  awk '$1 != "nan" { n++; if ($1 > 1 || $1 < -1) bad++ } $2 == 2 { merged++ }
+    END { printf "%d %d %d", bad, n, merged }')
 set -- $r
 if [ "${1:-x}" = 0 ] && [ "${2:-0}" -ge 110 ] && [ "${3:-0}" -ge 1 ]; then
   pass folded_arm_not_reported

@@ -31,6 +31,20 @@ expect_refusal() {
   fi
 }
 
+# phi_errors ANGLES TRUTH: per row of kip-digitize's ANGLES, phi's error
+# against kip-synth's TRUTH in degrees ("nan" where not measured) and its
+# reason code.
+phi_errors() {
+  awk -F'\t' '/^endheader/ { h[FILENAME] = FNR + 1; next }
+    h[FILENAME] && FNR == h[FILENAME] { for (i = 1; i <= NF; i++) c[FILENAME, $i] = i; next }
+    h[FILENAME] && FNR > h[FILENAME] { r = FNR - h[FILENAME]; if (r > rows) rows = r
+      if (FILENAME == truth) t[r] = $(c[FILENAME, "phi"])
+      else { m[r] = $(c[FILENAME, "phi"]); why[r] = $(c[FILENAME, "phi_reason"]) } }
+    END { for (r = 1; r <= rows; r++) if (r in m)
+      printf "%s %s\n", m[r] == "nan" || !(r in t) ? "nan" : sprintf("%.6f", (m[r] - t[r]) * 57.29578), why[r] }' \
+    truth="$2" "$1" "$2"
+}
+
 # garbage_bytes N SEED: N bytes that are no file format, the same on every
 # run and machine (an LCG exact in awk's doubles), for corrupt-input tests.
 garbage_bytes() {
