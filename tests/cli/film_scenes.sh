@@ -87,8 +87,8 @@ targets() { # NAME: the issue's targets on the scene's score
 }
 
 # Three of the scenes make bench draws at random (tests/sweep_scenes.sh,
-# seed 8: 480x360 at 50, 60 and 75 frames/s; one and two arm tapes of
-# 0.03-0.04 m, round and butt ends, slim and broad bodies, textured and
+# seed 8: 480x360 at 50, 60 and 75 frames/s; one and two arm tapes,
+# 0.029-0.043 m, round and butt ends, body widths 0.95-1.23, textured and
 # plain walls, JPEG 62-72), none of them used to tune anything: the whole
 # take, the targets.
 scene_dir=$d/random
