@@ -52,10 +52,11 @@ typedef struct direct_cfg {
   double constr_tol;        /* defects and limits, unscaled */
   double tf_rel_tol;        /* t_f changes < 0.1 % between meshes */
   double replay_tol;        /* independent replay's terminal error */
-  double switch_h;  /* s: ramps of a switching control at most this long */
-  double switch_dt; /* s: switch intervals split down to 2 switch_dt */
-  double local_tol; /* local error per unit tau (state units), at first */
-  double h_max;     /* s: longest interval after the first mesh */
+  double switch_h;    /* s: ramps of a switching control at most this long */
+  double switch_dt;   /* s: switch intervals split down to 2 switch_dt */
+  double local_tol;   /* local error per unit tau (state units), at first */
+  double h_max;       /* s: longest interval after the first mesh */
+  double shoot_h_max; /* s: ... on the second shooting mesh */
   int max_meshes;
   size_t max_nodes;
   /* The kip-up: collocation on the first mesh (stops smoothed), then
@@ -107,6 +108,18 @@ static direct_cfg default_cfg(const ocp *p, const method_opts *o) {
   /* The writer's rows are at most 2 ms apart: with intervals no longer,
    * every row is a node, where the NLP enforces the limits. */
   c.h_max = 2e-3;
+  /* The kip-up's second shooting mesh halves the first's intervals (9.3
+   * ms on a 1.85 s motion).  Held to 2 ms, every output row was a node
+   * (1001 of them), which cost 1.2 s of the default run's 3.0: t_f moved
+   * by 1.4e-4 s (7.6e-5 relative; its error bar is 0.023 s), the replay
+   * error was 7.7e-5 against 3.6e-5, and a control's largest excess over
+   * its limit between nodes (header limit_excess=; the hip's upper limit
+   * meeting its cap at 0 inside an interval) 1.45 N m against 3.6.  With
+   * the stop-torque bound the state between the nodes must stay within
+   * T, which the nodes hold 1e-4 rad inside (ocp_state_bounds): at 5 ms
+   * the replay's spring torque went 0.2 ft-lb over 200, so that mesh
+   * keeps 2 ms. */
+  c.shoot_h_max = isfinite(p->stop_torque_max) ? c.h_max : 5e-3;
   c.max_meshes = 12;
   c.max_nodes = 12000;
   c.shooting = direct_smooth_applies(p);
@@ -429,12 +442,18 @@ static int certify(const ocp *p, const direct_point *d, const direct_cfg *c,
  * eps on the first mesh, each solve warm-started from the last.  The exact
  * stops were tried as a last step and IPOPT then wanders (the kink at
  * nodes near a stop angle), so the collocation's model differs from the
- * exact one by at most K eps ln 2 = 0.38 N m, within about 10 eps = 4e-3
- * rad of a stop angle.  It is only the start of the shooting meshes, which
+ * exact one by at most K eps ln 2 = 9.4 N m, within about 10 eps = 0.1 rad
+ * of a stop angle.  It is only the start of the shooting meshes, which
  * integrate the exact stops, and every check of the answer uses the exact
- * model.  (A last eps of 1e-4 left the shooting's answer as it was and,
- * with the exact Hessian, cost some hundred iterations more.) */
-static const double smooth_eps[] = {0.05, 0.01, 0.002, 4e-4};
+ * model.  The smoothing ends at the eps of the shooting meshes' Newton
+ * model (SHOOT_HESS_EPS), which carries the curvature on from there.
+ * (Two more steps, to 0.002 and 4e-4 rad, ended the collocation 4e-6 s
+ * nearer the shooting's t_f, and the shooting then took 21 and 30
+ * iterations on its meshes instead of 16 and 23, at the same optimum; in
+ * the 16-start search they turned one start's iteration limit into the
+ * best t_f, 1.853383 s against 1.853439, which no other start found.  A
+ * last eps of 1e-4 cost some hundred iterations more.) */
+static const double smooth_eps[] = {0.05, 0.01};
 
 /* The shooting meshes' Newton model: the shooting defect's own Hessian
  * would need second-order sensitivities, so IPOPT is given the
@@ -877,17 +896,17 @@ static int next_shooting_mesh(direct_run *r, const direct_solve_info *info,
   }
   if (!r->shoot) /* the same mesh again, by shooting on the exact model */
     return direct_ms_create(&r->shoot, p, c->shoot_rtol);
-  /* The second shooting mesh: every interval split to at most h_max
-   * (2 ms), so that every row of the output is a node, where the NLP holds
-   * the limits (between nodes a linear control can leave limits that curve
-   * with the state).  (Tried and left: a 401-node mesh holding the limits
-   * at the 2 ms rows between its nodes, on the integrated state, and the
-   * first shooting mesh holding them at the same times, so that its
-   * optimum started the second feasibly.  The second mesh still took 55
-   * iterations, each as dear: the rows' limits, with the interval's every
-   * variable in their Jacobian, and the integrations stopping at each row
-   * cost what the nodes saved; the whole run took 4.3 s against 3.8.) */
-  int st = split_long(d, c->h_max, &r->pts, &r->npts);
+  /* The second shooting mesh: every interval split to at most
+   * shoot_h_max.  Between nodes a linear control can leave limits that
+   * curve with the state; the header says by how much (limit_excess=).
+   * (Tried and left: a 401-node mesh holding the limits at the 2 ms rows
+   * between its nodes, on the integrated state, and the first shooting
+   * mesh holding them at the same times, so that its optimum started the
+   * second feasibly.  The second mesh still took 55 iterations, each as
+   * dear: the rows' limits, with the interval's every variable in their
+   * Jacobian, and the integrations stopping at each row cost what the
+   * nodes saved; the whole run took 4.3 s against 3.8.) */
+  int st = split_long(d, c->shoot_h_max, &r->pts, &r->npts);
   if (!st)
     st = direct_mesh_insert(p, d, r->pts, r->npts, &r->next);
   if (!st)

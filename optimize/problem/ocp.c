@@ -377,14 +377,48 @@ static int solution_rows(const ocp *p, const ocp_solution *s, kip_sto *out,
 /* ---- joint stops along a solution -------------------------------------- */
 
 typedef struct stop_watch {
-  const kip_stops *stops;
+  const ocp *p;
+  const ocp_solution *s;
+  size_t seg; /* the node interval of the last sample */
+  int has_stops;
   ocp_stop_stats *ss;
 } stop_watch;
 
+/* The controls' largest excess over their limits at the replayed state:
+ * the limits curve (and meet their caps) with the state, the controls are
+ * linear between nodes, so between nodes a control on a limit can leave
+ * it even where every node holds it. */
+static void watch_limits(stop_watch *w, double t, const double *x) {
+  const ocp *p = w->p;
+  const ocp_solution *s = w->s;
+  while (w->seg + 2 < s->n && t > s->t[w->seg + 1])
+    w->seg++;
+  size_t i = w->seg;
+  double h = s->t[i + 1] - s->t[i], a = h > 0 ? (t - s->t[i]) / h : 0;
+  a = fmin(1, fmax(0, a));
+  double lo[OCP_MAXU], hi[OCP_MAXU];
+  p->bounds(p, x, lo, hi, NULL, NULL);
+  for (int q = 0; q < p->nu; q++) {
+    double u = (1 - a) * s->u[i * p->nu + q] + a * s->u[(i + 1) * p->nu + q];
+    double ex = fmax(u - hi[q], lo[q] - u);
+    if (ex > w->ss->limit_excess) {
+      w->ss->limit_excess = ex;
+      w->ss->limit_excess_t = t;
+      w->ss->limit_excess_u = q;
+      w->ss->limit_excess_hi = u - hi[q] > lo[q] - u;
+      w->ss->limit_range = hi[q] - lo[q];
+    }
+  }
+}
+
 static void watch_stops(void *ctx, double t, const double *x) {
   stop_watch *w = ctx;
+  if (w->s->n > 1)
+    watch_limits(w, t, x);
+  if (!w->has_stops)
+    return;
   double pen[KIP_NSTOPS];
-  kip_stop_penetration(w->stops, x, pen);
+  kip_stop_penetration(&w->p->model.stops, x, pen);
   for (int k = 0; k < KIP_NSTOPS; k++)
     if (pen[k] > w->ss->replay_pen[k]) {
       w->ss->replay_pen[k] = pen[k];
@@ -405,11 +439,10 @@ int ocp_stops_along(const ocp *p, const ocp_solution *s, double rtol,
         ss->node_t[k] = s->t[i];
       }
   }
-  stop_watch w = {&p->model.stops, ss};
+  stop_watch w = {p, s, 0, has, ss};
   /* Between nodes every 0.25 ms: a stop's deepest point lies between
    * samples by at most (1/8) |x''| dt^2, some 1e-6 rad here. */
-  int st = ocp_replay_watch(p, s, rtol, has ? 2.5e-4 : 0,
-                            has ? watch_stops : NULL, &w, x_end);
+  int st = ocp_replay_watch(p, s, rtol, 2.5e-4, watch_stops, &w, x_end);
   ss->replayed = !st;
   ss->K = has ? p->model.stops.K : 0;
   return st;
@@ -452,6 +485,30 @@ static void record_stops(kip_sto *out, const ocp *p, const ocp_stop_stats *ss) {
                    ss->replay_t[worst], ocp_stop_torque_max(ss, 0) / KIP_FTLB);
 }
 
+/* limit_excess=: how far the replayed controls leave their limits between
+ * the rows (docs/formats.md §4.6). */
+static void record_limit_excess(kip_sto *out, const ocp *p,
+                                const ocp_stop_stats *ss) {
+  const char *unit = strcmp(p->name, "kipup") ? "" : " N m";
+  if (!(ss->limit_excess > 0)) {
+    kip_sto_set_meta(out, "limit_excess",
+                     "0%s (the controls within their limits all along the "
+                     "replay, sampled every 0.25 ms)",
+                     unit);
+    return;
+  }
+  const char *u = p->u_names[ss->limit_excess_u];
+  kip_sto_set_meta(
+      out, "limit_excess",
+      "%.3g%s (%s %s %s_%s at t = %.4f s, %.2g %% of the limits' range "
+      "there; the largest on the replay, sampled every 0.25 ms: the "
+      "controls are linear between rows, the limits curve and meet their "
+      "caps with the state)",
+      ss->limit_excess, unit, u, ss->limit_excess_hi ? "above" : "below", u,
+      ss->limit_excess_hi ? "hi" : "lo", ss->limit_excess_t,
+      ss->limit_range > 0 ? 100 * ss->limit_excess / ss->limit_range : 0.0);
+}
+
 int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
                        const char *method, double wall_seconds,
                        const ocp_notes *notes, const char *command) {
@@ -485,6 +542,8 @@ int ocp_solution_write(const char *path, const ocp *p, const ocp_solution *s,
       kip_sto_set_meta(&out, "wall_seconds",
                        "not recorded (SOURCE_DATE_EPOCH is set: "
                        "reproducible output)");
+    if (!rst)
+      record_limit_excess(&out, p, &ss);
     if (!strcmp(p->name, "kipup")) {
       kip_sto_set_meta(&out, "model_file", "%s", p->model_file);
       kip_sto_set_meta(&out, "limits_file", "%s", p->limits_file);

@@ -151,9 +151,14 @@ typedef struct ocp_stop_stats {
   double node_pen[KIP_NSTOPS], node_t[KIP_NSTOPS];
   double replay_pen[KIP_NSTOPS], replay_t[KIP_NSTOPS];
   double K; /* N m/rad (0: no stops) */
+  /* the controls' largest excess over their limits on the replay (N m;
+   * 0 when none), its time, control, side, and the limits' range there */
+  double limit_excess, limit_excess_t, limit_range;
+  int limit_excess_u, limit_excess_hi;
   int replayed;
 } ocp_stop_stats;
-/* The replay at rtol (its end in x_end) with the stops watched. */
+/* The replay at rtol (its end in x_end) with the stops and the controls'
+ * limits watched every 0.25 ms. */
 int ocp_stops_along(const ocp *p, const ocp_solution *s, double rtol,
                     ocp_stop_stats *ss, double *x_end);
 /* The largest spring torque (N m), on the replay or at the nodes. */
