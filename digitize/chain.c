@@ -373,6 +373,22 @@ DIG_VECTOR_CLONES static int fit_step(fit_work *fw, window *w, bin *b, int nb,
     use[k] = 1;
     m++;
   }
+  /* (Tried and left: the final fit without the cross-sections within a
+   * quarter of the tape's width of the used span's ends.  A column or row
+   * through a tape's end cuts its butt or round cap askew, its centre off
+   * the axis by up to the cap's size times the line's slope, and such
+   * cuts heavy enough to pass as whole lean the line.  On the random
+   * scenes of seed 8 the RMS fell from 0.082 / 0.121 / 0.102 to 0.054 /
+   * 0.089 / 0.080 degrees and the z-scores' sd from 1.51 / 1.20 / 1.09 to
+   * 1.24 / 1.08 / 1.01 (1.18 / 1.04 / 0.98 with the error model refitted
+   * on the tuning scenes and seed 7's); on a scene with one round-capped
+   * arm tape phi's error sd halved.  But single frames turned valid and a
+   * degree off in four scenes that had none or one (seed 9's fifth and
+   * seventh, seed 7's tenth, h_dim32; in seed 9's seventh the torso moved
+   * by 0.77 degrees where it was 0.47 off), so 0.76-1.57 % of their
+   * frames; and rejecting a fit whose trimmed and untrimmed slopes differ
+   * by more than 4-6 of its sds left those frames and cost a quarter of
+   * the valid ones, the caps' lean being larger than the noise.) */
   /* the used cross-sections' centres (anchor coordinate from the line's
    * point, distance) and weights, in order, for the rounds of the fit */
   double *ct = fw->cache, *cd = ct + nb, *cw = cd + nb;
