@@ -374,21 +374,25 @@ DIG_VECTOR_CLONES static int fit_step(fit_work *fw, window *w, bin *b, int nb,
     m++;
   }
   /* (Tried and left: the final fit without the cross-sections within a
-   * quarter of the tape's width of the used span's ends.  A column or row
-   * through a tape's end cuts its butt or round cap askew, its centre off
-   * the axis by up to the cap's size times the line's slope, and such
-   * cuts heavy enough to pass as whole lean the line.  On the random
-   * scenes of seed 8 the RMS fell from 0.082 / 0.121 / 0.102 to 0.054 /
-   * 0.089 / 0.080 degrees and the z-scores' sd from 1.51 / 1.20 / 1.09 to
-   * 1.24 / 1.08 / 1.01 (1.18 / 1.04 / 0.98 with the error model refitted
-   * on the tuning scenes and seed 7's); on a scene with one round-capped
-   * arm tape phi's error sd halved.  But single frames turned valid and a
-   * degree off in four scenes that had none or one (seed 9's fifth and
-   * seventh, seed 7's tenth, h_dim32; in seed 9's seventh the torso moved
-   * by 0.77 degrees where it was 0.47 off), so 0.76-1.57 % of their
-   * frames; and rejecting a fit whose trimmed and untrimmed slopes differ
-   * by more than 4-6 of its sds left those frames and cost a quarter of
-   * the valid ones, the caps' lean being larger than the noise.) */
+   * quarter of the tape's width of the used span's ends, the span itself
+   * (s_lo, s_hi, the ends) still the untrimmed one: from the trimmed one
+   * the next fit's window shrinks, and the tape with it, frame by frame.
+   * A column or row through a tape's end cuts its butt or round cap
+   * askew, its centre off the axis by up to the cap's size times the
+   * line's slope, and such cuts heavy enough to pass as whole lean the
+   * line.  On the random scenes of seed 8 the RMS fell from 0.082 / 0.121
+   * / 0.102 to 0.054 / 0.088 / 0.079 degrees and the z-scores' sd from
+   * 1.51 / 1.20 / 1.09 to 1.08 / 0.93 / 0.88 (the weights as they are);
+   * on a scene with one round-capped arm tape phi's error sd halved.  But
+   * frames turned valid and a degree off where they had not been: seed
+   * 9's fifth scene (theta 1.05 at a reported 0.38, was 0.89), its sixth
+   * (a 320x240 arm folded under the torso, 1.50 at 0.08, which the
+   * untrimmed fit calls merged), seed 7's tenth (two at 1.02, was one at
+   * 1.11), t_blur32 (1.07 and 1.25, were 0.46 and 0.84): three scenes
+   * over 0.5 % where one was.  Rejecting a fit whose trimmed and
+   * untrimmed slopes differ by more than 4-6 of its sds left those frames
+   * and cost a quarter of the valid ones, the caps' lean being larger
+   * than the noise.) */
   /* the used cross-sections' centres (anchor coordinate from the line's
    * point, distance) and weights, in order, for the rounds of the fit */
   double *ct = fw->cache, *cd = ct + nb, *cw = cd + nb;
