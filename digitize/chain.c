@@ -56,6 +56,21 @@ static const double WIDE_F = 1.5, WIDE_PX = 0.5;
 static const double HALF_MARGIN = 0.5;
 /* too short: fewer whole cross-sections than this share of the tape */
 static const double MIN_LEN = 0.35;
+/* The final fit leaves out the cross-sections within END_TRIM of the
+ * tape's width of its used span's ends (the caps, fit_step says why) when
+ * it has more than END_TRIM_MIN whole ones.  On the random scenes of
+ * tests/bench_sweep.sh (seed 8, the error model's weights as they were)
+ * the RMS fell from 0.082 / 0.121 / 0.102 to 0.059 / 0.099 / 0.088
+ * degrees and the z-scores' sd from 1.51 / 1.20 / 1.09 to 1.13 / 0.99 /
+ * 0.93; on a scene with one round-capped arm tape phi's error sd halved.
+ * On shorter tapes the two or so cross-sections taken from each end are a
+ * large part of the line's leverage (its variance grows by (L / (L -
+ * 2c))^3, 1.4 at L = 20): trimmed from 7 up, frames of the dim, blurred
+ * and 320x240 scenes (seed 9's fifth, seed 7's tenth, h_dim32) turned
+ * valid and a degree off at reported sds of 0.30-0.38 degrees, where
+ * from 30 up none did. */
+#define END_TRIM 0.25
+#define END_TRIM_MIN 30
 /* A tape moving while the shutter is open is a smear (dig_blur): a band
  * that widens with the link's turn toward its far end, and with its
  * joint's motion all along.  The centre of each cross-section still lies
@@ -315,6 +330,22 @@ static inline double smear_at(const fit_opts *o, double s) {
   return dig_max(0, fabs(o->blur.d0 + o->blur.d1 * s) - o->width);
 }
 
+/* The used cross-sections within cut (anchor units) of the used span's
+ * ends left out of use; *lo, *hi the span before. */
+static void trim_ends(const bin *b, int nb, double cut, char *use, int *m,
+                      int *ntrim, double *lo, double *hi) {
+  for (int k = 0; k < nb; k++)
+    if (use[k]) {
+      double s = b[k].ws / b[k].w;
+      *lo = dig_min(*lo, s), *hi = dig_max(*hi, s);
+    }
+  for (int k = 0; k < nb; k++) {
+    double s = use[k] ? b[k].ws / b[k].w : 0;
+    if (use[k] && (s < *lo + cut || s > *hi - cut))
+      use[k] = 0, --*m, ++*ntrim;
+  }
+}
+
 /* One step: whole cross-sections, a robust weighted line through their
  * centres; the line moved to it.  Returns the number of cross-sections
  * used, and fills f. */
@@ -339,7 +370,7 @@ DIG_VECTOR_CLONES static int fit_step(fit_work *fw, window *w, bin *b, int nb,
   /* within ten degrees of a pixel axis the grid narrows a tape */
   double s2 = fabs(2 * w->L.ux * w->L.uy);
   double narrow_f = s2 < sin(20 * M_PI / 180) ? GRID_NARROW : NARROW;
-  f->ncont = f->npart = f->nrej = 0;
+  f->ncont = f->npart = f->nrej = f->ntrim = 0;
   f->nbins = nb;
   char *use = fw->use;
   int m = 0;
@@ -373,26 +404,16 @@ DIG_VECTOR_CLONES static int fit_step(fit_work *fw, window *w, bin *b, int nb,
     use[k] = 1;
     m++;
   }
-  /* (Tried and left: the final fit without the cross-sections within a
-   * quarter of the tape's width of the used span's ends, the span itself
-   * (s_lo, s_hi, the ends) still the untrimmed one: from the trimmed one
-   * the next fit's window shrinks, and the tape with it, frame by frame.
-   * A column or row through a tape's end cuts its butt or round cap
-   * askew, its centre off the axis by up to the cap's size times the
-   * line's slope, and such cuts heavy enough to pass as whole lean the
-   * line.  On the random scenes of seed 8 the RMS fell from 0.082 / 0.121
-   * / 0.102 to 0.054 / 0.088 / 0.079 degrees and the z-scores' sd from
-   * 1.51 / 1.20 / 1.09 to 1.08 / 0.93 / 0.88 (the weights as they are);
-   * on a scene with one round-capped arm tape phi's error sd halved.  But
-   * frames turned valid and a degree off where they had not been: seed
-   * 9's fifth scene (theta 1.05 at a reported 0.38, was 0.89), its sixth
-   * (a 320x240 arm folded under the torso, 1.50 at 0.08, which the
-   * untrimmed fit calls merged), seed 7's tenth (two at 1.02, was one at
-   * 1.11), t_blur32 (1.07 and 1.25, were 0.46 and 0.84): three scenes
-   * over 0.5 % where one was.  Rejecting a fit whose trimmed and
-   * untrimmed slopes differ by more than 4-6 of its sds left those frames
-   * and cost a quarter of the valid ones, the caps' lean being larger
-   * than the noise.) */
+  /* The tape's ends out of the final fit: a column or row through an end
+   * cuts its butt or round cap askew, so the cut's centre lies off the
+   * axis by up to the cap's size times the line's slope, and such cuts
+   * heavy enough to pass as whole lean the line.  The tape's extent (and
+   * nfull, for the tests of how much of it was seen) stays the untrimmed
+   * one: from the trimmed extent the next fit's window shrinks, and the
+   * tape with it, frame by frame. */
+  double ext_lo = INFINITY, ext_hi = -INFINITY;
+  if (final && m > END_TRIM_MIN)
+    trim_ends(b, nb, END_TRIM * o->width, use, &m, &f->ntrim, &ext_lo, &ext_hi);
   /* the used cross-sections' centres (anchor coordinate from the line's
    * point, distance) and weights, in order, for the rounds of the fit */
   double *ct = fw->cache, *cd = ct + nb, *cw = cd + nb;
@@ -476,10 +497,11 @@ DIG_VECTOR_CLONES static int fit_step(fit_work *fw, window *w, bin *b, int nb,
     prev_r = r, prev_k = ck[j];
   }
   f->var_noise = vn / (sxx * sxx);
-  f->nfull = m;
+  f->nfull = m + f->ntrim;
   f->npx = npx;
   f->weight = W;
   f->lat = L / W;
+  lo = dig_min(lo, ext_lo), hi = dig_max(hi, ext_hi);
   f->s_lo = lo;
   f->s_hi = hi;
   f->resid = sqrt(sig2 * (m - 2) / m);

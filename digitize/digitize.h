@@ -208,6 +208,7 @@ typedef struct dig_link_fit {
   double end[4];     /* x0, y0, x1, y1: the line from the first to the last
                         (image px) */
   double ac1;        /* lag-1 autocorrelation of the centres' residuals */
+  int ntrim;         /* whole cross-sections left out at the ends (chain.c) */
   double joint_dev;  /* px: the line's distance from where its joint is */
   double joint_miss; /* px: the same, signed (left of the line positive) */
   double smear;      /* px: the blur across its far end the fit allowed for */

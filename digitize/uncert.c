@@ -20,10 +20,11 @@
 
 /* The error model's weights, fitted by maximum likelihood to the link
  * direction errors of the tuning scenes (tests/scenes/t_*, two seeds
- * each; tests/calibrate_sd.sh): the weight on the noise's share of the
- * fit's variance (what the pixels' noise alone would scatter the line by;
- * it fits at 1.04, about 1 as it should); per link, the weight on the
- * rest of the fit's residual scatter (what the noise does not explain: the
+ * each) and of twelve scenes drawn at random (tests/sweep_scenes.sh, seed
+ * 7; tests/calibrate_sd.sh, its last fit): the weight on the noise's
+ * share of the fit's variance (what the pixels' noise alone would scatter
+ * the line by; it fits at 1.05, about 1 as it should); per link, the weight on
+ * the rest of the fit's residual scatter (what the noise does not explain: the
  * tape's edges, a partial cover, the codec; it counts for more than its
  * share, neighbouring cross-sections erring together) and a floor (the
  * arm's tapes are never covered, the torso's often in part by the arm in
@@ -52,21 +53,27 @@
  * better still (by 16 more; 0.90 and 0.93 held out), and has no such
  * reason.
  *
- * On scenes nobody chose (tests/sweep_scenes.sh; calibrate_sd.sh checks
- * the weights there too) they are too confident: the arm's z-scores' sd
- * 1.36 and 1.51 on the seeds 7 and 8, the legs' 1.19 and 1.26, most of it
- * where wide tapes reach a slim limb's edge (the brighter wall beside one
- * edge pulls the cross-sections' centres off by up to a tenth of a pixel,
- * which no term here measures).  Fitted with seed 7's scenes in, the
- * weights bring seed 8's arm to 1.26, but the bench scenes' sd rise by a
- * tenth and two of them fall below 95 % valid at --max-sd 0.4: they are
- * not used (calibrate_sd.sh's last lines). */
-static const double K_NOISE = 1.044;
-static const double K_RESID[DIG_NLINKS] = {1.018, 1.397, 1.557};
-static const double FLOOR_PX[DIG_NLINKS] = {0.01285, 0.01961, 0.008544};
-static const double K_BLUR = 5.346e-4;
-static const double K_VIS = 7.103e-4;
-static const double K_JOINT = 4.179e-4;
+ * With the random scenes in the fit, and the tapes' ends out of the
+ * line fit (chain.c, END_TRIM), the z-scores' sd of the angles phi /
+ * theta / psi on scenes the fit did not see (tests/bench_digitize.sh,
+ * tests/bench_sweep.sh) are 0.87 / 0.96 / 0.95 on the held-out bench
+ * scenes (h_*), 1.19 / 1.07 / 1.01 on seed 8's random scenes and 0.99 /
+ * 1.08 / 1.04 on seed 9's; the tuning scenes' 0.91 / 0.96 / 0.98.  Fitted
+ * on the tuning scenes alone the hand-made scenes come to 1.0 and the
+ * random ones' arm to 1.3-1.4 (their wider tapes, one arm tape, round
+ * caps: a tape reaching a slim limb's edge has the wall's brighter
+ * blurred edge on one side, which pulls its cross-sections' centres by up
+ * to a tenth of a pixel, a bias no term here measures).  Before the trim
+ * the random scenes' arm was at 1.36-1.51 with the hand-made fit, and
+ * refitting with them cost the bench scenes validity; now their valid
+ * shares stay within a point of the hand-made fit's (t_blur32's psi 32.0
+ * to 30.3 % the one larger change).  K_LEGS_OUT is not refitted (below). */
+static const double K_NOISE = 1.053;
+static const double K_RESID[DIG_NLINKS] = {0.9333, 1.321, 1.36};
+static const double FLOOR_PX[DIG_NLINKS] = {0.01173, 0.009547, 4.433e-06};
+static const double K_BLUR = 0.003011;
+static const double K_VIS = 0.0004461;
+static const double K_JOINT = 1.636e-06;
 
 /* The torso's variance is multiplied by 1 + K_LEGS_OUT^2 in a frame whose
  * legs tape was not found apart from the others.  The torso tape ends
@@ -99,10 +106,10 @@ static const double K_LEGS_OUT = 1.03;
  * the frames do not resolve X''); as an uncertainty the term raises the
  * tuning scenes' log-likelihood by 138 and the held-out scenes' by 34
  * (the others refitted with it; by 43 with K_LEGS_OUT at 1.03), and its
- * weight fits at 0.85, near the 1 it would have if the second difference
- * were X'' itself.  At 62.1 frames/s and 0.5 open it is 0.02 degrees at
- * most. */
-static const double K_ACC = 0.8502;
+ * weight fitted at 0.85 (1.05 with the random scenes in the fit), near
+ * the 1 it would have if the second difference were X'' itself.  At 62.1
+ * frames/s and 0.5 open it is 0.02 degrees at most. */
+static const double K_ACC = 1.05;
 
 /* The nearest frames within two of j on either side where link k is
  * usable (-1 where none). */

@@ -16,7 +16,7 @@
 # and printed as uncert.c spells them; then the z-scores (error / sd) per
 # link on these takes, on the held-out scenes (h_*) and on scenes drawn at
 # random (tests/sweep_scenes.sh), which take no part in the fit; last the
-# fit with some random scenes in it, for comparison.  Slow (a few minutes): not part of make check or make bench.
+# fit with some random scenes in it, whose weights are the ones shipped.  Slow (a few minutes): not part of make check or make bench.
 # KIP_CALIB_KEEP=DIR keeps the links' lines there (cal: t_*, held: h_*).
 #   KIP_BIN=build/rel/bin sh tests/calibrate_sd.sh
 : "${KIP_BIN:?}"
@@ -238,21 +238,18 @@ if [ "$M" -gt 0 ]; then
 fi
 zsd "$T/cal" "calibration takes (t_*), without K_LEGS_OUT" legs
 
-# The fit with the seed-7 random scenes in it.  The hand-made scenes alone
-# leave the arm's sd a third to a half too small on scenes no one chose
-# (z-scores' sd 1.36 and 1.51 per arm link on seeds 7 and 8 at the
-# weights shipped; more the wider the tapes, on one arm tape, with round
-# ends: a tape reaching a slim limb's edge has the wall's brighter
-# blurred edge on one side, which pulls its cross-sections' centres by up
-# to a tenth of a pixel, a bias no term here measures).  Fitted with them
-# (K_NOISE 1.34, K_RESID 1.29/1.52/1.57, K_BLUR and K_ACC up by 60 % and
-# 30 %), seed 8's arm comes to 1.26 and its legs to 1.16 from 1.26, but the
-# hand-made scenes' sd rises by a tenth (z 0.89-0.94 on t_, 0.90-0.92 on
-# h_), kip-smooth's value coverage on 62 and 100 frames/s takes goes over
-# the band (0.80, shipped take 0.79), and at --max-sd 0.4 two bench
-# scenes fall below 95 % valid (t_dimflicker 94.5, h_noisy 94.3).  The
-# shipped weights are the hand-made scenes' fit: a global weight cannot
-# follow a bias that depends on the tape's geometry.
+# The fit with the seed-7 random scenes in it: the weights uncert.c
+# ships (but K_LEGS_OUT, chosen by hand there).  The hand-made scenes
+# alone leave the arm's sd too small on scenes no one chose (z-scores'
+# sd 1.34 and 1.40 per arm link on seeds 7 and 8, with the tapes' ends
+# out of the line fit; 1.36 and 1.51 before: the wider the tapes, one arm
+# tape, round ends; a tape reaching a slim limb's edge has the wall's
+# brighter blurred edge on one side, which pulls its cross-sections'
+# centres by up to a tenth of a pixel, a bias no term here measures).
+# With them in, seed 8's arm comes to 1.20, the held-out hand-made
+# scenes' to 0.88, and the bench scenes keep their valid shares at
+# --max-sd 0.4; before the trim (digitize/chain.c, END_TRIM) the same fit
+# put two bench scenes below 95 % valid, and it was not used.
 if [ "$M" -gt 0 ]; then
   cat "$T/cal" "$T/r7.links" >"$T/cal_all"
   w=$(fit "$T/cal_all")

@@ -97,6 +97,21 @@ for r in r_8_4 r_8_9 r_8_11; do
   scene $r
   targets $r
 done
+# Its third (640x480, 100 frames/s, one round-capped arm tape on a wide
+# body): a column or row through a round cap cuts it askew, its centre off
+# the tape's axis, and the line fit leaves the tapes' ends out
+# (digitize/chain.c, END_TRIM).  With them in, phi's RMS was 0.076
+# degrees and theta's 0.099 (0.044 and 0.064 without).
+scene r_8_3
+if [ -s "$d/r_8_3.score" ] &&
+  awk -v a="$(cut -d' ' -f1 "$d/r_8_3.score")" \
+    -v b="$(cut -d' ' -f2 "$d/r_8_3.score")" \
+    'BEGIN { exit !(a <= 0.055 && b <= 0.08) }'; then
+  pass scene_r_8_3_caps
+else
+  fail scene_r_8_3_caps "rms $(cat "$d/r_8_3.score" 2>/dev/null || cat "$d/err")"
+fi
+targets r_8_3
 scene_dir=
 
 # 1280x720 at 250 px/m (7 px tapes), the bar high in the frame; the start
@@ -134,13 +149,15 @@ targets h_hd200
 # --max-sd were left out too, see the next test, 63.9 when --max-sd
 # became 0.4 degrees, and 54.1 when the sd took in the exposure's
 # averaging, uncert.c's K_ACC: over two seeds theta's z-scores' sd fell
-# from 1.35 to 1.11, its RMS over the valid frames from 0.264 to 0.252.)
+# from 1.35 to 1.11, its RMS over the valid frames from 0.264 to 0.252;
+# psi's 32.0 became 31.1 with the error model refitted on the random
+# scenes too, uncert.c.)
 scene t_blur32
 if [ -s "$d/t_blur32.score" ]; then
   set -- $(cat "$d/t_blur32.score")
   if awk -v a="$1" -v b="$2" -v c="$3" -v p="$4" -v q="$5" -v r="$6" -v w="$7" \
     -v z="$8" 'BEGIN { exit !(a <= 0.2 && b <= 0.32 && c <= 0.35 && p >= 75 &&
-      q >= 53 && r >= 32 && w == 0 && z >= 0.5 && z <= 2) }'; then
+      q >= 53 && r >= 30 && w == 0 && z >= 0.5 && z <= 2) }'; then
     pass scene_t_blur32_bounds
   else
     fail scene_t_blur32_bounds "rms $1 $2 $3 deg, valid $4 $5 $6 % of the visible, $7 frames > 1 deg, z sd $8"
