@@ -340,8 +340,10 @@ static void trim_ends(const bin *b, int nb, double cut, char *use, int *m,
       *lo = dig_min(*lo, s), *hi = dig_max(*hi, s);
     }
   for (int k = 0; k < nb; k++) {
-    double s = use[k] ? b[k].ws / b[k].w : 0;
-    if (use[k] && (s < *lo + cut || s > *hi - cut))
+    if (!use[k])
+      continue;
+    double s = b[k].ws / b[k].w;
+    if (s < *lo + cut || s > *hi - cut)
       use[k] = 0, --*m, ++*ntrim;
   }
 }

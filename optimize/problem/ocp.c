@@ -376,10 +376,23 @@ static int solution_rows(const ocp *p, const ocp_solution *s, kip_sto *out,
 
 /* ---- joint stops along a solution -------------------------------------- */
 
-typedef struct stop_watch {
+typedef struct {
   const ocp *p;
   const ocp_solution *s;
-  size_t seg; /* the node interval of the last sample */
+  size_t seg; /* current node interval */
+} replay_ctx;
+
+static void control_at(const replay_ctx *c, double t, double *u) {
+  const ocp_solution *s = c->s;
+  size_t i = c->seg;
+  double h = s->t[i + 1] - s->t[i], a = h > 0 ? (t - s->t[i]) / h : 0;
+  a = fmin(1, fmax(0, a));
+  for (int q = 0; q < c->p->nu; q++)
+    u[q] = (1 - a) * s->u[i * c->p->nu + q] + a * s->u[(i + 1) * c->p->nu + q];
+}
+
+typedef struct stop_watch {
+  replay_ctx at; /* the solution, and the node interval of the last sample */
   int has_stops;
   ocp_stop_stats *ss;
 } stop_watch;
@@ -389,23 +402,20 @@ typedef struct stop_watch {
  * linear between nodes, so between nodes a control on a limit can leave
  * it even where every node holds it. */
 static void watch_limits(stop_watch *w, double t, const double *x) {
-  const ocp *p = w->p;
-  const ocp_solution *s = w->s;
-  while (w->seg + 2 < s->n && t > s->t[w->seg + 1])
-    w->seg++;
-  size_t i = w->seg;
-  double h = s->t[i + 1] - s->t[i], a = h > 0 ? (t - s->t[i]) / h : 0;
-  a = fmin(1, fmax(0, a));
-  double lo[OCP_MAXU], hi[OCP_MAXU];
+  const ocp *p = w->at.p;
+  const ocp_solution *s = w->at.s;
+  while (w->at.seg + 2 < s->n && t > s->t[w->at.seg + 1])
+    w->at.seg++;
+  double u[OCP_MAXU], lo[OCP_MAXU], hi[OCP_MAXU];
+  control_at(&w->at, t, u);
   p->bounds(p, x, lo, hi, NULL, NULL);
   for (int q = 0; q < p->nu; q++) {
-    double u = (1 - a) * s->u[i * p->nu + q] + a * s->u[(i + 1) * p->nu + q];
-    double ex = fmax(u - hi[q], lo[q] - u);
+    double ex = fmax(u[q] - hi[q], lo[q] - u[q]);
     if (ex > w->ss->limit_excess) {
       w->ss->limit_excess = ex;
       w->ss->limit_excess_t = t;
       w->ss->limit_excess_u = q;
-      w->ss->limit_excess_hi = u - hi[q] > lo[q] - u;
+      w->ss->limit_excess_hi = u[q] - hi[q] > lo[q] - u[q];
       w->ss->limit_range = hi[q] - lo[q];
     }
   }
@@ -413,12 +423,12 @@ static void watch_limits(stop_watch *w, double t, const double *x) {
 
 static void watch_stops(void *ctx, double t, const double *x) {
   stop_watch *w = ctx;
-  if (w->s->n > 1)
+  if (w->at.s->n > 1)
     watch_limits(w, t, x);
   if (!w->has_stops)
     return;
   double pen[KIP_NSTOPS];
-  kip_stop_penetration(&w->p->model.stops, x, pen);
+  kip_stop_penetration(&w->at.p->model.stops, x, pen);
   for (int k = 0; k < KIP_NSTOPS; k++)
     if (pen[k] > w->ss->replay_pen[k]) {
       w->ss->replay_pen[k] = pen[k];
@@ -439,7 +449,7 @@ int ocp_stops_along(const ocp *p, const ocp_solution *s, double rtol,
         ss->node_t[k] = s->t[i];
       }
   }
-  stop_watch w = {p, s, 0, has, ss};
+  stop_watch w = {{p, s, 0}, has, ss};
   /* Between nodes every 0.25 ms: a stop's deepest point lies between
    * samples by at most (1/8) |x''| dt^2, some 1e-6 rad here. */
   int st = ocp_replay_watch(p, s, rtol, 2.5e-4, watch_stops, &w, x_end);
@@ -653,21 +663,6 @@ void ocp_history_free(ocp_history *h) {
 
 /* ---- replay
  * ---------------------------------------------------------------------- */
-
-typedef struct {
-  const ocp *p;
-  const ocp_solution *s;
-  size_t seg; /* current node interval */
-} replay_ctx;
-
-static void control_at(const replay_ctx *c, double t, double *u) {
-  const ocp_solution *s = c->s;
-  size_t i = c->seg;
-  double h = s->t[i + 1] - s->t[i], a = h > 0 ? (t - s->t[i]) / h : 0;
-  a = fmin(1, fmax(0, a));
-  for (int q = 0; q < c->p->nu; q++)
-    u[q] = (1 - a) * s->u[i * c->p->nu + q] + a * s->u[(i + 1) * c->p->nu + q];
-}
 
 static int replay_rhs(double t, const double *x, double *xdot, void *user) {
   replay_ctx *c = user;

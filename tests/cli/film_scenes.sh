@@ -150,8 +150,9 @@ targets h_hd200
 # became 0.4 degrees, and 54.1 when the sd took in the exposure's
 # averaging, uncert.c's K_ACC: over two seeds theta's z-scores' sd fell
 # from 1.35 to 1.11, its RMS over the valid frames from 0.264 to 0.252;
-# psi's 32.0 became 31.1 with the error model refitted on the random
-# scenes too, uncert.c.)
+# psi's fell from above 32 to 31.1 with the error model refitted on the
+# random scenes too, uncert.c; 32.0 to 30.3 over two seeds in
+# tests/bench_digitize.sh.)
 scene t_blur32
 if [ -s "$d/t_blur32.score" ]; then
   set -- $(cat "$d/t_blur32.score")
