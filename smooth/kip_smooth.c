@@ -159,7 +159,10 @@ static void usage(FILE *fp) {
       "                        L S L^T for the smoother S: measurement\n"
       "                        error plus the smoothing bias it implies\n"
       "                        (on the simulated kip-up +-1 sd covers\n"
-      "                        value and rate 63-71 % of the time);\n"
+      "                        value and rate 63-71 % of the time); the\n"
+      "                        rate sd no less than a central\n"
+      "                        difference's error h^2/6 |x'''|\n"
+      "                        (header rate_sd_floored=)\n"
       "                        operator (savgol's only one):\n"
       "                        sigma * norm of the operator's row,\n"
       "                        sigma^2 L S S^T L^T, measurement error\n"
@@ -707,6 +710,14 @@ static int record_sd(kip_sto *s, const smooth_opts *o) {
                             k == SMOOTH_SD_BAYES ? sd_text_bayes(o->method)
                                                  : sd_text_operator);
   if (!st && k == SMOOTH_SD_BAYES)
+    st = kip_sto_set_meta(
+        s, "rate_sd_floor",
+        "h^2/6 |x'''|, h the spacing to the neighbouring measured samples "
+        "(the larger), x''' the fitted acceleration's slope: a rate is not "
+        "known better than a central difference's truncation error, and "
+        "the rate sd is raised to it where the posterior sd is smaller "
+        "(X.rate_sd_floored= samples; smooth/smooth.h says why)");
+  if (!st && k == SMOOTH_SD_BAYES)
     st = kip_sto_set_meta(s, "sd_alternative",
                           "%s (--sd operator; sd_operator_ratio = its RMS "
                           "over the reported sd, value,rate,acceleration)",
@@ -881,6 +892,8 @@ static int record_results(kip_sto *s, const kip_sto *in, const int *cols,
     PER_COLUMN("widened", f->claimed ? "%zu samples by up to %.3g" : "none",
                f->widened, f->widen_max);
   }
+  if (res[0].fit.sd_kind == SMOOTH_SD_BAYES)
+    PER_COLUMN("rate_sd_floored", "%zu", f->rate_floored);
   if (smooth_has_bayes(m))
     PER_COLUMN(res[0].fit.sd_kind == SMOOTH_SD_BAYES ? "sd_operator_ratio"
                                                      : "sd_bayes_ratio",

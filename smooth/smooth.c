@@ -417,6 +417,9 @@ static double smooth_claimed_rss(const double *y, size_t n,
   return rss;
 }
 
+static void smooth_rate_floor(const double *t, const double *y, size_t n,
+                              smooth_fit *f);
+
 int smooth_column_claimed(const smooth_opts *o, const double *t,
                           const double *y, const double *ysd, size_t n,
                           smooth_fit *f) {
@@ -484,7 +487,50 @@ int smooth_column_claimed(const smooth_opts *o, const double *t,
           f->sd_kind == SMOOTH_SD_BAYES ? f->var_bayes[d][i] : f->var_op[d][i];
       f->sd[d][i] = f->sigma * sqrt(f->var[d][i]);
     }
+  f->rate_floored = 0;
+  if (f->sd_kind == SMOOTH_SD_BAYES)
+    smooth_rate_floor(t, y, n, f);
   return KIP_OK;
+}
+
+/* The spacing around sample i that its rate rests on: to the nearest
+ * measured samples on either side, the larger (a bridged gap's rows sit
+ * inside it, and half its span is theirs). */
+static double rate_floor_spacing(const double *t, const double *y, size_t n,
+                                 size_t i) {
+  size_t lo = i, hi = i;
+  while (lo > 0 && (lo == i || isnan(y[lo])))
+    lo--;
+  while (hi + 1 < n && (hi == i || isnan(y[hi])))
+    hi++;
+  double before = isnan(y[lo]) || lo == i ? 0.0 : t[i] - t[lo];
+  double after = isnan(y[hi]) || hi == i ? 0.0 : t[hi] - t[i];
+  if (isnan(y[i]))
+    return 0.5 * (before + after);
+  return fmax(before, after);
+}
+
+/* smooth.h's SMOOTH_RATE_FLOOR_COEF: raise the rate sd to h^2/6 |x'''|
+ * where it is below; x''' the central difference of the fitted
+ * acceleration (one-sided at the ends). */
+static void smooth_rate_floor(const double *t, const double *y, size_t n,
+                              smooth_fit *f) {
+  f->rate_floored = 0;
+  if (n < 3)
+    return;
+  const double *acc = f->val[2];
+  for (size_t i = 0; i < n; i++) {
+    size_t a = i > 0 ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
+    double jerk = (acc[b] - acc[a]) / (t[b] - t[a]);
+    double h = rate_floor_spacing(t, y, n, i);
+    double floor = SMOOTH_RATE_FLOOR_COEF * h * h * fabs(jerk);
+    if (isfinite(floor) && floor > f->sd[1][i]) {
+      f->sd[1][i] = floor;
+      if (f->sigma > 0.0)
+        f->var[1][i] = (floor / f->sigma) * (floor / f->sigma);
+      f->rate_floored++;
+    }
+  }
 }
 
 /* ---- Monte Carlo --------------------------------------------------------- */

@@ -158,25 +158,39 @@ typedef struct smooth_fit {
   int sigma_given; /* 1: given, 0: residual estimate */
   double score;    /* criterion at the optimum ((R)GCV, MSE, REML) or NaN */
   /* With a claimed sd (smooth_column_claimed): */
-  int claimed;        /* 1: the sd columns rest on a claimed sd */
-  double *claimed_sd; /* n: the claim after the floor, NaN where no
-                         sample; widened locally where widen[i] > 1 */
-  double *widen;      /* n: the local widening factor (1: none) */
-  double sigma_hat;   /* residuals / claim, estimated (may be < 1) */
-  double rho;         /* the errors' lag-one correlation used */
-  int rho_estimated;  /* 1: by REML; 0: given or not modelled */
-  int rho_at_bound;   /* -1/+1: at the end of its range */
-  double sigma0;      /* the residuals' excess over the claim for
-                         uncorrelated errors (spline.c) */
-  int check_by_gcv;   /* 1: sigma0 from robust GCV's fit (spline.c) */
-  double claim_scale; /* the claim's widening by the check (>= 1) */
-  size_t widened;     /* samples widened locally */
-  double widen_max;   /* the largest local factor */
-  int floored;        /* samples whose claim the floor raised */
+  int claimed;         /* 1: the sd columns rest on a claimed sd */
+  double *claimed_sd;  /* n: the claim after the floor, NaN where no
+                          sample; widened locally where widen[i] > 1 */
+  double *widen;       /* n: the local widening factor (1: none) */
+  double sigma_hat;    /* residuals / claim, estimated (may be < 1) */
+  double rho;          /* the errors' lag-one correlation used */
+  int rho_estimated;   /* 1: by REML; 0: given or not modelled */
+  int rho_at_bound;    /* -1/+1: at the end of its range */
+  double sigma0;       /* the residuals' excess over the claim for
+                          uncorrelated errors (spline.c) */
+  int check_by_gcv;    /* 1: sigma0 from robust GCV's fit (spline.c) */
+  double claim_scale;  /* the claim's widening by the check (>= 1) */
+  size_t widened;      /* samples widened locally */
+  size_t rate_floored; /* bayes sd: rates raised to the sampling floor */
+  double widen_max;    /* the largest local factor */
+  int floored;         /* samples whose claim the floor raised */
 } smooth_fit;
 
 int smooth_fit_alloc(smooth_fit *f, size_t n);
 void smooth_fit_free(smooth_fit *f);
+
+/* The rate's sampling floor (bayes sd only, smooth_column_claimed applies
+ * it): a rate measured from samples h apart is not known better than a
+ * central difference's truncation error h^2/6 |x'''|, x''' here the fitted
+ * acceleration's slope and h the larger spacing to the neighbouring
+ * measured samples.  The posterior sd covers the smoothing bias a signal
+ * drawn from the spline's prior would have, but a kip-up's joint reversals
+ * and stops are rougher than one global p allows: on 32 frames/s takes
+ * the rates' +-1 sd covered 0.47-0.55 of the truth, the misses at those
+ * reversals, a few frames wide, where no smoother can follow the signal
+ * between the frames.  The floor is that limit, and at 100 frames/s it
+ * is a tenth as large (h^2). */
+#define SMOOTH_RATE_FLOOR_COEF (1.0 / 6.0)
 
 /* Minimum number of valid samples the method needs with these options. */
 size_t smooth_min_samples(const smooth_opts *o);

@@ -248,14 +248,23 @@ static void test_noise_levels(void) {
 }
 
 /* The film's other frame rates: 32 and 100 frames/s, the same correlation
- * time (0.5 at 62.1 frames/s is 0.26 at 32 and 0.65 at 100). */
+ * time (0.5 at 62.1 frames/s is 0.26 at 32 and 0.65 at 100), at 0.4
+ * degrees and at the film's 0.1.  At 32 frames/s and 0.1 degrees the
+ * spline nearly interpolates, and its rates miss the joint reversals by
+ * more than its posterior sd allows: without the rate's sampling floor
+ * (smooth.h) they were covered at 0.58, and at 0.60 with 0.4 degrees.
+ * There the values' bars are too wide (0.83), a shortfall bounded
+ * loosely: what the spline cannot follow between the frames is taken for
+ * noise, and no test on the residuals alone tells the two apart when the
+ * frames are too sparse to resolve the motion. */
 static void test_frame_rates(void) {
   smooth_opts o;
   reml_opts(&o);
   pooled_stats ps;
-  const double fps[] = {32.0, 100.0};
+  const double fps[] = {32.0, 100.0, 32.0, 100.0};
+  const double base[] = {0.4, 0.4, 0.1, 0.1};
   static truth_series tr;
-  for (int k = 0; k < 2; k++) {
+  for (int k = 0; k < 4; k++) {
     if (kipup.real) {
       CHECK(kipup_from_file_at("data/kipup.sto", fps[k], &tr) == 0,
             "resampling at %g", fps[k]);
@@ -263,10 +272,25 @@ static void test_frame_rates(void) {
       tr = kipup;
     }
     noise_model nm = base_noise;
+    nm.base_deg = base[k];
     nm.rho = pow(0.5, FS / fps[k]);
     char what[80];
-    snprintf(what, sizeof what, "%.0f frames/s, rho %.2f", fps[k], nm.rho);
-    run_case(&tr, &o, &nm, 60 + k, what, 1, &ps);
+    snprintf(what, sizeof what, "%.0f frames/s, %.1f deg, rho %.2f", fps[k],
+             base[k], nm.rho);
+    run_case(&tr, &o, &nm, 60 + k, what, k != 2, &ps);
+    if (k != 2)
+      continue;
+    CHECK(cov_rate(&ps) >= 0.60 && cov_rate(&ps) <= 0.76 &&
+              rate_err(&ps) < 0.10,
+          "%s: rate coverage %.3f, error %.3f", what, cov_rate(&ps),
+          rate_err(&ps));
+    CHECK(cov_val(&ps) >= 0.60 && cov_val(&ps) <= 0.90, "%s: values %.3f", what,
+          cov_val(&ps));
+    if (cov_val(&ps) > 0.76)
+      printf("  SHORTFALL: %s: values over-covered, %.3f (the residuals "
+             "the spline cannot follow between the frames are taken for "
+             "noise: sd_scale > 1 on a true claim)\n",
+             what, cov_val(&ps));
   }
 }
 
