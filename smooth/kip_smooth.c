@@ -161,7 +161,8 @@ static void usage(FILE *fp) {
       "                        (on the simulated kip-up +-1 sd covers\n"
       "                        value and rate 63-71 % of the time); the\n"
       "                        rate sd no less than a central\n"
-      "                        difference's error h^2/6 |x'''|\n"
+      "                        difference's error h^2/6 |x'''| times\n"
+      "                        the cutoff over the Nyquist frequency\n"
       "                        (header rate_sd_floored=)\n"
       "                        operator (savgol's only one):\n"
       "                        sigma * norm of the operator's row,\n"
@@ -712,11 +713,13 @@ static int record_sd(kip_sto *s, const smooth_opts *o) {
   if (!st && k == SMOOTH_SD_BAYES)
     st = kip_sto_set_meta(
         s, "rate_sd_floor",
-        "h^2/6 |x'''|, h the spacing to the neighbouring measured samples "
-        "(the larger), x''' the fitted acceleration's slope: a rate is not "
-        "known better than a central difference's truncation error, and "
-        "the rate sd is raised to it where the posterior sd is smaller "
-        "(X.rate_sd_floored= samples; smooth/smooth.h says why)");
+        "(f_c/f_N) h^2/6 |x'''|, h the spacing to the neighbouring measured "
+        "samples (the larger), x''' the fitted acceleration's slope, f_c/f_N "
+        "the smoothing's cutoff over the Nyquist frequency 1/(2h), at most "
+        "1: a rate taken from neighbouring samples is not known better than "
+        "a central difference's truncation error, and the rate sd is raised "
+        "to it where the posterior sd is smaller (X.rate_sd_floored= "
+        "samples; smooth/smooth.h says why)");
   if (!st && k == SMOOTH_SD_BAYES)
     st = kip_sto_set_meta(s, "sd_alternative",
                           "%s (--sd operator; sd_operator_ratio = its RMS "

@@ -510,9 +510,9 @@ static double rate_floor_spacing(const double *t, const double *y, size_t n,
   return fmax(before, after);
 }
 
-/* smooth.h's SMOOTH_RATE_FLOOR_COEF: raise the rate sd to h^2/6 |x'''|
- * where it is below; x''' the central difference of the fitted
- * acceleration (one-sided at the ends). */
+/* smooth.h's SMOOTH_RATE_FLOOR_COEF: raise the rate sd to
+ * (f_c / f_N) h^2/6 |x'''| where it is below; x''' the central difference
+ * of the fitted acceleration (one-sided at the ends), f_N = 1 / (2 h). */
 static void smooth_rate_floor(const double *t, const double *y, size_t n,
                               smooth_fit *f) {
   f->rate_floored = 0;
@@ -523,7 +523,10 @@ static void smooth_rate_floor(const double *t, const double *y, size_t n,
     size_t a = i > 0 ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
     double jerk = (acc[b] - acc[a]) / (t[b] - t[a]);
     double h = rate_floor_spacing(t, y, n, i);
-    double floor = SMOOTH_RATE_FLOOR_COEF * h * h * fabs(jerk);
+    double near_nyquist = isfinite(f->cutoff_hz) && f->cutoff_hz > 0.0
+                              ? fmin(1.0, 2.0 * h * f->cutoff_hz)
+                              : 1.0;
+    double floor = SMOOTH_RATE_FLOOR_COEF * near_nyquist * h * h * fabs(jerk);
     if (isfinite(floor) && floor > f->sd[1][i]) {
       f->sd[1][i] = floor;
       if (f->sigma > 0.0)
