@@ -12,7 +12,12 @@
 #             angles carry phi_sd theta_sd psi_sd)
 #
 # and then per scene how well the reported sd ranks the valid angles by
-# their error (Spearman's rho), beside what an honest sd would rank.
+# their error (Spearman's rho), beside what an honest sd would rank; last,
+# the angles smoothed by kip-smooth with its defaults and its error bars
+# scored as tests/bench_coverage.sh scores them (tests/coverage.c, when
+# built): +-1 sd coverage of the values and of the rates over the interior
+# frames, pooled over the seeds and the three angles (target 0.60-0.76),
+# and the rate error in % of the RMS rate (target at most 10).
 #
 # The targets (the issue's): rms <= 0.3, valid >= 95, wrong <= 0.5, zsd
 # 0.9-1.1.  KIP_BENCH_SEEDS (default 2) seeds per scene;
@@ -23,6 +28,7 @@
 # tests/calibrate_sd.sh, reads them).
 : "${KIP_BIN:?}"
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
+SM=$KIP_BIN/kip-smooth COV=${KIP_TESTBIN:-$(dirname "$KIP_BIN")/tests}/coverage
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 N=${KIP_BENCH_SEEDS:-2}
@@ -120,6 +126,16 @@ ranks() {
   done
 }
 
+# smoothed TAKE: kip-smooth's error bars on the take's angles, its sums
+# (tests/coverage.c's) into $T/cov, one line per angle, the scene first.
+: >"$T/cov"
+smoothed() {
+  [ -x "$COV" ] || return 0
+  "$SM" "$T/$1.sto" -o "$T/$1.sm.sto" 2>/dev/null &&
+    "$COV" "$T/$1.sm.sto" "$T/$1.truth.sto" data/kipup.sto "$T/$1.sto" \
+      2>/dev/null | awk -v sc="${1%.s*}" '$1 == "sums" { print sc, $0 }' >>"$T/cov"
+}
+
 [ "$SD" = tests/scenes ] &&
   echo "kip-digitize on the bench scenes (tests/scenes; t_ tuning and calibration, h_ held out), $N seeds each:"
 printf '  %-13s %5s %6s %6s %6s  %6s %6s %6s  %6s  %6s %6s %6s\n' scene frames \
@@ -146,6 +162,7 @@ for sc in $scenes; do
     elif "$D" "$T/$take.json" -o "$T/$take.sto" 2>"$T/err"; then
       frames "$T/$take.sto" "$T/$take.truth.sto" "$take"
       grep "^$take	" "$T/frames" >>"$T/one"
+      smoothed "$take"
       [ -n "$KEEP" ] && cp "$T/$take.sto" "$T/$take.truth.sto" "$KEEP/"
     else
       echo "  $take: kip-digitize: $(cat "$T/err")"
@@ -164,5 +181,14 @@ done
 echo "how the reported sd ranks the valid angles by their error (Spearman's rho of sd and |error|; an honest sd's):"
 printf '  %-13s %6s  %5s  %5s\n' scene angles rho honest
 ranks "$T/frames"
+if [ -s "$T/cov" ]; then
+  echo "kip-smooth (defaults) on these angles: +-1 sd coverage over the interior frames, pooled over seeds and angles (target 0.60-0.76; rate error at most 10 % of the RMS rate):"
+  printf '  %-13s %6s  %6s %6s  %6s\n' scene frames values rates err%
+  awk '{ n[$1] += $3; iv[$1] += $4; ir[$1] += $5; e2[$1] += $6; t2[$1] += $7
+         N += $3; IV += $4; IR += $5 }
+    END { for (sc in n) printf "  %-13s %6d  %6.3f %6.3f  %6.2f\n", sc, n[sc], iv[sc] / n[sc], ir[sc] / n[sc], 100 * sqrt(e2[sc] / t2[sc]) | "sort"
+          close("sort")
+          printf "  %-13s %6d  %6.3f %6.3f\n", "pooled", N, IV / N, IR / N }' "$T/cov"
+fi
 [ -n "$KEEP" ] && cp "$T/frames" "$KEEP/frames.tsv"
 exit 0
