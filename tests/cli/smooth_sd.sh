@@ -25,16 +25,18 @@ colmeta() {
 # phi theta psi with their sd (0.3-0.9 degrees, largest mid-take) and a
 # quality column, noise a fixed pseudo-random sequence (no generator, so
 # the same bytes everywhere); cell COLUMN of data row ROW replaced by VALUE.
+# ANGLES_FPS and ANGLES_SD (a factor on the sd) change the take.
 angles() {
-  awk -v n="$1" -v row="${3:-0}" -v col="${4:-}" -v val="${5:-}" 'BEGIN {
+  awk -v n="$1" -v row="${3:-0}" -v col="${4:-}" -v val="${5:-}" \
+    -v fps="${ANGLES_FPS:-62.1}" -v sdk="${ANGLES_SD:-1}" 'BEGIN {
     pi = 3.14159265358979; s = pi / 180
     print "angles"; print "version=1"; print "nRows=" n; print "nColumns=8"
     print "inDegrees=no"; print "endheader"
     print "time\tphi\ttheta\tpsi\tphi_sd\ttheta_sd\tpsi_sd\tphi_px"
     split("phi theta psi phi_sd theta_sd psi_sd phi_px", name, " ")
     for (i = 0; i < n; i++) {
-      t = i / 62.1
-      sd = s * (0.3 + 0.6 * exp(-((t - 1.1) / 0.4) ^ 2))
+      t = i / fps
+      sd = sdk * s * (0.3 + 0.6 * exp(-((t - 1.1) / 0.4) ^ 2))
       e1 = sd * sin(i * 12.9898 + 1) * 1.4; e2 = sd * sin(i * 78.233 + 2) * 1.4
       e3 = sd * sin(i * 37.719 + 3) * 1.4
       v[1] = -1.5 * (1 - cos(pi * t / 2.2)) + 0.3 * sin(10 * t) + e1
@@ -70,6 +72,42 @@ if "$K" "$d/angles.sto" -o "$out" 2>"$d/err"; then
   if [ -z "$bad" ]; then pass smooth_sd_columns_used; else fail smooth_sd_columns_used "$bad"; fi
 else
   fail smooth_sd_columns_used "$(cat "$d/err")"
+fi
+
+# The rate sd's floor (smooth.h): every rate sd at least (f_c / f_N) h^2/6
+# |x'''| from the output's own acceleration column, the samples it raised
+# counted per column, on a take where it binds (32 frames/s, a tenth of
+# the sd: the spline all but interpolates); not with the operator sd,
+# which leaves bias out.
+ANGLES_FPS=32 ANGLES_SD=0.1 angles 72 "$d/fast.sto"
+fout=$d/fast.out
+if "$K" "$d/fast.sto" -o "$fout" 2>"$d/err"; then
+  fc=$(colmeta "$fout" theta cutoff_hz)
+  low=$(awk -F'\t' -v fc="$fc" '
+    $0 ~ /^time/ { for (i = 1; i <= NF; i++) c[$i] = i; f = 1; next }
+    f { n++; t[n] = $1; sd[n] = $c["theta_dot_sd"]; a[n] = $c["theta_ddot"] }
+    END { for (i = 2; i < n; i++) {
+            h = t[i + 1] - t[i]; r = 2 * h * fc; if (r > 1) r = 1
+            fl = r * h * h / 6 * (a[i + 1] - a[i - 1]) / (t[i + 1] - t[i - 1])
+            if (fl < 0) fl = -fl
+            if (sd[i] < fl * (1 - 1e-3)) bad++
+            if (sd[i] <= fl * (1 + 1e-3)) at++ }
+          printf "%d %d", bad, at }' "$fout")
+  nfl=$(colmeta "$fout" theta rate_sd_floored)
+  if [ "${low% *}" = 0 ] && [ "${low#* }" -gt 0 ] && [ "${nfl:-0}" -ge "${low#* }" ] &&
+    meta "$fout" rate_sd_floor | grep -q 'central difference'; then
+    pass smooth_sd_rate_floor
+  else
+    fail smooth_sd_rate_floor "below the floor, at it: $low; theta.rate_sd_floored=$nfl"
+  fi
+else
+  fail smooth_sd_rate_floor "$(cat "$d/err")"
+fi
+if "$K" "$d/fast.sto" --columns phi --sd operator -o "$d/op.sto" 2>"$d/err" &&
+  [ -z "$(meta "$d/op.sto" rate_sd_floor)" ] && [ -z "$(colmeta "$d/op.sto" phi rate_sd_floored)" ]; then
+  pass smooth_sd_rate_floor_bayes_only
+else
+  fail smooth_sd_rate_floor_bayes_only "$(cat "$d/err")"
 fi
 
 # Asked for by name, the quality column is smoothed like any column
