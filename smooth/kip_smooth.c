@@ -713,8 +713,9 @@ static int record_sd(kip_sto *s, const smooth_opts *o) {
   if (!st && k == SMOOTH_SD_BAYES)
     st = kip_sto_set_meta(
         s, "rate_sd_floor",
-        "(f_c/f_N) h^2/6 |x'''|, h the spacing to the neighbouring measured "
-        "samples (the larger), x''' the fitted acceleration's slope, f_c/f_N "
+        "(f_c/f_N) h^2/6 |x'''|, h the spacing to the nearer measured sample "
+        "(in a bridged gap half its span), x''' the fitted acceleration's "
+        "slope, f_c/f_N "
         "the smoothing's cutoff over the Nyquist frequency 1/(2h), at most "
         "1: a rate taken from neighbouring samples is not known better than "
         "a central difference's truncation error, and the rate sd is raised "

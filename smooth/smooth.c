@@ -493,9 +493,11 @@ int smooth_column_claimed(const smooth_opts *o, const double *t,
   return KIP_OK;
 }
 
-/* The spacing around sample i that its rate rests on: to the nearest
- * measured samples on either side, the larger (a bridged gap's rows sit
- * inside it, and half its span is theirs). */
+/* The spacing around sample i that its rate rests on: a measured
+ * sample's to its nearer measured neighbour (at a gap's edge its rate
+ * rests on the side that was measured: with the gap's span the floor
+ * came to 70 rad/s beside a third of a second left as a gap); a bridged
+ * row's, half the gap's span. */
 static double rate_floor_spacing(const double *t, const double *y, size_t n,
                                  size_t i) {
   size_t lo = i, hi = i;
@@ -507,7 +509,9 @@ static double rate_floor_spacing(const double *t, const double *y, size_t n,
   double after = isnan(y[hi]) || hi == i ? 0.0 : t[hi] - t[i];
   if (isnan(y[i]))
     return 0.5 * (before + after);
-  return fmax(before, after);
+  if (before == 0.0 || after == 0.0)
+    return before + after;
+  return fmin(before, after);
 }
 
 /* smooth.h's SMOOTH_RATE_FLOOR_COEF: raise the rate sd to

@@ -183,18 +183,19 @@ void smooth_fit_free(smooth_fit *f);
  * it).  A smoother that nearly interpolates takes its rate from the
  * neighbouring samples, and that rate is not known better than a central
  * difference's truncation error h^2/6 |x'''| (x''' here the fitted
- * acceleration's slope, h the larger spacing to the neighbouring measured
- * samples); one that smooths over more samples estimates it to higher
- * order.  So the floor is that error times f_c / f_N, the smoothing's
- * cutoff over the Nyquist frequency 1 / (2 h), at most 1.  The posterior
- * sd covers the smoothing bias a signal drawn from the spline's prior
- * would have, but a kip-up's joint reversals and stops are rougher than
- * one global p allows: on 32 frames/s takes (f_c / f_N 0.8-1) the rates'
- * +-1 sd covered 0.49-0.56 of the truth, the misses at those reversals,
- * where no smoother follows the motion between the frames.  Without the
- * f_c / f_N factor the floor overstated the error where the motion is
- * resolved: at 90-100 frames/s the rates' errors at the reversals were a
- * third of h^2/6 |x'''|, and coverage rose to 0.80-0.83. */
+ * acceleration's slope, h the spacing to the nearer measured sample; in a
+ * bridged gap, half its span); one that smooths over more samples
+ * estimates it to higher order.  So the floor is that error times
+ * f_c / f_N, the smoothing's cutoff over the Nyquist frequency 1 / (2 h),
+ * at most 1.  The posterior sd covers the smoothing bias a signal drawn
+ * from the spline's prior would have, but a kip-up's joint reversals and
+ * stops are rougher than one global p allows: on 32 frames/s takes
+ * (f_c / f_N 0.8-1) the rates' +-1 sd covered 0.49-0.56 of the truth, the
+ * misses at those reversals, where no smoother follows the motion between
+ * the frames.  Without the f_c / f_N factor the floor overstated the
+ * error where the motion is resolved: at 90-100 frames/s the rates'
+ * errors at the reversals were a third of h^2/6 |x'''|, and coverage rose
+ * to 0.80-0.83. */
 #define SMOOTH_RATE_FLOOR_COEF (1.0 / 6.0)
 
 /* Minimum number of valid samples the method needs with these options. */
