@@ -322,6 +322,58 @@ static void test_other_methods(void) {
   run_case(&kipup, &o, &nm, 71, "savgol 7/3, true claim, rho 0", 1, &ps);
 }
 
+/* The rate floor beside a gap: a measured sample's rate rests on its
+ * nearer measured neighbour, not on the gap's span.  At 32 frames/s with
+ * 11 samples missing (a third of a second), the floor at the gap's edges
+ * once came to 16-87 rad/s, 150-280 times the typical rate sd (68 rad/s on
+ * a digitized take); with the spacing to the measured side, the edges'
+ * rate sd is about twice the typical one. */
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+static void test_gap_edges(void) {
+  static truth_series tr;
+  if (kipup.real) {
+    CHECK(kipup_from_file_at("data/kipup.sto", 32.0, &tr) == 0,
+          "resampling at 32");
+  } else {
+    tr = kipup;
+  }
+  smooth_opts o;
+  reml_opts(&o);
+  const size_t n = tr.n, g0 = n / 2 - 5, g1 = g0 + 11;
+  double y[MAXN], claim[MAXN], sd[MAXN];
+  gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 70);
+  smooth_fit f;
+  smooth_fit_alloc(&f, n);
+  for (int a = 0; a < NANG; a++) {
+    for (size_t i = 0; i < n; i++) {
+      claim[i] = 0.1 * M_PI / 180.0;
+      y[i] = tr.y[a][i] + gsl_ran_gaussian(rng, claim[i]);
+      if (i >= g0 && i < g1)
+        y[i] = claim[i] = NAN;
+    }
+    CHECK(smooth_column_claimed(&o, tr.t, y, claim, n, &f) == KIP_OK, "%s",
+          angle_name[a]);
+    size_t m = 0;
+    for (size_t i = EDGE; i + EDGE < n; i++)
+      if (!isnan(y[i]))
+        sd[m++] = f.sd[1][i];
+    qsort(sd, m, sizeof *sd, cmp_double);
+    double med = sd[m / 2];
+    double edge = fmax(f.sd[1][g0 - 1], f.sd[1][g1]);
+    printf("  %s: rate sd beside the gap %.3f rad/s, typical %.3f\n",
+           angle_name[a], edge, med);
+    CHECK(edge < 5.0 * med, "%s: rate sd beside the gap %.3g, typical %.3g",
+          angle_name[a], edge, med);
+  }
+  smooth_fit_free(&f);
+  gsl_rng_free(rng);
+}
+
 int main(void) {
   load_kipup();
   KIP_RUN(test_true_claim_correlated);
@@ -330,5 +382,6 @@ int main(void) {
   KIP_RUN(test_noise_levels);
   KIP_RUN(test_frame_rates);
   KIP_RUN(test_other_methods);
+  KIP_RUN(test_gap_edges);
   KIP_TEST_EXIT();
 }
