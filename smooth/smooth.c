@@ -519,7 +519,6 @@ static double rate_floor_spacing(const double *t, const double *y, size_t n,
  * of the fitted acceleration (one-sided at the ends), f_N = 1 / (2 h). */
 static void smooth_rate_floor(const double *t, const double *y, size_t n,
                               smooth_fit *f) {
-  f->rate_floored = 0;
   if (n < 3)
     return;
   const double *acc = f->val[2];
@@ -530,11 +529,11 @@ static void smooth_rate_floor(const double *t, const double *y, size_t n,
     double near_nyquist = isfinite(f->cutoff_hz) && f->cutoff_hz > 0.0
                               ? fmin(1.0, 2.0 * h * f->cutoff_hz)
                               : 1.0;
-    double floor = SMOOTH_RATE_FLOOR_COEF * near_nyquist * h * h * fabs(jerk);
-    if (isfinite(floor) && floor > f->sd[1][i]) {
-      f->sd[1][i] = floor;
+    double least = SMOOTH_RATE_FLOOR_COEF * near_nyquist * h * h * fabs(jerk);
+    if (isfinite(least) && least > f->sd[1][i]) {
+      f->sd[1][i] = least;
       if (f->sigma > 0.0)
-        f->var[1][i] = (floor / f->sigma) * (floor / f->sigma);
+        f->var[1][i] = (least / f->sigma) * (least / f->sigma);
       f->rate_floored++;
     }
   }
