@@ -68,6 +68,18 @@
  * refitting with them cost the bench scenes validity; now their valid
  * shares stay within a point of the hand-made fit's (t_blur32's psi 32.0
  * to 30.3 % the one larger change).  K_LEGS_OUT is not refitted (below). */
+/* A known spread left (tests/bench_sweep.sh, seed 9): per scene the
+ * z-scores' sd runs from 0.46 to 2.9.  Too wide on textured walls: the
+ * frame's noise (ev.noise, the top-hat's spread, mostly over the wall)
+ * stands for the tapes' pixel noise, though they lie on the untextured
+ * body, and there a tape's fit scatters less than that noise alone would
+ * scatter it (the take's median of the two's ratio 0.15-0.3 where the
+ * z-scores' sd was 0.5).  Scaling the noise's share by that median where
+ * below 1 brought those scenes to 0.9-1.2 but seed 9's pooled z-scores'
+ * sd from 0.99 / 1.08 / 1.04 to 1.10 / 1.21 / 1.21 (a scene whose fit
+ * scatters little while the line is biased, seed 8's seventh, then
+ * claims too little), so it is not done; measuring the noise on the body
+ * beside each tape is what would. */
 static const double K_NOISE = 1.053;
 static const double K_RESID[DIG_NLINKS] = {0.9333, 1.321, 1.36};
 static const double FLOOR_PX[DIG_NLINKS] = {0.01173, 0.009547, 4.433e-06};
