@@ -75,11 +75,13 @@
  * body, and there a tape's fit scatters less than that noise alone would
  * scatter it (the take's median of the two's ratio 0.15-0.3 where the
  * z-scores' sd was 0.5).  Scaling the noise's share by that median where
- * below 1 brought those scenes to 0.9-1.2 but seed 9's pooled z-scores'
- * sd from 0.99 / 1.08 / 1.04 to 1.10 / 1.21 / 1.21 (a scene whose fit
- * scatters little while the line is biased, seed 8's seventh, then
- * claims too little), so it is not done; measuring the noise on the body
- * beside each tape is what would. */
+ * below 1 brought two such scenes from 0.55-0.70 to 0.88-1.17 (the third
+ * from 0.46 to 0.49-0.70), but seed 9's pooled z-scores' sd from 0.99 /
+ * 1.08 / 1.04 to 1.10 / 1.21 / 1.21: a scene whose line is biased while
+ * its fit scatters little (seed 9's third: 1.51 / 0.98 / 0.78 to 1.69 /
+ * 1.32 / 1.14; seed 8's seventh has the ratio 0.5 at 1.3) then claims
+ * less still.  So it is not done; measuring the noise on the body beside
+ * each tape would tell the two apart. */
 static const double K_NOISE = 1.053;
 static const double K_RESID[DIG_NLINKS] = {0.9333, 1.321, 1.36};
 static const double FLOOR_PX[DIG_NLINKS] = {0.01173, 0.009547, 4.433e-06};
