@@ -67,8 +67,9 @@
  * the random scenes' arm was at 1.36-1.51 with the hand-made fit, and
  * refitting with them cost the bench scenes validity; now their valid
  * shares stay within a point of the hand-made fit's (t_blur32's psi 32.0
- * to 30.3 % the one larger change).  K_LEGS_OUT is not refitted (below). */
-/* A known spread left (tests/bench_sweep.sh, seed 9): per scene the
+ * to 30.3 % the one larger change).  K_LEGS_OUT is not refitted (below).
+ *
+ * A known spread left (tests/bench_sweep.sh, seed 9): per scene the
  * z-scores' sd runs from 0.46 to 2.9.  Too wide on textured walls: the
  * frame's noise (ev.noise, the top-hat's spread, mostly over the wall)
  * stands for the tapes' pixel noise, though they lie on the untextured

@@ -190,7 +190,7 @@ void smooth_fit_free(smooth_fit *f);
  * at most 1.  The posterior sd covers the smoothing bias a signal drawn
  * from the spline's prior would have, but a kip-up's joint reversals and
  * stops are rougher than one global p allows: on 32 frames/s takes
- * (f_c / f_N 0.8-1) the rates' +-1 sd covered 0.49-0.56 of the truth, the
+ * (f_c / f_N 0.6-1) the rates' +-1 sd covered 0.47-0.61 of the truth, the
  * misses at those reversals, where no smoother follows the motion between
  * the frames.  Without the f_c / f_N factor the floor overstated the
  * error where the motion is resolved: at 90-100 frames/s the rates'

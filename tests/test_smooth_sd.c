@@ -29,6 +29,8 @@
 
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
+#include <gsl/gsl_sort.h>
+#include <gsl/gsl_statistics_double.h>
 
 typedef struct {
   double base_deg, bump;
@@ -328,11 +330,6 @@ static void test_other_methods(void) {
  * once came to 16-87 rad/s, 150-280 times the typical rate sd (68 rad/s on
  * a digitized take); with the spacing to the measured side, the edges'
  * rate sd is about twice the typical one. */
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
 static void test_gap_edges(void) {
   static truth_series tr;
   if (kipup.real) {
@@ -362,8 +359,8 @@ static void test_gap_edges(void) {
     for (size_t i = EDGE; i + EDGE < n; i++)
       if (!isnan(y[i]))
         sd[m++] = f.sd[1][i];
-    qsort(sd, m, sizeof *sd, cmp_double);
-    double med = sd[m / 2];
+    gsl_sort(sd, 1, m);
+    double med = gsl_stats_median_from_sorted_data(sd, 1, m);
     double edge = fmax(f.sd[1][g0 - 1], f.sd[1][g1]);
     printf("  %s: rate sd beside the gap %.3f rad/s, typical %.3f\n",
            angle_name[a], edge, med);
