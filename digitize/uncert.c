@@ -56,9 +56,11 @@
  * With the random scenes in the fit, and the tapes' ends out of the
  * line fit (chain.c, END_TRIM), the z-scores' sd of the angles phi /
  * theta / psi on scenes the fit did not see (tests/bench_digitize.sh,
- * tests/bench_sweep.sh) are 0.87 / 0.96 / 0.95 on the held-out bench
- * scenes (h_*), 1.19 / 1.07 / 1.01 on seed 8's random scenes and 0.99 /
- * 1.08 / 1.04 on seed 9's; the tuning scenes' 0.91 / 0.96 / 0.98.  Fitted
+ * tests/bench_sweep.sh) are 0.87 / 0.93 / 0.92 on the held-out bench
+ * scenes (h_*), 1.19 / 1.06 / 1.00 on seed 8's random scenes and 0.99 /
+ * 1.00 / 0.95 on seed 9's; the tuning scenes' 0.91 / 0.94 / 0.96 (with
+ * K_TURN_TORSO, below; 0.96 / 0.95, 1.07 / 1.01, 1.08 / 1.04 and 0.96 /
+ * 0.98 for theta and psi without it).  Fitted
  * on the tuning scenes alone the hand-made scenes come to 1.0 and the
  * random ones' arm to 1.3-1.4 (their wider tapes, one arm tape, round
  * caps: a tape reaching a slim limb's edge has the wall's brighter
@@ -106,7 +108,10 @@ static const double K_JOINT = 1.636e-06;
  * frames of 136 a degree off (theta); at 1.03 none, and 0.81 and 1.28.
  * So it stays at 1.03: the one weight chosen with the held-out scenes in
  * view, on too few tuning links to fix it (that scene's 44 links would
- * want it larger still). */
+ * want it larger still).  With K_TURN_TORSO (below), the frames whose
+ * legs were lost being often those where the body turns fast, the tuning
+ * scenes' 52 links come to 0.71 and would want 0.17 alone, the held-out
+ * 44 to 1.23; it stays, for those. */
 static const double K_LEGS_OUT = 1.03;
 
 /* The weight on the exposure's averaging.  A smear is every position the
@@ -125,6 +130,29 @@ static const double K_LEGS_OUT = 1.03;
  * the 1 it would have if the second difference were X'' itself.  At 62.1
  * frames/s and 0.5 open it is 0.02 degrees at most. */
 static const double K_ACC = 1.05;
+
+/* The torso's turn over the exposure, squared: a torso turning while the
+ * shutter is open errs by more than its fit says, in proportion to the
+ * square of the turn (0.11 blur^2 rad: 0.07 degrees at a turn of 6
+ * degrees, 0.6 at 18).  Over the links of every scene (tuning, held out
+ * and drawn at random), the torso's z-scores' sd at a turn of 0.06 rad
+ * or more was 1.2-1.5 against 0.8-1.0 below it, whether or not its tape
+ * was partly covered or beside another; the arm's and the legs' were
+ * not (a weight of 0 fits them best).  Fitted alone, the other weights
+ * as shipped, on the tuning scenes and seed 7's random ones, it is
+ * 0.112; fitted on each set alone, 0.13 (tuning), 0.15 (held out), 0.13
+ * (random): the same.  Held out, the likelihood rises by 29 (h_*) and 9
+ * (seed 8), and those turning torsos' z-scores' sd falls from 1.48 to
+ * 1.17 and from 1.19 to 1.03 (tests/calibrate_sd.sh).  The blur term
+ * above, linear in the turn, cannot stand for it: it would claim too
+ * much of the many slowly turning frames to claim enough of the few fast
+ * ones.  Why the torso's alone is not known.  Its cost: a torso turning
+ * fast at 32 frames/s with the shutter open 0.9 is now more often beyond
+ * --max-sd (t_blur32's theta valid in 50.8 % of its visible frames, not
+ * 60.7, its RMS over them 0.223 degrees, not 0.262); seed 9's random
+ * scenes, in no fit, keep every valid frame, their theta and psi
+ * z-scores' sd 1.08 and 1.04 before, 1.00 and 0.95 with it. */
+static const double K_TURN_TORSO = 0.1122;
 
 /* The nearest frames within two of j on either side where link k is
  * usable (-1 where none). */
@@ -295,6 +323,8 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
              K_BLUR * K_BLUR * blur * blur + K_VIS * K_VIS * vis * vis +
              K_JOINT * K_JOINT * joint * joint + K_ACC * K_ACC * acc * acc +
              fl * fl;
+  if (k == DIG_TORSO)
+    v += K_TURN_TORSO * K_TURN_TORSO * blur * blur * blur * blur;
   if (k == DIG_TORSO && legs_out(&fr[j]))
     v *= 1 + K_LEGS_OUT * K_LEGS_OUT;
   return v;

@@ -152,13 +152,17 @@ targets h_hd200
 # from 1.35 to 1.11, its RMS over the valid frames from 0.264 to 0.252;
 # psi's fell from above 32 to 31.1 with the error model refitted on the
 # random scenes too, uncert.c; 32.0 to 30.3 over two seeds in
-# tests/bench_digitize.sh.)
+# tests/bench_digitize.sh; theta's 54.1 became 45.9 and psi's 30.3 26.2
+# when the torso's sd took in the square of its turn over the exposure,
+# uncert.c's K_TURN_TORSO: over two seeds theta's z-scores' sd fell from
+# 1.11 to 1.00 and psi's from 1.28 to 1.13, their RMS over the valid
+# frames from 0.262 to 0.223 and from 0.300 to 0.246 degrees.)
 scene t_blur32
 if [ -s "$d/t_blur32.score" ]; then
   set -- $(cat "$d/t_blur32.score")
   if awk -v a="$1" -v b="$2" -v c="$3" -v p="$4" -v q="$5" -v r="$6" -v w="$7" \
     -v z="$8" 'BEGIN { exit !(a <= 0.2 && b <= 0.32 && c <= 0.35 && p >= 75 &&
-      q >= 53 && r >= 30 && w == 0 && z >= 0.5 && z <= 2) }'; then
+      q >= 44 && r >= 25 && w == 0 && z >= 0.5 && z <= 2) }'; then
     pass scene_t_blur32_bounds
   else
     fail scene_t_blur32_bounds "rms $1 $2 $3 deg, valid $4 $5 $6 % of the visible, $7 frames > 1 deg, z sd $8"
@@ -241,6 +245,40 @@ if [ "$mism" -eq 0 ] && [ -n "$zs" ] &&
   pass angles_sd_columns
 else
   fail angles_sd_columns "sd NaN mismatches $mism; z-score sd per take:$zs"
+fi
+
+# The torso's sd widens with the square of its turn over the exposure
+# (uncert.c's K_TURN_TORSO): over these takes, theta's z-scores' sd in
+# the frames whose torso (phi + theta, the truth's) turned 0.06 rad or
+# more while the shutter was open (the manifest's shutter) is near 1:
+# 1.10 over 38 such angles here, 1.46 over 45 without the term.
+turning=$(for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32; do
+  [ -s "$d/$n.sto" ] || continue
+  sh=$(sed -n 's/.*"shutter": *\([0-9.]*\).*/\1/p' "$d/$n.json")
+  awk -F'\t' -v shutter="$sh" '
+    BEGIN { pi = 3.141592653589793 }
+    FNR == 1 { file++ }
+    /^endheader/ { hdr[file] = FNR + 1; next }
+    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      if (file == 1) { rows = r + 1; m[r] = $(col[1, "theta"]); s[r] = $(col[1, "theta_sd"]) }
+      else { t[r] = $(col[2, "theta"]); tor[r] = $(col[2, "phi"]) + $(col[2, "theta"]) }
+    }
+    END {
+      for (r = 1; r + 1 < rows; r++) {
+        turn = (tor[r + 1] - tor[r - 1]) / 2 * shutter
+        if (turn < 0.06 && turn > -0.06 || m[r] == "nan") continue
+        e = m[r] - t[r]; e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
+        printf "%.9g\n", e / s[r]
+      }
+    }' "$d/$n.sto" "$d/$n.truth.sto"
+done | awk '{ zz += $1 * $1; n++ } END { printf "%d %.3f", n, n ? sqrt(zz / n) : 0 }')
+set -- $turning
+if [ "$1" -ge 20 ] && awk -v z="$2" 'BEGIN { exit !(z >= 0.7 && z <= 1.3) }'; then
+  pass angles_sd_turning_torso
+else
+  fail angles_sd_turning_torso "theta's z-scores' sd $2 over $1 angles whose torso turned 0.06 rad or more in the exposure"
 fi
 
 # The sample scene renders as before, byte for byte: the shipped take is
