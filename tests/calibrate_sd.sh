@@ -10,6 +10,7 @@
 #   var = K_NOISE^2 var_noise + K_RESID[k]^2 max(0, var_fit - var_noise)
 #         + (FLOOR_PX[k] / nfull)^2 + K_BLUR^2 blur^2 + K_VIS^2 vis^2
 #         + K_JOINT^2 (joint / nfull)^2 + K_ACC^2 exposure_bias^2
+#         + K_TURN_TORSO^2 blur^4 (the torso's alone)
 #
 # times 1 + K_LEGS_OUT^2 for the torso in a frame whose legs were not found
 #
@@ -131,7 +132,7 @@ fit() {
       return (exp(2 * p[1]) * vn[i] + exp(2 * p[2 + k[i]]) * vx[i] + \
         exp(2 * p[5 + k[i]]) / nf[i] ^ 2 + exp(2 * p[8]) * bl[i] ^ 2 + \
         exp(2 * p[9]) * vi[i] ^ 2 + exp(2 * p[10]) * jn[i] ^ 2 + \
-        exp(2 * p[12]) * ac[i] ^ 2) * \
+        exp(2 * p[12]) * ac[i] ^ 2 + exp(2 * p[13]) * (k[i] == 1) * bl[i] ^ 4) * \
         (1 + lo[i] * exp(2 * p[11])) }
     function nll(p,   i, s, v) {
       s = 0
@@ -139,8 +140,8 @@ fit() {
       return s }
     function setp(j,   i) { for (i = 1; i <= D; i++) q[i] = P[j, i] }
     END {
-      D = 12
-      split("0 0 0 0 -4 -3.8 -4.4 -6 -6.5 -5 -0.5 -0.3", x0, " ")
+      D = 13
+      split("0 0 0 0 -4 -3.8 -4.4 -6 -6.5 -5 -0.5 -0.3 -2.2", x0, " ")
       for (round = 0; round < 3; round++) {
         for (j = 0; j <= D; j++) {
           for (i = 1; i <= D; i++) P[j, i] = x0[i] + (j == i ? 0.5 : 0)
@@ -185,6 +186,7 @@ cat <<EOF
   static const double K_JOINT = ${10};
   static const double K_LEGS_OUT = ${11};
   static const double K_ACC = ${12};
+  static const double K_TURN_TORSO = ${13};
 EOF
 
 # zsd FILE LABEL [legs]: the z-scores' sd per link with the weights $w
@@ -200,7 +202,7 @@ zsd() {
     { kk = $2; nf = $8 > 1 ? $8 : 1
       v = p[1] ^ 2 * $4 + p[2 + kk] ^ 2 * ($3 > $4 ? $3 - $4 : 0) + (p[5 + kk] / nf) ^ 2 + \
         p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / nf) ^ 2 + \
-        p[12] ^ 2 * $12 ^ 2
+        p[12] ^ 2 * $12 ^ 2 + (kk == 1) * p[13] ^ 2 * $5 ^ 4
       if (alone != "legs") v *= 1 + $10 * p[11] ^ 2
       z = $9 / sqrt(v); s[kk] += z * z; c[kk]++
       if ($10 && !($11 > 0)) { so += z * z; co++ } # as fit() counts them
@@ -237,6 +239,42 @@ if [ "$M" -gt 0 ]; then
   zsd "$T/r8.links" "random scenes (r_8_*)"
 fi
 zsd "$T/cal" "calibration takes (t_*), without K_LEGS_OUT" legs
+
+# turn_alone FIT LABEL...: K_TURN_TORSO fitted alone by maximum likelihood
+# on FIT's torso links (a grid in its logarithm), the other weights as
+# shipped; then, on each file after it, the torso's z-scores' sd where it
+# turned 0.06 rad or more over the exposure, without the term and with it.
+turn_alone() {
+  fitf=$1
+  shift
+  for f in "$fitf" "$@"; do printf '%s\n' "$f"; done | awk -v w="$w" '
+    BEGIN { split(w, p, " ") }
+    NR == FNR { file[++nf] = $0; next }
+    function base(   nf1) { nf1 = $8 > 1 ? $8 : 1
+      return (p[1] ^ 2 * $4 + p[3] ^ 2 * ($3 > $4 ? $3 - $4 : 0) + (p[6] / nf1) ^ 2 + \
+        p[8] ^ 2 * $5 ^ 2 + p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / nf1) ^ 2 + \
+        p[12] ^ 2 * $12 ^ 2) * (1 + $10 * p[11] ^ 2) }
+    $2 == 1 && !($11 > 0) { i = ++n[FILENAME]; v[FILENAME, i] = base()
+      b4[FILENAME, i] = $5 ^ 4; e2[FILENAME, i] = $9 ^ 2; hi[FILENAME, i] = $5 >= 0.06 }
+    END { F = file[1]; best = 1e300
+      for (g = -80; g <= 0; g++) { c2 = 10 ^ (g / 20); s = 0
+        for (i = 1; i <= n[F]; i++) { vv = v[F, i] + c2 * b4[F, i]; s += log(vv) + e2[F, i] / vv }
+        if (s < best) { best = s; cbest = c2 } }
+      printf "  K_TURN_TORSO alone, the others as shipped: %.3g (%d torso links)\n", sqrt(cbest), n[F]
+      for (f = 2; f <= nf; f++) { F = file[f]; s0 = s1 = m = 0
+        name = F; sub(/.*\//, "", name)
+        for (i = 1; i <= n[F]; i++) if (hi[F, i]) {
+          m++; s0 += e2[F, i] / v[F, i]; s1 += e2[F, i] / (v[F, i] + cbest * b4[F, i]) }
+        if (m) printf "    %s: the torso turning 0.06 rad or more: z-scores sd %.2f without, %.2f with (%d links)\n",
+          name, sqrt(s0 / m), sqrt(s1 / m), m } }' - "$fitf" "$@"
+}
+if [ "$M" -gt 0 ]; then
+  cat "$T/cal" "$T/r7.links" >"$T/cal_r7"
+  turn_alone "$T/cal_r7" "$T/cal" "$T/held" "$T/r7.links" "$T/r8.links"
+else
+  cp "$T/cal" "$T/cal_fit"
+  turn_alone "$T/cal_fit" "$T/cal" "$T/held"
+fi
 
 # The fit with the seed-7 random scenes in it: the weights uncert.c
 # ships (but K_LEGS_OUT, chosen by hand there).  The hand-made scenes
