@@ -9,7 +9,7 @@
 # combinations no one looked at.  At the default seed (none of its scenes
 # used to tune or calibrate anything): no valid angle a degree off,
 # 87.4-100 % of the visible frames valid, RMS 0.059 / 0.099 / 0.088
-# degrees and the z-scores' sd 1.19 / 1.07 / 1.01 pooled (1.51 / 1.20 /
+# degrees and the z-scores' sd 1.19 / 1.06 / 1.00 pooled (1.51 / 1.20 /
 # 1.09 and RMS 0.082 / 0.121 / 0.102 before the tapes' ends were left
 # out of the line fit, digitize/chain.c's END_TRIM; phi's sd still too
 # small on wide tapes reaching a slim limb's edge, see
