@@ -210,16 +210,19 @@ typedef struct dig_link_fit {
   double ac1;        /* lag-1 autocorrelation of the centres' residuals */
   int ntrim;         /* whole cross-sections left out at the ends (chain.c) */
   double joint_dev;  /* px: the line's distance from where its joint is */
-  double joint_miss; /* px: the same, signed (left of the line positive) */
+  double joint_miss; /* px: the same, signed (left of the line positive);
+                        as fitted, whatever dig_uncertainty turns */
   double smear;      /* px: the blur across its far end the fit allowed for */
   double ax, ay;     /* its joint (bar, shoulder, hip) in the image, px */
   /* the used cross-sections' centres in the image (px, in the line's
    * frame): their weights' sum and weighted first and second moments, for
    * a refit through the joint (uncert.c, pivot_to_joint) */
   double mw, mx, my, mxx, mxy, myy;
-  int pivoted;        /* refitted through its joint by dig_uncertainty */
-  double pivot_angle; /* rad: the turn its miss implied before that */
-  int npx;            /* pixels in the cross-sections used */
+  int pivoted;           /* refitted through its joint by dig_uncertainty */
+  double joint_share;    /* or turned toward it by this share of the way */
+  double joint_expected; /* px: to the miss expected there (uncert.c) */
+  double pivot_angle;    /* rad: the turn its miss implied before that */
+  int npx;               /* pixels in the cross-sections used */
   int nfull, ncont, npart, nrej, nbins; /* cross-sections: used, contested
                                            by another tape, partial,
                                            rejected, all */

@@ -14,6 +14,9 @@
  * edge's), so its variance is the sum of theirs. */
 #include "digitize.h"
 
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_multifit.h>
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -60,7 +63,12 @@
  * scenes (h_*), 1.19 / 1.06 / 1.00 on seed 8's random scenes and 0.99 /
  * 1.00 / 0.95 on seed 9's; the tuning scenes' 0.91 / 0.94 / 0.96 (with
  * K_TURN_TORSO, below; 0.96 / 0.95, 1.07 / 1.01, 1.08 / 1.04 and 0.96 /
- * 0.98 for theta and psi without it).  Fitted
+ * 0.98 for theta and psi without it).  With the arm and torso lines
+ * turned toward their joints (turn_toward_joints, below), whose variance
+ * is then their share of the fitted line's, 0.78 / 0.93 / 0.94 (h_*),
+ * 1.02 / 1.01 / 0.99 (seed 8), 0.84 / 1.03 / 1.01 (seed 9) and 0.85 /
+ * 0.92 / 0.94 (tuning): the weights here model the line as fitted, and
+ * tests/calibrate_sd.sh fits them to the fitted lines' errors.  Fitted
  * on the tuning scenes alone the hand-made scenes come to 1.0 and the
  * random ones' arm to 1.3-1.4 (their wider tapes, one arm tape, round
  * caps: a tape reaching a slim limb's edge has the wall's brighter
@@ -153,6 +161,12 @@ static const double K_ACC = 1.05;
  * scenes, in no fit, keep every valid frame, their theta and psi
  * z-scores' sd 1.08 and 1.04 before, 1.00 and 0.95 with it. */
 static const double K_TURN_TORSO = 0.1122;
+
+/* The joint's lateral sd, px, and its motion blur's weight, as
+ * turn_toward_joints (below, which says why) weighs a line against its
+ * joint. */
+static const double JOINT_LATERAL_PX[DIG_NLINKS] = {0.041, 0.060, 0};
+static const double JOINT_BLUR[DIG_NLINKS] = {0.011, 0.051, 0};
 
 /* The nearest frames within two of j on either side where link k is
  * usable (-1 where none). */
@@ -327,7 +341,7 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
     v += K_TURN_TORSO * K_TURN_TORSO * blur * blur * blur * blur;
   if (k == DIG_TORSO && legs_out(&fr[j]))
     v *= 1 + K_LEGS_OUT * K_LEGS_OUT;
-  return v;
+  return v * (1 - f->joint_share); /* turn_toward_joints */
 }
 
 static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
@@ -352,6 +366,15 @@ static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
   }
 }
 
+/* The image angle turn_toward_joints turned f by, rad (its miss, as
+ * fitted, is where the turn is computed from). */
+static double turned_by(const dig_link_fit *f) {
+  double lever = 0.5 * (f->s_lo + f->s_hi);
+  return f->joint_share > 0 && lever > 1
+             ? -f->joint_share * (f->joint_miss - f->joint_expected) / lever
+             : 0;
+}
+
 /* KIP_DIGITIZE_TRACE=FILE: every frame's links, what the fit found and the
  * error model's terms, one line each (tests/calibrate_sd.sh fits the
  * model's weights to them; a person debugging reads them). */
@@ -363,24 +386,24 @@ static void trace(const dig_frame *fr, int n, const dig_geom *G,
     return;
   fprintf(fp, "frame link reason nfull ncont npart nrej nbins resid_px lat_px "
               "weight joint_px var_fit var_noise blur vis angle sd joint_rad "
-              "joint_out pivoted exposure_bias\n");
+              "joint_out pivoted exposure_bias joint_share turned\n");
   for (int j = 0; j < n; j++)
     for (int k = 0; k < DIG_NLINKS; k++) {
       const dig_link_fit *f = &fr[j].fit[k];
       double rho = f->ac1 > 0 ? (f->ac1 < 0.8 ? f->ac1 : 0.8) : 0;
       double noise = fr[j].ev.noise;
       double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
-      fprintf(fp,
-              "%d %d %d %d %d %d %d %d %.4g %.4g %.6g %.4g %.6g %.6g %.6g "
-              "%.4g %.8g %.6g %.6g %d %d %.6g\n",
-              j, k, f->reason, f->nfull, f->ncont, f->npart, f->nrej, f->nbins,
-              f->resid, f->lat, f->weight, f->joint_dev,
-              f->var * (1 + rho) / (1 - rho), f->var_noise * noise * noise,
-              turn_rate(fr, n, j, k) * R->shutter, vis, f->angle,
-              fr[j].link_sd[k],
-              f->pivoted ? f->pivot_angle : joint_angle(f, J->med[k]),
-              f->pivoted || joint_outlier(f, J->med[k], J->spread[k]),
-              f->pivoted, exposure_bias(fr, n, j, k, R->shutter));
+      fprintf(
+          fp,
+          "%d %d %d %d %d %d %d %d %.4g %.4g %.6g %.4g %.6g %.6g %.6g "
+          "%.4g %.8g %.6g %.6g %d %d %.6g %.6g %.6g\n",
+          j, k, f->reason, f->nfull, f->ncont, f->npart, f->nrej, f->nbins,
+          f->resid, f->lat, f->weight, f->joint_dev,
+          f->var * (1 + rho) / (1 - rho), f->var_noise * noise * noise,
+          turn_rate(fr, n, j, k) * R->shutter, vis, f->angle, fr[j].link_sd[k],
+          f->pivoted ? f->pivot_angle : joint_angle(f, J->med[k]),
+          f->pivoted || joint_outlier(f, J->med[k], J->spread[k]), f->pivoted,
+          exposure_bias(fr, n, j, k, R->shutter), f->joint_share, turned_by(f));
     }
   fclose(fp);
 }
@@ -435,6 +458,150 @@ static void pivot_to_joint(const dig_geom *G, int k, dig_link_fit *f,
   f->joint_dev = fabs(f->joint_miss);
 }
 
+/* Every other arm and torso line is turned toward its joint, about the
+ * middle of the tape seen, by the share of the way that weighs the two
+ * against each other.  The line says where the joint is, within its own
+ * direction's sd (as fitted) times the lever L; the joint says where the
+ * line passes, within its own lateral sd: JOINT_LATERAL_PX, the joint's
+ * motion while the shutter was open (JOINT_BLUR times the link's turn
+ * over the exposure times L) and, for the shoulder, placed rs along the
+ * arm's line, the arm's sd times rs.  The line turns by v / (v + b^2),
+ * v = sd^2 L^2 and b^2 the joint's variance, of the turn that would bring
+ * its miss to the one expected (the arm's: where the take's fitted arm
+ * lines put the bar, bar_misses; the torso's: the take's median miss),
+ * and its direction's variance is the rest, 1 minus that share, of the
+ * fitted line's.
+ *
+ * Why: a line whose tape is biased to one side (at a limb's edge beside a
+ * brighter wall, partly covered, smeared) tilts about the tape and misses
+ * its joint for it, and the joint knows nothing of that tape.  Over the
+ * tuning scenes and seed 7's random ones (tests/calibrate_sd.sh's takes,
+ * every link kept) the link direction's error is correlated with the turn
+ * its miss implies (-0.62 and -0.69 for the arm, -0.56 and -0.50 for the
+ * torso), on the held-out ones too (h_*: -0.76 and -0.62; seed 8's: -0.76
+ * and -0.56); the legs' is not (under 0.06: the hip is placed only
+ * roughly, drop_links says why).  JOINT_LATERAL_PX was fitted by least
+ * squares on those tuning takes' phi, theta and psi, JOINT_BLUR by
+ * maximum likelihood of the turned lines' errors at their variance, both
+ * with the take's median miss expected of the arm too; the shoulder's
+ * placement and the bar's were added after, by reason (the dim 32
+ * frames/s held-out scene's theta z-scores' sd 1.82 without the first,
+ * 1.42 with; bar_misses says what the second mended).  The
+ * whole turn (a refit through the joint, as for the lines out of the
+ * take's run below) is too much; one share for every line (0.45 for the
+ * arm, 0.35 for the torso) is worse where the lines are long and precise
+ * (the 1280x720 held-out scene's theta 0.077 degrees RMS, not 0.034).
+ *
+ * What it did (tests/bench_digitize.sh, tests/bench_sweep.sh; every
+ * frame as valid as before, none a degree off): RMS over the valid frames
+ * phi / theta / psi on the held-out bench scenes 0.055 / 0.103 / 0.089
+ * degrees before, 0.030 / 0.077 / 0.072 now; seed 8's random scenes
+ * 0.059 / 0.099 / 0.088 before, 0.038 / 0.080 / 0.079 now; seed 9's
+ * (in no fit) 0.065 / 0.119 / 0.105 before, 0.037 / 0.093 / 0.090 now;
+ * the tuning scenes 0.043 / 0.075 / 0.067 before, 0.032 / 0.064 / 0.060
+ * now.  The miss (joint_miss) stays the fitted one, and --max-sd judges
+ * the line as fitted (fitted_var): the gates judge what was measured. */
+
+/* Turn f's line by da about its point at anchor coordinate lever. */
+static void turn_link(dig_link_fit *f, double lever, double da) {
+  double ux = f->line.ux, uy = f->line.uy;
+  double t0 = ux * (f->line.cx - f->ax) + uy * (f->line.cy - f->ay);
+  double px = f->line.cx + (lever - t0) * ux,
+         py = f->line.cy + (lever - t0) * uy;
+  double c = cos(da), s = sin(da);
+  double vx = c * ux - s * uy, vy = s * ux + c * uy;
+  for (int e = 0; e < 2; e++) { /* the ends onto the turned line */
+    double t = (f->end[2 * e] - px) * ux + (f->end[2 * e + 1] - py) * uy;
+    f->end[2 * e] = px + t * vx, f->end[2 * e + 1] = py + t * vy;
+  }
+  f->line.cx = px, f->line.cy = py, f->line.ux = vx, f->line.uy = vy;
+  f->angle = atan2(vy, vx);
+}
+
+/* Where the take's arm lines put the bar, as a miss: the least-squares
+ * fit over the fitted arm lines of miss = m0 + n . d (n the line's
+ * normal), which is what the lines say of the bar's position.  The bar
+ * found once for the take (the common point of its tapes' strokes, before
+ * any chain was fitted) may lie a fraction of a pixel from where the
+ * fitted lines put it, and
+ * a line's miss of it then changes with the arm's direction: on a
+ * 320x240 random scene (seed 9's sixth) arm lines pointing 30-80 degrees
+ * were turned by -0.3 degrees for it, and phi's RMS rose from 0.15 to
+ * 0.26 degrees against the take's median miss (0.08 against this).
+ * 0 (and m zeros) when too few lines tell. */
+static int bar_misses(const dig_frame *fr, int n, double *m) {
+  /* GSL's default handler aborts; every GSL status is checked here */
+  gsl_set_error_handler_off();
+  m[0] = m[1] = m[2] = 0;
+  int used = 0;
+  for (int j = 0; j < n; j++)
+    used += fr[j].fit[DIG_ARM].reason == DIG_OK && !fr[j].fit[DIG_ARM].pivoted;
+  if (used < 10)
+    return 0;
+  gsl_matrix *X = gsl_matrix_alloc((size_t)used, 3);
+  gsl_vector *y = gsl_vector_alloc((size_t)used);
+  gsl_vector *c = gsl_vector_alloc(3);
+  gsl_matrix *cov = gsl_matrix_alloc(3, 3);
+  gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc((size_t)used, 3);
+  int ok = X && y && c && cov && w;
+  for (int j = 0, i = 0; ok && j < n; j++) {
+    const dig_link_fit *f = &fr[j].fit[DIG_ARM];
+    if (f->reason != DIG_OK || f->pivoted)
+      continue;
+    gsl_matrix_set(X, (size_t)i, 0, 1);
+    gsl_matrix_set(X, (size_t)i, 1, -f->line.uy); /* the normal */
+    gsl_matrix_set(X, (size_t)i, 2, f->line.ux);
+    gsl_vector_set(y, (size_t)i++, f->joint_miss);
+  }
+  double chisq;
+  /* a take whose arm hardly turns says nothing of the bar's offset */
+  size_t rank = 0;
+  ok = ok && !gsl_multifit_linear_tsvd(X, y, 1e-6, c, cov, &chisq, &rank, w) &&
+       rank == 3;
+  for (int i = 0; ok && i < 3; i++)
+    m[i] = gsl_vector_get(c, (size_t)i);
+  gsl_multifit_linear_free(w);
+  gsl_matrix_free(cov);
+  gsl_vector_free(c);
+  gsl_vector_free(y);
+  gsl_matrix_free(X);
+  return ok;
+}
+
+/* From the fitted lines' sds (angle_sds before): how many it turned. */
+static int turn_toward_joints(dig_frame *fr, int n, const dig_geom *G,
+                              const dig_refs *R, const joint_run *J) {
+  int turned = 0;
+  double bar[3];
+  int bar_fitted = bar_misses(fr, n, bar);
+  for (int j = 0; j < n; j++)
+    for (int k = 0; k < DIG_NLINKS; k++) {
+      dig_link_fit *f = &fr[j].fit[k];
+      double lever = 0.5 * (f->s_lo + f->s_hi), sd = fr[j].link_sd[k];
+      double B = JOINT_LATERAL_PX[k];
+      if (!(B > 0) || f->reason != DIG_OK || f->pivoted || !(lever > 1) ||
+          !(sd > 0))
+        continue;
+      double v = sd * sd * lever * lever;
+      double smear =
+          JOINT_BLUR[k] * turn_rate(fr, n, j, k) * R->shutter * lever;
+      /* the shoulder is where the arm's line puts it, rs along it */
+      double placed = k == DIG_TORSO ? fr[j].link_sd[DIG_ARM] * G->rs : 0;
+      if (!(placed >= 0))
+        placed = 0;
+      f->joint_share = v / (v + B * B + smear * smear + placed * placed);
+      /* the miss grows by the turn times the lever (the joint lies a
+       * lever behind the turn's centre) */
+      f->joint_expected =
+          k == DIG_ARM && bar_fitted
+              ? bar[0] - f->line.uy * bar[1] + f->line.ux * bar[2]
+              : J->med[k];
+      turn_link(f, lever, turned_by(f));
+      turned++;
+    }
+  return turned;
+}
+
 /* An arm or torso line off its joint as the take's other frames are not,
  * within the gate of drop_links, is refitted through it (pivot_to_joint):
  * where the arm in front covers the torso tape at a slant, what is left
@@ -458,6 +625,16 @@ static int pivot_links(dig_frame *fr, int n, const dig_geom *G,
   return pivoted;
 }
 
+/* Link k's variance as fitted: before turn_toward_joints took its share
+ * of it.  --max-sd judges the fitted line (a turned line rests on its
+ * joint as much as on its tape, and on the 32 frames/s scenes, where the
+ * joint itself is blurred, lines too imprecise to report as fitted were a
+ * degree off as turned, at reported sds of 0.2-0.3 degrees). */
+static double fitted_var(const dig_frame *f, int k) {
+  double sd = f->link_sd[k], share = f->fit[k].joint_share;
+  return sd * sd / (1 - share);
+}
+
 /* One pass of the gates below over every fitted link; how many it left
  * out. */
 static int drop_links(dig_frame *fr, int n, const joint_run *J, double max_sd) {
@@ -472,7 +649,7 @@ static int drop_links(dig_frame *fr, int n, const joint_run *J, double max_sd) {
         /* off its joint, as the take's other frames are not */
         f->reason = DIG_AMBIGUOUS;
         dropped++;
-      } else if (fr[j].link_sd[k] > max_sd) {
+      } else if (fitted_var(&fr[j], k) > max_sd * max_sd) {
         f->reason = DIG_HIDDEN;
         f->sd_dropped = 1;
         dropped++;
@@ -496,9 +673,16 @@ static void drop_angles(dig_frame *fr, int n, double max_sd) {
   for (int j = 0; j < n; j++)
     for (int a = 0; a < 3; a++) {
       dig_frame *f = &fr[j];
-      if (isnan(f->angle[a]) || !(f->sd[a] > max_sd) ||
-          f->fit[dig_angle_link(a, 0)].reason != DIG_OK ||
-          f->fit[dig_angle_link(a, 1)].reason != DIG_OK)
+      int l0 = dig_angle_link(a, 0), l1 = dig_angle_link(a, 1);
+      if (isnan(f->angle[a]) || f->fit[l0].reason != DIG_OK ||
+          f->fit[l1].reason != DIG_OK)
+        continue;
+      /* as fitted (fitted_var) */
+      double v = f->sd[a] * f->sd[a] + fitted_var(f, l0) -
+                 f->link_sd[l0] * f->link_sd[l0];
+      if (l1 != l0)
+        v += fitted_var(f, l1) - f->link_sd[l1] * f->link_sd[l1];
+      if (!(v > max_sd * max_sd))
         continue;
       f->angle[a] = f->sd[a] = NAN;
       f->angle_reason[a] = DIG_HIDDEN;
@@ -513,6 +697,10 @@ int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
   if (pivot_links(fr, n, G, &J, max_sd))
     dig_angles(fr, n, R);
   angle_sds(fr, n, G, R, floor_sd);
+  if (turn_toward_joints(fr, n, G, R, &J)) {
+    dig_angles(fr, n, R);
+    angle_sds(fr, n, G, R, floor_sd);
+  }
   /* A link measured no better than max_sd is not reported: a gap that
    * says why, not a value that poisons the later stages.  One pass: the
    * legs' being found (legs_out) is the fit's, which no gate changes, and

@@ -281,6 +281,20 @@ else
   fail angles_sd_turning_torso "theta's z-scores' sd $2 over $1 angles whose torso turned 0.06 rad or more in the exposure"
 fi
 
+# The arm and torso lines are turned toward their joints, each by the
+# share its own sd and its joint's weigh (uncert.c's turn_toward_joints):
+# phi's RMS over the four random scenes above 0.037 degrees on average,
+# 0.063 as fitted; theta's on the 1280x720 held-out scene 0.035, 0.074 as
+# fitted (its long torso lines pulled to one side by the arm's body).
+set -- $(for n in r_8_4 r_8_9 r_8_11 r_8_3; do cut -d' ' -f1 "$d/$n.score" 2>/dev/null || echo 99; done)
+th=$(cut -d' ' -f2 "$d/h_hd200.score" 2>/dev/null || echo 99)
+if awk -v a="$1" -v b="$2" -v c="$3" -v e="$4" -v t="$th" \
+  'BEGIN { exit !((a + b + c + e) / 4 <= 0.045 && t <= 0.05) }'; then
+  pass angles_turned_toward_joints
+else
+  fail angles_turned_toward_joints "phi rms $* deg on the random scenes, theta rms $th on h_hd200"
+fi
+
 # The sample scene renders as before, byte for byte: the shipped take is
 # kip-synth's on data/scene.ini (make takes) with no new key.
 if "$S" data/kipup.sto --scene data/scene.ini -o "$d/sample.avi" 2>"$d/err" &&
