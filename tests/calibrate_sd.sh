@@ -44,7 +44,11 @@ JOINT_GATE=0.013962634015954637
 # frame whose legs were not found; 0 for the other links) joint_out (the
 # direction error an arm or torso line's miss of its joint implies, rad,
 # where the miss is out of the take's run; 0 otherwise) exposure_bias
-# (rad: the trace's, the link's turn changing over the exposure)
+# (rad: the trace's, the link's turn changing over the exposure).  The
+# error is the fitted line's: the model is of the line as fitted, before
+# kip-digitize turned it toward its joint (the trace's turned, an image
+# angle, which runs against the angles' sense: uncert.c's
+# turn_toward_joints).
 links() {
   awk -v take="$4" -v joint_gate="$JOINT_GATE" '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
@@ -54,7 +58,7 @@ links() {
       if ($3 == 0 && !(k < 2 && $19 > joint_gate && $20)) {
         ok[j, k] = 1; vf[j, k] = $13; vn[j, k] = $14; bl[j, k] = $15
         vi[j, k] = $16; jd[j, k] = $12; nf[j, k] = $4; ac[j, k] = $22
-        jo[j, k] = k < 2 && $20 ? $19 : 0 }
+        jo[j, k] = k < 2 && $20 ? $19 : 0; tu[j, k] = $24 }
       next }
     file > 1 && /^endheader/ { hdr[file] = FNR + 1; FS = "\t"; next }
     file > 1 && hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
@@ -73,7 +77,7 @@ links() {
           e += d # the link direction: the sum of the angles up to it
           if (ok[j, k])
             printf "%s %d %s %s %s %s %s %s %.9g %d %s %s\n", take, k, vf[j, k], vn[j, k],
-              bl[j, k], vi[j, k], jd[j, k], nf[j, k], e, k == 1 && legs[j] != 0,
+              bl[j, k], vi[j, k], jd[j, k], nf[j, k], e + tu[j, k], k == 1 && legs[j] != 0,
               jo[j, k], ac[j, k]
         }
       }
