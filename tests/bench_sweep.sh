@@ -8,12 +8,12 @@
 # hand; these show what the digitizer and its error model do on
 # combinations no one looked at.  At the default seed (none of its scenes
 # used to tune or calibrate anything): no valid angle a degree off,
-# 87.4-100 % of the visible frames valid, RMS 0.059 / 0.099 / 0.088
-# degrees and the z-scores' sd 1.19 / 1.06 / 1.00 pooled (1.51 / 1.20 /
+# 87.4-100 % of the visible frames valid, RMS 0.038 / 0.080 / 0.079
+# degrees and the z-scores' sd 1.02 / 1.01 / 0.99 pooled (0.059 / 0.099 /
+# 0.088 and 1.19 / 1.06 / 1.00 before the arm and torso lines were turned
+# toward their joints, digitize/uncert.c; 1.51 / 1.20 /
 # 1.09 and RMS 0.082 / 0.121 / 0.102 before the tapes' ends were left
-# out of the line fit, digitize/chain.c's END_TRIM; phi's sd still too
-# small on wide tapes reaching a slim limb's edge, see
-# tests/calibrate_sd.sh).  Seed 7's twelfth scene had the arm merged with
+# out of the line fit, digitize/chain.c's END_TRIM).  Seed 7's twelfth scene had the arm merged with
 # a torso tape folded along it late in the kip-up, valid 4.3 degrees off
 # (now left out: digitize/chain.c, dig_chain_folded; tests/cli/
 # film_folded.sh); its tenth has one frame of 127 a degree off (theta and
