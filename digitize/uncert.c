@@ -159,7 +159,8 @@ static const double K_ACC = 1.05;
  * --max-sd (t_blur32's theta valid in 50.8 % of its visible frames, not
  * 60.7, its RMS over them 0.223 degrees, not 0.262); seed 9's random
  * scenes, in no fit, keep every valid frame, their theta and psi
- * z-scores' sd 1.08 and 1.04 before, 1.00 and 0.95 with it. */
+ * z-scores' sd 1.08 and 1.04 before, 1.00 and 0.95 with it (before the
+ * lines were turned toward their joints, below). */
 static const double K_TURN_TORSO = 0.1122;
 
 /* The joint's lateral sd, px, and its motion blur's weight, as
@@ -260,8 +261,13 @@ static double exposure_bias(const dig_frame *fr, int n, int j, int k,
  * 0.4, those lines and with them 0.13 s of the take's end, more than
  * kip-smooth bridges.  tests/calibrate_sd.sh fits the weights without
  * the refitted lines and counts them apart. */
+/* The distance from the joint to the middle of the tape seen, px. */
+static double lever_of(const dig_link_fit *f) {
+  return 0.5 * (f->s_lo + f->s_hi);
+}
+
 static double joint_angle(const dig_link_fit *f, double typical_miss) {
-  double lever = 0.5 * (f->s_lo + f->s_hi);
+  double lever = lever_of(f);
   return lever > 1 ? fabs(f->joint_miss - typical_miss) / lever : 0;
 }
 
@@ -369,7 +375,7 @@ static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
 /* The image angle turn_toward_joints turned f by, rad (its miss, as
  * fitted, is where the turn is computed from). */
 static double turned_by(const dig_link_fit *f) {
-  double lever = 0.5 * (f->s_lo + f->s_hi);
+  double lever = lever_of(f);
   return f->joint_share > 0 && lever > 1
              ? -f->joint_share * (f->joint_miss - f->joint_expected) / lever
              : 0;
@@ -577,7 +583,7 @@ static int turn_toward_joints(dig_frame *fr, int n, const dig_geom *G,
   for (int j = 0; j < n; j++)
     for (int k = 0; k < DIG_NLINKS; k++) {
       dig_link_fit *f = &fr[j].fit[k];
-      double lever = 0.5 * (f->s_lo + f->s_hi), sd = fr[j].link_sd[k];
+      double lever = lever_of(f), sd = fr[j].link_sd[k];
       double B = JOINT_LATERAL_PX[k];
       if (!(B > 0) || f->reason != DIG_OK || f->pivoted || !(lever > 1) ||
           !(sd > 0))
