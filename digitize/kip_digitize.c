@@ -840,8 +840,9 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
                       "from arm, psi legs from torso");
   META("sd",
        "X_sd: the measurement's own sd (rad): each link direction's "
-       "from its fit, blur and visibility, summed over the links the "
-       "angle is measured from%s",
+       "from its fit, blur and visibility (the arm's and the torso's "
+       "lines turned toward their joints, and their sd with them), "
+       "summed over the links the angle is measured from%s",
        a->calibration ? "; floor from the calibration" : "");
   if (a->calibration)
     META("calibration", "%s", a->calibration);
