@@ -221,6 +221,8 @@ typedef struct dig_link_fit {
   int pivoted;           /* refitted through its joint by dig_uncertainty */
   double joint_share;    /* or turned toward it by this share of the way */
   double joint_expected; /* px: to the miss expected there (uncert.c) */
+  double fitted_var;     /* rad^2: the error model's, of the line as fitted
+                            (before that turn; uncert.c) */
   double pivot_angle;    /* rad: the turn its miss implied before that */
   int npx;               /* pixels in the cross-sections used */
   int nfull, ncont, npart, nrej, nbins; /* cross-sections: used, contested

@@ -67,7 +67,9 @@
  * turned toward their joints (turn_toward_joints, below), whose variance
  * is then their share of the fitted line's, 0.78 / 0.93 / 0.94 (h_*),
  * 1.02 / 1.01 / 0.99 (seed 8), 0.84 / 1.03 / 1.01 (seed 9) and 0.85 /
- * 0.92 / 0.94 (tuning): the weights here model the line as fitted, and
+ * 0.92 / 0.94 (tuning); with the arm's as turned_var (below) has it,
+ * 0.83 / 0.94 / 0.94, 1.00 / 1.01 / 0.99, 0.91 / 1.04 / 1.01 and 0.94 /
+ * 0.95 / 0.94.  The weights here model the line as fitted, and
  * tests/calibrate_sd.sh fits them to the fitted lines' errors.  Fitted
  * on the tuning scenes alone the hand-made scenes come to 1.0 and the
  * random ones' arm to 1.3-1.4 (their wider tapes, one arm tape, round
@@ -326,8 +328,50 @@ static int legs_out(const dig_frame *f) {
   return !dig_usable(g) && !g->sd_dropped;
 }
 
+/* The arm's turned line (turn_toward_joints, below): its variance is not
+ * simply its share of the fitted line's.  That share is the posterior of
+ * two estimates, the tape's line and its joint, and holds where the two
+ * agree within their sds; where they disagree by more, one of them is
+ * biased (a tape at a slim limb's edge beside a brighter wall, one arm
+ * tape in part covered) and the turn removes only its share of the bias.
+ * So the disagreement left after the turn, (1 - share) D with D the
+ * angle the fitted line's miss of its joint implies, is a term of its
+ * own, K_JOINT_DISAGREE; and where the two agree the fitted line's model,
+ * whose weights are raised to cover the biased lines (the random scenes'
+ * arm z-scores' sd 1.17-1.20 as fitted, the hand-made scenes' 0.88-0.91),
+ * claims too much: K_ARM_TURNED of its sd, the blur's and the exposure's
+ * terms excepted (the joint's agreement says nothing of a smear both
+ * share).  Fitted by maximum likelihood on the tuning scenes and seed
+ * 7's random ones (tests/calibrate_sd.sh): 0.64 and 0.60; on each set
+ * alone 0.62 and 0.50 (tuning) and 0.70 and 0.65 (random).  The arm's
+ * z-scores' sd as turned goes from 0.83 to 0.93 (tuning), 0.79 to 0.84
+ * (held out, h_*), 1.06 to 1.08 (seed 7) and 1.02 to 1.01 (seed 8), and
+ * the log-likelihood rises by 302 on the held-out scenes and 417 on seed
+ * 8's: it tells the arm's bad lines from its good ones.  The torso's
+ * is not so (the same form fitted there lowers the held-out scenes'
+ * likelihood): its joint, the shoulder, is the arm's line's, and errs
+ * with it. */
+static const double K_ARM_TURNED = 0.64;
+static const double K_JOINT_DISAGREE = 0.60;
+
+/* Link k's variance as turned toward its joint, from its fitted v (of
+ * which v_smear is the blur's and the exposure's part). */
+static double turned_var(const dig_link_fit *f, int k, double v,
+                         double v_smear) {
+  double share = f->joint_share, lever = lever_of(f);
+  if (!(share > 0) || !(lever > 1))
+    return v;
+  if (k != DIG_ARM)
+    return v * (1 - share);
+  double left = (1 - share) * (f->joint_miss - f->joint_expected) / lever;
+  return (1 - share) * (K_ARM_TURNED * K_ARM_TURNED * (v - v_smear) + v_smear) +
+         K_JOINT_DISAGREE * K_JOINT_DISAGREE * left * left;
+}
+
+/* Link k's variance as reported; as fitted in *fitted. */
 static double link_var(const dig_frame *fr, int n, int j, int k,
-                       const dig_geom *G, const dig_refs *R, double floor_sd) {
+                       const dig_geom *G, const dig_refs *R, double floor_sd,
+                       double *fitted) {
   const dig_link_fit *f = &fr[j].fit[k];
   double rho = f->ac1 > 0 ? (f->ac1 < 0.8 ? f->ac1 : 0.8) : 0;
   double v_fit = f->var * (1 + rho) / (1 - rho);
@@ -339,15 +383,18 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
   double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
   double joint = f->joint_dev / (f->nfull > 1 ? f->nfull : 1);
   double fl = fmax(FLOOR_PX[k] / (f->nfull > 1 ? f->nfull : 1), floor_sd);
+  double v_smear = K_BLUR * K_BLUR * blur * blur + K_ACC * K_ACC * acc * acc;
   double v = K_NOISE * K_NOISE * v_noise + K_RESID[k] * K_RESID[k] * v_rest +
-             K_BLUR * K_BLUR * blur * blur + K_VIS * K_VIS * vis * vis +
-             K_JOINT * K_JOINT * joint * joint + K_ACC * K_ACC * acc * acc +
-             fl * fl;
+             K_VIS * K_VIS * vis * vis + K_JOINT * K_JOINT * joint * joint +
+             fl * fl + v_smear;
   if (k == DIG_TORSO)
     v += K_TURN_TORSO * K_TURN_TORSO * blur * blur * blur * blur;
-  if (k == DIG_TORSO && legs_out(&fr[j]))
+  if (k == DIG_TORSO && legs_out(&fr[j])) {
     v *= 1 + K_LEGS_OUT * K_LEGS_OUT;
-  return v * (1 - f->joint_share); /* turn_toward_joints */
+    v_smear *= 1 + K_LEGS_OUT * K_LEGS_OUT;
+  }
+  *fitted = v;
+  return turned_var(f, k, v, v_smear);
 }
 
 static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
@@ -356,9 +403,9 @@ static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
     dig_frame *f = &fr[j];
     double v[DIG_NLINKS];
     for (int k = 0; k < DIG_NLINKS; k++) {
-      const dig_link_fit *g = &f->fit[k];
+      dig_link_fit *g = &f->fit[k];
       if (g->reason == DIG_OK)
-        v[k] = link_var(fr, n, j, k, G, R, floor_sd);
+        v[k] = link_var(fr, n, j, k, G, R, floor_sd, &g->fitted_var);
       else if (dig_usable(g)) /* by hand: the clicks' precision */
         v[k] = fmax(g->manual_sd * g->manual_sd, floor_sd * floor_sd);
       else
@@ -637,8 +684,7 @@ static int pivot_links(dig_frame *fr, int n, const dig_geom *G,
  * joint itself is blurred, lines too imprecise to report as fitted were a
  * degree off as turned, at reported sds of 0.2-0.3 degrees). */
 static double fitted_var(const dig_frame *f, int k) {
-  double sd = f->link_sd[k], share = f->fit[k].joint_share;
-  return sd * sd / (1 - share);
+  return f->fit[k].fitted_var;
 }
 
 /* One pass of the gates below over every fitted link; how many it left
