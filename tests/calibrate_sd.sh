@@ -48,7 +48,8 @@ JOINT_GATE=0.013962634015954637
 # error is the fitted line's: the model is of the line as fitted, before
 # kip-digitize turned it toward its joint (the trace's turned, an image
 # angle, which runs against the angles' sense: uncert.c's
-# turn_toward_joints).
+# turn_toward_joints); then the share it was turned by and the error as
+# turned (what arm_turned, below, fits the turned arm's variance to).
 links() {
   awk -v take="$4" -v joint_gate="$JOINT_GATE" '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
@@ -58,7 +59,7 @@ links() {
       if ($3 == 0 && !(k < 2 && $19 > joint_gate && $20)) {
         ok[j, k] = 1; vf[j, k] = $13; vn[j, k] = $14; bl[j, k] = $15
         vi[j, k] = $16; jd[j, k] = $12; nf[j, k] = $4; ac[j, k] = $22
-        jo[j, k] = k < 2 && $20 ? $19 : 0; tu[j, k] = $24 }
+        jo[j, k] = k < 2 && $20 ? $19 : 0; tu[j, k] = $24; sh[j, k] = $23 }
       next }
     file > 1 && /^endheader/ { hdr[file] = FNR + 1; FS = "\t"; next }
     file > 1 && hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
@@ -76,9 +77,9 @@ links() {
           d -= 2 * pi * int(d / (2 * pi) + (d > 0 ? 0.5 : -0.5))
           e += d # the link direction: the sum of the angles up to it
           if (ok[j, k])
-            printf "%s %d %s %s %s %s %s %s %.9g %d %s %s\n", take, k, vf[j, k], vn[j, k],
+            printf "%s %d %s %s %s %s %s %s %.9g %d %s %s %s %.9g\n", take, k, vf[j, k], vn[j, k],
               bl[j, k], vi[j, k], jd[j, k], nf[j, k], e + tu[j, k], k == 1 && legs[j] != 0,
-              jo[j, k], ac[j, k]
+              jo[j, k], ac[j, k], sh[j, k], e
         }
       }
     }' "$1" "$2" "$3"
@@ -278,6 +279,54 @@ if [ "$M" -gt 0 ]; then
 else
   cp "$T/cal" "$T/cal_fit"
   turn_alone "$T/cal_fit" "$T/cal" "$T/held"
+fi
+
+# arm_turned FIT FILE...: the arm's variance as turned toward the bar
+# (uncert.c, turned_var): (1 - share) (K_ARM_TURNED^2 (v - v_smear) +
+# v_smear) + K_JOINT_DISAGREE^2 ((1 - share) D)^2, with v the fitted
+# line's (the shipped weights), v_smear its blur's and exposure's terms
+# and D the angle its miss of the bar implies (the trace's turned over
+# its share).  The two weights fitted by maximum likelihood on FIT's arm
+# links (a grid), against the errors as turned (the links' last column);
+# then, for each file after it, the arm's z-scores' sd with the variance
+# only its share of the fitted line's, with the shipped two and with the
+# fitted two, and the log-likelihood each gains over the share alone.
+arm_turned() {
+  fitf=$1
+  shift
+  for f in "$fitf" "$@"; do printf '%s\n' "$f"; done | awk -v w="$w" '
+    BEGIN { split(w, p, " ") }
+    NR == FNR { file[++nf] = $0; next }
+    $2 == 0 && !($11 > 0) { i = ++n[FILENAME]; nf1 = $8 > 1 ? $8 : 1
+      sm = p[8] ^ 2 * $5 ^ 2 + p[12] ^ 2 * $12 ^ 2
+      v = p[1] ^ 2 * $4 + p[2] ^ 2 * ($3 > $4 ? $3 - $4 : 0) + (p[5] / nf1) ^ 2 + \
+        p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / nf1) ^ 2 + sm
+      sh[FILENAME, i] = $13 > 0 ? $13 : 0; vs[FILENAME, i] = sm; vv[FILENAME, i] = v
+      d = $13 > 0 ? (1 - $13) / $13 * ($9 - $14) : 0
+      d2[FILENAME, i] = d * d; e2[FILENAME, i] = $14 ^ 2 }
+    function var(F, i, a, k) {
+      if (!(sh[F, i] > 0)) return vv[F, i]
+      return (1 - sh[F, i]) * (a * a * (vv[F, i] - vs[F, i]) + vs[F, i]) + k * k * d2[F, i] }
+    function nll(F, a, k,   i, s, x) { s = 0
+      for (i = 1; i <= n[F]; i++) { x = var(F, i, a, k); s += log(x) + e2[F, i] / x }
+      return s }
+    function zsd(F, a, k,   i, s) { s = 0
+      for (i = 1; i <= n[F]; i++) s += e2[F, i] / var(F, i, a, k)
+      return sqrt(s / n[F]) }
+    END { F = file[1]; best = 1e300
+      for (a = 0.40; a <= 1.001; a += 0.02) for (k = 0; k <= 1.001; k += 0.05) {
+        s = nll(F, a, k); if (s < best) { best = s; ab = a; kb = k } }
+      printf "  K_ARM_TURNED and K_JOINT_DISAGREE fitted, the others as shipped: %.2f %.2f (%d arm links; shipped %s %s)\n", ab, kb, n[F], p[14], p[15]
+      for (f = 2; f <= nf; f++) { F = file[f]; name = F; sub(/.*\//, "", name)
+        s0 = nll(F, 1, 0)
+        printf "    %s: the arm as turned, z-scores sd %.2f as its share, %.2f shipped (log-likelihood +%.0f), %.2f fitted (+%.0f)\n",
+          name, zsd(F, 1, 0), zsd(F, p[14], p[15]), (s0 - nll(F, p[14], p[15])) / 2,
+          zsd(F, ab, kb), (s0 - nll(F, ab, kb)) / 2 } }' - "$fitf" "$@"
+}
+if [ "$M" -gt 0 ]; then
+  arm_turned "$T/cal_r7" "$T/cal" "$T/held" "$T/r7.links" "$T/r8.links"
+else
+  arm_turned "$T/cal_fit" "$T/cal" "$T/held"
 fi
 
 # The fit with the seed-7 random scenes in it: the weights uncert.c
