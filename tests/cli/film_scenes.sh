@@ -295,6 +295,39 @@ else
   fail angles_turned_toward_joints "phi rms $* deg on the random scenes, theta rms $th on h_hd200"
 fi
 
+# The arm's sd, as turned toward the bar, counts the disagreement of its
+# line and the bar that the turn left (uncert.c's K_JOINT_DISAGREE): it
+# ranks phi's errors better.  Over the ten takes above, Spearman's rho of
+# phi's reported sd and |error| is 0.66 (an honest sd's 0.56), and 0.57
+# with the turned line's variance only its share of the fitted line's
+# (an honest sd's 0.53).
+for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32 r_8_4 r_8_9 r_8_11 r_8_3; do
+  [ -s "$d/$n.sto" ] && awk -F'\t' '
+    BEGIN { pi = 3.141592653589793 }
+    FNR == 1 { file++ }
+    /^endheader/ { hdr[file] = FNR + 1; next }
+    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      if (file == 1) { rows = r + 1; m[r] = $(col[1, "phi"]); s[r] = $(col[1, "phi_sd"]) }
+      else t[r] = $(col[2, "phi"])
+    }
+    END {
+      for (r = 0; r < rows; r++) {
+        if (m[r] == "nan") continue
+        e = m[r] - t[r]; e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
+        printf "%s %.9g\n", s[r], e < 0 ? -e : e
+      }
+    }' "$d/$n.sto" "$d/$n.truth.sto"
+done >"$d/phi.pairs"
+n_phi=$(wc -l <"$d/phi.pairs")
+rho=$(spearman "$d/phi.pairs")
+if [ "$n_phi" -ge 1000 ] && awk -v r="$rho" 'BEGIN { exit !(r >= 0.62) }'; then
+  pass angles_sd_ranks_arm_errors
+else
+  fail angles_sd_ranks_arm_errors "rho $rho of phi's sd and |error| over $n_phi angles"
+fi
+
 # The sample scene renders as before, byte for byte: the shipped take is
 # kip-synth's on data/scene.ini (make takes) with no new key.
 if "$S" data/kipup.sto --scene data/scene.ini -o "$d/sample.avi" 2>"$d/err" &&
