@@ -719,8 +719,10 @@ static int record_sd(kip_sto *s, const smooth_opts *o) {
         "the smoothing's cutoff over the Nyquist frequency 1/(2h), at most "
         "1: a rate taken from neighbouring samples is not known better than "
         "a central difference's truncation error, and the rate sd is raised "
-        "to it where the posterior sd is smaller (X.rate_sd_floored= "
-        "samples; smooth/smooth.h says why)");
+        "to it where the posterior sd is smaller; at the edge of a run of "
+        "measured samples (beside a gap, at the ends) to (f_c/f_N) h/2 "
+        "|x''|, a one-sided difference's, if that is more "
+        "(X.rate_sd_floored= samples; smooth/smooth.h says why)");
   if (!st && k == SMOOTH_SD_BAYES)
     st = kip_sto_set_meta(s, "sd_alternative",
                           "%s (--sd operator; sd_operator_ratio = its RMS "

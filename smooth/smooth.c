@@ -514,9 +514,18 @@ static double rate_floor_spacing(const double *t, const double *y, size_t n,
   return fmin(before, after);
 }
 
+/* Whether measured sample i has no measured neighbour on one side: the
+ * first or last of its run (smooth.h's SMOOTH_RATE_EDGE_COEF). */
+static int at_run_edge(const double *y, size_t n, size_t i) {
+  return !isnan(y[i]) &&
+         (i == 0 || i + 1 == n || isnan(y[i - 1]) || isnan(y[i + 1]));
+}
+
 /* smooth.h's SMOOTH_RATE_FLOOR_COEF: raise the rate sd to
  * (f_c / f_N) h^2/6 |x'''| where it is below; x''' the central difference
- * of the fitted acceleration (one-sided at the ends), f_N = 1 / (2 h). */
+ * of the fitted acceleration (one-sided at the ends), f_N = 1 / (2 h); at
+ * a run's edge to (f_c / f_N) h/2 |x''| if that is more
+ * (SMOOTH_RATE_EDGE_COEF). */
 static void smooth_rate_floor(const double *t, const double *y, size_t n,
                               smooth_fit *f) {
   if (n < 3)
@@ -530,6 +539,9 @@ static void smooth_rate_floor(const double *t, const double *y, size_t n,
                               ? fmin(1.0, 2.0 * h * f->cutoff_hz)
                               : 1.0;
     double least = SMOOTH_RATE_FLOOR_COEF * near_nyquist * h * h * fabs(jerk);
+    if (at_run_edge(y, n, i))
+      least =
+          fmax(least, SMOOTH_RATE_EDGE_COEF * near_nyquist * h * fabs(acc[i]));
     if (isfinite(least) && least > f->sd[1][i]) {
       f->sd[1][i] = least;
       if (f->sigma > 0.0)

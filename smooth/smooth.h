@@ -198,6 +198,18 @@ void smooth_fit_free(smooth_fit *f);
  * to 0.80-0.83. */
 #define SMOOTH_RATE_FLOOR_COEF (1.0 / 6.0)
 
+/* At the edge of a run of measured samples (beside a gap, bridged or
+ * left, or at the series' ends) the rate rests on one side's samples,
+ * and is not known better than a one-sided difference's truncation error
+ * h/2 |x''| (x'' the fitted acceleration there), times the same f_c / f_N.
+ * On the 32 frames/s takes whose digitizer leaves frames out
+ * (tests/bench_digitize.sh's t_blur32 and h_dim32, tests/bench_coverage.sh's
+ * k32b), the rates' +-1 sd at those edges covered 0.36-0.58 of the truth
+ * (z-scores' sd 1.8-2.2) with the central difference's floor alone, and
+ * 0.58-0.69 with this one; at 62 and 100 frames/s (f_c / f_N 0.4-0.6)
+ * 0.83 and 0.90 before, 0.83 and 1.00 after. */
+#define SMOOTH_RATE_EDGE_COEF 0.5
+
 /* Minimum number of valid samples the method needs with these options. */
 size_t smooth_min_samples(const smooth_opts *o);
 

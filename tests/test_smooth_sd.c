@@ -329,7 +329,11 @@ static void test_other_methods(void) {
  * 11 samples missing (a third of a second), the floor at the gap's edges
  * once came to 16-87 rad/s, 150-280 times the typical rate sd (68 rad/s on
  * a digitized take); with the spacing to the measured side, the edges'
- * rate sd is about twice the typical one. */
+ * rate sd was about twice the typical one, and with the one-sided
+ * difference's floor there (smooth.h's SMOOTH_RATE_EDGE_COEF) 4-7 times
+ * (where the acceleration is 90-150 rad/s^2), the errors there 0.24-1.06
+ * rad/s, 2-4 times the typical sd.  So: under ten times the typical, and
+ * every edge's error within 2 of its sd. */
 static void test_gap_edges(void) {
   static truth_series tr;
   if (kipup.real) {
@@ -362,10 +366,16 @@ static void test_gap_edges(void) {
     gsl_sort(sd, 1, m);
     double med = gsl_stats_median_from_sorted_data(sd, 1, m);
     double edge = fmax(f.sd[1][g0 - 1], f.sd[1][g1]);
-    printf("  %s: rate sd beside the gap %.3f rad/s, typical %.3f\n",
-           angle_name[a], edge, med);
-    CHECK(edge < 5.0 * med, "%s: rate sd beside the gap %.3g, typical %.3g",
+    double z0 = (f.val[1][g0 - 1] - tr.yd[a][g0 - 1]) / f.sd[1][g0 - 1];
+    double z1 = (f.val[1][g1] - tr.yd[a][g1]) / f.sd[1][g1];
+    printf("  %s: rate sd beside the gap %.3f rad/s, typical %.3f; the "
+           "errors there %.2f and %.2f sd\n",
+           angle_name[a], edge, med, z0, z1);
+    CHECK(edge < 10.0 * med, "%s: rate sd beside the gap %.3g, typical %.3g",
           angle_name[a], edge, med);
+    CHECK(fabs(z0) <= 2.0 && fabs(z1) <= 2.0,
+          "%s: rate errors beside the gap %.2f and %.2f sd", angle_name[a], z0,
+          z1);
   }
   smooth_fit_free(&f);
   gsl_rng_free(rng);
