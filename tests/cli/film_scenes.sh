@@ -328,6 +328,49 @@ else
   fail angles_sd_ranks_arm_errors "rho $rho of phi's sd and |error| over $n_phi angles"
 fi
 
+# kip-smooth's rate sd at the edge of a run of measured frames (beside a
+# frame the digitizer left out) is no less than a one-sided difference's
+# truncation error (smooth.h's SMOOTH_RATE_EDGE_COEF): on the two 32
+# frames/s takes above, the +-1 sd of those rates covers the motion's
+# true rate (data/kipup.sto at each frame's mid-exposure, interior
+# frames) in 15 of 23 (0.65); 11 (0.48) with the central difference's
+# floor alone.
+edges=$(for n in t_blur32 h_dim32; do
+  [ -s "$d/$n.sto" ] && "$KIP_BIN/kip-smooth" "$d/$n.sto" -o "$d/$n.smoothed.sto" 2>/dev/null &&
+    awk -F'\t' '
+    FNR == 1 { file++ }
+    /^endheader/ { hdr[file] = FNR + 1; next }
+    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      if (file == 1) { nm++; mt[nm] = $1
+        for (k = 1; k <= 3; k++) md[nm, k] = $(col[1, a[k] "_dot"]) }
+      else if (file == 2) { rows = r + 1; for (k = 1; k <= 3; k++) m[r, k] = $(col[2, a[k]]) }
+      else if (file == 3) tt[r] = $(col[3, "time"])
+      else for (k = 1; k <= 3; k++) { sr[r, k] = $(col[4, a[k] "_dot"]); ss[r, k] = $(col[4, a[k] "_dot_sd"]) }
+    }
+    BEGIN { a[1] = "phi"; a[2] = "theta"; a[3] = "psi" }
+    END {
+      for (r = 10; r < rows - 10; r++) {
+        q = 1; while (q < nm && mt[q + 1] < tt[r]) q++
+        f = (tt[r] - mt[q]) / (mt[q + 1] - mt[q])
+        for (k = 1; k <= 3; k++) {
+          if (m[r, k] == "nan" || sr[r, k] == "nan") continue
+          if (m[r - 1, k] != "nan" && m[r + 1, k] != "nan") continue
+          e = sr[r, k] - (md[q, k] * (1 - f) + md[q + 1, k] * f)
+          n++; in1 += (e < 0 ? -e : e) <= ss[r, k]
+        }
+      }
+      printf "%d %d\n", n, in1
+    }' data/kipup.sto "$d/$n.sto" "$d/$n.truth.sto" "$d/$n.smoothed.sto"
+done | awk '{ n += $1; c += $2 } END { printf "%d %d", n, c }')
+set -- $edges
+if [ "${1:-0}" -ge 15 ] && awk -v n="$1" -v c="$2" 'BEGIN { exit !(c / n >= 0.56) }'; then
+  pass smooth_rate_sd_run_edges
+else
+  fail smooth_rate_sd_run_edges "the rate's +-1 sd covers $2 of $1 rates at the edges of measured runs"
+fi
+
 # The sample scene renders as before, byte for byte: the shipped take is
 # kip-synth's on data/scene.ini (make takes) with no new key.
 if "$S" data/kipup.sto --scene data/scene.ini -o "$d/sample.avi" 2>"$d/err" &&
