@@ -341,30 +341,39 @@ static int legs_out(const dig_frame *f) {
  * arm z-scores' sd 1.17-1.20 as fitted, the hand-made scenes' 0.88-0.91),
  * claims too much: K_ARM_TURNED of its sd, the blur's and the exposure's
  * terms excepted (the joint's agreement says nothing of a smear both
- * share).  Fitted by maximum likelihood on the tuning scenes and seed
- * 7's random ones (tests/calibrate_sd.sh): 0.64 and 0.60; on each set
- * alone 0.62 and 0.50 (tuning) and 0.70 and 0.65 (random).  The arm's
- * z-scores' sd as turned goes from 0.83 to 0.93 (tuning), 0.79 to 0.84
- * (held out, h_*), 1.06 to 1.08 (seed 7) and 1.02 to 1.01 (seed 8), and
- * the log-likelihood rises by 302 on the held-out scenes and 417 on seed
- * 8's: it tells the arm's bad lines from its good ones.  The torso's
+ * share), and less so the more the arm turned while the shutter was open:
+ * the factor rises to 1 at a turn of ARM_TURNED_BLUR (rad).  Fitted by
+ * maximum likelihood on the tuning scenes and seed 7's random ones
+ * (tests/calibrate_sd.sh): 0.60, 0.60 and 0.15 rad; on each set alone
+ * 0.56, 0.50 and 0.2 (tuning) and 0.64, 0.60 and 0.06 (random).  The
+ * arm's z-scores' sd as turned goes from 0.83 to 0.92 (tuning), 0.79 to
+ * 0.83 (held out, h_*), 1.06 to 1.07 (seed 7) and 1.02 to 0.99 (seed 8),
+ * and the log-likelihood rises by 307 on the held-out scenes and 437 on
+ * seed 8's: it tells the arm's bad lines from its good ones.  Where the
+ * arm turned 0.06 rad or more over the exposure the z-scores' sd is
+ * 1.07, 1.03, 1.29 and 1.31 (1.28, 1.24, 1.46 and 1.56 with the factor
+ * fixed at 0.64, the best fixed one).  The torso's
  * is not so (the same form fitted there lowers the held-out scenes'
  * likelihood): its joint, the shoulder, is the arm's line's, and errs
  * with it. */
-static const double K_ARM_TURNED = 0.64;
+static const double K_ARM_TURNED = 0.60;
 static const double K_JOINT_DISAGREE = 0.60;
+static const double ARM_TURNED_BLUR = 0.15;
 
 /* Link k's variance as turned toward its joint, from its fitted v (of
- * which v_smear is the blur's and the exposure's part). */
-static double turned_var(const dig_link_fit *f, int k, double v,
-                         double v_smear) {
+ * which v_smear is the blur's and the exposure's part; blur the turn
+ * over the exposure, rad). */
+static double turned_var(const dig_link_fit *f, int k, double v, double v_smear,
+                         double blur) {
   double share = f->joint_share, lever = lever_of(f);
   if (!(share > 0) || !(lever > 1))
     return v;
   if (k != DIG_ARM)
     return v * (1 - share);
   double left = (1 - share) * (f->joint_miss - f->joint_expected) / lever;
-  return (1 - share) * (K_ARM_TURNED * K_ARM_TURNED * (v - v_smear) + v_smear) +
+  double a =
+      K_ARM_TURNED + (1 - K_ARM_TURNED) * fmin(1, fabs(blur) / ARM_TURNED_BLUR);
+  return (1 - share) * (a * a * (v - v_smear) + v_smear) +
          K_JOINT_DISAGREE * K_JOINT_DISAGREE * left * left;
 }
 
@@ -394,7 +403,7 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
     v_smear *= 1 + K_LEGS_OUT * K_LEGS_OUT;
   }
   *fitted = v;
-  return turned_var(f, k, v, v_smear);
+  return turned_var(f, k, v, v_smear, blur);
 }
 
 static void angle_sds(dig_frame *fr, int n, const dig_geom *G,

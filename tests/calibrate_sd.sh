@@ -282,19 +282,22 @@ else
 fi
 
 # arm_turned FIT FILE...: the arm's variance as turned toward the bar
-# (uncert.c, turned_var): (1 - share) (K_ARM_TURNED^2 (v - v_smear) +
-# v_smear) + K_JOINT_DISAGREE^2 ((1 - share) D)^2, with v the fitted
-# line's (the shipped weights), v_smear its blur's and exposure's terms
-# and D the angle its miss of the bar implies (the trace's turned over
-# its share).  The two weights fitted by maximum likelihood on FIT's arm
-# links (a grid), against the errors as turned (the links' last column);
-# then, for each file after it, the arm's z-scores' sd with the variance
-# only its share of the fitted line's, with the shipped two and with the
-# fitted two, and the log-likelihood each gains over the share alone.
+# (uncert.c, turned_var): (1 - share) (a^2 (v - v_smear) + v_smear) +
+# K_JOINT_DISAGREE^2 ((1 - share) D)^2, a = K_ARM_TURNED + (1 -
+# K_ARM_TURNED) min(1, blur / ARM_TURNED_BLUR), with v the fitted line's
+# (the shipped weights), v_smear its blur's and exposure's terms and D the
+# angle its miss of the bar implies (the trace's turned over its share).
+# The three fitted by maximum likelihood on FIT's arm links (a grid),
+# against the errors as turned (the links' last column); then, for each
+# file after it, the arm's z-scores' sd with the variance only its share
+# of the fitted line's, with the shipped three and with the fitted three,
+# the log-likelihood each gains over the share alone, and the z-scores'
+# sd (shipped) where the arm turned 0.06 rad or more over the exposure.
 arm_turned() {
   fitf=$1
   shift
-  for f in "$fitf" "$@"; do printf '%s\n' "$f"; done | awk -v w="$w" '
+  ab=$(sed -n 's/^static const double ARM_TURNED_BLUR = \([0-9.e-]*\);.*/\1/p' digitize/uncert.c)
+  for f in "$fitf" "$@"; do printf '%s\n' "$f"; done | awk -v w="$w" -v sb="$ab" '
     BEGIN { split(w, p, " ") }
     NR == FNR { file[++nf] = $0; next }
     $2 == 0 && !($11 > 0) { i = ++n[FILENAME]; nf1 = $8 > 1 ? $8 : 1
@@ -302,26 +305,28 @@ arm_turned() {
       v = p[1] ^ 2 * $4 + p[2] ^ 2 * ($3 > $4 ? $3 - $4 : 0) + (p[5] / nf1) ^ 2 + \
         p[9] ^ 2 * $6 ^ 2 + p[10] ^ 2 * ($7 / nf1) ^ 2 + sm
       sh[FILENAME, i] = $13 > 0 ? $13 : 0; vs[FILENAME, i] = sm; vv[FILENAME, i] = v
+      bl[FILENAME, i] = $5
       d = $13 > 0 ? (1 - $13) / $13 * ($9 - $14) : 0
       d2[FILENAME, i] = d * d; e2[FILENAME, i] = $14 ^ 2 }
-    function var(F, i, a, k) {
+    function var(F, i, a, k, b,   aa) {
       if (!(sh[F, i] > 0)) return vv[F, i]
-      return (1 - sh[F, i]) * (a * a * (vv[F, i] - vs[F, i]) + vs[F, i]) + k * k * d2[F, i] }
-    function nll(F, a, k,   i, s, x) { s = 0
-      for (i = 1; i <= n[F]; i++) { x = var(F, i, a, k); s += log(x) + e2[F, i] / x }
+      aa = a + (1 - a) * (bl[F, i] < b ? bl[F, i] / b : 1)
+      return (1 - sh[F, i]) * (aa * aa * (vv[F, i] - vs[F, i]) + vs[F, i]) + k * k * d2[F, i] }
+    function nll(F, a, k, b,   i, s, x) { s = 0
+      for (i = 1; i <= n[F]; i++) { x = var(F, i, a, k, b); s += log(x) + e2[F, i] / x }
       return s }
-    function zsd(F, a, k,   i, s) { s = 0
-      for (i = 1; i <= n[F]; i++) s += e2[F, i] / var(F, i, a, k)
-      return sqrt(s / n[F]) }
-    END { F = file[1]; best = 1e300
-      for (a = 0.40; a <= 1.001; a += 0.02) for (k = 0; k <= 1.001; k += 0.05) {
-        s = nll(F, a, k); if (s < best) { best = s; ab = a; kb = k } }
-      printf "  K_ARM_TURNED and K_JOINT_DISAGREE fitted, the others as shipped: %.2f %.2f (%d arm links; shipped %s %s)\n", ab, kb, n[F], p[14], p[15]
+    function zsd(F, a, k, b, lo,   i, s, m) { s = m = 0
+      for (i = 1; i <= n[F]; i++) if (bl[F, i] >= lo) { s += e2[F, i] / var(F, i, a, k, b); m++ }
+      return sqrt(s / m) }
+    END { F = file[1]; best = 1e300; split("0.03 0.06 0.1 0.15 0.2 0.3 1e9", bs, " ")
+      for (a = 0.40; a <= 1.001; a += 0.04) for (k = 0; k <= 1.001; k += 0.05) for (j = 1; j <= 7; j++) {
+        s = nll(F, a, k, bs[j]); if (s < best) { best = s; fa = a; fk = k; fb = bs[j] } }
+      printf "  K_ARM_TURNED, K_JOINT_DISAGREE and ARM_TURNED_BLUR fitted, the others as shipped: %.2f %.2f %g (%d arm links; shipped %s %s %s)\n", fa, fk, fb, n[F], p[14], p[15], sb
       for (f = 2; f <= nf; f++) { F = file[f]; name = F; sub(/.*\//, "", name)
-        s0 = nll(F, 1, 0)
-        printf "    %s: the arm as turned, z-scores sd %.2f as its share, %.2f shipped (log-likelihood +%.0f), %.2f fitted (+%.0f)\n",
-          name, zsd(F, 1, 0), zsd(F, p[14], p[15]), (s0 - nll(F, p[14], p[15])) / 2,
-          zsd(F, ab, kb), (s0 - nll(F, ab, kb)) / 2 } }' - "$fitf" "$@"
+        s0 = nll(F, 1, 0, 1e9)
+        printf "    %s: the arm as turned, z-scores sd %.2f as its share, %.2f shipped (log-likelihood +%.0f; %.2f turning 0.06 rad or more), %.2f fitted (+%.0f)\n",
+          name, zsd(F, 1, 0, 1e9, 0), zsd(F, p[14], p[15], sb, 0), (s0 - nll(F, p[14], p[15], sb)) / 2,
+          zsd(F, p[14], p[15], sb, 0.06), zsd(F, fa, fk, fb, 0), (s0 - nll(F, fa, fk, fb)) / 2 } }' - "$fitf" "$@"
 }
 if [ "$M" -gt 0 ]; then
   arm_turned "$T/cal_r7" "$T/cal" "$T/held" "$T/r7.links" "$T/r8.links"
