@@ -298,7 +298,7 @@ fi
 # The arm's sd, as turned toward the bar, counts the disagreement of its
 # line and the bar that the turn left (uncert.c's K_JOINT_DISAGREE): it
 # ranks phi's errors better.  Over the ten takes above, Spearman's rho of
-# phi's reported sd and |error| is 0.66 (an honest sd's 0.56), and 0.57
+# phi's reported sd and |error| is 0.66 (an honest sd's 0.57), and 0.57
 # with the turned line's variance only its share of the fitted line's
 # (an honest sd's 0.53).
 for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32 r_8_4 r_8_9 r_8_11 r_8_3; do
