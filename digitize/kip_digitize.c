@@ -841,7 +841,8 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
   META("sd",
        "X_sd: the measurement's own sd (rad): each link direction's "
        "from its fit, blur and visibility (the arm's and the torso's "
-       "lines turned toward their joints, and their sd with them), "
+       "lines turned toward their joints, and their sd with them; the "
+       "arm's counting what the turn left of its miss of the bar), "
        "summed over the links the angle is measured from%s",
        a->calibration ? "; floor from the calibration" : "");
   if (a->calibration)
