@@ -60,6 +60,27 @@ score() {
     }' "$1" "$2"
 }
 
+# rows_of ANGLES TRUTH: one line per frame: phi theta psi, their sds,
+# and the truth's phi theta psi (rad; nan where not measured).
+rows_of() {
+  awk -F'\t' '
+    BEGIN { split("phi theta psi", nm, " ") }
+    FNR == 1 { file++ }
+    /^endheader/ { hdr[file] = FNR + 1; next }
+    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
+    hdr[file] && FNR > hdr[file] {
+      r = FNR - hdr[file] - 1
+      if (file == 1) {
+        rows = r + 1
+        for (k = 1; k <= 3; k++) { m[r, k] = $(col[1, nm[k]]); s[r, k] = $(col[1, nm[k] "_sd"]) }
+      } else for (k = 1; k <= 3; k++) t[r, k] = $(col[2, nm[k]])
+    }
+    END {
+      for (r = 0; r < rows; r++)
+        print m[r, 1], m[r, 2], m[r, 3], s[r, 1], s[r, 2], s[r, 3], t[r, 1], t[r, 2], t[r, 3]
+    }' "$1" "$2"
+}
+
 # scene NAME OPTIONS...: render, time and digitize a short take of
 # tests/scenes/NAME.ini; the figures of score() in $d/NAME.score
 scene() {
@@ -255,24 +276,17 @@ fi
 turning=$(for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32; do
   [ -s "$d/$n.sto" ] || continue
   sh=$(sed -n 's/.*"shutter": *\([0-9.]*\).*/\1/p' "$d/$n.json")
-  awk -F'\t' -v shutter="$sh" '
+  rows_of "$d/$n.sto" "$d/$n.truth.sto" | awk -v shutter="$sh" '
     BEGIN { pi = 3.141592653589793 }
-    FNR == 1 { file++ }
-    /^endheader/ { hdr[file] = FNR + 1; next }
-    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
-    hdr[file] && FNR > hdr[file] {
-      r = FNR - hdr[file] - 1
-      if (file == 1) { rows = r + 1; m[r] = $(col[1, "theta"]); s[r] = $(col[1, "theta_sd"]) }
-      else { t[r] = $(col[2, "theta"]); tor[r] = $(col[2, "phi"]) + $(col[2, "theta"]) }
-    }
+    { m[NR] = $2; s[NR] = $5; t[NR] = $8; tor[NR] = $7 + $8 }
     END {
-      for (r = 1; r + 1 < rows; r++) {
+      for (r = 2; r < NR; r++) {
         turn = (tor[r + 1] - tor[r - 1]) / 2 * shutter
         if (turn < 0.06 && turn > -0.06 || m[r] == "nan") continue
         e = m[r] - t[r]; e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
         printf "%.9g\n", e / s[r]
       }
-    }' "$d/$n.sto" "$d/$n.truth.sto"
+    }'
 done | awk '{ zz += $1 * $1; n++ } END { printf "%d %.3f", n, n ? sqrt(zz / n) : 0 }')
 set -- $turning
 if [ "$1" -ge 20 ] && awk -v z="$2" 'BEGIN { exit !(z >= 0.7 && z <= 1.3) }'; then
@@ -302,23 +316,12 @@ fi
 # with the turned line's variance only its share of the fitted line's
 # (an honest sd's 0.53).
 for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32 r_8_4 r_8_9 r_8_11 r_8_3; do
-  [ -s "$d/$n.sto" ] && awk -F'\t' '
+  [ -s "$d/$n.sto" ] && rows_of "$d/$n.sto" "$d/$n.truth.sto" | awk '
     BEGIN { pi = 3.141592653589793 }
-    FNR == 1 { file++ }
-    /^endheader/ { hdr[file] = FNR + 1; next }
-    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
-    hdr[file] && FNR > hdr[file] {
-      r = FNR - hdr[file] - 1
-      if (file == 1) { rows = r + 1; m[r] = $(col[1, "phi"]); s[r] = $(col[1, "phi_sd"]) }
-      else t[r] = $(col[2, "phi"])
-    }
-    END {
-      for (r = 0; r < rows; r++) {
-        if (m[r] == "nan") continue
-        e = m[r] - t[r]; e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
-        printf "%s %.9g\n", s[r], e < 0 ? -e : e
-      }
-    }' "$d/$n.sto" "$d/$n.truth.sto"
+    $1 != "nan" {
+      e = $1 - $7; e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
+      printf "%s %.9g\n", $4, e < 0 ? -e : e
+    }'
 done >"$d/phi.pairs"
 n_phi=$(wc -l <"$d/phi.pairs")
 rho=$(spearman "$d/phi.pairs")
