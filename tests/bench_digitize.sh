@@ -30,6 +30,7 @@
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
 SM=$KIP_BIN/kip-smooth COV=${KIP_TESTBIN:-$(dirname "$KIP_BIN")/tests}/coverage
 T=$(mktemp -d)
+. tests/take_rows.sh
 trap 'rm -rf "$T"' EXIT
 N=${KIP_BENCH_SEEDS:-2}
 KEEP=${KIP_BENCH_KEEP:-}
@@ -44,41 +45,21 @@ done)}
 # take, frame, angle, error (deg; nan where not measured), reported sd
 # (deg), the visible fraction of the tapes it is measured from, reason.
 frames() {
-  awk -F'\t' -v take="$3" '
+  take_rows "$1" "$2" | awk -v take="$3" '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
-    FNR == 1 { file++ }
-    /^endheader/ { hdr[file] = FNR + 1; next }
-    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
-    hdr[file] && FNR > hdr[file] {
-      r = FNR - hdr[file] - 1
-      if (file == 1) {
-        rows = r + 1
-        for (k = 1; k <= 3; k++) {
-          m[r, k] = $(col[1, nm[k]])
-          sd[r, k] = col[1, nm[k] "_sd"] ? $(col[1, nm[k] "_sd"]) : "nan"
-          rs[r, k] = $(col[1, nm[k] "_reason"])
+    {
+      for (k = 1; k <= 3; k++) {
+        m = $k; sd = $(3 + k); t = $(9 + k)
+        e = "nan"
+        if (m != "nan") {
+          e = m - t
+          e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
+          e = sprintf("%.6f", e * 180 / pi)
         }
-      } else {
-        for (k = 1; k <= 3; k++) t[r, k] = $(col[2, nm[k]])
-        va = ($(col[2, "vis_lower_arm"]) + $(col[2, "vis_upper_arm"])) / 2
-        vt = $(col[2, "vis_torso"]); vl = $(col[2, "vis_legs"])
-        vis[r, 1] = va; vis[r, 2] = va < vt ? va : vt
-        vis[r, 3] = vis[r, 2] < vl ? vis[r, 2] : vl
+        s = sd == "nan" ? "nan" : sprintf("%.6f", sd * 180 / pi)
+        printf "%s\t%d\t%s\t%s\t%s\t%.4f\t%s\n", take, NR - 1, nm[k], e, s, $(12 + k), $(6 + k)
       }
-    }
-    END {
-      for (r = 0; r < rows; r++)
-        for (k = 1; k <= 3; k++) {
-          e = "nan"
-          if (m[r, k] != "nan") {
-            e = m[r, k] - t[r, k]
-            e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
-            e = sprintf("%.6f", e * 180 / pi)
-          }
-          s = sd[r, k] == "nan" ? "nan" : sprintf("%.6f", sd[r, k] * 180 / pi)
-          printf "%s\t%d\t%s\t%s\t%s\t%.4f\t%s\n", take, r, nm[k], e, s, vis[r, k], rs[r, k]
-        }
-    }' "$1" "$2" >>"$T/frames"
+    }' >>"$T/frames"
 }
 
 # table FRAMES: one row per scene (takes TAKE.sSEED pooled).

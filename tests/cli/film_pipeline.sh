@@ -2,6 +2,7 @@
 # the shipped sample takes and on small fresh ones, against the truth files
 # (frame rate, angles, robustness).
 . tests/cli/lib.sh
+. tests/take_rows.sh
 
 # Numbers out of take.json and angle errors against the truth files.
 
@@ -49,38 +50,21 @@ angle_stats() {
 # are at least 70 % visible (the truth of kip-synth --visibility), and the
 # frames with a valid angle more than 1 degree off.
 visible_valid() {
-  awk -F'\t' '
-    BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi" }
-    FNR == 1 { file++ }
-    /^endheader/ { hdr[file] = FNR + 1; next }
-    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
-    hdr[file] && FNR > hdr[file] {
-      r = FNR - hdr[file] - 1
-      if (file == 1) {
-        rows = r + 1
-        for (k = 1; k <= 3; k++) m[r, k] = $(col[1, nm[k]])
-      } else {
-        for (k = 1; k <= 3; k++) t[r, k] = $(col[2, nm[k]])
-        va = ($(col[2, "vis_lower_arm"]) + $(col[2, "vis_upper_arm"])) / 2
-        vt = $(col[2, "vis_torso"]); vl = $(col[2, "vis_legs"])
-        vis[r, 1] = va; vis[r, 2] = va < vt ? va : vt
-        vis[r, 3] = vis[r, 2] < vl ? vis[r, 2] : vl
+  take_rows "$1" "$2" | awk '
+    {
+      bad = 0
+      for (k = 1; k <= 3; k++) {
+        ok = $k != "nan"
+        if ($(12 + k) >= 0.7) { nv[k]++; vv[k] += ok }
+        e = ($k - $(9 + k)) * 57.29577951308232
+        if (ok && (e > 1 || e < -1)) bad = 1
       }
+      wrong += bad
     }
     END {
-      for (r = 0; r < rows; r++) {
-        bad = 0
-        for (k = 1; k <= 3; k++) {
-          ok = m[r, k] != "nan"
-          if (vis[r, k] >= 0.7) { nv[k]++; vv[k] += ok }
-          e = (m[r, k] - t[r, k]) * 57.29577951308232
-          if (ok && (e > 1 || e < -1)) bad = 1
-        }
-        wrong += bad
-      }
       for (k = 1; k <= 3; k++) printf "%.1f ", nv[k] ? 100 * vv[k] / nv[k] : 0
       printf "%d\n", wrong
-    }' "$1" "$2"
+    }'
 }
 
 # within A B TOL: |A - B| <= TOL

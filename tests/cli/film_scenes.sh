@@ -6,6 +6,7 @@
 # degree off.  Also the sd columns (NaN exactly where the angle is, and
 # errors in proportion to them), and the sample scene rendering as before.
 . tests/cli/lib.sh
+. tests/take_rows.sh
 d=$KIP_TMP/film_scenes
 rm -rf "$d"
 mkdir -p "$d"
@@ -19,66 +20,30 @@ HZ=13.44
 # sd over every valid angle); into PAIRS each valid angle's reported sd
 # and |error|.
 score() {
-  awk -F'\t' -v pairs="$3" '
-    BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
-    FNR == 1 { file++ }
-    /^endheader/ { hdr[file] = FNR + 1; next }
-    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
-    hdr[file] && FNR > hdr[file] {
-      r = FNR - hdr[file] - 1
-      if (file == 1) {
-        rows = r + 1
-        for (k = 1; k <= 3; k++) { m[r, k] = $(col[1, nm[k]]); s[r, k] = $(col[1, nm[k] "_sd"]) }
-      } else {
-        for (k = 1; k <= 3; k++) t[r, k] = $(col[2, nm[k]])
-        va = ($(col[2, "vis_lower_arm"]) + $(col[2, "vis_upper_arm"])) / 2
-        vt = $(col[2, "vis_torso"]); vl = $(col[2, "vis_legs"])
-        vis[r, 1] = va; vis[r, 2] = va < vt ? va : vt
-        vis[r, 3] = vis[r, 2] < vl ? vis[r, 2] : vl
+  take_rows "$1" "$2" | awk -v pairs="$3" '
+    BEGIN { pi = 3.141592653589793 }
+    {
+      bad = 0
+      for (k = 1; k <= 3; k++) {
+        m = $k; s = $(3 + k); t = $(9 + k); vis = $(12 + k)
+        ok = m != "nan"
+        if ((s == "nan") != !ok) mismatch++
+        if (vis >= 0.7) { nv[k]++; vv[k] += ok }
+        if (!ok) continue
+        e = m - t
+        e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
+        s2[k] += e * e; n[k]++
+        if (e * 180 / pi > 1 || e * 180 / pi < -1) bad = 1
+        printf "%s %.9g\n", s, (e < 0 ? -e : e) >pairs
+        z = e / s; zz += z * z; nz++
       }
+      wrong += bad
     }
     END {
-      for (r = 0; r < rows; r++) {
-        bad = 0
-        for (k = 1; k <= 3; k++) {
-          ok = m[r, k] != "nan"
-          if ((s[r, k] == "nan") != !ok) mismatch++
-          if (vis[r, k] >= 0.7) { nv[k]++; vv[k] += ok }
-          if (!ok) continue
-          e = m[r, k] - t[r, k]
-          e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
-          s2[k] += e * e; n[k]++
-          if (e * 180 / pi > 1 || e * 180 / pi < -1) bad = 1
-          printf "%s %.9g\n", s[r, k], (e < 0 ? -e : e) >pairs
-          z = e / s[r, k]; zz += z * z; nz++
-        }
-        wrong += bad
-      }
       for (k = 1; k <= 3; k++) printf "%.4f ", n[k] ? sqrt(s2[k] / n[k]) * 180 / pi : 99
       for (k = 1; k <= 3; k++) printf "%.1f ", nv[k] ? 100 * vv[k] / nv[k] : 0
-      printf "%d %.3f %d %d\n", wrong, nz ? sqrt(zz / nz) : 99, rows, mismatch
-    }' "$1" "$2"
-}
-
-# rows_of ANGLES TRUTH: one line per frame: phi theta psi, their sds,
-# and the truth's phi theta psi (rad; nan where not measured).
-rows_of() {
-  awk -F'\t' '
-    BEGIN { split("phi theta psi", nm, " ") }
-    FNR == 1 { file++ }
-    /^endheader/ { hdr[file] = FNR + 1; next }
-    hdr[file] && FNR == hdr[file] { for (i = 1; i <= NF; i++) col[file, $i] = i; next }
-    hdr[file] && FNR > hdr[file] {
-      r = FNR - hdr[file] - 1
-      if (file == 1) {
-        rows = r + 1
-        for (k = 1; k <= 3; k++) { m[r, k] = $(col[1, nm[k]]); s[r, k] = $(col[1, nm[k] "_sd"]) }
-      } else for (k = 1; k <= 3; k++) t[r, k] = $(col[2, nm[k]])
-    }
-    END {
-      for (r = 0; r < rows; r++)
-        print m[r, 1], m[r, 2], m[r, 3], s[r, 1], s[r, 2], s[r, 3], t[r, 1], t[r, 2], t[r, 3]
-    }' "$1" "$2"
+      printf "%d %.3f %d %d\n", wrong, nz ? sqrt(zz / nz) : 99, NR, mismatch
+    }'
 }
 
 # scene NAME OPTIONS...: render, time and digitize a short take of
@@ -276,9 +241,9 @@ fi
 turning=$(for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32; do
   [ -s "$d/$n.sto" ] || continue
   sh=$(sed -n 's/.*"shutter": *\([0-9.]*\).*/\1/p' "$d/$n.json")
-  rows_of "$d/$n.sto" "$d/$n.truth.sto" | awk -v shutter="$sh" '
+  take_rows "$d/$n.sto" "$d/$n.truth.sto" | awk -v shutter="$sh" '
     BEGIN { pi = 3.141592653589793 }
-    { m[NR] = $2; s[NR] = $5; t[NR] = $8; tor[NR] = $7 + $8 }
+    { m[NR] = $2; s[NR] = $5; t[NR] = $11; tor[NR] = $10 + $11 }
     END {
       for (r = 2; r < NR; r++) {
         turn = (tor[r + 1] - tor[r - 1]) / 2 * shutter
@@ -316,10 +281,10 @@ fi
 # with the turned line's variance only its share of the fitted line's
 # (an honest sd's 0.53).
 for n in t_hd t_wide640 h_grad640 h_hd200 t_blur32 h_dim32 r_8_4 r_8_9 r_8_11 r_8_3; do
-  [ -s "$d/$n.sto" ] && rows_of "$d/$n.sto" "$d/$n.truth.sto" | awk '
+  [ -s "$d/$n.sto" ] && take_rows "$d/$n.sto" "$d/$n.truth.sto" | awk '
     BEGIN { pi = 3.141592653589793 }
     $1 != "nan" {
-      e = $1 - $7; e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
+      e = $1 - $10; e -= 2 * pi * int(e / (2 * pi) + (e > 0 ? 0.5 : -0.5))
       printf "%s %.9g\n", $4, e < 0 ? -e : e
     }'
 done >"$d/phi.pairs"
