@@ -68,7 +68,7 @@
  * is then their share of the fitted line's, 0.78 / 0.93 / 0.94 (h_*),
  * 1.02 / 1.01 / 0.99 (seed 8), 0.84 / 1.03 / 1.01 (seed 9) and 0.85 /
  * 0.92 / 0.94 (tuning); with the arm's as turned_var (below) has it,
- * 0.83 / 0.94 / 0.94, 1.00 / 1.01 / 0.99, 0.91 / 1.04 / 1.01 and 0.94 /
+ * 0.82 / 0.94 / 0.94, 0.98 / 1.01 / 0.99, 0.89 / 1.04 / 1.01 and 0.93 /
  * 0.95 / 0.94.  The weights here model the line as fitted, and
  * tests/calibrate_sd.sh fits them to the fitted lines' errors.  Fitted
  * on the tuning scenes alone the hand-made scenes come to 1.0 and the
@@ -352,10 +352,9 @@ static int legs_out(const dig_frame *f) {
  * seed 8's: it tells the arm's bad lines from its good ones.  Where the
  * arm turned 0.06 rad or more over the exposure the z-scores' sd is
  * 1.07, 1.03, 1.29 and 1.31 (1.28, 1.24, 1.46 and 1.56 with the factor
- * fixed at 0.64, the best fixed one).  The torso's
- * is not so (the same form fitted there lowers the held-out scenes'
- * likelihood): its joint, the shoulder, is the arm's line's, and errs
- * with it. */
+ * fixed at 0.64, the best fixed one).  The torso's is not so (the same
+ * form fitted there lowers the held-out scenes' likelihood): its joint,
+ * the shoulder, is the arm's line's, and errs with it. */
 static const double K_ARM_TURNED = 0.60;
 static const double K_JOINT_DISAGREE = 0.60;
 static const double ARM_TURNED_BLUR = 0.15;
