@@ -397,10 +397,9 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
              fl * fl + v_smear;
   if (k == DIG_TORSO)
     v += K_TURN_TORSO * K_TURN_TORSO * blur * blur * blur * blur;
-  if (k == DIG_TORSO && legs_out(&fr[j])) {
+  /* (v_smear is left as it is: turned_var uses it for the arm alone) */
+  if (k == DIG_TORSO && legs_out(&fr[j]))
     v *= 1 + K_LEGS_OUT * K_LEGS_OUT;
-    v_smear *= 1 + K_LEGS_OUT * K_LEGS_OUT;
-  }
   *fitted = v;
   return turned_var(f, k, v, v_smear, blur);
 }
