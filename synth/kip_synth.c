@@ -291,9 +291,12 @@ static int setup(film *f, int argc, char **argv) {
   if (!st)
     st = kip_sto_set_meta(t, "camera",
                           "roll_deg=%.6g bar_x=%.6g bar_y=%.6g "
-                          "pixels_per_metre=%.6g %dx%d",
+                          "pixels_per_metre=%.6g %dx%d%s",
                           sc->roll * 180 / M_PI, sc->bar_x, sc->bar_y, sc->ppm,
-                          sc->width, sc->height);
+                          sc->width, sc->height,
+                          sc->mirror ? " mirrored (the scene's x before the "
+                                       "flip; the performer faces image-left)"
+                                     : "");
   if (!st && f->have_motion && sc->torso_tape_offset != 0)
     st = kip_sto_set_meta(t, "torso_tape_offset",
                           "%.6g m across the torso from the shoulder-hip "
@@ -316,6 +319,18 @@ static int setup(film *f, int argc, char **argv) {
                           "time = mid-exposure (s, motion clock); t_open = "
                           "shutter opening; flash = flashes of light caught");
   return st;
+}
+
+/* The frame as filmed from the performer's other side: each row reversed
+ * (the camera's roll, the window edge and the lamp with it). */
+static void mirror_frame(kip_frame *fr) {
+  for (int y = 0; y < fr->h; y++) {
+    unsigned char *row = fr->px + (size_t)y * fr->w;
+    for (int a = 0, b = fr->w - 1; a < b; a++, b--) {
+      unsigned char t = row[a];
+      row[a] = row[b], row[b] = t;
+    }
+  }
 }
 
 static int film_frames(film *f, kip_vwriter *wr) {
@@ -346,6 +361,8 @@ static int film_frames(film *f, kip_vwriter *wr) {
     shot.noise_seed = sc->seed * 0x9E3779B97F4A7C15ULL + (unsigned)j;
     shot.gain = synth_flicker_gain(sc, j);
     st = synth_render(&r, &shot, &fr);
+    if (!st && sc->mirror)
+      mirror_frame(&fr);
     /* The scene's JPEG quality for both outputs; the AVI's own MJPEG
      * encoding comes on top, as a scanned film compressed again would. */
     if (!st)

@@ -137,6 +137,8 @@ int synth_scene_read(const char *path, synth_scene *sc) {
   if (!st)
     st = int_key(&ini, "camera.seed", 0, 2147483647, 1, &seed);
   if (!st)
+    st = int_key(&ini, "camera.mirror", 0, 1, 0, &sc->mirror);
+  if (!st)
     st = int_key(&ini, "body.arm_tapes", 1, 2, 2, &sc->arm_tapes);
   static const char *const spans[SYNTH_NTAPES] = {
       "body.lower_arm_span", "body.upper_arm_span", "body.torso_span",

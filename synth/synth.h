@@ -21,6 +21,8 @@ typedef struct synth_scene {
   double noise;      /* sd of the sensor noise, grey levels */
   double vignetting; /* fractional darkening at the corners */
   int quality;       /* JPEG quality of the compression */
+  int mirror;        /* 1: each frame flipped left to right (the performer
+                        faces image-left, as filmed from the other side) */
   unsigned long long seed;
   double bar_x, bar_y;      /* pivot, pixels from the top-left corner */
   double bg_left, bg_right; /* grey levels on either side of the window edge */
