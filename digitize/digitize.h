@@ -331,6 +331,8 @@ typedef struct dig_refs {
   double width;   /* px: the tapes' width */
   double unit;    /* px tolerances of a 2 px tape, scaled to the take's */
   double size;    /* distances of a 320x240 frame, scaled to the take's */
+  int facing;     /* 1: the performer faces image-right (the conventions');
+                     -1: image-left, every angle mirrored */
 } dig_refs;
 
 /* ---- assign.c: strokes to links (the first guess) -------------------------

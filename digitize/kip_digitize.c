@@ -32,6 +32,7 @@ enum { MAX_SEGS = 48, MEDIAN_FRAMES = 11 }; /* odd: still_median */
 typedef struct dargs {
   const char *take, *out, *overlay, *overlay_png;
   int every, calibrate, review, decode_only, have_bar, have_vertical;
+  int facing_left; /* --facing left: the film's performer faces image-left */
   double bar[2];
   double vertical_deg[2]; /* --vertical: the direction and its sd, deg */
   double rods[32];
@@ -84,6 +85,10 @@ static void usage(FILE *fp) {
       "                    was level), with its sd (default 0) added to\n"
       "                    phi's; for a take with no window edge behind the\n"
       "                    performer (default: the window edge's direction)\n"
+      "--facing SIDE       right (default) or left: the way the performer\n"
+      "                    faces in the image; left for film taken from\n"
+      "                    the other side, whose angles are then mirrored\n"
+      "                    to the conventions (facing right)\n"
       "--tophat N          top-hat element, px, odd (default: twice the\n"
       "                    tapes' width, measured on the take)\n"
       "--max-jump DEG      refuse a link turning this far from its track in\n"
@@ -122,7 +127,8 @@ enum {
   OPT_CLICK_SD,
   OPT_ZOOM,
   OPT_RODS,
-  OPT_DECODE_ONLY
+  OPT_DECODE_ONLY,
+  OPT_FACING
 };
 static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--overlay", 0, 1, OPT_OVERLAY},
@@ -139,6 +145,7 @@ static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--zoom", 0, 1, OPT_ZOOM},
                                       {"--rods", 0, 1, OPT_RODS},
                                       {"--decode-only", 0, 0, OPT_DECODE_ONLY},
+                                      {"--facing", 0, 1, OPT_FACING},
                                       {NULL, 0, 0, 0}};
 
 static int parse_overlay_png(const char *v, dargs *a) {
@@ -180,6 +187,17 @@ static int parse_vertical(const char *o, const char *v, dargs *a) {
   return st;
 }
 
+/* --facing right|left: which way the performer faces in the image. */
+static int parse_facing(const char *o, const char *v, dargs *a) {
+  if (strcmp(v, "right") && strcmp(v, "left"))
+    return kip_error(KIP_EUSAGE,
+                     "%s '%s': right or left (the way the performer faces "
+                     "in the image)",
+                     o, v);
+  a->facing_left = strcmp(v, "left") == 0;
+  return KIP_OK;
+}
+
 static int operand(const kip_cli *c, const char *v, dargs *a) {
   if (!a->take) {
     a->take = v;
@@ -211,6 +229,7 @@ static int parse_one(const kip_cli *c, int id, dargs *a) {
   case OPT_ZOOM: return kip_cli_int(o, v, 1, 8, &a->zoom);
   case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
   case OPT_DECODE_ONLY: a->decode_only = 1; return KIP_OK;
+  case OPT_FACING: return parse_facing(o, v, a);
   case KIP_CLI_OPERAND: return operand(c, v, a);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
@@ -705,6 +724,7 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
   R->frame_rate = d->t.frame_rate;
   R->shutter = d->t.shutter;
   R->max_jump = a->max_jump_deg * M_PI / 180;
+  R->facing = a->facing_left ? -1 : 1;
   R->size = fmax(1, fmin(d->t.width, d->t.height) / 240.0);
   if (a->have_vertical) {
     /* up in the image (y down), turned counterclockwise (y up) by the roll:
@@ -838,6 +858,12 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
   META("conventions", "counterclockwise positive, image y up, from the window "
                       "edge's downward vertical; phi arm line, theta torso "
                       "from arm, psi legs from torso");
+  META("facing", "%s",
+       a->facing_left ? "left (--facing left: the performer faces image-left, "
+                        "filmed from the other side; the angles mirrored to "
+                        "the conventions)"
+                      : "right (the conventions': the performer faces "
+                        "image-right)");
   META("sd",
        "X_sd: the measurement's own sd (rad): each link direction's "
        "from its fit, blur and visibility (the arm's and the torso's "
@@ -863,6 +889,33 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
     kip_progress(PROG ": %d of %d frames with all three angles -> %s", valid,
                  t->frames, a->out);
   return st;
+}
+
+/* Film taken from the performer's other side measures every angle
+ * mirrored, and nothing in the frames says which side the camera stood:
+ * a performer turned round is the same picture.  But the arm behind the
+ * torso's line (theta < 0) in most frames is neither a kip nor a swing
+ * (theta 0.3-3.1 rad in the one, about 0.45 in the other; the shoulder's
+ * extension behind the body is limited), so say so, once, on stderr. */
+static void facing_hint(const dargs *a, const take_data *d) {
+  int neg = 0, valid = 0;
+  for (int j = 0; j < d->t.frames; j++) {
+    double th = d->fr[j].angle[1];
+    if (isnan(th))
+      continue;
+    valid++;
+    neg += th < 0;
+  }
+  if (valid < 10 || 2 * neg <= valid)
+    return;
+  fprintf(stderr,
+          PROG ": note: theta is negative (the arm behind the torso's line) "
+               "in %d of %d frames: %s\n",
+          neg, valid,
+          a->facing_left ? "if the performer faces image-right, leave out "
+                           "--facing left"
+                         : "if the performer faces image-left (filmed from "
+                           "the other side), digitize with --facing left");
 }
 
 static int write_calib(const dargs *a, const dig_calib *c, const take_data *d) {
@@ -1039,6 +1092,8 @@ static int run(const dargs *a, int argc, char **argv) {
                              edge_x, d.t.height);
     if (!st)
       st = write_angles(a, &d, &R, &G, edge_resid, bar_lines, argc, argv);
+    if (!st)
+      facing_hint(a, &d);
   }
   if (!st) {
     double dt = seconds() - t0;

@@ -475,6 +475,10 @@ void dig_angles(dig_frame *fr, int n, const dig_refs *R) {
     f->angle[2] = ua && ut && ul ? angle_between(t->line.ux, t->line.uy,
                                                  l->line.ux, l->line.uy)
                                  : NAN;
+    /* film from the performer's other side: the mirror image, whose
+     * counterclockwise is the conventions' clockwise */
+    for (int k = 0; k < 3 && R->facing < 0; k++)
+      f->angle[k] = -f->angle[k];
   }
   /* continuous through the take: each on the 2 pi branch nearest the
    * previous measured value (the first in (-pi, pi]) */
