@@ -33,13 +33,16 @@ enum {
   K_RODS,
   K_RODS_DEG,
   K_RESTARTS,
+  K_FACING,
   NKEYS
 };
 static const char *const key_names[NKEYS] = {
-    "video", "strobe_hz", "subject", "calib", "rods", "rods_deg", "restarts"};
+    "video", "strobe_hz", "subject",  "calib",
+    "rods",  "rods_deg",  "restarts", "facing"};
 /* The fragment's variable per key: STUDY_NAME_VAR. */
-static const char *const key_vars[NKEYS] = {
-    "VIDEO", "STROBE_HZ", "SUBJECT", "CALIB", "RODS", "RODS_DEG", "RESTARTS"};
+static const char *const key_vars[NKEYS] = {"VIDEO",    "STROBE_HZ", "SUBJECT",
+                                            "CALIB",    "RODS",      "RODS_DEG",
+                                            "RESTARTS", "FACING"};
 
 typedef struct study_take {
   char name[64];
@@ -147,12 +150,14 @@ static int assign(study *s, kip_ini_entry *e) {
     }
   return kip_error(KIP_EINPUT,
                    "%s:%d: unknown key '%s' in [take %s] (want video, "
-                   "strobe_hz, subject, calib, rods, rods_deg, restarts)",
+                   "strobe_hz, subject, calib, rods, rods_deg, restarts, "
+                   "facing)",
                    path, e->line, dot + 1, t->name);
 }
 
 /* A take needs its video and its strobe's frequency; the strobe's is a
- * positive number. */
+ * positive number, the performer's facing (kip-digitize --facing) right or
+ * left. */
 static int check_take(const study *s, const study_take *t) {
   const char *path = s->ini.path;
   for (int k = 0; k < 2; k++)
@@ -166,6 +171,12 @@ static int check_take(const study *s, const study_take *t) {
                      "%s:%d: take '%s': strobe_hz '%s': want a "
                      "frequency in Hz",
                      path, t->line, t->name, t->value[K_STROBE]);
+  const char *face = t->value[K_FACING];
+  if (face && strcmp(face, "right") && strcmp(face, "left"))
+    return kip_error(KIP_EINPUT,
+                     "%s:%d: take '%s': facing '%s': right or left (the way "
+                     "the performer faces in the film)",
+                     path, t->line, t->name, face);
   return KIP_OK;
 }
 
@@ -427,11 +438,12 @@ static void study_usage(FILE *fp) {
         "  strobe_hz = 13.44          (required)\n"
         "  subject = subjects/a.ini   calib = ...  rods = ...\n"
         "  rods_deg = 10,-35,60,-80   restarts = 0.6,1.2,1.8\n"
+        "  facing = left              (kip-digitize --facing; default right)\n"
         "(make reduce's TAKE, STROBE_HZ, SUBJECT, CALIB, RODS, RODS_DEG,\n"
-        "RESTARTS).  study writes the makefile fragment make study includes;\n"
-        "summary draws the page comparing the takes reduced into OUT/NAME/.\n"
-        "An unknown key, a take without its video or named twice: one line\n"
-        "naming FILE:LINE, exit 1, nothing written.\n"
+        "RESTARTS, FACING).  study writes the makefile fragment make study\n"
+        "includes; summary draws the page comparing the takes reduced into\n"
+        "OUT/NAME/.  An unknown key, a take without its video or named\n"
+        "twice: one line naming FILE:LINE, exit 1, nothing written.\n"
         "\n"
         "  --dir OUT        where the takes are reduced (default out)\n"
         "  -o, --out FILE   the fragment or the PDF (required)\n"
