@@ -33,6 +33,7 @@ typedef struct dargs {
   const char *take, *out, *overlay, *overlay_png;
   int every, calibrate, review, decode_only, have_bar, have_vertical;
   int facing_left; /* --facing left: the film's performer faces image-left */
+  int tapes_dark;  /* --tapes dark: tapes darker than the body */
   double bar[2];
   double vertical_deg[2]; /* --vertical: the direction and its sd, deg */
   double rods[32];
@@ -89,6 +90,9 @@ static void usage(FILE *fp) {
       "                    faces in the image; left for film taken from\n"
       "                    the other side, whose angles are then mirrored\n"
       "                    to the conventions (facing right)\n"
+      "--tapes SHADE       white (default) or dark: tapes brighter, or\n"
+      "                    darker, than the body under them (dark: the\n"
+      "                    frames' negative is searched for white tapes)\n"
       "--tophat N          top-hat element, px, odd (default: twice the\n"
       "                    tapes' width, measured on the take)\n"
       "--max-jump DEG      refuse a link turning this far from its track in\n"
@@ -128,7 +132,8 @@ enum {
   OPT_ZOOM,
   OPT_RODS,
   OPT_DECODE_ONLY,
-  OPT_FACING
+  OPT_FACING,
+  OPT_TAPES
 };
 static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--overlay", 0, 1, OPT_OVERLAY},
@@ -146,6 +151,7 @@ static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--rods", 0, 1, OPT_RODS},
                                       {"--decode-only", 0, 0, OPT_DECODE_ONLY},
                                       {"--facing", 0, 1, OPT_FACING},
+                                      {"--tapes", 0, 1, OPT_TAPES},
                                       {NULL, 0, 0, 0}};
 
 static int parse_overlay_png(const char *v, dargs *a) {
@@ -198,6 +204,17 @@ static int parse_facing(const char *o, const char *v, dargs *a) {
   return KIP_OK;
 }
 
+/* --tapes white|dark: tapes brighter or darker than the body under them. */
+static int parse_tapes(const char *o, const char *v, dargs *a) {
+  if (strcmp(v, "white") && strcmp(v, "dark"))
+    return kip_error(KIP_EUSAGE,
+                     "%s '%s': white or dark (the tapes brighter or darker "
+                     "than the body under them)",
+                     o, v);
+  a->tapes_dark = strcmp(v, "dark") == 0;
+  return KIP_OK;
+}
+
 static int operand(const kip_cli *c, const char *v, dargs *a) {
   if (!a->take) {
     a->take = v;
@@ -230,6 +247,7 @@ static int parse_one(const kip_cli *c, int id, dargs *a) {
   case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
   case OPT_DECODE_ONLY: a->decode_only = 1; return KIP_OK;
   case OPT_FACING: return parse_facing(o, v, a);
+  case OPT_TAPES: return parse_tapes(o, v, a);
   case KIP_CLI_OPERAND: return operand(c, v, a);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
@@ -405,6 +423,7 @@ typedef struct frame_pipe {
   dig_tapes tp;
   dig_tapes_cfg cfg;
   int next_still;
+  kip_frame negative; /* --tapes dark: the frame the tapes are found in */
 } frame_pipe;
 
 /* The stills' median in two steps (dig_median_pair): the middle pair of
@@ -423,6 +442,22 @@ static int still_median(take_data *d) {
   return KIP_OK;
 }
 
+/* Dark tapes on a light body are white ones in the frame's negative,
+ * where everything else (the top-hat, the thresholds, the chain, the
+ * error model) holds as it is; the window edge, the stills and the
+ * overlay keep the frame as filmed. */
+static int negative_of(const kip_frame *f, kip_frame *neg) {
+  if (!neg->px || neg->w != f->w || neg->h != f->h) {
+    kip_frame_free(neg);
+    if (kip_frame_alloc(neg, f->w, f->h))
+      return kip_error(KIP_ESYSTEM, "out of memory");
+  }
+  size_t n = (size_t)f->w * f->h;
+  for (size_t i = 0; i < n; i++)
+    neg->px[i] = (unsigned char)(255 - f->px[i]);
+  return KIP_OK;
+}
+
 /* What the worker does with frame j. */
 static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
   const dargs *a = p->a;
@@ -431,14 +466,19 @@ static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
   dig_frame *fr = &d->fr[j];
   fr->segs = d->segs + (size_t)j * MAX_SEGS;
   int st = KIP_OK;
-  if (j < 10)
-    st = tape_scale(a, &p->tp, &p->cfg, f, d);
+  const kip_frame *tf = f; /* the frame the tapes are white in */
+  if (a->tapes_dark) {
+    st = negative_of(f, &p->negative);
+    tf = &p->negative;
+  }
+  if (!st && j < 10)
+    st = tape_scale(a, &p->tp, &p->cfg, tf, d);
   /* Every frame's evidence; the strokes (the bar's lines, the first
    * assignment) from every other frame, which is plenty for them, but
    * from all the rods' */
   int cap = a->calibrate || j % 2 == 0 ? MAX_SEGS : 0;
   if (!st)
-    st = dig_tapes_find(&p->tp, &p->cfg, f, fr->segs, cap, &fr->nseg, &fr->ev,
+    st = dig_tapes_find(&p->tp, &p->cfg, tf, fr->segs, cap, &fr->nseg, &fr->ev,
                         &d->pool, &d->pool_n, &d->pool_cap);
   if (!st && j == p->next_still && d->nstill < MEDIAN_FRAMES) {
     d->still[d->nstill] = calloc(1, sizeof(kip_frame));
@@ -598,6 +638,7 @@ static int decode_pass(const dargs *a, take_data *d) {
   }
   for (int i = 0; i < NSLOT; i++)
     kip_frame_free(&p.slot[i].f);
+  kip_frame_free(&p.negative);
   dig_tapes_free(&p.tp);
   kip_vreader_close(r);
   return st;
@@ -845,8 +886,10 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
        a->have_bar ? " (given)" : " (common point of the arm lines)");
   if (bar_lines)
     META("bar_lines", "%d", bar_lines);
-  META("tapes", "width %.2f px, top-hat element %d px%s", R->width, d->tophat,
-       a->tophat ? " (given)" : "");
+  META("tapes", "%s; width %.2f px, top-hat element %d px%s",
+       a->tapes_dark ? "dark (--tapes dark: found in the frames' negative)"
+                     : "white",
+       R->width, d->tophat, a->tophat ? " (given)" : "");
   META("chain",
        "shoulder %.2f px from the bar along the arm; torso tape %.2f px "
        "beside the shoulder; hip %.2f px down the torso; tape ends (px "
@@ -891,21 +934,32 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
   return st;
 }
 
-/* Film taken from the performer's other side measures every angle
- * mirrored, and nothing in the frames says which side the camera stood:
- * a performer turned round is the same picture.  But the arm behind the
- * torso's line (theta < 0) in most frames is neither a kip nor a swing
- * (theta 0.3-3.1 rad in the one, about 0.45 in the other; the shoulder's
- * extension behind the body is limited), so say so, once, on stderr. */
-static void facing_hint(const dargs *a, const take_data *d) {
-  int neg = 0, valid = 0;
+/* Two settings the frames cannot tell: which side the camera stood, and
+ * whether the tapes are brighter or darker than the body.  A wrong one is
+ * said once on stderr, not guessed.  Film taken from the performer's
+ * other side measures every angle mirrored, and a performer turned round
+ * is the same picture; but the arm behind the torso's line (theta < 0) in
+ * most frames is neither a kip nor a swing (theta 0.3-3.1 rad in the one,
+ * about 0.45 in the other; the shoulder's extension behind the body is
+ * limited).  Dark tapes searched for as white ones (or white as dark)
+ * leave next to no frame with its three angles. */
+static void hints(const dargs *a, const take_data *d) {
+  int neg = 0, valid = 0, whole = 0;
   for (int j = 0; j < d->t.frames; j++) {
-    double th = d->fr[j].angle[1];
-    if (isnan(th))
+    const double *ang = d->fr[j].angle;
+    whole += !isnan(ang[0]) && !isnan(ang[1]) && !isnan(ang[2]);
+    if (isnan(ang[1]))
       continue;
     valid++;
-    neg += th < 0;
+    neg += ang[1] < 0;
   }
+  if (d->t.frames >= 10 && 10 * whole < d->t.frames)
+    fprintf(stderr, PROG ": note: %d of %d frames have all three angles: %s\n",
+            whole, d->t.frames,
+            a->tapes_dark ? "if the tapes are brighter than the body under "
+                            "them, leave out --tapes dark"
+                          : "if the tapes are darker than the body under "
+                            "them, digitize with --tapes dark");
   if (valid < 10 || 2 * neg <= valid)
     return;
   fprintf(stderr,
@@ -1093,7 +1147,7 @@ static int run(const dargs *a, int argc, char **argv) {
     if (!st)
       st = write_angles(a, &d, &R, &G, edge_resid, bar_lines, argc, argv);
     if (!st)
-      facing_hint(a, &d);
+      hints(a, &d);
   }
   if (!st) {
     double dt = seconds() - t0;
