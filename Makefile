@@ -243,7 +243,7 @@ $(1)angles.sto $(1)overlay.pdf $(1)overlay.png &: $(1)take.json \
 	@echo "kip-digitize  tapes to angles (overlay: $(1)overlay.pdf)"
 	@$$(BIN)/kip-digitize $(1)take.json --overlay $(1)overlay.pdf \
 	    --overlay-png $(1)overlay.png $$(if $$(FACING),--facing $$(FACING)) \
-	    -o $(1)angles.sto
+	    $$(if $$(TAPES),--tapes $$(TAPES)) -o $(1)angles.sto
 
 $(1)smoothed.sto: $(1)angles.sto $(5) $$(BIN)/kip-smooth
 	@echo "kip-smooth    quintic spline$(if $(5),$$(comma) the rods' sd as the floor of the claim), with error bars"
@@ -470,7 +470,7 @@ endef
 # ---- your own take: make reduce TAKE=... ------------------------------------
 #   make reduce TAKE=film/kip03.avi STROBE_HZ=13.44 [SUBJECT=data/subject.ini]
 #               [CALIB=film/strobe.avi] [RODS=film/rods.avi RODS_DEG=10,-35,60,-80]
-#               [RESTARTS=0.6,1.2,1.8] [FACING=left] [OUT=out]
+#               [RESTARTS=0.6,1.2,1.8] [FACING=left] [TAPES=dark] [OUT=out]
 # reduces one take by the demo's rules into $(OUT)/kip03/ (the video's
 # name without its extension): take.json, angles.sto, overlay.pdf,
 # overlay.png, smoothed.sto, validate.sto (with restarts), torques.sto
@@ -479,7 +479,8 @@ endef
 # optimizer's).  Without CALIB the take times itself from its own flashes;
 # with RODS a rods calibration take (rods at RODS_DEG degrees) is digitized
 # by kip-digitize calibrate and its angle sd weights the spline.  FACING=left
-# for film taken from the performer's other side (kip-digitize --facing).  Each
+# for film taken from the performer's other side, TAPES=dark for tapes
+# darker than the body (kip-digitize --facing, --tapes).  Each
 # output is a target with its inputs as prerequisites: a second run does
 # nothing.
 .PHONY: reduce
@@ -504,7 +505,7 @@ endif
 #   make -j2 study STUDY=study.ini [OUT=out]
 # reduces every take the study file lists ([take NAME] sections with the
 # keys of make reduce: video, strobe_hz, subject, calib, rods, rods_deg,
-# restarts, facing) into $(OUT)/NAME/ by the rules of make reduce, in
+# restarts, facing, tapes) into $(OUT)/NAME/ by the rules of make reduce, in
 # parallel under -j and incrementally, then draws $(OUT)/study/summary.pdf
 # comparing them.
 # kip-report study checks the study file and writes the takes into a
@@ -531,6 +532,8 @@ $(OUT)/$(1)/take.json $(OUT)/$(1)/rods.calib.json: \
 $(OUT)/$(1)/take.json $(OUT)/$(1)/rods.calib.json: $(OUT)/study/$(1).settings
 $(addprefix $(OUT)/$(1)/,angles.sto overlay.pdf overlay.png): \
     FACING := $(STUDY_$(1)_FACING)
+$(addprefix $(OUT)/$(1)/,angles.sto overlay.pdf overlay.png): \
+    TAPES := $(STUDY_$(1)_TAPES)
 endef
 $(foreach t,$(STUDY_TAKES),\
   $(eval $(call study_take,$(t)))\

@@ -34,15 +34,16 @@ enum {
   K_RODS_DEG,
   K_RESTARTS,
   K_FACING,
+  K_TAPES,
   NKEYS
 };
 static const char *const key_names[NKEYS] = {
-    "video", "strobe_hz", "subject",  "calib",
-    "rods",  "rods_deg",  "restarts", "facing"};
+    "video",    "strobe_hz", "subject", "calib", "rods",
+    "rods_deg", "restarts",  "facing",  "tapes"};
 /* The fragment's variable per key: STUDY_NAME_VAR. */
 static const char *const key_vars[NKEYS] = {"VIDEO",    "STROBE_HZ", "SUBJECT",
                                             "CALIB",    "RODS",      "RODS_DEG",
-                                            "RESTARTS", "FACING"};
+                                            "RESTARTS", "FACING",    "TAPES"};
 
 typedef struct study_take {
   char name[64];
@@ -151,13 +152,13 @@ static int assign(study *s, kip_ini_entry *e) {
   return kip_error(KIP_EINPUT,
                    "%s:%d: unknown key '%s' in [take %s] (want video, "
                    "strobe_hz, subject, calib, rods, rods_deg, restarts, "
-                   "facing)",
+                   "facing, tapes)",
                    path, e->line, dot + 1, t->name);
 }
 
 /* A take needs its video and its strobe's frequency; the strobe's is a
  * positive number, the performer's facing (kip-digitize --facing) right or
- * left. */
+ * left, the tapes (--tapes) white or dark. */
 static int check_take(const study *s, const study_take *t) {
   const char *path = s->ini.path;
   for (int k = 0; k < 2; k++)
@@ -177,6 +178,12 @@ static int check_take(const study *s, const study_take *t) {
                      "%s:%d: take '%s': facing '%s': right or left (the way "
                      "the performer faces in the film)",
                      path, t->line, t->name, face);
+  const char *shade = t->value[K_TAPES];
+  if (shade && strcmp(shade, "white") && strcmp(shade, "dark"))
+    return kip_error(KIP_EINPUT,
+                     "%s:%d: take '%s': tapes '%s': white or dark (the "
+                     "tapes brighter or darker than the body)",
+                     path, t->line, t->name, shade);
   return KIP_OK;
 }
 
@@ -439,8 +446,10 @@ static void study_usage(FILE *fp) {
         "  subject = subjects/a.ini   calib = ...  rods = ...\n"
         "  rods_deg = 10,-35,60,-80   restarts = 0.6,1.2,1.8\n"
         "  facing = left              (kip-digitize --facing; default right)\n"
+        "  tapes = dark               (kip-digitize --tapes; default white)\n"
         "(make reduce's TAKE, STROBE_HZ, SUBJECT, CALIB, RODS, RODS_DEG,\n"
-        "RESTARTS, FACING).  study writes the makefile fragment make study\n"
+        "RESTARTS, FACING, TAPES).  study writes the makefile fragment make "
+        "study\n"
         "includes; summary draws the page comparing the takes reduced into\n"
         "OUT/NAME/.  An unknown key, a take without its video or named\n"
         "twice: one line naming FILE:LINE, exit 1, nothing written.\n"

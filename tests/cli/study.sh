@@ -5,8 +5,9 @@
 # kip-up, other seeds and starts), one without a truth file beside it
 # (film); make -j2 study reduces both, the reports and the summary name
 # them, a second run has nothing to do, the second take, filmed from the
-# performer's other side (kip-synth's camera.mirror), is digitized with
-# its facing = left, and bad study files are refused
+# performer's other side (kip-synth's camera.mirror) with dark tapes on a
+# light body, is digitized with its facing = left and tapes = dark, and
+# bad study files are refused
 # with one line naming FILE:LINE and nothing written.  Outputs go under
 # KIP_TMP only.
 . tests/cli/lib.sh
@@ -20,7 +21,8 @@ build=$(cd "$KIP_BIN/.." && pwd)
 old=""
 for p in "$build"/bin/kip-*; do old="$old -o $p"; done
 
-sed '/^\[camera\]/a mirror = 1' "$KIP_TOP/data/scene.ini" >"$d/mirror.ini"
+sed -e '/^\[camera\]/a mirror = 1' -e 's/^grey = .*/grey = 200/' \
+  -e 's/^tape_grey = .*/tape_grey = 40/' "$KIP_TOP/data/scene.ini" >"$d/mirror.ini"
 (cd "$KIP_TOP" && "$B/kip-synth" data/kipup.sto --scene data/scene.ini \
   --duration 1.2 --seed 3 -o "$d/film/kipa.avi" &&
   "$B/kip-synth" data/kipup.sto --scene "$d/mirror.ini" --duration 1.2 \
@@ -48,6 +50,7 @@ strobe_hz = 13.44
 subject = data/subject.ini
 restarts = 0.6
 facing = left
+tapes = dark
 EOF
 
 study() { # log study-file out [make-options]
@@ -96,18 +99,20 @@ else
   fail study_per_take_keys "restarts not taken per take"
 fi
 
-# kipb's mirrored film measured facing left: its angles as the
-# conventions have them (theta positive through the kip-up), and no note
-# that the performer may face the other way
+# kipb's mirrored film of dark tapes measured facing left, tapes dark:
+# its angles as the conventions have them (theta positive through the
+# kip-up), and no note that a setting may be wrong
 neg=$(awk -F'\t' '/^endheader/ { h = NR + 1 } h && NR == h { for (i = 1; i <= NF; i++) if ($i == "theta") c = i }
   h && NR > h && $c != "nan" { n++; if ($c < 0) neg++ } END { printf "%d of %d", neg, n }' "$d/out/kipb/angles.sto")
 if grep -q '^facing=left' "$d/out/kipb/angles.sto" &&
   grep -q '^facing=right' "$d/out/kipa/angles.sto" &&
-  ! grep -q 'note: theta is negative' "$d/make1.log" &&
+  grep -q '^tapes=dark' "$d/out/kipb/angles.sto" &&
+  grep -q '^tapes=white' "$d/out/kipa/angles.sto" &&
+  ! grep -q 'note:' "$d/make1.log" &&
   [ "${neg%% of*}" = 0 ] && [ "${neg##*of }" -ge 60 ]; then
   pass study_facing
 else
-  fail study_facing "kipb: $(grep '^facing' "$d/out/kipb/angles.sto"); theta negative in $neg frames; $(grep note "$d/make1.log")"
+  fail study_facing "kipb: $(grep '^facing\|^tapes' "$d/out/kipb/angles.sto" | tr '\n' ' '); theta negative in $neg frames; $(grep note "$d/make1.log")"
 fi
 
 # The second run: nothing to do, no file rewritten.
@@ -182,6 +187,10 @@ bad study_bad_facing "bad.ini:1: take 'a': facing 'up': right or left" "[take a]
 video = $d/film/kipa.avi
 strobe_hz = 13.44
 facing = up"
+bad study_bad_tapes "bad.ini:1: take 'a': tapes 'grey': white or dark" "[take a]
+video = $d/film/kipa.avi
+strobe_hz = 13.44
+tapes = grey"
 bad study_bad_section "bad.ini:1: want a section \[take NAME\]" "[kip a]
 video = x"
 
