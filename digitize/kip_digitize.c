@@ -377,17 +377,10 @@ static int keep_copy(const kip_frame *f, kip_frame *dst) {
   return st;
 }
 
-/* The element and the tapes' width from the take's first frames (the
- * first that shows long strokes), unless --tophat fixed the element. */
-static int tape_scale(const dargs *a, dig_tapes *tp, dig_tapes_cfg *cfg,
-                      const kip_frame *f, take_data *d) {
-  if (!isnan(d->width))
-    return KIP_OK;
-  int k;
-  double w;
-  int st = dig_tape_scale(tp, cfg, f, &k, &w);
-  if (st || isnan(w))
-    return st;
+/* The tapes' width w and the element k that holds them (unless --tophat
+ * fixed it), as the take's first frames showed them (use_frame). */
+static void set_scale(const dargs *a, dig_tapes_cfg *cfg, take_data *d,
+                      double w, int k) {
   d->width = w;
   if (!a->tophat)
     cfg->tophat = k;
@@ -395,7 +388,6 @@ static int tape_scale(const dargs *a, dig_tapes *tp, dig_tapes_cfg *cfg,
   /* strokes smaller than a square of the tape's width are specks */
   cfg->min_px = (int)fmax(6, 1.5 * w * w);
   cfg->trim = fmax(1.5, 0.5 * w);
-  return KIP_OK;
 }
 
 /* ---- the one decoding pass, in two threads --------------------------------
@@ -403,7 +395,7 @@ static int tape_scale(const dargs *a, dig_tapes *tp, dig_tapes_cfg *cfg,
  * is decoded, so that finding them costs no time beside the decoding (on a
  * machine with a second core).  Frames pass through a small ring of slots,
  * in order; the results do not depend on the timing. */
-enum { NSLOT = 8 };
+enum { NSLOT = 8, SCALE_FRAMES = 10 };
 
 typedef struct frame_slot {
   kip_frame f;
@@ -424,6 +416,9 @@ typedef struct frame_pipe {
   dig_tapes_cfg cfg;
   int next_still;
   kip_frame negative; /* --tapes dark: the frame the tapes are found in */
+  kip_frame early[SCALE_FRAMES]; /* the first frames, until the scale */
+  double scale_w;                /* their narrowest tapes' width (px) */
+  int scale_k;                   /* and its element */
 } frame_pipe;
 
 /* The stills' median in two steps (dig_median_pair): the middle pair of
@@ -458,8 +453,8 @@ static int negative_of(const kip_frame *f, kip_frame *neg) {
   return KIP_OK;
 }
 
-/* What the worker does with frame j. */
-static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
+/* The tapes of frame j, and what else the take keeps of it. */
+static int find_tapes(frame_pipe *p, const kip_frame *f, int j) {
   const dargs *a = p->a;
   take_data *d = p->d;
   const kip_take *t = &d->t;
@@ -471,8 +466,6 @@ static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
     st = negative_of(f, &p->negative);
     tf = &p->negative;
   }
-  if (!st && j < 10)
-    st = tape_scale(a, &p->tp, &p->cfg, tf, d);
   /* Every frame's evidence; the strokes (the bar's lines, the first
    * assignment) from every other frame, which is plenty for them, but
    * from all the rods' */
@@ -499,6 +492,52 @@ static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
     if (!st)
       d->npages++;
   }
+  return st;
+}
+
+/* The tape's width in frame f (NaN where it shows no long strokes), the
+ * narrowest so far kept. */
+static int measure_scale(frame_pipe *p, const kip_frame *f) {
+  const kip_frame *tf = f;
+  if (p->a->tapes_dark) {
+    int st = negative_of(f, &p->negative);
+    if (st)
+      return st;
+    tf = &p->negative;
+  }
+  int k;
+  double w;
+  int st = dig_tape_scale(&p->tp, &p->cfg, tf, &k, &w);
+  if (!st && !isnan(w) && !(w >= p->scale_w))
+    p->scale_w = w, p->scale_k = k;
+  return st;
+}
+
+/* What the worker does with frame j.  The tapes' width (and the element
+ * that holds them) is the narrowest the first SCALE_FRAMES frames show, and
+ * only then are their tapes found, with it: a tape is narrowest where it
+ * is sharp, and blur only widens it.  From the first frame alone (as
+ * before) a 32 frames/s take with the shutter open 0.9 and a wall brighter
+ * than the body measured its 2.7 px tapes 5.1 px wide (its first six
+ * frames 4.5-5.5, the next four 2.7-2.8); the element twice that kept the
+ * wall between the blurred limbs, the bar came out 40 px off (13 lines
+ * through it, not 53), and ten frames were valid tens of degrees off. */
+static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
+  take_data *d = p->d;
+  int last = (d->t.frames < SCALE_FRAMES ? d->t.frames : SCALE_FRAMES) - 1;
+  if (j > last)
+    return find_tapes(p, f, j);
+  int st = keep_copy(f, &p->early[j]);
+  if (!st)
+    st = measure_scale(p, &p->early[j]);
+  if (st || j < last)
+    return st;
+  if (!isnan(p->scale_w))
+    set_scale(p->a, &p->cfg, d, p->scale_w, p->scale_k);
+  for (int i = 0; i <= last && !st; i++)
+    st = find_tapes(p, &p->early[i], i);
+  for (int i = 0; i <= last; i++)
+    kip_frame_free(&p->early[i]);
   return st;
 }
 
@@ -612,6 +651,7 @@ static int decode_pass(const dargs *a, take_data *d) {
   memset(&p, 0, sizeof p);
   p.a = a;
   p.d = d;
+  p.scale_w = NAN;
   p.cfg = (dig_tapes_cfg){d->tophat, 0.3, 12, 6, 3.0, 1.5, {0, 0, 0, 0}};
   if (t->roi_in_take)
     memcpy(p.cfg.mask_roi, t->strobe_roi, sizeof p.cfg.mask_roi);
@@ -639,6 +679,8 @@ static int decode_pass(const dargs *a, take_data *d) {
   for (int i = 0; i < NSLOT; i++)
     kip_frame_free(&p.slot[i].f);
   kip_frame_free(&p.negative);
+  for (int i = 0; i < SCALE_FRAMES; i++)
+    kip_frame_free(&p.early[i]);
   dig_tapes_free(&p.tp);
   kip_vreader_close(r);
   return st;
