@@ -478,7 +478,8 @@ void dig_angles(dig_frame *fr, int n, const dig_refs *R) {
     /* film from the performer's other side: the mirror image, whose
      * counterclockwise is the conventions' clockwise */
     for (int k = 0; k < 3 && R->facing < 0; k++)
-      f->angle[k] = -f->angle[k];
+      if (!isnan(f->angle[k]))
+        f->angle[k] = -f->angle[k]; /* NaN keeps its sign: "nan" */
   }
   /* continuous through the take: each on the 2 pi branch nearest the
    * previous measured value (the first in (-pi, pi]) */
