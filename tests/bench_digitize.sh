@@ -25,7 +25,8 @@
 # (default tests/scenes) where they are (tests/bench_sweep.sh's random
 # scenes: its own title then, and their pool, r_); KIP_BENCH_KEEP=DIR
 # keeps each take's angles and truth there (the error model's calibration,
-# tests/calibrate_sd.sh, reads them).
+# tests/calibrate_sd.sh, reads them); KIP_DIGITIZE_OPTS options for
+# kip-digitize (tests/bench_setups.sh: --facing left --tapes dark).
 : "${KIP_BIN:?}"
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
 SM=$KIP_BIN/kip-smooth COV=${KIP_TESTBIN:-$(dirname "$KIP_BIN")/tests}/coverage
@@ -140,7 +141,8 @@ for sc in $scenes; do
     fi
     if ! "$I" "$T/$take.avi" --strobe-hz 13.44 -o "$T/$take.json" 2>"$T/err"; then
       echo "  $take: kip-ingest: $(cat "$T/err")"
-    elif "$D" "$T/$take.json" -o "$T/$take.sto" 2>"$T/err"; then
+    elif "$D" "$T/$take.json" ${KIP_DIGITIZE_OPTS:-} -o "$T/$take.sto" \
+      2>"$T/err"; then
       frames "$T/$take.sto" "$T/$take.truth.sto" "$take"
       grep "^$take	" "$T/frames" >>"$T/one"
       smoothed "$take"
