@@ -193,25 +193,14 @@ static int parse_vertical(const char *o, const char *v, dargs *a) {
   return st;
 }
 
-/* --facing right|left: which way the performer faces in the image. */
-static int parse_facing(const char *o, const char *v, dargs *a) {
-  if (strcmp(v, "right") && strcmp(v, "left"))
-    return kip_error(KIP_EUSAGE,
-                     "%s '%s': right or left (the way the performer faces "
-                     "in the image)",
-                     o, v);
-  a->facing_left = strcmp(v, "left") == 0;
-  return KIP_OK;
-}
-
-/* --tapes white|dark: tapes brighter or darker than the body under them. */
-static int parse_tapes(const char *o, const char *v, dargs *a) {
-  if (strcmp(v, "white") && strcmp(v, "dark"))
-    return kip_error(KIP_EUSAGE,
-                     "%s '%s': white or dark (the tapes brighter or darker "
-                     "than the body under them)",
-                     o, v);
-  a->tapes_dark = strcmp(v, "dark") == 0;
+/* An option of two words: *on = (v is yes); anything else is a usage
+ * error that says what the option means. */
+static int parse_either(const char *o, const char *v, const char *no,
+                        const char *yes, const char *meaning, int *on) {
+  if (strcmp(v, no) && strcmp(v, yes))
+    return kip_error(KIP_EUSAGE, "%s '%s': %s or %s (%s)", o, v, no, yes,
+                     meaning);
+  *on = strcmp(v, yes) == 0;
   return KIP_OK;
 }
 
@@ -246,8 +235,15 @@ static int parse_one(const kip_cli *c, int id, dargs *a) {
   case OPT_ZOOM: return kip_cli_int(o, v, 1, 8, &a->zoom);
   case OPT_RODS: return kip_cli_doubles(o, v, a->rods, 32, &a->nrods);
   case OPT_DECODE_ONLY: a->decode_only = 1; return KIP_OK;
-  case OPT_FACING: return parse_facing(o, v, a);
-  case OPT_TAPES: return parse_tapes(o, v, a);
+  case OPT_FACING:
+    return parse_either(o, v, "right", "left",
+                        "the way the performer faces in the image",
+                        &a->facing_left);
+  case OPT_TAPES:
+    return parse_either(o, v, "white", "dark",
+                        "the tapes brighter or darker than the body under "
+                        "them",
+                        &a->tapes_dark);
   case KIP_CLI_OPERAND: return operand(c, v, a);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }

@@ -156,6 +156,17 @@ static int assign(study *s, kip_ini_entry *e) {
                    path, e->line, dot + 1, t->name);
 }
 
+/* Key k of take t, if given, is one of two words. */
+static int either(const study *s, const study_take *t, int k, const char *a,
+                  const char *b, const char *meaning) {
+  const char *v = t->value[k];
+  if (!v || !strcmp(v, a) || !strcmp(v, b))
+    return KIP_OK;
+  return kip_error(KIP_EINPUT, "%s:%d: take '%s': %s '%s': %s or %s (%s)",
+                   s->ini.path, t->line, t->name, key_names[k], v, a, b,
+                   meaning);
+}
+
 /* A take needs its video and its strobe's frequency; the strobe's is a
  * positive number, the performer's facing (kip-digitize --facing) right or
  * left, the tapes (--tapes) white or dark. */
@@ -172,19 +183,12 @@ static int check_take(const study *s, const study_take *t) {
                      "%s:%d: take '%s': strobe_hz '%s': want a "
                      "frequency in Hz",
                      path, t->line, t->name, t->value[K_STROBE]);
-  const char *face = t->value[K_FACING];
-  if (face && strcmp(face, "right") && strcmp(face, "left"))
-    return kip_error(KIP_EINPUT,
-                     "%s:%d: take '%s': facing '%s': right or left (the way "
-                     "the performer faces in the film)",
-                     path, t->line, t->name, face);
-  const char *shade = t->value[K_TAPES];
-  if (shade && strcmp(shade, "white") && strcmp(shade, "dark"))
-    return kip_error(KIP_EINPUT,
-                     "%s:%d: take '%s': tapes '%s': white or dark (the "
-                     "tapes brighter or darker than the body)",
-                     path, t->line, t->name, shade);
-  return KIP_OK;
+  int st = either(s, t, K_FACING, "right", "left",
+                  "the way the performer faces in the film");
+  if (!st)
+    st = either(s, t, K_TAPES, "white", "dark",
+                "the tapes brighter or darker than the body");
+  return st;
 }
 
 static int study_read(const char *path, study *s) {

@@ -40,3 +40,13 @@ take_rows() {
       }
     }' "$1" "$2"
 }
+
+# take_score ANGLES TRUTH: the valid phi, theta and psi's RMS error
+# (degrees; 99 where none is valid), how many frames each is valid in, and
+# how many valid angles are more than a degree off.
+take_score() {
+  take_rows "$1" "$2" | awk '{ for (k = 1; k <= 3; k++) if ($(6 + k) == 0) {
+      n[k]++; e = $k - $(9 + k); s[k] += e * e; if (e * e > (1 / 57.29578)^2) bad++ } }
+    END { for (k = 1; k <= 3; k++) printf "%.4f ", n[k] ? sqrt(s[k] / n[k]) * 57.29578 : 99
+      printf "%d %d %d %d\n", n[1], n[2], n[3], bad }'
+}

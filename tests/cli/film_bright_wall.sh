@@ -14,12 +14,9 @@ mkdir -p "$d"
 sed -e 's/^grey = .*/grey = 20/' -e 's/^tape_grey = .*/tape_grey = 207/' \
   -e 's/^left = .*/left = 160/' -e 's/^right = .*/right = 115/' \
   -e '/^tape_grey/a arm_grey = 44' tests/scenes/t_blur32.ini >"$d/scene.ini"
-if ! { "$KIP_BIN/kip-synth" data/kipup.sto --scene "$d/scene.ini" --seed 61 \
-  -o "$d/take.avi" 2>"$d/err" &&
-  "$KIP_BIN/kip-ingest" "$d/take.avi" --strobe-hz 13.44 -o "$d/take.json" \
-    2>>"$d/err" &&
-  "$KIP_BIN/kip-digitize" "$d/take.json" -o "$d/angles.sto" 2>>"$d/err"; }; then
-  fail bright_wall_take "$(cat "$d/err")"
+if ! { film_take "$d/scene.ini" 61 "$d/take" &&
+  "$KIP_BIN/kip-digitize" "$d/take.json" -o "$d/angles.sto" 2>>"$d/take.err"; }; then
+  fail bright_wall_take "$(cat "$d/take.err")"
   exit 0
 fi
 # As measured: width 2.72 px (the tape is 2.07 px sharp: 0.028 m at 74
@@ -27,9 +24,7 @@ fi
 # off (39 / 25 / 12 of the 67 frames valid).
 w=$(sed -n 's/^tapes=.*width \([0-9.]*\) px.*/\1/p' "$d/angles.sto")
 bar=$(sed -n 's/^bar=\([0-9.]*\),\([0-9.]*\) px.*/\1 \2/p' "$d/angles.sto")
-bad=$(take_rows "$d/angles.sto" "$d/take.truth.sto" |
-  awk '{ for (k = 1; k <= 3; k++) if ($(6 + k) == 0 && ($k - $(9 + k))^2 > (1 / 57.29578)^2) bad++ }
-    END { print bad + 0 }')
+bad=$(take_score "$d/angles.sto" "$d/take.truth.sto" | awk '{ print $7 }')
 if awk -v w="$w" -v b="$bar" -v bad="$bad" 'BEGIN { split(b, p, " ")
     exit !(w > 1.5 && w < 3.5 && (p[1] - 168)^2 + (p[2] - 68)^2 < 1 && bad == 0) }'; then
   pass bright_wall_tape_width_and_bar

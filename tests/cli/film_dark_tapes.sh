@@ -11,14 +11,8 @@ rm -rf "$d"
 mkdir -p "$d"
 sed -e 's/^grey = .*/grey = 200/' -e 's/^tape_grey = .*/tape_grey = 40/' \
   data/scene.ini >"$d/dark.ini"
-for v in dark white; do
-  scene=data/scene.ini
-  [ $v = dark ] && scene=$d/dark.ini
-  "$KIP_BIN/kip-synth" data/kipup.sto --scene "$scene" --seed 5 \
-    -o "$d/$v.avi" 2>"$d/err" &&
-    "$KIP_BIN/kip-ingest" "$d/$v.avi" --strobe-hz 13.44 -o "$d/$v.json" \
-      2>>"$d/err" || fail "dark_tapes_${v}_take" "$(cat "$d/err")"
-done
+film_take "$d/dark.ini" 5 "$d/dark" || fail dark_tapes_dark_take "$(cat "$d/dark.err")"
+film_take data/scene.ini 5 "$d/white" || fail dark_tapes_white_take "$(cat "$d/white.err")"
 D=$KIP_BIN/kip-digitize
 "$D" "$d/dark.json" --tapes dark -o "$d/dark.sto" 2>"$d/dark.err"
 rc_dark=$?
@@ -32,11 +26,7 @@ rc_as_dark=$?
 # 0.043 / 0.100 / 0.090, 130 / 129 / 129); the bounds about twice the
 # RMS.
 if [ $rc_dark -eq 0 ] && [ -s "$d/dark.sto" ]; then
-  set -- $(take_rows "$d/dark.sto" "$d/dark.truth.sto" |
-    awk '{ for (k = 1; k <= 3; k++) if ($(6 + k) == 0) {
-        n[k]++; e = $k - $(9 + k); s[k] += e * e } }
-      END { for (k = 1; k <= 3; k++) printf "%.4f ", n[k] ? sqrt(s[k] / n[k]) * 57.29578 : 99
-        printf "%d %d %d\n", n[1], n[2], n[3] }')
+  set -- $(take_score "$d/dark.sto" "$d/dark.truth.sto")
   if awk -v a="$1" -v b="$2" -v c="$3" -v n1="$4" -v n2="$5" -v n3="$6" \
     'BEGIN { exit !(a <= 0.1 && b <= 0.22 && c <= 0.23 && n1 >= 120 && n2 >= 115 && n3 >= 115) }'; then
     pass dark_tapes_measured

@@ -9,14 +9,9 @@ d=$KIP_TMP/film_facing
 rm -rf "$d"
 mkdir -p "$d"
 sed '/^\[camera\]/a mirror = 1' data/scene.ini >"$d/mirror.ini"
-for v in plain mirror; do
-  scene=data/scene.ini
-  [ $v = mirror ] && scene=$d/mirror.ini
-  "$KIP_BIN/kip-synth" data/kipup.sto --scene "$scene" --seed 5 \
-    -o "$d/$v.avi" 2>"$d/err" &&
-    "$KIP_BIN/kip-ingest" "$d/$v.avi" --strobe-hz 13.44 -o "$d/$v.json" \
-      2>>"$d/err" || fail "facing_${v}_take" "$(cat "$d/err")"
-done
+film_take data/scene.ini 5 "$d/plain" || fail facing_plain_take "$(cat "$d/plain.err")"
+film_take "$d/mirror.ini" 5 "$d/mirror" || fail facing_mirror_take "$(cat "$d/mirror.err")"
+
 D=$KIP_BIN/kip-digitize
 "$D" "$d/mirror.json" --facing left -o "$d/left.sto" 2>"$d/left.err"
 rc_left=$?
@@ -25,20 +20,11 @@ rc_right=$?
 "$D" "$d/plain.json" -o "$d/plain.sto" 2>"$d/plain.err"
 rc_plain=$?
 
-# score ANGLES TRUTH: RMS error (deg) of the valid phi, theta, psi and how
-# many frames each is valid in
-score() {
-  take_rows "$1" "$2" | awk '{ for (k = 1; k <= 3; k++) if ($(6 + k) == 0) {
-      n[k]++; e = $k - $(9 + k); s[k] += e * e } }
-    END { for (k = 1; k <= 3; k++) printf "%.4f ", n[k] ? sqrt(s[k] / n[k]) * 57.29578 : 99
-      printf "%d %d %d\n", n[1], n[2], n[3] }'
-}
-
 # As measured: RMS 0.042 / 0.098 / 0.089 degrees mirrored with --facing
 # left (131 / 129 / 129 of 132 frames valid), 0.043 / 0.100 / 0.090 on the
 # same take unmirrored (130 / 129 / 129); the bounds about twice those.
 if [ $rc_left -eq 0 ] && [ -s "$d/left.sto" ]; then
-  set -- $(score "$d/left.sto" "$d/mirror.truth.sto")
+  set -- $(take_score "$d/left.sto" "$d/mirror.truth.sto")
   if awk -v a="$1" -v b="$2" -v c="$3" -v n1="$4" -v n2="$5" -v n3="$6" \
     'BEGIN { exit !(a <= 0.1 && b <= 0.2 && c <= 0.2 && n1 >= 125 && n2 >= 125 && n3 >= 125) }'; then
     pass facing_left_measures_mirrored_film

@@ -103,3 +103,12 @@ has() {
     fail "$1" "no $4 on page $3 says '$5': $(labels "$2" "$3" "$4" | head -5 | tr '\n' '|')"
   fi
 }
+
+# film_take SCENE SEED STEM: the sample kip-up rendered by kip-synth in
+# SCENE with SEED into STEM.avi (its truth STEM.truth.sto) and timed by
+# kip-ingest into STEM.json; their messages in STEM.err.
+film_take() {
+  "$KIP_BIN/kip-synth" data/kipup.sto --scene "$1" --seed "$2" \
+    -o "$3.avi" 2>"$3.err" &&
+    "$KIP_BIN/kip-ingest" "$3.avi" --strobe-hz 13.44 -o "$3.json" 2>>"$3.err"
+}
