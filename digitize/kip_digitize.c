@@ -972,6 +972,23 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
   return st;
 }
 
+/* The bar, found as the common point of the take's tape lines, stands on
+ * how many of them meet there: on every bench and random scene
+ * (tests/bench_digitize.sh, tests/bench_sweep.sh seeds 7-9) one line every
+ * other frame or more (the strokes come from every other frame; 0.50-1.02
+ * lines a frame), and where it was 42-46 px off, 13 and 16 lines over 67
+ * and 132 frames (a blurred take's width misread, the one arm tape hidden
+ * in most frames).  Below one in four frames, say so. */
+static void bar_hint(const dargs *a, const take_data *d, const dig_refs *R,
+                     int bar_lines) {
+  if (a->have_bar || d->t.frames < 20 || 4 * bar_lines >= d->t.frames)
+    return;
+  fprintf(stderr,
+          PROG ": note: the bar (%.1f, %.1f) is where only %d tape lines of "
+               "%d frames meet: check it on the overlay, or give --bar X,Y\n",
+          R->bx, R->by, bar_lines, d->t.frames);
+}
+
 /* Two settings the frames cannot tell: which side the camera stood, and
  * whether the tapes are brighter or darker than the body.  A wrong one is
  * said once on stderr, not guessed.  Film taken from the performer's
@@ -1186,6 +1203,8 @@ static int run(const dargs *a, int argc, char **argv) {
       st = write_angles(a, &d, &R, &G, edge_resid, bar_lines, argc, argv);
     if (!st)
       hints(a, &d);
+    if (!st)
+      bar_hint(a, &d, &R, bar_lines);
   }
   if (!st) {
     double dt = seconds() - t0;

@@ -5,7 +5,10 @@
 # 4.5-5.5 px, and from the first alone the width came out 5.1 px, the
 # element twice that kept the wall between the limbs, the bar was put 40
 # px off and ten frames were valid tens of degrees off.  The truth is
-# kip-synth's; the seed is the scene's own.
+# kip-synth's; the seed is the scene's own.  Last, a take whose one arm
+# tape is covered in most frames (kip-synth --hide), whose bar comes out
+# 46 px off from 16 lines: kip-digitize says on stderr that the bar
+# stands on few lines.
 . tests/cli/lib.sh
 . tests/take_rows.sh
 d=$KIP_TMP/film_bright_wall
@@ -30,4 +33,15 @@ if awk -v w="$w" -v b="$bar" -v bad="$bad" 'BEGIN { split(b, p, " ")
   pass bright_wall_tape_width_and_bar
 else
   fail bright_wall_tape_width_and_bar "width $w px, bar $bar, $bad valid angles a degree off"
+fi
+
+# the bar on few lines: a note naming --bar; none on the take above (53)
+sed '/^\[body\]/a arm_tapes = 1' data/scene.ini >"$d/one.ini"
+if film_take "$d/one.ini" 5 "$d/hidden" --hide lower_arm,10,110 &&
+  "$KIP_BIN/kip-digitize" "$d/hidden.json" -o "$d/hidden.sto" 2>"$d/hidden.err" &&
+  grep -q 'note: the bar (.*) is where only [0-9]* tape lines of 132 frames meet.*--bar X,Y' "$d/hidden.err" &&
+  ! grep -q 'note: the bar' "$d/take.err"; then
+  pass bar_on_few_lines_noted
+else
+  fail bar_on_few_lines_noted "$(grep '^bar' "$d/hidden.sto" | tr '\n' ' ') $(cat "$d/hidden.err" "$d/take.err")"
 fi

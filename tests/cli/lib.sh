@@ -104,11 +104,15 @@ has() {
   fi
 }
 
-# film_take SCENE SEED STEM: the sample kip-up rendered by kip-synth in
-# SCENE with SEED into STEM.avi (its truth STEM.truth.sto) and timed by
-# kip-ingest into STEM.json; their messages in STEM.err.
+# film_take SCENE SEED STEM [OPTION...]: the sample kip-up rendered by
+# kip-synth (with the OPTIONs) in SCENE with SEED into STEM.avi (its truth
+# STEM.truth.sto) and timed by kip-ingest into STEM.json; their messages
+# in STEM.err.
 film_take() {
-  "$KIP_BIN/kip-synth" data/kipup.sto --scene "$1" --seed "$2" \
-    -o "$3.avi" 2>"$3.err" &&
-    "$KIP_BIN/kip-ingest" "$3.avi" --strobe-hz 13.44 -o "$3.json" 2>>"$3.err"
+  scene=$1 seed=$2 stem=$3
+  shift 3
+  "$KIP_BIN/kip-synth" data/kipup.sto --scene "$scene" --seed "$seed" "$@" \
+    -o "$stem.avi" 2>"$stem.err" &&
+    "$KIP_BIN/kip-ingest" "$stem.avi" --strobe-hz 13.44 -o "$stem.json" \
+      2>>"$stem.err"
 }
