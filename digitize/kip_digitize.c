@@ -449,6 +449,16 @@ static int negative_of(const kip_frame *f, kip_frame *neg) {
   return KIP_OK;
 }
 
+/* *tf: the frame f as the tapes are white in it (its negative for
+ * --tapes dark, in p's buffer). */
+static int tape_frame(frame_pipe *p, const kip_frame *f, const kip_frame **tf) {
+  *tf = f;
+  if (!p->a->tapes_dark)
+    return KIP_OK;
+  *tf = &p->negative;
+  return negative_of(f, &p->negative);
+}
+
 /* The tapes of frame j, and what else the take keeps of it. */
 static int find_tapes(frame_pipe *p, const kip_frame *f, int j) {
   const dargs *a = p->a;
@@ -456,12 +466,8 @@ static int find_tapes(frame_pipe *p, const kip_frame *f, int j) {
   const kip_take *t = &d->t;
   dig_frame *fr = &d->fr[j];
   fr->segs = d->segs + (size_t)j * MAX_SEGS;
-  int st = KIP_OK;
-  const kip_frame *tf = f; /* the frame the tapes are white in */
-  if (a->tapes_dark) {
-    st = negative_of(f, &p->negative);
-    tf = &p->negative;
-  }
+  const kip_frame *tf;
+  int st = tape_frame(p, f, &tf);
   /* Every frame's evidence; the strokes (the bar's lines, the first
    * assignment) from every other frame, which is plenty for them, but
    * from all the rods' */
@@ -494,16 +500,12 @@ static int find_tapes(frame_pipe *p, const kip_frame *f, int j) {
 /* The tape's width in frame f (NaN where it shows no long strokes), the
  * narrowest so far kept. */
 static int measure_scale(frame_pipe *p, const kip_frame *f) {
-  const kip_frame *tf = f;
-  if (p->a->tapes_dark) {
-    int st = negative_of(f, &p->negative);
-    if (st)
-      return st;
-    tf = &p->negative;
-  }
+  const kip_frame *tf;
   int k;
   double w;
-  int st = dig_tape_scale(&p->tp, &p->cfg, tf, &k, &w);
+  int st = tape_frame(p, f, &tf);
+  if (!st)
+    st = dig_tape_scale(&p->tp, &p->cfg, tf, &k, &w);
   if (!st && !isnan(w) && !(w >= p->scale_w))
     p->scale_w = w, p->scale_k = k;
   return st;
@@ -516,7 +518,7 @@ static int measure_scale(frame_pipe *p, const kip_frame *f) {
  * before) a 32 frames/s take with the shutter open 0.9 and a wall brighter
  * than the body measured its 2.7 px tapes 5.1 px wide (its first six
  * frames 4.5-5.5, the next four 2.7-2.8); the element twice that kept the
- * wall between the blurred limbs, the bar came out 40 px off (13 lines
+ * wall between the blurred limbs, the bar came out 43 px off (13 lines
  * through it, not 53), and ten frames were valid tens of degrees off. */
 static int use_frame(frame_pipe *p, const kip_frame *f, int j) {
   take_data *d = p->d;

@@ -3,7 +3,7 @@
 # whose wall is brighter than the performer's dark body (body 20, arm 44,
 # tapes 207, wall 160 and 115): its first six frames smear every tape to
 # 4.5-5.5 px, and from the first alone the width came out 5.1 px, the
-# element twice that kept the wall between the limbs, the bar was put 40
+# element twice that kept the wall between the limbs, the bar was put 43
 # px off and ten frames were valid tens of degrees off.  The truth is
 # kip-synth's; the seed is the scene's own.  Last, a take whose one arm
 # tape is covered in most frames (kip-synth --hide), whose bar comes out
