@@ -4,10 +4,10 @@
  *   kip-synth --lamp-only --duration 10 --scene ... -o c.avi  strobe clip
  *   kip-synth --rods 10,-35,60 --duration 2 --scene ... -o r.avi  rods
  *
- * Writes the video (MJPG in AVI, or a PNG sequence dir/%04d.png) and a
- * truth file with the exact angles at each frame's mid-exposure instant,
- * the exact frame times and the flash light each frame caught.  The same
- * --seed gives the same take, byte for byte. */
+ * Writes the video (MJPG in AVI, H.264 in MP4, or a PNG sequence
+ * dir/%04d.png) and a truth file with the exact angles at each frame's
+ * mid-exposure instant, the exact frame times and the flash light each
+ * frame caught.  The same --seed gives the same take, byte for byte. */
 #include "kip_cli.h"
 #include "kip_error.h"
 #include "kip_outfile.h"
@@ -41,7 +41,8 @@ static void usage(FILE *fp) {
       "widths, four white tapes, a strobe lamp, shutter blur, noise,\n"
       "vignetting and lossy compression.\n"
       "\n"
-      "-o, --out VIDEO     take.avi (MJPG) or DIR/%04d.png (PNG sequence)\n"
+      "-o, --out VIDEO     take.avi (MJPG), take.mp4 (H.264, as phones and\n"
+      "                    camcorders write) or DIR/%04d.png (PNG sequence)\n"
       "--scene FILE        scene file (see data/scene.ini)\n"
       "--truth FILE        truth series (default: VIDEO with .truth.sto)\n"
       "--subject FILE      body sizes and links (default data/subject.ini)\n"
@@ -363,8 +364,9 @@ static int film_frames(film *f, kip_vwriter *wr) {
     st = synth_render(&r, &shot, &fr);
     if (!st && sc->mirror)
       mirror_frame(&fr);
-    /* The scene's JPEG quality for both outputs; the AVI's own MJPEG
-     * encoding comes on top, as a scanned film compressed again would. */
+    /* The scene's JPEG quality for every output; the AVI's own MJPEG
+     * encoding (or the MP4's H.264) comes on top, as a scanned film
+     * compressed again would. */
     if (!st)
       st = kip_video_jpeg_roundtrip(&fr, sc->quality);
     if (!st)

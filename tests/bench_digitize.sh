@@ -26,7 +26,9 @@
 # scenes: its own title then, and their pool, r_); KIP_BENCH_KEEP=DIR
 # keeps each take's angles and truth there (the error model's calibration,
 # tests/calibrate_sd.sh, reads them); KIP_DIGITIZE_OPTS options for
-# kip-digitize (tests/bench_setups.sh: --facing left --tapes dark).
+# kip-digitize (tests/bench_setups.sh: --facing left --tapes dark);
+# KIP_BENCH_VIDEO the container kip-synth writes (avi, MJPG, default; mp4,
+# H.264: tests/bench_h264.sh).
 : "${KIP_BIN:?}"
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
 SM=$KIP_BIN/kip-smooth COV=${KIP_TESTBIN:-$(dirname "$KIP_BIN")/tests}/coverage
@@ -34,6 +36,7 @@ T=$(mktemp -d)
 . tests/take_rows.sh
 trap 'rm -rf "$T"' EXIT
 N=${KIP_BENCH_SEEDS:-2}
+EXT=${KIP_BENCH_VIDEO:-avi}
 KEEP=${KIP_BENCH_KEEP:-}
 [ -n "$KEEP" ] && mkdir -p "$KEEP"
 SD=${KIP_SCENE_DIR:-tests/scenes}
@@ -135,11 +138,11 @@ for sc in $scenes; do
     take=$sc.s$seed
     i=$((i + 1))
     if ! "$S" data/kipup.sto --scene "$f" --seed $seed --visibility \
-      -o "$T/$take.avi" 2>"$T/err"; then
+      -o "$T/$take.$EXT" 2>"$T/err"; then
       echo "  $take: kip-synth: $(cat "$T/err")"
       continue
     fi
-    if ! "$I" "$T/$take.avi" --strobe-hz 13.44 -o "$T/$take.json" 2>"$T/err"; then
+    if ! "$I" "$T/$take.$EXT" --strobe-hz 13.44 -o "$T/$take.json" 2>"$T/err"; then
       echo "  $take: kip-ingest: $(cat "$T/err")"
     elif "$D" "$T/$take.json" ${KIP_DIGITIZE_OPTS:-} -o "$T/$take.sto" \
       2>"$T/err"; then
@@ -150,7 +153,7 @@ for sc in $scenes; do
     else
       echo "  $take: kip-digitize: $(cat "$T/err")"
     fi
-    rm -f "$T/$take.avi"
+    rm -f "$T/$take.$EXT"
   done
   [ -s "$T/one" ] && table "$T/one"
 done

@@ -1,7 +1,7 @@
-/* The OpenCV shim (lib/video/kip_video.h): takes written as MJPG AVI and as
- * PNG sequences read back with their size and frame count, nothing appears
- * before commit and nothing is left after abort, noise is deterministic,
- * and the image operations the film stages rely on behave. */
+/* The OpenCV shim (lib/video/kip_video.h): takes written as MJPG AVI, H.264
+ * MP4 and PNG sequences read back with their size and frame count, nothing
+ * appears before commit and nothing is left after abort, noise is
+ * deterministic, and the image operations the film stages rely on behave. */
 #include "kip_error.h"
 #include "kip_test.h"
 #include "kip_testutil.h"
@@ -78,6 +78,38 @@ static void test_avi_round_trip(void) {
   CHECK_CLOSE(kip_vreader_nominal_fps(r), 62.1, 1e-3);
   CHECK(kip_vreader_frame_hint(r) == 12, "hint %d", kip_vreader_frame_hint(r));
   kip_vreader_close(r);
+}
+
+/* H.264 in MP4 (an inter-frame codec): read back whole, at its rate, the
+ * file an MP4 whose video track is AVC ('ftyp' and 'avc1' boxes). */
+static void test_mp4_round_trip(void) {
+  char path[512];
+  snprintf(path, sizeof path, "%s", kip_test_path("io.mp4"));
+  unlink(path);
+  write_take(path, 12, 1);
+  int w = 0, h = 0;
+  double err;
+  CHECK(count_frames(path, &w, &h, &err) == 12, "12 frames");
+  CHECK(w == 64 && h == 48, "size %dx%d", w, h);
+  CHECK(err < 12, "mean abs error %g after H.264", err);
+  kip_vreader *r;
+  CHECK(kip_vreader_open(path, &r) == 0, "reopen");
+  CHECK_CLOSE(kip_vreader_nominal_fps(r), 62.1, 1e-2);
+  CHECK(kip_vreader_frame_hint(r) == 12, "hint %d", kip_vreader_frame_hint(r));
+  kip_vreader_close(r);
+  char cmd[1200];
+  snprintf(cmd, sizeof cmd, "grep -q ftyp %s && grep -q avc1 %s", path, path);
+  CHECK(system(cmd) == 0, "%s: an MP4 with an AVC track", path);
+}
+
+/* A name that says neither container is refused, and nothing written. */
+static void test_writer_refuses_other_names(void) {
+  kip_vwriter *wr;
+  const char *path = kip_test_path("io.mov");
+  CHECK(kip_vwriter_open(path, 64, 48, 62.1, 90, &wr) == KIP_EUSAGE &&
+            strstr(kip_error_message(), "io.mov: want NAME.avi"),
+        "%s", kip_error_message());
+  CHECK(!exists(path), "nothing written");
 }
 
 static void test_png_sequence(void) {
@@ -181,6 +213,8 @@ static void test_tophat_and_blobs(void) {
 
 int main(void) {
   KIP_RUN(test_avi_round_trip);
+  KIP_RUN(test_mp4_round_trip);
+  KIP_RUN(test_writer_refuses_other_names);
   KIP_RUN(test_png_sequence);
   KIP_RUN(test_abort_leaves_nothing);
   KIP_RUN(test_reader_refusals);

@@ -72,16 +72,20 @@ bool exists(const std::string &p) {
   return stat(p.c_str(), &st) == 0;
 }
 
+// The name ends in ext, in any case.
+bool ends_with(const std::string &p, const char *ext) {
+  std::string low = p;
+  std::transform(low.begin(), low.end(), low.begin(), ::tolower);
+  size_t n = strlen(ext);
+  return low.size() > n && low.compare(low.size() - n, n, ext) == 0;
+}
+
 bool has_image_ext(const std::string &p) {
   static const char *ext[] = {".png",  ".jpg", ".jpeg", ".tif",
                               ".tiff", ".bmp", ".pgm"};
-  std::string low = p;
-  std::transform(low.begin(), low.end(), low.begin(), ::tolower);
-  for (const char *e : ext) {
-    size_t n = strlen(e);
-    if (low.size() > n && low.compare(low.size() - n, n, e) == 0)
+  for (const char *e : ext)
+    if (ends_with(p, e))
       return true;
-  }
   return false;
 }
 
@@ -132,6 +136,7 @@ struct kip_vwriter {
   cv::VideoWriter vw;
   bool png = false;
   bool finished_bad = false; // kip_vwriter_finish failed: tmp already gone
+  bool h264 = false;         // "*.mp4": H.264, not MJPG
   int w = 0, h = 0, quality = 95, count = 0;
 };
 
@@ -312,6 +317,16 @@ int kip_vwriter_open(const char *path, int w, int h, double fps, int quality,
     wr->path = target;
     wr->pattern = wr->tmp + "/" + base;
   } else {
+    // The container follows the name: another name would hold an AVI
+    // that says it is something else.
+    if (!ends_with(p, ".avi") && !ends_with(p, ".mp4")) {
+      delete wr;
+      return kip_error(KIP_EUSAGE,
+                       "%s: want NAME.avi (MJPG), NAME.mp4 (H.264) or "
+                       "DIR/%%04d.png (a PNG sequence)",
+                       path);
+    }
+    wr->h264 = ends_with(p, ".mp4");
     std::string templ = dir + "." + base + ".XXXXXX";
     std::vector<char> buf(templ.begin(), templ.end());
     buf.push_back('\0');
@@ -325,8 +340,8 @@ int kip_vwriter_open(const char *path, int w, int h, double fps, int quality,
                          strerror(e));
       }
       close(fd);
-      // The writer picks the container from the name: keep ".avi" last.
-      wr->tmp = std::string(buf.data()) + ".avi";
+      // The writer picks the container from the name: keep it last.
+      wr->tmp = std::string(buf.data()) + (wr->h264 ? ".mp4" : ".avi");
       int bad = kip_outfile_track(wr->tmp.c_str(), 0);
       unlink(buf.data());
       if (bad) {
@@ -337,17 +352,21 @@ int kip_vwriter_open(const char *path, int w, int h, double fps, int quality,
     try {
       // FFmpeg's MJPEG encoder: OpenCV's built-in one (CAP_OPENCV_MJPEG)
       // writes frames that libjpeg and FFmpeg report as corrupt.
-      wr->vw.open(wr->tmp, cv::CAP_FFMPEG,
-                  cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
-                  cv::Size(w, h), true);
+      // H.264 in MP4 (FFmpeg's libx264, its rate control as OpenCV sets
+      // it): the inter-frame codec of phones and camcorders, whose
+      // artefacts follow the motion, unlike MJPG's.
+      int cc = wr->h264 ? cv::VideoWriter::fourcc('a', 'v', 'c', '1')
+                        : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+      wr->vw.open(wr->tmp, cv::CAP_FFMPEG, cc, fps, cv::Size(w, h), true);
     } catch (const cv::Exception &e) {
     }
     if (!wr->vw.isOpened()) {
+      const char *what = wr->h264 ? "H.264 MP4" : "MJPG AVI";
       unlink(wr->tmp.c_str());
       kip_outfile_forget(wr->tmp.c_str());
       delete wr;
-      return kip_error(KIP_ESYSTEM, "%s: OpenCV cannot write MJPG AVI here",
-                       path);
+      return kip_error(KIP_ESYSTEM, "%s: OpenCV cannot write %s here", path,
+                       what);
     }
   }
   *out = wr;

@@ -50,7 +50,8 @@ typedef struct kip_vwriter kip_vwriter;
 
 /* Write a take to path: "*.avi" is MJPG (FFmpeg's encoder, its own rate
  * control: quality is unused, compress frames first with
- * kip_video_jpeg_roundtrip to set a JPEG quality); a path with a printf %d
+ * kip_video_jpeg_roundtrip to set a JPEG quality); "*.mp4" is H.264
+ * (FFmpeg's libx264, at the bit rate OpenCV gives it); a path with a printf %d
  * conversion ("dir/%04d.png") is a PNG sequence in a new directory.  Nothing
  * appears at path until kip_vwriter_commit: frames go to a hidden temporary
  * beside it. */
