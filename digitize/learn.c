@@ -434,7 +434,19 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
   if (m >= 5)
     G->rh = quantile(a, m, 0.5);
   tolerances(G, R);
-  /* the joints as far as the fits put them: a few times their spread */
+  /* The joints as far as the fits put them: a few times their spread,
+   * but not closer than a tape's width.  The joint is placed from the
+   * other links' lines and the offsets learned from them, each known to
+   * a share of the width, and the spread comes from a learning pass over
+   * some forty frames, which may not show what the rest of the take
+   * does.  On the bench's 800x600 scene filmed from the other side with
+   * dark tapes, the legs' tolerance learned at 1.85 px (its floor was
+   * half of R->unit, 1.05 px), and the take's second half, tracked from
+   * its own start, finds the legs' line 2.0-2.4 px from the hip: the
+   * legs were never picked up there (psi valid in 124 of 172 frames; 171
+   * at the width, 4.75 px).  Over the bench scenes, those filmed from
+   * the other side and 24 random ones, no valid angle came a degree off
+   * either way, and the others moved by a frame or two each way. */
   for (int k = DIG_TORSO; k < DIG_NLINKS; k++) {
     m = 0;
     for (int j = 0; j < n; j++)
@@ -442,7 +454,7 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
         a[m++] = fr[j].fit[k].joint_dev;
     if (m >= 5)
       G->tol_joint[k] =
-          fmin(G->tol_joint[k], fmax(0.5 * R->unit, 3 * quantile(a, m, 0.9)));
+          fmin(G->tol_joint[k], fmax(R->width, 3 * quantile(a, m, 0.9)));
   }
   free(a), free(b), free(c), free(d);
   return KIP_OK;

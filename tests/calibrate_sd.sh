@@ -18,13 +18,16 @@
 # link on these takes, on the held-out scenes (h_*) and on scenes drawn at
 # random (tests/sweep_scenes.sh), which take no part in the fit; last the
 # fit with some random scenes in it, whose weights are the ones shipped.  Slow (a few minutes): not part of make check or make bench.
-# KIP_CALIB_KEEP=DIR keeps the links' lines there (cal: t_*, held: h_*).
+# KIP_CALIB_KEEP=DIR keeps the links' lines there (cal: t_*, held: h_*);
+# KIP_CALIB_VIDEO the container kip-synth writes (avi, MJPG, default; mp4,
+# H.264).
 #   KIP_BIN=build/rel/bin sh tests/calibrate_sd.sh
 : "${KIP_BIN:?}"
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 N=${KIP_CALIB_SEEDS:-2}
+EXT=${KIP_CALIB_VIDEO:-avi}
 
 # An arm or torso line that misses its joint by more than twice --max-sd's
 # worth, where the take's others do not, is left out by kip-digitize at
@@ -97,13 +100,13 @@ collect() { # DIR PREFIX OUT [SEEDS]: render, digitize and trace every
       seed=$((seed0 + 1000 * i))
       i=$((i + 1))
       t=$T/$sc.s$seed
-      "$S" data/kipup.sto --scene "$f" --seed $seed -o "$t.avi" 2>/dev/null &&
-        "$I" "$t.avi" --strobe-hz 13.44 -o "$t.json" 2>/dev/null &&
+      "$S" data/kipup.sto --scene "$f" --seed $seed -o "$t.$EXT" 2>/dev/null &&
+        "$I" "$t.$EXT" --strobe-hz 13.44 -o "$t.json" 2>/dev/null &&
         KIP_DIGITIZE_TRACE=$t.trace "$D" "$t.json" --max-sd 90 -o "$t.sto" \
           2>/dev/null &&
         links "$t.trace" "$t.sto" "$t.truth.sto" "$sc" >>"$3" ||
         echo "  $sc seed $seed: not digitized" >&2
-      rm -f "$t.avi"
+      rm -f "$t.$EXT"
     done
   done
 }

@@ -52,3 +52,25 @@ else
 fi
 expect_refusal dark_tapes_bad_value 2 "--tapes 'grey': white or dark" "$d/bad.sto" -- \
   "$D" "$d/white.json" --tapes grey -o "$d/bad.sto"
+# The bench's 800x600 scene (tests/scenes/h_front800.ini) filmed from the
+# other side with its body and tape greys swapped (tests/bench_setups.sh):
+# the take's second half, tracked from its own start, finds the legs'
+# line 2.0-2.4 px from the hip, which a joint tolerance learned at 1.85 px
+# (below the tape's width, 4.75 px) kept out in every frame there: psi
+# valid in 124 frames.  As measured now: 0.009 / 0.016 / 0.022 degrees,
+# valid 190 / 172 / 171 of 191.
+body=$(sed -n 's/^grey = \([0-9]*\).*/\1/p' tests/scenes/h_front800.ini)
+tape=$(sed -n 's/^tape_grey = \([0-9]*\).*/\1/p' tests/scenes/h_front800.ini)
+sed -e '/^\[camera\]/a mirror = 1' -e "s/^grey = .*/grey = $tape/" \
+  -e "s/^tape_grey = .*/tape_grey = $body/" tests/scenes/h_front800.ini >"$d/front.ini"
+if film_take "$d/front.ini" 111 "$d/front" &&
+  "$D" "$d/front.json" --facing left --tapes dark -o "$d/front.sto" 2>>"$d/front.err"; then
+  set -- $(take_score "$d/front.sto" "$d/front.truth.sto")
+  if [ "$6" -ge 160 ] && [ "$7" -eq 0 ] && awk -v c="$3" 'BEGIN { exit !(c <= 0.05) }'; then
+    pass dark_tapes_front800_legs
+  else
+    fail dark_tapes_front800_legs "rms $1 $2 $3 deg, valid $4 $5 $6 of 191, $7 a degree off"
+  fi
+else
+  fail dark_tapes_front800_legs "$(cat "$d/front.err")"
+fi
