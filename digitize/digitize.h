@@ -327,12 +327,14 @@ typedef struct dig_refs {
   double max_resid; /* a stroke wider than this is merged */
   double max_jump;  /* rad: largest change from the prediction */
   double frame_rate;
-  double shutter; /* open fraction of the frame period */
-  double width;   /* px: the tapes' width */
-  double unit;    /* px tolerances of a 2 px tape, scaled to the take's */
-  double size;    /* distances of a 320x240 frame, scaled to the take's */
-  int facing;     /* 1: the performer faces image-right (the conventions');
-                     -1: image-left, every angle mirrored */
+  double shutter;  /* open fraction of the frame period */
+  double width;    /* px: the tapes' width */
+  double unit;     /* px tolerances of a 2 px tape, scaled to the take's */
+  double size;     /* distances of a 320x240 frame, scaled to the take's */
+  int facing;      /* 1: the performer faces image-right (the conventions');
+                      -1: image-left, every angle mirrored */
+  int inter_frame; /* the codec predicts frames from others (H.264, ...):
+                      the error model's weights for such film (uncert.c) */
 } dig_refs;
 
 /* ---- assign.c: strokes to links (the first guess) -------------------------

@@ -325,8 +325,10 @@ typedef struct take_data {
   dig_seg *segs; /* MAX_SEGS per frame */
   dig_px *pool;  /* every frame's evidence (dig_evidence) */
   size_t pool_n, pool_cap;
-  int tophat;   /* the element used */
-  double width; /* the tapes' width, px */
+  int tophat;      /* the element used */
+  double width;    /* the tapes' width, px */
+  char codec[16];  /* the video's (kip_vreader_codec) */
+  int inter_frame; /* and whether it predicts frames from others */
   kip_frame *still[MEDIAN_FRAMES];
   int nstill;
   /* the middle pair of the stills but the last, found by the worker as
@@ -638,6 +640,8 @@ static int decode_pass(const dargs *a, take_data *d) {
   int st = kip_vreader_open(d->video, &r);
   if (st)
     return st;
+  snprintf(d->codec, sizeof d->codec, "%s", kip_vreader_codec(r));
+  d->inter_frame = kip_vreader_inter_frame(r);
   d->tophat = a->tophat ? a->tophat : 5;
   d->width = NAN;
   if (a->decode_only) {
@@ -806,6 +810,7 @@ static int references(const dargs *a, take_data *d, dig_refs *R, double *edge_x,
   R->shutter = d->t.shutter;
   R->max_jump = a->max_jump_deg * M_PI / 180;
   R->facing = a->facing_left ? -1 : 1;
+  R->inter_frame = d->inter_frame;
   R->size = fmax(1, fmin(d->t.width, d->t.height) / 240.0);
   if (a->have_vertical) {
     /* up in the image (y down), turned counterclockwise (y up) by the roll:
@@ -947,12 +952,18 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
                         "the conventions)"
                       : "right (the conventions': the performer faces "
                         "image-right)");
+  META("codec", "%s (%s)", d->codec[0] ? d->codec : "none given",
+       d->inter_frame ? "predicts frames from others: the error model's "
+                        "weights for such film"
+                      : "each frame coded alone");
   META("sd",
        "X_sd: the measurement's own sd (rad): each link direction's "
        "from its fit, blur and visibility (the arm's and the torso's "
        "lines turned toward their joints, and their sd with them; the "
        "arm's counting what the turn left of its miss of the bar), "
-       "summed over the links the angle is measured from%s",
+       "summed over the links the angle is measured from; the error "
+       "model's weights for %s film%s",
+       d->inter_frame ? "inter-frame (H.264)" : "intra-frame (MJPG)",
        a->calibration ? "; floor from the calibration" : "");
   if (a->calibration)
     META("calibration", "%s", a->calibration);

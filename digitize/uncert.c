@@ -165,6 +165,45 @@ static const double K_ACC = 1.05;
  * lines were turned toward their joints, below). */
 static const double K_TURN_TORSO = 0.1122;
 
+/* The weights above, in the order tests/calibrate_sd.sh fits them, and
+ * the three of the arm's line as turned toward the bar (turned_var). */
+typedef struct sd_weights {
+  double noise, resid[DIG_NLINKS], floor_px[DIG_NLINKS], blur, vis, joint,
+      legs_out, acc, turn_torso;
+  double arm_turned, joint_disagree, arm_turned_blur;
+} sd_weights;
+
+/* Film from a codec that predicts each frame from others (H.264 and its
+ * kin: what phones and camcorders write) errs otherwise than MJPG's,
+ * which codes each frame alone, and the weights above are MJPG's.  At a
+ * low bit rate a block of the frame is the last frame's block moved,
+ * with what changed coded coarsely: a tape's cross-sections in one block
+ * err together, a lateral offset of the tape that its scatter about the
+ * line does not show.  Fitted as those are (tests/calibrate_sd.sh with
+ * KIP_CALIB_VIDEO=mp4: kip-synth's H.264 at libx264's default quality;
+ * the tuning scenes, two seeds each, and seed 7's random scenes), the
+ * floor comes out at two to five times MJPG's and the scatter's weight
+ * lower.  With MJPG's weights the H.264 takes' link directions had
+ * z-scores' sd of 1.16 / 0.94 / 0.88 (arm / torso / legs; tuning scenes,
+ * one seed) and 1.13 / 0.89 / 0.79 (held out); with these 0.95 / 1.02 /
+ * 0.99 (tuning), 0.89 / 0.95 / 0.87 (held out), 1.07 / 0.96 / 1.02
+ * (seed 7) and 1.13 / 1.05 / 1.08 (seed 8's random scenes, held out).
+ * On MJPG takes these would claim half as much again (0.66 / 0.68 /
+ * 0.55).  The arm's turn's three fitted as turned_var says, on the same
+ * links.  A codec at a higher bit rate errs less than these claim. */
+static const sd_weights INTER_FRAME = {.noise = 1.731,
+                                       .resid = {0.8058, 0.818, 0.6729},
+                                       .floor_px = {0.02981, 0.04503, 0.03766},
+                                       .blur = 0.005518,
+                                       .vis = 5.01e-06,
+                                       .joint = 1.633e-05,
+                                       .legs_out = 1.074,
+                                       .acc = 2.032,
+                                       .turn_torso = 0.1218,
+                                       .arm_turned = 0.64,
+                                       .joint_disagree = 0.65,
+                                       .arm_turned_blur = 0.06};
+
 /* The joint's lateral sd, px, and its motion blur's weight, as
  * turn_toward_joints (below, which says why) weighs a line against its
  * joint. */
@@ -362,18 +401,36 @@ static const double ARM_TURNED_BLUR = 0.15;
 /* Link k's variance as turned toward its joint, from its fitted v (of
  * which v_smear is the blur's and the exposure's part; blur the turn
  * over the exposure, rad). */
+static sd_weights weights_for(const dig_refs *R) {
+  if (R->inter_frame)
+    return INTER_FRAME;
+  sd_weights w = {K_NOISE,
+                  {K_RESID[0], K_RESID[1], K_RESID[2]},
+                  {FLOOR_PX[0], FLOOR_PX[1], FLOOR_PX[2]},
+                  K_BLUR,
+                  K_VIS,
+                  K_JOINT,
+                  K_LEGS_OUT,
+                  K_ACC,
+                  K_TURN_TORSO,
+                  K_ARM_TURNED,
+                  K_JOINT_DISAGREE,
+                  ARM_TURNED_BLUR};
+  return w;
+}
+
 static double turned_var(const dig_link_fit *f, int k, double v, double v_smear,
-                         double blur) {
+                         double blur, const sd_weights *w) {
   double share = f->joint_share, lever = lever_of(f);
   if (!(share > 0) || !(lever > 1))
     return v;
   if (k != DIG_ARM)
     return v * (1 - share);
   double left = (1 - share) * (f->joint_miss - f->joint_expected) / lever;
-  double a =
-      K_ARM_TURNED + (1 - K_ARM_TURNED) * fmin(1, fabs(blur) / ARM_TURNED_BLUR);
+  double a = w->arm_turned +
+             (1 - w->arm_turned) * fmin(1, fabs(blur) / w->arm_turned_blur);
   return (1 - share) * (a * a * (v - v_smear) + v_smear) +
-         K_JOINT_DISAGREE * K_JOINT_DISAGREE * left * left;
+         w->joint_disagree * w->joint_disagree * left * left;
 }
 
 /* Link k's variance as reported; as fitted in *fitted. */
@@ -381,6 +438,7 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
                        const dig_geom *G, const dig_refs *R, double floor_sd,
                        double *fitted) {
   const dig_link_fit *f = &fr[j].fit[k];
+  const sd_weights w = weights_for(R);
   double rho = f->ac1 > 0 ? (f->ac1 < 0.8 ? f->ac1 : 0.8) : 0;
   double v_fit = f->var * (1 + rho) / (1 - rho);
   double noise = fr[j].ev.noise;
@@ -390,18 +448,18 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
   double acc = exposure_bias(fr, n, j, k, R->shutter);
   double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
   double joint = f->joint_dev / (f->nfull > 1 ? f->nfull : 1);
-  double fl = fmax(FLOOR_PX[k] / (f->nfull > 1 ? f->nfull : 1), floor_sd);
-  double v_smear = K_BLUR * K_BLUR * blur * blur + K_ACC * K_ACC * acc * acc;
-  double v = K_NOISE * K_NOISE * v_noise + K_RESID[k] * K_RESID[k] * v_rest +
-             K_VIS * K_VIS * vis * vis + K_JOINT * K_JOINT * joint * joint +
+  double fl = fmax(w.floor_px[k] / (f->nfull > 1 ? f->nfull : 1), floor_sd);
+  double v_smear = w.blur * w.blur * blur * blur + w.acc * w.acc * acc * acc;
+  double v = w.noise * w.noise * v_noise + w.resid[k] * w.resid[k] * v_rest +
+             w.vis * w.vis * vis * vis + w.joint * w.joint * joint * joint +
              fl * fl + v_smear;
   if (k == DIG_TORSO)
-    v += K_TURN_TORSO * K_TURN_TORSO * blur * blur * blur * blur;
+    v += w.turn_torso * w.turn_torso * blur * blur * blur * blur;
   /* (v_smear is left as it is: turned_var uses it for the arm alone) */
   if (k == DIG_TORSO && legs_out(&fr[j]))
-    v *= 1 + K_LEGS_OUT * K_LEGS_OUT;
+    v *= 1 + w.legs_out * w.legs_out;
   *fitted = v;
-  return turned_var(f, k, v, v_smear, blur);
+  return turned_var(f, k, v, v_smear, blur, &w);
 }
 
 static void angle_sds(dig_frame *fr, int n, const dig_geom *G,

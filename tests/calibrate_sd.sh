@@ -184,7 +184,15 @@ fit() {
 }
 w=$(fit "$T/cal")
 set -- $w
-cat <<EOF
+if [ "$EXT" = mp4 ]; then
+  cat <<EOF
+  (digitize/uncert.c, INTER_FRAME)
+  .noise = $1, .resid = {$2, $3, $4}, .floor_px = {$5, $6, $7},
+  .blur = $8, .vis = $9, .joint = ${10}, .legs_out = ${11}, .acc = ${12},
+  .turn_torso = ${13}
+EOF
+else
+  cat <<EOF
   (digitize/uncert.c)
   static const double K_NOISE = $1;
   static const double K_RESID[DIG_NLINKS] = {$2, $3, $4};
@@ -196,6 +204,7 @@ cat <<EOF
   static const double K_ACC = ${12};
   static const double K_TURN_TORSO = ${13};
 EOF
+fi
 
 # zsd FILE LABEL [legs]: the z-scores' sd per link with the weights $w
 # (and of the torso links whose legs were not found, and of the arm and
@@ -239,6 +248,11 @@ fi
 # others held at the shipped ones.
 w=$(sed -n 's/^static const double \(K_[A-Z_]*\|FLOOR_PX\)[^=]*= *{\{0,1\}\([^};]*\)}\{0,1\};.*/\2/p' \
   digitize/uncert.c | tr ',\n' '  ')
+# H.264: the INTER_FRAME weights, the arm's turn's three last
+if [ "$EXT" = mp4 ]; then
+  w=$(sed -n '/^static const sd_weights INTER_FRAME/,/};/p' digitize/uncert.c |
+    sed 's/\.[a-z_]* *=//g' | grep -oE '[0-9][0-9.e+-]*' | tr '\n' ' ')
+fi
 echo "the shipped weights (digitize/uncert.c): $w"
 zsd "$T/cal" "calibration takes (t_*)"
 zsd "$T/held" "held-out takes (h_*) "
@@ -300,6 +314,7 @@ arm_turned() {
   fitf=$1
   shift
   ab=$(sed -n 's/^static const double ARM_TURNED_BLUR = \([0-9.e-]*\);.*/\1/p' digitize/uncert.c)
+  [ "$EXT" = mp4 ] && ab=$(echo "$w" | awk '{ print $16 }')
   for f in "$fitf" "$@"; do printf '%s\n' "$f"; done | awk -v w="$w" -v sb="$ab" '
     BEGIN { split(w, p, " ") }
     NR == FNR { file[++nf] = $0; next }

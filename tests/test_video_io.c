@@ -77,6 +77,9 @@ static void test_avi_round_trip(void) {
   CHECK(kip_vreader_open(path, &r) == 0, "reopen");
   CHECK_CLOSE(kip_vreader_nominal_fps(r), 62.1, 1e-3);
   CHECK(kip_vreader_frame_hint(r) == 12, "hint %d", kip_vreader_frame_hint(r));
+  CHECK(strcmp(kip_vreader_codec(r), "MJPG") == 0, "codec '%s'",
+        kip_vreader_codec(r));
+  CHECK(!kip_vreader_inter_frame(r), "MJPG codes each frame alone");
   kip_vreader_close(r);
 }
 
@@ -96,6 +99,9 @@ static void test_mp4_round_trip(void) {
   CHECK(kip_vreader_open(path, &r) == 0, "reopen");
   CHECK_CLOSE(kip_vreader_nominal_fps(r), 62.1, 1e-2);
   CHECK(kip_vreader_frame_hint(r) == 12, "hint %d", kip_vreader_frame_hint(r));
+  CHECK(strcmp(kip_vreader_codec(r), "avc1") == 0, "codec '%s'",
+        kip_vreader_codec(r));
+  CHECK(kip_vreader_inter_frame(r), "H.264 predicts frames from others");
   kip_vreader_close(r);
   char cmd[1200];
   snprintf(cmd, sizeof cmd, "grep -q ftyp %s && grep -q avc1 %s", path, path);
@@ -122,6 +128,12 @@ static void test_png_sequence(void) {
   CHECK(count_frames(dir, &w, &h, &err) == 5, "directory of 5 frames");
   CHECK(err == 0, "PNG is lossless (%g)", err);
   CHECK(count_frames(pat, &w, &h, &err) == 5, "pattern of 5 frames");
+  kip_vreader *r;
+  CHECK(kip_vreader_open(dir, &r) == 0, "reopen");
+  CHECK(strcmp(kip_vreader_codec(r), "images") == 0 &&
+            !kip_vreader_inter_frame(r),
+        "codec '%s'", kip_vreader_codec(r));
+  kip_vreader_close(r);
   /* A second take replaces the first whole. */
   write_take(pat, 3, 1);
   CHECK(count_frames(dir, &w, &h, &err) == 3, "replaced by 3 frames");

@@ -128,6 +128,7 @@ struct kip_vreader {
   int next = 0; // index of the next frame
   int hint = -1;
   double fps = 0;
+  char codec[8] = ""; // the video's fourcc, printable; "images" for files
 };
 
 struct kip_vwriter {
@@ -155,6 +156,17 @@ void kip_frame_free(kip_frame *f) {
   free(f->px);
   f->px = nullptr;
   f->w = f->h = 0;
+}
+
+// A fourcc as text, its unprintable bytes as '?' ("" for none).
+static void fourcc_text(unsigned cc, char out[8]) {
+  for (int i = 0; i < 4; i++) {
+    unsigned char c = (unsigned char)(cc >> (8 * i));
+    out[i] = c >= 32 && c < 127 ? (char)c : '?';
+  }
+  out[4] = '\0';
+  if (cc == 0)
+    out[0] = '\0';
 }
 
 int kip_vreader_open(const char *path, kip_vreader **out) {
@@ -203,6 +215,7 @@ int kip_vreader_open(const char *path, kip_vreader **out) {
         return kip_error(KIP_EINPUT, "%s: not a video OpenCV can open", path);
       }
       r->fps = r->cap.get(cv::CAP_PROP_FPS);
+      fourcc_text((unsigned)r->cap.get(cv::CAP_PROP_FOURCC), r->codec);
       double n = r->cap.get(cv::CAP_PROP_FRAME_COUNT);
       r->hint = n > 0 ? (int)(n + 0.5) : -1;
     }
@@ -258,6 +271,23 @@ int kip_vreader_next(kip_vreader *r, kip_frame *f, int *got) {
 
 double kip_vreader_nominal_fps(const kip_vreader *r) {
   return r->fps;
+}
+const char *kip_vreader_codec(const kip_vreader *r) {
+  return r->is_video ? r->codec : "images";
+}
+int kip_vreader_inter_frame(const kip_vreader *r) {
+  // Codecs that code each frame alone: JPEG's kin, lossless and raw
+  // ones.  Any other (H.264, HEVC, MPEG-4, VP8/9, AV1, ...) predicts
+  // frames from others.
+  static const char *intra[] = {"MJPG", "mjpg", "MJPA", "AVRn", "jpeg",
+                                "FFV1", "I420", "Y800", "GREY", "IYUV",
+                                "raw ", "png ", "MPNG", "HFYU", "ffvh"};
+  if (!r->is_video || !r->codec[0])
+    return 0;
+  for (const char *c : intra)
+    if (strcmp(r->codec, c) == 0)
+      return 0;
+  return 1;
 }
 int kip_vreader_frame_hint(const kip_vreader *r) {
   return r->hint;

@@ -29,18 +29,33 @@ score() {
   fi
 }
 if h264_take data/scene.ini 5 "$d/sample" && grep -q avc1 "$d/sample.mp4"; then
-  # As measured: RMS 0.077 / 0.167 / 0.163 degrees, valid in 131 / 121 /
-  # 123 of 132 frames (the same take as MJPG: 0.043 / 0.100 / 0.090, 130
-  # / 129 / 129); the bounds about twice the RMS.
+  # As measured: RMS 0.073 / 0.175 / 0.172 degrees, valid in 131 / 129 /
+  # 129 of 132 frames (with MJPG's error model 0.077 / 0.167 / 0.163 and
+  # 131 / 121 / 123; the same take as MJPG: 0.043 / 0.097 / 0.087, 131 /
+  # 128 / 128); the bounds about twice the RMS.
   score h264_sample_measured "$d/sample.sto" "$d/sample.truth.sto" 0.15 0.3 0.3 112
 else
   fail h264_sample_measured "$(cat "$d/sample.err")"
 fi
 if h264_take tests/scenes/h_grad640.ini 81 "$d/grad" && grep -q avc1 "$d/grad.mp4"; then
-  # As measured: 0.035 / 0.105 / 0.107 degrees, valid 132 / 128 / 128
+  # As measured: 0.034 / 0.111 / 0.113 degrees, valid 132 / 129 / 129
   score h264_held_out_measured "$d/grad.sto" "$d/grad.truth.sto" 0.07 0.2 0.2 118
 else
   fail h264_held_out_measured "$(cat "$d/grad.err")"
+fi
+# The codec is read from the video and named in the header, and its sd
+# follows the error model's weights for film whose frames are predicted
+# from others: over the two takes, the z-scores' sd per angle within
+# 0.85-1.15 (as measured 0.96 / 1.07 / 1.03; with MJPG's weights 1.19 /
+# 0.98 / 0.87).
+zsd=$(for t in sample grad; do take_rows "$d/$t.sto" "$d/$t.truth.sto"; done |
+  awk '{ for (k = 1; k <= 3; k++) if ($k != "nan") { z = ($k - $(9 + k)) / $(3 + k); s[k] += z * z; n[k]++ } }
+    END { printf "%.3f %.3f %.3f\n", sqrt(s[1] / n[1]), sqrt(s[2] / n[2]), sqrt(s[3] / n[3]) }')
+if grep -q '^codec=avc1 (predicts frames from others' "$d/sample.sto" &&
+  echo "$zsd" | awk '{ for (k = 1; k <= 3; k++) if ($k < 0.85 || $k > 1.15) exit 1 }'; then
+  pass h264_sd_honest
+else
+  fail h264_sd_honest "z-scores' sd $zsd; $(grep '^codec' "$d/sample.sto")"
 fi
 expect_refusal h264_other_name 2 "take.mov: want NAME.avi" "$d/take.mov" -- \
   "$KIP_BIN/kip-synth" data/kipup.sto --scene data/scene.ini -o "$d/take.mov"
