@@ -471,8 +471,9 @@ endef
 #   make reduce TAKE=film/kip03.avi STROBE_HZ=13.44 [SUBJECT=data/subject.ini]
 #               [CALIB=film/strobe.avi] [RODS=film/rods.avi RODS_DEG=10,-35,60,-80]
 #               [RESTARTS=0.6,1.2,1.8] [FACING=left] [TAPES=dark] [OUT=out]
-# reduces one take by the demo's rules into $(OUT)/kip03/ (the video's
-# name without its extension): take.json, angles.sto, overlay.pdf,
+# reduces one take (any video OpenCV reads: MJPG AVI, a phone's H.264
+# MP4, a directory of images) by the demo's rules into $(OUT)/kip03/ (the
+# video's name without its extension): take.json, angles.sto, overlay.pdf,
 # overlay.png, smoothed.sto, validate.sto (with restarts), torques.sto
 # (kip-validate torques) and report.pdf (kip-report --take-only: the
 # figures of the take, and a notes page naming those it leaves out, the

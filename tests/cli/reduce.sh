@@ -167,3 +167,19 @@ if make -C "$KIP_TOP" $old BUILD="$build" OUT="$d/out4" reduce \
 else
   fail reduce_film_take "$(tail -3 "$d/make6.log")"
 fi
+
+# A take as phones and camcorders write it (H.264 in MP4): the same
+# reduction, the angles digitized by the error model for such film.
+if (cd "$KIP_TOP" && "$B/kip-synth" data/kipup.sto --scene data/scene.ini \
+  --duration 1.2 -o "$d/film/kip05.mp4") >"$d/synth5.log" 2>&1 &&
+  # shellcheck disable=SC2086
+  make -C "$KIP_TOP" $old BUILD="$build" OUT="$d/out5" reduce \
+    TAKE="$d/film/kip05.mp4" STROBE_HZ=13.44 >"$d/make7.log" 2>&1; then
+  if grep -q '^codec=avc1 (predicts frames from others' "$d/out5/kip05/angles.sto"; then
+    check_outputs reduce_h264 "$d/out5/kip05"
+  else
+    fail reduce_h264 "$(grep '^codec' "$d/out5/kip05/angles.sto")"
+  fi
+else
+  fail reduce_h264 "$(tail -3 "$d/synth5.log" "$d/make7.log")"
+fi
