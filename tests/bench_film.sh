@@ -70,4 +70,7 @@ ratio "$T/k.json" "sample kip-up ($(num "$T/k.json" frames) frames at 62.1 frame
 "$S" data/kipup.sto --scene tests/scenes/t_hd.ini -o "$T/hd.avi" 2>/dev/null &&
   "$I" "$T/hd.avi" --strobe-hz $HZ -o "$T/hd.json" 2>/dev/null &&
   ratio "$T/hd.json" "the kip-up at 1280x720 (tests/scenes/t_hd.ini, 250 px/m)"
+"$S" data/kipup.sto --scene data/scene.ini --seed 5 -o "$T/k264.mp4" 2>/dev/null &&
+  "$I" "$T/k264.mp4" --strobe-hz 13.44 -o "$T/k264.json" 2>/dev/null &&
+  ratio "$T/k264.json" "the sample scene as H.264 MP4 (320x240)"
 exit 0
