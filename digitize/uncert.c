@@ -190,7 +190,14 @@ typedef struct sd_weights {
  * (seed 7) and 1.13 / 1.05 / 1.08 (seed 8's random scenes, held out).
  * On MJPG takes these would claim half as much again (0.66 / 0.68 /
  * 0.55).  The arm's turn's three fitted as turned_var says, on the same
- * links.  A codec at a higher bit rate errs less than these claim. */
+ * links.  A codec at a higher bit rate errs less than these claim:
+ * three takes re-encoded by OpenCV's MPEG-4 Part 2 ("mp4v", some 0.15
+ * bits per pixel on the sample scene, seven times the H.264's) had
+ * z-scores' sd of 0.56-0.77 per angle with these and 0.86-1.15 with
+ * MJPG's.  The bits per pixel do not tell the two apart (H.264 at the
+ * same quality spends 0.007-0.36 on the bench scenes, as noisy as they
+ * are), so every such codec gets these: a sd too wide rather than too
+ * narrow. */
 static const sd_weights INTER_FRAME = {.noise = 1.731,
                                        .resid = {0.8058, 0.818, 0.6729},
                                        .floor_px = {0.02981, 0.04503, 0.03766},
