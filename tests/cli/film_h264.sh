@@ -32,8 +32,8 @@ if h264_take data/scene.ini 5 "$d/sample" && grep -q avc1 "$d/sample.mp4"; then
   # As measured: RMS 0.073 / 0.175 / 0.172 degrees, valid in 131 / 129 /
   # 129 of 132 frames (with MJPG's error model 0.077 / 0.167 / 0.163 and
   # 131 / 121 / 123; the same take as MJPG: 0.043 / 0.097 / 0.087, 131 /
-  # 128 / 128); the bounds about twice the RMS.
-  score h264_sample_measured "$d/sample.sto" "$d/sample.truth.sto" 0.15 0.3 0.3 112
+  # 128 / 128); the bounds about twice the RMS, and 125 frames.
+  score h264_sample_measured "$d/sample.sto" "$d/sample.truth.sto" 0.15 0.3 0.3 125
 else
   fail h264_sample_measured "$(cat "$d/sample.err")"
 fi
