@@ -63,47 +63,41 @@ static void write_take(const char *path, int n, int commit) {
     kip_vwriter_abort(wr);
 }
 
-static void test_avi_round_trip(void) {
+/* A 12-frame take written to name and read back: its frames, size and
+ * rate, its codec (inter: whether it predicts frames from others) and a
+ * mean error below max_err after the codec. */
+static void round_trip(const char *name, double max_err, double fps_tol,
+                       const char *codec, int inter) {
   char path[512];
-  snprintf(path, sizeof path, "%s", kip_test_path("io.avi"));
+  snprintf(path, sizeof path, "%s", kip_test_path(name));
   unlink(path);
   write_take(path, 12, 1);
   int w = 0, h = 0;
   double err;
-  CHECK(count_frames(path, &w, &h, &err) == 12, "12 frames");
-  CHECK(w == 64 && h == 48, "size %dx%d", w, h);
-  CHECK(err < 6, "mean abs error %g after MJPG", err);
+  CHECK(count_frames(path, &w, &h, &err) == 12, "%s: 12 frames", name);
+  CHECK(w == 64 && h == 48, "%s: size %dx%d", name, w, h);
+  CHECK(err < max_err, "%s: mean abs error %g", name, err);
   kip_vreader *r;
   CHECK(kip_vreader_open(path, &r) == 0, "reopen");
-  CHECK_CLOSE(kip_vreader_nominal_fps(r), 62.1, 1e-3);
+  CHECK_CLOSE(kip_vreader_nominal_fps(r), 62.1, fps_tol);
   CHECK(kip_vreader_frame_hint(r) == 12, "hint %d", kip_vreader_frame_hint(r));
-  CHECK(strcmp(kip_vreader_codec(r), "MJPG") == 0, "codec '%s'",
+  CHECK(strcmp(kip_vreader_codec(r), codec) == 0, "%s: codec '%s'", name,
         kip_vreader_codec(r));
-  CHECK(!kip_vreader_inter_frame(r), "MJPG codes each frame alone");
+  CHECK(kip_vreader_inter_frame(r) == inter, "%s: inter-frame %d", name,
+        kip_vreader_inter_frame(r));
   kip_vreader_close(r);
 }
 
-/* H.264 in MP4 (an inter-frame codec): read back whole, at its rate, the
- * file an MP4 whose video track is AVC ('ftyp' and 'avc1' boxes). */
+static void test_avi_round_trip(void) {
+  round_trip("io.avi", 6, 1e-3, "MJPG", 0);
+}
+
+/* H.264 in MP4 (an inter-frame codec): the file an MP4 whose video track
+ * is AVC ('ftyp' and 'avc1' boxes). */
 static void test_mp4_round_trip(void) {
-  char path[512];
-  snprintf(path, sizeof path, "%s", kip_test_path("io.mp4"));
-  unlink(path);
-  write_take(path, 12, 1);
-  int w = 0, h = 0;
-  double err;
-  CHECK(count_frames(path, &w, &h, &err) == 12, "12 frames");
-  CHECK(w == 64 && h == 48, "size %dx%d", w, h);
-  CHECK(err < 12, "mean abs error %g after H.264", err);
-  kip_vreader *r;
-  CHECK(kip_vreader_open(path, &r) == 0, "reopen");
-  CHECK_CLOSE(kip_vreader_nominal_fps(r), 62.1, 1e-2);
-  CHECK(kip_vreader_frame_hint(r) == 12, "hint %d", kip_vreader_frame_hint(r));
-  CHECK(strcmp(kip_vreader_codec(r), "avc1") == 0, "codec '%s'",
-        kip_vreader_codec(r));
-  CHECK(kip_vreader_inter_frame(r), "H.264 predicts frames from others");
-  kip_vreader_close(r);
+  round_trip("io.mp4", 12, 1e-2, "avc1", 1);
   char cmd[1200];
+  const char *path = kip_test_path("io.mp4");
   snprintf(cmd, sizeof cmd, "grep -q ftyp %s && grep -q avc1 %s", path, path);
   CHECK(system(cmd) == 0, "%s: an MP4 with an AVC track", path);
 }
