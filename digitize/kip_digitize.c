@@ -953,8 +953,9 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
                       : "right (the conventions': the performer faces "
                         "image-right)");
   META("codec", "%s (%s)", d->codec[0] ? d->codec : "none given",
-       d->inter_frame ? "predicts frames from others: the error model's "
-                        "weights for such film"
+       d->inter_frame ? "predicts frames from others, or not known to code "
+                        "each frame alone: the error model's weights for "
+                        "such film"
                       : "each frame coded alone");
   META("sd",
        "X_sd: the measurement's own sd (rad): each link direction's "

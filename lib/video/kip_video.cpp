@@ -277,12 +277,13 @@ const char *kip_vreader_codec(const kip_vreader *r) {
 }
 int kip_vreader_inter_frame(const kip_vreader *r) {
   // Codecs that code each frame alone: JPEG's kin, lossless and raw
-  // ones.  Any other (H.264, HEVC, MPEG-4, VP8/9, AV1, ...) predicts
-  // frames from others.
+  // ones.  Any other (H.264, HEVC, MPEG-4, VP8/9, AV1, ...), or none
+  // named, counts as predicting frames from others: its error model
+  // claims more (uncert.c), the safe side where the codec is not known.
   static const char *intra[] = {"MJPG", "mjpg", "MJPA", "AVRn", "jpeg",
                                 "FFV1", "I420", "Y800", "GREY", "IYUV",
                                 "raw ", "png ", "MPNG", "HFYU", "ffvh"};
-  if (!r->is_video || !r->codec[0])
+  if (!r->is_video)
     return 0;
   for (const char *c : intra)
     if (strcmp(r->codec, c) == 0)

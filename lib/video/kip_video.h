@@ -45,8 +45,9 @@ double kip_vreader_nominal_fps(const kip_vreader *r);
  * container gives none), or "images" for a sequence of image files. */
 const char *kip_vreader_codec(const kip_vreader *r);
 /* 1 if the codec predicts frames from others (H.264, HEVC, MPEG-4, VP9,
- * AV1, any not known to code each frame alone), whose errors follow the
- * motion; 0 for MJPG, lossless and raw video, and image files. */
+ * AV1, any not known to code each frame alone, a video that names none),
+ * whose errors follow the motion; 0 for MJPG, lossless and raw video, and
+ * image files. */
 int kip_vreader_inter_frame(const kip_vreader *r);
 /* Frames the container claims (-1 when unknown). */
 int kip_vreader_frame_hint(const kip_vreader *r);
