@@ -26,13 +26,7 @@ rc_as_dark=$?
 # 0.043 / 0.100 / 0.090, 130 / 129 / 129); the bounds about twice the
 # RMS.
 if [ $rc_dark -eq 0 ] && [ -s "$d/dark.sto" ]; then
-  set -- $(take_score "$d/dark.sto" "$d/dark.truth.sto")
-  if awk -v a="$1" -v b="$2" -v c="$3" -v n1="$4" -v n2="$5" -v n3="$6" \
-    'BEGIN { exit !(a <= 0.1 && b <= 0.22 && c <= 0.23 && n1 >= 120 && n2 >= 115 && n3 >= 115) }'; then
-    pass dark_tapes_measured
-  else
-    fail dark_tapes_measured "rms $1 $2 $3 deg, valid $4 $5 $6 of 132"
-  fi
+  score_take dark_tapes_measured "$d/dark.sto" "$d/dark.truth.sto" 0.1 0.22 0.23 120 115 115
 else
   fail dark_tapes_measured "exit $rc_dark: $(cat "$d/dark.err")"
 fi
@@ -65,12 +59,7 @@ sed -e '/^\[camera\]/a mirror = 1' -e "s/^grey = .*/grey = $tape/" \
   -e "s/^tape_grey = .*/tape_grey = $body/" tests/scenes/h_front800.ini >"$d/front.ini"
 if film_take "$d/front.ini" 111 "$d/front" &&
   "$D" "$d/front.json" --facing left --tapes dark -o "$d/front.sto" 2>>"$d/front.err"; then
-  set -- $(take_score "$d/front.sto" "$d/front.truth.sto")
-  if [ "$6" -ge 160 ] && [ "$7" -eq 0 ] && awk -v c="$3" 'BEGIN { exit !(c <= 0.05) }'; then
-    pass dark_tapes_front800_legs
-  else
-    fail dark_tapes_front800_legs "rms $1 $2 $3 deg, valid $4 $5 $6 of 191, $7 a degree off"
-  fi
+  score_take dark_tapes_front800_legs "$d/front.sto" "$d/front.truth.sto" 0.03 0.05 0.05 180 160 160
 else
   fail dark_tapes_front800_legs "$(cat "$d/front.err")"
 fi

@@ -24,13 +24,7 @@ rc_plain=$?
 # left (131 / 129 / 129 of 132 frames valid), 0.043 / 0.100 / 0.090 on the
 # same take unmirrored (130 / 129 / 129); the bounds about twice those.
 if [ $rc_left -eq 0 ] && [ -s "$d/left.sto" ]; then
-  set -- $(take_score "$d/left.sto" "$d/mirror.truth.sto")
-  if awk -v a="$1" -v b="$2" -v c="$3" -v n1="$4" -v n2="$5" -v n3="$6" \
-    'BEGIN { exit !(a <= 0.1 && b <= 0.2 && c <= 0.2 && n1 >= 125 && n2 >= 125 && n3 >= 125) }'; then
-    pass facing_left_measures_mirrored_film
-  else
-    fail facing_left_measures_mirrored_film "rms $1 $2 $3 deg, valid $4 $5 $6 of 132"
-  fi
+  score_take facing_left_measures_mirrored_film "$d/left.sto" "$d/mirror.truth.sto" 0.1 0.2 0.2 125 125 125
 else
   fail facing_left_measures_mirrored_film "exit $rc_left: $(cat "$d/left.err")"
 fi

@@ -15,31 +15,18 @@ h264_take() {
     "$KIP_BIN/kip-ingest" "$3.mp4" --strobe-hz 13.44 -o "$3.json" 2>>"$3.err" &&
     "$KIP_BIN/kip-digitize" "$3.json" -o "$3.sto" 2>>"$3.err"
 }
-# score NAME STO TRUTH RMS_PHI RMS_THETA RMS_PSI MIN_VALID: no valid angle
-# a degree off, the RMS within the bounds, each angle valid in as many
-# frames at least
-score() {
-  set -- "$@" $(take_score "$2" "$3")
-  if awk -v b1="$4" -v b2="$5" -v b3="$6" -v m="$7" -v a="$8" -v b="$9" \
-    -v c="${10}" -v n1="${11}" -v n2="${12}" -v n3="${13}" -v bad="${14}" \
-    'BEGIN { exit !(bad == 0 && a <= b1 && b <= b2 && c <= b3 && n1 >= m && n2 >= m && n3 >= m) }'; then
-    pass "$1"
-  else
-    fail "$1" "rms $8 $9 ${10} deg, valid ${11} ${12} ${13}, ${14} valid angles a degree off"
-  fi
-}
 if h264_take data/scene.ini 5 "$d/sample" && grep -q avc1 "$d/sample.mp4"; then
   # As measured: RMS 0.073 / 0.175 / 0.172 degrees, valid in 131 / 129 /
   # 129 of 132 frames (with MJPG's error model 0.077 / 0.167 / 0.163 and
   # 131 / 121 / 123; the same take as MJPG: 0.043 / 0.097 / 0.087, 131 /
   # 128 / 128); the bounds about twice the RMS, and 125 frames.
-  score h264_sample_measured "$d/sample.sto" "$d/sample.truth.sto" 0.15 0.3 0.3 125
+  score_take h264_sample_measured "$d/sample.sto" "$d/sample.truth.sto" 0.15 0.3 0.3 125 125 125
 else
   fail h264_sample_measured "$(cat "$d/sample.err")"
 fi
 if h264_take tests/scenes/h_grad640.ini 81 "$d/grad" && grep -q avc1 "$d/grad.mp4"; then
   # As measured: 0.034 / 0.111 / 0.113 degrees, valid 132 / 129 / 129
-  score h264_held_out_measured "$d/grad.sto" "$d/grad.truth.sto" 0.07 0.2 0.2 118
+  score_take h264_held_out_measured "$d/grad.sto" "$d/grad.truth.sto" 0.07 0.2 0.2 118 118 118
 else
   fail h264_held_out_measured "$(cat "$d/grad.err")"
 fi

@@ -116,3 +116,22 @@ film_take() {
     "$KIP_BIN/kip-ingest" "$stem.avi" --strobe-hz 13.44 -o "$stem.json" \
       2>>"$stem.err"
 }
+
+# score_take NAME ANGLES TRUTH RMS_PHI RMS_THETA RMS_PSI MIN_PHI MIN_THETA
+# MIN_PSI: pass NAME if no valid angle of ANGLES is a degree off kip-synth's
+# TRUTH, each angle's RMS error over its valid frames is within its bound
+# (degrees) and each is valid in as many frames at least (take_score,
+# tests/take_rows.sh).
+score_take() {
+  name=$1
+  shift
+  set -- "$@" $(take_score "$1" "$2")
+  if awk -v r1="$3" -v r2="$4" -v r3="$5" -v m1="$6" -v m2="$7" -v m3="$8" \
+    -v a="$9" -v b="${10}" -v c="${11}" -v n1="${12}" -v n2="${13}" \
+    -v n3="${14}" -v bad="${15}" 'BEGIN { exit !(bad == 0 && a <= r1 &&
+      b <= r2 && c <= r3 && n1 >= m1 && n2 >= m2 && n3 >= m3) }'; then
+    pass "$name"
+  else
+    fail "$name" "rms $9 ${10} ${11} deg, valid ${12} ${13} ${14}, ${15} valid angles a degree off"
+  fi
+}
