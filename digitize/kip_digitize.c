@@ -34,6 +34,7 @@ typedef struct dargs {
   int every, calibrate, review, decode_only, have_bar, have_vertical;
   int facing_left; /* --facing left: the film's performer faces image-left */
   int tapes_dark;  /* --tapes dark: tapes darker than the body */
+  int error_model; /* --error-model: -1 by the codec, 0 intra-, 1 inter-frame */
   double bar[2];
   double vertical_deg[2]; /* --vertical: the direction and its sd, deg */
   double rods[32];
@@ -93,6 +94,12 @@ static void usage(FILE *fp) {
       "--tapes SHADE       white (default) or dark: tapes brighter, or\n"
       "                    darker, than the body under them (dark: the\n"
       "                    frames' negative is searched for white tapes)\n"
+      "--error-model KIND  the sd's weights: auto (default: by the codec the\n"
+      "                    video names), intra-frame (each frame coded\n"
+      "                    alone: MJPG, PNG, lossless) or inter-frame\n"
+      "                    (frames predicted from others at a low bit rate:\n"
+      "                    H.264 as phones write it); intra-frame for a\n"
+      "                    predicting codec at a high bit rate\n"
       "--tophat N          top-hat element, px, odd (default: twice the\n"
       "                    tapes' width, measured on the take)\n"
       "--max-jump DEG      refuse a link turning this far from its track in\n"
@@ -133,7 +140,8 @@ enum {
   OPT_RODS,
   OPT_DECODE_ONLY,
   OPT_FACING,
-  OPT_TAPES
+  OPT_TAPES,
+  OPT_ERROR_MODEL
 };
 static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--overlay", 0, 1, OPT_OVERLAY},
@@ -152,6 +160,7 @@ static const kip_cli_opt options[] = {{"--out", 'o', 1, OPT_OUT},
                                       {"--decode-only", 0, 0, OPT_DECODE_ONLY},
                                       {"--facing", 0, 1, OPT_FACING},
                                       {"--tapes", 0, 1, OPT_TAPES},
+                                      {"--error-model", 0, 1, OPT_ERROR_MODEL},
                                       {NULL, 0, 0, 0}};
 
 static int parse_overlay_png(const char *v, dargs *a) {
@@ -204,6 +213,19 @@ static int parse_either(const char *o, const char *v, const char *no,
   return KIP_OK;
 }
 
+static int parse_error_model(const char *o, const char *v, dargs *a) {
+  static const char *kind[] = {"auto", "intra-frame", "inter-frame"};
+  for (int k = 0; k < 3; k++)
+    if (strcmp(v, kind[k]) == 0) {
+      a->error_model = k - 1;
+      return KIP_OK;
+    }
+  return kip_error(KIP_EUSAGE,
+                   "%s '%s': auto, intra-frame or inter-frame (the codec's "
+                   "kind, which sets the error model's weights)",
+                   o, v);
+}
+
 static int operand(const kip_cli *c, const char *v, dargs *a) {
   if (!a->take) {
     a->take = v;
@@ -244,6 +266,7 @@ static int parse_one(const kip_cli *c, int id, dargs *a) {
                         "the tapes brighter or darker than the body under "
                         "them",
                         &a->tapes_dark);
+  case OPT_ERROR_MODEL: return parse_error_model(o, v, a);
   case KIP_CLI_OPERAND: return operand(c, v, a);
   default: return KIP_EUSAGE; /* KIP_CLI_ERROR: the message is recorded */
   }
@@ -289,6 +312,7 @@ static int parse_args(int argc, char **argv, dargs *a, kip_cli *c) {
    * and every scene that had 95 % of its visible frames valid still does. */
   a->max_sd_deg = 0.4;
   a->click_sd = 1.0;
+  a->error_model = -1;
   a->calibrate = argc > 1 && strcmp(argv[1], "calibrate") == 0;
   a->review = argc > 1 && strcmp(argv[1], "review") == 0;
   int sub = a->calibrate || a->review;
@@ -641,7 +665,8 @@ static int decode_pass(const dargs *a, take_data *d) {
   if (st)
     return st;
   snprintf(d->codec, sizeof d->codec, "%s", kip_vreader_codec(r));
-  d->inter_frame = kip_vreader_inter_frame(r);
+  d->inter_frame =
+      a->error_model < 0 ? kip_vreader_inter_frame(r) : a->error_model;
   d->tophat = a->tophat ? a->tophat : 5;
   d->width = NAN;
   if (a->decode_only) {
@@ -952,11 +977,21 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
                         "the conventions)"
                       : "right (the conventions': the performer faces "
                         "image-right)");
-  META("codec", "%s (%s)", d->codec[0] ? d->codec : "none given",
-       d->inter_frame ? "predicts frames from others, or not known to code "
-                        "each frame alone: the error model's weights for "
-                        "such film"
-                      : "each frame coded alone");
+  if (a->error_model < 0) {
+    META("codec", "%s (%s)", d->codec[0] ? d->codec : "none given",
+         d->inter_frame ? "predicts frames from others, or not known to "
+                          "code each frame alone: the error model's "
+                          "weights for such film"
+                        : "each frame coded alone");
+  } else {
+    META("codec",
+         "%s (--error-model %s: the weights for film %s, whatever "
+         "the codec)",
+         d->codec[0] ? d->codec : "none given",
+         d->inter_frame ? "inter-frame" : "intra-frame",
+         d->inter_frame ? "whose frames are predicted from others"
+                        : "whose frames are coded alone");
+  }
   META("sd",
        "X_sd: the measurement's own sd (rad): each link direction's "
        "from its fit, blur and visibility (the arm's and the torso's "

@@ -46,3 +46,27 @@ else
 fi
 expect_refusal h264_other_name 2 "take.mov: want NAME.avi" "$d/take.mov" -- \
   "$KIP_BIN/kip-synth" data/kipup.sto --scene data/scene.ini -o "$d/take.mov"
+# --error-model overrides the codec's kind: inter-frame is what auto chose
+# for this H.264 take (the same rows), intra-frame claims less (MJPG's
+# weights: the arm's sd smaller in most frames), and the header says the
+# weights were chosen by hand.
+em() {
+  "$KIP_BIN/kip-digitize" "$d/sample.json" --error-model "$1" -o "$d/em_$1.sto" 2>"$d/em_$1.err" &&
+    sed '1,/^endheader/d' "$d/em_$1.sto" >"$d/em_$1.rows"
+}
+if em inter-frame && em intra-frame &&
+  sed '1,/^endheader/d' "$d/sample.sto" | cmp -s - "$d/em_inter-frame.rows"; then
+  # phi_sd is column 5 of 16: in how many frames intra-frame's is smaller
+  narrower=$(paste "$d/em_inter-frame.rows" "$d/em_intra-frame.rows" |
+    awk -F'\t' 'NR > 1 && $5 != "nan" && $21 != "nan" { n++; if ($21 < $5) m++ } END { printf "%d %d\n", m, n }')
+  if grep -q '^codec=avc1 (--error-model intra-frame' "$d/em_intra-frame.sto" &&
+    echo "$narrower" | awk '{ exit !($2 > 100 && $1 > 0.8 * $2) }'; then
+    pass h264_error_model_chosen
+  else
+    fail h264_error_model_chosen "phi_sd smaller in $narrower frames; $(grep '^codec' "$d/em_intra-frame.sto")"
+  fi
+else
+  fail h264_error_model_chosen "inter-frame's rows differ from auto's: $(cat "$d/em_inter-frame.err" "$d/em_intra-frame.err")"
+fi
+expect_refusal h264_error_model_unknown 2 "--error-model 'mp4': auto, intra-frame or inter-frame" "$d/none.sto" -- \
+  "$KIP_BIN/kip-digitize" "$d/sample.json" --error-model mp4 -o "$d/none.sto"
