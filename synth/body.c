@@ -171,6 +171,22 @@ void synth_tape_draw(cairo_t *cr, const synth_body *b, const synth_scene *sc,
   draw_tape(cr, b, sc, &c, k, 255);
 }
 
+double synth_tape_smear(const synth_body *b, const synth_scene *sc,
+                        const synth_pose *p0, const synth_pose *p1, int k) {
+  if (sc->arm_tapes == 1 && k == SYNTH_TAPE_UPPER_ARM)
+    k = SYNTH_TAPE_LOWER_ARM; /* one tape: the lower's holds it all */
+  vec m[2];
+  for (int i = 0; i < 2; i++) {
+    chain c = chain_of(b, i ? p1 : p0);
+    vec o, u;
+    double len, s0, s1;
+    tape_line(b, sc, &c, k, &o, &u, &len);
+    tape_ends(sc, len, k, &s0, &s1);
+    m[i] = at(o, u, 0.5 * (s0 + s1));
+  }
+  return hypot(m[1].x - m[0].x, m[1].y - m[0].y) / sc->tape_w[k];
+}
+
 double synth_tape_area(const synth_body *b, const synth_scene *sc, int k) {
   double len = k == SYNTH_TAPE_TORSO  ? b->l2
                : k == SYNTH_TAPE_LEGS ? b->leg

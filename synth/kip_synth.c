@@ -57,7 +57,9 @@ static void usage(FILE *fp) {
       "--no-strobe         the lamp never flashes\n"
       "--visibility        the truth file gets each tape's visible fraction\n"
       "                    per frame (vis_lower_arm vis_upper_arm vis_torso\n"
-      "                    vis_legs), for scoring a digitizer\n"
+      "                    vis_legs) and its smear over the exposure, in\n"
+      "                    tape widths (smear_lower_arm ... smear_legs), for\n"
+      "                    scoring a digitizer\n"
       "--lamp-only         a strobe calibration clip: the lamp and the wall\n"
       "--rods DEG,...      static rods from the bar at these angles from the\n"
       "                    downward vertical (counterclockwise), for\n"
@@ -249,13 +251,24 @@ static int setup(film *f, int argc, char **argv) {
   f->truth_file = a->truth ? strdup(a->truth) : truth_path(a->out);
   if (!f->truth_file)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  static const char *const cols_m[] = {
-      "time",          "phi",       "theta",   "psi",
-      "frame",         "t_open",    "flash",   "vis_lower_arm",
-      "vis_upper_arm", "vis_torso", "vis_legs"};
+  static const char *const cols_m[] = {"time",
+                                       "phi",
+                                       "theta",
+                                       "psi",
+                                       "frame",
+                                       "t_open",
+                                       "flash",
+                                       "vis_lower_arm",
+                                       "vis_upper_arm",
+                                       "vis_torso",
+                                       "vis_legs",
+                                       "smear_lower_arm",
+                                       "smear_upper_arm",
+                                       "smear_torso",
+                                       "smear_legs"};
   static const char *const cols_s[] = {"time", "frame", "t_open", "flash"};
   st = f->have_motion
-           ? kip_sto_init(&f->truth, "truth", a->visibility ? 11 : 7, cols_m)
+           ? kip_sto_init(&f->truth, "truth", a->visibility ? 15 : 7, cols_m)
            : kip_sto_init(&f->truth, "truth", 4, cols_s);
   if (st)
     return st;
@@ -322,6 +335,16 @@ static int setup(film *f, int argc, char **argv) {
   return st;
 }
 
+/* Each tape's smear over the exposure opening at t_open (--visibility's
+ * columns smear_*, in the tape's widths). */
+static void tape_smears(film *f, double t_open, double smear[]) {
+  synth_pose p0, p1;
+  synth_motion_pose(&f->motion, t_open, &p0);
+  synth_motion_pose(&f->motion, t_open + f->exposure, &p1);
+  for (int k = 0; k < SYNTH_NTAPES; k++)
+    smear[k] = synth_tape_smear(&f->body, &f->sc, &p0, &p1, k);
+}
+
 /* The frame as filmed from the performer's other side: each row reversed
  * (the camera's roll, the window edge and the lamp with it). */
 static void mirror_frame(kip_frame *fr) {
@@ -375,9 +398,11 @@ static int film_frames(film *f, kip_vwriter *wr) {
     if (!st && f->have_motion) {
       synth_pose p;
       synth_motion_pose(&f->motion, tm, &p);
-      double row[11] = {tm, p.phi, p.theta, p.psi, j, shot.t_open, shot.lamp};
+      double row[15] = {tm, p.phi, p.theta, p.psi, j, shot.t_open, shot.lamp};
       if (f->a.visibility)
         st = synth_visibility(&r, &p, shot.hidden, row + 7);
+      if (!st && f->a.visibility)
+        tape_smears(f, shot.t_open, row + 11);
       if (!st)
         st = kip_sto_append_row(&f->truth, row);
     } else if (!st) {

@@ -98,6 +98,11 @@ void synth_body_mask(cairo_t *cr, const synth_body *b, const synth_scene *sc,
  * synth_body_draw's paint). */
 void synth_tape_draw(cairo_t *cr, const synth_body *b, const synth_scene *sc,
                      const synth_pose *p, int k);
+/* How far the middle of tape k travels from pose p0 (the shutter's
+ * opening) to p1 (its closing), in the tape's widths: the smear its
+ * cross-sections are spread over. */
+double synth_tape_smear(const synth_body *b, const synth_scene *sc,
+                        const synth_pose *p0, const synth_pose *p1, int k);
 /* The area of tape k in px^2 at the scene's scale (its ends included). */
 double synth_tape_area(const synth_body *b, const synth_scene *sc, int k);
 void synth_rods_draw(cairo_t *cr, const synth_body *b, const synth_scene *sc,

@@ -11,6 +11,9 @@
 #   zsd_*     sd of error / reported sd over the valid frames (when the
 #             angles carry phi_sd theta_sd psi_sd)
 #
+# then, for the scenes whose tapes smeared over more than two tape widths
+# in some exposures (kip-synth's smear_* truth), the valid share of the
+# visible frames apart for the sharp frames and the smeared ones;
 # and then per scene how well the reported sd ranks the valid angles by
 # their error (Spearman's rho), beside what an honest sd would rank; last,
 # the angles smoothed by kip-smooth with its defaults and its error bars
@@ -47,7 +50,8 @@ done)}
 
 # frames ANGLES TRUTH TAKE: one line per frame and angle into $T/frames:
 # take, frame, angle, error (deg; nan where not measured), reported sd
-# (deg), the visible fraction of the tapes it is measured from, reason.
+# (deg), the visible fraction of the tapes it is measured from, reason,
+# those tapes' smear over the exposure (tape widths).
 frames() {
   take_rows "$1" "$2" | awk -v take="$3" '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi"; pi = 3.141592653589793 }
@@ -61,7 +65,7 @@ frames() {
           e = sprintf("%.6f", e * 180 / pi)
         }
         s = sd == "nan" ? "nan" : sprintf("%.6f", sd * 180 / pi)
-        printf "%s\t%d\t%s\t%s\t%s\t%.4f\t%s\n", take, NR - 1, nm[k], e, s, $(12 + k), $(6 + k)
+        printf "%s\t%d\t%s\t%s\t%s\t%.4f\t%s\t%s\n", take, NR - 1, nm[k], e, s, $(12 + k), $(6 + k), $(15 + k)
       }
     }' >>"$T/frames"
 }
@@ -96,6 +100,32 @@ table() {
 }
 
 . tests/rank_sd.sh
+
+# smears FRAMES: per scene with smeared tapes, the valid share of the
+# visible frames (as valid_* counts them) apart for those whose tapes
+# smeared over at most SHARP tape widths in the exposure and those
+# smeared more: where a take falls short of 95 % for want of sharp tapes.
+SHARP=2
+smears() {
+  awk -F'\t' -v lim=$SHARP '
+    $8 == "nan" || $8 == "" || $6 < 0.7 { next }
+    { sc = $1; sub(/\.s[0-9]+$/, "", sc)
+      if (!(sc in seen)) { seen[sc] = 1; order[++ns] = sc }
+      k = $3 == "phi" ? 1 : $3 == "theta" ? 2 : 3
+      b = $8 > lim; n[sc, b, k]++; if ($4 != "nan") v[sc, b, k]++; any[sc] += b }
+    END {
+      for (i = 1; i <= ns; i++) {
+        sc = order[i]
+        if (!any[sc]) continue
+        printf "  %-13s", sc
+        for (b = 0; b <= 1; b++) {
+          printf " "
+          for (k = 1; k <= 3; k++) printf " %11s", n[sc, b, k] ? sprintf("%.1f (%d)", 100 * v[sc, b, k] / n[sc, b, k], n[sc, b, k]) : "-"
+        }
+        printf "\n"
+      }
+    }' "$1"
+}
 
 # ranks FRAMES: per scene, how well the reported sd ranks the valid angles
 # by their true error: Spearman's rho of sd and |error|, and the rho an
@@ -164,6 +194,9 @@ for p in t_ h_ r_; do
   echo "  all $p scenes:"
   table "$T/pool"
 done
+echo "valid % (of how many visible frames) where the angle's tapes smeared over at most $SHARP tape widths in the exposure (sharp), and where more (scenes with such frames):"
+printf '  %-13s  %11s %11s %11s  %11s %11s %11s\n' scene "sharp: ph" th ps "smeared: ph" th ps
+smears "$T/frames"
 echo "how the reported sd ranks the valid angles by their error (Spearman's rho of sd and |error|; an honest sd's):"
 printf '  %-13s %6s  %5s  %5s\n' scene angles rho honest
 ranks "$T/frames"

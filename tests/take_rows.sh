@@ -6,7 +6,9 @@
 # column), the truth's phi theta psi (rad), and the visible fraction of
 # the tapes each angle is measured from (the truth of kip-synth
 # --visibility: the arm's two tapes' mean for phi, the least of it and
-# the torso's for theta, of those and the legs' for psi).
+# the torso's for theta, of those and the legs' for psi), and the same
+# tapes' smear over the exposure in tape widths (the most of theirs;
+# nan where the truth has no smear_* columns).
 take_rows() {
   awk -F'\t' '
     BEGIN { nm[1] = "phi"; nm[2] = "theta"; nm[3] = "psi" }
@@ -28,6 +30,13 @@ take_rows() {
         vt = $(col[2, "vis_torso"]); vl = $(col[2, "vis_legs"])
         vis[r, 1] = va; vis[r, 2] = va < vt ? va : vt
         vis[r, 3] = vis[r, 2] < vl ? vis[r, 2] : vl
+        if (col[2, "smear_legs"]) {
+          sa = $(col[2, "smear_lower_arm"]); su = $(col[2, "smear_upper_arm"])
+          sm[r, 1] = sa > su ? sa : su
+          st = $(col[2, "smear_torso"]); sm[r, 2] = sm[r, 1] > st ? sm[r, 1] : st
+          sl = $(col[2, "smear_legs"]); sm[r, 3] = sm[r, 2] > sl ? sm[r, 2] : sl
+        } else
+          sm[r, 1] = sm[r, 2] = sm[r, 3] = "nan"
       }
     }
     END {
@@ -36,7 +45,7 @@ take_rows() {
         for (k = 1; k <= 3; k++) printf "%s ", sd[r, k]
         for (k = 1; k <= 3; k++) printf "%s ", rs[r, k]
         for (k = 1; k <= 3; k++) printf "%s ", t[r, k]
-        printf "%.17g %.17g %.17g\n", vis[r, 1], vis[r, 2], vis[r, 3]
+        printf "%.17g %.17g %.17g %s %s %s\n", vis[r, 1], vis[r, 2], vis[r, 3], sm[r, 1], sm[r, 2], sm[r, 3]
       }
     }' "$1" "$2"
 }
