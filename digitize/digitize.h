@@ -386,6 +386,17 @@ void dig_angles(dig_frame *fr, int n, const dig_refs *R);
 int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
                     double floor_sd, double max_sd);
 
+/* ---- smear.c: how far the tapes smear in the exposure ------------------- */
+typedef struct dig_smear {
+  double p90_px[DIG_NLINKS]; /* the 90th percentile over the frames its
+                                line was placed in (or bridged between
+                                them), px; NaN: too few */
+  int frames[DIG_NLINKS];    /* frames not flagged by kip-ingest */
+  int lost[DIG_NLINKS];      /* of those, the link not measured in */
+} dig_smear;
+int dig_smear_summary(const dig_frame *fr, int n, const dig_geom *G,
+                      double shutter, dig_smear *s);
+
 /* ---- overlay.c: the tracking, drawn for a person to check --------------- */
 typedef struct dig_overlay_page {
   int frame;

@@ -362,6 +362,7 @@ typedef struct take_data {
   int npages;
   unsigned char *review; /* frames the review shows */
   dig_corrections corr;  /* the hand-digitized tapes */
+  dig_smear smear;       /* how far the tapes smeared (smear.c) */
   /* the window edge, found in a thread of its own while the chain is
    * fitted (only the angles need it) */
   pthread_t vertical;
@@ -1001,6 +1002,20 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
        "model's weights for %s film%s",
        d->inter_frame ? "inter-frame (H.264)" : "intra-frame (MJPG)",
        a->calibration ? "; floor from the calibration" : "");
+  {
+    const dig_smear *m = &d->smear;
+    double lost[DIG_NLINKS];
+    for (int k = 0; k < DIG_NLINKS; k++)
+      lost[k] = m->frames[k] ? 100.0 * m->lost[k] / m->frames[k] : 0;
+    META("smear",
+         "each tape's smear over the exposure, px (the 90th percentile over "
+         "the frames its line was placed in, from its motion between them; "
+         "a lower bound where the fastest frames are lost): arm %.3g, "
+         "torso %.3g, legs %.3g, the tapes' width %.3g px; the link not "
+         "measured in %.0f, %.0f, %.0f %% of the frames",
+         m->p90_px[0], m->p90_px[1], m->p90_px[2], R->width, lost[0], lost[1],
+         lost[2]);
+  }
   if (a->calibration)
     META("calibration", "%s", a->calibration);
   if (a->corrections)
@@ -1047,7 +1062,40 @@ static void bar_hint(const dargs *a, const take_data *d, const dig_refs *R,
  * about 0.45 in the other; the shoulder's extension behind the body is
  * limited).  Dark tapes searched for as white ones (or white as dark)
  * leave next to no frame with its three angles. */
-static void hints(const dargs *a, const take_data *d) {
+/* A tape smeared over more than SMEAR_NOTE of its widths while the
+ * shutter was open is lost from the top-hat that finds it (twice its
+ * width: a wider smear is background to it) and its cross-sections with
+ * it: on the 32 frames/s bench scenes (tests/bench_digitize.sh's smear
+ * table) the angles are valid in 87-100 % of the frames whose tapes
+ * smeared over at most two widths and in 0-48 % of the rest.  So a take
+ * that loses a link in a tenth of its frames or more, and smears it so,
+ * is told what would film it better. */
+static const double SMEAR_NOTE = 1.5;
+
+static void smear_hint(const take_data *d, double width) {
+  static const char *const name[DIG_NLINKS] = {"arm", "torso", "legs"};
+  const dig_smear *m = &d->smear;
+  char list[160] = "";
+  for (int k = 0; k < DIG_NLINKS; k++) {
+    double widths = m->p90_px[k] / width;
+    if (!(widths > SMEAR_NOTE) || 10 * m->lost[k] < m->frames[k])
+      continue;
+    size_t len = strlen(list);
+    snprintf(list + len, sizeof list - len,
+             "%s%s %.1f of its widths (lost in %d of %d frames)",
+             len ? ", " : "", name[k], widths, m->lost[k], m->frames[k]);
+  }
+  if (!list[0])
+    return;
+  fprintf(stderr,
+          PROG ": note: tapes smeared in the exposure: %s; the shutter is "
+               "open %.2g of each frame at %.4g frames/s: a higher frame rate "
+               "or a shorter exposure would keep them\n",
+          list, d->t.shutter, d->t.frame_rate);
+}
+
+static void hints(const dargs *a, const take_data *d, double width) {
+  smear_hint(d, width);
   int neg = 0, valid = 0, whole = 0;
   for (int j = 0; j < d->t.frames; j++) {
     const double *ang = d->fr[j].angle;
@@ -1181,6 +1229,8 @@ static int measure_take(const dargs *a, take_data *d, dig_refs *R, dig_geom *G,
     return st;
   dig_angles(d->fr, n, R);
   dig_uncertainty(d->fr, n, G, R, a->floor_sd, a->max_sd_deg * M_PI / 180);
+  if (dig_smear_summary(d->fr, n, G, R->shutter, &d->smear))
+    return kip_error(KIP_ESYSTEM, "out of memory");
   return KIP_OK;
 }
 
@@ -1251,7 +1301,7 @@ static int run(const dargs *a, int argc, char **argv) {
     if (!st)
       st = write_angles(a, &d, &R, &G, edge_resid, bar_lines, argc, argv);
     if (!st)
-      hints(a, &d);
+      hints(a, &d, R.width);
     if (!st)
       bar_hint(a, &d, &R, bar_lines);
   }
