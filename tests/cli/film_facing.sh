@@ -33,10 +33,11 @@ fi
 if [ $rc_right -eq 0 ] && [ -s "$d/right.sto" ]; then
   take_rows "$d/left.sto" "$d/mirror.truth.sto" >"$d/left.rows"
   take_rows "$d/right.sto" "$d/mirror.truth.sto" >"$d/right.rows"
+  # take_rows' 18 fields of each, side by side
   r=$(paste -d' ' "$d/left.rows" "$d/right.rows" |
     awk '{ for (k = 1; k <= 3; k++) {
-        if ($k == "nan" || $(15 + k) == "nan") { if ($k != $(15 + k)) bad++; continue }
-        if ($k + $(15 + k) != 0 || $(3 + k) != $(18 + k)) bad++; n++ } }
+        if ($k == "nan" || $(18 + k) == "nan") { if ($k != $(18 + k)) bad++; continue }
+        if ($k + $(18 + k) != 0 || $(3 + k) != $(21 + k)) bad++; n++ } }
       END { printf "%d %d", bad, n }')
   set -- $r
   if [ "${1:-x}" = 0 ] && [ "${2:-0}" -ge 375 ]; then
