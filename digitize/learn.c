@@ -476,17 +476,25 @@ void dig_angles(dig_frame *fr, int n, const dig_refs *R) {
     int ra = a->reason, rt = t->reason, rl = l->reason;
     int dep = f->flagged ? DIG_FLAGGED : DIG_DEPENDS;
     int ua = dig_usable(a), ut = dig_usable(t), ul = dig_usable(l);
+    /* psi is the legs' line against the torso's, the arm's direction no
+     * part of it: an arm left out only for its sd (uncert.c's drop_links)
+     * placed the shoulder the torso was found and turned toward, and the
+     * torso's share of that turn was weighed with the arm's sd
+     * (turn_toward_joints), so the torso and the legs stand without it.
+     * An arm left out as off its joint, merged or ambiguous may have put
+     * the shoulder wrong, and psi goes with it. */
+    int shoulder = ua || (ra == DIG_HIDDEN && a->sd_dropped);
     f->angle_reason[0] = ra;
     f->angle_reason[1] = ua ? rt : dep;
-    f->angle_reason[2] = ua && ut ? rl : dep;
+    f->angle_reason[2] = shoulder && ut ? rl : dep;
     f->angle[0] =
         ua ? angle_between(-R->vx, -R->vy, a->line.ux, a->line.uy) : NAN;
     f->angle[1] =
         ua && ut ? angle_between(a->line.ux, a->line.uy, t->line.ux, t->line.uy)
                  : NAN;
-    f->angle[2] = ua && ut && ul ? angle_between(t->line.ux, t->line.uy,
-                                                 l->line.ux, l->line.uy)
-                                 : NAN;
+    f->angle[2] = shoulder && ut && ul ? angle_between(t->line.ux, t->line.uy,
+                                                       l->line.ux, l->line.uy)
+                                       : NAN;
     /* film from the performer's other side: the mirror image, whose
      * counterclockwise is the conventions' clockwise */
     for (int k = 0; k < 3 && R->facing < 0; k++)
