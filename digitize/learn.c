@@ -477,13 +477,15 @@ void dig_angles(dig_frame *fr, int n, const dig_refs *R) {
     int dep = f->flagged ? DIG_FLAGGED : DIG_DEPENDS;
     int ua = dig_usable(a), ut = dig_usable(t), ul = dig_usable(l);
     /* psi is the legs' line against the torso's, the arm's direction no
-     * part of it: an arm left out only for its sd (uncert.c's drop_links)
+     * part of it.  An arm left out for its sd (uncert.c's drop_links)
      * placed the shoulder the torso was found and turned toward, and the
      * torso's share of that turn was weighed with the arm's sd
-     * (turn_toward_joints), so the torso and the legs stand without it.
-     * An arm left out as off its joint, merged or ambiguous may have put
-     * the shoulder wrong, and psi goes with it. */
-    int shoulder = ua || (ra == DIG_HIDDEN && a->sd_dropped);
+     * (turn_toward_joints); one left out for too little of its tape
+     * placed it too, and the torso was not turned toward it: either way
+     * the torso and the legs stand on their own pixels.  An arm merged,
+     * ambiguous or off its joint may have put the shoulder wrong, and psi
+     * goes with it. */
+    int shoulder = ua || ra == DIG_HIDDEN;
     f->angle_reason[0] = ra;
     f->angle_reason[1] = ua ? rt : dep;
     f->angle_reason[2] = shoulder && ut ? rl : dep;

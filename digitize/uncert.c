@@ -710,10 +710,13 @@ static int turn_toward_joints(dig_frame *fr, int n, const dig_geom *G,
       double v = sd * sd * lever * lever;
       double smear =
           JOINT_BLUR[k] * turn_rate(fr, n, j, k) * R->shutter * lever;
-      /* the shoulder is where the arm's line puts it, rs along it */
+      /* the shoulder is where the arm's line puts it, rs along it; an arm
+       * the chain's last judgement left out (too little of its tape,
+       * merged, ambiguous) has no sd to say how well, and the torso is
+       * not turned toward it */
       double placed = k == DIG_TORSO ? fr[j].link_sd[DIG_ARM] * G->rs : 0;
       if (!(placed >= 0))
-        placed = 0;
+        continue;
       f->joint_share = v / (v + B * B + smear * smear + placed * placed);
       /* the miss grows by the turn times the lever (the joint lies a
        * lever behind the turn's centre) */

@@ -1,9 +1,9 @@
 # psi is the legs' line against the torso's: where the arm's line was
-# left out only for its sd, the torso found and turned from the shoulder
-# it placed (its share of the turn weighed with that sd) still measures
-# psi with the legs.  A scene drawn at random (tests/sweep_scenes.sh,
+# left out for its sd (the torso turned from the shoulder it placed, its
+# share of the turn weighed with that sd) or for too little of its tape
+# (the torso not turned), the torso still measures psi with the legs.  A scene drawn at random (tests/sweep_scenes.sh,
 # seed 10, the fourth: 200 frames/s, 320x240 at 66 px/m, wide tapes) whose
-# short arm tape is left out for its sd in a few dozen frames; against
+# short arm tape is left out in a few dozen frames; against
 # kip-synth's truth, psi valid in those, none a degree off.
 . tests/cli/lib.sh
 . tests/take_rows.sh
@@ -63,8 +63,10 @@ if film_take "$d/scene.ini" 1004 "$d/take" --visibility &&
     $15 >= 0.7 { vis++; ok += $3 != "nan" }
     END { printf "%d %d %d %d %d\n", alone, bad_alone, bad, ok, vis }')
   set -- $r
-  # as measured: 10 such frames, 363 of 382 valid (354 before)
-  if [ "$1" -ge 5 ] && [ "$2" -eq 0 ] && [ "$3" -eq 0 ] && [ $((100 * $4)) -ge $((94 * $5)) ]; then
+  # as measured: 21 such frames (10 left out for the arm's sd, 11 for
+  # too little of it), 374 of 382 valid (363 with the first alone, 354
+  # with neither)
+  if [ "$1" -ge 15 ] && [ "$2" -eq 0 ] && [ "$3" -eq 0 ] && [ $((100 * $4)) -ge $((96 * $5)) ]; then
     pass psi_without_the_arm
   else
     fail psi_without_the_arm "psi alone in $1 frames ($2 a degree off), $3 off in all, valid $4 of $5"
