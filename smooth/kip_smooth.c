@@ -130,8 +130,9 @@ static void usage(FILE *fp) {
       "                        gap, nan in every column (default 0.1: a\n"
       "                        kip-up's joints reverse about every 0.1 s,\n"
       "                        which no smoother recovers across a gap;\n"
-      "                        0 bridges every gap; header max_gap_s=,\n"
-      "                        X.gaps_left=)\n"
+      "                        0 bridges every gap; a sample or two\n"
+      "                        alone between such gaps go with them;\n"
+      "                        header max_gap_s=, X.gaps_left=)\n"
       "  --sigma-deg S         measurement sd in degrees (files hold\n"
       "                        radians), e.g. from the rod calibration\n"
       "  --sigma S             measurement sd in data units (not with X_sd\n"
@@ -1085,10 +1086,65 @@ static void leave_long_gaps(const smooth_args *a, const kip_sto *in, int col,
   }
 }
 
+/* A sample or two of data alone between gaps left as gaps (or between
+ * one and the series' end) are left with them: the spline bends through
+ * them with nothing beside to say how the angle moved there, so their
+ * rates are the spline's guess.  On the 32 frames/s bench take with the
+ * shutter open 0.9 (tests/bench_coverage.sh, k32b) one psi measured alone
+ * 0.13 degrees off the truth, between gaps of 0.16 and 0.12 s, took the
+ * take's psi rate error from 19.5 to 51 % of its RMS rate. */
+enum { MIN_RUN = 3 };
+
+/* The gaps left in r, counted again and their longest (as
+ * leave_long_gaps counts them) after islands joined some. */
+static void count_left(size_t n, const double *t, column_result *r) {
+  r->gaps_left = 0;
+  r->longest_left = 0;
+  for (size_t i = 0; i < n;) {
+    if (!isnan(r->fit.val[0][i])) {
+      i++;
+      continue;
+    }
+    size_t j = i;
+    while (j < n && isnan(r->fit.val[0][j]))
+      j++;
+    r->gaps_left++;
+    r->longest_left = fmax(r->longest_left, (j < n ? t[j] : t[j - 1]) -
+                                                (i > 0 ? t[i - 1] : t[i]));
+    i = j;
+  }
+}
+
+static void leave_islands(const kip_sto *in, int col, const double *t,
+                          column_result *r) {
+  size_t n = in->nrows;
+  int joined = 0;
+  for (size_t i = 0; i < n && r->gaps_left;) {
+    if (isnan(r->fit.val[0][i])) {
+      i++;
+      continue;
+    }
+    size_t j = i;
+    int measured = 0;
+    for (; j < n && !isnan(r->fit.val[0][j]); j++)
+      measured += !isnan(kip_sto_at(in, j, (size_t)col));
+    /* a gap left beside it: the samples before i and from j are left */
+    if ((i > 0 || j < n) && measured < MIN_RUN) {
+      for (size_t q = i; q < j; q++)
+        nan_sample(r, q);
+      joined = 1;
+    }
+    i = j;
+  }
+  if (joined)
+    count_left(n, t, r);
+}
+
 static void leave_gaps(const smooth_args *a, const kip_sto *in, const int *cols,
                        int nc, const double *t, column_result *res) {
   for (int k = 0; k < nc; k++) {
     leave_long_gaps(a, in, cols[k], t, &res[k]);
+    leave_islands(in, cols[k], t, &res[k]);
     if (res[k].gaps_left)
       kip_progress(PROG ": %s: '%s': %d gap%s longer than %g s left as "
                         "gaps (%zu samples, the longest %.3g s; --max-gap)",

@@ -216,6 +216,19 @@ if [ "$gaps" = "20 0 0" ] && [ "$acol" = 0 ] &&
 else
   ko smooth_long_gap_left "all-nan rows, outside the gap, partly nan: $gaps; a nan: $acol; $(meta "$tmp/lgap_out.sto" b.gaps_left)"
 fi
+# A sample or two alone between gaps left as gaps go with them (their
+# rates would be the spline's guess); three are kept.  b missing in rows
+# 20-39 but row 30 (one gap of 20 samples left, not two), and in rows
+# 50-59 and 63-72 (rows 60-62 between them kept: two gaps).
+series "$tmp/island.sto" 90 '((i >= 20 && i < 40 && i != 30) || (i >= 50 && i < 73 && (i < 60 || i > 62)) ? "nan" : sprintf("%.9f", cos(2 * t)))'
+"$prog" "$tmp/island.sto" -o "$tmp/island_out.sto" 2>"$tmp/err"
+left=$(awk -F'\t' 'f { r++; if ($8 == "nan" && $9 == "nan") printf "%d ", r - 1 } $1 == "time" { f = 1 }' "$tmp/island_out.sto" |
+  awk '{ for (i = 1; i <= NF; i++) { if ($i == 30) one = 1; if ($i >= 60 && $i <= 62) three = 1 } print NF, one + 0, three + 0 }')
+if [ "$left" = "40 1 0" ] && meta "$tmp/island_out.sto" b.gaps_left | grep -q '^3 (40 samples'; then
+  ok smooth_island_left_with_its_gaps
+else
+  ko smooth_island_left_with_its_gaps "rows left, row 30 among them, rows 60-62: $left; $(meta "$tmp/island_out.sto" b.gaps_left)"
+fi
 # At an end of the series a sample is kept within max_gap / 2 of the data:
 # b missing in its first 10 rows, so rows 0-6 (at least 4 periods, 0.064 s,
 # from row 10) are left and rows 7-9 (at most 0.048 s) extrapolated.
