@@ -357,6 +357,9 @@ int dig_assign(dig_frame *fr, int n, const dig_refs *refs, dig_scales *C);
 
 /* ---- learn.c: the take's chain, and the passes of the fit -----------------
  */
+/* The q-quantile of v[0..n) (sorted in place; interpolated between
+ * neighbours); NaN when n == 0. */
+double dig_quantile(double *v, int n, double q);
 /* The chain from the strokes' assignment. */
 int dig_geom_from_strokes(const dig_frame *fr, int n, const dig_refs *R,
                           const dig_scales *C, dig_geom *G);

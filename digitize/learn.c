@@ -22,8 +22,7 @@ static int cmp_double(const void *a, const void *b) {
   return (x > y) - (x < y);
 }
 
-/* The q-quantile of v[0..n) (sorted in place); NaN when n == 0. */
-static double quantile(double *v, int n, double q) {
+double dig_quantile(double *v, int n, double q) {
   if (n <= 0)
     return NAN;
   qsort(v, (size_t)n, sizeof *v, cmp_double);
@@ -39,7 +38,7 @@ static double take_level(const dig_frame *fr, int n, double *tmp) {
   for (int j = 0; j < n; j++)
     if (fr[j].ev.level > 0)
       tmp[m++] = fr[j].ev.level;
-  return m ? quantile(tmp, m, 0.5) : 0;
+  return m ? dig_quantile(tmp, m, 0.5) : 0;
 }
 
 /* Tolerances that follow the take's scale: a line may lie from its joint
@@ -79,8 +78,8 @@ int dig_geom_from_strokes(const dig_frame *fr, int n, const dig_refs *R,
     v0[m] = a->s0 - t;
     v1[m++] = a->s1 - t;
   }
-  G->e0[DIG_ARM] = m ? fmax(0, quantile(v0, m, 0.1)) : 0;
-  G->e1[DIG_ARM] = m ? quantile(v1, m, 0.9) : C->r_arm;
+  G->e0[DIG_ARM] = m ? fmax(0, dig_quantile(v0, m, 0.1)) : 0;
+  G->e1[DIG_ARM] = m ? dig_quantile(v1, m, 0.9) : C->r_arm;
   G->e0[DIG_TORSO] = C->t_near;
   G->e1[DIG_TORSO] = C->t_near + C->t_len;
   /* the legs tape's ends from the hip: generous, learned from the fits */
@@ -323,7 +322,7 @@ static void fit_shoulder(const double *x, const double *y, int m, double *tmp,
       if (it == 0 && m >= 3) {
         for (int i = 0; i < m; i++)
           tmp[i] = -(y[i] + r * x[i]);
-        G->off = quantile(tmp, m, 0.5);
+        G->off = dig_quantile(tmp, m, 0.5);
       }
       return;
     }
@@ -332,7 +331,7 @@ static void fit_shoulder(const double *x, const double *y, int m, double *tmp,
     r = -slope, b = -icpt;
     for (int i = 0; i < m; i++)
       tmp[i] = fabs(y[i] + r * x[i] + b);
-    cut = fmax(unit, 3 * 1.4826 * quantile(tmp, m, 0.5));
+    cut = fmax(unit, 3 * 1.4826 * dig_quantile(tmp, m, 0.5));
   }
   if (r > 0) {
     G->rs = r;
@@ -351,7 +350,7 @@ static double sharp_lat(const dig_frame *fr, int n, int k, double width,
     if (f->reason == DIG_OK && f->nfull >= 3 && f->smear <= width)
       tmp[m++] = f->lat;
   }
-  return m >= 5 ? quantile(tmp, m, 0.5) : NAN;
+  return m >= 5 ? dig_quantile(tmp, m, 0.5) : NAN;
 }
 
 int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
@@ -376,13 +375,13 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
     }
     if (m < 5)
       continue;
-    G->e0[k] = quantile(a, m, 0.1) - 1;
-    G->e1[k] = quantile(b, m, 0.9) + 1;
+    G->e0[k] = dig_quantile(a, m, 0.1) - 1;
+    G->e1[k] = dig_quantile(b, m, 0.9) + 1;
     G->lat0[k] = sharp_lat(fr, n, k, G->width[k], a);
-    G->lat[k] = quantile(c, m, 0.5);
+    G->lat[k] = dig_quantile(c, m, 0.5);
     if (!(G->lat0[k] > 0) || G->lat0[k] > G->lat[k])
       G->lat0[k] = G->lat[k];
-    G->wfull[k] = quantile(d, m, 0.5);
+    G->wfull[k] = dig_quantile(d, m, 0.5);
     /* the window: sharp-edged tape of the same spread, clear of the
      * take's blur by its own margin */
     G->width[k] = fmax(1.5, sqrt(12.0) * G->lat[k]);
@@ -395,8 +394,8 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
       b[m] = f->resid;
       c[m++] = f->joint_dev;
     }
-    G->nfull[k] = quantile(a, m, 0.5);
-    G->resid[k] = quantile(b, m, 0.5);
+    G->nfull[k] = dig_quantile(a, m, 0.5);
+    G->resid[k] = dig_quantile(b, m, 0.5);
   }
   /* the shoulder and the torso tape's offset */
   int m = 0;
@@ -432,7 +431,7 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
     a[m++] = s;
   }
   if (m >= 5)
-    G->rh = quantile(a, m, 0.5);
+    G->rh = dig_quantile(a, m, 0.5);
   tolerances(G, R);
   /* The joints as far as the fits put them: a few times their spread,
    * but not closer than a tape's width.  The joint is placed from the
@@ -454,7 +453,7 @@ int dig_geom_from_fits(const dig_frame *fr, int n, const dig_refs *R,
         a[m++] = fr[j].fit[k].joint_dev;
     if (m >= 5)
       G->tol_joint[k] =
-          fmin(G->tol_joint[k], fmax(R->width, 3 * quantile(a, m, 0.9)));
+          fmin(G->tol_joint[k], fmax(R->width, 3 * dig_quantile(a, m, 0.9)));
   }
   free(a), free(b), free(c), free(d);
   return KIP_OK;

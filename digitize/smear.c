@@ -13,7 +13,7 @@
  * kip-synth's truth (--visibility's smear_*, tests/cli/film_smear.sh):
  * on the sample scene, which loses next to no frame, within 4 % of the
  * truth's 90th percentile per link; on the 32 frames/s one with the
- * shutter open 0.9, 72-87 % of it. */
+ * shutter open 0.9, 78-100 % of it. */
 #include "digitize.h"
 
 #include "kip_error.h"
@@ -36,19 +36,6 @@ static void tape_middle(const dig_geom *G, int k, const dig_link_fit *f,
   double s = t + 0.5 * (G->e0[k] + G->e1[k]);
   *x = L->cx + s * L->ux;
   *y = L->cy + s * L->uy;
-}
-
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-/* The 90th percentile of v[0..m) (sorted in place); NaN for too few. */
-static double p90(double *v, int m) {
-  if (m < 5)
-    return NAN;
-  qsort(v, (size_t)m, sizeof *v, cmp_double);
-  return v[(int)floor(0.9 * (m - 1))];
 }
 
 int dig_smear_summary(const dig_frame *fr, int n, const dig_geom *G,
@@ -79,7 +66,7 @@ int dig_smear_summary(const dig_frame *fr, int n, const dig_geom *G,
       }
       last = j, lx = x, ly = y;
     }
-    s->p90_px[k] = p90(v, m);
+    s->p90_px[k] = m >= 5 ? dig_quantile(v, m, 0.9) : NAN; /* else too few */
   }
   free(v);
   return KIP_OK;

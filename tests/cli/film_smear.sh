@@ -4,7 +4,7 @@
 # width and scale, px).  On the sample scene, which loses next to no
 # frame, the 90th percentile is the truth's (as measured within 3 % per
 # link); at 32 frames/s with the shutter open 0.9 the fastest frames are
-# the lost ones and it is a lower bound (72-87 % of the truth's), and a
+# the lost ones and it is a lower bound (78-100 % of the truth's), and a
 # note says the tapes smeared and what would film them better.
 . tests/cli/lib.sh
 d=$KIP_TMP/film_smear
