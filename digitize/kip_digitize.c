@@ -1090,7 +1090,8 @@ static void smear_hint(const take_data *d, double width) {
   fprintf(stderr,
           PROG ": note: tapes smeared in the exposure: %s; the shutter is "
                "open %.2g of each frame at %.4g frames/s: a higher frame rate "
-               "or a shorter exposure would keep them\n",
+               "or a shorter exposure smears them less (a tape smeared over "
+               "two of its widths is mostly lost)\n",
           list, d->t.shutter, d->t.frame_rate);
 }
 
