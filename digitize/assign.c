@@ -328,6 +328,14 @@ static int learn_arm(dig_frame *fr, int n, const dig_refs *R, chain_scales *C) {
     free(v0), free(v1);
     return kip_error(KIP_ESYSTEM, "out of memory");
   }
+  /* A frame's arm ends where its second stroke on the line ends, or its
+   * only one: the two arm tapes found apart, or as one stroke where the
+   * gap at the elbow closed (a sharp take: on a 100 frames/s one at JPEG
+   * quality 95, every other frame's; the rule before, the second stroke
+   * where more than a quarter of the frames had one, else the first,
+   * took the lower tape's end for the arm's there, and the take lost 166
+   * of its 212 frames), or one tape alone.  The median over the frames
+   * then stands for the arm whichever is the more common. */
   for (int j = 0; j < n; j++) {
     int g[64], m = arm_group(&fr[j], R, NAN, g);
     double dn, df;
@@ -335,13 +343,13 @@ static int learn_arm(dig_frame *fr, int n, const dig_refs *R, chain_scales *C) {
       end_dists(&fr[j].segs[g[0]], R->bx, R->by, &dn, &df);
       v0[n0++] = df;
     }
-    if (m >= 2) {
+    if (m >= 2)
       end_dists(&fr[j].segs[g[1]], R->bx, R->by, &dn, &df);
+    if (m >= 1)
       v1[n1++] = df;
-    }
   }
   C->r_lower = median_of(v0, n0);
-  C->r_arm = n1 > n / 4 ? median_of(v1, n1) : C->r_lower;
+  C->r_arm = median_of(v1, n1);
   free(v0), free(v1);
   if (isnan(C->r_arm))
     return kip_error(KIP_EINPUT, "no arm tapes at the bar in any frame");
