@@ -71,15 +71,25 @@ static int two_levels(const double *s, int n, levels *L) {
     free(v);
     return KIP_OK;
   }
+  /* The flash level is a whole flash's: the high class's upper quartile,
+   * not its median.  An exposure not much longer than the flash catches
+   * many flashes in part (at 200 frames/s with the shutter open 0.2,
+   * five of a take's eight between a fifth and nine tenths of a flash),
+   * and their median put the level, and the threshold halfway to it,
+   * too low for "seen" to mean that the middle of a flash fell in the
+   * exposure; their spread about it rejected the lamp.  The spread is
+   * the frames' above the threshold, about the whole flash's level. */
   L->lo = median(v, nl);
-  L->hi = median(v + nl, nh);
+  L->hi = v[nl + (3 * (nh - 1)) / 4]; /* v is sorted */
+  double mid = 0.5 * (L->lo + L->hi);
+  int nw = 0;
+  for (int i = nl; i < n; i++)
+    if (v[i] > mid)
+      v[nl + nw++] = fabs(v[i] - L->hi);
   for (int i = 0; i < nl; i++)
     v[i] = fabs(v[i] - L->lo);
-  for (int i = nl; i < n; i++)
-    v[i] = fabs(v[i] - L->hi);
   L->sd_lo = 1.4826 * median(v, nl);
-  L->sd_hi = 1.4826 * median(v + nl, nh);
-  double mid = 0.5 * (L->lo + L->hi);
+  L->sd_hi = nw ? 1.4826 * median(v + nl, nw) : 0;
   L->first = -1;
   for (int j = 0; j < n; j++)
     if (s[j] > mid) {

@@ -285,15 +285,24 @@ fi
 sed 's/^noise_sigma = .*/noise_sigma = 9/; s/^radius = 5/radius = 7/; s/^off = 70/off = 60/; s/^on = 250/on = 255/' \
   data/scene.ini >"$d/noisy.ini"
 sed 's/^shutter = .*/shutter = 0.33/' data/scene.ini >"$d/third.ini"
-for sc in noisy third; do
-  if "$S" data/kipup.sto --scene "$d/$sc.ini" --duration 2 --seed 7 \
+# And at 200 frames/s with the shutter open 0.2 (a millisecond, twice the
+# flash): most flashes caught in part, at levels spread from the dark
+# one to the whole flash's (this seed's take was refused, "no strobe lamp
+# found", while the lamp's level was the median of its flashes').
+sed 's/^shutter = .*/shutter = 0.2/; s/^frame_rate = .*/frame_rate = 200/' \
+  data/scene.ini >"$d/short.ini"
+for sc in noisy:7:62.1 third:7:62.1 short:2:200; do
+  rate=${sc##*:} seed=${sc#*:} sc=${sc%%:*}
+  seed=${seed%%:*}
+  if "$S" data/kipup.sto --scene "$d/$sc.ini" --duration 2 --seed "$seed" \
     -o "$d/lamp_$sc.avi" 2>"$d/err" &&
     "$I" "$d/lamp_$sc.avi" --strobe-hz $HZ -o "$d/lamp_$sc.json" 2>>"$d/err"; then
     r=$(json_num "$d/lamp_$sc.json" frame_rate) sd=$(json_num "$d/lamp_$sc.json" frame_rate_sd)
-    if within "$r" 62.1 "$(awk -v s="$sd" 'BEGIN{print 2*s}')" && within "$r" 62.1 0.19; then
+    if within "$r" "$rate" "$(awk -v s="$sd" 'BEGIN{print 2*s}')" &&
+      within "$r" "$rate" "$(awk -v r="$rate" 'BEGIN{print 0.003*r}')"; then
       pass "lamp_found_$sc"
     else
-      fail "lamp_found_$sc" "rate $r sd $sd, truth 62.1"
+      fail "lamp_found_$sc" "rate $r sd $sd, truth $rate"
     fi
   else
     fail "lamp_found_$sc" "$(cat "$d/err")"
