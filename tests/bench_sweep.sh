@@ -20,6 +20,22 @@
 # psi: a dim, textured 320x240 take, its torso tape at a slim body's back
 # edge).
 # KIP_SWEEP_KEEP=DIR keeps the scenes and each take's angles and truth.
+# KIP_SWEEP_SET="KEY=VALUE ..." sets scene keys in every scene drawn, the
+# rest as drawn: the issue's ranges reach past the draw's (the shutter
+# open 0.9, JPEG quality 95), e.g. KIP_SWEEP_SET="shutter=0.90".  Seeds
+# 8, 9 and 10 (36 scenes) so: at JPEG quality 95, no valid angle a degree
+# off (one scene had 155 before the arm's reach was taken per frame,
+# digitize/assign.c, learn_arm); with the shutter open 0.2, every scene
+# timed (one was refused, "no strobe lamp found", before the flash level
+# was a whole flash's, ingest/strobe_lamp.c) and none a degree off; one
+# arm tape, butt caps, roll 5 degrees with 5 % flicker: none off, the
+# z-scores' sd 0.8-1.3.  Short: with the shutter open 0.9, one frame a
+# degree off in each of 3 scenes (0.8-1.9 % of theirs: the torso turning
+# 9-11 degrees in the exposure, 4 sds off); at 32 frames/s, 5 frames in
+# 3 scenes (r_9_7 3 of 68: its torso tape across the torso's back); on
+# bodies of three quarters the width (width_scale=0.75) phi's z-scores'
+# sd 2.0-3.6 (wide tapes nearly filling a slim arm: a bias of the tape's
+# centres no term measures, digitize/uncert.c).
 : "${KIP_BIN:?}"
 N=${KIP_SWEEP_SCENES:-12}
 SEED=${KIP_SWEEP_SEED:-8}
@@ -32,5 +48,15 @@ else
   trap 'rm -rf "$D"' EXIT
 fi
 sh tests/sweep_scenes.sh "$D" "$SEED" "$N"
-echo "kip-digitize on $N scenes drawn at random (tests/bench_sweep.sh, seed $SEED):"
+for kv in ${KIP_SWEEP_SET:-}; do
+  case $kv in
+  *=*) ;;
+  *) echo "bench_sweep.sh: KIP_SWEEP_SET: '$kv' is not KEY=VALUE" >&2; exit 2 ;;
+  esac
+  for f in "$D"/r_"$SEED"_*.ini; do
+    grep -q "^${kv%%=*} = " "$f" || { echo "bench_sweep.sh: KIP_SWEEP_SET: no key '${kv%%=*}' in $f" >&2; exit 2; }
+    sed -i "s/^${kv%%=*} = .*/${kv%%=*} = ${kv#*=}/" "$f"
+  done
+done
+echo "kip-digitize on $N scenes drawn at random (tests/bench_sweep.sh, seed $SEED${KIP_SWEEP_SET:+; set: $KIP_SWEEP_SET}):"
 KIP_SCENE_DIR=$D KIP_BENCH_SEEDS=1 sh tests/bench_digitize.sh
