@@ -217,6 +217,14 @@ static const sd_weights INTER_FRAME = {.noise = 1.731,
 static const double JOINT_LATERAL_PX[DIG_NLINKS] = {0.041, 0.060, 0};
 static const double JOINT_BLUR[DIG_NLINKS] = {0.011, 0.051, 0};
 
+/* The take's usual miss of each link's joint and its spread, as
+ * typical_miss finds them; and how fast each link turns, rad per frame
+ * (take_turn: what turn_rate says of a frame whose own turn is not
+ * measured). */
+typedef struct {
+  double med[DIG_NLINKS], spread[DIG_NLINKS], turn[DIG_NLINKS];
+} joint_run;
+
 /* The nearest frames within two of j on either side where link k is
  * usable (-1 where none). */
 static void usable_neighbours(const dig_frame *fr, int n, int j, int k, int *a,
@@ -230,12 +238,13 @@ static void usable_neighbours(const dig_frame *fr, int n, int j, int k, int *a,
       *b = j + d;
 }
 
-/* The link's direction turned per frame, from its neighbours' fits. */
-static double turn_rate(const dig_frame *fr, int n, int j, int k) {
+/* The link's direction turned per frame, from its neighbours' fits; NaN
+ * where it has none within two frames. */
+static double measured_turn(const dig_frame *fr, int n, int j, int k) {
   int a, b;
   usable_neighbours(fr, n, j, k, &a, &b);
   if (a < 0 && b < 0)
-    return 0;
+    return NAN;
   if (a < 0)
     a = j;
   if (b < 0)
@@ -244,6 +253,36 @@ static double turn_rate(const dig_frame *fr, int n, int j, int k) {
     return 0;
   double da = remainder(fr[b].fit[k].angle - fr[a].fit[k].angle, 2 * M_PI);
   return fabs(da) / (b - a);
+}
+
+/* As measured, or where it is not (a frame alone between frames the link
+ * was lost in), the take's turn (take_turn): a turn not measured is not
+ * none.  Taken as none, such frames claimed no smear at all.  With the
+ * shutter open 0.9 (tests/bench_sweep.sh with KIP_SWEEP_SET=shutter=0.90,
+ * seeds 8, 9 and 10: 36 scenes) 50 valid angles had a link whose turn
+ * was not measured; their z-scores' sd was 2.61 so, 2.03 now (a theta
+ * 0.42 degrees off at a claimed 0.18, now 0.23; a phi 0.31 off at 0.07,
+ * now 0.12), the pooled ones the same to a hundredth. */
+static double turn_rate(const dig_frame *fr, int n, int j, int k,
+                        const joint_run *J) {
+  double t = measured_turn(fr, n, j, k);
+  return isnan(t) ? J->turn[k] : t;
+}
+
+/* Link k's turn over the take where measured: its 90th percentile (the
+ * fast frames are the ones most often lost, so this is no more than the
+ * take's fastest); 0 where it is never measured. */
+static double take_turn(const dig_frame *fr, int n, int k) {
+  double *a = malloc((size_t)(n > 0 ? n : 1) * sizeof *a);
+  int m = 0;
+  for (int j = 0; a && j < n; j++) {
+    double t = dig_usable(&fr[j].fit[k]) ? measured_turn(fr, n, j, k) : NAN;
+    if (!isnan(t))
+      a[m++] = t;
+  }
+  double q = m ? dig_quantile(a, m, 0.9) : 0;
+  free(a);
+  return q;
 }
 
 /* The link's direction's second difference about frame j (rad per frame
@@ -334,12 +373,6 @@ static int cmp_double(const void *a, const void *b) {
  * frame.  A miss out of the take's own run does (the 1280x720 scene's
  * torso: 1.7 px where the take's spread is 0.1). */
 #define JOINT_OUTLIER 5.0 /* spreads: a miss out of the take's run */
-
-/* The take's usual miss of each link's joint and its spread, as
- * typical_miss finds them. */
-typedef struct {
-  double med[DIG_NLINKS], spread[DIG_NLINKS];
-} joint_run;
 
 static void typical_miss(const dig_frame *fr, int n, int k, double *med,
                          double *spread) {
@@ -442,8 +475,8 @@ static double turned_var(const dig_link_fit *f, int k, double v, double v_smear,
 
 /* Link k's variance as reported; as fitted in *fitted. */
 static double link_var(const dig_frame *fr, int n, int j, int k,
-                       const dig_geom *G, const dig_refs *R, double floor_sd,
-                       double *fitted) {
+                       const dig_geom *G, const dig_refs *R, const joint_run *J,
+                       double floor_sd, double *fitted) {
   const dig_link_fit *f = &fr[j].fit[k];
   const sd_weights w = weights_for(R);
   double rho = f->ac1 > 0 ? (f->ac1 < 0.8 ? f->ac1 : 0.8) : 0;
@@ -451,7 +484,7 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
   double noise = fr[j].ev.noise;
   double v_noise = f->var_noise * noise * noise;
   double v_rest = fmax(0, v_fit - v_noise); /* the scatter noise leaves */
-  double blur = turn_rate(fr, n, j, k) * R->shutter;
+  double blur = turn_rate(fr, n, j, k, J) * R->shutter;
   double acc = exposure_bias(fr, n, j, k, R->shutter);
   double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
   double joint = f->joint_dev / (f->nfull > 1 ? f->nfull : 1);
@@ -470,14 +503,14 @@ static double link_var(const dig_frame *fr, int n, int j, int k,
 }
 
 static void angle_sds(dig_frame *fr, int n, const dig_geom *G,
-                      const dig_refs *R, double floor_sd) {
+                      const dig_refs *R, const joint_run *J, double floor_sd) {
   for (int j = 0; j < n; j++) {
     dig_frame *f = &fr[j];
     double v[DIG_NLINKS];
     for (int k = 0; k < DIG_NLINKS; k++) {
       dig_link_fit *g = &f->fit[k];
       if (g->reason == DIG_OK)
-        v[k] = link_var(fr, n, j, k, G, R, floor_sd, &g->fitted_var);
+        v[k] = link_var(fr, n, j, k, G, R, J, floor_sd, &g->fitted_var);
       else if (dig_usable(g)) /* by hand: the clicks' precision */
         v[k] = fmax(g->manual_sd * g->manual_sd, floor_sd * floor_sd);
       else
@@ -518,17 +551,18 @@ static void trace(const dig_frame *fr, int n, const dig_geom *G,
       double rho = f->ac1 > 0 ? (f->ac1 < 0.8 ? f->ac1 : 0.8) : 0;
       double noise = fr[j].ev.noise;
       double vis = G->nfull[k] > 0 ? fmax(0, 1 - f->nfull / G->nfull[k]) : 0;
-      fprintf(
-          fp,
-          "%d %d %d %d %d %d %d %d %.4g %.4g %.6g %.4g %.6g %.6g %.6g "
-          "%.4g %.8g %.6g %.6g %d %d %.6g %.6g %.6g\n",
-          j, k, f->reason, f->nfull, f->ncont, f->npart, f->nrej, f->nbins,
-          f->resid, f->lat, f->weight, f->joint_dev,
-          f->var * (1 + rho) / (1 - rho), f->var_noise * noise * noise,
-          turn_rate(fr, n, j, k) * R->shutter, vis, f->angle, fr[j].link_sd[k],
-          f->pivoted ? f->pivot_angle : joint_angle(f, J->med[k]),
-          f->pivoted || joint_outlier(f, J->med[k], J->spread[k]), f->pivoted,
-          exposure_bias(fr, n, j, k, R->shutter), f->joint_share, turned_by(f));
+      fprintf(fp,
+              "%d %d %d %d %d %d %d %d %.4g %.4g %.6g %.4g %.6g %.6g %.6g "
+              "%.4g %.8g %.6g %.6g %d %d %.6g %.6g %.6g\n",
+              j, k, f->reason, f->nfull, f->ncont, f->npart, f->nrej, f->nbins,
+              f->resid, f->lat, f->weight, f->joint_dev,
+              f->var * (1 + rho) / (1 - rho), f->var_noise * noise * noise,
+              turn_rate(fr, n, j, k, J) * R->shutter, vis, f->angle,
+              fr[j].link_sd[k],
+              f->pivoted ? f->pivot_angle : joint_angle(f, J->med[k]),
+              f->pivoted || joint_outlier(f, J->med[k], J->spread[k]),
+              f->pivoted, exposure_bias(fr, n, j, k, R->shutter),
+              f->joint_share, turned_by(f));
     }
   fclose(fp);
 }
@@ -709,7 +743,7 @@ static int turn_toward_joints(dig_frame *fr, int n, const dig_geom *G,
         continue;
       double v = sd * sd * lever * lever;
       double smear =
-          JOINT_BLUR[k] * turn_rate(fr, n, j, k) * R->shutter * lever;
+          JOINT_BLUR[k] * turn_rate(fr, n, j, k, J) * R->shutter * lever;
       /* the shoulder is where the arm's line puts it, rs along it; an arm
        * the chain's last judgement left out (too little of its tape,
        * merged, ambiguous) has no sd to say how well, and the torso is
@@ -821,12 +855,14 @@ int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
   joint_run J;
   for (int k = 0; k < DIG_NLINKS; k++)
     typical_miss(fr, n, k, &J.med[k], &J.spread[k]);
+  for (int k = 0; k < DIG_NLINKS; k++)
+    J.turn[k] = take_turn(fr, n, k);
   if (pivot_links(fr, n, G, &J, max_sd))
     dig_angles(fr, n, R);
-  angle_sds(fr, n, G, R, floor_sd);
+  angle_sds(fr, n, G, R, &J, floor_sd);
   if (turn_toward_joints(fr, n, G, R, &J)) {
     dig_angles(fr, n, R);
-    angle_sds(fr, n, G, R, floor_sd);
+    angle_sds(fr, n, G, R, &J, floor_sd);
   }
   /* A link measured no better than max_sd is not reported: a gap that
    * says why, not a value that poisons the later stages.  One pass: the
@@ -835,7 +871,7 @@ int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
   int dropped = drop_links(fr, n, &J, max_sd);
   if (dropped) {
     dig_angles(fr, n, R);
-    angle_sds(fr, n, G, R, floor_sd);
+    angle_sds(fr, n, G, R, &J, floor_sd);
   }
   drop_angles(fr, n, max_sd);
   trace(fr, n, G, R, &J);
