@@ -262,7 +262,7 @@ static double measured_turn(const dig_frame *fr, int n, int j, int k) {
  * seeds 8, 9 and 10: 36 scenes) 50 valid angles had a link whose turn
  * was not measured; their z-scores' sd was 2.61 so, 2.03 now (a theta
  * 0.42 degrees off at a claimed 0.18, now 0.23; a phi 0.31 off at 0.07,
- * now 0.12), the pooled ones the same to a hundredth. */
+ * now 0.12), the pooled ones within a hundredth of before. */
 static double turn_rate(const dig_frame *fr, int n, int j, int k,
                         const joint_run *J) {
   double t = measured_turn(fr, n, j, k);

@@ -31,7 +31,7 @@
 # arm tape, butt caps, roll 5 degrees with 5 % flicker: none off, the
 # z-scores' sd 0.8-1.3.  Short: with the shutter open 0.9, one frame a
 # degree off in each of 3 scenes (0.8-1.9 % of theirs: the torso turning
-# 9-11 degrees in the exposure, 4 sds off); at 32 frames/s, 5 frames in
+# 9-11 degrees in the exposure, 4-6 sds off); at 32 frames/s, 5 frames in
 # 3 scenes (r_9_7 3 of 68: its torso tape across the torso's back); on
 # bodies of three quarters the width (width_scale=0.75) phi's z-scores'
 # sd 2.0-3.6 (wide tapes nearly filling a slim arm: a bias of the tape's
