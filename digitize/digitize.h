@@ -385,9 +385,13 @@ void dig_angles(dig_frame *fr, int n, const dig_refs *R);
 /* Each valid link's sd from its fit, its blur and its visibility (no
  * less than floor_sd), and the angles' sd from the links'; a link whose
  * sd exceeds max_sd (rad) is dropped (reason 1) and the angles measured
- * again.  Returns the number dropped. */
+ * again; *bar_px the bar's lateral sd the arm's lines were weighed
+ * against (px, the take's).  Returns the number dropped. */
 int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
-                    double floor_sd, double max_sd);
+                    double floor_sd, double max_sd, double *bar_px);
+/* The bar's lateral sd, px, that the arm's lines are weighed against where
+ * the take's misses of it show no more (uncert.c, JOINT_LATERAL_PX). */
+#define DIG_BAR_LATERAL_PX 0.041
 
 /* ---- smear.c: how far the tapes smear in the exposure ------------------- */
 typedef struct dig_smear {

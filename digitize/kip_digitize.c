@@ -349,10 +349,11 @@ typedef struct take_data {
   dig_seg *segs; /* MAX_SEGS per frame */
   dig_px *pool;  /* every frame's evidence (dig_evidence) */
   size_t pool_n, pool_cap;
-  int tophat;      /* the element used */
-  double width;    /* the tapes' width, px */
-  char codec[16];  /* the video's (kip_vreader_codec) */
-  int inter_frame; /* and whether it predicts frames from others */
+  int tophat;            /* the element used */
+  double bar_lateral_px; /* the bar's lateral sd the arm was turned by */
+  double width;          /* the tapes' width, px */
+  char codec[16];        /* the video's (kip_vreader_codec) */
+  int inter_frame;       /* and whether it predicts frames from others */
   kip_frame *still[MEDIAN_FRAMES];
   int nstill;
   /* the middle pair of the stills but the last, found by the worker as
@@ -957,6 +958,13 @@ static int write_angles(const dargs *a, const take_data *d, const dig_refs *R,
        a->have_bar ? " (given)" : " (common point of the arm lines)");
   if (bar_lines)
     META("bar_lines", "%d", bar_lines);
+  META("bar_lateral_sd",
+       "%.3f px (the arm's lines turned toward the bar weigh it so%s)",
+       d->bar_lateral_px,
+       d->bar_lateral_px > DIG_BAR_LATERAL_PX
+           ? "; their misses of it show more than "
+             "the lines' own sds: a lateral bias"
+           : "");
   META("tapes", "%s; width %.2f px, top-hat element %d px%s",
        a->tapes_dark ? "dark (--tapes dark: found in the frames' negative)"
                      : "white",
@@ -1229,7 +1237,8 @@ static int measure_take(const dargs *a, take_data *d, dig_refs *R, dig_geom *G,
   if ((st = vertical_done(d, R, edge_x, edge_resid)))
     return st;
   dig_angles(d->fr, n, R);
-  dig_uncertainty(d->fr, n, G, R, a->floor_sd, a->max_sd_deg * M_PI / 180);
+  dig_uncertainty(d->fr, n, G, R, a->floor_sd, a->max_sd_deg * M_PI / 180,
+                  &d->bar_lateral_px);
   if (dig_smear_summary(d->fr, n, G, R->shutter, &d->smear))
     return kip_error(KIP_ESYSTEM, "out of memory");
   return KIP_OK;

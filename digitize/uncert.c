@@ -214,8 +214,11 @@ static const sd_weights INTER_FRAME = {.noise = 1.731,
 /* The joint's lateral sd, px, and its motion blur's weight, as
  * turn_toward_joints (below, which says why) weighs a line against its
  * joint. */
-static const double JOINT_LATERAL_PX[DIG_NLINKS] = {0.041, 0.060, 0};
+static const double JOINT_LATERAL_PX[DIG_NLINKS] = {DIG_BAR_LATERAL_PX, 0.060,
+                                                    0};
 static const double JOINT_BLUR[DIG_NLINKS] = {0.011, 0.051, 0};
+/* the median of a chi-square of one degree of freedom */
+static const double CHI2_1_MEDIAN = 0.4549364;
 
 /* The take's usual miss of each link's joint and its spread, as
  * typical_miss finds them; and how fast each link turns, rad per frame
@@ -727,38 +730,140 @@ static int bar_misses(const dig_frame *fr, int n, double *m) {
   return ok;
 }
 
-/* From the fitted lines' sds (angle_sds before): how many it turned. */
+/* Is the median of miss2[i] / (rest[i] + b^2), i < m, above the
+ * chi-square median of one degree of freedom?  (q: m doubles of room.) */
+static int chi2_median_above(const double *miss2, const double *rest, double *q,
+                             int m, double b) {
+  for (int i = 0; i < m; i++)
+    q[i] = miss2[i] / (rest[i] + b * b);
+  qsort(q, (size_t)m, sizeof *q, cmp_double);
+  return q[m / 2] > CHI2_1_MEDIAN;
+}
+
+/* The miss of its joint expected of link k's line f: the arm's where the
+ * take's fitted arm lines put the bar (bar, when bar_misses fitted it),
+ * the torso's the take's median. */
+static double expected_miss(const dig_link_fit *f, int k, const double *bar,
+                            int bar_fitted, const joint_run *J) {
+  return k == DIG_ARM && bar_fitted
+             ? bar[0] - f->line.uy * bar[1] + f->line.ux * bar[2]
+             : J->med[k];
+}
+
+/* What weighs frame j's fitted line of link k against its joint, px^2 at
+ * the joint, but for the joint's own lateral variance: the line's (its
+ * direction's variance times the lever squared) in *line_var, the joint's
+ * motion in the exposure and, for the shoulder, its placement along the
+ * arm's line in *joint_var.  0 where the line is not turned. */
+static int turn_terms(const dig_frame *fr, int n, int j, int k,
+                      const dig_geom *G, const dig_refs *R, const joint_run *J,
+                      double *line_var, double *joint_var) {
+  const dig_link_fit *f = &fr[j].fit[k];
+  double lever = lever_of(f), sd = fr[j].link_sd[k];
+  if (!(JOINT_LATERAL_PX[k] > 0) || f->reason != DIG_OK || f->pivoted ||
+      !(lever > 1) || !(sd > 0))
+    return 0;
+  double smear = JOINT_BLUR[k] * turn_rate(fr, n, j, k, J) * R->shutter * lever;
+  /* the shoulder is where the arm's line puts it, rs along it; an arm the
+   * chain's last judgement left out (too little of its tape, merged,
+   * ambiguous) has no sd to say how well, and the torso is not turned
+   * toward it */
+  double placed = k == DIG_TORSO ? fr[j].link_sd[DIG_ARM] * G->rs : 0;
+  if (!(placed >= 0))
+    return 0;
+  *line_var = sd * sd * lever * lever;
+  *joint_var = smear * smear + placed * placed;
+  return 1;
+}
+
+/* The bar's lateral sd as the take's arm lines show it, px: JOINT_LATERAL_PX
+ * or, where their misses of it (about what bar_misses expects) scatter
+ * more than the lines' own sds and that say, the sd b at which the median
+ * of miss^2 / (line's + b^2 + the joint's motion) is the chi-square median
+ * of one degree of freedom, 0.455.
+ *
+ * Why: the misses then hold a lateral bias of the lines that no line's sd
+ * counts, and the turn would make it an angle.  A tape nearly as wide as
+ * a slim limb leaves a body strip of a pixel or two beside it; the
+ * top-hat's opening under the tape then takes the nearer strip's level on
+ * each side (66-74 grey levels across one tape), the tape's weight tilts,
+ * and its cross-sections' centres move sideways by 0.1-0.3 px, by amounts
+ * that change with the limb's direction.  (That is part of it only: a
+ * constant baseline under each cross-section took phi's RMS on the scene
+ * below from 0.18 to 0.15 degrees.)  On tests/bench_sweep.sh's seed-9
+ * second scene at three quarters of its body width (width_scale=0.75,
+ * 1280x720, a 13 px tape on one arm tape) the arm's fitted lines missed
+ * the true bar by 0.2-0.6 px, the sign and size by direction, where
+ * JOINT_LATERAL_PX trusts the bar to 0.041 px: in frame 150 the fitted
+ * line was 0.03 degrees off and the turn made it 0.25.  b is 0.47 px
+ * there, and phi's z-scores' sd fell from 8.4 to 1.4 (theta's from 3.8 to
+ * 1.2).  Over the random scenes of seeds 8, 9 and 10 as drawn, phi's fell
+ * from 0.97 / 0.88 / 1.28 to 0.97 / 0.87 / 1.04, and at three quarters of
+ * their body widths from 2.05 / 3.53 / 2.11 to 1.23 / 1.14 / 1.54.  The
+ * price is RMS where the turn took out more error than the sd said: seed
+ * 10's phi rose from 0.064 to 0.088 degrees (its sixth scene's from 0.057
+ * to 0.083, the fitted lines' being 0.185).  The bench scenes
+ * (tests/bench_digitize.sh, the takes the error model was fitted on and
+ * the held-out ones) and the sample takes keep 0.041, and their figures.
+ * The torso's, measured the same way, changed theta's z-scores by a
+ * hundredth and put more frames a degree off: it is left as fitted. */
+static double take_bar_lateral(const dig_frame *fr, int n, const dig_geom *G,
+                               const dig_refs *R, const joint_run *J,
+                               const double *bar, int bar_fitted) {
+  const int k = DIG_ARM;
+  const double b0 = JOINT_LATERAL_PX[k];
+  double *miss2 = malloc(sizeof *miss2 * 3 * (size_t)(n > 0 ? n : 1));
+  if (!miss2)
+    return b0;
+  double *rest = miss2 + n, *q = rest + n;
+  int m = 0;
+  for (int j = 0; j < n; j++) {
+    double lv, jv;
+    if (!turn_terms(fr, n, j, k, G, R, J, &lv, &jv))
+      continue;
+    const dig_link_fit *f = &fr[j].fit[k];
+    double e = f->joint_miss - expected_miss(f, k, bar, bar_fitted, J);
+    miss2[m] = e * e, rest[m++] = lv + jv;
+  }
+  double b = b0; /* (a median of fewer than 20 lines says little) */
+  if (m >= 20 && chi2_median_above(miss2, rest, q, m, b0)) {
+    double lo = b0, hi = 20 * (1 + b0);
+    for (int it = 0; it < 50; it++) {
+      b = 0.5 * (lo + hi);
+      if (chi2_median_above(miss2, rest, q, m, b))
+        lo = b;
+      else
+        hi = b;
+    }
+  }
+  free(miss2);
+  return b;
+}
+
+/* From the fitted lines' sds (angle_sds before): how many it turned;
+ * *bar_px the bar's lateral sd it weighed the arm's lines against. */
 static int turn_toward_joints(dig_frame *fr, int n, const dig_geom *G,
-                              const dig_refs *R, const joint_run *J) {
+                              const dig_refs *R, const joint_run *J,
+                              double *bar_px) {
   int turned = 0;
   double bar[3];
   int bar_fitted = bar_misses(fr, n, bar);
+  double lateral[DIG_NLINKS];
+  for (int k = 0; k < DIG_NLINKS; k++)
+    lateral[k] = JOINT_LATERAL_PX[k];
+  lateral[DIG_ARM] = take_bar_lateral(fr, n, G, R, J, bar, bar_fitted);
+  *bar_px = lateral[DIG_ARM];
   for (int j = 0; j < n; j++)
     for (int k = 0; k < DIG_NLINKS; k++) {
+      double lv, jv, B = lateral[k];
+      if (!turn_terms(fr, n, j, k, G, R, J, &lv, &jv))
+        continue;
       dig_link_fit *f = &fr[j].fit[k];
-      double lever = lever_of(f), sd = fr[j].link_sd[k];
-      double B = JOINT_LATERAL_PX[k];
-      if (!(B > 0) || f->reason != DIG_OK || f->pivoted || !(lever > 1) ||
-          !(sd > 0))
-        continue;
-      double v = sd * sd * lever * lever;
-      double smear =
-          JOINT_BLUR[k] * turn_rate(fr, n, j, k, J) * R->shutter * lever;
-      /* the shoulder is where the arm's line puts it, rs along it; an arm
-       * the chain's last judgement left out (too little of its tape,
-       * merged, ambiguous) has no sd to say how well, and the torso is
-       * not turned toward it */
-      double placed = k == DIG_TORSO ? fr[j].link_sd[DIG_ARM] * G->rs : 0;
-      if (!(placed >= 0))
-        continue;
-      f->joint_share = v / (v + B * B + smear * smear + placed * placed);
+      f->joint_share = lv / (lv + B * B + jv);
       /* the miss grows by the turn times the lever (the joint lies a
        * lever behind the turn's centre) */
-      f->joint_expected =
-          k == DIG_ARM && bar_fitted
-              ? bar[0] - f->line.uy * bar[1] + f->line.ux * bar[2]
-              : J->med[k];
-      turn_link(f, lever, turned_by(f));
+      f->joint_expected = expected_miss(f, k, bar, bar_fitted, J);
+      turn_link(f, lever_of(f), turned_by(f));
       turned++;
     }
   return turned;
@@ -824,12 +929,15 @@ static int drop_links(dig_frame *fr, int n, const joint_run *J, double max_sd) {
  * degree is a 1.4-sd event (one in six).  Such an angle is not reported
  * either (reason 1: too blurred or faint to measure within max_sd), its
  * links are (an angle from a link given by hand is kept: the user
- * measured it so).  On the bench scenes (tests/bench_digitize.sh, five
- * seeds, at --max-sd 0.5 and the error model of then) this left out none
- * of the angles of nine scenes, 0.1-0.3 % of the visible frames' on the
- * noisy one, 1.3 % on the 32 frames/s, 0.9-exposure one (with its one
- * frame of 335 valid a degree off: theta 1.07 degrees at a reported sd of
- * 0.58) and 0.9-4.7 % on the dim 32 frames/s one. */
+ * measured it so); nor is one whose reported sd exceeds max_sd (the
+ * arm's, where its line disagrees with a bar weighed loosely,
+ * take_bar_lateral: phi 1.3 degrees off at a reported 0.65 on the slim
+ * seed-9 scene there, valid before).  On the bench scenes
+ * (tests/bench_digitize.sh, five seeds, at --max-sd 0.5 and the error model of
+ * then) this left out none of the angles of nine scenes, 0.1-0.3 % of the
+ * visible frames' on the noisy one, 1.3 % on the 32 frames/s, 0.9-exposure one
+ * (with its one frame of 335 valid a degree off: theta 1.07 degrees at a
+ * reported sd of 0.58) and 0.9-4.7 % on the dim 32 frames/s one. */
 static void drop_angles(dig_frame *fr, int n, double max_sd) {
   for (int j = 0; j < n; j++)
     for (int a = 0; a < 3; a++) {
@@ -843,7 +951,7 @@ static void drop_angles(dig_frame *fr, int n, double max_sd) {
                  f->link_sd[l0] * f->link_sd[l0];
       if (l1 != l0)
         v += fitted_var(f, l1) - f->link_sd[l1] * f->link_sd[l1];
-      if (!(v > max_sd * max_sd))
+      if (!(v > max_sd * max_sd) && !(f->sd[a] > max_sd))
         continue;
       f->angle[a] = f->sd[a] = NAN;
       f->angle_reason[a] = DIG_HIDDEN;
@@ -851,7 +959,7 @@ static void drop_angles(dig_frame *fr, int n, double max_sd) {
 }
 
 int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
-                    double floor_sd, double max_sd) {
+                    double floor_sd, double max_sd, double *bar_px) {
   joint_run J;
   for (int k = 0; k < DIG_NLINKS; k++)
     typical_miss(fr, n, k, &J.med[k], &J.spread[k]);
@@ -860,7 +968,8 @@ int dig_uncertainty(dig_frame *fr, int n, const dig_geom *G, const dig_refs *R,
   if (pivot_links(fr, n, G, &J, max_sd))
     dig_angles(fr, n, R);
   angle_sds(fr, n, G, R, &J, floor_sd);
-  if (turn_toward_joints(fr, n, G, R, &J)) {
+  *bar_px = JOINT_LATERAL_PX[DIG_ARM];
+  if (turn_toward_joints(fr, n, G, R, &J, bar_px)) {
     dig_angles(fr, n, R);
     angle_sds(fr, n, G, R, &J, floor_sd);
   }
