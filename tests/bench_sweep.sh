@@ -34,8 +34,10 @@
 # 9-11 degrees in the exposure, 4-6 sds off); at 32 frames/s, 5 frames in
 # 3 scenes (r_9_7 3 of 68: its torso tape across the torso's back); on
 # bodies of three quarters the width (width_scale=0.75) phi's z-scores'
-# sd 2.0-3.6 (wide tapes nearly filling a slim arm: a bias of the tape's
-# centres no term measures, digitize/uncert.c), and r_10_12 7 frames of
+# sd 1.1-1.5 (2.0-3.6 before the arm's lines were turned toward a bar
+# weighed by the lateral sd their misses show: wide tapes nearly filling
+# a slim arm bias the tape's centres sideways, digitize/uncert.c's
+# take_bar_lateral), and r_10_12 7 frames of
 # 106 a degree off (its torso tape, 0.068 m toward the back, then past
 # the waist's outline: kip-synth draws a tape where the scene puts it).
 : "${KIP_BIN:?}"
