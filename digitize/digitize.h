@@ -318,6 +318,8 @@ typedef struct dig_frame {
   double angle[3];            /* phi theta psi (NaN where missing) */
   double sd[3];               /* their sd, rad (NaN where missing) */
   int angle_reason[3];
+  double smear_px[DIG_NLINKS]; /* each tape's smear over this exposure
+                                  (smear.c; NaN: not bridged) */
 } dig_frame;
 
 typedef struct dig_refs {
@@ -401,8 +403,12 @@ typedef struct dig_smear {
   int frames[DIG_NLINKS];    /* frames not flagged by kip-ingest */
   int lost[DIG_NLINKS];      /* of those, the link not measured in */
 } dig_smear;
-int dig_smear_summary(const dig_frame *fr, int n, const dig_geom *G,
-                      double shutter, dig_smear *s);
+/* Tape widths of smear past which links are lost (kip_digitize.c says
+ * why): the note on stderr, and the review window's caption. */
+#define DIG_SMEAR_NOTE 1.5
+/* The take's smear per link, and each frame's (dig_frame.smear_px). */
+int dig_smear_summary(dig_frame *fr, int n, const dig_geom *G, double shutter,
+                      dig_smear *s);
 
 /* ---- overlay.c: the tracking, drawn for a person to check --------------- */
 typedef struct dig_overlay_page {

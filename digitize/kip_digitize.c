@@ -1070,15 +1070,15 @@ static void bar_hint(const dargs *a, const take_data *d, const dig_refs *R,
  * about 0.45 in the other; the shoulder's extension behind the body is
  * limited).  Dark tapes searched for as white ones (or white as dark)
  * leave next to no frame with its three angles. */
-/* A tape smeared over more than SMEAR_NOTE of its widths while the
+/* A tape smeared over more than DIG_SMEAR_NOTE of its widths while the
  * shutter was open is lost from the top-hat that finds it (twice its
  * width: a wider smear is background to it) and its cross-sections with
  * it: on the 32 frames/s bench scenes (tests/bench_digitize.sh's smear
  * table) the angles are valid in 87-100 % of the frames whose tapes
  * smeared over at most two widths and in 0-48 % of the rest.  So a take
  * that loses a link in a tenth of its frames or more, and smears it so,
- * is told what would film it better. */
-static const double SMEAR_NOTE = 1.5;
+ * is told what would film it better (DIG_SMEAR_NOTE, digitize.h: the
+ * review window says it of each frame). */
 
 static void smear_hint(const take_data *d, double width) {
   static const char *const name[DIG_NLINKS] = {"arm", "torso", "legs"};
@@ -1086,7 +1086,7 @@ static void smear_hint(const take_data *d, double width) {
   char list[160] = "";
   for (int k = 0; k < DIG_NLINKS; k++) {
     double widths = m->p90_px[k] / width;
-    if (!(widths > SMEAR_NOTE) || 10 * m->lost[k] < m->frames[k])
+    if (!(widths > DIG_SMEAR_NOTE) || 10 * m->lost[k] < m->frames[k])
       continue;
     size_t len = strlen(list);
     snprintf(list + len, sizeof list - len,

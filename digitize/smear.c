@@ -38,8 +38,8 @@ static void tape_middle(const dig_geom *G, int k, const dig_link_fit *f,
   *y = L->cy + s * L->uy;
 }
 
-int dig_smear_summary(const dig_frame *fr, int n, const dig_geom *G,
-                      double shutter, dig_smear *s) {
+int dig_smear_summary(dig_frame *fr, int n, const dig_geom *G, double shutter,
+                      dig_smear *s) {
   double *v = malloc(sizeof *v * (size_t)(n > 0 ? n : 1));
   if (!v)
     return KIP_ESYSTEM;
@@ -47,6 +47,8 @@ int dig_smear_summary(const dig_frame *fr, int n, const dig_geom *G,
     int m = 0, last = -1;
     double lx = 0, ly = 0;
     s->lost[k] = s->frames[k] = 0;
+    for (int j = 0; j < n; j++)
+      fr[j].smear_px[k] = NAN;
     for (int j = 0; j < n; j++) {
       if (fr[j].flagged)
         continue;
@@ -61,8 +63,11 @@ int dig_smear_summary(const dig_frame *fr, int n, const dig_geom *G,
       if (last >= 0 && gap <= MAX_GAP) {
         /* the chord's motion per frame, for every frame it spans */
         double per_frame = hypot(x - lx, y - ly) / gap;
-        for (int i = 0; i < gap; i++)
+        for (int i = 1; i <= gap; i++) {
           v[m++] = per_frame * shutter;
+          if (!fr[last + i].flagged)
+            fr[last + i].smear_px[k] = per_frame * shutter;
+        }
       }
       last = j, lx = x, ly = y;
     }
