@@ -17,22 +17,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-double dig_quantile(double *v, int n, double q) {
-  if (n <= 0)
-    return NAN;
-  qsort(v, (size_t)n, sizeof *v, cmp_double);
-  double x = q * (n - 1);
-  int i = (int)floor(x);
-  if (i >= n - 1)
-    return v[n - 1];
-  return v[i] + (x - i) * (v[i + 1] - v[i]);
-}
-
 static double take_level(const dig_frame *fr, int n, double *tmp) {
   int m = 0;
   for (int j = 0; j < n; j++)

@@ -10,28 +10,12 @@
  *     frame; a gap longer than MAX_GAP frames is not bridged (NaN), nor is
  *     the first frame (nothing before it), nor one kip-ingest flagged;
  *   - the take's 90th percentile is the per-frame values'. */
+#include "../digitize/quantile.c"
 #include "../digitize/smear.c"
 
 #include "kip_test.h"
 
 #include <string.h>
-
-/* learn.c's, which this test does not link: the q-quantile of v[0..n),
- * sorted in place, interpolated between order statistics. */
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-double dig_quantile(double *v, int n, double q) {
-  if (n <= 0)
-    return NAN;
-  qsort(v, (size_t)n, sizeof *v, cmp_double);
-  double x = q * (n - 1);
-  int i = (int)floor(x);
-  if (i >= n - 1)
-    return v[n - 1];
-  return v[i] + (x - i) * (v[i + 1] - v[i]);
-}
 
 enum { N = 40 };
 static const double BX = 160, BY = 120, TURN = 0.04, SHUTTER = 0.6;
