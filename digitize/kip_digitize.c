@@ -72,6 +72,8 @@ static void usage(FILE *fp) {
       "p: next, previous flagged frame; + and -: zoom; q: quit.  Each\n"
       "correction is saved at once to the corrections file (default:\n"
       "ANGLES.sto with .corrections.tsv), which --corrections applies.\n"
+      "The caption says how far a missing link's tape smeared in that\n"
+      "frame's exposure where it smeared over 1.5 of its widths.\n"
       "\n"
       "-o, --out FILE      angles.sto (default angles.sto); calibrate: an INI\n"
       "                    with angle_sd (default: print only)\n"
