@@ -439,8 +439,9 @@ typedef struct dig_review_ctx {
   int nflagged;
   const dig_overlay_page *pages; /* their images */
   int npages;
-  int zoom;  /* 0: to fit */
-  int saved; /* corrections written */
+  int zoom;               /* 0: to fit */
+  int saved;              /* corrections written */
+  const dig_smear *smear; /* the take's (its caption's fallback) */
 } dig_review_ctx;
 
 int dig_review(dig_review_ctx *x);

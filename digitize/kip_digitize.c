@@ -73,7 +73,8 @@ static void usage(FILE *fp) {
       "correction is saved at once to the corrections file (default:\n"
       "ANGLES.sto with .corrections.tsv), which --corrections applies.\n"
       "The caption says how far a missing link's tape smeared in that\n"
-      "frame's exposure where it smeared over 1.5 of its widths.\n"
+      "frame's exposure (where no frame near it placed the tape, the take's\n"
+      "90th percentile) when that is over 1.5 tape widths.\n"
       "\n"
       "-o, --out FILE      angles.sto (default angles.sto); calibrate: an INI\n"
       "                    with angle_sd (default: print only)\n"
@@ -1255,9 +1256,9 @@ static int review(const dargs *a, take_data *d, const dig_refs *R,
     if (d->review[j])
       list[m++] = j;
   dig_review_ctx x = {
-      a->take,  a->corrections, d->fr, n, d->pool,  G,         R,
-      &d->corr, a->click_sd,    list,  m, d->pages, d->npages, a->zoom,
-      0};
+      a->take,   a->corrections, d->fr,       n,        d->pool, G,
+      R,         &d->corr,       a->click_sd, list,     m,       d->pages,
+      d->npages, a->zoom,        0,           &d->smear};
   int st = dig_review(&x);
   free(list);
   if (!st)

@@ -132,18 +132,24 @@ static void draw_text(cairo_t *cr, double x, double y, const char *t) {
 
 /* Why a link may be missing from frame f: its tape smeared over more than
  * DIG_SMEAR_NOTE of its widths in the exposure (dig_smear_summary, from the
- * frames either side).  Into t; 0 where no link did. */
-static int smear_note(const dig_frame *f, const dig_geom *G, char *t,
-                      size_t cap) {
+ * frames either side), or, where no frame near placed it, the take's tape
+ * did in a tenth of its frames (its 90th percentile, S); in widths of the
+ * take's tapes, as kip-digitize's note on stderr.  Into t; 0 where no link
+ * did. */
+static int smear_note(const dig_frame *f, double width, const dig_smear *S,
+                      char *t, size_t cap) {
   int len = snprintf(t, cap, "smeared in the exposure:");
   int any = 0;
-  for (int k = 0; k < DIG_NLINKS; k++) {
-    double px = f->smear_px[k], w = G->width[k];
-    if (dig_usable(&f->fit[k]) || !(px > DIG_SMEAR_NOTE * w) || len >= (int)cap)
+  for (int k = 0; k < DIG_NLINKS && len < (int)cap; k++) {
+    double px = f->smear_px[k], w = width;
+    int take = isnan(px) && S;
+    if (take)
+      px = S->p90_px[k];
+    if (dig_usable(&f->fit[k]) || !(px > DIG_SMEAR_NOTE * w))
       continue;
-    len +=
-        snprintf(t + len, cap - (size_t)len, "  %s %.0f px (%.1f tape widths)",
-                 dig_link_name(k), px, px / w);
+    len += snprintf(t + len, cap - (size_t)len,
+                    "  %s %.0f px (%.1f tape widths%s)", dig_link_name(k), px,
+                    px / w, take ? ", the take's 90th percentile" : "");
     any = 1;
   }
   return any;
@@ -201,7 +207,7 @@ static int show(view *v, kip_window *win) {
   draw_text(cr, 6, vh - 8, t);
   if (v->status[0])
     draw_text(cr, 6, 38, v->status);
-  if (smear_note(f, v->x->G, t, sizeof t))
+  if (smear_note(f, v->x->R->width, v->x->smear, t, sizeof t))
     draw_text(cr, 6, v->status[0] ? 58 : 38, t);
   cairo_destroy(cr);
   cairo_surface_flush(s);
