@@ -47,6 +47,25 @@ if digitize r_10_6; then
   # 0.3 degrees (0.083 / 0.108 / 0.077 here), 90 % of the frames valid
   score_take slim_limb_targets "$d/r_10_6.sto" "$d/r_10_6.truth.sto" \
     0.3 0.3 0.3 143 143 143
+  # --max-sd judges the angle as reported too: with the bar weighed
+  # loosely the arm's turned line keeps more of its disagreement with it,
+  # and its reported sd can exceed the fitted one (at --max-sd 0.15, 4
+  # angles were reported above it when only the fitted sd was judged)
+  if "$KIP_BIN/kip-digitize" "$d/r_10_6.json" --max-sd 0.15 -o "$d/tight.sto" \
+    2>>"$d/r_10_6.err"; then
+    big=$(awk -F'\t' '/^endheader/ { h = NR + 1; next }
+      h && NR == h { for (i = 1; i <= NF; i++) c[$i] = i; next }
+      h && NR > h { for (k = 1; k <= 3; k++) {
+        s = $(c[(k == 1 ? "phi" : k == 2 ? "theta" : "psi") "_sd"])
+        if (s != "nan") { n++; big += s * 180 / 3.141592653589793 > 0.15 } } }
+      END { printf "%d of %d", big, n }' "$d/tight.sto")
+    case $big in
+    "0 of "[1-9]*) pass slim_limb_reported_sd_within_max_sd ;;
+    *) fail slim_limb_reported_sd_within_max_sd "$big valid angles reported above --max-sd 0.15" ;;
+    esac
+  else
+    fail slim_limb_reported_sd_within_max_sd "$(cat "$d/r_10_6.err")"
+  fi
 else
   fail slim_limb_bar_weighed_by_take "$(cat "$d/r_10_6.err")"
 fi
