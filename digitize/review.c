@@ -141,15 +141,15 @@ static int smear_note(const dig_frame *f, double width, const dig_smear *S,
   int len = snprintf(t, cap, "smeared in the exposure:");
   int any = 0;
   for (int k = 0; k < DIG_NLINKS && len < (int)cap; k++) {
-    double px = f->smear_px[k], w = width;
+    double px = f->smear_px[k];
     int take = isnan(px) && S;
     if (take)
       px = S->p90_px[k];
-    if (dig_usable(&f->fit[k]) || !(px > DIG_SMEAR_NOTE * w))
+    if (dig_usable(&f->fit[k]) || !(px > DIG_SMEAR_NOTE * width))
       continue;
     len += snprintf(t + len, cap - (size_t)len,
                     "  %s %.0f px (%.1f tape widths%s)", dig_link_name(k), px,
-                    px / w, take ? ", the take's 90th percentile" : "");
+                    px / width, take ? ", the take's 90th percentile" : "");
     any = 1;
   }
   return any;

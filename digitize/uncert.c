@@ -814,7 +814,7 @@ static double take_bar_lateral(const dig_frame *fr, int n, const dig_geom *G,
   const double b0 = JOINT_LATERAL_PX[k];
   double *miss2 = malloc(sizeof *miss2 * 3 * (size_t)(n > 0 ? n : 1));
   if (!miss2)
-    return b0;
+    return b0; /* out of memory: the error model's fitted value */
   double *rest = miss2 + n, *q = rest + n;
   int m = 0;
   for (int j = 0; j < n; j++) {
