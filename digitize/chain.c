@@ -125,6 +125,8 @@ typedef struct bin {
   double w, wd, wdd, ws;
   double d1, d2; /* unweighted sums of d and d^2: the noise's lever */
   double wf;     /* weight just beside the window: another tape's edge */
+  int base;      /* the highest opening under its tape pixels (grey) */
+  int top;       /* the brightest of them, raw (grey) */
   int n;
   int contested;
 } bin;
@@ -286,33 +288,58 @@ DIG_VECTOR_CLONES static void bin_pixels(const dig_px *px, int n, float weak,
         b[k].contested = 1;
   }
   double ux = w->L.ux, uy = w->L.uy;
-  for (int i = 0; i < n; i++) {
-    double x = px[i].x + 0.5 - w->L.cx, y = px[i].y + 0.5 - w->L.cy;
-    double d = w->nx * x + w->ny * y;
-    if (fabs(d) > w->half + flank)
-      continue;
-    double s = ux * x + uy * y + w->t0;
-    if (s < w->lo || s >= w->hi)
-      continue;
-    int k = (ax ? px[i].y : px[i].x) - origin;
-    if (k < 0 || k >= nb)
-      continue;
-    double v = px[i].v - weak;
-    if (v <= 0)
-      continue;
-    bin *q = &b[k];
-    if (fabs(d) > w->half) {
-      q->wf += v;
-      continue;
+  /* A pixel's weight is the share of it the tape covers, the same scale
+   * for every pixel of its cross-section: its top-hat over what the tape
+   * would give it there (the slice's brightest pixel less the opening
+   * under this one), at most 1, times the slice's brightest above its
+   * highest opening.  The top-hat alone weighs a pixel by the tape's
+   * contrast with what lies beneath, and the opening follows the level
+   * beside the tape on each side: a tape nearly as wide as a slim limb,
+   * or at the body's outline, has the dark body on one side and a
+   * brighter strip or the wall on the other, its weight tilts across it,
+   * and its centre moves toward the darker side by a tenth of a pixel or
+   * more, by an amount that changes with the limb's direction
+   * (tests/cli/film_slim_limb.sh).  A tape's cover is 1 across its
+   * interior whatever lies beside it; its rim pixels count for the share
+   * of them it covers.  Where both sides are alike this is the top-hat
+   * itself.  A first pass finds each slice's brightest and highest
+   * opening; the window's flanks, only another tape's edge, keep the
+   * top-hat. */
+  for (int pass = 0; pass < 2; pass++)
+    for (int i = 0; i < n; i++) {
+      double x = px[i].x + 0.5 - w->L.cx, y = px[i].y + 0.5 - w->L.cy;
+      double d = w->nx * x + w->ny * y;
+      if (fabs(d) > (pass ? w->half + flank : w->half))
+        continue;
+      double s = ux * x + uy * y + w->t0;
+      if (s < w->lo || s >= w->hi)
+        continue;
+      int k = (ax ? px[i].y : px[i].x) - origin;
+      if (k < 0 || k >= nb || !(px[i].v > weak))
+        continue;
+      bin *q = &b[k];
+      if (!pass) {
+        q->base = px[i].o > q->base ? px[i].o : q->base;
+        int r = px[i].v + px[i].o;
+        q->top = r > q->top ? r : q->top;
+        continue;
+      }
+      if (fabs(d) > w->half) {
+        q->wf += px[i].v - weak;
+        continue;
+      }
+      double cov = q->top > px[i].o ? (double)px[i].v / (q->top - px[i].o) : 1;
+      double v = dig_min(cov, 1) * (q->top - q->base) - weak;
+      if (v <= 0)
+        continue;
+      q->w += v;
+      q->wd += v * d;
+      q->wdd += v * d * d;
+      q->ws += v * s;
+      q->d1 += d;
+      q->d2 += d * d;
+      q->n++;
     }
-    q->w += v;
-    q->wd += v * d;
-    q->wdd += v * d * d;
-    q->ws += v * s;
-    q->d1 += d;
-    q->d2 += d * d;
-    q->n++;
-  }
 }
 
 typedef struct fit_opts {

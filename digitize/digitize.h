@@ -67,10 +67,13 @@ typedef struct dig_tapes_cfg {
   int mask_roi[4];  /* region to ignore (the lamp); w = 0: none */
 } dig_tapes_cfg;
 
-/* A pixel of a frame's tape evidence: position and top-hat value. */
+/* A pixel of a frame's tape evidence: position, top-hat value, and the
+ * opening under it (raw grey minus top-hat: the level the top-hat took
+ * away, the body's or the wall's beneath the tape). */
 typedef struct dig_px {
   uint16_t x, y;
   uint8_t v;
+  uint8_t o;
 } dig_px;
 
 /* One frame's evidence: pixels [px, px + n) of the take's pool, and the

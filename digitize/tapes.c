@@ -213,9 +213,11 @@ static void flag32(unsigned char *restrict flag,
     flag[i] = p[i] >= t;
 }
 
-static void candidate(dig_tapes *t, const unsigned char *row, int x, int y,
+static void candidate(dig_tapes *t, const unsigned char *row,
+                      const unsigned char *raw, int x, int y,
                       unsigned char strong, int *n) {
-  t->cand[(*n)++] = (dig_px){(uint16_t)x, (uint16_t)y, row[x]};
+  t->cand[(*n)++] =
+      (dig_px){(uint16_t)x, (uint16_t)y, row[x], (uint8_t)(raw[x] - row[x])};
   if (row[x] >= strong)
     t->mask[(size_t)y * t->w + x] = 1;
 }
@@ -224,12 +226,14 @@ static void candidate(dig_tapes *t, const unsigned char *row, int x, int y,
  * ones marked in t->mask (1).  A row's pixels are flagged (0 or 1) in
  * blocks of 32 (vector compares), and its blocks and 8-byte words of flags
  * without one are passed by whole. */
-DIG_VECTOR_CLONES static int candidates(dig_tapes *t, unsigned char weak,
+DIG_VECTOR_CLONES static int candidates(dig_tapes *t, const unsigned char *raw,
+                                        unsigned char weak,
                                         unsigned char strong, int *n) {
   *n = 0;
   unsigned char *flag = t->flag;
   for (int y = 0; y < t->h; y++) {
     const unsigned char *row = t->th + (size_t)y * t->w;
+    const unsigned char *raw_row = raw + (size_t)y * t->w;
     if (max_byte(row, t->w) < weak)
       continue;
     /* at most a row's pixels more */
@@ -251,7 +255,7 @@ DIG_VECTOR_CLONES static int candidates(dig_tapes *t, unsigned char weak,
         int x1 = x0 + 8 * q + 8 < t->w ? x0 + 8 * q + 8 : t->w;
         for (int x = x0 + 8 * q; x < x1; x++)
           if (flag[x])
-            candidate(t, row, x, y, strong, n);
+            candidate(t, row, raw_row, x, y, strong, n);
       }
     }
   }
@@ -497,7 +501,7 @@ int dig_tapes_find(dig_tapes *t, const dig_tapes_cfg *cfg, const kip_frame *f,
   ev->weak = (float)weak;
   ev->strong = (float)strong;
   int n;
-  if ((st = candidates(t, (unsigned char)ceil(weak),
+  if ((st = candidates(t, f->px, (unsigned char)ceil(weak),
                        (unsigned char)ceil(strong), &n)))
     return st;
   /* the kept pixels, appended to the take's pool */

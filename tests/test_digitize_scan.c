@@ -3,7 +3,8 @@
  * stand in for, on seeded random top-hat images.
  *
  *   - candidates(): every pixel at or above the weak threshold, in row
- *     order, the strong ones marked: the same list and marks as a plain
+ *     order, with the opening under it (the frame less the top-hat), the
+ *     strong ones marked: the same list and marks as a plain
  *     test of every pixel, for widths around the 8- and 32-byte blocks
  *     and thresholds either side of 128 (the top bit).
  *   - near_strong(): a strong pixel within two pixels, as a plain test of
@@ -47,10 +48,15 @@ static void test_candidates_as_every_pixel(void) {
       dig_tapes t;
       CHECK(dig_tapes_init(&t, w, h) == KIP_OK, "init %dx%d", w, h);
       random_image(t.th, w, h);
+      /* the frame: the top-hat over an opening it does not overflow */
+      unsigned char *raw = malloc((size_t)w * h);
+      CHECK(raw != NULL, "out of memory");
+      for (int i = 0; i < w * h; i++)
+        raw[i] = (unsigned char)(t.th[i] + next() % (256u - t.th[i]));
       unsigned char lo = weak[ti];
       unsigned char hi = lo > 250 ? 255 : (unsigned char)(lo + 4);
       int n = -1;
-      CHECK(candidates(&t, lo, hi, &n) == KIP_OK, "candidates");
+      CHECK(candidates(&t, raw, lo, hi, &n) == KIP_OK, "candidates");
       int m = 0, same = 1;
       for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
@@ -61,13 +67,14 @@ static void test_candidates_as_every_pixel(void) {
           if (v < lo)
             continue;
           if (m >= n || t.cand[m].x != x || t.cand[m].y != y ||
-              t.cand[m].v != v)
+              t.cand[m].v != v || t.cand[m].o != raw[y * w + x] - v)
             same = 0;
           m++;
         }
       if (m != n || !same)
         bad++;
       cases++;
+      free(raw);
       dig_tapes_free(&t);
     }
   CHECK(bad == 0,
