@@ -26,7 +26,7 @@
  * each) and of twelve scenes drawn at random (tests/sweep_scenes.sh, seed
  * 7; tests/calibrate_sd.sh, its last fit): the weight on the noise's
  * share of the fit's variance (what the pixels' noise alone would scatter
- * the line by; it fits at 1.05, about 1 as it should); per link, the weight on
+ * the line by; it fits at 0.92, about 1 as it should); per link, the weight on
  * the rest of the fit's residual scatter (what the noise does not explain: the
  * tape's edges, a partial cover, the codec; it counts for more than its
  * share, neighbouring cross-sections erring together) and a floor (the
@@ -81,6 +81,15 @@
  * shares stay within a point of the hand-made fit's (t_blur32's psi 32.0
  * to 30.3 % the one larger change).  K_LEGS_OUT is not refitted (below).
  *
+ * Refitted since a cross-section's pixels weigh by the share of each the
+ * tape covers (chain.c, bin_pixels), which takes out much of that bias:
+ * fitted on the tuning scenes alone the random ones' arm now comes to
+ * 1.11 (seed 7) and 1.26 (seed 8), and with seed 7 in the fit the link
+ * directions' z-scores' sd (arm / torso / legs) is 0.97 / 0.97 / 0.96 on
+ * the tuning scenes, 0.96 / 0.98 / 0.96 held out (h_*), 1.04 / 1.07 /
+ * 1.07 on seed 7's and 1.15 / 1.06 / 1.06 on seed 8's, in no fit.  The
+ * noise's weight fell from 1.05 to 0.92, the scatter's by 2-7 %.
+ *
  * A known spread left (tests/bench_sweep.sh, seed 9): per scene the
  * z-scores' sd runs from 0.46 to 2.9.  Too wide on textured walls: the
  * frame's noise (ev.noise, the top-hat's spread, mostly over the wall)
@@ -95,12 +104,12 @@
  * 1.32 / 1.14; seed 8's seventh has the ratio 0.5 at 1.3) then claims
  * less still.  So it is not done; measuring the noise on the body beside
  * each tape would tell the two apart. */
-static const double K_NOISE = 1.053;
-static const double K_RESID[DIG_NLINKS] = {0.9333, 1.321, 1.36};
-static const double FLOOR_PX[DIG_NLINKS] = {0.01173, 0.009547, 4.433e-06};
-static const double K_BLUR = 0.003011;
-static const double K_VIS = 0.0004461;
-static const double K_JOINT = 1.636e-06;
+static const double K_NOISE = 0.922;
+static const double K_RESID[DIG_NLINKS] = {0.8703, 1.232, 1.334};
+static const double FLOOR_PX[DIG_NLINKS] = {0.01044, 0.008099, 0.00464};
+static const double K_BLUR = 0.001687;
+static const double K_VIS = 3.562e-07;
+static const double K_JOINT = 2.274e-06;
 
 /* The torso's variance is multiplied by 1 + K_LEGS_OUT^2 in a frame whose
  * legs tape was not found apart from the others.  The torso tape ends
@@ -136,10 +145,10 @@ static const double K_LEGS_OUT = 1.03;
  * the frames do not resolve X''); as an uncertainty the term raises the
  * tuning scenes' log-likelihood by 138 and the held-out scenes' by 34
  * (the others refitted with it; by 43 with K_LEGS_OUT at 1.03), and its
- * weight fitted at 0.85 (1.05 with the random scenes in the fit), near
+ * weight fitted at 0.85 (0.89 with the random scenes in the fit), near
  * the 1 it would have if the second difference were X'' itself.  At 62.1
  * frames/s and 0.5 open it is 0.02 degrees at most. */
-static const double K_ACC = 1.05;
+static const double K_ACC = 0.8938;
 
 /* The torso's turn over the exposure, squared: a torso turning while the
  * shutter is open errs by more than its fit says, in proportion to the
@@ -149,21 +158,23 @@ static const double K_ACC = 1.05;
  * or more was 1.2-1.5 against 0.8-1.0 below it, whether or not its tape
  * was partly covered or beside another; the arm's and the legs' were
  * not (a weight of 0 fits them best).  Fitted alone, the other weights
- * as shipped, on the tuning scenes and seed 7's random ones, it is
- * 0.112; fitted on each set alone, 0.13 (tuning), 0.15 (held out), 0.13
- * (random): the same.  Held out, the likelihood rises by 29 (h_*) and 9
- * (seed 8), and those turning torsos' z-scores' sd falls from 1.48 to
- * 1.17 and from 1.19 to 1.03 (tests/calibrate_sd.sh).  The blur term
- * above, linear in the turn, cannot stand for it: it would claim too
- * much of the many slowly turning frames to claim enough of the few fast
- * ones.  Why the torso's alone is not known.  Its cost: a torso turning
- * fast at 32 frames/s with the shutter open 0.9 is now more often beyond
+ * as shipped, on the tuning scenes and seed 7's random ones, it was
+ * 0.112 (0.110 fitted with them since a cross-section's pixels weigh by
+ * the tape's cover, chain.c's bin_pixels, and 0.112 alone again); fitted on
+ * each set alone, 0.13 (tuning), 0.15 (held out), 0.13 (random): the same. Held
+ * out, the likelihood rises by 29 (h_*) and 9 (seed 8), and those turning
+ * torsos' z-scores' sd falls from 1.48 to 1.17 and from 1.19 to 1.03
+ * (tests/calibrate_sd.sh).  The blur term above, linear in the turn, cannot
+ * stand for it: it would claim too much of the many slowly turning frames to
+ * claim enough of the few fast ones.  Why the torso's alone is not known.  Its
+ * cost: a torso turning fast at 32 frames/s with the shutter open 0.9 is now
+ * more often beyond
  * --max-sd (t_blur32's theta valid in 50.8 % of its visible frames, not
  * 60.7, its RMS over them 0.223 degrees, not 0.262); seed 9's random
  * scenes, in no fit, keep every valid frame, their theta and psi
  * z-scores' sd 1.08 and 1.04 before, 1.00 and 0.95 with it (before the
  * lines were turned toward their joints, below). */
-static const double K_TURN_TORSO = 0.1122;
+static const double K_TURN_TORSO = 0.1103;
 
 /* The weights above, in the order tests/calibrate_sd.sh fits them, and
  * the three of the arm's line as turned toward the bar (turned_var). */
@@ -182,34 +193,36 @@ typedef struct sd_weights {
  * line does not show.  Fitted as those are (tests/calibrate_sd.sh with
  * KIP_CALIB_VIDEO=mp4: kip-synth's H.264 at libx264's default quality;
  * the tuning scenes, two seeds each, and seed 7's random scenes), the
- * floor comes out at two to five times MJPG's and the scatter's weight
+ * floor comes out at three to eight times MJPG's and the scatter's weight
  * lower.  With MJPG's weights the H.264 takes' link directions had
  * z-scores' sd of 1.16 / 0.94 / 0.88 (arm / torso / legs; tuning scenes,
- * one seed) and 1.13 / 0.89 / 0.79 (held out); with these 0.95 / 1.02 /
- * 0.99 (tuning), 0.89 / 0.95 / 0.87 (held out), 1.07 / 0.96 / 1.02
- * (seed 7) and 1.13 / 1.05 / 1.08 (seed 8's random scenes, held out).
- * On MJPG takes these would claim half as much again (0.66 / 0.68 /
- * 0.55).  The arm's turn's three fitted as turned_var says, on the same
- * links.  A codec at a higher bit rate errs less than these claim:
- * three takes re-encoded by OpenCV's MPEG-4 Part 2 ("mp4v", some 0.15
- * bits per pixel on the sample scene, seven times the H.264's) had
- * z-scores' sd of 0.56-0.77 per angle with these and 0.86-1.15 with
- * MJPG's.  The bits per pixel do not tell the two apart (H.264 at the
- * same quality spends 0.007-0.36 on the bench scenes, as noisy as they
- * are), so every such codec gets these: a sd too wide rather than too
+ * one seed) and 1.13 / 0.89 / 0.79 (held out); with these (refitted since
+ * a cross-section's pixels weigh by the tape's cover, chain.c) 0.98 /
+ * 1.02 / 1.00 (tuning), 0.92 / 0.96 / 0.88 (held out), 1.03 / 0.98 /
+ * 1.00 (seed 7) and 1.12 / 1.07 / 1.07 (seed 8's random scenes, held
+ * out).  On MJPG takes the weights before would claim half as much again
+ * (0.66 / 0.68 / 0.55).  The arm's turn's three fitted as turned_var says, on
+ * the same links, the others as here (0.64, 0.70 and 0.10 rad; the
+ * log-likelihood 11 higher held out than at 0.64, 0.65 and 0.06).  A codec at a
+ * higher bit rate errs less than these claim: three takes re-encoded by
+ * OpenCV's MPEG-4 Part 2 ("mp4v", some 0.15 bits per pixel on the sample scene,
+ * seven times the H.264's) had z-scores' sd of 0.56-0.77 per angle with these
+ * and 0.86-1.15 with MJPG's.  The bits per pixel do not tell the two apart
+ * (H.264 at the same quality spends 0.007-0.36 on the bench scenes, as noisy as
+ * they are), so every such codec gets these: a sd too wide rather than too
  * narrow. */
-static const sd_weights INTER_FRAME = {.noise = 1.731,
-                                       .resid = {0.8058, 0.818, 0.6729},
-                                       .floor_px = {0.02981, 0.04503, 0.03766},
-                                       .blur = 0.005518,
-                                       .vis = 5.01e-06,
-                                       .joint = 1.633e-05,
+static const sd_weights INTER_FRAME = {.noise = 1.544,
+                                       .resid = {0.7443, 0.7989, 0.6599},
+                                       .floor_px = {0.03013, 0.04404, 0.03838},
+                                       .blur = 0.004067,
+                                       .vis = 7.548e-08,
+                                       .joint = 3.834e-07,
                                        .legs_out = 1.074,
-                                       .acc = 2.032,
-                                       .turn_torso = 0.1218,
+                                       .acc = 1.806,
+                                       .turn_torso = 0.1536,
                                        .arm_turned = 0.64,
-                                       .joint_disagree = 0.65,
-                                       .arm_turned_blur = 0.06};
+                                       .joint_disagree = 0.70,
+                                       .arm_turned_blur = 0.10};
 
 /* The joint's lateral sd, px, and its motion blur's weight, as
  * turn_toward_joints (below, which says why) weighs a line against its

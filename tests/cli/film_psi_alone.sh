@@ -65,8 +65,9 @@ if film_take "$d/scene.ini" 1004 "$d/take" --visibility &&
   set -- $r
   # as measured: 21 such frames (10 left out for the arm's sd, 11 for
   # too little of it), 374 of 382 valid (363 with the first alone, 354
-  # with neither)
-  if [ "$1" -ge 15 ] && [ "$2" -eq 0 ] && [ "$3" -eq 0 ] && [ $((100 * $4)) -ge $((96 * $5)) ]; then
+  # with neither); 14, 373 of 382 valid, since a cross-section's pixels
+  # weigh by the tape's cover (digitize/chain.c), the arm left out less
+  if [ "$1" -ge 10 ] && [ "$2" -eq 0 ] && [ "$3" -eq 0 ] && [ $((100 * $4)) -ge $((96 * $5)) ]; then
     pass psi_without_the_arm
   else
     fail psi_without_the_arm "psi alone in $1 frames ($2 a degree off), $3 off in all, valid $4 of $5"

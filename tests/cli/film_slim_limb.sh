@@ -10,6 +10,12 @@
 # phi's z-scores' sd was 1.40 with the bar at 0.041 px, 0.95 at the 0.088
 # px its misses show.  The third scene of the same draw (320x240, its
 # tapes' body strips wider) keeps 0.041.
+#
+# Most of the tilt itself is gone since a cross-section's pixels weigh by
+# the share of each the tape covers (digitize/chain.c, bin_pixels): phi
+# 0.041 degrees RMS here, 0.083 with the top-hat's weights.  The lines
+# still miss the bar by a little more than their sds say (0.045 px), and
+# phi's z-scores' sd is 0.87.
 . tests/cli/lib.sh
 . tests/take_rows.sh
 d=$KIP_TMP/film_slim_limb
@@ -38,15 +44,24 @@ phi_zsd() {
 
 if digitize r_10_6; then
   b=$(bar_lateral "$d/r_10_6.sto") z=$(phi_zsd "$d/r_10_6.sto" "$d/r_10_6.truth.sto")
-  if awk -v b="$b" -v z="$z" 'BEGIN { exit !(b >= 0.06 && z >= 0.75 && z <= 1.2) }'; then
+  if awk -v b="$b" -v z="$z" 'BEGIN { exit !(b > 0.041 && z >= 0.75 && z <= 1.2) }'; then
     pass slim_limb_bar_weighed_by_take
   else
     fail slim_limb_bar_weighed_by_take "bar lateral sd $b px, phi z-scores' sd $z"
   fi
   # the issue's targets still: no valid angle a degree off, each RMS within
-  # 0.3 degrees (0.083 / 0.108 / 0.077 here), 90 % of the frames valid
+  # 0.3 degrees (0.041 / 0.076 / 0.072 here), 90 % of the frames valid
   score_take slim_limb_targets "$d/r_10_6.sto" "$d/r_10_6.truth.sto" \
     0.3 0.3 0.3 143 143 143
+  # the arm's cross-sections centred on its tape, not tilted by the body
+  # strips beside it: phi within 0.06 degrees RMS (0.083 with the
+  # top-hat's weights)
+  rms=$(take_score "$d/r_10_6.sto" "$d/r_10_6.truth.sto" | cut -d' ' -f1)
+  if awk -v r="$rms" 'BEGIN { exit !(r <= 0.06) }'; then
+    pass slim_limb_arm_centred
+  else
+    fail slim_limb_arm_centred "phi $rms degrees RMS over its valid frames"
+  fi
   # --max-sd judges the angle as reported too: with the bar weighed
   # loosely the arm's turned line keeps more of its disagreement with it,
   # and its reported sd can exceed the fitted one (at --max-sd 0.15, 4
