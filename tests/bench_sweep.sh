@@ -8,8 +8,10 @@
 # hand; these show what the digitizer and its error model do on
 # combinations no one looked at.  At the default seed (none of its scenes
 # used to tune or calibrate anything): no valid angle a degree off,
-# 87.4-100 % of the visible frames valid, RMS 0.038 / 0.080 / 0.079
-# degrees and the z-scores' sd 1.02 / 1.01 / 0.99 pooled (0.059 / 0.099 /
+# 87.4-100 % of the visible frames valid, RMS 0.035 / 0.072 / 0.069
+# degrees and the z-scores' sd 0.97 / 1.01 / 1.00 pooled (0.038 / 0.080 /
+# 0.079 and 1.02 / 1.01 / 0.99 before a cross-section's pixels weighed by
+# the tape's cover, digitize/chain.c's bin_pixels; 0.059 / 0.099 /
 # 0.088 and 1.19 / 1.06 / 1.00 before the arm and torso lines were turned
 # toward their joints, digitize/uncert.c; 1.51 / 1.20 /
 # 1.09 and RMS 0.082 / 0.121 / 0.102 before the tapes' ends were left
