@@ -818,8 +818,13 @@ static int turn_terms(const dig_frame *fr, int n, int j, int k,
  * to 0.083, the fitted lines' being 0.185).  The bench scenes
  * (tests/bench_digitize.sh, the takes the error model was fitted on and
  * the held-out ones) and the sample takes keep 0.041, and their figures.
- * The torso's, measured the same way, changed theta's z-scores by a
- * hundredth and put more frames a degree off: it is left as fitted. */
+ * Since a cross-section's pixels weigh by the share of each the tape
+ * covers (chain.c, bin_pixels) the lines lean far less: seed 10's phi is
+ * 0.061 degrees, its sixth scene's 0.041 at a b of 0.045 px, and on
+ * bodies three quarters as wide phi's z-scores' sd is 1.11 / 0.94 / 1.24
+ * (seeds 8, 9, 10).  The torso's, measured the same way, changed theta's
+ * z-scores by a hundredth and put more frames a degree off: it is left as
+ * fitted. */
 static double take_bar_lateral(const dig_frame *fr, int n, const dig_geom *G,
                                const dig_refs *R, const joint_run *J,
                                const double *bar, int bar_fitted) {
