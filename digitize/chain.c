@@ -304,7 +304,25 @@ DIG_VECTOR_CLONES static void bin_pixels(const dig_px *px, int n, float weak,
    * of them it covers.  Where both sides are alike this is the top-hat
    * itself.  A first pass finds each slice's brightest and highest
    * opening; the window's flanks, only another tape's edge, keep the
-   * top-hat. */
+   * top-hat.
+   *
+   * Not yet right at the body's outline: where the wall lies within the
+   * square element's reach beyond one rim, the opening under the whole
+   * cross-section is the wall's level, the darker side's rim counts for
+   * less of the tape than it holds, and a tape running along the outline
+   * leans by up to a fifth of a degree (seed 9's seventh random scene,
+   * tests/bench_sweep.sh: its torso tape 0.068 m toward the back; theta
+   * 0.155 degrees RMS, its z-scores' sd 3.2; with the shutter open 0.2
+   * and no texture 0.076 and 3.2, and 0.013 and 1.0 with the wall as grey
+   * as the body).  Measured against the grey just past each pixel's
+   * nearest edge instead (the least of three past the evidence), that
+   * scene came to 0.097 degrees, but the 36 scenes of seeds 8, 9 and 10
+   * were worse (RMS up 4-28 % per angle and seed): a pixel beside the
+   * tape is noisier than the opening, and the least share of cover that
+   * counts must then be the darker side's on both, which throws away more
+   * of each rim.  The same levels averaged over each side of a
+   * cross-section did not help: there the outline runs through the rim
+   * pixels themselves. */
   for (int pass = 0; pass < 2; pass++)
     for (int i = 0; i < n; i++) {
       double x = px[i].x + 0.5 - w->L.cx, y = px[i].y + 0.5 - w->L.cy;
