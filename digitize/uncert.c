@@ -102,8 +102,21 @@
  * 1.08 / 1.04 to 1.10 / 1.21 / 1.21: a scene whose line is biased while
  * its fit scatters little (seed 9's third: 1.51 / 0.98 / 0.78 to 1.69 /
  * 1.32 / 1.14; seed 8's seventh has the ratio 0.5 at 1.3) then claims
- * less still.  So it is not done; measuring the noise on the body beside
- * each tape would tell the two apart. */
+ * less still.  So it is not done.  Nor is the wall's texture what makes
+ * the clean scenes' sd too wide: on seed 9's twelfth (200 frames/s at
+ * 1280x720 on a textured wall, the z-scores' sd 0.54 / 0.58 / 0.58, the
+ * noise's share 3.7-6.7 times the fitted line's whole scatter, medians
+ * per link) the top-hat's spread over a ring two to twelve pixels beside
+ * the tapes is 1.15-2.2 times the frame's (the codec's ringing and the
+ * smear's tails about the tapes' edges), which took the sd wider still
+ * (0.38-0.50).  The noise within the tapes (neighbouring pixels'
+ * differences where five in a row are over the strong threshold) is a
+ * quarter of the frame's there (0.74 / 0.85 / 0.92), but refitted with it
+ * the weights do worse on the scenes no fit sees (seed 8's link
+ * directions 1.21 / 1.16 / 1.14 against 1.15 / 1.06 / 1.06, the held-out
+ * bench scenes' 1.03 / 0.94 / 0.93 against 0.96 / 0.98 / 0.96; the floors
+ * then double): the codec smooths a flat tape's interior, so its noise
+ * there understates what its edges carry. */
 static const double K_NOISE = 0.922;
 static const double K_RESID[DIG_NLINKS] = {0.8703, 1.232, 1.334};
 static const double FLOOR_PX[DIG_NLINKS] = {0.01044, 0.008099, 0.00464};
