@@ -31,17 +31,21 @@
 # timed (one was refused, "no strobe lamp found", before the flash level
 # was a whole flash's, ingest/strobe_lamp.c) and none a degree off; one
 # arm tape, butt caps, roll 5 degrees with 5 % flicker: none off, the
-# z-scores' sd 0.8-1.3.  Short: with the shutter open 0.9, one frame a
-# degree off in each of 3 scenes (0.8-1.9 % of theirs: the torso turning
-# 9-11 degrees in the exposure, 4-6 sds off); at 32 frames/s, 5 frames in
-# 3 scenes (r_9_7 3 of 68: its torso tape across the torso's back); on
-# bodies of three quarters the width (width_scale=0.75) phi's z-scores'
-# sd 1.1-1.5 (2.0-3.6 before the arm's lines were turned toward a bar
-# weighed by the lateral sd their misses show: wide tapes nearly filling
-# a slim arm bias the tape's centres sideways, digitize/uncert.c's
-# take_bar_lateral), and r_10_12 7 frames of
-# 106 a degree off (its torso tape, 0.068 m toward the back, then past
-# the waist's outline: kip-synth draws a tape where the scene puts it).
+# z-scores' sd 0.8-1.2 pooled per seed (each of these sets measured again
+# with the cover weights: at JPEG quality 95 0.76-1.07, RMS 0.027-0.040 /
+# 0.059-0.095 / 0.059-0.090 degrees).  Short: with the shutter open
+# 0.9, one frame a degree off in one scene, r_10_11 (3 scenes, one frame
+# each, before the cover weights: the torso turning 9-11 degrees in the
+# exposure, 4-6 sds off); at 32 frames/s, 4 frames in 3 scenes (5 before;
+# r_9_7 2 of 68: its torso tape across the torso's back); on bodies of
+# three quarters the width (width_scale=0.75) phi's z-scores' sd
+# 0.94-1.24 (1.1-1.5 before the cover weights, 2.0-3.6 before the arm's
+# lines were turned toward a bar weighed by the lateral sd their misses
+# show: wide tapes nearly filling a slim arm bias the tape's centres
+# sideways, digitize/uncert.c's take_bar_lateral), and r_10_12 4 frames
+# of 106 a degree off (7 before; its torso tape, 0.068 m toward the back,
+# then past the waist's outline: kip-synth draws a tape where the scene
+# puts it, and digitize/chain.c's bin_pixels says why such a tape leans).
 : "${KIP_BIN:?}"
 N=${KIP_SWEEP_SCENES:-12}
 SEED=${KIP_SWEEP_SEED:-8}
