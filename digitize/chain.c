@@ -140,6 +140,7 @@ typedef struct fit_work {
   int cap;
   dig_px *sub; /* the pixels near the window being fitted */
   int sub_cap;
+  struct hit *hit; /* sub_cap: those bin_pixels finds in its window */
   /* The frame's pixels come in row order: row[y] is the first in row y or
    * after it, y = 0..rows (rows = 0: not in order, every search reads
    * them all).  A window or a scan reads only the rows it can reach. */
@@ -189,13 +190,23 @@ static void rows_between(const fit_work *fw, double y0, double y1, int *first,
   *n = fw->row[r1 + 1] - *first;
 }
 
+/* A pixel in a window (bin_pixels): where it lies across and along the
+ * line, which pixel and which slice. */
+typedef struct hit {
+  double d, s;
+  int i, k;
+} hit;
+
 static int work_sub(fit_work *fw, int n) {
   if (n <= fw->sub_cap)
     return KIP_OK;
   dig_px *p = realloc(fw->sub, sizeof *p * (size_t)n);
-  if (!p)
+  if (p)
+    fw->sub = p;
+  hit *h = p ? realloc(fw->hit, sizeof *h * (size_t)n) : NULL;
+  if (!h)
     return kip_error(KIP_ESYSTEM, "out of memory");
-  fw->sub = p;
+  fw->hit = h;
   fw->sub_cap = n;
   return KIP_OK;
 }
@@ -271,11 +282,12 @@ static int slice_axis(const window *w, int *origin, int *nb, int cap) {
 }
 
 /* The pixels of window w (every other active window in others[0..no)
- * contests cross-sections) binned into its slices; *nb their number. */
+ * contests cross-sections) binned into its slices; *nb their number.
+ * hits has room for n (the window's pixels, found once for both passes). */
 DIG_VECTOR_CLONES static void bin_pixels(const dig_px *px, int n, float weak,
                                          const window *w, double flank,
                                          const window *others, int no, bin *b,
-                                         int cap, int *nbp) {
+                                         int cap, int *nbp, hit *hits) {
   int origin, nb;
   int ax = slice_axis(w, &origin, &nb, cap);
   *nbp = nb;
@@ -302,9 +314,10 @@ DIG_VECTOR_CLONES static void bin_pixels(const dig_px *px, int n, float weak,
    * (tests/cli/film_slim_limb.sh).  A tape's cover is 1 across its
    * interior whatever lies beside it; its rim pixels count for the share
    * of them it covers.  Where both sides are alike this is the top-hat
-   * itself.  A first pass finds each slice's brightest and highest
-   * opening; the window's flanks, only another tape's edge, keep the
-   * top-hat.
+   * itself.  A first pass finds the window's pixels (once, for both: a
+   * tenth of the line fits' instructions on the sample take went to
+   * finding them twice) and each slice's brightest and highest opening;
+   * the window's flanks, only another tape's edge, keep the top-hat.
    *
    * Not yet right at the body's outline: where the wall lies within the
    * square element's reach beyond one rim, the opening under the whole
@@ -323,41 +336,46 @@ DIG_VECTOR_CLONES static void bin_pixels(const dig_px *px, int n, float weak,
    * of each rim.  The same levels averaged over each side of a
    * cross-section did not help: there the outline runs through the rim
    * pixels themselves. */
-  for (int pass = 0; pass < 2; pass++)
-    for (int i = 0; i < n; i++) {
-      double x = px[i].x + 0.5 - w->L.cx, y = px[i].y + 0.5 - w->L.cy;
-      double d = w->nx * x + w->ny * y;
-      if (fabs(d) > (pass ? w->half + flank : w->half))
-        continue;
-      double s = ux * x + uy * y + w->t0;
-      if (s < w->lo || s >= w->hi)
-        continue;
-      int k = (ax ? px[i].y : px[i].x) - origin;
-      if (k < 0 || k >= nb || !(px[i].v > weak))
-        continue;
-      bin *q = &b[k];
-      if (!pass) {
-        q->base = px[i].o > q->base ? px[i].o : q->base;
-        int r = px[i].v + px[i].o;
-        q->top = r > q->top ? r : q->top;
-        continue;
-      }
-      if (fabs(d) > w->half) {
-        q->wf += px[i].v - weak;
-        continue;
-      }
-      double cov = q->top > px[i].o ? (double)px[i].v / (q->top - px[i].o) : 1;
-      double v = dig_min(cov, 1) * (q->top - q->base) - weak;
-      if (v <= 0)
-        continue;
-      q->w += v;
-      q->wd += v * d;
-      q->wdd += v * d * d;
-      q->ws += v * s;
-      q->d1 += d;
-      q->d2 += d * d;
-      q->n++;
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    double x = px[i].x + 0.5 - w->L.cx, y = px[i].y + 0.5 - w->L.cy;
+    double d = w->nx * x + w->ny * y;
+    if (fabs(d) > w->half + flank)
+      continue;
+    double s = ux * x + uy * y + w->t0;
+    if (s < w->lo || s >= w->hi)
+      continue;
+    int k = (ax ? px[i].y : px[i].x) - origin;
+    if (k < 0 || k >= nb || !(px[i].v > weak))
+      continue;
+    hits[m++] = (hit){d, s, i, k};
+    if (fabs(d) > w->half)
+      continue;
+    bin *q = &b[k];
+    q->base = px[i].o > q->base ? px[i].o : q->base;
+    int r = px[i].v + px[i].o;
+    q->top = r > q->top ? r : q->top;
+  }
+  for (int j = 0; j < m; j++) {
+    const dig_px *p = &px[hits[j].i];
+    double d = hits[j].d, s = hits[j].s;
+    bin *q = &b[hits[j].k];
+    if (fabs(d) > w->half) {
+      q->wf += p->v - weak;
+      continue;
     }
+    double cov = q->top > p->o ? (double)p->v / (q->top - p->o) : 1;
+    double v = dig_min(cov, 1) * (q->top - q->base) - weak;
+    if (v <= 0)
+      continue;
+    q->w += v;
+    q->wd += v * d;
+    q->wdd += v * d * d;
+    q->ws += v * s;
+    q->d1 += d;
+    q->d2 += d * d;
+    q->n++;
+  }
 }
 
 typedef struct fit_opts {
@@ -807,7 +825,7 @@ fit_link(fit_work *fw, const dig_px *px, int n, float weak, const dig_geom *G,
     window_set(&w, &L, ax, ay, lo, hi, final ? half : 1.25 * half);
     int nbw;
     bin_pixels(px, n, weak, &w, final ? FLANK_PX : 0, others, no, fw->bins, nb,
-               &nbw);
+               &nbw, fw->hit);
     fit_opts oo = o;
     if (!final)
       oo.wfrac = 0.05, oo.lat = 0;
@@ -963,6 +981,7 @@ void dig_chain_free(dig_chain *c) {
   free(c->fw.cache);
   free(c->fw.index);
   free(c->fw.sub);
+  free(c->fw.hit);
   free(c->fw.row);
   free(c);
 }
