@@ -167,6 +167,13 @@ $(BUILD)/tests/test_video_%: $(BUILD)/tests/test_video_%.o $(LIBKIPVIDEO) \
 	$(call say,LINK,$@)
 	$(Q)$(CXX) $(LDFLAGS) $^ $(LDLIBS) $(OPENCV_LIBS) -o $@
 
+# tests/other_take draws takes with a renderer of its own, for the
+# digitizer on film kip-synth did not make (tests/bench_other.sh).
+$(BUILD)/tests/other_take: $(BUILD)/tests/other_take.o $(LIBKIPVIDEO) $(LIBKIP)
+	@mkdir -p $(@D)
+	$(call say,LINK,$@)
+	$(Q)$(CXX) $(LDFLAGS) $^ $(LDLIBS) $(OPENCV_LIBS) -o $@
+
 # Tests of kip-digitize's internals: tests/test_digitize_*.c include the
 # stage's sources, whose tape finder calls the video shim's top-hat.
 $(BUILD)/tests/test_digitize_%: $(BUILD)/tests/test_digitize_%.o \
@@ -176,8 +183,10 @@ $(BUILD)/tests/test_digitize_%: $(BUILD)/tests/test_digitize_%.o \
 	$(Q)$(CXX) $(LDFLAGS) $^ $(LDLIBS) $(OPENCV_LIBS) -o $@
 
 # The man pages too: tests/cli/install.sh runs make install on this build;
-# tests/png_edges measures the figures' PNGs for tests/cli/report_labels.sh.
-check: $(PROGRAMS) $(TEST_BINS) $(MANPAGES) $(BUILD)/tests/png_edges
+# tests/png_edges measures the figures' PNGs for tests/cli/report_labels.sh;
+# tests/other_take draws tests/cli/film_other.sh's takes.
+check: $(PROGRAMS) $(TEST_BINS) $(MANPAGES) $(BUILD)/tests/png_edges \
+       $(BUILD)/tests/other_take
 	@KIP_BIN=$(BIN) KIP_TESTBIN=$(BUILD)/tests KIP_BUILD=$(BUILD) \
 	    KIP_SANITIZE=$(SANITIZE) sh tests/run.sh
 
@@ -566,8 +575,9 @@ docs-figures: $(OUT)/report.pdf
 	@echo "docs/figures: $(DOC_FIGURES:%=%.png)"
 
 # tests/coverage.c measures the error bars of a smoothed take against its
-# truth for tests/bench_coverage.sh.
-bench: $(PROGRAMS) $(BUILD)/tests/coverage
+# truth for tests/bench_coverage.sh; tests/other_take draws the takes of
+# tests/bench_other.sh.
+bench: $(PROGRAMS) $(BUILD)/tests/coverage $(BUILD)/tests/other_take
 	@KIP_BIN=$(BIN) KIP_TESTBIN=$(BUILD)/tests sh tests/bench.sh
 
 # ---- hardening: fuzzing every parser ----------------------------------------

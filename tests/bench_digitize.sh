@@ -31,10 +31,13 @@
 # tests/calibrate_sd.sh, reads them); KIP_DIGITIZE_OPTS options for
 # kip-digitize (tests/bench_setups.sh: --facing left --tapes dark);
 # KIP_BENCH_VIDEO the container kip-synth writes (avi, MJPG, default; mp4,
-# H.264: tests/bench_h264.sh).
+# H.264: tests/bench_h264.sh).  A scene file *.keys (tests/scenes_other)
+# is drawn by tests/other_take, a renderer kip-synth shares no code with
+# (tests/bench_other.sh), from its KEY=VALUE lines.
 : "${KIP_BIN:?}"
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
-SM=$KIP_BIN/kip-smooth COV=${KIP_TESTBIN:-$(dirname "$KIP_BIN")/tests}/coverage
+TB=${KIP_TESTBIN:-$(dirname "$KIP_BIN")/tests}
+SM=$KIP_BIN/kip-smooth COV=$TB/coverage OT=$TB/other_take
 T=$(mktemp -d)
 . tests/take_rows.sh
 trap 'rm -rf "$T"' EXIT
@@ -43,10 +46,19 @@ EXT=${KIP_BENCH_VIDEO:-avi}
 KEEP=${KIP_BENCH_KEEP:-}
 [ -n "$KEEP" ] && mkdir -p "$KEEP"
 SD=${KIP_SCENE_DIR:-tests/scenes}
-scenes=${KIP_BENCH_SCENES:-$(for f in "$SD"/*.ini; do
-  case $f in */subject_*) continue ;; esac
-  basename "$f" .ini
+scenes=${KIP_BENCH_SCENES:-$(for f in "$SD"/*.ini "$SD"/*.keys; do
+  case $f in */subject_* | *'*'*) continue ;; esac
+  basename "$f" | sed 's/\.[a-z]*$//'
 done)}
+
+# render SCENE_FILE SEED VIDEO: the sample kip-up filmed in the scene, with
+# the tapes' visibility in VIDEO's truth
+render() {
+  case $1 in
+  *.keys) "$OT" data/kipup.sto -o "$3" $(grep -v '^#' "$1" | grep -v '^seed=') seed="$2" ;;
+  *) "$S" data/kipup.sto --scene "$1" --seed "$2" --visibility -o "$3" ;;
+  esac
+}
 
 # frames ANGLES TRUTH TAKE: one line per frame and angle into $T/frames:
 # take, frame, angle, error (deg; nan where not measured), reported sd
@@ -159,17 +171,17 @@ printf '  %-13s %5s %6s %6s %6s  %6s %6s %6s  %6s  %6s %6s %6s\n' scene frames \
 : >"$T/times"
 for sc in $scenes; do
   f=$SD/$sc.ini
-  [ -f "$f" ] || { echo "  $sc: no $f"; continue; }
-  seed0=$(sed -n 's/^seed = \([0-9]*\).*/\1/p' "$f")
+  [ -f "$f" ] || f=$SD/$sc.keys
+  [ -f "$f" ] || { echo "  $sc: no $SD/$sc.ini"; continue; }
+  seed0=$(sed -n 's/^seed *= *\([0-9]*\).*/\1/p' "$f")
   i=0
   : >"$T/one"
   while [ $i -lt "$N" ]; do
     seed=$((seed0 + 1000 * i))
     take=$sc.s$seed
     i=$((i + 1))
-    if ! "$S" data/kipup.sto --scene "$f" --seed $seed --visibility \
-      -o "$T/$take.$EXT" 2>"$T/err"; then
-      echo "  $take: kip-synth: $(cat "$T/err")"
+    if ! render "$f" $seed "$T/$take.$EXT" 2>"$T/err"; then
+      echo "  $take: rendering: $(cat "$T/err")"
       continue
     fi
     if ! "$I" "$T/$take.$EXT" --strobe-hz 13.44 -o "$T/$take.json" 2>"$T/err"; then
@@ -188,7 +200,7 @@ for sc in $scenes; do
   [ -s "$T/one" ] && table "$T/one"
 done
 pool() { awk -F'\t' -v p="$1" -v OFS='\t' 'index($1, p) == 1 { $2 = $1 "/" $2; $1 = p "all.s0"; print }' "$T/frames"; }
-for p in t_ h_ r_; do
+for p in t_ h_ r_ o_; do
   pool $p >"$T/pool"
   [ -s "$T/pool" ] || continue
   echo "  all $p scenes:"

@@ -24,6 +24,7 @@
 #   KIP_BIN=build/rel/bin sh tests/calibrate_sd.sh
 : "${KIP_BIN:?}"
 S=$KIP_BIN/kip-synth I=$KIP_BIN/kip-ingest D=$KIP_BIN/kip-digitize
+OT=${KIP_TESTBIN:-$(dirname "$KIP_BIN")/tests}/other_take
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 N=${KIP_CALIB_SEEDS:-2}
@@ -88,19 +89,28 @@ links() {
     }' "$1" "$2" "$3"
 }
 
-collect() { # DIR PREFIX OUT [SEEDS]: render, digitize and trace every
-  # scene PREFIX*, SEEDS seeds each (default N)
+# render SCENE_FILE SEED VIDEO: kip-synth's take of an INI scene, or
+# tests/other_take's of a KEY=VALUE one (*.keys, tests/scenes_other)
+render() {
+  case $1 in
+  *.keys) "$OT" data/kipup.sto -o "$3" $(grep -v '^#' "$1" | grep -v '^seed=') seed="$2" ;;
+  *) "$S" data/kipup.sto --scene "$1" --seed "$2" -o "$3" ;;
+  esac
+}
+
+collect() { # DIR PREFIX OUT [SEEDS] [FILES]: render, digitize and trace
+  # every scene PREFIX*.ini (or the scene FILES), SEEDS seeds each (default N)
   : >"$3"
   seeds=${4:-$N}
-  for f in "$1"/"$2"*.ini; do
-    sc=$(basename "$f" .ini)
-    seed0=$(sed -n 's/^seed = \([0-9]*\).*/\1/p' "$f")
+  for f in ${5:-"$1"/"$2"*.ini}; do
+    sc=$(basename "$f" | sed 's/\.[a-z]*$//')
+    seed0=$(sed -n 's/^seed *= *\([0-9]*\).*/\1/p' "$f")
     i=0
     while [ $i -lt "$seeds" ]; do
       seed=$((seed0 + 1000 * i))
       i=$((i + 1))
       t=$T/$sc.s$seed
-      "$S" data/kipup.sto --scene "$f" --seed $seed -o "$t.$EXT" 2>/dev/null &&
+      render "$f" $seed "$t.$EXT" 2>/dev/null &&
         "$I" "$t.$EXT" --strobe-hz 13.44 -o "$t.json" 2>/dev/null &&
         KIP_DIGITIZE_TRACE=$t.trace "$D" "$t.json" --max-sd 90 -o "$t.sto" \
           2>/dev/null &&
@@ -126,8 +136,22 @@ if [ "$M" -gt 0 ]; then
   collect "$T/r7" r_ "$T/r7.links" 1
   collect "$T/r8" r_ "$T/r8.links" 1
 fi
+# tests/other_take's scenes (another renderer's film): those of OTHER_FIT
+# in the last fit, the rest held out of every fit
+OTHER_FIT=${KIP_CALIB_OTHER_FIT-o_base o_sidelit o_vga o_f32 o_tp6 o_soft o_noisy o_sh9 o_arm1}
+if [ -x "$OT" ]; then
+  ofit= oheld=
+  for f in tests/scenes_other/o_*.keys; do
+    case " $OTHER_FIT " in
+    *" $(basename "$f" .keys) "*) ofit="$ofit $f" ;;
+    *) oheld="$oheld $f" ;;
+    esac
+  done
+  [ -n "$ofit" ] && collect tests/scenes_other o_ "$T/o_fit.links" 1 "$ofit"
+  [ -n "$oheld" ] && collect tests/scenes_other o_ "$T/o_held.links" 1 "$oheld"
+fi
 [ -n "${KIP_CALIB_KEEP:-}" ] && mkdir -p "$KIP_CALIB_KEEP" &&
-  cp "$T"/cal "$T"/held "$T"/r*.links "$KIP_CALIB_KEEP/" 2>/dev/null
+  cp "$T"/cal "$T"/held "$T"/r*.links "$T"/o_*.links "$KIP_CALIB_KEEP/" 2>/dev/null
 
 # fit CAL: Nelder-Mead on the weights' logarithms; prints the weights
 fit() {
@@ -372,4 +396,20 @@ if [ "$M" -gt 0 ]; then
   zsd "$T/held" "held-out takes (h_*) "
   zsd "$T/r7.links" "random scenes (r_7_*)"
   zsd "$T/r8.links" "random scenes (r_8_*)"
+fi
+[ -s "$T/o_held.links" ] && zsd "$T/o_held.links" "another renderer's, held out"
+if [ -s "$T/o_fit.links" ]; then
+  zsd "$T/o_fit.links" "another renderer's, in no fit yet"
+  cat "$T/cal" "$T/o_fit.links" >"$T/cal_o"
+  [ "$M" -gt 0 ] && cat "$T/r7.links" >>"$T/cal_o"
+  w=$(fit "$T/cal_o")
+  echo "fitted with another renderer's scenes ($OTHER_FIT) as well: $w"
+  zsd "$T/cal" "calibration takes (t_*)"
+  zsd "$T/held" "held-out takes (h_*) "
+  if [ "$M" -gt 0 ]; then
+    zsd "$T/r7.links" "random scenes (r_7_*)"
+    zsd "$T/r8.links" "random scenes (r_8_*)"
+  fi
+  zsd "$T/o_fit.links" "another renderer's, in this fit"
+  [ -s "$T/o_held.links" ] && zsd "$T/o_held.links" "another renderer's, held out"
 fi
