@@ -116,7 +116,34 @@
  * directions 1.21 / 1.16 / 1.14 against 1.15 / 1.06 / 1.06, the held-out
  * bench scenes' 1.03 / 0.94 / 0.93 against 0.96 / 0.98 / 0.96; the floors
  * then double): the codec smooths a flat tape's interior, so its noise
- * there understates what its edges carry. */
+ * there understates what its edges carry.
+ *
+ * Short on film from another renderer.  tests/other_take draws the kip-up
+ * as kip-synth does not: limbs shaded as cylinders lit from one side,
+ * tapering and bulging outlines, a lens's blur, shot noise
+ * (tests/bench_other.sh, 18 scenes, two seeds, none in any fit).  There
+ * the angles are as good as on kip-synth's film (RMS 0.093 / 0.151 /
+ * 0.144 degrees pooled, 96-97.5 % of the visible frames valid), but the
+ * z-scores' sd is 1.72 / 1.28 / 1.30, and kip-smooth's values cover the
+ * truth in 0.47 of the frames, not 0.60-0.76: each take's arm lines err
+ * by a constant turn (-0.01 to -0.16 degrees, the same sign in 17 of the
+ * 18 scenes) that no fit's scatter shows and no smoother can see.  Its
+ * cause is the body's shading beside the tape, not the tape's own: with
+ * the light on the tapes only (other_take's light=0 tape_light=0.25) phi's
+ * z-scores' sd is 1.01, on the body only (tape_light=0) 1.48, on both
+ * 1.41, on neither 1.08; the opening under the tape then differs from
+ * side to side (bin_pixels, chain.c, says why that tilts a tape).  Two
+ * remedies were tried on the link directions (tests/calibrate_sd.sh, one
+ * seed per scene, arm / torso / legs).  Refitting these weights with nine
+ * of the other renderer's scenes in the fit: its held-out nine 1.42 /
+ * 1.27 / 1.56 to 1.23 / 1.15 / 1.45, kip-synth's tuning scenes 0.97 to
+ * 0.89-0.92 and its held-out ones to 0.89-0.93.  A term for the line's
+ * slope less the slope of its cross-sections' unweighted midpoints (a
+ * tilt the weights alone make), fitted with the rest: on kip-synth's film
+ * alone it leaves the other renderer's at 1.47 / 1.36 / 1.59 held out;
+ * with both renderers in the fit it takes them to 1.08 / 1.06 / 1.36 but
+ * kip-synth's to 0.79-0.87.  Neither is used: both trade one renderer's
+ * honesty for the other's. */
 static const double K_NOISE = 0.922;
 static const double K_RESID[DIG_NLINKS] = {0.8703, 1.232, 1.334};
 static const double FLOOR_PX[DIG_NLINKS] = {0.01044, 0.008099, 0.00464};

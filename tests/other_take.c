@@ -25,8 +25,9 @@
  * (grey levels) [2.5], gain [0.02], psf (px) [0.6], jpeg [80], tape_px
  * (tape width in px, all tapes) [0: 0.03 m], arm_tapes [2], body [58],
  * arm [66], wall [112], window [150], window_x (m right of the bar) [1.5],
- * tape [225], light (shading across a limb, fraction) [0.25], flicker
- * [0.03], lamp=X,Y,R [W-18,H-18,6], strobe_hz [13.44], flash (s)
+ * tape [225], light (the sine of the lamp's slant from the camera's axis,
+ * shade_fill) [0.25], tape_light (the same for the tapes alone) [light],
+ * flicker [0.03], lamp=X,Y,R [W-18,H-18,6], strobe_hz [13.44], flash (s)
  * [0.0005], torso_offset (m toward the back) [0.05], arm_len [0.60],
  * torso_len [0.52], legs_len [0.92]. */
 #include "kip_error.h"
@@ -45,7 +46,8 @@ typedef struct {
   int w, h;
   double ppm, bar_x, bar_y, fps, shutter, roll, noise, gain, psf;
   int seed, jpeg, arm_tapes;
-  double tape_px, body, arm, wall, window, window_x, tape, light, flicker;
+  double tape_px, body, arm, wall, window, window_x, tape, light, tape_light;
+  double flicker;
   double lamp_x, lamp_y, lamp_r, strobe_hz, flash, torso_offset;
   double l_arm, l_torso, l_legs;
 } scene;
@@ -171,13 +173,13 @@ static void limb_path(cairo_t *cr, vec a, vec b, double wa, double wb,
  * the lit side follows the lamp as the limb turns; sc->light is the sine
  * of the light's slant from the camera's axis (0: lit from the camera,
  * each side alike). */
-static void shade_fill(cairo_t *cr, const scene *sc, vec c, vec u, double w,
+static void shade_fill(cairo_t *cr, double light, vec c, vec u, double w,
                        double grey) {
   vec n = front(u);
   vec p0 = add(c, n, -w), p1 = add(c, n, w);
   /* the light's direction: toward the camera and up to the image's left
    * (world y up, x right) */
-  double lx = -0.6 * sc->light, ly = 0.8 * sc->light;
+  double lx = -0.6 * light, ly = 0.8 * light;
   double lz = sqrt(1 - lx * lx - ly * ly), ln = lx * n.x + ly * n.y;
   cairo_pattern_t *g = cairo_pattern_create_linear(p0.x, p0.y, p1.x, p1.y);
   for (int i = 0; i <= 16; i++) {
@@ -198,7 +200,7 @@ static void limb(cairo_t *cr, const scene *sc, vec a, vec b, double wa,
   double len = hypot(u.x, u.y);
   u.x /= len, u.y /= len;
   limb_path(cr, a, b, wa, wb, bf, bb);
-  shade_fill(cr, sc, add(a, u, len / 2), u, (wa + wb) / 2, grey);
+  shade_fill(cr, sc->light, add(a, u, len / 2), u, (wa + wb) / 2, grey);
 }
 
 static double tape_w(const scene *sc) {
@@ -244,7 +246,8 @@ static void tape(cairo_t *cr, const scene *sc, const pose *p, int k,
   cairo_line_to(cr, c3.x, c3.y);
   cairo_arc_negative(cr, a.x, a.y, hw, atan2(-n.y, -n.x), atan2(n.y, n.x));
   cairo_close_path(cr);
-  shade_fill(cr, sc, add(add(a, u, len / 2), n, -off), u, limb_r, grey);
+  shade_fill(cr, sc->tape_light, add(add(a, u, len / 2), n, -off), u, limb_r,
+             grey);
 }
 
 static void near_arm(cairo_t *cr, const scene *sc, const pose *p, double g) {
@@ -267,7 +270,7 @@ static void draw_body(cairo_t *cr, const scene *sc, const pose *p) {
   vec hd = add(add(p->sh, p->ut, -0.2), front(p->ut), 0.05);
   limb(cr, sc, nk, p->sh, 0.05, 0.06, 0, 0, g);
   cairo_arc(cr, hd.x, hd.y, 0.105, 0, 2 * M_PI);
-  shade_fill(cr, sc, hd, p->ut, 0.105, g);
+  shade_fill(cr, sc->light, hd, p->ut, 0.105, g);
   /* torso: a chest in front near the shoulders, a waist, the hips */
   limb(cr, sc, add(p->sh, p->ut, -0.02), p->hip, 0.125, 0.11, 0.25, 0.05, g);
   tape(cr, sc, p, TORSO, sc->tape);
@@ -399,27 +402,17 @@ static int parse_key(scene *sc, const char *kv) {
   struct {
     const char *k;
     double *d;
-  } dk[] = {{"ppm", &sc->ppm},
-            {"fps", &sc->fps},
-            {"shutter", &sc->shutter},
-            {"roll", &sc->roll},
-            {"noise", &sc->noise},
-            {"gain", &sc->gain},
-            {"psf", &sc->psf},
-            {"tape_px", &sc->tape_px},
-            {"body", &sc->body},
-            {"arm", &sc->arm},
-            {"wall", &sc->wall},
-            {"window", &sc->window},
-            {"window_x", &sc->window_x},
-            {"tape", &sc->tape},
-            {"light", &sc->light},
-            {"flicker", &sc->flicker},
-            {"strobe_hz", &sc->strobe_hz},
-            {"flash", &sc->flash},
-            {"torso_offset", &sc->torso_offset},
-            {"arm_len", &sc->l_arm},
-            {"torso_len", &sc->l_torso},
+  } dk[] = {{"ppm", &sc->ppm},           {"fps", &sc->fps},
+            {"shutter", &sc->shutter},   {"roll", &sc->roll},
+            {"noise", &sc->noise},       {"gain", &sc->gain},
+            {"psf", &sc->psf},           {"tape_px", &sc->tape_px},
+            {"body", &sc->body},         {"arm", &sc->arm},
+            {"wall", &sc->wall},         {"window", &sc->window},
+            {"window_x", &sc->window_x}, {"tape", &sc->tape},
+            {"light", &sc->light},       {"tape_light", &sc->tape_light},
+            {"flicker", &sc->flicker},   {"strobe_hz", &sc->strobe_hz},
+            {"flash", &sc->flash},       {"torso_offset", &sc->torso_offset},
+            {"arm_len", &sc->l_arm},     {"torso_len", &sc->l_torso},
             {"legs_len", &sc->l_legs}};
   for (size_t i = 0; i < sizeof dk / sizeof dk[0]; i++)
     if (strlen(dk[i].k) == n && !strncmp(kv, dk[i].k, n))
@@ -462,6 +455,7 @@ static scene defaults(void) {
                  .window_x = 1.5,
                  .tape = 225,
                  .light = 0.25,
+                 .tape_light = -1,
                  .flicker = 0.03,
                  .lamp_x = -1,
                  .strobe_hz = 13.44,
@@ -643,6 +637,8 @@ int main(int argc, char **argv) {
     return 2;
   }
   f.sc.roll *= M_PI / 180;
+  if (f.sc.tape_light < 0)
+    f.sc.tape_light = f.sc.light;
   if (f.sc.lamp_x < 0)
     f.sc.lamp_x = f.sc.w - 18, f.sc.lamp_y = f.sc.h - 18, f.sc.lamp_r = 6;
   int st = motion_read(in, &f.mo) || film_open(&f) || shoot(&f, out);
