@@ -13,7 +13,13 @@
 # makes, which the sd does not count (digitize/uncert.c says more).  As
 # H.264 (KIP_BENCH_VIDEO=mp4, one seed): RMS 0.130 / 0.237 / 0.242, valid
 # 96.9 / 91.8 / 93.4 %, 8 frames of 2683 a degree off (at 3.4-5.9 sds) in
-# four scenes, the z-scores' sd 1.58 / 1.32 / 1.30.
+# four scenes, the z-scores' sd 1.58 / 1.32 / 1.30.  The 12 random scenes
+# (MJPG): RMS 0.080 / 0.122 / 0.101, valid 99.5 / 98.1 / 97.2 %, none a
+# degree off, one scene's theta RMS 0.306 and one's psi 67.9 % valid (50
+# frames/s, the shutter open 0.83), the z-scores' sd 2.20 / 1.34 / 1.45:
+# phi's 2.6-3.8 in three scenes lit by a lamp slanted 20-29 degrees that
+# shades the body and not the tapes (tape_light=0; 2.1 and 1.5 in the two
+# others so lit), 0.99-1.08 in the three lit from under 8 degrees.
 : "${KIP_BIN:?}"
 TB=${KIP_TESTBIN:-$(dirname "$KIP_BIN")/tests}
 [ -x "$TB/other_take" ] || { echo "bench_other.sh: no $TB/other_take (make $TB/other_take)" >&2; exit 2; }
