@@ -121,7 +121,8 @@
  * Short on film from another renderer.  tests/other_take draws the kip-up
  * as kip-synth does not: limbs shaded as cylinders lit from one side,
  * tapering and bulging outlines, a lens's blur, shot noise
- * (tests/bench_other.sh, 18 scenes, two seeds, none in any fit).  There
+ * (tests/bench_other.sh: its scenes but o_dimbody, which fails in another
+ * way, two seeds each, none in any fit).  There
  * the angles are as good as on kip-synth's film (RMS 0.093 / 0.151 /
  * 0.144 degrees pooled, 96-97.5 % of the visible frames valid), but the
  * z-scores' sd is 1.72 / 1.28 / 1.30, and kip-smooth's values cover the

@@ -139,7 +139,8 @@ fi
 # tests/other_take's scenes (another renderer's film): those of OTHER_FIT
 # in the last fit, the rest held out of every fit.  That fit is not the
 # shipped one: it narrows kip-synth's z-scores to 0.89-0.93 and leaves the
-# other renderer's held-out ones at 1.15-1.45 (digitize/uncert.c)
+# other renderer's held-out ones at 1.15-1.45 (digitize/uncert.c; measured
+# with nine held out, before o_dimbody was added)
 OTHER_FIT=${KIP_CALIB_OTHER_FIT-o_base o_sidelit o_vga o_f32 o_tp6 o_soft o_noisy o_sh9 o_arm1}
 if [ -x "$OT" ]; then
   ofit= oheld=
