@@ -121,17 +121,17 @@
  * Short on film from another renderer.  tests/other_take draws the kip-up
  * as kip-synth does not: limbs shaded as cylinders lit from one side,
  * tapering and bulging outlines, a lens's blur, shot noise
- * (tests/bench_other.sh: its scenes but o_dimbody, which fails in another
- * way, two seeds each, none in any fit).  There
- * the angles are as good as on kip-synth's film (RMS 0.093 / 0.151 /
- * 0.144 degrees pooled, 96-97.5 % of the visible frames valid), but the
- * z-scores' sd is 1.72 / 1.28 / 1.30, and kip-smooth's values cover the
- * truth in 0.47 of the frames, not 0.60-0.76: each take's arm lines err
- * by a constant turn (-0.01 to -0.16 degrees, the same sign in 17 of the
- * 18 scenes) that no fit's scatter shows and no smoother can see.  Its
+ * (tests/bench_other.sh: 19 scenes, two seeds each, none in any fit).
+ * There the angles are as good as on kip-synth's film (RMS 0.090 / 0.154
+ * / 0.147 degrees pooled, 90-100 % of the visible frames valid but in
+ * o_dimbody, which fails in another way), but the z-scores' sd is 1.70 /
+ * 1.29 / 1.29, and kip-smooth's values cover the truth in 0.47 of the
+ * frames, not 0.60-0.76: each take's arm lines err by a constant turn
+ * (-0.01 to -0.16 degrees, the same sign in 17 of the 18 scenes before
+ * o_dimbody) that no fit's scatter shows and no smoother can see.  Its
  * cause is the body's shading beside the tape, not the tape's own: with
  * the light on the tapes only (other_take's light=0 tape_light=0.25) phi's
- * z-scores' sd is 1.01, on the body only (tape_light=0) 1.48, on both
+ * z-scores' sd is 1.02, on the body only (tape_light=0) 1.49, on both
  * 1.41, on neither 1.08; the opening under the tape then differs from
  * side to side (bin_pixels, chain.c, says why that tilts a tape).  Two
  * remedies were tried on the link directions (tests/calibrate_sd.sh, one

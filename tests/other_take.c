@@ -31,6 +31,7 @@
  * [0.0005], torso_offset (m toward the back) [0.05], arm_len [0.60],
  * torso_len [0.52], legs_len [0.92]. */
 #include "kip_error.h"
+#include "kip_hermite.h"
 #include "kip_sto.h"
 #include "video/kip_video.h"
 
@@ -84,48 +85,47 @@ static pose pose_at(const scene *sc, double phi, double theta, double psi) {
 }
 
 /* ---- the motion ------------------------------------------------------ */
+/* Its times, and each angle's values and rates as columns, interpolated by
+ * lib's cubic Hermite from them. */
 typedef struct {
-  kip_sto s;
-  int c[3], cd[3];
+  double *col; /* 7 columns of n: time, then value and rate per angle */
+  size_t n;
+  kip_hermite h[3];
 } motion;
 
 static int motion_read(const char *path, motion *m) {
   static const char *nm[3] = {"phi", "theta", "psi"};
-  if (kip_sto_read(path, &m->s))
+  kip_sto s;
+  if (kip_sto_read(path, &s))
     return 1;
-  for (int k = 0; k < 3; k++) {
+  int c[6], st = s.nrows < 2;
+  for (int k = 0; k < 3 && !st; k++) {
     char d[16];
     snprintf(d, sizeof d, "%s_dot", nm[k]);
-    m->c[k] = kip_sto_col(&m->s, nm[k]);
-    m->cd[k] = kip_sto_col(&m->s, d);
-    if (m->c[k] < 0 || m->cd[k] < 0) {
+    c[2 * k] = kip_sto_col(&s, nm[k]);
+    c[2 * k + 1] = kip_sto_col(&s, d);
+    if (c[2 * k] < 0 || c[2 * k + 1] < 0) {
       fprintf(stderr, "other_take: %s: needs %s and %s\n", path, nm[k], d);
-      return 1;
+      st = 1;
     }
   }
-  return m->s.nrows < 2;
+  m->n = s.nrows;
+  m->col = st ? NULL : malloc(sizeof *m->col * 7 * m->n);
+  for (size_t i = 0; m->col && i < m->n; i++) {
+    m->col[i] = kip_sto_at(&s, i, 0);
+    for (int j = 0; j < 6; j++)
+      m->col[(1 + (size_t)j) * m->n + i] = kip_sto_at(&s, i, (size_t)c[j]);
+  }
+  for (int k = 0; m->col && k < 3; k++)
+    kip_hermite_init(&m->h[k], m->col, m->col + (1 + 2 * (size_t)k) * m->n,
+                     m->col + (2 + 2 * (size_t)k) * m->n, m->n);
+  kip_sto_free(&s);
+  return st || !m->col;
 }
 
-/* Cubic Hermite from the motion's values and rates. */
-static void motion_at(const motion *m, double t, double ang[3]) {
-  const kip_sto *s = &m->s;
-  size_t lo = 0, hi = s->nrows - 1;
-  while (hi - lo > 1) {
-    size_t mid = (lo + hi) / 2;
-    if (kip_sto_at(s, mid, 0) <= t)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  double t0 = kip_sto_at(s, lo, 0), h = kip_sto_at(s, hi, 0) - t0;
-  double x = (t - t0) / h;
-  double h00 = (1 + 2 * x) * (1 - x) * (1 - x), h10 = x * (1 - x) * (1 - x);
-  double h01 = x * x * (3 - 2 * x), h11 = x * x * (x - 1);
+static void motion_at(motion *m, double t, double ang[3]) {
   for (int k = 0; k < 3; k++)
-    ang[k] = h00 * kip_sto_at(s, lo, m->c[k]) +
-             h10 * h * kip_sto_at(s, lo, m->cd[k]) +
-             h01 * kip_sto_at(s, hi, m->c[k]) +
-             h11 * h * kip_sto_at(s, hi, m->cd[k]);
+    ang[k] = kip_hermite_eval(&m->h[k], t, NULL);
 }
 
 /* ---- drawing (world metres, bar at the origin, y up) ------------------ */
@@ -258,6 +258,14 @@ static void near_arm(cairo_t *cr, const scene *sc, const pose *p, double g) {
   cairo_fill(cr);
 }
 
+/* The legs: thigh and shank, a foot pointed along the shank. */
+static void legs(cairo_t *cr, const scene *sc, const pose *p, double g) {
+  vec kn = add(p->hip, p->ul, 0.48 * sc->l_legs);
+  limb(cr, sc, p->hip, kn, 0.095, 0.06, 0.2, 0.1, g);
+  limb(cr, sc, kn, p->ank, 0.06, 0.038, 0.15, 0.2, g);
+  limb(cr, sc, p->ank, add(p->ank, p->ul, 0.17), 0.038, 0.022, 0.3, 0, g);
+}
+
 static void draw_body(cairo_t *cr, const scene *sc, const pose *p) {
   double g = sc->body;
   /* far arm: turned a little toward the back, behind everything */
@@ -274,11 +282,7 @@ static void draw_body(cairo_t *cr, const scene *sc, const pose *p) {
   /* torso: a chest in front near the shoulders, a waist, the hips */
   limb(cr, sc, add(p->sh, p->ut, -0.02), p->hip, 0.125, 0.11, 0.25, 0.05, g);
   tape(cr, sc, p, TORSO, sc->tape);
-  /* legs: thigh and shank, a foot pointed along the shank */
-  vec kn = add(p->hip, p->ul, 0.48 * sc->l_legs);
-  limb(cr, sc, p->hip, kn, 0.095, 0.06, 0.2, 0.1, g);
-  limb(cr, sc, kn, p->ank, 0.06, 0.038, 0.15, 0.2, g);
-  limb(cr, sc, p->ank, add(p->ank, p->ul, 0.17), 0.038, 0.022, 0.3, 0, g);
+  legs(cr, sc, p, g);
   tape(cr, sc, p, LEGS, sc->tape);
   near_arm(cr, sc, p, sc->arm);
   for (int k = LOWER_ARM; k <= (sc->arm_tapes == 1 ? LOWER_ARM : UPPER_ARM);
@@ -316,13 +320,8 @@ static double tape_visible(cairo_surface_t *m, const scene *sc, const pose *p,
   tape(cr, sc, p, k, 255);
   if (k == TORSO || k == LEGS) {
     cairo_set_operator(cr, CAIRO_OPERATOR_CLEAR);
-    if (k == TORSO) { /* the legs' foot can cross the torso late on */
-      limb(cr, sc, p->hip, add(p->hip, p->ul, 0.48 * sc->l_legs), 0.095, 0.06,
-           0.2, 0.1, 0);
-      limb(cr, sc, add(p->hip, p->ul, 0.48 * sc->l_legs), p->ank, 0.06, 0.038,
-           0.15, 0.2, 0);
-      limb(cr, sc, p->ank, add(p->ank, p->ul, 0.17), 0.038, 0.022, 0.3, 0, 0);
-    }
+    if (k == TORSO) /* the legs' foot can cross the torso late on */
+      legs(cr, sc, p, 0);
     near_arm(cr, sc, p, 0);
   }
   cairo_destroy(cr);
@@ -578,12 +577,12 @@ static void film_free(film *f) {
     gsl_rng_free(f->rng);
   kip_frame_free(&f->fr);
   kip_sto_free(&f->truth);
-  kip_sto_free(&f->mo.s);
+  free(f->mo.col);
 }
 
 static int shoot(film *f, const char *out) {
   const scene *sc = &f->sc;
-  double t_end = kip_sto_at(&f->mo.s, f->mo.s.nrows - 1, 0);
+  double t_end = f->mo.col[f->mo.n - 1];
   double phase = gsl_rng_uniform(f->rng) / sc->strobe_hz;
   kip_vwriter *wr = NULL;
   if (kip_vwriter_open(out, sc->w, sc->h, sc->fps, sc->jpeg, &wr))

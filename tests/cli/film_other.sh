@@ -66,12 +66,12 @@ if take o_base "$d/base"; then
   else
     fail other_renderer_timed "frame rate $(grep frame_rate "$d/base.json" | tr -d '\n ')"
   fi
-  # measured: 0.067 / 0.143 / 0.124 degrees, 97.0 / 96.2 / 96.2 % valid
+  # measured: 0.067 / 0.145 / 0.125 degrees, 97.0 / 96.2 / 96.2 % valid
   targets other_renderer_targets $(score "$d/base.sto" "$d/base.truth.sto")
 else
   fail other_renderer_timed "$(cat "$d/base.err")"
 fi
-# one long arm tape (0.115 / 0.168 / 0.141, 97.0 / 96.9 / 96.9)
+# one long arm tape (0.114 / 0.168 / 0.139, 97.0 / 96.9 / 96.9)
 if take o_arm1 "$d/arm1"; then
   targets other_renderer_one_arm_tape $(score "$d/arm1.sto" "$d/arm1.truth.sto")
 else
@@ -80,9 +80,9 @@ fi
 # The error bars where the lens is sharp, the light frontal and the noise
 # even: what the sd counts (the pixels' noise, the fit's scatter, the
 # smear, the tape's cover) is what this renderer's film errs by too, the
-# z-scores' sd within 0.85-1.2 per angle (1.01 / 1.11 / 1.04).  With its
-# lens and side light (above) it is 1.41 / 1.15 / 1.02: a centre moved
-# by the light across a tape or a blurred edge beside it is not counted.
+# z-scores' sd within 0.85-1.2 per angle (0.98 / 1.07 / 1.04).  With its
+# lens and side light (above) it is 1.41 / 1.16 / 1.03: a centre moved by
+# the body's shading beside a tape is not counted (digitize/uncert.c).
 if take o_base "$d/plain" psf=0 light=0 gain=0; then
   sc=$(score "$d/plain.sto" "$d/plain.truth.sto")
   if echo "$sc" | awk '{ for (k = 8; k <= 10; k++) if ($k < 0.85 || $k > 1.2) exit 1 }'; then
